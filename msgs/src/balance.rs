@@ -1,0 +1,90 @@
+//! Our own messages, `balance_msgs/msg/*` (definitions in `msgs/msg/`).
+
+use crate::ros_message;
+use crate::standard::{Header, Point, Vector3};
+
+ros_message! {
+    /// One load cell: configured name and vertical force [N].
+    pub struct LoadCell = "balance_msgs/msg/LoadCell", "../msg/LoadCell.msg", deps [] {
+        pub name: String,
+        pub force: f64,
+    }
+}
+
+ros_message! {
+    /// All load cells sampled at `header.stamp`.
+    pub struct LoadCellArray = "balance_msgs/msg/LoadCellArray", "../msg/LoadCellArray.msg", deps [Header, LoadCell] {
+        pub header: Header,
+        pub cells: Vec<LoadCell>,
+    }
+}
+
+ros_message! {
+    /// Centre of pressure, total and per foot (Ito 2017 eq. 16); `valid` false with a reason
+    /// when it cannot be computed.
+    pub struct CenterOfPressure = "balance_msgs/msg/CenterOfPressure", "../msg/CenterOfPressure.msg", deps [Header, Point] {
+        pub header: Header,
+        pub valid: bool,
+        pub reason: String,
+        pub cop: Point,
+        pub normal_force: f64,
+        pub foot_names: Vec<String>,
+        pub foot_cop: Vec<Point>,
+        pub foot_normal_force: Vec<f64>,
+        pub foot_contact: Vec<bool>,
+    }
+}
+
+ros_message! {
+    /// Kinematic state: CoM, joint state, contact points and their Jacobians (Hyon 2007 eq. 28).
+    pub struct KinematicState = "balance_msgs/msg/KinematicState", "../msg/KinematicState.msg", deps [Header, Point, Vector3] {
+        pub header: Header,
+        pub com: Point,
+        pub com_velocity: Vector3,
+        pub joint_names: Vec<String>,
+        pub joint_positions: Vec<f64>,
+        pub joint_velocities: Vec<f64>,
+        pub jacobian_columns: u32,
+        pub com_jacobian: Vec<f64>,
+        pub contact_names: Vec<String>,
+        pub contact_positions: Vec<Point>,
+        pub contact_jacobians: Vec<f64>,
+    }
+}
+
+ros_message! {
+    /// Controller status: mode, law, watchdog, integrator state and loop timing.
+    pub struct ControllerStatus = "balance_msgs/msg/ControllerStatus", "../msg/ControllerStatus.msg", deps [Header] {
+        pub header: Header,
+        pub mode: String,
+        pub law: String,
+        pub feedback: String,
+        pub watchdog_state: String,
+        pub watchdog_reason: String,
+        pub safe_mode: bool,
+        pub integrator_state: Vec<f64>,
+        pub effort: Vec<f64>,
+        pub loop_latency: f64,
+        pub compute_time: f64,
+        pub cycles: u64,
+        pub deadline_misses: u64,
+    }
+}
+
+ros_message! {
+    /// Simulator ground truth: disturbance, true state and contact, fell flag.
+    pub struct GroundTruth = "balance_msgs/msg/GroundTruth", "../msg/GroundTruth.msg", deps [Header] {
+        pub header: Header,
+        pub disturbance_force_x: f64,
+        pub disturbance_force_y: f64,
+        pub slope: f64,
+        pub theta: f64,
+        pub theta_dot: f64,
+        pub heel_force: f64,
+        pub toe_force: f64,
+        pub cop: f64,
+        pub foot_angle: f64,
+        pub contact_state: String,
+        pub fell: bool,
+    }
+}

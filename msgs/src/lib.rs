@@ -1,0 +1,18 @@
+//! ROS 2 message types of the balance suite.
+//!
+//! The standard types the suite uses (`builtin_interfaces`, `std_msgs`, `geometry_msgs`,
+//! `sensor_msgs`, `rosgraph_msgs`) and our own `balance_msgs` (whose `.msg` files in
+//! `msgs/msg/` a ROS user builds with colcon). Every type implements [`RosMessage`]: it
+//! knows its ROS type name, its field list and its complete definition text in rosbag2's
+//! `ros2msg` form, so bags can carry self-describing schemas. The `.msg` files are the
+//! source of truth: `tests/msg_files.rs` fails when a Rust type disagrees with its file.
+
+pub mod balance;
+pub mod cdr;
+pub mod message;
+pub mod msg_file;
+pub mod standard;
+
+pub use balance::*;
+pub use message::{FieldSpec, RosMessage};
+pub use standard::*;
