@@ -1,1 +1,29 @@
+//! The node runtime every binary of the suite stands on, with no DDS and no control
+//! algorithm in it: the ROS command line ([`ros_args`]), names and remapping ([`names`]),
+//! typed parameters from ROS 2 YAML files with rcl's inference ([`param_file`],
+//! [`param_set`], [`parameters!`]), start-up ([`node_config`]), logging, clocks and
+//! shutdown.
 
+pub mod clock;
+pub mod logging;
+pub mod names;
+pub mod node_config;
+pub mod param_error;
+pub mod param_file;
+pub mod param_set;
+pub mod param_spec;
+pub mod param_value;
+pub mod ros_args;
+pub mod shutdown;
+
+pub use clock::{NodeClock, SimClock};
+pub use names::NodeIdentity;
+pub use node_config::{CommonArgs, NodeConfig, StartupError};
+pub use param_error::ParamError;
+pub use param_set::{NodeParameters, ParamSet};
+pub use param_spec::{ParamSpec, Range};
+pub use param_value::{ParamKind, ParamType, ParamValue};
+pub use shutdown::Shutdown;
+
+/// Exit code for bad input (command line, parameters, files): as the issue fixes it.
+pub const EXIT_USAGE: u8 = 2;
