@@ -1,1 +1,14 @@
+//! The suite's only layer that touches DDS (ros2-client + rustdds): node creation on the
+//! configured domain, rclcpp-equal QoS presets, typed endpoints on remapped topics, and a
+//! `/clock` follower of the standard `rosgraph_msgs/msg/Clock` type (ros2-client's own
+//! uses `builtin_interfaces/Time`, which does not match a standard publisher).
 
+pub mod clock_follower;
+pub mod qos;
+pub mod ros_node;
+
+pub use clock_follower::ClockFollower;
+pub use ros_node::{LinkError, Publisher, RosNode, Subscription};
+
+/// Re-exports for binaries that poll subscriptions.
+pub use rustdds::mio1;

@@ -1,0 +1,123 @@
+//! The planar loop in one process, through the same library code the nodes use and with
+//! the same timing as the distributed lockstep run: at step k the sensors show the state
+//! at `t_k` and the contact forces under the torque still applied (`tau_{k-1}`); the
+//! controller computes `tau_k`; the simulator integrates to `t_{k+1}` with it.
+
+use crate::cop::{CellConfig, CopEstimator};
+use crate::disturbance::Disturbance;
+use crate::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
+use crate::planar_model::{Contact, ContactForces, PlanarModel, PlanarState};
+
+/// One recorded step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub t: f64,
+    pub theta: f64,
+    pub theta_dot: f64,
+    pub forces: ContactForces,
+    pub tau: f64,
+    pub cop: f64,
+    pub contact: Contact,
+}
+
+/// The two-cell estimator of the planar foot (heel at -l, toe at +l).
+pub fn planar_cells(half_length: f64) -> CopEstimator {
+    let cell = |name: &str, x: f64| CellConfig {
+        name: name.into(),
+        foot: "foot".into(),
+        x,
+        y: 0.0,
+        offset: 0.0,
+        gain: 1.0,
+    };
+    CopEstimator::new(
+        vec![cell("heel", -half_length), cell("toe", half_length)],
+        1.0,
+        -1.0,
+        1e4,
+    )
+}
+
+/// Runs `steps` control cycles of `dt` from `state`; the controller knows the foot
+/// half-length `l` for eq. 16.
+pub fn run(
+    model: &PlanarModel,
+    law: &mut ItoLaw,
+    disturbance: &Disturbance,
+    mut state: PlanarState,
+    dt: f64,
+    steps: usize,
+) -> Vec<Sample> {
+    let est = planar_cells(model.p.foot_half_length);
+    let mut out = Vec::with_capacity(steps);
+    let mut tau_prev = 0.0;
+    let mut scratch = Vec::new();
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let d = disturbance.at(t, model.p.body_mass, model.p.gravity);
+        let forces = model.forces(&state, tau_prev, &d);
+        let (cop, dfh) =
+            match est.estimate(&[("heel", forces.heel), ("toe", forces.toe)], &mut scratch) {
+                Ok(c) => (
+                    c.x,
+                    force_difference_from_cop(c.x, c.normal_force, model.p.foot_half_length),
+                ),
+                Err(_) => (f64::NAN, f64::NAN),
+            };
+        let input = ItoInput {
+            theta: state.theta,
+            theta_dot: state.theta_dot,
+            force_difference: dfh,
+            cop,
+        };
+        let tau = law.step(&input, dt);
+        out.push(Sample {
+            t,
+            theta: state.theta,
+            theta_dot: state.theta_dot,
+            forces,
+            tau: tau_prev,
+            cop,
+            contact: state.contact,
+        });
+        if state.contact == Contact::Fallen {
+            break;
+        }
+        model.step(&mut state, tau, &d, dt);
+        tau_prev = tau;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::disturbance::{DisturbanceKind, Profile};
+    use crate::ito_law::ItoGains;
+    use crate::planar_model::PlanarParams;
+
+    fn slope(angle: f64, start: f64, ramp: f64) -> Disturbance {
+        Disturbance {
+            kind: DisturbanceKind::Slope { angle },
+            profile: Profile::Onset { start, ramp },
+        }
+    }
+
+    #[test]
+    fn table1_converges_to_minus_alpha() {
+        let m = PlanarModel::new(PlanarParams::default());
+        let mut law = ItoLaw::new(ItoGains::default());
+        let s = run(
+            &m,
+            &mut law,
+            &slope(0.1, 0.0, 0.0),
+            PlanarState::upright(0.0),
+            1e-3,
+            15000,
+        );
+        let last = s.last().unwrap();
+        assert!((last.theta + 0.1).abs() < 1e-3, "theta {}", last.theta);
+        assert!((last.forces.heel - last.forces.toe).abs() < 0.05);
+        assert!(last.tau.abs() < 1e-2);
+    }
+}

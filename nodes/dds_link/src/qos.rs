@@ -1,0 +1,63 @@
+//! QoS presets equal to rclcpp's (ros2-client's own defaults differ: its subscription
+//! default is best-effort depth 1), so our endpoints match rclpy/rclcpp peers that use
+//! the stock profiles.
+
+use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+use ros2_client::QosProfile;
+use std::time::Duration;
+
+fn profile(reliability: Reliability, depth: usize) -> QosProfile {
+    QosProfile {
+        reliability,
+        durability: Durability::Volatile,
+        history: History::KeepLast { depth },
+        deadline: None,
+        lifespan: None,
+        liveliness: ros2_client::qos::Liveliness::Automatic,
+        liveliness_lease: None,
+    }
+}
+
+/// How long a reliable writer may block when the history is full before the publish
+/// fails (rclcpp does not block; we wait briefly rather than lose a lockstep message).
+const WHEN_FULL: WhenFull = WhenFull::Wait(Duration::from_millis(100));
+
+/// rclcpp `QoS(10)` / `rmw_qos_profile_default`: reliable, volatile, keep-last 10.
+pub fn default_qos() -> QosProfile {
+    profile(
+        Reliability::Reliable {
+            when_full: WHEN_FULL,
+        },
+        10,
+    )
+}
+
+/// rclcpp `SensorDataQoS` / `rmw_qos_profile_sensor_data`: best-effort, volatile, keep-last 5.
+pub fn sensor_data() -> QosProfile {
+    profile(Reliability::BestEffort, 5)
+}
+
+/// rclcpp `ClockQoS`: the sensor-data profile with depth 1 (best-effort, volatile).
+pub fn clock() -> QosProfile {
+    profile(Reliability::BestEffort, 1)
+}
+
+/// `rmw_qos_profile_parameters` and `rmw_qos_profile_parameter_events`: reliable,
+/// volatile, keep-last 1000.
+pub fn parameters() -> QosProfile {
+    profile(
+        Reliability::Reliable {
+            when_full: WHEN_FULL,
+        },
+        1000,
+    )
+}
+
+/// A named preset, for parameters that choose one (`default`, `sensor_data`).
+pub fn by_name(name: &str) -> Option<QosProfile> {
+    match name {
+        "default" | "reliable" => Some(default_qos()),
+        "sensor_data" | "best_effort" => Some(sensor_data()),
+        _ => None,
+    }
+}

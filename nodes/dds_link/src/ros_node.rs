@@ -1,0 +1,128 @@
+//! A ROS 2 node over ros2-client: a participant on the configured domain, a node with the
+//! resolved name and namespace, and typed publishers/subscriptions on remapped topics.
+
+use balance_msgs::RosMessage;
+use node_runtime::NodeConfig;
+use ros2_client::{
+    Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile,
+};
+use serde::{de::DeserializeOwned, Serialize};
+
+pub use ros2_client::{Publisher, Subscription};
+
+/// What failed while setting up DDS.
+#[derive(Debug, thiserror::Error)]
+pub enum LinkError {
+    #[error("cannot create the DDS participant on domain {domain}: {message}")]
+    Participant { domain: u16, message: String },
+    #[error("cannot create node `{node}`: {message}")]
+    Node { node: String, message: String },
+    #[error("topic `{topic}`: {message}")]
+    Topic { topic: String, message: String },
+}
+
+/// A running ROS 2 node. Dropping it removes the participant, so peers see it leave.
+pub struct RosNode {
+    pub node: Node,
+    pub context: Context,
+    fqn: String,
+    remaps: Vec<node_runtime::ros_args::Remap>,
+    identity: node_runtime::NodeIdentity,
+}
+
+impl RosNode {
+    /// Creates the participant on `cfg.domain_id` and the node `cfg.identity`.
+    pub fn new<P>(cfg: &NodeConfig<P>) -> Result<Self, LinkError> {
+        let context = Context::with_options(ContextOptions::new().domain_id(cfg.domain_id))
+            .map_err(|e| LinkError::Participant {
+                domain: cfg.domain_id,
+                message: format!("{e:?}"),
+            })?;
+        let fqn = cfg.identity.fqn();
+        let name = NodeName::new(&cfg.identity.namespace, &cfg.identity.name).map_err(|e| {
+            LinkError::Node {
+                node: fqn.clone(),
+                message: format!("{e:?}"),
+            }
+        })?;
+        let node = context
+            .new_node(name, NodeOptions::new().enable_rosout(false))
+            .map_err(|e| LinkError::Node {
+                node: fqn.clone(),
+                message: format!("{e:?}"),
+            })?;
+        Ok(Self {
+            node,
+            context,
+            fqn,
+            remaps: cfg.remaps.clone(),
+            identity: cfg.identity.clone(),
+        })
+    }
+
+    /// The node's fully qualified name.
+    pub fn fqn(&self) -> &str {
+        &self.fqn
+    }
+
+    /// The topic name after namespace expansion and remapping.
+    pub fn resolve(&self, topic: &str) -> Result<String, LinkError> {
+        self.identity
+            .resolve_topic(topic, &self.remaps)
+            .map_err(|e| LinkError::Topic {
+                topic: topic.to_string(),
+                message: e.to_string(),
+            })
+    }
+
+    fn topic<T: RosMessage>(
+        &self,
+        topic: &str,
+        qos: &QosProfile,
+    ) -> Result<(String, rustdds::Topic), LinkError> {
+        let full = self.resolve(topic)?;
+        let name = Name::parse(&full).map_err(|e| LinkError::Topic {
+            topic: full.clone(),
+            message: format!("{e:?}"),
+        })?;
+        let (pkg, ty) = T::package_and_name();
+        let t = self
+            .node
+            .create_topic(&name, MessageTypeName::new(pkg, ty), qos)
+            .map_err(|e| LinkError::Topic {
+                topic: full.clone(),
+                message: format!("{e:?}"),
+            })?;
+        Ok((full, t))
+    }
+
+    /// A publisher of `T` on `topic` (resolved and remapped) with `qos`.
+    pub fn publisher<T: RosMessage + Serialize>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Publisher<T>, LinkError> {
+        let (full, t) = self.topic::<T>(topic, &qos)?;
+        self.node
+            .create_publisher(&t, Some(qos))
+            .map_err(|e| LinkError::Topic {
+                topic: full,
+                message: format!("{e:?}"),
+            })
+    }
+
+    /// A subscription to `T` on `topic` (resolved and remapped) with `qos`.
+    pub fn subscription<T: RosMessage + DeserializeOwned + 'static>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Subscription<T>, LinkError> {
+        let (full, t) = self.topic::<T>(topic, &qos)?;
+        self.node
+            .create_subscription(&t, Some(qos))
+            .map_err(|e| LinkError::Topic {
+                topic: full,
+                message: format!("{e:?}"),
+            })
+    }
+}
