@@ -1,0 +1,144 @@
+//! Forward kinematics, CoM and translational Jacobians (world-aligned at the point,
+//! Pinocchio's LOCAL_WORLD_ALIGNED) over a reusable workspace.
+
+use crate::model::{JointKind, Model};
+use nalgebra::{DMatrix, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+/// The per-configuration workspace (Pinocchio's `Data`).
+#[derive(Debug, Clone)]
+pub struct Data {
+    /// World placement of each body frame.
+    pub placements: Vec<Isometry3<f64>>,
+    /// World axis and origin of each body's joint (zero axis for fixed joints).
+    pub joint_axes: Vec<Vector3<f64>>,
+    pub joint_origins: Vec<Vector3<f64>>,
+    pub com: Vector3<f64>,
+}
+
+impl Data {
+    pub fn new(model: &Model) -> Self {
+        let n = model.bodies.len();
+        Self {
+            placements: vec![Isometry3::identity(); n],
+            joint_axes: vec![Vector3::zeros(); n],
+            joint_origins: vec![Vector3::zeros(); n],
+            com: Vector3::zeros(),
+        }
+    }
+}
+
+impl Model {
+    /// Forward kinematics and CoM at configuration `q` (length `nq`).
+    pub fn forward(&self, q: &[f64], data: &mut Data) {
+        for (i, b) in self.bodies.iter().enumerate() {
+            let parent = b.parent.map(|p| data.placements[p]).unwrap_or_else(Isometry3::identity);
+            let joint_frame = parent * b.origin;
+            let motion = match b.joint {
+                JointKind::Fixed => Isometry3::identity(),
+                JointKind::Revolute { axis, q_index } => {
+                    Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_scaled_axis(axis * q[q_index]))
+                }
+                JointKind::Prismatic { axis, q_index } => {
+                    Isometry3::from_parts(Translation3::from(axis * q[q_index]), UnitQuaternion::identity())
+                }
+            };
+            data.placements[i] = joint_frame * motion;
+            data.joint_origins[i] = joint_frame.translation.vector;
+            data.joint_axes[i] = match b.joint {
+                JointKind::Fixed => Vector3::zeros(),
+                JointKind::Revolute { axis, .. } | JointKind::Prismatic { axis, .. } => joint_frame.rotation * axis,
+            };
+        }
+        let mut c = Vector3::zeros();
+        for (i, b) in self.bodies.iter().enumerate() {
+            c += b.mass * (data.placements[i] * Point3::from(b.com)).coords;
+        }
+        data.com = if self.total_mass > 0.0 { c / self.total_mass } else { c };
+    }
+
+    /// Adds `weight` times the translational Jacobian of the world point `p` on body
+    /// `body` to `jac` (3 x nq). Needs [`Model::forward`] first.
+    pub fn add_point_jacobian(&self, data: &Data, body: usize, p: &Vector3<f64>, weight: f64, jac: &mut DMatrix<f64>) {
+        let mut k = Some(body);
+        while let Some(i) = k {
+            let b = &self.bodies[i];
+            match b.joint {
+                JointKind::Fixed => {}
+                JointKind::Revolute { q_index, .. } => {
+                    let col = data.joint_axes[i].cross(&(p - data.joint_origins[i])) * weight;
+                    for r in 0..3 {
+                        jac[(r, q_index)] += col[r];
+                    }
+                }
+                JointKind::Prismatic { q_index, .. } => {
+                    for r in 0..3 {
+                        jac[(r, q_index)] += data.joint_axes[i][r] * weight;
+                    }
+                }
+            }
+            k = b.parent;
+        }
+    }
+
+    /// The CoM Jacobian (3 x nq) into `jac`.
+    pub fn com_jacobian(&self, data: &Data, jac: &mut DMatrix<f64>) {
+        jac.fill(0.0);
+        if self.total_mass <= 0.0 {
+            return;
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            if b.mass > 0.0 {
+                let c = (data.placements[i] * Point3::from(b.com)).coords;
+                self.add_point_jacobian(data, i, &c, b.mass / self.total_mass, jac);
+            }
+        }
+    }
+
+    /// The world position of frame `body` and its translational Jacobian into `jac`.
+    pub fn frame_jacobian(&self, data: &Data, body: usize, jac: &mut DMatrix<f64>) -> Vector3<f64> {
+        jac.fill(0.0);
+        let p = data.placements[body].translation.vector;
+        self.add_point_jacobian(data, body, &p, 1.0, jac);
+        p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PLANAR: &str = include_str!("../../../urdf/planar_biped.urdf");
+
+    #[test]
+    fn planar_com_and_jacobian_are_closed_form() {
+        let m = Model::from_str(PLANAR).unwrap();
+        assert_eq!(m.joint_names, vec!["ankle_pitch".to_string()]);
+        assert!((m.total_mass - 4.12).abs() < 1e-12);
+        let mut d = Data::new(&m);
+        let th: f64 = -0.1;
+        m.forward(&[th], &mut d);
+        // body CoM at (L sin th, 0, L cos th), foot CoM at the ankle
+        let want = Vector3::new(4.0 * 0.15 * th.sin(), 0.0, 4.0 * 0.15 * th.cos()) / 4.12;
+        assert!((d.com - want).norm() < 1e-12, "{} vs {want}", d.com);
+        let mut j = DMatrix::zeros(3, 1);
+        m.com_jacobian(&d, &mut j);
+        let want_j = Vector3::new(4.0 * 0.15 * th.cos(), 0.0, -4.0 * 0.15 * th.sin()) / 4.12;
+        assert!((j.column(0) - want_j).norm() < 1e-12);
+        let toe = m.body_index("toe_contact").unwrap();
+        let p = m.frame_jacobian(&d, toe, &mut j);
+        assert!((p - Vector3::new(0.06, 0.0, 0.0)).norm() < 1e-12);
+        assert!(j.norm() < 1e-15, "contact points do not move with the ankle");
+    }
+
+    #[test]
+    fn bad_urdfs_name_the_culprit() {
+        let bad_parent = PLANAR.replace("<parent link=\"foot\"/>\n    <child link=\"body\"/>", "<parent link=\"nope\"/>\n    <child link=\"body\"/>");
+        assert_eq!(
+            Model::from_str(&bad_parent).unwrap_err(),
+            crate::ModelError::UnknownParent { joint: "ankle_pitch".into(), link: "nope".into() }
+        );
+        let neg = PLANAR.replace("<mass value=\"4.0\"/>", "<mass value=\"-4.0\"/>");
+        assert!(matches!(Model::from_str(&neg), Err(crate::ModelError::Mass { link, .. }) if link == "body"));
+        assert!(matches!(Model::from_str("<robot name=\"x\"><link name=\"a\"/>"), Err(crate::ModelError::Read { .. })));
+    }
+}

@@ -1,0 +1,209 @@
+//! The kinematic tree of a URDF: links in topological order, each with its parent joint.
+
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use std::path::Path;
+
+/// What is wrong with a URDF, naming the link or joint.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    #[error("{path}: cannot read URDF: {message}")]
+    Read { path: String, message: String },
+    #[error("joint `{joint}`: parent link `{link}` does not exist")]
+    UnknownParent { joint: String, link: String },
+    #[error("joint `{joint}`: child link `{link}` does not exist")]
+    UnknownChild { joint: String, link: String },
+    #[error("link `{0}` is the child of more than one joint")]
+    TwoParents(String),
+    #[error("the URDF has {0} root links ({1}); expected exactly one")]
+    Roots(usize, String),
+    #[error("link `{0}` is part of a cycle")]
+    Cycle(String),
+    #[error("link `{link}`: mass {mass} kg must be positive (or zero with zero inertia for a frame)")]
+    Mass { link: String, mass: f64 },
+    #[error("link `{link}`: inertia is not positive definite or violates the triangle inequality")]
+    Inertia { link: String },
+    #[error("joint `{joint}`: type {kind} is not supported by this model (revolute, continuous, prismatic, fixed)")]
+    JointType { joint: String, kind: String },
+    #[error("joint `{joint}`: axis {axis:?} has zero length")]
+    Axis { joint: String, axis: [f64; 3] },
+    #[error("unknown link or frame `{0}`")]
+    UnknownFrame(String),
+    #[error("unknown joint `{0}`")]
+    UnknownJoint(String),
+}
+
+/// How a link moves relative to its parent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointKind {
+    Fixed,
+    Revolute { axis: Vector3<f64>, q_index: usize },
+    Prismatic { axis: Vector3<f64>, q_index: usize },
+}
+
+/// One link with the joint that attaches it.
+#[derive(Debug, Clone)]
+pub struct Body {
+    pub name: String,
+    /// Index of the parent body (None for the root).
+    pub parent: Option<usize>,
+    pub joint_name: String,
+    /// Placement of the joint frame in the parent link frame.
+    pub origin: Isometry3<f64>,
+    pub joint: JointKind,
+    pub mass: f64,
+    /// CoM in the link frame.
+    pub com: Vector3<f64>,
+}
+
+/// A model built from a URDF.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub name: String,
+    /// Links, parents before children.
+    pub bodies: Vec<Body>,
+    /// Names of the movable joints, in configuration order.
+    pub joint_names: Vec<String>,
+    pub total_mass: f64,
+}
+
+fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    let rot = UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]);
+    Isometry3::from_parts(Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]), rot)
+}
+
+fn check_inertia(link: &urdf_rs::Link) -> Result<(), ModelError> {
+    let i = &link.inertial.inertia;
+    let m = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    let mass = link.inertial.mass.value;
+    if mass == 0.0 && m.iter().all(|x| *x == 0.0) {
+        return Ok(());
+    }
+    if !(mass > 0.0) || !mass.is_finite() {
+        return Err(ModelError::Mass { link: link.name.clone(), mass });
+    }
+    let ev = m.symmetric_eigen().eigenvalues;
+    let (a, b, c) = (ev[0], ev[1], ev[2]);
+    let tol = 1e-12 * (a.abs() + b.abs() + c.abs());
+    if a <= 0.0 || b <= 0.0 || c <= 0.0 || a + b < c - tol || a + c < b - tol || b + c < a - tol {
+        return Err(ModelError::Inertia { link: link.name.clone() });
+    }
+    Ok(())
+}
+
+impl Model {
+    /// Reads and builds a model from a URDF file.
+    pub fn from_file(path: &Path) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ModelError::Read { path: path.display().to_string(), message: e.to_string() })?;
+        Self::from_str(&text).map_err(|e| match e {
+            ModelError::Read { message, .. } => ModelError::Read { path: path.display().to_string(), message },
+            other => other,
+        })
+    }
+
+    /// Builds a model from URDF text.
+    #[allow(clippy::should_implement_trait)]
+    pub fn from_str(text: &str) -> Result<Self, ModelError> {
+        let robot = urdf_rs::read_from_string(text)
+            .map_err(|e| ModelError::Read { path: "<string>".into(), message: e.to_string() })?;
+        Self::from_urdf(&robot)
+    }
+
+    pub fn from_urdf(robot: &urdf_rs::Robot) -> Result<Self, ModelError> {
+        let link_index = |name: &str| robot.links.iter().position(|l| l.name == name);
+        let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+        for (ji, j) in robot.joints.iter().enumerate() {
+            link_index(&j.parent.link).ok_or_else(|| ModelError::UnknownParent { joint: j.name.clone(), link: j.parent.link.clone() })?;
+            let c = link_index(&j.child.link).ok_or_else(|| ModelError::UnknownChild { joint: j.name.clone(), link: j.child.link.clone() })?;
+            if parent_joint[c].is_some() {
+                return Err(ModelError::TwoParents(j.child.link.clone()));
+            }
+            parent_joint[c] = Some(ji);
+        }
+        let roots: Vec<&str> = robot.links.iter().zip(&parent_joint).filter(|(_, p)| p.is_none()).map(|(l, _)| l.name.as_str()).collect();
+        if roots.len() != 1 {
+            // A cycle leaves no root at all.
+            if roots.is_empty() {
+                return Err(ModelError::Cycle(robot.links.first().map(|l| l.name.clone()).unwrap_or_default()));
+            }
+            return Err(ModelError::Roots(roots.len(), roots.join(", ")));
+        }
+        for l in &robot.links {
+            check_inertia(l)?;
+        }
+        // Topological order by breadth-first expansion from the root.
+        let root = link_index(roots[0]).unwrap_or(0);
+        let mut order = vec![root];
+        let mut i = 0;
+        while i < order.len() {
+            let here = &robot.links[order[i]].name;
+            for j in robot.joints.iter().filter(|j| &j.parent.link == here) {
+                let c = link_index(&j.child.link).unwrap_or(0);
+                if order.contains(&c) {
+                    return Err(ModelError::Cycle(j.child.link.clone()));
+                }
+                order.push(c);
+            }
+            i += 1;
+        }
+        if order.len() != robot.links.len() {
+            let missing = (0..robot.links.len()).find(|k| !order.contains(k)).unwrap_or(0);
+            return Err(ModelError::Cycle(robot.links[missing].name.clone()));
+        }
+        let mut bodies: Vec<Body> = Vec::with_capacity(order.len());
+        let mut joint_names = Vec::new();
+        for &li in &order {
+            let link = &robot.links[li];
+            let (parent, joint_name, origin, joint) = match parent_joint[li] {
+                None => (None, String::new(), Isometry3::identity(), JointKind::Fixed),
+                Some(ji) => {
+                    let j = &robot.joints[ji];
+                    let parent = bodies.iter().position(|b| b.name == j.parent.link);
+                    let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+                    let unit = || {
+                        let n = axis.norm();
+                        if n > 0.0 { Ok(axis / n) } else { Err(ModelError::Axis { joint: j.name.clone(), axis: j.axis.xyz.0 }) }
+                    };
+                    let kind = match j.joint_type {
+                        urdf_rs::JointType::Fixed => JointKind::Fixed,
+                        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                            joint_names.push(j.name.clone());
+                            JointKind::Revolute { axis: unit()?, q_index: joint_names.len() - 1 }
+                        }
+                        urdf_rs::JointType::Prismatic => {
+                            joint_names.push(j.name.clone());
+                            JointKind::Prismatic { axis: unit()?, q_index: joint_names.len() - 1 }
+                        }
+                        ref other => return Err(ModelError::JointType { joint: j.name.clone(), kind: format!("{other:?}").to_lowercase() }),
+                    };
+                    (parent, j.name.clone(), pose(&j.origin), kind)
+                }
+            };
+            let com = link.inertial.origin.xyz;
+            bodies.push(Body {
+                name: link.name.clone(),
+                parent,
+                joint_name,
+                origin,
+                joint,
+                mass: link.inertial.mass.value,
+                com: Vector3::new(com[0], com[1], com[2]),
+            });
+        }
+        let total_mass = bodies.iter().map(|b| b.mass).sum();
+        Ok(Self { name: robot.name.clone(), bodies, joint_names, total_mass })
+    }
+
+    /// Number of configuration variables.
+    pub fn nq(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    pub fn body_index(&self, name: &str) -> Result<usize, ModelError> {
+        self.bodies.iter().position(|b| b.name == name).ok_or_else(|| ModelError::UnknownFrame(name.to_string()))
+    }
+
+    pub fn joint_index(&self, name: &str) -> Result<usize, ModelError> {
+        self.joint_names.iter().position(|n| n == name).ok_or_else(|| ModelError::UnknownJoint(name.to_string()))
+    }
+}
