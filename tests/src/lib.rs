@@ -1,1 +1,233 @@
+//! Spawns node graphs headlessly for the integration tests: each graph is real processes of
+//! the release binaries on its own ROS domain id, so tests can run in parallel.
 
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicU16, Ordering};
+use std::time::{Duration, Instant};
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A release binary of the workspace; the test command builds them first (README).
+pub fn bin(name: &str) -> PathBuf {
+    let p = root().join("target/release").join(name);
+    assert!(
+        p.exists(),
+        "{} is missing: run `cargo build --release --bins` before the tests",
+        p.display()
+    );
+    p
+}
+
+/// A domain id no other graph of this test process uses (101..=220).
+pub fn domain_id() -> u16 {
+    static NEXT: AtomicU16 = AtomicU16::new(0);
+    let base = (std::process::id() % 12) as u16 * 10;
+    101 + (base + NEXT.fetch_add(1, Ordering::Relaxed)) % 120
+}
+
+/// One row of sim_robot's trajectory CSV.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub t: f64,
+    pub theta: f64,
+    pub theta_dot: f64,
+    pub foot_angle: f64,
+    pub tau: f64,
+    pub heel: f64,
+    pub toe: f64,
+    pub cop: f64,
+    pub slope: f64,
+    pub contact: String,
+    pub fell: bool,
+    pub latency_us: f64,
+    /// The row exactly as written, for bit-for-bit comparisons.
+    pub raw: String,
+}
+
+pub fn read_csv(path: &Path) -> Vec<Row> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let n = |i: usize| f[i].parse::<f64>().unwrap_or(f64::NAN);
+            Row {
+                t: n(0),
+                theta: n(1),
+                theta_dot: n(2),
+                foot_angle: n(3),
+                tau: n(4),
+                heel: n(5),
+                toe: n(6),
+                cop: n(7),
+                slope: n(8),
+                contact: f[11].to_string(),
+                fell: f[12] == "true",
+                latency_us: n(13),
+                raw: l.to_string(),
+            }
+        })
+        .collect()
+}
+
+/// A running graph: the three reactive nodes; the simulator is run by [`Graph::run_sim`].
+pub struct Graph {
+    pub domain: u16,
+    pub dir: tempfile::TempDir,
+    pub config: PathBuf,
+    pub args: Vec<String>,
+    children: Vec<(String, Child)>,
+}
+
+impl Graph {
+    /// Starts cop_estimator, state_estimator and balance_controller with `config` and the
+    /// `-p node:name:=value` overrides in `params`.
+    pub fn start(config: &str, params: &[&str]) -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let mut args = vec![
+            "--ros-args".to_string(),
+            "--params-file".to_string(),
+            root().join(config).display().to_string(),
+        ];
+        for p in params {
+            args.push("-p".into());
+            args.push(p.to_string());
+        }
+        let mut g = Self {
+            domain: domain_id(),
+            dir,
+            config: root().join(config),
+            args,
+            children: Vec::new(),
+        };
+        for n in ["cop_estimator", "state_estimator", "balance_controller"] {
+            g.spawn(n);
+        }
+        g
+    }
+
+    /// Starts (or restarts) node `name`, logging to `<dir>/<name>.log`.
+    pub fn spawn(&mut self, name: &str) {
+        let log = std::fs::File::create(self.dir.path().join(format!("{name}.log"))).unwrap();
+        let child = Command::new(bin(name))
+            .args(&self.args)
+            .current_dir(root())
+            .env("ROS_DOMAIN_ID", self.domain.to_string())
+            .stdout(Stdio::null())
+            .stderr(log)
+            .spawn()
+            .unwrap();
+        self.children.push((name.to_string(), child));
+    }
+
+    /// Sends `signal` to node `name`.
+    pub fn signal(&mut self, name: &str, signal: &str) {
+        for (n, c) in &mut self.children {
+            if n == name {
+                let _ = Command::new("kill")
+                    .args([&format!("-{signal}"), &c.id().to_string()])
+                    .status();
+                let _ = c.wait();
+            }
+        }
+        self.children.retain(|(n, _)| n != name);
+    }
+
+    /// Starts sim_robot (not waited for).
+    pub fn spawn_sim(&self) -> (Child, PathBuf) {
+        let csv = self.dir.path().join("trajectory.csv");
+        let log = std::fs::File::create(self.dir.path().join("sim_robot.log")).unwrap();
+        let child = Command::new(bin("sim_robot"))
+            .args(&self.args)
+            .args(["-p", &format!("sim_robot:output_csv:={}", csv.display())])
+            .current_dir(root())
+            .env("ROS_DOMAIN_ID", self.domain.to_string())
+            .stdout(Stdio::null())
+            .stderr(log)
+            .spawn()
+            .unwrap();
+        (child, csv)
+    }
+
+    /// Runs sim_robot to the end; returns its exit code and trajectory.
+    pub fn run_sim(&self, timeout: Duration) -> (i32, Vec<Row>) {
+        let (mut child, csv) = self.spawn_sim();
+        let start = Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if start.elapsed() > timeout {
+                let _ = child.kill();
+                panic!(
+                    "sim_robot did not finish within {timeout:?}; logs:\n{}",
+                    self.logs()
+                );
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let code = status.code().unwrap_or(-1);
+        assert!(
+            csv.exists(),
+            "no trajectory (exit {code}); logs:\n{}",
+            self.logs()
+        );
+        (code, read_csv(&csv))
+    }
+
+    /// All logs, for failure messages.
+    pub fn logs(&self) -> String {
+        let mut s = String::new();
+        for n in [
+            "sim_robot",
+            "cop_estimator",
+            "state_estimator",
+            "balance_controller",
+        ] {
+            let text = std::fs::read_to_string(self.dir.path().join(format!("{n}.log")))
+                .unwrap_or_default();
+            let tail: Vec<&str> = text.lines().rev().take(12).collect();
+            s.push_str(&format!(
+                "--- {n}\n{}\n",
+                tail.into_iter().rev().collect::<Vec<_>>().join("\n")
+            ));
+        }
+        s
+    }
+
+    pub fn log(&self, name: &str) -> String {
+        std::fs::read_to_string(self.dir.path().join(format!("{name}.log"))).unwrap_or_default()
+    }
+}
+
+impl Drop for Graph {
+    fn drop(&mut self) {
+        for (_, c) in &mut self.children {
+            let _ = Command::new("kill")
+                .args(["-INT", &c.id().to_string()])
+                .status();
+        }
+        for (_, c) in &mut self.children {
+            let start = Instant::now();
+            while start.elapsed() < Duration::from_secs(5) {
+                if let Ok(Some(_)) = c.try_wait() {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+/// Runs a whole lockstep graph with Table 1 and `params`; returns exit code and trajectory.
+pub fn lockstep(params: &[&str]) -> (i32, Vec<Row>, Graph) {
+    let g = Graph::start("config/ito2017_table1.yaml", params);
+    let (code, rows) = g.run_sim(Duration::from_secs(240));
+    (code, rows, g)
+}

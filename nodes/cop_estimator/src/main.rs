@@ -1,1 +1,221 @@
-fn main() {}
+//! `cop_estimator`: subscribes to `load_cells`, publishes `cop` (balance_msgs/CenterOfPressure)
+//! with the same stamp. Invalid input (NaN/Inf, out-of-range, missing or unknown cells, no
+//! contact) gives `valid: false` and a reason, never a number; when `load_cells` stops, an
+//! invalid CoP saying so is published every `stale_timeout`.
+
+use balance_core::cop::{CellConfig, CopEstimator};
+use balance_msgs::{CenterOfPressure, Header, LoadCellArray, Point, Time};
+use clap::Parser;
+use dds_link::{qos, usage, Poller, RosNode};
+use node_runtime::{CommonArgs, NodeConfig, Range, Shutdown};
+use std::time::{Duration, Instant};
+
+node_runtime::parameters! {
+    /// Parameters of the CoP estimator.
+    pub struct CopParams {
+        /// Load cell names, as in the load_cells message.
+        cells__names: Vec<String> = vec!["heel".to_string(), "toe".to_string()], Range::Any, fixed;
+        /// The foot each cell belongs to (same length as cells.names).
+        cells__feet: Vec<String> = vec!["foot".to_string(), "foot".to_string()], Range::Any, fixed;
+        /// Cell x positions in the CoP frame [m], positive toward the toe.
+        cells__x: Vec<f64> = vec![-0.06, 0.06], Range::float(-10.0, 10.0), fixed;
+        /// Cell y positions [m], positive to the left.
+        cells__y: Vec<f64> = vec![0.0, 0.0], Range::float(-10.0, 10.0), fixed;
+        /// Tare offsets [N] (empty: all 0); force = gain * (raw - offset).
+        cells__offsets: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
+        /// Gains (empty: all 1).
+        cells__gains: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
+        /// A foot is in contact above this normal force [N].
+        contact_threshold: f64 = 1.0, Range::float(0.0, 1e5), dynamic;
+        /// Plausible force range per cell [N]; readings outside are rejected.
+        min_force: f64 = -50.0, Range::float(-1e6, 0.0), dynamic;
+        /// Upper end of the plausible range [N].
+        max_force: f64 = 2000.0, Range::float(0.0, 1e6), dynamic;
+        /// Publish an invalid CoP when no load_cells arrived for this long [s] (wall time).
+        stale_timeout: f64 = 0.05, Range::float(0.001, 60.0), dynamic;
+        /// frame_id of the CoP.
+        frame_id: String = "foot".to_string(), Range::Any, fixed;
+    }
+}
+
+/// Load-cell CoP estimator.
+#[derive(Parser, Debug)]
+#[command(name = "cop_estimator", version, about)]
+struct Cli {
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+fn estimator(p: &CopParams) -> anyhow::Result<CopEstimator> {
+    let n = p.cells__names.len();
+    for (name, len) in [
+        ("cells.feet", p.cells__feet.len()),
+        ("cells.x", p.cells__x.len()),
+        ("cells.y", p.cells__y.len()),
+    ] {
+        if len != n {
+            return Err(usage(format!(
+                "{name} has {len} entries but cells.names has {n}: expected one per cell"
+            )));
+        }
+    }
+    for (name, v) in [
+        ("cells.offsets", &p.cells__offsets),
+        ("cells.gains", &p.cells__gains),
+    ] {
+        if !v.is_empty() && v.len() != n {
+            return Err(usage(format!(
+                "{name} has {} entries but cells.names has {n}: expected none or one per cell",
+                v.len()
+            )));
+        }
+    }
+    if n == 0 {
+        return Err(usage(
+            "cells.names is empty: expected at least one load cell",
+        ));
+    }
+    let cells = (0..n)
+        .map(|i| CellConfig {
+            name: p.cells__names[i].clone(),
+            foot: p.cells__feet[i].clone(),
+            x: p.cells__x[i],
+            y: p.cells__y[i],
+            offset: p.cells__offsets.get(i).copied().unwrap_or(0.0),
+            gain: p.cells__gains.get(i).copied().unwrap_or(1.0),
+        })
+        .collect();
+    Ok(CopEstimator::new(
+        cells,
+        p.contact_threshold,
+        p.min_force,
+        p.max_force,
+    ))
+}
+
+fn invalid(header: Header, reason: String, feet: &[String]) -> CenterOfPressure {
+    CenterOfPressure {
+        header,
+        valid: false,
+        reason,
+        cop: Point {
+            x: f64::NAN,
+            y: f64::NAN,
+            z: 0.0,
+        },
+        normal_force: f64::NAN,
+        foot_names: feet.to_vec(),
+        foot_cop: vec![
+            Point {
+                x: f64::NAN,
+                y: f64::NAN,
+                z: 0.0
+            };
+            feet.len()
+        ],
+        foot_normal_force: vec![f64::NAN; feet.len()],
+        foot_contact: vec![false; feet.len()],
+    }
+}
+
+fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
+    let p = cfg.params.clone();
+    let est = estimator(&p)?;
+    let mut sub = node.subscription::<LoadCellArray>("load_cells", qos::default_qos())?;
+    let publ = node.publisher::<CenterOfPressure>("cop", qos::default_qos())?;
+    let mut poller = Poller::new()?;
+    poller.register(&mut sub, 0)?;
+    let mut scratch = Vec::new();
+    let mut last_rx: Option<Instant> = None;
+    let mut last_stale = Instant::now();
+    let mut last_stamp = Time::default();
+    let mut errors = 0u64;
+    let stale = Duration::from_secs_f64(p.stale_timeout);
+    log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
+    while !shutdown.requested() {
+        poller.wait(Duration::from_millis(2))?;
+        loop {
+            let msg = match sub.take() {
+                Ok(Some((m, _))) => m,
+                Ok(None) => break,
+                Err(e) => {
+                    log::warn!("cannot decode a load_cells message: {e:?}");
+                    break;
+                }
+            };
+            last_rx = Some(Instant::now());
+            last_stamp = msg.header.stamp.clone();
+            let header = Header {
+                stamp: msg.header.stamp.clone(),
+                frame_id: p.frame_id.clone(),
+            };
+            let readings: Vec<(&str, f64)> = msg
+                .cells
+                .iter()
+                .map(|c| (c.name.as_str(), c.force))
+                .collect();
+            let out = match est.estimate(&readings, &mut scratch) {
+                Ok(c) => CenterOfPressure {
+                    header,
+                    valid: true,
+                    reason: String::new(),
+                    cop: Point {
+                        x: c.x,
+                        y: c.y,
+                        z: 0.0,
+                    },
+                    normal_force: c.normal_force,
+                    foot_names: c.feet.iter().map(|f| f.name.clone()).collect(),
+                    foot_cop: c
+                        .feet
+                        .iter()
+                        .map(|f| Point {
+                            x: f.x,
+                            y: f.y,
+                            z: 0.0,
+                        })
+                        .collect(),
+                    foot_normal_force: c.feet.iter().map(|f| f.normal_force).collect(),
+                    foot_contact: c.feet.iter().map(|f| f.contact).collect(),
+                },
+                Err(e) => {
+                    errors += 1;
+                    if errors.is_power_of_two() {
+                        log::warn!("invalid CoP ({errors} so far): {e}");
+                    }
+                    invalid(header, e.to_string(), &est.feet)
+                }
+            };
+            publ.publish(out)
+                .map_err(|e| anyhow::anyhow!("publishing cop: {e:?}"))?;
+        }
+        if let Some(t) = last_rx {
+            if t.elapsed() > stale && last_stale.elapsed() > stale {
+                last_stale = Instant::now();
+                let reason = format!(
+                    "no load_cells for {:.3} s (stale_timeout {} s)",
+                    t.elapsed().as_secs_f64(),
+                    p.stale_timeout
+                );
+                log::warn!("{reason}");
+                let header = Header {
+                    stamp: last_stamp.clone(),
+                    frame_id: p.frame_id.clone(),
+                };
+                publ.publish(invalid(header, reason, &est.feet))
+                    .map_err(|e| anyhow::anyhow!("publishing cop: {e:?}"))?;
+            }
+        }
+    }
+    drop((sub, publ));
+    drop(node);
+    Ok(0)
+}
+
+fn main() -> std::process::ExitCode {
+    dds_link::run_node::<Cli, CopParams>(
+        "cop_estimator",
+        |c| &c.common,
+        |_c, cfg, node, sd| run(cfg, node, sd),
+    )
+}

@@ -4,10 +4,14 @@
 //! uses `builtin_interfaces/Time`, which does not match a standard publisher).
 
 pub mod clock_follower;
+pub mod node_main;
+pub mod poller;
 pub mod qos;
 pub mod ros_node;
 
 pub use clock_follower::ClockFollower;
+pub use node_main::{run_node, usage};
+pub use poller::Poller;
 pub use ros_node::{LinkError, Publisher, RosNode, Subscription};
 
 /// Re-exports for binaries that poll subscriptions.

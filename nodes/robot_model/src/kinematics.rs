@@ -31,34 +31,52 @@ impl Model {
     /// Forward kinematics and CoM at configuration `q` (length `nq`).
     pub fn forward(&self, q: &[f64], data: &mut Data) {
         for (i, b) in self.bodies.iter().enumerate() {
-            let parent = b.parent.map(|p| data.placements[p]).unwrap_or_else(Isometry3::identity);
+            let parent = b
+                .parent
+                .map(|p| data.placements[p])
+                .unwrap_or_else(Isometry3::identity);
             let joint_frame = parent * b.origin;
             let motion = match b.joint {
                 JointKind::Fixed => Isometry3::identity(),
-                JointKind::Revolute { axis, q_index } => {
-                    Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_scaled_axis(axis * q[q_index]))
-                }
-                JointKind::Prismatic { axis, q_index } => {
-                    Isometry3::from_parts(Translation3::from(axis * q[q_index]), UnitQuaternion::identity())
-                }
+                JointKind::Revolute { axis, q_index } => Isometry3::from_parts(
+                    Translation3::identity(),
+                    UnitQuaternion::from_scaled_axis(axis * q[q_index]),
+                ),
+                JointKind::Prismatic { axis, q_index } => Isometry3::from_parts(
+                    Translation3::from(axis * q[q_index]),
+                    UnitQuaternion::identity(),
+                ),
             };
             data.placements[i] = joint_frame * motion;
             data.joint_origins[i] = joint_frame.translation.vector;
             data.joint_axes[i] = match b.joint {
                 JointKind::Fixed => Vector3::zeros(),
-                JointKind::Revolute { axis, .. } | JointKind::Prismatic { axis, .. } => joint_frame.rotation * axis,
+                JointKind::Revolute { axis, .. } | JointKind::Prismatic { axis, .. } => {
+                    joint_frame.rotation * axis
+                }
             };
         }
         let mut c = Vector3::zeros();
         for (i, b) in self.bodies.iter().enumerate() {
             c += b.mass * (data.placements[i] * Point3::from(b.com)).coords;
         }
-        data.com = if self.total_mass > 0.0 { c / self.total_mass } else { c };
+        data.com = if self.total_mass > 0.0 {
+            c / self.total_mass
+        } else {
+            c
+        };
     }
 
     /// Adds `weight` times the translational Jacobian of the world point `p` on body
     /// `body` to `jac` (3 x nq). Needs [`Model::forward`] first.
-    pub fn add_point_jacobian(&self, data: &Data, body: usize, p: &Vector3<f64>, weight: f64, jac: &mut DMatrix<f64>) {
+    pub fn add_point_jacobian(
+        &self,
+        data: &Data,
+        body: usize,
+        p: &Vector3<f64>,
+        weight: f64,
+        jac: &mut DMatrix<f64>,
+    ) {
         let mut k = Some(body);
         while let Some(i) = k {
             let b = &self.bodies[i];
@@ -127,18 +145,32 @@ mod tests {
         let toe = m.body_index("toe_contact").unwrap();
         let p = m.frame_jacobian(&d, toe, &mut j);
         assert!((p - Vector3::new(0.06, 0.0, 0.0)).norm() < 1e-12);
-        assert!(j.norm() < 1e-15, "contact points do not move with the ankle");
+        assert!(
+            j.norm() < 1e-15,
+            "contact points do not move with the ankle"
+        );
     }
 
     #[test]
     fn bad_urdfs_name_the_culprit() {
-        let bad_parent = PLANAR.replace("<parent link=\"foot\"/>\n    <child link=\"body\"/>", "<parent link=\"nope\"/>\n    <child link=\"body\"/>");
+        let bad_parent = PLANAR.replace(
+            "<parent link=\"foot\"/>\n    <child link=\"body\"/>",
+            "<parent link=\"nope\"/>\n    <child link=\"body\"/>",
+        );
         assert_eq!(
             Model::from_str(&bad_parent).unwrap_err(),
-            crate::ModelError::UnknownParent { joint: "ankle_pitch".into(), link: "nope".into() }
+            crate::ModelError::UnknownParent {
+                joint: "ankle_pitch".into(),
+                link: "nope".into()
+            }
         );
         let neg = PLANAR.replace("<mass value=\"4.0\"/>", "<mass value=\"-4.0\"/>");
-        assert!(matches!(Model::from_str(&neg), Err(crate::ModelError::Mass { link, .. }) if link == "body"));
-        assert!(matches!(Model::from_str("<robot name=\"x\"><link name=\"a\"/>"), Err(crate::ModelError::Read { .. })));
+        assert!(
+            matches!(Model::from_str(&neg), Err(crate::ModelError::Mass { link, .. }) if link == "body")
+        );
+        assert!(matches!(
+            Model::from_str("<robot name=\"x\"><link name=\"a\"/>"),
+            Err(crate::ModelError::Read { .. })
+        ));
     }
 }

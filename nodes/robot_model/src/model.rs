@@ -18,7 +18,9 @@ pub enum ModelError {
     Roots(usize, String),
     #[error("link `{0}` is part of a cycle")]
     Cycle(String),
-    #[error("link `{link}`: mass {mass} kg must be positive (or zero with zero inertia for a frame)")]
+    #[error(
+        "link `{link}`: mass {mass} kg must be positive (or zero with zero inertia for a frame)"
+    )]
     Mass { link: String, mass: f64 },
     #[error("link `{link}`: inertia is not positive definite or violates the triangle inequality")]
     Inertia { link: String },
@@ -73,19 +75,26 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
 
 fn check_inertia(link: &urdf_rs::Link) -> Result<(), ModelError> {
     let i = &link.inertial.inertia;
-    let m = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    let m = Matrix3::new(
+        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+    );
     let mass = link.inertial.mass.value;
     if mass == 0.0 && m.iter().all(|x| *x == 0.0) {
         return Ok(());
     }
     if !(mass > 0.0) || !mass.is_finite() {
-        return Err(ModelError::Mass { link: link.name.clone(), mass });
+        return Err(ModelError::Mass {
+            link: link.name.clone(),
+            mass,
+        });
     }
     let ev = m.symmetric_eigen().eigenvalues;
     let (a, b, c) = (ev[0], ev[1], ev[2]);
     let tol = 1e-12 * (a.abs() + b.abs() + c.abs());
     if a <= 0.0 || b <= 0.0 || c <= 0.0 || a + b < c - tol || a + c < b - tol || b + c < a - tol {
-        return Err(ModelError::Inertia { link: link.name.clone() });
+        return Err(ModelError::Inertia {
+            link: link.name.clone(),
+        });
     }
     Ok(())
 }
@@ -93,10 +102,15 @@ fn check_inertia(link: &urdf_rs::Link) -> Result<(), ModelError> {
 impl Model {
     /// Reads and builds a model from a URDF file.
     pub fn from_file(path: &Path) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ModelError::Read { path: path.display().to_string(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Read {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         Self::from_str(&text).map_err(|e| match e {
-            ModelError::Read { message, .. } => ModelError::Read { path: path.display().to_string(), message },
+            ModelError::Read { message, .. } => ModelError::Read {
+                path: path.display().to_string(),
+                message,
+            },
             other => other,
         })
     }
@@ -104,8 +118,10 @@ impl Model {
     /// Builds a model from URDF text.
     #[allow(clippy::should_implement_trait)]
     pub fn from_str(text: &str) -> Result<Self, ModelError> {
-        let robot = urdf_rs::read_from_string(text)
-            .map_err(|e| ModelError::Read { path: "<string>".into(), message: e.to_string() })?;
+        let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Read {
+            path: "<string>".into(),
+            message: e.to_string(),
+        })?;
         Self::from_urdf(&robot)
     }
 
@@ -113,18 +129,36 @@ impl Model {
         let link_index = |name: &str| robot.links.iter().position(|l| l.name == name);
         let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
         for (ji, j) in robot.joints.iter().enumerate() {
-            link_index(&j.parent.link).ok_or_else(|| ModelError::UnknownParent { joint: j.name.clone(), link: j.parent.link.clone() })?;
-            let c = link_index(&j.child.link).ok_or_else(|| ModelError::UnknownChild { joint: j.name.clone(), link: j.child.link.clone() })?;
+            link_index(&j.parent.link).ok_or_else(|| ModelError::UnknownParent {
+                joint: j.name.clone(),
+                link: j.parent.link.clone(),
+            })?;
+            let c = link_index(&j.child.link).ok_or_else(|| ModelError::UnknownChild {
+                joint: j.name.clone(),
+                link: j.child.link.clone(),
+            })?;
             if parent_joint[c].is_some() {
                 return Err(ModelError::TwoParents(j.child.link.clone()));
             }
             parent_joint[c] = Some(ji);
         }
-        let roots: Vec<&str> = robot.links.iter().zip(&parent_joint).filter(|(_, p)| p.is_none()).map(|(l, _)| l.name.as_str()).collect();
+        let roots: Vec<&str> = robot
+            .links
+            .iter()
+            .zip(&parent_joint)
+            .filter(|(_, p)| p.is_none())
+            .map(|(l, _)| l.name.as_str())
+            .collect();
         if roots.len() != 1 {
             // A cycle leaves no root at all.
             if roots.is_empty() {
-                return Err(ModelError::Cycle(robot.links.first().map(|l| l.name.clone()).unwrap_or_default()));
+                return Err(ModelError::Cycle(
+                    robot
+                        .links
+                        .first()
+                        .map(|l| l.name.clone())
+                        .unwrap_or_default(),
+                ));
             }
             return Err(ModelError::Roots(roots.len(), roots.join(", ")));
         }
@@ -147,7 +181,9 @@ impl Model {
             i += 1;
         }
         if order.len() != robot.links.len() {
-            let missing = (0..robot.links.len()).find(|k| !order.contains(k)).unwrap_or(0);
+            let missing = (0..robot.links.len())
+                .find(|k| !order.contains(k))
+                .unwrap_or(0);
             return Err(ModelError::Cycle(robot.links[missing].name.clone()));
         }
         let mut bodies: Vec<Body> = Vec::with_capacity(order.len());
@@ -162,19 +198,37 @@ impl Model {
                     let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
                     let unit = || {
                         let n = axis.norm();
-                        if n > 0.0 { Ok(axis / n) } else { Err(ModelError::Axis { joint: j.name.clone(), axis: j.axis.xyz.0 }) }
+                        if n > 0.0 {
+                            Ok(axis / n)
+                        } else {
+                            Err(ModelError::Axis {
+                                joint: j.name.clone(),
+                                axis: j.axis.xyz.0,
+                            })
+                        }
                     };
                     let kind = match j.joint_type {
                         urdf_rs::JointType::Fixed => JointKind::Fixed,
                         urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
                             joint_names.push(j.name.clone());
-                            JointKind::Revolute { axis: unit()?, q_index: joint_names.len() - 1 }
+                            JointKind::Revolute {
+                                axis: unit()?,
+                                q_index: joint_names.len() - 1,
+                            }
                         }
                         urdf_rs::JointType::Prismatic => {
                             joint_names.push(j.name.clone());
-                            JointKind::Prismatic { axis: unit()?, q_index: joint_names.len() - 1 }
+                            JointKind::Prismatic {
+                                axis: unit()?,
+                                q_index: joint_names.len() - 1,
+                            }
                         }
-                        ref other => return Err(ModelError::JointType { joint: j.name.clone(), kind: format!("{other:?}").to_lowercase() }),
+                        ref other => {
+                            return Err(ModelError::JointType {
+                                joint: j.name.clone(),
+                                kind: format!("{other:?}").to_lowercase(),
+                            })
+                        }
                     };
                     (parent, j.name.clone(), pose(&j.origin), kind)
                 }
@@ -191,7 +245,12 @@ impl Model {
             });
         }
         let total_mass = bodies.iter().map(|b| b.mass).sum();
-        Ok(Self { name: robot.name.clone(), bodies, joint_names, total_mass })
+        Ok(Self {
+            name: robot.name.clone(),
+            bodies,
+            joint_names,
+            total_mass,
+        })
     }
 
     /// Number of configuration variables.
@@ -200,10 +259,16 @@ impl Model {
     }
 
     pub fn body_index(&self, name: &str) -> Result<usize, ModelError> {
-        self.bodies.iter().position(|b| b.name == name).ok_or_else(|| ModelError::UnknownFrame(name.to_string()))
+        self.bodies
+            .iter()
+            .position(|b| b.name == name)
+            .ok_or_else(|| ModelError::UnknownFrame(name.to_string()))
     }
 
     pub fn joint_index(&self, name: &str) -> Result<usize, ModelError> {
-        self.joint_names.iter().position(|n| n == name).ok_or_else(|| ModelError::UnknownJoint(name.to_string()))
+        self.joint_names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| ModelError::UnknownJoint(name.to_string()))
     }
 }

@@ -1,1 +1,29 @@
-fn main() {}
+//! `sim_robot`: the planar model of Ito 2017 as a ROS 2 node. Publishes `/clock`,
+//! `joint_states`, `load_cells` and `sim/ground_truth` for each step and applies the
+//! effort on `joint_commands`. Lockstep: step k+1 only after the command stamped t_k
+//! arrives (bit-reproducible); realtime: steps on the wall clock, holding the last command.
+//! Exit status: 0 run completed, 3 the robot fell, 2 bad parameters, 1 a peer went silent.
+
+mod params;
+mod run;
+mod sensors;
+
+use clap::Parser;
+use node_runtime::CommonArgs;
+use params::SimParams;
+
+/// Simulated robot (planar model of Ito et al. 2017).
+#[derive(Parser, Debug)]
+#[command(name = "sim_robot", version, about)]
+struct Cli {
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+fn main() -> std::process::ExitCode {
+    dds_link::run_node::<Cli, SimParams>(
+        "sim_robot",
+        |c| &c.common,
+        |_cli, cfg, node, shutdown| run::run(cfg, node, shutdown),
+    )
+}

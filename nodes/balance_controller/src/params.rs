@@ -1,0 +1,108 @@
+//! Parameters of `balance_controller` (the contract of config/ito2017_table1.yaml).
+
+use balance_core::ito_law::{Feedback, ItoGains};
+use balance_core::stability::StabilityInput;
+use node_runtime::Range;
+
+node_runtime::parameters! {
+    /// The controller's parameters.
+    pub struct ControllerParams {
+        /// Control law: ankle_grf (Ito 2017 eqs. 1, 2, 20, 22).
+        law: String = "ankle_grf".to_string(), Range::OneOf(&["ankle_grf"]), fixed;
+        /// Integrated feedback: force_difference (eq. 2, F_H - F_T) or cop (eq. 20, P_d - P_cop).
+        feedback: String = "force_difference".to_string(), Range::OneOf(&["force_difference", "cop"]), fixed;
+        /// lockstep (compute on matching stamps) or realtime (react to the newest data).
+        mode: String = "lockstep".to_string(), Range::OneOf(&["lockstep", "realtime"]), fixed;
+        /// Derivative gain K_d [N m s/rad].
+        kd: f64 = 1.25, Range::float(0.0, 1e4), dynamic;
+        /// Proportional gain K_p [N m/rad].
+        kp: f64 = 6.0, Range::float(0.0, 1e5), dynamic;
+        /// Integral gain K_f on F_H - F_T [m/s] (eq. 2) or on the CoP error [N/s] (eq. 20).
+        kf: f64 = 0.075, Range::float(0.0, 1e5), dynamic;
+        /// theta_d of the position term [rad].
+        theta_d: f64 = 0.0, Range::float(-1.5, 1.5), dynamic;
+        /// Desired CoP P_d [m] (eq. 20).
+        desired_cop: f64 = 0.0, Range::float(-1.0, 1.0), dynamic;
+        /// Desired F_H - F_T, F_d [N] (eq. 19).
+        desired_force_difference: f64 = 0.0, Range::float(-1e5, 1e5), dynamic;
+        /// Gravity compensation -M g L sin(theta - dalpha) on (eq. 2) or off (eq. 1).
+        gravity_compensation: bool = true, Range::Any, dynamic;
+        /// Offset dalpha of the gravity compensation [rad] (eq. 22).
+        gravity_compensation_offset: f64 = 0.0, Range::float(-1.5, 1.5), dynamic;
+        /// The controller's belief of the body mass M [kg].
+        model__body_mass: f64 = 4.0, Range::float(0.0, 1e4), dynamic;
+        /// The controller's belief of the CoM distance L [m].
+        model__com_distance: f64 = 0.15, Range::float(0.0, 10.0), dynamic;
+        /// Body inertia about the ankle I [kg m^2], for the stability analysis only.
+        model__body_inertia: f64 = 0.09, Range::float(1e-9, 1e4), dynamic;
+        /// Foot half-length l [m]: F_H - F_T = -P_cop N / l (eq. 16).
+        model__foot_half_length: f64 = 0.06, Range::float(1e-4, 1.0), dynamic;
+        /// Gravitational acceleration [m/s^2].
+        gravity: f64 = 9.81, Range::float(0.0, 100.0), dynamic;
+        /// |tau| limit [N m].
+        torque_limit: f64 = 50.0, Range::float(0.0, 1e5), dynamic;
+        /// Control period, the integration step of the integral term [s].
+        control_period: f64 = 0.001, Range::float(1e-5, 1.0), fixed;
+        /// Controlled joint (in kinematic_state and joint_commands).
+        joint_name: String = "ankle_pitch".to_string(), Range::Any, fixed;
+        /// Realtime: an input older than this (wall time) trips the watchdog [s].
+        watchdog__deadline: f64 = 0.005, Range::float(1e-4, 60.0), dynamic;
+        /// Lockstep: wall time to wait for the matching input before tripping [s] (longer than the realtime deadline: scheduling noise must not change a lockstep result).
+        watchdog__lockstep_deadline: f64 = 1.0, Range::float(1e-4, 60.0), dynamic;
+        /// Safe mode: proportional gain about the posture held at entry [N m/rad].
+        safe__kp: f64 = 6.0, Range::float(0.0, 1e5), dynamic;
+        /// Safe mode: damping [N m s/rad].
+        safe__kd: f64 = 1.25, Range::float(0.0, 1e5), dynamic;
+        /// Slope the start-up stability analysis assumes [rad] (eq. 21).
+        analysis_slope: f64 = 0.1, Range::float(-1.0, 1.0), fixed;
+    }
+}
+
+impl ControllerParams {
+    pub fn gains(&self) -> ItoGains {
+        ItoGains {
+            kd: self.kd,
+            kp: self.kp,
+            kf: self.kf,
+            theta_d: self.theta_d,
+            feedback: Feedback::parse(&self.feedback).unwrap_or(Feedback::ForceDifference),
+            desired_cop: self.desired_cop,
+            desired_force_difference: self.desired_force_difference,
+            gravity_compensation: self.gravity_compensation,
+            gravity_compensation_offset: self.gravity_compensation_offset,
+            body_mass: self.model__body_mass,
+            com_distance: self.model__com_distance,
+            gravity: self.gravity,
+            torque_limit: self.torque_limit,
+        }
+    }
+
+    /// The analysis of eqs. 11-15, 23-30 for these gains on the configured slope. With the
+    /// CoP feedback (eq. 20) `K_f` is mapped back through `K_w = l / (M g)` (eq. 17).
+    pub fn stability_input(&self) -> StabilityInput {
+        let d = balance_core::disturbance::slope_force(
+            self.analysis_slope,
+            self.model__body_mass,
+            self.gravity,
+        );
+        let kf = if self.feedback == "cop" {
+            self.kf * self.model__foot_half_length / ((self.model__body_mass) * self.gravity)
+        } else {
+            self.kf
+        };
+        StabilityInput {
+            body_mass: self.model__body_mass,
+            com_distance: self.model__com_distance,
+            body_inertia: self.model__body_inertia,
+            foot_half_length: self.model__foot_half_length,
+            gravity: self.gravity,
+            kd: self.kd,
+            kp: self.kp,
+            kf,
+            theta_d: self.theta_d,
+            fx: d.fx,
+            fy: d.fy,
+            rho: if self.gravity_compensation { 1.0 } else { 0.0 },
+        }
+    }
+}

@@ -1,0 +1,63 @@
+//! The edge of every node binary: parse the command line, start logging, create the DDS
+//! node, run the body, and map failures to exit codes (2: bad input, 1: runtime failure).
+
+use crate::ros_node::RosNode;
+use node_runtime::{
+    logging, node_config, CommonArgs, NodeConfig, NodeParameters, Shutdown, StartupError,
+};
+use std::process::ExitCode;
+
+/// Runs a node: `body` gets the parsed options, the configuration, the DDS node and the
+/// shutdown flag, and returns the exit code.
+pub fn run_node<C, P>(
+    default_name: &str,
+    common: fn(&C) -> &CommonArgs,
+    body: impl FnOnce(C, NodeConfig<P>, RosNode, Shutdown) -> anyhow::Result<u8>,
+) -> ExitCode
+where
+    C: clap::Parser,
+    P: NodeParameters,
+{
+    let argv: Vec<String> = std::env::args().collect();
+    let (cli, cfg) = match node_config::parse::<C, P>(default_name, &argv, common) {
+        Ok(Some(x)) => x,
+        Ok(None) => return ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("[FATAL] [{default_name}]: {e}");
+            return ExitCode::from(node_runtime::EXIT_USAGE);
+        }
+    };
+    logging::init(&cfg.identity.name, &cfg.log_level);
+    let shutdown = match Shutdown::install() {
+        Ok(s) => s,
+        Err(e) => {
+            log::error!("cannot install signal handlers: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let node = match RosNode::new(&cfg) {
+        Ok(n) => n,
+        Err(e) => {
+            log::error!("{e}");
+            return ExitCode::from(1);
+        }
+    };
+    log::info!("started as {} on domain {}", node.fqn(), cfg.domain_id);
+    match body(cli, cfg, node, shutdown) {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            if let Some(s) = e.downcast_ref::<StartupError>() {
+                log::error!("{s}");
+                ExitCode::from(node_runtime::EXIT_USAGE)
+            } else {
+                log::error!("{e:#}");
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+/// A configuration error found after parsing (exit code 2).
+pub fn usage(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(StartupError::Usage(msg.into()))
+}

@@ -1,0 +1,116 @@
+//! Parameters of `sim_robot` (the contract of config/ito2017_table1.yaml).
+
+use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
+use balance_core::planar_model::PlanarParams;
+use node_runtime::Range;
+
+node_runtime::parameters! {
+    /// The simulator's parameters.
+    pub struct SimParams {
+        /// Robot model: planar (Ito 2017 Fig. 2).
+        model: String = "planar".to_string(), Range::OneOf(&["planar"]), fixed;
+        /// lockstep: step k+1 only after the command stamped t_k arrives; realtime: 1 kHz on the wall clock.
+        mode: String = "lockstep".to_string(), Range::OneOf(&["lockstep", "realtime"]), fixed;
+        /// Integration and sensor period [s] (RK4).
+        dt: f64 = 0.001, Range::float(1e-5, 0.1), fixed;
+        /// Simulated duration [s].
+        duration: f64 = 15.0, Range::float(0.0, 1e6), fixed;
+        /// Gravitational acceleration [m/s^2].
+        gravity: f64 = 9.81, Range::float(0.0, 100.0), fixed;
+        /// Body mass M [kg] (Table 1).
+        planar__body_mass: f64 = 4.0, Range::float(1e-6, 1e4), fixed;
+        /// Distance L of the body CoM from the ankle [m] (Table 1).
+        planar__com_distance: f64 = 0.15, Range::float(1e-6, 10.0), fixed;
+        /// Body inertia I about the ankle [kg m^2] (M L^2 by default).
+        planar__body_inertia: f64 = 0.09, Range::float(1e-9, 1e4), fixed;
+        /// Foot half-length l, ankle to toe or heel [m] (Table 1).
+        planar__foot_half_length: f64 = 0.06, Range::float(1e-4, 1.0), fixed;
+        /// Foot mass m [kg] (4.12 kg robot minus the 4 kg body).
+        planar__foot_mass: f64 = 0.12, Range::float(1e-6, 1e4), fixed;
+        /// Foot rotation beyond which the robot has fallen [rad].
+        planar__fall_angle: f64 = 0.5, Range::float(0.01, 1.5), fixed;
+        /// Initial ankle angle theta_0 [rad] (Table 1).
+        initial_theta: f64 = 0.0, Range::float(-1.0, 1.0), fixed;
+        /// Disturbance: none, slope (eq. 21) or force (constant force on the body CoM).
+        disturbance__kind: String = "none".to_string(), Range::OneOf(&["none", "slope", "force"]), fixed;
+        /// Slope angle alpha [rad] (eq. 21).
+        disturbance__angle: f64 = 0.0, Range::float(-1.0, 1.0), fixed;
+        /// Constant force F_x, F_y on the body [N] (kind: force).
+        disturbance__force_x: f64 = 0.0, Range::float(-1e4, 1e4), fixed;
+        /// Vertical component F_y [N] (kind: force).
+        disturbance__force_y: f64 = 0.0, Range::float(-1e4, 1e4), fixed;
+        /// Onset time of the disturbance [s].
+        disturbance__start_time: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// Linear ramp duration Delta T from 0 to full [s] (Fig. 8); 0 is a step.
+        disturbance__ramp_time: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// Piecewise profile times [s]; when set, replaces onset/ramp (values: angle for a slope, factor for a force).
+        disturbance__profile_times: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
+        /// Piecewise profile values, one per time.
+        disturbance__profile_values: Vec<f64> = vec![], Range::Any, fixed;
+        /// Name of the simulated joint in /joint_states and /joint_commands.
+        joint_name: String = "ankle_pitch".to_string(), Range::Any, fixed;
+        /// Names of the two load cells (heel, toe) in /load_cells.
+        cell_names: Vec<String> = vec!["heel".to_string(), "toe".to_string()], Range::Any, fixed;
+        /// frame_id of the load cell and joint state messages.
+        frame_id: String = "foot".to_string(), Range::Any, fixed;
+        /// Lockstep: wall seconds to wait for the first command (peers discovering each other).
+        handshake_timeout: f64 = 30.0, Range::float(0.1, 3600.0), fixed;
+        /// Lockstep: wall seconds to wait for a command before giving up on a silent peer.
+        step_timeout: f64 = 5.0, Range::float(0.01, 3600.0), fixed;
+        /// End the run when the robot falls (exit status 3).
+        stop_on_fall: bool = true, Range::Any, fixed;
+        /// Write the ground-truth trajectory as CSV here ('' = none).
+        output_csv: String = String::new(), Range::Any, fixed;
+    }
+}
+
+impl SimParams {
+    pub fn planar(&self) -> PlanarParams {
+        PlanarParams {
+            body_mass: self.planar__body_mass,
+            com_distance: self.planar__com_distance,
+            body_inertia: self.planar__body_inertia,
+            foot_half_length: self.planar__foot_half_length,
+            foot_mass: self.planar__foot_mass,
+            gravity: self.gravity,
+            fall_angle: self.planar__fall_angle,
+        }
+    }
+
+    /// The disturbance, or an error naming the inconsistent parameters.
+    pub fn disturbance(&self) -> Result<Disturbance, String> {
+        let kind = match self.disturbance__kind.as_str() {
+            "slope" => DisturbanceKind::Slope {
+                angle: self.disturbance__angle,
+            },
+            "force" => DisturbanceKind::Force {
+                fx: self.disturbance__force_x,
+                fy: self.disturbance__force_y,
+            },
+            _ => DisturbanceKind::None,
+        };
+        let (t, v) = (
+            &self.disturbance__profile_times,
+            &self.disturbance__profile_values,
+        );
+        if t.len() != v.len() {
+            return Err(format!(
+                "disturbance.profile_times has {} entries but disturbance.profile_values has {}: expected equal lengths",
+                t.len(),
+                v.len()
+            ));
+        }
+        if t.windows(2).any(|w| w[1] < w[0]) {
+            return Err("disturbance.profile_times must not decrease".into());
+        }
+        let profile = if t.is_empty() {
+            Profile::Onset {
+                start: self.disturbance__start_time,
+                ramp: self.disturbance__ramp_time,
+            }
+        } else {
+            Profile::Piecewise(t.iter().copied().zip(v.iter().copied()).collect())
+        };
+        Ok(Disturbance { kind, profile })
+    }
+}

@@ -1,0 +1,147 @@
+//! The messages the simulator publishes at one step, and the CSV record of the run.
+
+use balance_core::disturbance::DisturbanceValue;
+use balance_core::planar_model::{Contact, ContactForces, PlanarState};
+use balance_msgs::{Clock, GroundTruth, Header, JointState, LoadCell, LoadCellArray, Time};
+use std::io::Write;
+
+/// What the simulator knows at step k.
+#[derive(Debug, Clone, Copy)]
+pub struct StepData {
+    pub stamp_ns: u64,
+    pub state: PlanarState,
+    /// The torque being applied (the last command), which the contact forces reflect.
+    pub tau: f64,
+    pub forces: ContactForces,
+    pub disturbance: DisturbanceValue,
+}
+
+pub fn header(stamp_ns: u64, frame: &str) -> Header {
+    Header {
+        stamp: Time::from_nanos(stamp_ns),
+        frame_id: frame.to_string(),
+    }
+}
+
+pub fn clock(s: &StepData) -> Clock {
+    Clock {
+        clock: Time::from_nanos(s.stamp_ns),
+    }
+}
+
+pub fn joint_state(s: &StepData, joint: &str, frame: &str) -> JointState {
+    JointState {
+        header: header(s.stamp_ns, frame),
+        name: vec![joint.to_string()],
+        position: vec![s.state.theta],
+        velocity: vec![s.state.theta_dot],
+        effort: vec![s.tau],
+    }
+}
+
+pub fn load_cells(s: &StepData, names: &[String], frame: &str) -> LoadCellArray {
+    LoadCellArray {
+        header: header(s.stamp_ns, frame),
+        cells: vec![
+            LoadCell {
+                name: names[0].clone(),
+                force: s.forces.heel,
+            },
+            LoadCell {
+                name: names[1].clone(),
+                force: s.forces.toe,
+            },
+        ],
+    }
+}
+
+pub fn ground_truth(s: &StepData, half_length: f64) -> GroundTruth {
+    GroundTruth {
+        header: header(s.stamp_ns, "world"),
+        disturbance_force_x: s.disturbance.fx,
+        disturbance_force_y: s.disturbance.fy,
+        slope: s.disturbance.slope,
+        theta: s.state.theta,
+        theta_dot: s.state.theta_dot,
+        heel_force: s.forces.heel,
+        toe_force: s.forces.toe,
+        cop: s.forces.cop(half_length),
+        foot_angle: s.state.phi,
+        contact_state: s.state.contact.name().to_string(),
+        fell: s.state.contact == Contact::Fallen,
+    }
+}
+
+/// The run as CSV, one row a step (documented in the README).
+pub struct CsvLog {
+    out: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+pub const CSV_HEADER: &str = "t,theta,theta_dot,foot_angle,tau,heel_force,toe_force,cop,slope,fx,fy,contact,fell,command_latency_us";
+
+impl CsvLog {
+    pub fn open(path: &str) -> std::io::Result<Self> {
+        if path.is_empty() {
+            return Ok(Self { out: None });
+        }
+        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(f, "{CSV_HEADER}")?;
+        Ok(Self { out: Some(f) })
+    }
+
+    /// Writes step `s`; `latency_us` is the command latency measured in realtime (NaN in lockstep).
+    pub fn row(&mut self, s: &StepData, half_length: f64, latency_us: f64) -> std::io::Result<()> {
+        if let Some(f) = &mut self.out {
+            writeln!(
+                f,
+                "{:.9},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{}",
+                s.stamp_ns as f64 * 1e-9,
+                s.state.theta,
+                s.state.theta_dot,
+                s.state.phi,
+                s.tau,
+                s.forces.heel,
+                s.forces.toe,
+                s.forces.cop(half_length),
+                s.disturbance.slope,
+                s.disturbance.fx,
+                s.disturbance.fy,
+                s.state.contact.name(),
+                s.state.contact == Contact::Fallen,
+                latency_us
+            )?;
+        }
+        Ok(())
+    }
+
+    pub fn finish(&mut self) -> std::io::Result<()> {
+        if let Some(f) = &mut self.out {
+            f.flush()?;
+        }
+        Ok(())
+    }
+}
+
+/// The effort for `joint` in a command, or why it cannot be used.
+pub fn command_effort(cmd: &JointState, joint: &str) -> Result<f64, String> {
+    let Some(i) = cmd.name.iter().position(|n| n == joint) else {
+        return Err(format!(
+            "/joint_commands has no joint `{joint}` (names: {:?})",
+            cmd.name
+        ));
+    };
+    if cmd.effort.len() != cmd.name.len() {
+        return Err(format!(
+            "/joint_commands has {} names but {} efforts: expected one effort per name",
+            cmd.name.len(),
+            cmd.effort.len()
+        ));
+    }
+    let e = cmd.effort[i];
+    if !e.is_finite() {
+        return Err(format!(
+            "/joint_commands effort for `{joint}` is {e}: expected a finite torque"
+        ));
+    }
+    Ok(e)
+}

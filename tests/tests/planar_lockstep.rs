@@ -1,0 +1,210 @@
+//! The claims of Ito et al. 2017 Sec. 3 on the distributed planar loop: four real processes
+//! over real DDS in lockstep, each test on its own ROS domain id.
+
+use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
+use balance_core::ito_law::{ItoGains, ItoLaw};
+use balance_core::planar_loop;
+use balance_core::planar_model::{PlanarModel, PlanarParams, PlanarState};
+use integration_tests::{lockstep, Row};
+
+fn last(rows: &[Row]) -> &Row {
+    rows.last().expect("an empty trajectory")
+}
+
+/// Largest |theta| excursion from `target` after time `t0`.
+fn max_dev_after(rows: &[Row], t0: f64, target: f64) -> f64 {
+    rows.iter()
+        .filter(|r| r.t >= t0)
+        .map(|r| (r.theta - target).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn table1_converges_to_minus_alpha_with_equal_forces_and_zero_torque() {
+    // Figs. 4b-c, eqs. 11-12: theta -> theta_f = -alpha, F_H = F_T, tau = 0.
+    let (code, rows, g) = lockstep(&[]);
+    assert_eq!(code, 0, "{}", g.logs());
+    let r = last(&rows);
+    assert!((r.t - 15.0).abs() < 1e-9, "ran to {}", r.t);
+    assert!((r.theta + 0.1).abs() < 1e-3, "theta {}", r.theta);
+    assert!(
+        (r.heel - r.toe).abs() < 1e-2,
+        "F_H {} F_T {}",
+        r.heel,
+        r.toe
+    );
+    assert!(r.tau.abs() < 1e-3, "tau {}", r.tau);
+    assert!(rows.iter().all(|r| r.contact == "flat"));
+
+    // The same model and law in one process (no DDS) agree with the distributed run.
+    let model = PlanarModel::new(PlanarParams::default());
+    let mut law = ItoLaw::new(ItoGains::default());
+    let d = Disturbance {
+        kind: DisturbanceKind::Slope { angle: 0.1 },
+        profile: Profile::Onset {
+            start: 0.0,
+            ramp: 0.0,
+        },
+    };
+    let lib = planar_loop::run(
+        &model,
+        &mut law,
+        &d,
+        PlanarState::upright(0.0),
+        1e-3,
+        rows.len(),
+    );
+    assert_eq!(lib.len(), rows.len());
+    let worst = lib
+        .iter()
+        .zip(&rows)
+        .map(|(a, b)| (a.theta - b.theta).abs().max((a.tau - b.tau).abs()))
+        .fold(0.0, f64::max);
+    // Same code and arithmetic on both sides; 1e-9 leaves room only for float rounding.
+    assert!(
+        worst < 1e-9,
+        "library and distributed runs differ by {worst}"
+    );
+}
+
+#[test]
+fn the_same_lockstep_run_twice_is_bit_identical() {
+    let params = ["sim_robot:duration:=3.0", "balance_controller:kf:=0.2"];
+    let (c1, a, _g1) = lockstep(&params);
+    let (c2, b, _g2) = lockstep(&params);
+    assert_eq!((c1, c2), (0, 0));
+    assert_eq!(a.len(), 3001);
+    let first_diff = a.iter().zip(&b).position(|(x, y)| x.raw != y.raw);
+    assert_eq!(first_diff, None, "runs differ from row {first_diff:?}");
+}
+
+#[test]
+fn without_force_feedback_the_posture_stays_displaced() {
+    // Fig. 4 with K_f = 0: the body stays displaced from -alpha and the torque is nonzero.
+    let (code, rows, g) = lockstep(&["balance_controller:kf:=0.0"]);
+    assert_eq!(code, 0, "{}", g.logs());
+    let r = last(&rows);
+    assert!(
+        (r.theta + 0.1).abs() > 0.1,
+        "theta {} should stay away from -alpha",
+        r.theta
+    );
+    assert!(r.tau.abs() > 0.5, "tau {}", r.tau);
+    // It settled: with the integral off the PD law reaches its own equilibrium.
+    assert!(max_dev_after(&rows, 12.0, r.theta) < 1e-4);
+}
+
+#[test]
+fn without_gravity_compensation_kf_005_oscillates_and_diverges() {
+    // Fig. 5 and eq. 25 with rho = 0: K_f = 0.05 is beyond the critical gain.
+    let (code, rows, g) = lockstep(&[
+        "balance_controller:kf:=0.05",
+        "balance_controller:gravity_compensation:=false",
+    ]);
+    // Oscillation: theta crosses the stationary posture -alpha several times...
+    let crossings = rows
+        .windows(2)
+        .filter(|w| (w[0].theta + 0.1) * (w[1].theta + 0.1) < 0.0)
+        .count();
+    assert!(
+        crossings >= 3,
+        "only {crossings} crossings of -alpha; {}",
+        g.logs()
+    );
+    // ...with growing amplitude, until the foot tips and the robot falls.
+    let peak = |t0: f64, t1: f64| {
+        rows.iter()
+            .filter(|r| r.t >= t0 && r.t < t1)
+            .map(|r| (r.theta + 0.1).abs())
+            .fold(0.0, f64::max)
+    };
+    let fell = rows.iter().any(|r| r.fell);
+    assert!(
+        fell || peak(10.0, 15.0) > peak(2.0, 7.0),
+        "neither fell nor grew"
+    );
+    assert_eq!(code, if fell { 3 } else { 0 }, "{}", g.logs());
+    // The same gain with gravity compensation converges (the margin of Sec. 5).
+    let (code, rows, g) = lockstep(&["balance_controller:kf:=0.05"]);
+    assert_eq!(code, 0, "{}", g.logs());
+    assert!((last(&rows).theta + 0.1).abs() < 1e-3);
+}
+
+#[test]
+fn a_wrong_gravity_compensation_offset_still_converges() {
+    // Fig. 6: dalpha from -0.15 to 0.1, all converge to -alpha.
+    for da in ["-0.15", "-0.1", "-0.05", "0.0", "0.05", "0.1"] {
+        let (code, rows, g) = lockstep(&[&format!(
+            "balance_controller:gravity_compensation_offset:={da}"
+        )]);
+        assert_eq!(code, 0, "dalpha {da}: {}", g.logs());
+        let r = last(&rows);
+        assert!(
+            (r.theta + 0.1).abs() < 1e-3,
+            "dalpha {da}: theta {}",
+            r.theta
+        );
+    }
+}
+
+#[test]
+fn a_large_step_tips_the_foot_but_a_slow_ramp_does_not() {
+    // Fig. 7b: alpha = 0.25 applied at 1 s makes F_H vanish soon after: the foot rotates
+    // about the toe (our simulator tips it rather than letting F_H go negative).
+    let (code, rows, g) = lockstep(&[
+        "sim_robot:disturbance.angle:=0.25",
+        "sim_robot:disturbance.start_time:=1.0",
+    ]);
+    let tip = rows
+        .iter()
+        .find(|r| r.contact != "flat")
+        .unwrap_or_else(|| panic!("never tipped; {}", g.logs()));
+    assert_eq!(tip.contact, "tipping_toe");
+    assert!(
+        tip.t > 1.0 && tip.t < 1.5,
+        "tipped at {} s; the paper sees F_H < 0 around 1.1 s",
+        tip.t
+    );
+    assert!(rows.iter().filter(|r| r.t < tip.t).all(|r| r.heel > 0.0));
+    if rows.iter().any(|r| r.fell) {
+        assert_eq!(code, 3, "a fall must show in the exit status");
+    }
+    // Fig. 8: alpha = 0.3 ramped over 1 s keeps F_H positive and converges to -0.3.
+    let (code, rows, g) = lockstep(&[
+        "sim_robot:disturbance.angle:=0.3",
+        "sim_robot:disturbance.start_time:=1.0",
+        "sim_robot:disturbance.ramp_time:=1.0",
+    ]);
+    assert_eq!(code, 0, "{}", g.logs());
+    let min_heel = rows.iter().map(|r| r.heel).fold(f64::INFINITY, f64::min);
+    assert!(min_heel > 0.0, "F_H fell to {min_heel}");
+    assert!(
+        (last(&rows).theta + 0.3).abs() < 1e-3,
+        "theta {}",
+        last(&rows).theta
+    );
+}
+
+#[test]
+fn a_slope_that_flattens_moves_the_posture_back() {
+    // Sec. 4.2's profile on the planar model: 0.11 rad until 10 s, flat within 0.5 s.
+    let (code, rows, g) = lockstep(&[
+        "sim_robot:disturbance.angle:=0.0",
+        "sim_robot:disturbance.profile_times:=[10.0, 10.5]",
+        "sim_robot:disturbance.profile_values:=[0.11, 0.0]",
+        "sim_robot:duration:=20.0",
+    ]);
+    assert_eq!(code, 0, "{}", g.logs());
+    let at = |t: f64| rows.iter().find(|r| (r.t - t).abs() < 5e-4).unwrap();
+    assert!(
+        (at(9.9).theta + 0.11).abs() < 2e-3,
+        "on the slope: {}",
+        at(9.9).theta
+    );
+    assert!(
+        last(&rows).theta.abs() < 2e-3,
+        "flat again: {}",
+        last(&rows).theta
+    );
+    assert!(last(&rows).cop.abs() < 1e-3);
+}
