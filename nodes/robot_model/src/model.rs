@@ -82,7 +82,7 @@ fn check_inertia(link: &urdf_rs::Link) -> Result<(), ModelError> {
     if mass == 0.0 && m.iter().all(|x| *x == 0.0) {
         return Ok(());
     }
-    if !(mass > 0.0) || !mass.is_finite() {
+    if mass.is_nan() || mass <= 0.0 || !mass.is_finite() {
         return Err(ModelError::Mass {
             link: link.name.clone(),
             mass,

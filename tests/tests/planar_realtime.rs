@@ -1,0 +1,68 @@
+//! The planar loop in realtime (1 kHz on the wall clock). These measure timing on two
+//! cores, so they run one at a time (a lock) and in their own test binary.
+
+use integration_tests::Graph;
+use std::sync::Mutex;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+static SERIAL: Mutex<()> = Mutex::new(());
+
+const REALTIME: [&str; 2] = ["sim_robot:mode:=realtime", "balance_controller:mode:=realtime"];
+
+#[test]
+fn table1_in_realtime_reaches_the_same_final_posture() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let g = Graph::start("config/ito2017_table1.yaml", &REALTIME);
+    let (code, rows) = g.run_sim(Duration::from_secs(120));
+    assert_eq!(code, 0, "{}", g.logs());
+    let r = rows.last().unwrap();
+    assert!((r.t - 15.0).abs() < 1e-9);
+    // Same equilibrium as lockstep (theta_f = -alpha); a 1-2 ms loop delay only changes the
+    // transient. 2e-3 rad allows for the slower settling of a delayed loop.
+    assert!((r.theta + 0.1).abs() < 2e-3, "theta {}; {}", r.theta, g.logs());
+    let lat: Vec<f64> = rows.iter().map(|r| r.latency_us).filter(|x| x.is_finite()).collect();
+    assert!(lat.len() > 10_000, "commands measured: {}", lat.len());
+    assert!(g.log("sim_robot").contains("realtime loop latency"), "{}", g.logs());
+}
+
+fn log_time(line: &str) -> Option<f64> {
+    line.split("] [").nth(1)?.parse().ok()
+}
+
+#[test]
+fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let mut params = REALTIME.to_vec();
+    params.push("sim_robot:duration:=8.0");
+    let mut g = Graph::start("config/ito2017_table1.yaml", &params);
+    let (mut sim, csv) = g.spawn_sim();
+    // Wait for the run to be well under way (the handshake takes a few hundred ms).
+    let start = Instant::now();
+    while !g.log("sim_robot").contains("handshake took") {
+        assert!(start.elapsed() < Duration::from_secs(30), "no handshake: {}", g.logs());
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_secs(4));
+    let killed_at = SystemTime::now().duration_since(UNIX_EPOCH).unwrap().as_secs_f64();
+    g.signal("cop_estimator", "KILL");
+    let status = sim.wait().unwrap();
+    assert_eq!(status.code(), Some(0), "the robot must not fall in safe mode: {}", g.logs());
+    let ctl = g.log("balance_controller");
+    // A latency spike beyond the deadline before the kill is a real (and reported) trip;
+    // the one that counts here is the first after the kill.
+    let line = ctl
+        .lines()
+        .find(|l| l.contains("watchdog:") && log_time(l).is_some_and(|t| t > killed_at - 0.002))
+        .unwrap_or_else(|| panic!("no watchdog trip after the kill: {}", g.logs()));
+    assert!(line.contains("cop older than 0.005 s") && line.contains("holding posture"), "{line}");
+    let tripped_at = log_time(line).unwrap();
+    let delay = tripped_at - killed_at;
+    // Deadline 5 ms after the last /cop (which is at most ~1 ms older than the kill), plus
+    // the 1 ms poll and scheduling on two busy cores: 25 ms is a generous but firm bound.
+    assert!(delay > 0.0 && delay < 0.025, "safe mode {delay:.4} s after the kill");
+    // The safe hold keeps the posture it entered with.
+    let rows = integration_tests::read_csv(&csv);
+    let end = rows.last().unwrap();
+    assert!((end.theta + 0.1).abs() < 0.01, "theta {} after safe hold", end.theta);
+    assert!(rows.iter().all(|r| r.contact == "flat"));
+}
