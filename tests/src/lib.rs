@@ -110,17 +110,21 @@ impl Graph {
         g
     }
 
-    /// Starts (or restarts) node `name`, logging to `<dir>/<name>.log`.
-    pub fn spawn(&mut self, name: &str) {
+    /// Node `name` with the graph's arguments, domain and log file `<dir>/<name>.log`.
+    fn command(&self, name: &str) -> Command {
         let log = std::fs::File::create(self.dir.path().join(format!("{name}.log"))).unwrap();
-        let child = Command::new(bin(name))
-            .args(&self.args)
+        let mut c = Command::new(bin(name));
+        c.args(&self.args)
             .current_dir(root())
             .env("ROS_DOMAIN_ID", self.domain.to_string())
             .stdout(Stdio::null())
-            .stderr(log)
-            .spawn()
-            .unwrap();
+            .stderr(log);
+        c
+    }
+
+    /// Starts (or restarts) node `name`.
+    pub fn spawn(&mut self, name: &str) {
+        let child = self.command(name).spawn().unwrap();
         self.children.push((name.to_string(), child));
     }
 
@@ -140,14 +144,9 @@ impl Graph {
     /// Starts sim_robot (not waited for).
     pub fn spawn_sim(&self) -> (Child, PathBuf) {
         let csv = self.dir.path().join("trajectory.csv");
-        let log = std::fs::File::create(self.dir.path().join("sim_robot.log")).unwrap();
-        let child = Command::new(bin("sim_robot"))
-            .args(&self.args)
+        let child = self
+            .command("sim_robot")
             .args(["-p", &format!("sim_robot:output_csv:={}", csv.display())])
-            .current_dir(root())
-            .env("ROS_DOMAIN_ID", self.domain.to_string())
-            .stdout(Stdio::null())
-            .stderr(log)
             .spawn()
             .unwrap();
         (child, csv)

@@ -7,7 +7,10 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 static SERIAL: Mutex<()> = Mutex::new(());
 
-const REALTIME: [&str; 2] = ["sim_robot:mode:=realtime", "balance_controller:mode:=realtime"];
+const REALTIME: [&str; 2] = [
+    "sim_robot:mode:=realtime",
+    "balance_controller:mode:=realtime",
+];
 
 #[test]
 fn table1_in_realtime_reaches_the_same_final_posture() {
@@ -19,10 +22,23 @@ fn table1_in_realtime_reaches_the_same_final_posture() {
     assert!((r.t - 15.0).abs() < 1e-9);
     // Same equilibrium as lockstep (theta_f = -alpha); a 1-2 ms loop delay only changes the
     // transient. 2e-3 rad allows for the slower settling of a delayed loop.
-    assert!((r.theta + 0.1).abs() < 2e-3, "theta {}; {}", r.theta, g.logs());
-    let lat: Vec<f64> = rows.iter().map(|r| r.latency_us).filter(|x| x.is_finite()).collect();
+    assert!(
+        (r.theta + 0.1).abs() < 2e-3,
+        "theta {}; {}",
+        r.theta,
+        g.logs()
+    );
+    let lat: Vec<f64> = rows
+        .iter()
+        .map(|r| r.latency_us)
+        .filter(|x| x.is_finite())
+        .collect();
     assert!(lat.len() > 10_000, "commands measured: {}", lat.len());
-    assert!(g.log("sim_robot").contains("realtime loop latency"), "{}", g.logs());
+    assert!(
+        g.log("sim_robot").contains("realtime loop latency"),
+        "{}",
+        g.logs()
+    );
 }
 
 fn log_time(line: &str) -> Option<f64> {
@@ -39,14 +55,26 @@ fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
     // Wait for the run to be well under way (the handshake takes a few hundred ms).
     let start = Instant::now();
     while !g.log("sim_robot").contains("handshake took") {
-        assert!(start.elapsed() < Duration::from_secs(30), "no handshake: {}", g.logs());
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "no handshake: {}",
+            g.logs()
+        );
         std::thread::sleep(Duration::from_millis(10));
     }
     std::thread::sleep(Duration::from_secs(4));
-    let killed_at = SystemTime::now().duration_since(UNIX_EPOCH).unwrap().as_secs_f64();
+    let killed_at = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64();
     g.signal("cop_estimator", "KILL");
     let status = sim.wait().unwrap();
-    assert_eq!(status.code(), Some(0), "the robot must not fall in safe mode: {}", g.logs());
+    assert_eq!(
+        status.code(),
+        Some(0),
+        "the robot must not fall in safe mode: {}",
+        g.logs()
+    );
     let ctl = g.log("balance_controller");
     // A latency spike beyond the deadline before the kill is a real (and reported) trip;
     // the one that counts here is the first after the kill.
@@ -54,15 +82,25 @@ fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
         .lines()
         .find(|l| l.contains("watchdog:") && log_time(l).is_some_and(|t| t > killed_at - 0.002))
         .unwrap_or_else(|| panic!("no watchdog trip after the kill: {}", g.logs()));
-    assert!(line.contains("cop older than 0.005 s") && line.contains("holding posture"), "{line}");
+    assert!(
+        line.contains("cop older than 0.005 s") && line.contains("holding posture"),
+        "{line}"
+    );
     let tripped_at = log_time(line).unwrap();
     let delay = tripped_at - killed_at;
     // Deadline 5 ms after the last /cop (which is at most ~1 ms older than the kill), plus
     // the 1 ms poll and scheduling on two busy cores: 25 ms is a generous but firm bound.
-    assert!(delay > 0.0 && delay < 0.025, "safe mode {delay:.4} s after the kill");
+    assert!(
+        delay > 0.0 && delay < 0.025,
+        "safe mode {delay:.4} s after the kill"
+    );
     // The safe hold keeps the posture it entered with.
     let rows = integration_tests::read_csv(&csv);
     let end = rows.last().unwrap();
-    assert!((end.theta + 0.1).abs() < 0.01, "theta {} after safe hold", end.theta);
+    assert!(
+        (end.theta + 0.1).abs() < 0.01,
+        "theta {} after safe hold",
+        end.theta
+    );
     assert!(rows.iter().all(|r| r.contact == "flat"));
 }

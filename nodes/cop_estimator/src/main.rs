@@ -134,15 +134,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(2))?;
-        loop {
-            let msg = match sub.take() {
-                Ok(Some((m, _))) => m,
-                Ok(None) => break,
-                Err(e) => {
-                    log::warn!("cannot decode a load_cells message: {e:?}");
-                    break;
-                }
-            };
+        dds_link::take_each(&sub, "load_cells", |msg| {
             last_rx = Some(Instant::now());
             last_stamp = msg.header.stamp.clone();
             let header = Header {
@@ -188,7 +180,8 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
             };
             publ.publish(out)
                 .map_err(|e| anyhow::anyhow!("publishing cop: {e:?}"))?;
-        }
+            Ok(())
+        })?;
         if let Some(t) = last_rx {
             if t.elapsed() > stale && last_stale.elapsed() > stale {
                 last_stale = Instant::now();

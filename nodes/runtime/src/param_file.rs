@@ -179,51 +179,25 @@ fn infer_array(items: &[Value]) -> Result<ParamValue, String> {
     if vals.iter().any(|v| v.param_type() != first) {
         return Err("array elements must all have one type (rcl does not mix bool, integer, double, string)".into());
     }
+    macro_rules! collect {
+        ($variant:ident) => {
+            vals.into_iter()
+                .filter_map(|v| {
+                    if let ParamValue::$variant(x) = v {
+                        Some(x)
+                    } else {
+                        None
+                    }
+                })
+                .collect()
+        };
+    }
+    use crate::param_value::ParamType as T;
     Ok(match first {
-        crate::param_value::ParamType::Bool => ParamValue::BoolArray(
-            vals.iter()
-                .filter_map(|v| {
-                    if let ParamValue::Bool(b) = v {
-                        Some(*b)
-                    } else {
-                        None
-                    }
-                })
-                .collect(),
-        ),
-        crate::param_value::ParamType::Integer => ParamValue::IntegerArray(
-            vals.iter()
-                .filter_map(|v| {
-                    if let ParamValue::Integer(b) = v {
-                        Some(*b)
-                    } else {
-                        None
-                    }
-                })
-                .collect(),
-        ),
-        crate::param_value::ParamType::Double => ParamValue::DoubleArray(
-            vals.iter()
-                .filter_map(|v| {
-                    if let ParamValue::Double(b) = v {
-                        Some(*b)
-                    } else {
-                        None
-                    }
-                })
-                .collect(),
-        ),
-        crate::param_value::ParamType::String => ParamValue::StringArray(
-            vals.iter()
-                .filter_map(|v| {
-                    if let ParamValue::String(b) = v {
-                        Some(b.clone())
-                    } else {
-                        None
-                    }
-                })
-                .collect(),
-        ),
+        T::Bool => ParamValue::BoolArray(collect!(Bool)),
+        T::Integer => ParamValue::IntegerArray(collect!(Integer)),
+        T::Double => ParamValue::DoubleArray(collect!(Double)),
+        T::String => ParamValue::StringArray(collect!(String)),
         _ => return Err("nested arrays are not parameter values".into()),
     })
 }

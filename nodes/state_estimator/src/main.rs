@@ -182,15 +182,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     let mut errors = 0u64;
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(5))?;
-        loop {
-            let msg = match sub.take() {
-                Ok(Some((m, _))) => m,
-                Ok(None) => break,
-                Err(e) => {
-                    log::warn!("cannot decode a joint_states message: {e:?}");
-                    break;
-                }
-            };
+        dds_link::take_each(&sub, "joint_states", |msg| {
             match est.estimate(&msg, &p) {
                 Ok(k) => publ
                     .publish(k)
@@ -202,7 +194,8 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
                     }
                 }
             }
-        }
+            Ok(())
+        })?;
     }
     drop((sub, publ));
     drop(node);
