@@ -69,10 +69,29 @@ fn table1_converges_to_minus_alpha_with_equal_forces_and_zero_torque() {
 
 #[test]
 fn the_same_lockstep_run_twice_is_bit_identical() {
-    let params = ["sim_robot:duration:=3.0", "balance_controller:kf:=0.2"];
-    let (c1, a, _g1) = lockstep(&params);
+    let params = [
+        "sim_robot:duration:=3.0",
+        "balance_controller:kf:=0.2",
+        "balance_controller:use_sim_time:=true",
+    ];
+    let (c1, a, mut g1) = lockstep(&params);
     let (c2, b, _g2) = lockstep(&params);
     assert_eq!((c1, c2), (0, 0));
+    // The controller followed the simulator's rosgraph_msgs/Clock (best-effort, as
+    // rclcpp's ClockQoS): stopped now, it reports the sim time it reached.
+    g1.signal("balance_controller", "INT");
+    let log = g1.log("balance_controller");
+    let line = log
+        .lines()
+        .find(|l| l.contains("sim time at exit:"))
+        .unwrap_or_else(|| panic!("no sim time line:\n{log}"));
+    let t: f64 = line
+        .split("sim time at exit: ")
+        .nth(1)
+        .and_then(|x| x.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .unwrap();
+    assert!((2.9..=3.0).contains(&t), "sim time at exit {t}: {line}");
     assert_eq!(a.len(), 3001);
     let first_diff = a.iter().zip(&b).position(|(x, y)| x.raw != y.raw);
     assert_eq!(first_diff, None, "runs differ from row {first_diff:?}");

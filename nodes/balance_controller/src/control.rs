@@ -244,6 +244,16 @@ pub fn run(
     let mut poller = Poller::new()?;
     poller.register(&mut kin_sub, 0)?;
     poller.register(&mut cop_sub, 1)?;
+    // With use_sim_time the node follows /clock (rosgraph_msgs/Clock), as rclcpp does.
+    let mut clock = if cfg.use_sim_time {
+        Some(dds_link::ClockFollower::new(&mut node)?)
+    } else {
+        None
+    };
+    if let Some(f) = &mut clock {
+        poller.register(f.subscription_mut(), 2)?;
+    }
+    let mut clock_msgs = 0usize;
     let deadline_ns = (p.watchdog__deadline * 1e9) as u64;
     let mut c = Controller {
         law: ItoLaw::new(p.gains()),
@@ -286,6 +296,15 @@ pub fn run(
             }
         }
         c.try_cycle()?;
+        if let Some(f) = &clock {
+            clock_msgs += f.drain();
+        }
+    }
+    if let Some(f) = &clock {
+        log::info!(
+            "sim time at exit: {:.3} s ({clock_msgs} /clock messages)",
+            f.clock.now_ns() as f64 * 1e-9
+        );
     }
     log::info!(
         "stopping after {} cycles, {} in safe mode, {} watchdog trips",
@@ -293,7 +312,7 @@ pub fn run(
         c.misses,
         c.watchdog.trips
     );
-    drop((c, kin_sub, cop_sub));
+    drop((c, kin_sub, cop_sub, clock));
     drop(node);
     Ok(0)
 }
