@@ -297,8 +297,11 @@ impl PlanarModel {
                     state.contact = Contact::Flat;
                     // The landing may immediately tip about the other edge.
                     self.update_contact(state, tau, d);
-                } else if self.forces(state, tau, d).heel + self.forces(state, tau, d).toe < 0.0 {
-                    state.contact = Contact::Fallen;
+                } else {
+                    let f = self.forces(state, tau, d);
+                    if f.heel + f.toe < 0.0 {
+                        state.contact = Contact::Fallen;
+                    }
                 }
             }
             Contact::Fallen => {}
