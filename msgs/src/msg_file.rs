@@ -52,14 +52,15 @@ pub fn parse_fields(text: &str) -> Result<Vec<MsgField>, MsgParseError> {
         if rest.is_empty() {
             return Err(err("missing field name"));
         }
-        let name_part = rest.split_whitespace().next().unwrap_or("");
-        if name_part.contains('=')
-            || rest.trim_start().starts_with('=')
-            || rest.contains('=') && !rest.contains(' ')
-        {
-            continue; // constant
+        // A constant is `TYPE NAME=VALUE` (spaces around `=` allowed); a default value
+        // follows the name after whitespace and may itself contain `=`.
+        let name_end = rest
+            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .unwrap_or(rest.len());
+        if rest[name_end..].trim_start().starts_with('=') {
+            continue;
         }
-        let name = name_part.to_string();
+        let name = rest[..name_end].to_string();
         if !is_valid_field_name(&name) {
             return Err(err(
                 "field names must be lower snake_case starting with a letter",
@@ -167,7 +168,7 @@ mod tests {
 
     #[test]
     fn parses_arrays_defaults_and_constants() {
-        let text = "# c\nfloat64[9] cov\nstring[] names\nint32[<=4] few\nfloat64 w 1\nuint8 MODE_A=1\nstd_msgs/Header header\n";
+        let text = "# c\nfloat64[9] cov\nstring[] names\nint32[<=4] few\nfloat64 w 1\nuint8 MODE_A=1\nuint8 MODE_B = 2\nstd_msgs/Header header\n";
         let f = parse_fields(text).unwrap();
         assert_eq!(f.len(), 5);
         assert_eq!(f[0].array, ArrayKind::Fixed(9));

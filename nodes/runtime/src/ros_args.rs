@@ -97,16 +97,20 @@ pub fn split(argv: &[String]) -> Result<SplitArgs, RosArgsError> {
                     expected,
                 })
         };
+        // `[node:]lhs:=rhs` as the value of flag i.
+        let rule = |i: usize, expected: &'static str| {
+            let v = value(i, expected)?;
+            split_rule(&v).ok_or_else(|| RosArgsError::Malformed {
+                flag: argv[i].clone(),
+                value: v.clone(),
+                expected,
+            })
+        };
         match a.as_str() {
             "--" => in_ros = false,
             "--ros-args" => {}
             "-p" | "--param" => {
-                let v = value(i, "[node:]name:=value")?;
-                let (node, name, val) = split_rule(&v).ok_or_else(|| RosArgsError::Malformed {
-                    flag: a.clone(),
-                    value: v.clone(),
-                    expected: "[node:]name:=value",
-                })?;
+                let (node, name, val) = rule(i, "[node:]name:=value")?;
                 out.ros.params.push(ParamSource::Override {
                     node,
                     name,
@@ -120,12 +124,7 @@ pub fn split(argv: &[String]) -> Result<SplitArgs, RosArgsError> {
                 i += 1;
             }
             "-r" | "--remap" => {
-                let v = value(i, "[node:]from:=to")?;
-                let (node, from, to) = split_rule(&v).ok_or_else(|| RosArgsError::Malformed {
-                    flag: a.clone(),
-                    value: v.clone(),
-                    expected: "[node:]from:=to",
-                })?;
+                let (node, from, to) = rule(i, "[node:]from:=to")?;
                 out.ros.remaps.push(Remap { node, from, to });
                 i += 1;
             }
