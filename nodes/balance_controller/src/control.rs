@@ -6,6 +6,7 @@ use balance_core::stability::analyse;
 use balance_core::watchdog::{SafeHold, Watchdog, WatchdogState};
 use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
 use dds_link::{qos, usage, Poller, Publisher, RosNode};
+use node_runtime::logging::Repeated;
 use node_runtime::{NodeConfig, Shutdown};
 use std::time::{Duration, Instant};
 
@@ -106,44 +107,45 @@ impl Controller {
             self.watchdog.check(now);
         }
         let waited = kin.at.elapsed();
-        let reason: Option<String> = if self.lockstep {
+        // The CoP to run the law with, or why the safe hold runs instead.
+        let verdict: Result<(f64, f64), String> = if self.lockstep {
             let deadline = self.p.watchdog__lockstep_deadline;
             match &self.cop {
-                Some(c) if c.stamp == kin.stamp && c.valid => None,
-                Some(c) if c.stamp == kin.stamp => Some(format!("cop invalid: {}", c.reason)),
+                Some(c) if c.stamp == kin.stamp && c.valid => Ok((c.x, c.normal_force)),
+                Some(c) if c.stamp == kin.stamp => Err(format!("cop invalid: {}", c.reason)),
                 _ if waited.as_secs_f64() < deadline => return Ok(()), // the matching cop may still come
-                _ => Some(format!(
+                _ => Err(format!(
                     "no cop for stamp {:.3} s within {deadline} s",
                     kin.stamp as f64 * 1e-9
                 )),
             }
         } else {
             match (self.watchdog.state(), &self.cop) {
-                (WatchdogState::Tripped(r), _) => Some(r.clone()),
+                (WatchdogState::Tripped(r), _) => Err(r.clone()),
                 (WatchdogState::Ok, None) => return Ok(()), // not started yet
                 (WatchdogState::Ok, Some(c)) if !c.valid => {
-                    Some(format!("cop invalid: {}", c.reason))
+                    Err(format!("cop invalid: {}", c.reason))
                 }
-                (WatchdogState::Ok, Some(_)) => None,
+                (WatchdogState::Ok, Some(c)) => Ok((c.x, c.normal_force)),
             }
         };
         let t0 = Instant::now();
-        let tau = match (&reason, &self.cop) {
-            (None, Some(c)) => {
+        let tau = match &verdict {
+            Ok((cop, normal_force)) => {
                 if self.safe.take().is_some() {
                     log::info!("inputs back: leaving safe mode, resuming the law");
                 }
                 let dfh =
-                    force_difference_from_cop(c.x, c.normal_force, self.p.model__foot_half_length);
+                    force_difference_from_cop(*cop, *normal_force, self.p.model__foot_half_length);
                 let input = ItoInput {
                     theta: kin.theta,
                     theta_dot: kin.theta_dot,
                     force_difference: dfh,
-                    cop: c.x,
+                    cop: *cop,
                 };
                 self.law.step(&input, self.p.control_period)
             }
-            (Some(r), _) => {
+            Err(r) => {
                 let hold = *self.safe.get_or_insert_with(|| {
                     log::warn!("watchdog: {r}; holding posture with damping");
                     SafeHold {
@@ -157,15 +159,15 @@ impl Controller {
                 hold.torque(kin.theta, kin.theta_dot)
                     .clamp(-self.p.torque_limit, self.p.torque_limit)
             }
-            (None, None) => return Ok(()),
         };
         let compute = t0.elapsed();
         self.last_tau = tau;
         self.last_stamp = Some(kin.stamp);
         self.cycles += 1;
         let stamp = balance_msgs::Time::from_nanos(kin.stamp);
-        self.cmd
-            .publish(JointState {
+        dds_link::publish(
+            &self.cmd,
+            JointState {
                 header: Header {
                     stamp: stamp.clone(),
                     frame_id: String::new(),
@@ -174,8 +176,9 @@ impl Controller {
                 position: vec![],
                 velocity: vec![],
                 effort: vec![tau],
-            })
-            .map_err(|e| anyhow::anyhow!("publishing joint_commands: {e:?}"))?;
+            },
+            "joint_commands",
+        )?;
         let status = ControllerStatus {
             header: Header {
                 stamp,
@@ -184,12 +187,12 @@ impl Controller {
             mode: self.p.mode.clone(),
             law: self.p.law.clone(),
             feedback: self.p.feedback.clone(),
-            watchdog_state: if reason.is_some() {
+            watchdog_state: if verdict.is_err() {
                 "tripped".into()
             } else {
                 "ok".into()
             },
-            watchdog_reason: reason.unwrap_or_default(),
+            watchdog_reason: verdict.err().unwrap_or_default(),
             safe_mode: self.safe.is_some(),
             integrator_state: vec![self.law.tau_f],
             effort: vec![tau],
@@ -198,9 +201,7 @@ impl Controller {
             cycles: self.cycles,
             deadline_misses: self.misses,
         };
-        self.status
-            .publish(status)
-            .map_err(|e| anyhow::anyhow!("publishing controller/status: {e:?}"))?;
+        dds_link::publish(&self.status, status, "controller/status")?;
         Ok(())
     }
 }
@@ -271,7 +272,7 @@ pub fn run(
         lockstep: p.mode == "lockstep",
         p,
     };
-    let mut bad = 0u64;
+    let mut bad = Repeated::default();
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(1))?;
         loop {
@@ -284,9 +285,8 @@ pub fn run(
             if let Ok(Some((m, _))) = kin_sub.take() {
                 any = true;
                 if let Err(why) = c.on_kin(&m) {
-                    bad += 1;
-                    if bad.is_power_of_two() {
-                        log::error!("rejected kinematic_state ({bad} so far): {why}");
+                    if let Some(n) = bad.hit() {
+                        log::error!("rejected kinematic_state ({n} so far): {why}");
                     }
                 }
                 c.try_cycle()?;

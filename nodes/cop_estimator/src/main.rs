@@ -7,6 +7,7 @@ use balance_core::cop::{CellConfig, CopEstimator};
 use balance_msgs::{CenterOfPressure, Header, LoadCellArray, Point, Time};
 use clap::Parser;
 use dds_link::{qos, usage, Poller, RosNode};
+use node_runtime::logging::Repeated;
 use node_runtime::{CommonArgs, NodeConfig, Range, Shutdown};
 use std::time::{Duration, Instant};
 
@@ -129,7 +130,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     let mut last_rx: Option<Instant> = None;
     let mut last_stale = Instant::now();
     let mut last_stamp = Time::default();
-    let mut errors = 0u64;
+    let mut errors = Repeated::default();
     let stale = Duration::from_secs_f64(p.stale_timeout);
     log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
     while !shutdown.requested() {
@@ -171,15 +172,13 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
                     foot_contact: c.feet.iter().map(|f| f.contact).collect(),
                 },
                 Err(e) => {
-                    errors += 1;
-                    if errors.is_power_of_two() {
-                        log::warn!("invalid CoP ({errors} so far): {e}");
+                    if let Some(n) = errors.hit() {
+                        log::warn!("invalid CoP ({n} so far): {e}");
                     }
                     invalid(header, e.to_string(), &est.feet)
                 }
             };
-            publ.publish(out)
-                .map_err(|e| anyhow::anyhow!("publishing cop: {e:?}"))?;
+            dds_link::publish(&publ, out, "cop")?;
             Ok(())
         })?;
         if let Some(t) = last_rx {
@@ -195,8 +194,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
                     stamp: last_stamp.clone(),
                     frame_id: p.frame_id.clone(),
                 };
-                publ.publish(invalid(header, reason, &est.feet))
-                    .map_err(|e| anyhow::anyhow!("publishing cop: {e:?}"))?;
+                dds_link::publish(&publ, invalid(header, reason, &est.feet), "cop")?;
             }
         }
     }

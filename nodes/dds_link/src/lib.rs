@@ -12,7 +12,7 @@ pub mod ros_node;
 pub use clock_follower::ClockFollower;
 pub use node_main::{run_node, usage};
 pub use poller::Poller;
-pub use ros_node::{take_each, LinkError, Publisher, RosNode, Subscription};
+pub use ros_node::{publish, take_each, LinkError, Publisher, RosNode, Subscription};
 
 /// Re-exports for binaries that poll subscriptions.
 pub use rustdds::mio1;

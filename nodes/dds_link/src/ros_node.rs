@@ -149,3 +149,14 @@ pub fn take_each<T: DeserializeOwned + 'static>(
         }
     }
 }
+
+/// Publishes `msg`; a failure becomes an error naming `topic`.
+pub fn publish<T: Serialize + std::fmt::Debug>(
+    publisher: &Publisher<T>,
+    msg: T,
+    topic: &str,
+) -> anyhow::Result<()> {
+    publisher
+        .publish(msg)
+        .map_err(|e| anyhow::anyhow!("publishing {topic}: {e:?}"))
+}

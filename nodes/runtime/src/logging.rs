@@ -45,3 +45,33 @@ pub fn init(node_name: &str, level: &str) {
         .target(env_logger::Target::Stderr)
         .try_init();
 }
+
+/// Counts a repeated fault and says when to log it: the 1st, 2nd, 4th, 8th, ...
+/// occurrence, so a persistent fault at 1 kHz stays visible without flooding the log.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Repeated(u64);
+
+impl Repeated {
+    /// Records one occurrence; returns the count when this one should be logged.
+    pub fn hit(&mut self) -> Option<u64> {
+        self.0 += 1;
+        self.0.is_power_of_two().then_some(self.0)
+    }
+
+    pub fn count(&self) -> u64 {
+        self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Repeated;
+
+    #[test]
+    fn logs_at_powers_of_two() {
+        let mut r = Repeated::default();
+        let logged: Vec<u64> = (0..20).filter_map(|_| r.hit()).collect();
+        assert_eq!(logged, vec![1, 2, 4, 8, 16]);
+        assert_eq!(r.count(), 20);
+    }
+}

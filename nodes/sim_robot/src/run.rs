@@ -6,6 +6,7 @@ use anyhow::Context;
 use balance_core::planar_model::{Contact, PlanarModel, PlanarState};
 use balance_msgs::{Clock, GroundTruth, JointState, LoadCellArray};
 use dds_link::{qos, usage, Poller, Publisher, RosNode, Subscription};
+use node_runtime::logging::Repeated;
 use node_runtime::{NodeConfig, Shutdown};
 use std::time::{Duration, Instant};
 
@@ -26,7 +27,7 @@ struct Sim {
     csv: CsvLog,
     dt_ns: u64,
     shutdown: Shutdown,
-    rejected: u64,
+    rejected: Repeated,
 }
 
 impl Sim {
@@ -48,105 +49,110 @@ impl Sim {
 
     fn publish(&self, s: &StepData) -> anyhow::Result<()> {
         let f = &self.p.frame_id;
-        self.out
-            .clock
-            .publish(sensors::clock(s))
-            .map_err(|e| anyhow::anyhow!("publishing /clock: {e:?}"))?;
-        self.out
-            .truth
-            .publish(sensors::ground_truth(s, self.model.p.foot_half_length))
-            .map_err(|e| anyhow::anyhow!("publishing ground truth: {e:?}"))?;
-        self.out
-            .cells
-            .publish(sensors::load_cells(s, &self.p.cell_names, f))
-            .map_err(|e| anyhow::anyhow!("publishing load cells: {e:?}"))?;
-        self.out
-            .joints
-            .publish(sensors::joint_state(s, &self.p.joint_name, f))
-            .map_err(|e| anyhow::anyhow!("publishing joint states: {e:?}"))?;
+        dds_link::publish(&self.out.clock, sensors::clock(s), "/clock")?;
+        dds_link::publish(
+            &self.out.truth,
+            sensors::ground_truth(s, self.model.p.foot_half_length),
+            "ground truth",
+        )?;
+        dds_link::publish(
+            &self.out.cells,
+            sensors::load_cells(s, &self.p.cell_names, f),
+            "load cells",
+        )?;
+        dds_link::publish(
+            &self.out.joints,
+            sensors::joint_state(s, &self.p.joint_name, f),
+            "joint states",
+        )?;
         Ok(())
     }
 
     /// Takes every waiting command; returns the newest `(stamp, effort)` that is usable.
-    fn drain_commands(&mut self) -> Option<(u64, f64)> {
+    fn drain_commands(&mut self) -> anyhow::Result<Option<(u64, f64)>> {
         let mut newest: Option<(u64, f64)> = None;
-        loop {
-            match self.cmd.take() {
-                Ok(Some((msg, _))) => {
-                    match command_effort(&msg, &self.p.joint_name) {
-                        Ok(e) => {
-                            let stamp = msg.header.stamp.nanos();
-                            if newest.is_none_or(|(s, _)| stamp >= s) {
-                                newest = Some((stamp, e));
-                            }
-                        }
-                        Err(why) => {
-                            self.rejected += 1;
-                            if self.rejected.is_power_of_two() {
-                                log::error!("rejected command ({} so far): {why}; holding the previous torque", self.rejected);
-                            }
-                        }
+        let (joint, rejected) = (&self.p.joint_name, &mut self.rejected);
+        dds_link::take_each(&self.cmd, "/joint_commands", |msg| {
+            match command_effort(&msg, joint) {
+                Ok(e) => {
+                    let stamp = msg.header.stamp.nanos();
+                    if newest.is_none_or(|(s, _)| stamp >= s) {
+                        newest = Some((stamp, e));
                     }
                 }
-                Ok(None) => break,
-                Err(e) => {
-                    log::warn!("cannot decode a /joint_commands message: {e:?}");
-                    break;
+                Err(why) => {
+                    if let Some(n) = rejected.hit() {
+                        log::error!(
+                            "rejected command ({n} so far): {why}; holding the previous torque"
+                        );
+                    }
                 }
             }
+            Ok(())
+        })?;
+        Ok(newest)
+    }
+
+    /// Waits up to `timeout` wall seconds for the command stamped `want`, re-publishing
+    /// `resend` every 200 ms while waiting (the step-0 handshake: samples sent before the
+    /// peers are matched are lost).
+    fn await_command(
+        &mut self,
+        want: u64,
+        timeout: f64,
+        resend: Option<&StepData>,
+    ) -> anyhow::Result<Wait> {
+        let started = Instant::now();
+        let mut last_sent: Option<Instant> = None;
+        loop {
+            if self.shutdown.requested() {
+                return Ok(Wait::Interrupted);
+            }
+            if let Some(s) = resend {
+                if last_sent.is_none_or(|t| t.elapsed() > Duration::from_millis(200)) {
+                    self.publish(s)?;
+                    last_sent = Some(Instant::now());
+                }
+            }
+            if let Some((stamp, e)) = self.drain_commands()? {
+                if stamp == want {
+                    return Ok(Wait::Got(e));
+                }
+            }
+            if started.elapsed().as_secs_f64() > timeout {
+                return Ok(Wait::TimedOut);
+            }
+            self.poller
+                .wait(Duration::from_millis(if resend.is_some() { 5 } else { 1 }))?;
         }
-        newest
     }
 
     /// Publishes step 0 until its command arrives: peers are matched end to end.
     fn handshake(&mut self, s0: &StepData) -> anyhow::Result<Option<f64>> {
         let started = Instant::now();
-        let mut last = Instant::now() - Duration::from_secs(1);
-        loop {
-            if self.shutdown.requested() {
-                return Ok(None);
+        match self.await_command(0, self.p.handshake_timeout, Some(s0))? {
+            Wait::Got(e) => {
+                log::info!("all peers answer: handshake took {:.3} s", started.elapsed().as_secs_f64());
+                Ok(Some(e))
             }
-            if last.elapsed() > Duration::from_millis(200) {
-                self.publish(s0)?;
-                last = Instant::now();
-            }
-            self.poller.wait(Duration::from_millis(5))?;
-            if let Some((stamp, e)) = self.drain_commands() {
-                if stamp == 0 {
-                    log::info!(
-                        "all peers answer: handshake took {:.3} s",
-                        started.elapsed().as_secs_f64()
-                    );
-                    return Ok(Some(e));
-                }
-            }
-            if started.elapsed().as_secs_f64() > self.p.handshake_timeout {
-                anyhow::bail!(
-                    "no /joint_commands answered step 0 within handshake_timeout = {} s: is balance_controller running on this domain?",
-                    self.p.handshake_timeout
-                );
-            }
+            Wait::Interrupted => Ok(None),
+            Wait::TimedOut => anyhow::bail!(
+                "no /joint_commands answered step 0 within handshake_timeout = {} s: is balance_controller running on this domain?",
+                self.p.handshake_timeout
+            ),
         }
     }
 
     fn lockstep(&mut self, steps: u64) -> anyhow::Result<Outcome> {
-        let mut state = PlanarState::upright(self.p.initial_theta);
-        let mut tau = 0.0;
-        let s0 = self.data(0, state, tau);
-        let Some(first) = self.handshake(&s0)? else {
+        let mut s = self.data(0, PlanarState::upright(self.p.initial_theta), 0.0);
+        let Some(mut cmd) = self.handshake(&s)? else {
             return Ok(Outcome::Interrupted);
         };
-        self.csv.row(&s0, self.model.p.foot_half_length, f64::NAN)?;
-        let mut cmd = first;
+        self.csv.row(&s, self.model.p.foot_half_length, f64::NAN)?;
         for k in 0..steps {
-            let d = self.dist.at(
-                (k * self.dt_ns) as f64 * 1e-9,
-                self.model.p.body_mass,
-                self.model.p.gravity,
-            );
-            self.model.step(&mut state, cmd, &d, self.p.dt);
-            tau = cmd;
-            let s = self.data(k + 1, state, tau);
+            let mut state = s.state;
+            self.model.step(&mut state, cmd, &s.disturbance, self.p.dt);
+            s = self.data(k + 1, state, cmd);
             self.publish(&s)?;
             self.csv.row(&s, self.model.p.foot_half_length, f64::NAN)?;
             if state.contact == Contact::Fallen {
@@ -155,38 +161,25 @@ impl Sim {
             if k + 1 == steps {
                 break;
             }
-            let want = (k + 1) * self.dt_ns;
-            let waited = Instant::now();
-            cmd = loop {
-                if self.shutdown.requested() {
-                    return Ok(Outcome::Interrupted);
-                }
-                if let Some((stamp, e)) = self.drain_commands() {
-                    if stamp == want {
-                        break e;
-                    }
-                }
-                if waited.elapsed().as_secs_f64() > self.p.step_timeout {
-                    anyhow::bail!(
-                        "no /joint_commands for step {} (t = {:.3} s) within step_timeout = {} s: a peer stopped answering",
-                        k + 1,
-                        want as f64 * 1e-9,
-                        self.p.step_timeout
-                    );
-                }
-                self.poller.wait(Duration::from_millis(1))?;
+            cmd = match self.await_command(s.stamp_ns, self.p.step_timeout, None)? {
+                Wait::Got(e) => e,
+                Wait::Interrupted => return Ok(Outcome::Interrupted),
+                Wait::TimedOut => anyhow::bail!(
+                    "no /joint_commands for step {} (t = {:.3} s) within step_timeout = {} s: a peer stopped answering",
+                    k + 1,
+                    s.stamp_ns as f64 * 1e-9,
+                    self.p.step_timeout
+                ),
             };
         }
         Ok(Outcome::Completed)
     }
 
     fn realtime(&mut self, steps: u64) -> anyhow::Result<Outcome> {
-        let mut state = PlanarState::upright(self.p.initial_theta);
-        let s0 = self.data(0, state, 0.0);
-        let Some(mut cmd) = self.handshake(&s0)? else {
+        let mut s = self.data(0, PlanarState::upright(self.p.initial_theta), 0.0);
+        let Some(mut cmd) = self.handshake(&s)? else {
             return Ok(Outcome::Interrupted);
         };
-        let mut tau = 0.0;
         let dt = Duration::from_nanos(self.dt_ns);
         let start = Instant::now();
         let mut published = vec![start; steps as usize + 1];
@@ -200,7 +193,7 @@ impl Sim {
                 return Ok(Outcome::Interrupted);
             }
             let mut latency_us = f64::NAN;
-            if let Some((stamp, e)) = self.drain_commands() {
+            if let Some((stamp, e)) = self.drain_commands()? {
                 let j = (stamp / self.dt_ns) as usize;
                 if stamp >= newest_stamp && j < published.len() && k > 0 {
                     latency_us = published[j].elapsed().as_secs_f64() * 1e6;
@@ -213,20 +206,15 @@ impl Sim {
                 if newest_stamp + self.dt_ns < k * self.dt_ns {
                     misses += 1;
                 }
-                let d = self.dist.at(
-                    ((k - 1) * self.dt_ns) as f64 * 1e-9,
-                    self.model.p.body_mass,
-                    self.model.p.gravity,
-                );
-                self.model.step(&mut state, cmd, &d, self.p.dt);
-                tau = cmd;
+                let mut state = s.state;
+                self.model.step(&mut state, cmd, &s.disturbance, self.p.dt);
+                s = self.data(k, state, cmd);
             }
-            let s = self.data(k, state, tau);
             published[k as usize] = Instant::now();
             self.publish(&s)?;
             self.csv
                 .row(&s, self.model.p.foot_half_length, latency_us)?;
-            if state.contact == Contact::Fallen {
+            if s.state.contact == Contact::Fallen {
                 report_latency(&latencies, misses, k);
                 return Ok(Outcome::Fell(k as f64 * self.p.dt));
             }
@@ -265,6 +253,13 @@ fn sleep_until(deadline: Instant) {
     while Instant::now() < deadline {
         std::hint::spin_loop();
     }
+}
+
+/// How a wait for a command ended.
+enum Wait {
+    Got(f64),
+    TimedOut,
+    Interrupted,
 }
 
 enum Outcome {
@@ -308,7 +303,7 @@ pub fn run(
         csv,
         dt_ns,
         shutdown,
-        rejected: 0,
+        rejected: Repeated::default(),
         p,
     };
     log::info!(

@@ -9,6 +9,7 @@ use balance_msgs::{Header, JointState, KinematicState, Point, Vector3};
 use clap::Parser;
 use dds_link::{qos, usage, Poller, RosNode};
 use nalgebra::DMatrix;
+use node_runtime::logging::Repeated;
 use node_runtime::{CommonArgs, NodeConfig, Range, Shutdown};
 use robot_model::{Data, Model};
 use std::time::Duration;
@@ -179,18 +180,15 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     let publ = node.publisher::<KinematicState>("kinematic_state", qos::default_qos())?;
     let mut poller = Poller::new()?;
     poller.register(&mut sub, 0)?;
-    let mut errors = 0u64;
+    let mut errors = Repeated::default();
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(5))?;
         dds_link::take_each(&sub, "joint_states", |msg| {
             match est.estimate(&msg, &p) {
-                Ok(k) => publ
-                    .publish(k)
-                    .map_err(|e| anyhow::anyhow!("publishing kinematic_state: {e:?}"))?,
+                Ok(k) => dds_link::publish(&publ, k, "kinematic_state")?,
                 Err(why) => {
-                    errors += 1;
-                    if errors.is_power_of_two() {
-                        log::error!("rejected joint_states ({errors} so far): {why}");
+                    if let Some(n) = errors.hit() {
+                        log::error!("rejected joint_states ({n} so far): {why}");
                     }
                 }
             }
