@@ -12,6 +12,7 @@ pub mod cdr;
 pub mod message;
 pub mod msg_file;
 pub mod standard;
+pub mod type_hash;
 
 pub use balance::*;
 pub use message::{FieldSpec, RosMessage};
