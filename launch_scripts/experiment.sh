@@ -3,12 +3,16 @@
 #
 #   launch_scripts/experiment.sh CONFIG.yaml OUT_DIR [--realtime] [-p node:name:=value ...]
 #
-# Builds the binaries if needed, starts cop_estimator, state_estimator and
-# balance_controller, then sim_robot (which waits until every peer answers before step 0),
-# runs to `duration`, stops everything with SIGINT and waits for it. OUT_DIR receives:
+# Builds the binaries if needed, starts bag_recorder (recording every topic of the suite),
+# cop_estimator, state_estimator and balance_controller, waits until the recorder has
+# found their publishers, then starts sim_robot (which waits until the estimators and the
+# recorder subscribe and every peer answers before step 0), runs to `duration`, stops the
+# nodes with SIGINT, then the recorder, and waits for all. OUT_DIR receives:
+#   bag/             the rosbag2 (MCAP) of the run: metadata.yaml, bag_0.mcap
 #   trajectory.csv   one row per step (columns in README.md), written by sim_robot
 #   <node>.log       each node's log
 #   outcome.txt      completed | fell | failed (exit status N)
+# Set RECORD=0 to run without a bag.
 # Exit status: 0 the run completed, 3 the robot fell, anything else a failure. No process
 # is left behind, also when a node fails or the script is interrupted.
 set -euo pipefail
@@ -45,25 +49,55 @@ export ROS_DOMAIN_ID
 echo "experiment: config $CONFIG, output $OUT, ROS_DOMAIN_ID $ROS_DOMAIN_ID"
 
 PIDS=()
-cleanup() {
-  for pid in "${PIDS[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
-  for pid in "${PIDS[@]}"; do
+RECORDER=
+stop() {  # SIGINT to the given pids, SIGKILL after 5 s, then reap them
+  for pid in "$@"; do kill -INT "$pid" 2>/dev/null || true; done
+  for pid in "$@"; do
     for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     kill -KILL "$pid" 2>/dev/null || true
     wait "$pid" 2>/dev/null || true
   done
+}
+cleanup() {  # the nodes first, the recorder last, so it records their final messages
+  stop "${PIDS[@]}"
   PIDS=()
+  if [[ -n $RECORDER ]]; then stop "$RECORDER"; RECORDER=; fi
 }
 trap 'cleanup; exit 130' INT TERM
 trap cleanup EXIT
 
+# Waits up to 30 s until FILE has COUNT lines matching PATTERN.
+wait_for_log() {
+  local file=$1 pattern=$2 count=$3
+  for _ in $(seq 300); do
+    [[ $(grep -c -- "$pattern" "$file" 2>/dev/null || true) -ge $count ]] && return 0
+    [[ -n $RECORDER ]] && ! kill -0 "$RECORDER" 2>/dev/null && break
+    sleep 0.1
+  done
+  echo "error: $file: no $count lines matching '$pattern' (see the log)" >&2
+  tail -n 5 "$file" >&2
+  return 1
+}
+
 cd "$ROOT"
+SIM_ARGS=()
+if [[ ${RECORD:-1} != 0 ]]; then
+  [[ -e $OUT/bag ]] && { echo "error: $OUT/bag already exists: choose a new OUT_DIR" >&2; exit 2; }
+  "$BIN/bag_recorder" -o "$OUT/bag" ${BAG_ARGS:-} >"$OUT/bag_recorder.log" 2>&1 &
+  RECORDER=$!
+  wait_for_log "$OUT/bag_recorder.log" "recording .* topics" 1
+  SIM_ARGS=(-p sim_robot:handshake_min_subscribers:=2)
+fi
 for node in cop_estimator state_estimator balance_controller; do
   "$BIN/$node" --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
   PIDS+=($!)
 done
+if [[ -n $RECORDER ]]; then
+  # cop, kinematic_state, joint_commands, controller/status: the nodes just started
+  wait_for_log "$OUT/bag_recorder.log" "publisher found on" 4
+fi
 set +e
-"$BIN/sim_robot" --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
+"$BIN/sim_robot" --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
 SIM=$!
 PIDS+=($SIM)
 wait $SIM
@@ -76,4 +110,5 @@ case $STATUS in
   *) echo "failed (exit status $STATUS)" >"$OUT/outcome.txt"; tail -n 5 "$OUT"/*.log >&2 ;;
 esac
 echo "experiment: $(cat "$OUT/outcome.txt"); trajectory in $OUT/trajectory.csv"
+[[ -d $OUT/bag ]] && echo "experiment: bag in $OUT/bag ($(tail -n 1 "$OUT/bag_recorder.log" | sed 's/^.*bag_recorder: //'))"
 exit $STATUS

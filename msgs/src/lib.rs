@@ -8,6 +8,7 @@
 //! source of truth: `tests/msg_files.rs` fails when a Rust type disagrees with its file.
 
 pub mod balance;
+pub mod catalogue;
 pub mod cdr;
 pub mod message;
 pub mod msg_file;

@@ -2,7 +2,7 @@
 //! default is best-effort depth 1), so our endpoints match rclpy/rclcpp peers that use
 //! the stock profiles.
 
-use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+pub use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::QosProfile;
 use std::time::Duration;
 

@@ -75,6 +75,19 @@ impl RosNode {
             })
     }
 
+    /// How many readers discovery knows of on `topic` (resolved and remapped here), in
+    /// every participant on the domain, our own included.
+    pub fn discovered_readers(&self, topic: &str) -> Result<usize, LinkError> {
+        let dds = format!("rt{}", self.resolve(topic)?);
+        Ok(self
+            .context
+            .domain_participant()
+            .discovered_readers()
+            .iter()
+            .filter(|r| *r.subscription_topic_data.topic_name() == dds)
+            .count())
+    }
+
     fn topic<T: RosMessage>(
         &self,
         topic: &str,

@@ -55,6 +55,8 @@ node_runtime::parameters! {
         frame_id: String = "foot".to_string(), Range::Any, fixed;
         /// Lockstep: wall seconds to wait for the first command (peers discovering each other).
         handshake_timeout: f64 = 30.0, Range::float(0.1, 3600.0), fixed;
+        /// Before step 0, wait (up to handshake_timeout) until joint_states and load_cells have this many subscribers (2 with a recorder).
+        handshake_min_subscribers: i64 = 0, Range::int(0, 100), fixed;
         /// Lockstep: wall seconds to wait for a command before giving up on a silent peer.
         step_timeout: f64 = 5.0, Range::float(0.01, 3600.0), fixed;
         /// End the run when the robot falls (exit status 3).

@@ -268,6 +268,45 @@ enum Outcome {
     Interrupted,
 }
 
+/// Waits until `joint_states` and `load_cells` each have `handshake_min_subscribers`
+/// readers (2: the estimator and a recorder, which then misses no step; the recorder's
+/// other subscriptions are announced in the same discovery exchange). False when
+/// interrupted.
+fn wait_for_subscribers(node: &RosNode, p: &SimParams, shutdown: &Shutdown) -> anyhow::Result<bool> {
+    let want = p.handshake_min_subscribers as usize;
+    if want == 0 {
+        return Ok(true);
+    }
+    let topics = ["joint_states", "load_cells"];
+    let started = Instant::now();
+    loop {
+        let mut missing = Vec::new();
+        for t in topics {
+            let n = node.discovered_readers(t)?;
+            if n < want {
+                missing.push(format!("{t} ({n})"));
+            }
+        }
+        if missing.is_empty() {
+            log::info!("{want} subscribers on joint_states and load_cells after {:.3} s", started.elapsed().as_secs_f64());
+            // Discovery has the readers; give the writers' matching a moment to follow.
+            std::thread::sleep(Duration::from_millis(100));
+            return Ok(true);
+        }
+        if shutdown.requested() {
+            return Ok(false);
+        }
+        if started.elapsed().as_secs_f64() > p.handshake_timeout {
+            anyhow::bail!(
+                "fewer than handshake_min_subscribers = {want} subscribers within handshake_timeout = {} s on: {}",
+                p.handshake_timeout,
+                missing.join(", ")
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 pub fn run(
     cfg: NodeConfig<SimParams>,
     mut node: RosNode,
@@ -313,6 +352,9 @@ pub fn run(
         steps,
         sim.dist
     );
+    if !wait_for_subscribers(&node, &sim.p, &sim.shutdown)? {
+        return Ok(0);
+    }
     let outcome = if sim.p.mode == "realtime" {
         sim.realtime(steps)?
     } else {

@@ -1,0 +1,56 @@
+//! `bag_recorder`: records topics of the running graph into a rosbag2 directory (MCAP
+//! storage), like `ros2 bag record -s mcap`. Samples are stored as received (CDR bytes),
+//! log time = receive time, publish time = the publisher's source timestamp.
+//!
+//! SIGINT/SIGTERM: the last chunk is flushed, the files are finished and metadata.yaml is
+//! written; the recorder prints messages received and written per topic and exits 0.
+//! Killed: every chunk flushed before the kill (at most `--flush-interval` old) stays
+//! readable and `bag_reindex` rebuilds the metadata. Bad options, an existing or
+//! unwritable output directory, or a topic of unknown type: exit 2 before recording.
+
+mod recording;
+mod topics;
+
+use clap::Parser;
+use node_runtime::CommonArgs;
+use std::path::PathBuf;
+
+node_runtime::parameters! {
+    /// The recorder has no ROS parameters of its own; its options are command-line flags.
+    pub struct RecorderParams {}
+}
+
+/// rosbag2 (MCAP) recorder.
+#[derive(Parser, Debug)]
+#[command(name = "bag_recorder", version, about)]
+pub struct Cli {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// Output bag directory; must not exist yet.
+    #[arg(short = 'o', long, value_name = "DIR")]
+    output: PathBuf,
+    /// Topics to record: a suite topic name, or NAME:pkg/msg/Type for any other topic of
+    /// a known type. Default: every topic the suite publishes.
+    #[arg(long, num_args = 1.., value_name = "TOPIC")]
+    topics: Vec<String>,
+    /// Chunk compression: none, zstd or lz4.
+    #[arg(long, default_value = "none")]
+    compression: String,
+    /// Split into a new file when the current one reaches this many bytes (0: never).
+    #[arg(long, default_value_t = 0, value_name = "BYTES")]
+    max_bag_size: u64,
+    /// Split into a new file after this many seconds of recording (0: never).
+    #[arg(long, default_value_t = 0.0, value_name = "SECONDS")]
+    max_bag_duration: f64,
+    /// Push the open chunk to disk at least this often [s]: the most a kill can lose.
+    #[arg(long, default_value_t = 0.5, value_name = "SECONDS")]
+    flush_interval: f64,
+}
+
+fn main() -> std::process::ExitCode {
+    dds_link::run_node::<Cli, RecorderParams>(
+        "bag_recorder",
+        |c| &c.common,
+        |cli, _cfg, node, sd| recording::run(cli, node, sd),
+    )
+}

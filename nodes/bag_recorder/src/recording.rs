@@ -1,0 +1,231 @@
+//! The recording loop: one raw reader per topic, every sample written as received.
+
+use crate::topics::{self, Choice};
+use crate::Cli;
+use dds_link::{usage, OfferedPolicies, Poller, RawReader, RosNode};
+use node_runtime::Shutdown;
+use rosbag::qos::{Durability, History, Liveliness, OfferedQos, QosDuration, Reliability};
+use rosbag::{BagWriter, Compression, TopicId, TopicSpec, WriterOptions};
+use std::time::{Duration, Instant};
+
+fn duration(ns: Option<i64>) -> QosDuration {
+    QosDuration::from_std(ns.map(|n| Duration::from_nanos(n.max(0) as u64)))
+}
+
+/// What rosbag2 stores for a publisher found in discovery (history is not announced).
+fn offered(p: &OfferedPolicies) -> OfferedQos {
+    OfferedQos {
+        history: History::Unknown,
+        depth: 0,
+        reliability: if p.reliable {
+            Reliability::Reliable
+        } else {
+            Reliability::BestEffort
+        },
+        durability: if p.transient_local {
+            Durability::TransientLocal
+        } else {
+            Durability::Volatile
+        },
+        deadline: duration(p.deadline_ns),
+        lifespan: duration(p.lifespan_ns),
+        liveliness: if p.liveliness_manual_by_topic {
+            Liveliness::ManualByTopic
+        } else {
+            Liveliness::Automatic
+        },
+        liveliness_lease_duration: duration(p.lease_ns),
+        avoid_ros_namespace_conventions: false,
+    }
+}
+
+/// The profile of a suite publisher, before discovery has told us more.
+fn from_profile(q: &dds_link::QosProfile) -> OfferedQos {
+    let depth = match q.history {
+        dds_link::qos::History::KeepLast { depth } => depth as u32,
+        dds_link::qos::History::KeepAll => 0,
+    };
+    let reliability = match q.reliability {
+        dds_link::qos::Reliability::Reliable { .. } => Reliability::Reliable,
+        dds_link::qos::Reliability::BestEffort => Reliability::BestEffort,
+    };
+    let durability = match q.durability {
+        dds_link::qos::Durability::Volatile => Durability::Volatile,
+        _ => Durability::TransientLocal,
+    };
+    OfferedQos::keep_last(depth, reliability, durability)
+}
+
+/// The reader's QoS: the publisher's reliability with a deep history, so a slow disk
+/// write does not make the reader drop samples; best-effort for unknown publishers
+/// (it matches reliable and best-effort ones alike).
+fn reader_qos(c: &Choice) -> dds_link::QosProfile {
+    let reliable = c
+        .publisher_qos
+        .as_ref()
+        .is_some_and(|q| matches!(q.reliability, dds_link::qos::Reliability::Reliable { .. }));
+    let mut q = if reliable {
+        dds_link::qos::default_qos()
+    } else {
+        dds_link::qos::sensor_data()
+    };
+    q.history = dds_link::qos::History::KeepLast { depth: 10_000 };
+    q
+}
+
+struct Recorded {
+    name: String,
+    reader: RawReader,
+    id: TopicId,
+    received: u64,
+    qos_known: bool,
+    /// A publisher of this topic was seen in discovery (logged once).
+    publisher_seen: bool,
+}
+
+fn options(cli: &Cli) -> anyhow::Result<WriterOptions> {
+    let compression = Compression::parse(&cli.compression).ok_or_else(|| {
+        usage(format!(
+            "--compression `{}`: expected none, zstd or lz4",
+            cli.compression
+        ))
+    })?;
+    if !(cli.max_bag_duration.is_finite() && cli.max_bag_duration >= 0.0) {
+        return Err(usage(format!(
+            "--max-bag-duration {}: expected a number of seconds >= 0",
+            cli.max_bag_duration
+        )));
+    }
+    if !(cli.flush_interval.is_finite() && cli.flush_interval > 0.0) {
+        return Err(usage(format!(
+            "--flush-interval {}: expected a number of seconds > 0",
+            cli.flush_interval
+        )));
+    }
+    Ok(WriterOptions {
+        compression,
+        max_file_bytes: (cli.max_bag_size > 0).then_some(cli.max_bag_size),
+        max_file_duration_ns: (cli.max_bag_duration > 0.0)
+            .then(|| (cli.max_bag_duration * 1e9) as u64),
+        ..Default::default()
+    })
+}
+
+/// Records until SIGINT/SIGTERM; returns the exit code.
+pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
+    let opts = options(&cli)?;
+    let choices = topics::choose(&cli.topics).map_err(usage)?;
+    let mut writer = BagWriter::create(&cli.output, opts)
+        .map_err(|e| usage(format!("cannot create the bag: {e}")))?;
+    let mut poller = Poller::new()?;
+    let mut recorded = Vec::new();
+    for (i, c) in choices.iter().enumerate() {
+        let full = node.resolve(&c.name)?;
+        let mut reader = RawReader::new(&mut node, &full, c.ty.name, reader_qos(c))?;
+        poller.register(reader.source(), i)?;
+        let id = writer.add_topic(TopicSpec {
+            name: full.clone(),
+            type_name: c.ty.name.to_string(),
+            definition: (c.ty.definition)(),
+            type_hash: (c.ty.hash)(),
+            offered_qos: c.publisher_qos.iter().map(from_profile).collect(),
+        });
+        recorded.push(Recorded {
+            name: full,
+            reader,
+            id,
+            received: 0,
+            qos_known: false,
+            publisher_seen: false,
+        });
+    }
+    log::info!(
+        "recording {} topics to {}",
+        recorded.len(),
+        writer.dir().display()
+    );
+    let flush_every = Duration::from_secs_f64(cli.flush_interval);
+    let mut last_flush = Instant::now();
+    let mut failure: Option<String> = None;
+    let mut last_discovery = Instant::now();
+    loop {
+        if last_discovery.elapsed() >= Duration::from_millis(50)
+            && recorded.iter().any(|r| !r.publisher_seen)
+        {
+            last_discovery = Instant::now();
+            for r in recorded.iter_mut().filter(|r| !r.publisher_seen) {
+                let found = r.reader.offered(&node);
+                if !found.is_empty() {
+                    r.publisher_seen = true;
+                    log::info!("publisher found on {} ({} in discovery)", r.name, found.len());
+                }
+            }
+        }
+        let stopping = shutdown.requested();
+        poller.wait(Duration::from_millis(5))?;
+        'topics: for r in &mut recorded {
+            loop {
+                let got = match r.reader.take() {
+                    Ok(Some(s)) => s,
+                    Ok(None) => break,
+                    Err(e) => {
+                        log::warn!("{}: cannot take a sample: {e}", r.name);
+                        break;
+                    }
+                };
+                r.received += 1;
+                if !r.qos_known {
+                    r.qos_known = true;
+                    let found: Vec<OfferedQos> =
+                        r.reader.offered(&node).iter().map(offered).collect();
+                    if !found.is_empty() {
+                        writer.set_offered_qos(r.id, found);
+                    }
+                }
+                if let Err(e) =
+                    writer.write(r.id, got.receive_ns, got.source_ns, &got.sample.data)
+                {
+                    failure = Some(format!("{}: {e}", r.name));
+                    break 'topics;
+                }
+            }
+        }
+        if failure.is_some() || stopping {
+            break;
+        }
+        if last_flush.elapsed() >= flush_every {
+            last_flush = Instant::now();
+            if let Err(e) = writer.flush() {
+                failure = Some(e.to_string());
+                break;
+            }
+        }
+    }
+    let counts: Vec<(String, u64, u64)> = recorded
+        .iter()
+        .map(|r| (r.name.clone(), r.received, writer.count(r.id)))
+        .collect();
+    let dir = writer.dir().to_path_buf();
+    let finished = writer.finish();
+    let (received, written) = counts
+        .iter()
+        .fold((0, 0), |(a, b), (_, r, w)| (a + r, b + w));
+    for (name, r, w) in &counts {
+        log::info!("{name}: received {r}, written {w}");
+    }
+    println!(
+        "bag_recorder: received {received}, written {written} messages in {}",
+        dir.display()
+    );
+    match (failure, finished) {
+        (None, Ok(_)) => Ok(0),
+        (Some(f), _) => {
+            log::error!("recording stopped: {f}");
+            Ok(1)
+        }
+        (None, Err(e)) => {
+            log::error!("cannot finish the bag: {e}");
+            Ok(1)
+        }
+    }
+}

@@ -1,0 +1,111 @@
+//! Which topics the recorder subscribes to: by default every topic the suite publishes,
+//! with its type and its publisher's QoS; on the command line, a name from that table or
+//! `NAME:TYPE` for any other topic of a type the suite knows.
+
+use balance_msgs::catalogue::{self, TypeInfo};
+use dds_link::qos;
+use dds_link::QosProfile;
+
+/// The topics the suite's nodes publish: (name, type, the publisher's QoS).
+pub fn suite() -> Vec<(&'static str, &'static str, QosProfile)> {
+    vec![
+        ("/clock", "rosgraph_msgs/msg/Clock", qos::clock()),
+        ("joint_states", "sensor_msgs/msg/JointState", qos::default_qos()),
+        ("load_cells", "balance_msgs/msg/LoadCellArray", qos::default_qos()),
+        ("sim/ground_truth", "balance_msgs/msg/GroundTruth", qos::default_qos()),
+        ("cop", "balance_msgs/msg/CenterOfPressure", qos::default_qos()),
+        ("kinematic_state", "balance_msgs/msg/KinematicState", qos::default_qos()),
+        ("joint_commands", "sensor_msgs/msg/JointState", qos::default_qos()),
+        ("controller/status", "balance_msgs/msg/ControllerStatus", qos::default_qos()),
+    ]
+}
+
+/// One topic to record.
+#[derive(Debug, Clone)]
+pub struct Choice {
+    /// As given (resolved against the node's namespace and remaps later).
+    pub name: String,
+    pub ty: TypeInfo,
+    /// The publisher's QoS where the suite defines it; `None` for other topics.
+    pub publisher_qos: Option<QosProfile>,
+}
+
+fn same_topic(a: &str, b: &str) -> bool {
+    a.trim_start_matches('/') == b.trim_start_matches('/')
+}
+
+/// Parses the `--topics` arguments (empty: the whole suite table).
+pub fn choose(args: &[String]) -> Result<Vec<Choice>, String> {
+    let table = suite();
+    let lookup = |ty: &str| {
+        catalogue::find(ty).ok_or_else(|| {
+            let known: Vec<&str> = catalogue::all().iter().map(|t| t.name).collect();
+            format!(
+                "type `{ty}` is not known to this recorder: expected one of {}",
+                known.join(", ")
+            )
+        })
+    };
+    if args.is_empty() {
+        return table
+            .into_iter()
+            .map(|(n, t, q)| {
+                Ok(Choice {
+                    name: n.to_string(),
+                    ty: lookup(t)?,
+                    publisher_qos: Some(q),
+                })
+            })
+            .collect();
+    }
+    let mut out: Vec<Choice> = Vec::new();
+    for arg in args {
+        let choice = match arg.split_once(':') {
+            Some((name, ty)) => Choice {
+                name: name.to_string(),
+                ty: lookup(ty).map_err(|e| format!("topic `{name}`: {e}"))?,
+                publisher_qos: table
+                    .iter()
+                    .find(|(n, t, _)| same_topic(n, name) && *t == ty)
+                    .map(|(_, _, q)| q.clone()),
+            },
+            None => {
+                let (n, t, q) = table.iter().find(|(n, _, _)| same_topic(n, arg)).ok_or_else(|| {
+                    let names: Vec<&str> = table.iter().map(|(n, _, _)| *n).collect();
+                    format!(
+                        "topic `{arg}` is not one the suite publishes ({}): give its type as `{arg}:pkg/msg/Type`",
+                        names.join(", ")
+                    )
+                })?;
+                Choice {
+                    name: n.to_string(),
+                    ty: lookup(t)?,
+                    publisher_qos: Some(q.clone()),
+                }
+            }
+        };
+        if out.iter().any(|c| same_topic(&c.name, &choice.name)) {
+            return Err(format!("topic `{}` is listed twice", choice.name));
+        }
+        out.push(choice);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_the_suite_and_bad_names_are_refused() {
+        assert_eq!(choose(&[]).unwrap().len(), suite().len());
+        let c = choose(&["cop".into(), "/imu:sensor_msgs/msg/Imu".into()]).unwrap();
+        assert_eq!(c[0].ty.name, "balance_msgs/msg/CenterOfPressure");
+        assert!(c[1].publisher_qos.is_none());
+        let e = choose(&["/nope".into()]).unwrap_err();
+        assert!(e.contains("`/nope`") && e.contains("pkg/msg/Type"), "{e}");
+        let e = choose(&["/odom:nav_msgs/msg/Odometry".into()]).unwrap_err();
+        assert!(e.contains("nav_msgs/msg/Odometry") && e.contains("expected one of"), "{e}");
+        assert!(choose(&["cop".into(), "/cop".into()]).unwrap_err().contains("twice"));
+    }
+}

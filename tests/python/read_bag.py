@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""Opens a rosbag2 directory with two readers that share no code with ours and prints
+one JSON object: what each reader found.
+
+- rosbags (AnyReader): types registered from the bag's own schemas; every message
+  deserialised.
+- mcap + mcap-ros2-support: every file read through its summary and every message
+  decoded from the embedded ros2msg schema.
+
+Usage: read_bag.py BAG_DIR
+"""
+import json
+import pathlib
+import sys
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+
+
+def stamp_ns(msg):
+    header = getattr(msg, "header", None)
+    if header is None:
+        clock = getattr(msg, "clock", None)
+        return None if clock is None else clock.sec * 1_000_000_000 + clock.nanosec
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+def with_rosbags(bag):
+    out = {}
+    with AnyReader([bag]) as reader:
+        for conn, _t, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            t = out.setdefault(conn.topic, {"type": conn.msgtype, "count": 0, "stamps": []})
+            t["count"] += 1
+            t["stamps"].append(stamp_ns(msg))
+        duration = reader.duration
+        qos = {c.topic: len(c.ext.offered_qos_profiles) for c in reader.connections}
+    for t in out.values():
+        s = [x for x in t.pop("stamps") if x is not None]
+        t["first_stamp"] = min(s) if s else None
+        t["last_stamp"] = max(s) if s else None
+        t["distinct_stamps"] = len(set(s))
+    return {"topics": out, "duration": duration, "qos_profiles": qos}
+
+
+def with_mcap(bag):
+    out = {}
+    last = {}
+    for path in sorted(bag.glob("*.mcap")):
+        with path.open("rb") as f:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            header = reader.get_header()
+            assert header.profile == "ros2", header.profile
+            summary = reader.get_summary()
+            assert summary is not None, f"{path.name}: no summary"
+            for schema, channel, message, decoded in reader.iter_decoded_messages():
+                assert schema.encoding == "ros2msg" and channel.message_encoding == "cdr"
+                assert "offered_qos_profiles" in channel.metadata
+                t = out.setdefault(channel.topic, {"type": schema.name, "count": 0})
+                t["count"] += 1
+                last[channel.topic] = decoded
+    extra = {}
+    if "/sim/ground_truth" in last:
+        g = last["/sim/ground_truth"]
+        extra["last_theta"] = g.theta
+    return {"topics": out, **extra}
+
+
+def main():
+    bag = pathlib.Path(sys.argv[1])
+    print(json.dumps({"rosbags": with_rosbags(bag), "mcap": with_mcap(bag)}))
+
+
+if __name__ == "__main__":
+    main()
