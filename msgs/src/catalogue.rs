@@ -60,7 +60,10 @@ pub fn find(name: &str) -> Option<TypeInfo> {
 mod tests {
     #[test]
     fn finds_by_full_and_short_name() {
-        assert_eq!(super::find("sensor_msgs/JointState").map(|t| t.name), Some("sensor_msgs/msg/JointState"));
+        assert_eq!(
+            super::find("sensor_msgs/JointState").map(|t| t.name),
+            Some("sensor_msgs/msg/JointState")
+        );
         assert!(super::find("sensor_msgs/msg/JointState").is_some());
         assert!(super::find("nav_msgs/msg/Odometry").is_none());
     }

@@ -41,6 +41,10 @@ def with_rosbags(bag):
         t["first_stamp"] = min(s) if s else None
         t["last_stamp"] = max(s) if s else None
         t["distinct_stamps"] = len(set(s))
+        seen, dup = set(), set()
+        for x in s:
+            (dup if x in seen else seen).add(x)
+        t["repeated_stamps"] = sorted(dup)[:10]
     return {"topics": out, "duration": duration, "qos_profiles": qos}
 
 

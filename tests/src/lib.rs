@@ -143,13 +143,18 @@ impl Graph {
 
     /// Starts sim_robot (not waited for).
     pub fn spawn_sim(&self) -> (Child, PathBuf) {
+        self.spawn_sim_with(&[])
+    }
+
+    /// Starts sim_robot with extra `-p` overrides (not waited for).
+    pub fn spawn_sim_with(&self, params: &[&str]) -> (Child, PathBuf) {
         let csv = self.dir.path().join("trajectory.csv");
-        let child = self
-            .command("sim_robot")
-            .args(["-p", &format!("sim_robot:output_csv:={}", csv.display())])
-            .spawn()
-            .unwrap();
-        (child, csv)
+        let mut c = self.command("sim_robot");
+        c.args(["-p", &format!("sim_robot:output_csv:={}", csv.display())]);
+        for p in params {
+            c.args(["-p", p]);
+        }
+        (c.spawn().unwrap(), csv)
     }
 
     /// Runs sim_robot to the end; returns its exit code and trajectory.
@@ -229,4 +234,46 @@ pub fn lockstep(params: &[&str]) -> (i32, Vec<Row>, Graph) {
     let g = Graph::start("config/ito2017_table1.yaml", params);
     let (code, rows) = g.run_sim(Duration::from_secs(240));
     (code, rows, g)
+}
+
+/// The Python of the test venv (`BALANCE_VENV`, default `.venv`), which
+/// `launch_scripts/test.sh` fills with the independent readers (rosbags, mcap).
+pub fn venv_python() -> PathBuf {
+    let venv = std::env::var("BALANCE_VENV").unwrap_or_else(|_| ".venv".into());
+    let p = root().join(venv).join("bin/python");
+    assert!(
+        p.exists(),
+        "{} is missing: run launch_scripts/test.sh",
+        p.display()
+    );
+    p
+}
+
+/// What the independent readers (tests/python/read_bag.py) find in the bag at `dir`.
+pub fn read_bag(dir: &Path) -> serde_json::Value {
+    let out = Command::new(venv_python())
+        .arg(root().join("tests/python/read_bag.py"))
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "read_bag.py {} failed:\n{}",
+        dir.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Waits up to `timeout` until the file at `path` has `count` lines containing `needle`.
+pub fn wait_for_lines(path: &Path, needle: &str, count: usize, timeout: Duration) -> bool {
+    let start = Instant::now();
+    while start.elapsed() < timeout {
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        if text.lines().filter(|l| l.contains(needle)).count() >= count {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    false
 }

@@ -106,7 +106,7 @@ fn options(cli: &Cli) -> anyhow::Result<WriterOptions> {
         compression,
         max_file_bytes: (cli.max_bag_size > 0).then_some(cli.max_bag_size),
         max_file_duration_ns: (cli.max_bag_duration > 0.0)
-            .then(|| (cli.max_bag_duration * 1e9) as u64),
+            .then_some((cli.max_bag_duration * 1e9) as u64),
         ..Default::default()
     })
 }
@@ -157,7 +157,11 @@ pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8
                 let found = r.reader.offered(&node);
                 if !found.is_empty() {
                     r.publisher_seen = true;
-                    log::info!("publisher found on {} ({} in discovery)", r.name, found.len());
+                    log::info!(
+                        "publisher found on {} ({} in discovery)",
+                        r.name,
+                        found.len()
+                    );
                 }
             }
         }
@@ -182,8 +186,7 @@ pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8
                         writer.set_offered_qos(r.id, found);
                     }
                 }
-                if let Err(e) =
-                    writer.write(r.id, got.receive_ns, got.source_ns, &got.sample.data)
+                if let Err(e) = writer.write(r.id, got.receive_ns, got.source_ns, &got.sample.data)
                 {
                     failure = Some(format!("{}: {e}", r.name));
                     break 'topics;

@@ -10,13 +10,41 @@ use dds_link::QosProfile;
 pub fn suite() -> Vec<(&'static str, &'static str, QosProfile)> {
     vec![
         ("/clock", "rosgraph_msgs/msg/Clock", qos::clock()),
-        ("joint_states", "sensor_msgs/msg/JointState", qos::default_qos()),
-        ("load_cells", "balance_msgs/msg/LoadCellArray", qos::default_qos()),
-        ("sim/ground_truth", "balance_msgs/msg/GroundTruth", qos::default_qos()),
-        ("cop", "balance_msgs/msg/CenterOfPressure", qos::default_qos()),
-        ("kinematic_state", "balance_msgs/msg/KinematicState", qos::default_qos()),
-        ("joint_commands", "sensor_msgs/msg/JointState", qos::default_qos()),
-        ("controller/status", "balance_msgs/msg/ControllerStatus", qos::default_qos()),
+        (
+            "joint_states",
+            "sensor_msgs/msg/JointState",
+            qos::default_qos(),
+        ),
+        (
+            "load_cells",
+            "balance_msgs/msg/LoadCellArray",
+            qos::default_qos(),
+        ),
+        (
+            "sim/ground_truth",
+            "balance_msgs/msg/GroundTruth",
+            qos::default_qos(),
+        ),
+        (
+            "cop",
+            "balance_msgs/msg/CenterOfPressure",
+            qos::default_qos(),
+        ),
+        (
+            "kinematic_state",
+            "balance_msgs/msg/KinematicState",
+            qos::default_qos(),
+        ),
+        (
+            "joint_commands",
+            "sensor_msgs/msg/JointState",
+            qos::default_qos(),
+        ),
+        (
+            "controller/status",
+            "balance_msgs/msg/ControllerStatus",
+            qos::default_qos(),
+        ),
     ]
 }
 
@@ -105,7 +133,12 @@ mod tests {
         let e = choose(&["/nope".into()]).unwrap_err();
         assert!(e.contains("`/nope`") && e.contains("pkg/msg/Type"), "{e}");
         let e = choose(&["/odom:nav_msgs/msg/Odometry".into()]).unwrap_err();
-        assert!(e.contains("nav_msgs/msg/Odometry") && e.contains("expected one of"), "{e}");
-        assert!(choose(&["cop".into(), "/cop".into()]).unwrap_err().contains("twice"));
+        assert!(
+            e.contains("nav_msgs/msg/Odometry") && e.contains("expected one of"),
+            "{e}"
+        );
+        assert!(choose(&["cop".into(), "/cop".into()])
+            .unwrap_err()
+            .contains("twice"));
     }
 }

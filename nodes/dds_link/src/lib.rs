@@ -13,8 +13,8 @@ pub mod ros_node;
 pub use clock_follower::ClockFollower;
 pub use node_main::{run_node, usage};
 pub use poller::Poller;
-pub use ros2_client::QosProfile;
 pub use raw_reader::{OfferedPolicies, RawReader, Received};
+pub use ros2_client::QosProfile;
 pub use ros_node::{publish, take_each, LinkError, Publisher, RosNode, Subscription};
 
 /// Re-exports for binaries that poll subscriptions.

@@ -22,9 +22,11 @@ fn spec(name: &str) -> TopicSpec {
 }
 
 fn message(i: u64) -> Vec<u8> {
-    let mut m = JointState::default();
-    m.name = vec!["ankle".into()];
-    m.position = vec![i as f64 * 1e-3];
+    let m = JointState {
+        name: vec!["ankle".into()],
+        position: vec![i as f64 * 1e-3],
+        ..Default::default()
+    };
     cdr::encode(&m).unwrap()
 }
 
@@ -35,8 +37,13 @@ fn write(dir: &Path, opts: WriterOptions, n: u64) -> BagWriter {
     let b = w.add_topic(spec("/b"));
     for i in 0..n {
         let t = 1_000_000_000 + i * 1_000_000;
-        w.write(if i % 2 == 0 { a } else { b }, t, t - 500, &message(i))
-            .unwrap();
+        w.write(
+            if i.is_multiple_of(2) { a } else { b },
+            t,
+            t - 500,
+            &message(i),
+        )
+        .unwrap();
     }
     w
 }
@@ -44,7 +51,12 @@ fn write(dir: &Path, opts: WriterOptions, n: u64) -> BagWriter {
 fn read_all(dir: &Path) -> Vec<(String, u64, u64, Vec<u8>)> {
     let mut out = Vec::new();
     rosbag::for_each_message(dir, |m| {
-        out.push((m.topic.to_string(), m.log_time, m.publish_time, m.data.to_vec()));
+        out.push((
+            m.topic.to_string(),
+            m.log_time,
+            m.publish_time,
+            m.data.to_vec(),
+        ));
         Ok(())
     })
     .unwrap();
@@ -55,20 +67,26 @@ fn read_all(dir: &Path) -> Vec<(String, u64, u64, Vec<u8>)> {
 fn round_trip_keeps_every_message_and_metadata() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
-    let info = write(&dir, WriterOptions::default(), 1000).finish().unwrap();
+    let info = write(&dir, WriterOptions::default(), 1000)
+        .finish()
+        .unwrap();
     assert_eq!(info.message_count, 1000);
     assert_eq!(info.relative_file_paths, vec!["run_0.mcap"]);
     assert_eq!(info.duration.nanoseconds, 999_000_000);
     assert_eq!(info.starting_time.nanoseconds_since_epoch, 1_000_000_000);
     let reread = BagInfo::read(&dir).unwrap();
     assert_eq!(reread, info);
-    let counts: Vec<u64> = info.topics_with_message_count.iter().map(|t| t.message_count).collect();
+    let counts: Vec<u64> = info
+        .topics_with_message_count
+        .iter()
+        .map(|t| t.message_count)
+        .collect();
     assert_eq!(counts, vec![500, 500]);
     let msgs = read_all(&dir);
     assert_eq!(msgs.len(), 1000);
     for (i, (topic, log, publ, data)) in msgs.iter().enumerate() {
         let i = i as u64;
-        assert_eq!(topic, if i % 2 == 0 { "/a" } else { "/b" });
+        assert_eq!(topic, if i.is_multiple_of(2) { "/a" } else { "/b" });
         assert_eq!(*log, 1_000_000_000 + i * 1_000_000);
         assert_eq!(*publ, log - 500);
         assert_eq!(data, &message(i));
@@ -78,7 +96,9 @@ fn round_trip_keeps_every_message_and_metadata() {
 #[test]
 fn existing_directory_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
-    let err = BagWriter::create(tmp.path(), WriterOptions::default()).err().unwrap();
+    let err = BagWriter::create(tmp.path(), WriterOptions::default())
+        .err()
+        .unwrap();
     assert!(err.to_string().contains("already exists"), "{err}");
 }
 
@@ -104,14 +124,20 @@ fn splits_by_duration_and_size_and_compresses() {
     };
     let info = write(&by_size, opts, 2000).finish().unwrap();
     assert!(info.files.len() >= 3, "{:?}", info.files);
-    assert_eq!(info.files.iter().map(|f| f.message_count).sum::<u64>(), 2000);
+    assert_eq!(
+        info.files.iter().map(|f| f.message_count).sum::<u64>(),
+        2000
+    );
     for f in &info.files[..info.files.len() - 1] {
         let len = std::fs::metadata(by_size.join(&f.path)).unwrap().len();
         assert!(len < 40_000, "{} is {len} bytes", f.path);
     }
     let msgs = read_all(&by_size);
     assert_eq!(msgs.len(), 2000);
-    assert!(msgs.iter().enumerate().all(|(i, m)| m.3 == message(i as u64)));
+    assert!(msgs
+        .iter()
+        .enumerate()
+        .all(|(i, m)| m.3 == message(i as u64)));
 }
 
 #[test]
@@ -125,9 +151,10 @@ fn reindex_recovers_what_was_flushed_before_a_kill() {
     let mut w = write(&dir, opts, 600);
     w.flush().unwrap();
     // 200 more that are still in the open chunk when the "kill" happens.
-    let a = rosbag::TopicId::clone(&w.add_topic(spec("/late")));
+    let a = w.add_topic(spec("/late"));
     for i in 0..200 {
-        w.write(a, 3_000_000_000 + i, 3_000_000_000 + i, &message(i)).unwrap();
+        w.write(a, 3_000_000_000 + i, 3_000_000_000 + i, &message(i))
+            .unwrap();
     }
     std::mem::forget(w);
     assert!(BagInfo::read(&dir).is_err(), "no metadata after a kill");
@@ -143,7 +170,10 @@ fn reindex_recovers_what_was_flushed_before_a_kill() {
     assert_eq!(t.offered_qos_profiles[0].depth, 10);
     let msgs = read_all(&dir);
     assert_eq!(msgs.len(), 600);
-    assert!(msgs.iter().enumerate().all(|(i, m)| m.3 == message(i as u64)));
+    assert!(msgs
+        .iter()
+        .enumerate()
+        .all(|(i, m)| m.3 == message(i as u64)));
 
     // A second reindex of the now complete file changes nothing.
     let again = reindex(&dir).unwrap();

@@ -272,7 +272,11 @@ enum Outcome {
 /// readers (2: the estimator and a recorder, which then misses no step; the recorder's
 /// other subscriptions are announced in the same discovery exchange). False when
 /// interrupted.
-fn wait_for_subscribers(node: &RosNode, p: &SimParams, shutdown: &Shutdown) -> anyhow::Result<bool> {
+fn wait_for_subscribers(
+    node: &RosNode,
+    p: &SimParams,
+    shutdown: &Shutdown,
+) -> anyhow::Result<bool> {
     let want = p.handshake_min_subscribers as usize;
     if want == 0 {
         return Ok(true);
@@ -288,7 +292,10 @@ fn wait_for_subscribers(node: &RosNode, p: &SimParams, shutdown: &Shutdown) -> a
             }
         }
         if missing.is_empty() {
-            log::info!("{want} subscribers on joint_states and load_cells after {:.3} s", started.elapsed().as_secs_f64());
+            log::info!(
+                "{want} subscribers on joint_states and load_cells after {:.3} s",
+                started.elapsed().as_secs_f64()
+            );
             // Discovery has the readers; give the writers' matching a moment to follow.
             std::thread::sleep(Duration::from_millis(100));
             return Ok(true);

@@ -1,0 +1,278 @@
+//! Recording experiments: bags written by the real `bag_recorder` next to the real graph,
+//! opened by two independent readers (Python rosbags and mcap, tests/python/read_bag.py);
+//! SIGKILL recovery with `bag_reindex`; bad input that must exit 2 before recording.
+
+use integration_tests::{bin, domain_id, read_bag, read_csv, root, wait_for_lines, Graph};
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The simulator's reliable topics. `/clock` is best-effort (rclcpp's ClockQoS), so under
+/// load a sample may be dropped on the wire before any recorder sees it.
+const SIM_TOPICS: [&str; 3] = ["/joint_states", "/load_cells", "/sim/ground_truth"];
+const LOOP_TOPICS: [&str; 4] = [
+    "/cop",
+    "/kinematic_state",
+    "/joint_commands",
+    "/controller/status",
+];
+
+fn metadata_counts(bag: &Path) -> (u64, Vec<(String, u64)>) {
+    let info = rosbag::BagInfo::read(bag).unwrap();
+    let topics = info
+        .topics_with_message_count
+        .iter()
+        .map(|t| (t.topic_metadata.name.clone(), t.message_count))
+        .collect();
+    (info.message_count, topics)
+}
+
+fn count(v: &Value, reader: &str, topic: &str, field: &str) -> u64 {
+    v[reader]["topics"][topic][field]
+        .as_u64()
+        .unwrap_or_else(|| panic!("{reader}: no {field} for {topic}: {v}"))
+}
+
+/// The recorder's closing line: (received, written).
+fn recorder_counts(log: &Path) -> (u64, u64) {
+    let text = std::fs::read_to_string(log).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.contains("bag_recorder: received"))
+        .unwrap_or_else(|| panic!("no closing line in {}:\n{text}", log.display()));
+    let nums: Vec<u64> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    (nums[0], nums[1])
+}
+
+/// Runs launch_scripts/experiment.sh (which records a bag) and returns its output dir.
+fn experiment(extra: &[&str]) -> (i32, tempfile::TempDir) {
+    let out = tempfile::tempdir().unwrap();
+    let mut c = Command::new(root().join("launch_scripts/experiment.sh"));
+    c.arg(root().join("config/ito2017_table1.yaml"))
+        .arg(out.path())
+        .args(extra)
+        .env("BALANCE_BIN_DIR", root().join("target/release"))
+        .env("ROS_DOMAIN_ID", domain_id().to_string())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
+    let code = c.status().unwrap().code().unwrap_or(-1);
+    (code, out)
+}
+
+/// Every step of the run is in the bag once per sim topic, and in both readers; loop
+/// topics have one message per step stamp; the recorder wrote all it received.
+fn check_complete_bag(out: &Path, steps: u64) {
+    let bag = out.join("bag");
+    let v = read_bag(&bag);
+    let (total, topics) = metadata_counts(&bag);
+    for (name, n) in &topics {
+        assert_eq!(count(&v, "rosbags", name, "count"), *n, "{name}");
+        assert_eq!(count(&v, "mcap", name, "count"), *n, "{name}");
+    }
+    for t in SIM_TOPICS {
+        // One message per step; step 0 may repeat (the handshake re-sends it until the
+        // controller answers), no other step may.
+        assert_eq!(
+            count(&v, "rosbags", t, "distinct_stamps"),
+            steps,
+            "{t}: every step"
+        );
+        let repeated = &v["rosbags"]["topics"][t]["repeated_stamps"];
+        assert!(
+            repeated
+                .as_array()
+                .is_some_and(|r| r.iter().all(|x| x == 0)),
+            "{t}: repeated stamps {repeated}"
+        );
+        assert_eq!(count(&v, "rosbags", t, "first_stamp"), 0, "{t}");
+    }
+    let clock = count(&v, "rosbags", "/clock", "distinct_stamps");
+    assert!(
+        clock <= steps && clock * 10 >= steps * 9,
+        "/clock: {clock} of {steps}"
+    );
+    for t in LOOP_TOPICS {
+        assert_eq!(
+            count(&v, "rosbags", t, "distinct_stamps"),
+            steps,
+            "{t}: every step stamp"
+        );
+    }
+    let (received, written) = recorder_counts(&out.join("bag_recorder.log"));
+    assert_eq!(received, written, "the recorder lost messages");
+    assert_eq!(written, total, "metadata.yaml disagrees with the recorder");
+    // The recorded ground truth ends where the simulator's own trajectory ends.
+    let rows = read_csv(&out.join("trajectory.csv"));
+    assert_eq!(rows.len() as u64, steps);
+    let last = v["mcap"]["last_theta"].as_f64().unwrap();
+    assert!((last - rows[rows.len() - 1].theta).abs() < 1e-9, "{last}");
+}
+
+#[test]
+fn experiment_bag_holds_every_step_and_opens_in_independent_readers() {
+    let (code, out) = experiment(&["-p", "sim_robot:duration:=3.0"]);
+    assert_eq!(
+        code,
+        0,
+        "experiment failed: {:?}",
+        std::fs::read_dir(out.path())
+    );
+    check_complete_bag(out.path(), 3001);
+    // The final posture of Table 1 is already close to -alpha = -0.1 after 3 s.
+    let v = read_bag(&out.path().join("bag"));
+    let theta = v["mcap"]["last_theta"].as_f64().unwrap();
+    assert!((theta + 0.1).abs() < 0.02, "theta(3 s) = {theta}");
+}
+
+#[test]
+fn realtime_minute_at_1khz_loses_nothing() {
+    // 60 s of the realtime graph at 1 kHz: 8 topics, about 480 000 messages.
+    let (code, out) = experiment(&["--realtime", "-p", "sim_robot:duration:=60.0"]);
+    assert_eq!(code, 0, "experiment failed");
+    check_complete_bag(out.path(), 60_001);
+}
+
+fn recorder(domain: u16, args: &[&str], log: &Path) -> std::process::Child {
+    Command::new(bin("bag_recorder"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdout(std::fs::File::create(log.with_extension("out")).unwrap())
+        .stderr(std::fs::File::create(log).unwrap())
+        .spawn()
+        .unwrap()
+}
+
+#[test]
+fn killed_recorder_leaves_a_bag_that_reindex_makes_whole() {
+    let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=30.0"]);
+    let bag = g.dir.path().join("bag");
+    let log = g.dir.path().join("bag_recorder.log");
+    let mut rec = recorder(g.domain, &["-o", bag.to_str().unwrap()], &log);
+    assert!(
+        wait_for_lines(&log, "publisher found on", 4, Duration::from_secs(30)),
+        "{}",
+        g.logs()
+    );
+    let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
+    // Let it record a few seconds (several flushes), then kill it without warning.
+    let start = Instant::now();
+    assert!(wait_for_lines(
+        &g.dir.path().join("sim_robot.log"),
+        "handshake took",
+        1,
+        Duration::from_secs(30)
+    ));
+    std::thread::sleep(Duration::from_secs(3));
+    rec.kill().unwrap();
+    rec.wait().unwrap();
+    let _ = sim.kill();
+    let _ = sim.wait();
+    assert!(
+        !bag.join("metadata.yaml").exists(),
+        "a killed recorder wrote metadata"
+    );
+
+    let out = Command::new(bin("bag_reindex")).arg(&bag).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("rewritten with a summary"), "{stdout}");
+    let (total, topics) = metadata_counts(&bag);
+    let v = read_bag(&bag);
+    let mut sum = 0;
+    for (name, n) in &topics {
+        assert_eq!(count(&v, "rosbags", name, "count"), *n, "{name}");
+        assert_eq!(count(&v, "mcap", name, "count"), *n, "{name}");
+        sum += n;
+    }
+    assert_eq!(sum, total);
+    // What survives is a gap-free prefix of the run: steps 0..n of the ground truth, and
+    // at least the seconds flushed before the kill (flush interval 0.5 s; ~1800 steps/s).
+    let n = count(&v, "rosbags", "/sim/ground_truth", "count");
+    assert_eq!(
+        count(&v, "rosbags", "/sim/ground_truth", "distinct_stamps"),
+        n
+    );
+    assert_eq!(count(&v, "rosbags", "/sim/ground_truth", "first_stamp"), 0);
+    assert_eq!(
+        count(&v, "rosbags", "/sim/ground_truth", "last_stamp"),
+        (n - 1) * 1_000_000
+    );
+    assert!(
+        n >= 1000,
+        "only {n} steps recovered after {:?}",
+        start.elapsed()
+    );
+}
+
+#[test]
+fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("idle");
+    let log = dir.path().join("idle.log");
+    let mut rec = recorder(
+        domain_id(),
+        &["-o", bag.to_str().unwrap(), "--compression", "zstd"],
+        &log,
+    );
+    assert!(wait_for_lines(
+        &log,
+        "recording 8 topics",
+        1,
+        Duration::from_secs(20)
+    ));
+    let _ = Command::new("kill")
+        .args(["-TERM", &rec.id().to_string()])
+        .status();
+    assert_eq!(rec.wait().unwrap().code(), Some(0));
+    let (total, topics) = metadata_counts(&bag);
+    assert_eq!((total, topics.len()), (0, 8));
+
+    let run = |args: &[&str]| {
+        let out = Command::new(bin("bag_recorder"))
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain_id().to_string())
+            .output()
+            .unwrap();
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let file = dir.path().join("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let under_file = file.join("bag");
+    let new = dir.path().join("new").display().to_string();
+    for (args, want) in [
+        (vec!["-o", bag.to_str().unwrap()], "already exists"),
+        (
+            vec!["-o", under_file.to_str().unwrap()],
+            "cannot create the bag",
+        ),
+        (
+            vec!["-o", &new, "--topics", "/odom:nav_msgs/msg/Odometry"],
+            "nav_msgs/msg/Odometry",
+        ),
+        (vec!["-o", &new, "--topics", "/nope"], "`/nope`"),
+        (
+            vec!["-o", &new, "--compression", "rar"],
+            "--compression `rar`",
+        ),
+    ] {
+        let (code, err) = run(&args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: `{want}` not in {err}");
+    }
+    assert!(
+        !Path::new(&new).exists(),
+        "a refused recorder created its output"
+    );
+}
