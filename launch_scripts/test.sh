@@ -2,6 +2,7 @@
 # Everything the tests need on a fresh machine, then the whole suite:
 #  - a Python venv with the independent references: rosbags (re-checks the CDR fixtures,
 #    reads our bags) and mcap + mcap-ros2-support (reads our bags from their schemas),
+#  - a TrueType font for the report figures (Debian's fonts-dejavu-core when none is found),
 #  - the release binaries the integration tests spawn,
 #  - cargo test (unit, golden, integration; realtime tests serialised in their own binary).
 set -euo pipefail
@@ -13,5 +14,9 @@ fi
 "$VENV/bin/pip" install --quiet --disable-pip-version-check rosbags==0.11.9 numpy mcap==1.6.0 mcap-ros2-support==0.6.0
 # The committed CDR fixtures must be what the independent implementation writes today.
 "$VENV/bin/python" msgs/fixtures/make_fixtures.py --check
+if [[ -z ${BALANCE_FONT:-} && ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ]]; then
+  SUDO=$([[ $(id -u) == 0 ]] || echo sudo)
+  $SUDO apt-get install -y -q fonts-dejavu-core >/dev/null || { $SUDO apt-get update -q >/dev/null && $SUDO apt-get install -y -q fonts-dejavu-core >/dev/null; }
+fi
 cargo build --release --workspace --bins
 cargo test --release --workspace

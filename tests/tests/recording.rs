@@ -126,6 +126,51 @@ fn experiment_bag_holds_every_step_and_opens_in_independent_readers() {
     let v = read_bag(&out.path().join("bag"));
     let theta = v["mcap"]["last_theta"].as_f64().unwrap();
     assert!((theta + 0.1).abs() < 0.02, "theta(3 s) = {theta}");
+
+    // The report made from the bag agrees with the simulator's own trajectory file.
+    let report = out.path().join("report");
+    let status = Command::new(bin("report"))
+        .args([
+            "figures",
+            out.path().to_str().unwrap(),
+            "-o",
+            report.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let rows = read_csv(&out.path().join("trajectory.csv"));
+    let sums: Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("summary.json")).unwrap())
+            .unwrap();
+    let s = &sums[0];
+    assert!((s["final_theta"].as_f64().unwrap() - rows[rows.len() - 1].theta).abs() < 1e-9);
+    let min_f = rows
+        .iter()
+        .map(|r| r.heel.min(r.toe))
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        (s["min_contact_force"].as_f64().unwrap() - min_f).abs() < 1e-6,
+        "{s} vs {min_f}"
+    );
+    let max_tau = rows.iter().map(|r| r.tau.abs()).fold(0.0, f64::max);
+    assert!(
+        (s["max_abs_torque"].as_f64().unwrap() - max_tau).abs() < 1e-6,
+        "{s} vs {max_tau}"
+    );
+    assert_eq!(s["fell"], false);
+    for name in ["theta", "cop", "forces", "torque", "overview"] {
+        let png = std::fs::read(report.join(format!("{name}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png");
+        assert!(png.len() > 10_000, "{name}.png is only {} bytes", png.len());
+        let svg = std::fs::read_to_string(report.join(format!("{name}.svg"))).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{name}.svg"
+        );
+        assert!(svg.contains("<polyline"), "{name}.svg has no curve");
+    }
 }
 
 #[test]

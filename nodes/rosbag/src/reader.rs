@@ -32,10 +32,10 @@ pub fn files(dir: &Path) -> Result<(BagInfo, Vec<PathBuf>), BagError> {
 /// Calls `f` for every message of the bag in `dir` (file by file, in log-time order
 /// within a chunk as written). Needs `metadata.yaml`; run `reindex` on a bag whose
 /// recorder was killed.
-pub fn for_each_message(
+pub fn for_each_message<E: From<BagError>>(
     dir: &Path,
-    mut f: impl FnMut(&BagMessage<'_>) -> Result<(), BagError>,
-) -> Result<BagInfo, BagError> {
+    mut f: impl FnMut(&BagMessage<'_>) -> Result<(), E>,
+) -> Result<BagInfo, E> {
     let (info, paths) = files(dir)?;
     for path in paths {
         let buf = std::fs::read(&path).map_err(|e| BagError::io(&path, e))?;

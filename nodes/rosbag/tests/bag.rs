@@ -57,7 +57,7 @@ fn read_all(dir: &Path) -> Vec<(String, u64, u64, Vec<u8>)> {
             m.publish_time,
             m.data.to_vec(),
         ));
-        Ok(())
+        Ok::<(), rosbag::BagError>(())
     })
     .unwrap();
     out

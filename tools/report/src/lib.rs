@@ -1,0 +1,29 @@
+//! Experiment reports from rosbag2 bags: the series of a run ([`series`]), its summary
+//! ([`summary`]) and paper-style figures ([`figures`]).
+
+pub mod figures;
+pub mod font;
+pub mod series;
+pub mod summary;
+
+/// Why a report cannot be made; each case names the bag, topic or file.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("{path}: {message}")]
+    Bag { path: String, message: String },
+    #[error("{topic}: cannot decode a message: {message}")]
+    Decode { topic: String, message: String },
+    #[error("{0}: no /sim/ground_truth messages: was this bag recorded next to sim_robot?")]
+    NoTruth(String),
+    #[error("{path}: cannot draw the figure: {message}")]
+    Figure { path: String, message: String },
+    #[error("no TrueType font for figure text (tried {0}): install fonts-dejavu-core or set BALANCE_FONT")]
+    NoFont(String),
+    #[error(transparent)]
+    Storage(#[from] rosbag::BagError),
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+}

@@ -1,0 +1,267 @@
+//! `report`: figures and summaries of recorded experiments.
+//!
+//!   report figures BAG_DIR... -o OUT [--labels a,b,...]
+//!   report sweep CONFIG -o OUT --param node:name --values v1,v2,... [--realtime] [-p node:name:=value ...]
+//!
+//! `figures` reads each bag (an experiment's `bag/` or the experiment directory itself)
+//! and writes theta, cop, forces, torque and overview figures (PNG + SVG) overlaying the
+//! runs, summary.json and summary.txt. `sweep` runs launch_scripts/experiment.sh once per
+//! value (progress and ETA on stderr), then does the same over all runs.
+
+use clap::{Parser, Subcommand};
+use report::figures::{self, Panel};
+use report::series::Run;
+use report::summary::{self, Summary};
+use report::ReportError;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+use std::time::Instant;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "report",
+    version,
+    about = "Figures and summaries of recorded experiments"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand, Debug)]
+enum Cmd {
+    /// Figures and summaries of recorded bags.
+    Figures {
+        /// Bag directories (or experiment directories holding `bag/`).
+        #[arg(required = true)]
+        bags: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+        /// One label per bag (default: the directory names).
+        #[arg(long, value_delimiter = ',')]
+        labels: Vec<String>,
+        /// Settling band around the final angle [rad].
+        #[arg(long, default_value_t = 0.002)]
+        settle_band: f64,
+    },
+    /// Runs one experiment per parameter value, then the overlay figures.
+    Sweep {
+        /// The experiment's parameter file.
+        config: PathBuf,
+        /// Output directory: one experiment directory per value, figures at the top.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+        /// The swept parameter, `node:name` (e.g. balance_controller:kf).
+        #[arg(long)]
+        param: String,
+        /// The values, comma separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        values: Vec<String>,
+        /// Run the graph in real time instead of lockstep.
+        #[arg(long)]
+        realtime: bool,
+        /// Further overrides for every run, `node:name:=value`.
+        #[arg(short = 'p', value_name = "OVERRIDE")]
+        overrides: Vec<String>,
+        /// Settling band around the final angle [rad].
+        #[arg(long, default_value_t = 0.002)]
+        settle_band: f64,
+        /// The experiment script.
+        #[arg(long, default_value = "launch_scripts/experiment.sh")]
+        experiment: PathBuf,
+    },
+}
+
+fn bag_dir(p: &Path) -> PathBuf {
+    if p.join("bag").join(rosbag::metadata::FILE_NAME).exists() {
+        p.join("bag")
+    } else {
+        p.to_path_buf()
+    }
+}
+
+fn label_of(p: &Path) -> String {
+    let p = if p.ends_with("bag") {
+        p.parent().unwrap_or(p)
+    } else {
+        p
+    };
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Loads the runs, writes every figure and the summaries; returns the summaries.
+fn figures(
+    bags: &[PathBuf],
+    labels: &[String],
+    out: &Path,
+    band: f64,
+) -> Result<Vec<Summary>, ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    report::font::register()?;
+    let mut runs = Vec::new();
+    for (i, b) in bags.iter().enumerate() {
+        let label = labels.get(i).cloned().unwrap_or_else(|| label_of(b));
+        runs.push(Run::load(&bag_dir(b), &label)?);
+    }
+    // Shade where the disturbance acts in the first run (a sweep shares it, or not: then
+    // the overlays show each run's own onset in its curves).
+    let shade = runs[0].disturbance_intervals();
+    let panels = figures::paper_panels(&runs);
+    let names = ["theta", "cop", "forces", "torque"];
+    let mut written = Vec::new();
+    let mut all: Vec<Panel> = Vec::new();
+    for (name, panel) in names.iter().zip(panels) {
+        written.extend(figures::write(
+            &out.join(name),
+            std::slice::from_ref(&panel),
+            &shade,
+        )?);
+        all.push(panel);
+    }
+    written.extend(figures::write(&out.join("overview"), &all, &shade)?);
+    let sums: Vec<Summary> = runs.iter().map(|r| summary::summarise(r, band)).collect();
+    let json = serde_json::to_string_pretty(&sums).unwrap_or_default();
+    let write = |name: &str, text: &str| {
+        let p = out.join(name);
+        std::fs::write(&p, text).map_err(|e| ReportError::Io {
+            path: p.display().to_string(),
+            source: e,
+        })
+    };
+    write("summary.json", &json)?;
+    let table = summary::table(&sums);
+    write("summary.txt", &table)?;
+    print!("{table}");
+    for w in written {
+        println!("figure: {}", w.display());
+    }
+    println!("summary: {}", out.join("summary.json").display());
+    Ok(sums)
+}
+
+fn fmt_secs(s: f64) -> String {
+    if s >= 90.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{s:.0} s")
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    config: &Path,
+    out: &Path,
+    param: &str,
+    values: &[String],
+    realtime: bool,
+    overrides: &[String],
+    band: f64,
+    experiment: &Path,
+) -> anyhow::Result<()> {
+    let (node, name) = param.split_once(':').ok_or_else(|| {
+        anyhow::anyhow!("--param `{param}`: expected node:name, e.g. balance_controller:kf")
+    })?;
+    let short = name.rsplit('.').next().unwrap_or(name);
+    std::fs::create_dir_all(out)?;
+    let started = Instant::now();
+    let mut dirs = Vec::new();
+    let mut labels = Vec::new();
+    for (i, v) in values.iter().enumerate() {
+        let label = format!("{short}={v}");
+        let dir = out.join(&label);
+        if dir.exists() {
+            anyhow::bail!("{} exists: choose a new output directory", dir.display());
+        }
+        eprint!("[{}/{}] {label} ... ", i + 1, values.len());
+        let t0 = Instant::now();
+        let mut c = Command::new(experiment);
+        c.arg(config).arg(&dir);
+        if realtime {
+            c.arg("--realtime");
+        }
+        c.args(["-p", &format!("{node}:{name}:={v}")]);
+        for o in overrides {
+            c.args(["-p", o]);
+        }
+        let output = c
+            .output()
+            .map_err(|e| anyhow::anyhow!("{}: {e}", experiment.display()))?;
+        let outcome = std::fs::read_to_string(dir.join("outcome.txt")).unwrap_or_default();
+        let done = i + 1;
+        let per = started.elapsed().as_secs_f64() / done as f64;
+        eprintln!(
+            "{} in {:.1} s (ETA {})",
+            outcome.trim(),
+            t0.elapsed().as_secs_f64(),
+            fmt_secs(per * (values.len() - done) as f64)
+        );
+        match output.status.code() {
+            Some(0) | Some(3) => {}
+            _ => anyhow::bail!(
+                "{label}: the experiment failed ({}):\n{}",
+                output.status,
+                String::from_utf8_lossy(&output.stderr)
+            ),
+        }
+        dirs.push(dir);
+        labels.push(label);
+    }
+    figures(&dirs, &labels, out, band)?;
+    eprintln!(
+        "sweep: {} runs in {}",
+        values.len(),
+        fmt_secs(started.elapsed().as_secs_f64())
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.cmd {
+        Cmd::Figures {
+            bags,
+            output,
+            labels,
+            settle_band,
+        } => figures(&bags, &labels, &output, settle_band)
+            .map(|_| ())
+            .map_err(anyhow::Error::from),
+        Cmd::Sweep {
+            config,
+            output,
+            param,
+            values,
+            realtime,
+            overrides,
+            settle_band,
+            experiment,
+        } => sweep(
+            &config,
+            &output,
+            &param,
+            &values,
+            realtime,
+            &overrides,
+            settle_band,
+            &experiment,
+        ),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("report: {e:#}");
+            ExitCode::from(if e.downcast_ref::<ReportError>().is_some() {
+                2
+            } else {
+                1
+            })
+        }
+    }
+}
