@@ -12,7 +12,8 @@
 #   trajectory.csv   one row per step (columns in README.md), written by sim_robot
 #   <node>.log       each node's log
 #   outcome.txt      completed | fell | failed (exit status N)
-# Set RECORD=0 to run without a bag.
+# Set RECORD=0 to run without a bag; NODE_ARGS (e.g. "--rt-priority 80 --mlockall", or
+# "--stats DIR/x.json" is not per node: use the bench) goes to every node before --ros-args.
 # Exit status: 0 the run completed, 3 the robot fell, anything else a failure. No process
 # is left behind, also when a node fails or the script is interrupted.
 set -euo pipefail
@@ -34,7 +35,7 @@ EXTRA=()
 MODE_ARGS=()
 while [[ $# -gt 0 ]]; do
   case $1 in
-    --realtime) MODE_ARGS=(-p sim_robot:mode:=realtime -p balance_controller:mode:=realtime); shift ;;
+    --realtime) MODE_ARGS=(-p sim_robot:mode:=realtime -p balance_controller:mode:=realtime -p loop_qos:=sensor_data); shift ;;
     -p) EXTRA+=(-p "$2"); shift 2 ;;
     *) echo "error: unknown option $1" >&2; exit 2 ;;
   esac
@@ -89,7 +90,7 @@ if [[ ${RECORD:-1} != 0 ]]; then
   SIM_ARGS=(-p sim_robot:handshake_min_subscribers:=2)
 fi
 for node in cop_estimator state_estimator balance_controller; do
-  "$BIN/$node" --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
+  "$BIN/$node" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
   PIDS+=($!)
 done
 if [[ -n $RECORDER ]]; then
@@ -97,7 +98,7 @@ if [[ -n $RECORDER ]]; then
   wait_for_log "$OUT/bag_recorder.log" "publisher found on" 4
 fi
 set +e
-"$BIN/sim_robot" --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
+"$BIN/sim_robot" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
 SIM=$!
 PIDS+=($SIM)
 wait $SIM

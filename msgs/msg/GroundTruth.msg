@@ -16,3 +16,8 @@ float64 cop
 float64 foot_angle
 string contact_state
 bool fell
+# Realtime mode: end-to-end loop latency of the newest command received [s] (the sensor
+# sample of its step published -> the command in the simulator; NaN when none yet) and
+# the deadline misses so far (a step taken before the command of the previous step came).
+float64 loop_latency
+uint64 deadline_misses

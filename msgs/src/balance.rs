@@ -86,5 +86,7 @@ ros_message! {
         pub foot_angle: f64,
         pub contact_state: String,
         pub fell: bool,
+        pub loop_latency: f64,
+        pub deadline_misses: u64,
     }
 }

@@ -1,8 +1,8 @@
 //! The recording loop: one raw reader per topic, every sample written as received.
 
-use crate::topics::{self, Choice};
+use crate::topics;
 use crate::Cli;
-use dds_link::{usage, OfferedPolicies, Poller, RawReader, RosNode};
+use dds_link::{offered_on, usage, OfferedPolicies, Poller, RawReader, RosNode};
 use node_runtime::Shutdown;
 use rosbag::qos::{Durability, History, Liveliness, OfferedQos, QosDuration, Reliability};
 use rosbag::{BagWriter, Compression, TopicId, TopicSpec, WriterOptions};
@@ -56,15 +56,11 @@ fn from_profile(q: &dds_link::QosProfile) -> OfferedQos {
     OfferedQos::keep_last(depth, reliability, durability)
 }
 
-/// The reader's QoS: the publisher's reliability with a deep history, so a slow disk
-/// write does not make the reader drop samples; best-effort for unknown publishers
-/// (it matches reliable and best-effort ones alike).
-fn reader_qos(c: &Choice) -> dds_link::QosProfile {
-    let reliable = c
-        .publisher_qos
-        .as_ref()
-        .is_some_and(|q| matches!(q.reliability, dds_link::qos::Reliability::Reliable { .. }));
-    let mut q = if reliable {
+/// The reader's QoS, chosen when the first publishers are discovered, as rosbag2 does:
+/// reliable if every publisher offers reliable, else best-effort (which matches both);
+/// volatile; a deep history, so that a slow disk write does not make it drop samples.
+fn reader_qos(offered: &[OfferedPolicies]) -> dds_link::QosProfile {
+    let mut q = if !offered.is_empty() && offered.iter().all(|o| o.reliable) {
         dds_link::qos::default_qos()
     } else {
         dds_link::qos::sensor_data()
@@ -75,12 +71,11 @@ fn reader_qos(c: &Choice) -> dds_link::QosProfile {
 
 struct Recorded {
     name: String,
-    reader: RawReader,
+    type_name: &'static str,
+    /// Created when the topic's first publisher is discovered.
+    reader: Option<RawReader>,
     id: TopicId,
     received: u64,
-    qos_known: bool,
-    /// A publisher of this topic was seen in discovery (logged once).
-    publisher_seen: bool,
 }
 
 fn options(cli: &Cli) -> anyhow::Result<WriterOptions> {
@@ -119,10 +114,8 @@ pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8
         .map_err(|e| usage(format!("cannot create the bag: {e}")))?;
     let mut poller = Poller::new()?;
     let mut recorded = Vec::new();
-    for (i, c) in choices.iter().enumerate() {
+    for c in &choices {
         let full = node.resolve(&c.name)?;
-        let mut reader = RawReader::new(&mut node, &full, c.ty.name, reader_qos(c))?;
-        poller.register(reader.source(), i)?;
         let id = writer.add_topic(TopicSpec {
             name: full.clone(),
             type_name: c.ty.name.to_string(),
@@ -132,11 +125,10 @@ pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8
         });
         recorded.push(Recorded {
             name: full,
-            reader,
+            type_name: c.ty.name,
+            reader: None,
             id,
             received: 0,
-            qos_known: false,
-            publisher_seen: false,
         });
     }
     log::info!(
@@ -147,29 +139,45 @@ pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8
     let flush_every = Duration::from_secs_f64(cli.flush_interval);
     let mut last_flush = Instant::now();
     let mut failure: Option<String> = None;
-    let mut last_discovery = Instant::now();
+    let mut last_discovery: Option<Instant> = None;
     loop {
-        if last_discovery.elapsed() >= Duration::from_millis(50)
-            && recorded.iter().any(|r| !r.publisher_seen)
+        // Subscribe to each topic once its publishers show up, with their QoS.
+        if last_discovery.is_none_or(|t| t.elapsed() >= Duration::from_millis(20))
+            && recorded.iter().any(|r| r.reader.is_none())
         {
-            last_discovery = Instant::now();
-            for r in recorded.iter_mut().filter(|r| !r.publisher_seen) {
-                let found = r.reader.offered(&node);
-                if !found.is_empty() {
-                    r.publisher_seen = true;
-                    log::info!(
-                        "publisher found on {} ({} in discovery)",
-                        r.name,
-                        found.len()
-                    );
+            last_discovery = Some(Instant::now());
+            for (i, r) in recorded
+                .iter_mut()
+                .enumerate()
+                .filter(|(_, r)| r.reader.is_none())
+            {
+                let found = offered_on(&node, &r.name);
+                if found.is_empty() {
+                    continue;
                 }
+                let qos = reader_qos(&found);
+                let mut reader = RawReader::new(&mut node, &r.name, r.type_name, qos)?;
+                poller.register(reader.source(), i)?;
+                writer.set_offered_qos(r.id, found.iter().map(offered).collect());
+                log::info!(
+                    "publisher found on {} ({} in discovery, {}): subscribed",
+                    r.name,
+                    found.len(),
+                    if found.iter().all(|o| o.reliable) {
+                        "reliable"
+                    } else {
+                        "best-effort"
+                    }
+                );
+                r.reader = Some(reader);
             }
         }
         let stopping = shutdown.requested();
         poller.wait(Duration::from_millis(5))?;
         'topics: for r in &mut recorded {
+            let Some(reader) = &r.reader else { continue };
             loop {
-                let got = match r.reader.take() {
+                let got = match reader.take() {
                     Ok(Some(s)) => s,
                     Ok(None) => break,
                     Err(e) => {
@@ -178,14 +186,6 @@ pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8
                     }
                 };
                 r.received += 1;
-                if !r.qos_known {
-                    r.qos_known = true;
-                    let found: Vec<OfferedQos> =
-                        r.reader.offered(&node).iter().map(offered).collect();
-                    if !found.is_empty() {
-                        writer.set_offered_qos(r.id, found);
-                    }
-                }
                 if let Err(e) = writer.write(r.id, got.receive_ns, got.source_ns, &got.sample.data)
                 {
                     failure = Some(format!("{}: {e}", r.name));

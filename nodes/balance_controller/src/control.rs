@@ -1,25 +1,30 @@
 //! The controller's cycle: match inputs, run the law or the safe hold, publish.
 
 use crate::params::ControllerParams;
+use crate::sensors;
 use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use balance_core::stability::analyse;
 use balance_core::watchdog::{SafeHold, Watchdog, WatchdogState};
-use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
-use dds_link::{qos, usage, Poller, Publisher, RosNode};
+use balance_msgs::{
+    CenterOfPressure, ControllerStatus, Header, JointState, KinematicState, LoadCellArray,
+};
+use dds_link::{qos::loop_qos, usage, wall_ns, Input, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
-use node_runtime::{NodeConfig, Shutdown};
+use node_runtime::{NodeConfig, NodeStats, Shutdown};
 use std::time::{Duration, Instant};
 
 const KIN: usize = 0;
 const COP: usize = 1;
 
-/// The newest kinematic sample: stamp, angle, rate and when it arrived.
+/// The newest kinematic sample: stamp, angle, rate, when it arrived and when its
+/// publisher sent it (wall ns).
 #[derive(Debug, Clone, Copy)]
 struct Kin {
     stamp: u64,
     theta: f64,
     theta_dot: f64,
     at: Instant,
+    sent_ns: Option<i64>,
 }
 
 #[derive(Debug, Clone)]
@@ -46,6 +51,8 @@ struct Controller {
     cmd: Publisher<JointState>,
     status: Publisher<ControllerStatus>,
     lockstep: bool,
+    stats: NodeStats,
+    bad: Repeated,
 }
 
 impl Controller {
@@ -53,47 +60,74 @@ impl Controller {
         self.epoch.elapsed().as_nanos() as u64
     }
 
-    fn on_kin(&mut self, msg: &KinematicState) -> Result<(), String> {
-        let i = msg
-            .joint_names
-            .iter()
-            .position(|n| n == &self.p.joint_name)
-            .ok_or_else(|| {
-                format!(
-                    "kinematic_state has no joint `{}` (joints: {:?})",
-                    self.p.joint_name, msg.joint_names
-                )
-            })?;
-        let (theta, theta_dot) = match (msg.joint_positions.get(i), msg.joint_velocities.get(i)) {
-            (Some(q), Some(v)) if q.is_finite() && v.is_finite() => (*q, *v),
-            (q, v) => return Err(format!("kinematic_state joint `{}`: position {q:?}, velocity {v:?}: expected finite numbers", self.p.joint_name)),
+    /// A kinematic input: the estimator's `kinematic_state` or, with `inputs: sensors`,
+    /// `joint_states`.
+    fn set_kin(&mut self, stamp: u64, value: Result<(f64, f64), String>, sent_ns: Option<i64>) {
+        match value {
+            Ok((theta, theta_dot)) => {
+                self.kin = Some(Kin {
+                    stamp,
+                    theta,
+                    theta_dot,
+                    at: Instant::now(),
+                    sent_ns,
+                });
+                let now = self.now_ns();
+                self.watchdog.feed(KIN, now);
+            }
+            Err(why) => {
+                if let Some(n) = self.bad.hit() {
+                    log::error!("rejected kinematic input ({n} so far): {why}");
+                }
+            }
+        }
+    }
+
+    fn on_kin(&mut self, msg: &KinematicState, sent_ns: Option<i64>) {
+        let name = &self.p.joint_name;
+        let value = match msg.joint_names.iter().position(|n| n == name) {
+            None => Err(format!(
+                "kinematic_state has no joint `{name}` (joints: {:?})",
+                msg.joint_names
+            )),
+            Some(i) => match (msg.joint_positions.get(i), msg.joint_velocities.get(i)) {
+                (Some(q), Some(v)) if q.is_finite() && v.is_finite() => Ok((*q, *v)),
+                (q, v) => Err(format!("kinematic_state joint `{name}`: position {q:?}, velocity {v:?}: expected finite numbers")),
+            },
         };
-        self.kin = Some(Kin {
-            stamp: msg.header.stamp.nanos(),
-            theta,
-            theta_dot,
-            at: Instant::now(),
+        self.set_kin(msg.header.stamp.nanos(), value, sent_ns);
+    }
+
+    /// A CoP input: `(cop, normal force)` or why it is invalid.
+    fn set_cop(&mut self, stamp: u64, value: Result<(f64, f64), String>) {
+        self.cop = Some(match value {
+            Ok((x, normal_force)) => Cop {
+                stamp,
+                valid: true,
+                reason: String::new(),
+                x,
+                normal_force,
+            },
+            Err(reason) => Cop {
+                stamp,
+                valid: false,
+                reason,
+                x: f64::NAN,
+                normal_force: f64::NAN,
+            },
         });
         let now = self.now_ns();
-        self.watchdog.feed(KIN, now);
-        Ok(())
+        self.watchdog.feed(COP, now);
     }
 
     fn on_cop(&mut self, msg: &CenterOfPressure) {
         let finite = msg.cop.x.is_finite() && msg.normal_force.is_finite();
-        self.cop = Some(Cop {
-            stamp: msg.header.stamp.nanos(),
-            valid: msg.valid && finite,
-            reason: if msg.valid && !finite {
-                "cop marked valid but not finite".into()
-            } else {
-                msg.reason.clone()
-            },
-            x: msg.cop.x,
-            normal_force: msg.normal_force,
-        });
-        let now = self.now_ns();
-        self.watchdog.feed(COP, now);
+        let value = match (msg.valid, finite) {
+            (true, true) => Ok((msg.cop.x, msg.normal_force)),
+            (true, false) => Err("cop marked valid but not finite".to_string()),
+            (false, _) => Err(msg.reason.clone()),
+        };
+        self.set_cop(msg.header.stamp.nanos(), value);
     }
 
     /// Runs a cycle if the inputs allow one.
@@ -161,11 +195,12 @@ impl Controller {
             }
         };
         let compute = t0.elapsed();
+        self.stats.record("compute", compute.as_nanos() as u64);
         self.last_tau = tau;
         self.last_stamp = Some(kin.stamp);
         self.cycles += 1;
         let stamp = balance_msgs::Time::from_nanos(kin.stamp);
-        dds_link::publish(
+        let published = dds_link::publish(
             &self.cmd,
             JointState {
                 header: Header {
@@ -178,7 +213,18 @@ impl Controller {
                 effort: vec![tau],
             },
             "joint_commands",
-        )?;
+        );
+        // The input sample's send time (the sensor's, with inputs: sensors) to the command
+        // leaving: everything but the last hop into the simulator.
+        let sensor_to_command = match kin.sent_ns {
+            Some(sent) => {
+                let ns = (wall_ns() - sent).max(0) as u64;
+                self.stats.record("input_to_command", ns);
+                ns as f64 * 1e-9
+            }
+            None => f64::NAN,
+        };
+        published?;
         let status = ControllerStatus {
             header: Header {
                 stamp,
@@ -196,7 +242,7 @@ impl Controller {
             safe_mode: self.safe.is_some(),
             integrator_state: vec![self.law.tau_f],
             effort: vec![tau],
-            loop_latency: kin.at.elapsed().as_secs_f64(),
+            loop_latency: sensor_to_command,
             compute_time: compute.as_secs_f64(),
             cycles: self.cycles,
             deadline_misses: self.misses,
@@ -204,6 +250,18 @@ impl Controller {
         dds_link::publish(&self.status, status, "controller/status")?;
         Ok(())
     }
+}
+
+/// The controller's two input subscriptions.
+enum Inputs {
+    Estimators {
+        kin: Input<KinematicState>,
+        cop: Input<CenterOfPressure>,
+    },
+    Sensors {
+        joints: Input<JointState>,
+        cells: Input<LoadCellArray>,
+    },
 }
 
 fn log_stability(p: &ControllerParams) {
@@ -238,13 +296,50 @@ pub fn run(
         ));
     }
     log_stability(&p);
-    let mut kin_sub = node.subscription::<KinematicState>("kinematic_state", qos::default_qos())?;
-    let mut cop_sub = node.subscription::<CenterOfPressure>("cop", qos::default_qos())?;
-    let cmd = node.publisher::<JointState>("joint_commands", qos::default_qos())?;
-    let status = node.publisher::<ControllerStatus>("controller/status", qos::default_qos())?;
+    let lq = loop_qos(&p.loop_qos);
+    let sensors_in = p.inputs == "sensors";
+    if sensors_in && p.cell_names.len() != 2 {
+        return Err(usage(format!(
+            "cell_names has {} entries: inputs = sensors needs the heel and the toe cell",
+            p.cell_names.len()
+        )));
+    }
+    let mut inputs = if sensors_in {
+        Inputs::Sensors {
+            joints: Input::new(
+                node.subscription::<JointState>("joint_states", lq.clone())?,
+                "joint_states",
+            ),
+            cells: Input::new(
+                node.subscription::<LoadCellArray>("load_cells", lq.clone())?,
+                "load_cells",
+            ),
+        }
+    } else {
+        Inputs::Estimators {
+            kin: Input::new(
+                node.subscription::<KinematicState>("kinematic_state", lq.clone())?,
+                "kinematic_state",
+            ),
+            cop: Input::new(
+                node.subscription::<CenterOfPressure>("cop", lq.clone())?,
+                "cop",
+            ),
+        }
+    };
+    let cmd = node.publisher::<JointState>("joint_commands", lq.clone())?;
+    let status = node.publisher::<ControllerStatus>("controller/status", lq)?;
     let mut poller = Poller::new()?;
-    poller.register(&mut kin_sub, 0)?;
-    poller.register(&mut cop_sub, 1)?;
+    match &mut inputs {
+        Inputs::Sensors { joints, cells } => {
+            poller.register(&mut joints.sub, 0)?;
+            poller.register(&mut cells.sub, 1)?;
+        }
+        Inputs::Estimators { kin, cop } => {
+            poller.register(&mut kin.sub, 0)?;
+            poller.register(&mut cop.sub, 1)?;
+        }
+    }
     // With use_sim_time the node follows /clock (rosgraph_msgs/Clock), as rclcpp does.
     let mut clock = if cfg.use_sim_time {
         Some(dds_link::ClockFollower::new(&mut node)?)
@@ -258,7 +353,14 @@ pub fn run(
     let deadline_ns = (p.watchdog__deadline * 1e9) as u64;
     let mut c = Controller {
         law: ItoLaw::new(p.gains()),
-        watchdog: Watchdog::new(deadline_ns, &["kinematic_state", "cop"]),
+        watchdog: Watchdog::new(
+            deadline_ns,
+            if sensors_in {
+                &["joint_states", "load_cells"]
+            } else {
+                &["kinematic_state", "cop"]
+            },
+        ),
         epoch: Instant::now(),
         kin: None,
         cop: None,
@@ -270,26 +372,50 @@ pub fn run(
         cmd,
         status,
         lockstep: p.mode == "lockstep",
+        stats: NodeStats::new(
+            &["compute", "input_to_command", "kin_latency", "cop_latency"],
+            &["cycles", "safe_cycles", "watchdog_trips", "decode_errors"],
+        ),
+        bad: Repeated::default(),
         p,
     };
-    let mut bad = Repeated::default();
+    let (heel, toe) = (
+        c.p.cell_names[0].clone(),
+        c.p.cell_names.get(1).cloned().unwrap_or_default(),
+    );
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(1))?;
+        // One CoP and one kinematic sample at a time, so a backlog keeps them paired.
         loop {
             let mut any = false;
-            if let Ok(Some((m, _))) = cop_sub.take() {
-                c.on_cop(&m);
-                any = true;
-                c.try_cycle()?;
-            }
-            if let Ok(Some((m, _))) = kin_sub.take() {
-                any = true;
-                if let Err(why) = c.on_kin(&m) {
-                    if let Some(n) = bad.hit() {
-                        log::error!("rejected kinematic_state ({n} so far): {why}");
+            match &mut inputs {
+                Inputs::Sensors { joints, cells } => {
+                    if let Some(t) = cells.take() {
+                        let l = c.p.model__foot_half_length;
+                        let v = sensors::cop(&t.msg, &heel, &toe, l, c.p.contact_threshold);
+                        c.set_cop(t.msg.header.stamp.nanos(), v);
+                        any = true;
+                        c.try_cycle()?;
+                    }
+                    if let Some(t) = joints.take() {
+                        let v = sensors::joint(&t.msg, &c.p.joint_name);
+                        c.set_kin(t.msg.header.stamp.nanos(), v, t.sent_ns);
+                        any = true;
+                        c.try_cycle()?;
                     }
                 }
-                c.try_cycle()?;
+                Inputs::Estimators { kin, cop } => {
+                    if let Some(t) = cop.take() {
+                        c.on_cop(&t.msg);
+                        any = true;
+                        c.try_cycle()?;
+                    }
+                    if let Some(t) = kin.take() {
+                        c.on_kin(&t.msg, t.sent_ns);
+                        any = true;
+                        c.try_cycle()?;
+                    }
+                }
             }
             if !any {
                 break;
@@ -312,7 +438,31 @@ pub fn run(
         c.misses,
         c.watchdog.trips
     );
-    drop((c, kin_sub, cop_sub, clock));
+    c.stats.add("cycles", c.cycles);
+    c.stats.add("safe_cycles", c.misses);
+    c.stats.add("watchdog_trips", c.watchdog.trips);
+    let (kin_in, cop_in, decode_errors) = match &inputs {
+        Inputs::Sensors { joints, cells } => (
+            &joints.latency,
+            &cells.latency,
+            joints.decode_errors() + cells.decode_errors(),
+        ),
+        Inputs::Estimators { kin, cop } => (
+            &kin.latency,
+            &cop.latency,
+            kin.decode_errors() + cop.decode_errors(),
+        ),
+    };
+    if let Some(h) = c.stats.hist("kin_latency") {
+        h.merge(kin_in);
+    }
+    if let Some(h) = c.stats.hist("cop_latency") {
+        h.merge(cop_in);
+    }
+    c.stats.add("decode_errors", decode_errors);
+    c.stats
+        .finish("balance_controller", cfg.common.stats.as_deref());
+    drop((c, inputs, clock));
     drop(node);
     Ok(0)
 }

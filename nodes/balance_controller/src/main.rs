@@ -5,6 +5,7 @@
 
 mod control;
 mod params;
+mod sensors;
 
 use clap::Parser;
 use node_runtime::CommonArgs;

@@ -11,6 +11,14 @@ node_runtime::parameters! {
         law: String = "ankle_grf".to_string(), Range::OneOf(&["ankle_grf"]), fixed;
         /// Integrated feedback: force_difference (eq. 2, F_H - F_T) or cop (eq. 20, P_d - P_cop).
         feedback: String = "force_difference".to_string(), Range::OneOf(&["force_difference", "cop"]), fixed;
+        /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
+        loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
+        /// Inputs: estimators (kinematic_state + cop) or sensors (joint_states + load_cells directly: one DDS hop fewer on the critical path).
+        inputs: String = "estimators".to_string(), Range::OneOf(&["estimators", "sensors"]), fixed;
+        /// inputs = sensors: the heel and toe load cells in load_cells.
+        cell_names: Vec<String> = vec!["heel".to_string(), "toe".to_string()], Range::Any, fixed;
+        /// inputs = sensors: contact when F_H + F_T exceeds this [N]; a cell outside [-50, 2000] N is a fault.
+        contact_threshold: f64 = 1.0, Range::float(0.0, 1e5), dynamic;
         /// lockstep (compute on matching stamps) or realtime (react to the newest data).
         mode: String = "lockstep".to_string(), Range::OneOf(&["lockstep", "realtime"]), fixed;
         /// Derivative gain K_d [N m s/rad].

@@ -6,9 +6,9 @@
 use balance_core::cop::{CellConfig, CopEstimator};
 use balance_msgs::{CenterOfPressure, Header, LoadCellArray, Point, Time};
 use clap::Parser;
-use dds_link::{qos, usage, Poller, RosNode};
+use dds_link::{qos::loop_qos, usage, Input, Poller, RosNode};
 use node_runtime::logging::Repeated;
-use node_runtime::{CommonArgs, NodeConfig, Range, Shutdown};
+use node_runtime::{CommonArgs, NodeConfig, NodeStats, Range, Shutdown};
 use std::time::{Duration, Instant};
 
 node_runtime::parameters! {
@@ -34,6 +34,8 @@ node_runtime::parameters! {
         max_force: f64 = 2000.0, Range::float(0.0, 1e6), dynamic;
         /// Publish an invalid CoP when no load_cells arrived for this long [s] (wall time).
         stale_timeout: f64 = 0.05, Range::float(0.001, 60.0), dynamic;
+        /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
+        loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
         /// frame_id of the CoP.
         frame_id: String = "foot".to_string(), Range::Any, fixed;
     }
@@ -122,10 +124,15 @@ fn invalid(header: Header, reason: String, feet: &[String]) -> CenterOfPressure 
 fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     let p = cfg.params.clone();
     let est = estimator(&p)?;
-    let mut sub = node.subscription::<LoadCellArray>("load_cells", qos::default_qos())?;
-    let publ = node.publisher::<CenterOfPressure>("cop", qos::default_qos())?;
+    let lq = loop_qos(&p.loop_qos);
+    let mut sub = Input::new(
+        node.subscription::<LoadCellArray>("load_cells", lq.clone())?,
+        "load_cells",
+    );
+    let publ = node.publisher::<CenterOfPressure>("cop", lq)?;
     let mut poller = Poller::new()?;
-    poller.register(&mut sub, 0)?;
+    poller.register(&mut sub.sub, 0)?;
+    let mut stats = NodeStats::new(&["compute"], &["invalid", "decode_errors"]);
     let mut scratch = Vec::new();
     let mut last_rx: Option<Instant> = None;
     let mut last_stale = Instant::now();
@@ -135,7 +142,9 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(2))?;
-        dds_link::take_each(&sub, "load_cells", |msg| {
+        while let Some(t) = sub.take() {
+            let t0 = Instant::now();
+            let msg = t.msg;
             last_rx = Some(Instant::now());
             last_stamp = msg.header.stamp.clone();
             let header = Header {
@@ -175,12 +184,13 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
                     if let Some(n) = errors.hit() {
                         log::warn!("invalid CoP ({n} so far): {e}");
                     }
+                    stats.add("invalid", 1);
                     invalid(header, e.to_string(), &est.feet)
                 }
             };
             dds_link::publish(&publ, out, "cop")?;
-            Ok(())
-        })?;
+            stats.record("compute", t0.elapsed().as_nanos() as u64);
+        }
         if let Some(t) = last_rx {
             if t.elapsed() > stale && last_stale.elapsed() > stale {
                 last_stale = Instant::now();
@@ -198,6 +208,13 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
             }
         }
     }
+    stats.add("decode_errors", sub.decode_errors());
+    stats.finish_with_input(
+        "cop_estimator",
+        &sub.latency,
+        "load_cells_latency",
+        cfg.common.stats.as_deref(),
+    );
     drop((sub, publ));
     drop(node);
     Ok(0)

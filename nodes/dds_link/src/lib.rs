@@ -4,6 +4,7 @@
 //! uses `builtin_interfaces/Time`, which does not match a standard publisher).
 
 pub mod clock_follower;
+pub mod input;
 pub mod node_main;
 pub mod poller;
 pub mod qos;
@@ -11,9 +12,10 @@ pub mod raw_reader;
 pub mod ros_node;
 
 pub use clock_follower::ClockFollower;
+pub use input::{wall_ns, Input, Taken};
 pub use node_main::{run_node, usage};
 pub use poller::Poller;
-pub use raw_reader::{OfferedPolicies, RawReader, Received};
+pub use raw_reader::{offered_on, OfferedPolicies, RawReader, Received};
 pub use ros2_client::QosProfile;
 pub use ros_node::{publish, take_each, LinkError, Publisher, RosNode, Subscription};
 

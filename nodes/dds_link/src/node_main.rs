@@ -35,6 +35,8 @@ where
             return ExitCode::from(1);
         }
     };
+    // Before the DDS threads exist, so that they inherit the policy.
+    node_runtime::realtime::apply(cfg.common.rt_priority, cfg.common.mlockall);
     let node = match RosNode::new(&cfg) {
         Ok(n) => n,
         Err(e) => {

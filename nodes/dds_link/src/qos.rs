@@ -53,6 +53,19 @@ pub fn parameters() -> QosProfile {
     )
 }
 
+/// The QoS of the loop's 1 kHz topics, by the `loop_qos` parameter every node has:
+/// `reliable` (rclcpp's default; lockstep needs it: a lost sample stalls the loop) or
+/// `sensor_data` (rclcpp's SensorDataQoS, best-effort: what ROS uses for high-rate sensors;
+/// in realtime a late sample is worthless and best-effort halves the packets, no
+/// heartbeats or acknacks).
+/// Any other name (the parameter's range forbids it) gives the reliable profile.
+pub fn loop_qos(name: &str) -> QosProfile {
+    match name {
+        "sensor_data" => sensor_data(),
+        _ => default_qos(),
+    }
+}
+
 /// A named preset, for parameters that choose one (`default`, `sensor_data`).
 pub fn by_name(name: &str) -> Option<QosProfile> {
     match name {

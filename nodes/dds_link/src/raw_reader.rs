@@ -153,40 +153,42 @@ impl RawReader {
     pub fn source(&mut self) -> &mut SimpleDataReader<RawSample, RawAdapter> {
         &mut self.reader
     }
+}
 
-    /// The offered QoS of every publisher discovery knows on this topic.
-    pub fn offered(&self, node: &crate::RosNode) -> Vec<OfferedPolicies> {
-        node.context
-            .domain_participant()
-            .discovered_writers()
-            .into_iter()
-            .filter(|w| w.publication_topic_data.topic_name == self.dds_topic)
-            .map(|w| {
-                let d = &w.publication_topic_data;
-                let (manual, lease) = match d.liveliness {
-                    Some(policy::Liveliness::ManualByTopic { lease_duration }) => {
-                        (true, finite(lease_duration))
-                    }
-                    Some(policy::Liveliness::Automatic { lease_duration })
-                    | Some(policy::Liveliness::ManualByParticipant { lease_duration }) => {
-                        (false, finite(lease_duration))
-                    }
-                    None => (false, None),
-                };
-                OfferedPolicies {
-                    reliable: matches!(d.reliability, Some(policy::Reliability::Reliable { .. })),
-                    transient_local: matches!(
-                        d.durability,
-                        Some(policy::Durability::TransientLocal)
-                            | Some(policy::Durability::Transient)
-                            | Some(policy::Durability::Persistent)
-                    ),
-                    deadline_ns: d.deadline.and_then(|x| finite(x.0)),
-                    lifespan_ns: d.lifespan.and_then(|x| finite(x.duration)),
-                    liveliness_manual_by_topic: manual,
-                    lease_ns: lease,
+/// The offered QoS of every publisher discovery knows on topic `full_name` (resolved,
+/// e.g. `/cop`).
+pub fn offered_on(node: &crate::RosNode, full_name: &str) -> Vec<OfferedPolicies> {
+    let dds_topic = format!("rt{full_name}");
+    node.context
+        .domain_participant()
+        .discovered_writers()
+        .into_iter()
+        .filter(|w| w.publication_topic_data.topic_name == dds_topic)
+        .map(|w| {
+            let d = &w.publication_topic_data;
+            let (manual, lease) = match d.liveliness {
+                Some(policy::Liveliness::ManualByTopic { lease_duration }) => {
+                    (true, finite(lease_duration))
                 }
-            })
-            .collect()
-    }
+                Some(policy::Liveliness::Automatic { lease_duration })
+                | Some(policy::Liveliness::ManualByParticipant { lease_duration }) => {
+                    (false, finite(lease_duration))
+                }
+                None => (false, None),
+            };
+            OfferedPolicies {
+                reliable: matches!(d.reliability, Some(policy::Reliability::Reliable { .. })),
+                transient_local: matches!(
+                    d.durability,
+                    Some(policy::Durability::TransientLocal)
+                        | Some(policy::Durability::Transient)
+                        | Some(policy::Durability::Persistent)
+                ),
+                deadline_ns: d.deadline.and_then(|x| finite(x.0)),
+                lifespan_ns: d.lifespan.and_then(|x| finite(x.duration)),
+                liveliness_manual_by_topic: manual,
+                lease_ns: lease,
+            }
+        })
+        .collect()
 }

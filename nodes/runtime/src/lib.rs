@@ -5,6 +5,7 @@
 //! shutdown.
 
 pub mod clock;
+pub mod histogram;
 pub mod logging;
 pub mod names;
 pub mod node_config;
@@ -13,8 +14,10 @@ pub mod param_file;
 pub mod param_set;
 pub mod param_spec;
 pub mod param_value;
+pub mod realtime;
 pub mod ros_args;
 pub mod shutdown;
+pub mod stats;
 
 pub use clock::{NodeClock, SimClock};
 pub use names::NodeIdentity;
@@ -24,6 +27,7 @@ pub use param_set::{NodeParameters, ParamSet};
 pub use param_spec::{ParamSpec, Range};
 pub use param_value::{ParamKind, ParamType, ParamValue};
 pub use shutdown::Shutdown;
+pub use stats::NodeStats;
 
 /// Exit code for bad input (command line, parameters, files): as the issue fixes it.
 pub const EXIT_USAGE: u8 = 2;

@@ -15,6 +15,15 @@ pub struct CommonArgs {
     /// ROS domain id (0-232); overrides the ROS_DOMAIN_ID environment variable.
     #[arg(long, value_name = "ID")]
     pub domain_id: Option<u16>,
+    /// Run with SCHED_FIFO at this priority (1-99; all threads, DDS's included); 0: off.
+    #[arg(long, value_name = "PRIO", default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=99))]
+    pub rt_priority: u8,
+    /// Lock all memory (mlockall) so page faults cannot stall the loop.
+    #[arg(long)]
+    pub mlockall: bool,
+    /// At exit, write the node's timing statistics (JSON) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub stats: Option<std::path::PathBuf>,
 }
 
 /// Why a node cannot start: every case exits with code 2.
@@ -45,6 +54,8 @@ pub struct NodeConfig<P> {
     pub domain_id: u16,
     pub use_sim_time: bool,
     pub log_level: String,
+    /// The options every node has.
+    pub common: CommonArgs,
 }
 
 impl<P> NodeConfig<P> {
@@ -177,7 +188,8 @@ where
     let set = load_params(specs, &split.ros, &identity)?;
     let params = P::from_set(&set)?;
     let use_sim_time = matches!(set.get("use_sim_time"), Some(ParamValue::Bool(true)));
-    let domain = domain_id(common(&cli).domain_id, std::env::var("ROS_DOMAIN_ID").ok())?;
+    let common_args = common(&cli).clone();
+    let domain = domain_id(common_args.domain_id, std::env::var("ROS_DOMAIN_ID").ok())?;
     let log_level = split
         .ros
         .log_levels
@@ -197,6 +209,7 @@ where
             domain_id: domain,
             use_sim_time,
             log_level,
+            common: common_args,
         },
     )))
 }

@@ -9,6 +9,8 @@ node_runtime::parameters! {
     pub struct SimParams {
         /// Robot model: planar (Ito 2017 Fig. 2).
         model: String = "planar".to_string(), Range::OneOf(&["planar"]), fixed;
+        /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
+        loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
         /// lockstep: step k+1 only after the command stamped t_k arrives; realtime: 1 kHz on the wall clock.
         mode: String = "lockstep".to_string(), Range::OneOf(&["lockstep", "realtime"]), fixed;
         /// Integration and sensor period [s] (RK4).

@@ -5,10 +5,15 @@ use crate::sensors::{self, command_effort, CsvLog, StepData};
 use anyhow::Context;
 use balance_core::planar_model::{Contact, PlanarModel, PlanarState};
 use balance_msgs::{Clock, GroundTruth, JointState, LoadCellArray};
-use dds_link::{qos, usage, Poller, Publisher, RosNode, Subscription};
+use dds_link::{qos, qos::loop_qos, usage, wall_ns, Input, Poller, Publisher, RosNode};
+use node_runtime::histogram::Histogram;
 use node_runtime::logging::Repeated;
-use node_runtime::{NodeConfig, Shutdown};
+use node_runtime::{NodeConfig, NodeStats, Shutdown};
 use std::time::{Duration, Instant};
+
+/// How many recent steps' publish times are kept (a command older than that is not
+/// timed: it is over a second late at 1 kHz).
+const RING: usize = 1024;
 
 struct Outputs {
     clock: Publisher<Clock>,
@@ -22,8 +27,16 @@ struct Sim {
     model: PlanarModel,
     dist: balance_core::disturbance::Disturbance,
     out: Outputs,
-    cmd: Subscription<JointState>,
+    cmd: Input<JointState>,
     poller: Poller,
+    /// Wall time [ns] each recent step's sensors were published, by step % RING.
+    sent_ns: Vec<i64>,
+    /// End-to-end latency of the newest command [s] and deadline misses (realtime).
+    last_latency: f64,
+    misses: u64,
+    stats: NodeStats,
+    /// When step 0's command arrived (the run proper starts).
+    run_started: Option<Instant>,
     csv: CsvLog,
     dt_ns: u64,
     shutdown: Shutdown,
@@ -47,13 +60,16 @@ impl Sim {
         }
     }
 
-    fn publish(&self, s: &StepData) -> anyhow::Result<()> {
+    /// Publishes step `s`: the loop's sensors first (the critical path), then ground
+    /// truth and /clock.
+    fn publish(&mut self, s: &StepData) -> anyhow::Result<()> {
         let f = &self.p.frame_id;
-        dds_link::publish(&self.out.clock, sensors::clock(s), "/clock")?;
+        let t0 = wall_ns();
+        self.sent_ns[(s.stamp_ns / self.dt_ns) as usize % RING] = t0;
         dds_link::publish(
-            &self.out.truth,
-            sensors::ground_truth(s, self.model.p.foot_half_length),
-            "ground truth",
+            &self.out.joints,
+            sensors::joint_state(s, &self.p.joint_name, f),
+            "joint states",
         )?;
         dds_link::publish(
             &self.out.cells,
@@ -61,35 +77,54 @@ impl Sim {
             "load cells",
         )?;
         dds_link::publish(
-            &self.out.joints,
-            sensors::joint_state(s, &self.p.joint_name, f),
-            "joint states",
+            &self.out.truth,
+            sensors::ground_truth(
+                s,
+                self.model.p.foot_half_length,
+                self.last_latency,
+                self.misses,
+            ),
+            "ground truth",
         )?;
+        dds_link::publish(&self.out.clock, sensors::clock(s), "/clock")?;
+        self.stats.record("publish", (wall_ns() - t0).max(0) as u64);
         Ok(())
     }
 
     /// Takes every waiting command; returns the newest `(stamp, effort)` that is usable.
+    /// Each command's end-to-end latency (its step's sensors published -> the command
+    /// received by this process's DDS reader) goes into the `loop_latency` histogram.
     fn drain_commands(&mut self) -> anyhow::Result<Option<(u64, f64)>> {
         let mut newest: Option<(u64, f64)> = None;
-        let (joint, rejected) = (&self.p.joint_name, &mut self.rejected);
-        dds_link::take_each(&self.cmd, "/joint_commands", |msg| {
-            match command_effort(&msg, joint) {
+        while let Some(t) = self.cmd.take() {
+            match command_effort(&t.msg, &self.p.joint_name) {
                 Ok(e) => {
-                    let stamp = msg.header.stamp.nanos();
+                    let stamp = t.msg.header.stamp.nanos();
+                    let step = stamp / self.dt_ns;
+                    let sent = self.sent_ns[step as usize % RING];
+                    let arrived = t.received_ns.unwrap_or(t.taken_ns);
+                    if let Some(sent) = t.sent_ns {
+                        self.stats
+                            .record("command_hop", (arrived - sent).max(0) as u64);
+                    }
+                    if sent > 0 && arrived >= sent && arrived - sent < 1_000_000_000 {
+                        let l = (arrived - sent) as u64;
+                        self.stats.record("loop_latency", l);
+                        self.last_latency = l as f64 * 1e-9;
+                    }
                     if newest.is_none_or(|(s, _)| stamp >= s) {
                         newest = Some((stamp, e));
                     }
                 }
                 Err(why) => {
-                    if let Some(n) = rejected.hit() {
+                    if let Some(n) = self.rejected.hit() {
                         log::error!(
                             "rejected command ({n} so far): {why}; holding the previous torque"
                         );
                     }
                 }
             }
-            Ok(())
-        })?;
+        }
         Ok(newest)
     }
 
@@ -132,6 +167,7 @@ impl Sim {
         let started = Instant::now();
         match self.await_command(0, self.p.handshake_timeout, Some(s0))? {
             Wait::Got(e) => {
+                self.run_started = Some(Instant::now());
                 log::info!("all peers answer: handshake took {:.3} s", started.elapsed().as_secs_f64());
                 Ok(Some(e))
             }
@@ -182,69 +218,65 @@ impl Sim {
         };
         let dt = Duration::from_nanos(self.dt_ns);
         let start = Instant::now();
-        let mut published = vec![start; steps as usize + 1];
-        let mut latencies: Vec<f64> = Vec::with_capacity(steps as usize);
-        let mut misses = 0u64;
         let mut newest_stamp = 0u64;
+        let mut late = Histogram::new();
         for k in 0..=steps {
             let deadline = start + dt * k as u32;
             sleep_until(deadline);
+            // How late the tick itself is (timer and scheduling), for the report.
+            late.record(deadline.elapsed().as_nanos() as u64);
             if self.shutdown.requested() {
                 return Ok(Outcome::Interrupted);
             }
-            let mut latency_us = f64::NAN;
             if let Some((stamp, e)) = self.drain_commands()? {
-                let j = (stamp / self.dt_ns) as usize;
-                if stamp >= newest_stamp && j < published.len() && k > 0 {
-                    latency_us = published[j].elapsed().as_secs_f64() * 1e6;
-                    latencies.push(latency_us);
-                }
                 newest_stamp = newest_stamp.max(stamp);
                 cmd = e;
             }
             if k > 0 {
+                // A miss: stepping to k before the command for step k-1 arrived.
                 if newest_stamp + self.dt_ns < k * self.dt_ns {
-                    misses += 1;
+                    self.misses += 1;
                 }
+                let t0 = Instant::now();
                 let mut state = s.state;
                 self.model.step(&mut state, cmd, &s.disturbance, self.p.dt);
                 s = self.data(k, state, cmd);
+                self.stats.record("step", t0.elapsed().as_nanos() as u64);
             }
-            published[k as usize] = Instant::now();
             self.publish(&s)?;
+            let latency_us = self.last_latency * 1e6;
             self.csv
                 .row(&s, self.model.p.foot_half_length, latency_us)?;
             if s.state.contact == Contact::Fallen {
-                report_latency(&latencies, misses, k);
+                self.report_realtime(k, &late);
                 return Ok(Outcome::Fell(k as f64 * self.p.dt));
             }
         }
-        report_latency(&latencies, misses, steps);
+        self.report_realtime(steps, &late);
         Ok(Outcome::Completed)
+    }
+
+    fn report_realtime(&mut self, steps: u64, late: &Histogram) {
+        self.stats.add("steps", steps);
+        self.stats.add("deadline_misses", self.misses);
+        if let Some(h) = self.stats.hist("tick_lateness") {
+            h.merge(late);
+        }
+        let lat = self
+            .stats
+            .hist("loop_latency")
+            .map(|h| h.summary_us())
+            .unwrap_or_default();
+        log::info!(
+            "realtime loop latency (sensor publish -> command received): {lat}; deadline misses {} of {steps} ({:.3} %)",
+            self.misses,
+            100.0 * self.misses as f64 / steps.max(1) as f64
+        );
     }
 }
 
-fn report_latency(lat: &[f64], misses: u64, steps: u64) {
-    let mut v = lat.to_vec();
-    v.sort_by(f64::total_cmp);
-    let q = |p: f64| {
-        if v.is_empty() {
-            f64::NAN
-        } else {
-            v[((v.len() - 1) as f64 * p).round() as usize]
-        }
-    };
-    log::info!(
-        "realtime loop latency (sensor publish -> command received): p50 {:.0} us, p99 {:.0} us, p99.9 {:.0} us, max {:.0} us; deadline misses {misses} of {steps} ({:.3} %)",
-        q(0.5),
-        q(0.99),
-        q(0.999),
-        q(1.0),
-        100.0 * misses as f64 / steps.max(1) as f64
-    );
-}
-
-/// Sleeps until `deadline`: coarse sleep, then a short spin for the last ~100 us.
+/// Sleeps until `deadline`: the OS sleep to 100 µs before it, then a spin (a 1 kHz tick
+/// must not drift by the timer's slack).
 fn sleep_until(deadline: Instant) {
     let now = Instant::now();
     if deadline > now + Duration::from_micros(150) {
@@ -329,13 +361,16 @@ pub fn run(
     }
     let out = Outputs {
         clock: node.publisher("/clock", qos::clock())?,
-        joints: node.publisher("joint_states", qos::default_qos())?,
-        cells: node.publisher("load_cells", qos::default_qos())?,
-        truth: node.publisher("sim/ground_truth", qos::default_qos())?,
+        joints: node.publisher("joint_states", loop_qos(&p.loop_qos))?,
+        cells: node.publisher("load_cells", loop_qos(&p.loop_qos))?,
+        truth: node.publisher("sim/ground_truth", loop_qos(&p.loop_qos))?,
     };
-    let mut cmd = node.subscription::<JointState>("joint_commands", qos::default_qos())?;
+    let mut cmd = Input::new(
+        node.subscription::<JointState>("joint_commands", loop_qos(&p.loop_qos))?,
+        "joint_commands",
+    );
     let mut poller = Poller::new()?;
-    poller.register(&mut cmd, 0)?;
+    poller.register(&mut cmd.sub, 0)?;
     let csv =
         CsvLog::open(&p.output_csv).with_context(|| format!("output_csv `{}`", p.output_csv))?;
     let dt_ns = (p.dt * 1e9).round() as u64;
@@ -350,6 +385,20 @@ pub fn run(
         dt_ns,
         shutdown,
         rejected: Repeated::default(),
+        sent_ns: vec![0; RING],
+        last_latency: f64::NAN,
+        misses: 0,
+        run_started: None,
+        stats: NodeStats::new(
+            &[
+                "loop_latency",
+                "command_hop",
+                "tick_lateness",
+                "step",
+                "publish",
+            ],
+            &["steps", "deadline_misses", "run_wall_us"],
+        ),
         p,
     };
     log::info!(
@@ -367,7 +416,14 @@ pub fn run(
     } else {
         sim.lockstep(steps)?
     };
+    if let Some(t) = sim.run_started {
+        sim.stats.add("run_wall_us", t.elapsed().as_micros() as u64);
+        if sim.p.mode == "lockstep" {
+            sim.stats.add("steps", steps);
+        }
+    }
     sim.csv.finish()?;
+    sim.stats.finish("sim_robot", cfg.common.stats.as_deref());
     // Give reliable writers a moment to deliver the last samples before the participant goes.
     std::thread::sleep(Duration::from_millis(100));
     let stop_on_fall = sim.p.stop_on_fall;

@@ -55,7 +55,13 @@ pub fn load_cells(s: &StepData, names: &[String], frame: &str) -> LoadCellArray 
     }
 }
 
-pub fn ground_truth(s: &StepData, half_length: f64) -> GroundTruth {
+/// The ground truth of step `s`, with the realtime loop figures so far.
+pub fn ground_truth(
+    s: &StepData,
+    half_length: f64,
+    loop_latency: f64,
+    deadline_misses: u64,
+) -> GroundTruth {
     GroundTruth {
         header: header(s.stamp_ns, "world"),
         disturbance_force_x: s.disturbance.fx,
@@ -69,6 +75,8 @@ pub fn ground_truth(s: &StepData, half_length: f64) -> GroundTruth {
         foot_angle: s.state.phi,
         contact_state: s.state.contact.name().to_string(),
         fell: s.state.contact == Contact::Fallen,
+        loop_latency,
+        deadline_misses,
     }
 }
 

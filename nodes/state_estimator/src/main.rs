@@ -7,17 +7,19 @@ mod velocity_filter;
 
 use balance_msgs::{Header, JointState, KinematicState, Point, Vector3};
 use clap::Parser;
-use dds_link::{qos, usage, Poller, RosNode};
+use dds_link::{qos::loop_qos, usage, Input, Poller, RosNode};
 use nalgebra::DMatrix;
 use node_runtime::logging::Repeated;
-use node_runtime::{CommonArgs, NodeConfig, Range, Shutdown};
+use node_runtime::{CommonArgs, NodeConfig, NodeStats, Range, Shutdown};
 use robot_model::{Data, Model};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use velocity_filter::VelocityFilter;
 
 node_runtime::parameters! {
     /// Parameters of the state estimator.
     pub struct StateParams {
+        /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
+        loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
         /// The robot's URDF file.
         urdf_file: String = "urdf/planar_biped.urdf".to_string(), Range::Any, fixed;
         /// Frames (links) whose positions and Jacobians are published as contact points.
@@ -176,25 +178,39 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         ignore_unknown: p.unknown_joints == "ignore",
         model,
     };
-    let mut sub = node.subscription::<JointState>("joint_states", qos::default_qos())?;
-    let publ = node.publisher::<KinematicState>("kinematic_state", qos::default_qos())?;
+    let lq = loop_qos(&cfg.params.loop_qos);
+    let mut sub = Input::new(
+        node.subscription::<JointState>("joint_states", lq.clone())?,
+        "joint_states",
+    );
+    let publ = node.publisher::<KinematicState>("kinematic_state", lq)?;
     let mut poller = Poller::new()?;
-    poller.register(&mut sub, 0)?;
+    poller.register(&mut sub.sub, 0)?;
     let mut errors = Repeated::default();
+    let mut stats = NodeStats::new(&["compute"], &["rejected", "decode_errors"]);
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(5))?;
-        dds_link::take_each(&sub, "joint_states", |msg| {
-            match est.estimate(&msg, &p) {
+        while let Some(t) = sub.take() {
+            let t0 = Instant::now();
+            match est.estimate(&t.msg, &p) {
                 Ok(k) => dds_link::publish(&publ, k, "kinematic_state")?,
                 Err(why) => {
+                    stats.add("rejected", 1);
                     if let Some(n) = errors.hit() {
                         log::error!("rejected joint_states ({n} so far): {why}");
                     }
                 }
             }
-            Ok(())
-        })?;
+            stats.record("compute", t0.elapsed().as_nanos() as u64);
+        }
     }
+    stats.add("decode_errors", sub.decode_errors());
+    stats.finish_with_input(
+        "state_estimator",
+        &sub.latency,
+        "joint_states_latency",
+        cfg.common.stats.as_deref(),
+    );
     drop((sub, publ));
     drop(node);
     Ok(0)

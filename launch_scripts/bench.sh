@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The real-time loop benchmark (issue #7): builds the release binaries, then one run of
+# tools/bench measures the realtime graph (60 s at 1 kHz, two controller input modes),
+# lockstep throughput, the in-process floor, the simulator alone, a raw DDS ping-pong,
+# ddsperf when installed, and memory over a 10-minute realtime run; it writes
+# OUT_DIR/report.md and OUT_DIR/report.json (default out/bench). About 15 minutes.
+#   launch_scripts/bench.sh [OUT_DIR] [bench options, e.g. --quick, --memory-minutes 0]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+OUT=${1:-out/bench}
+shift || true
+cargo build --release --quiet --bins
+exec target/release/bench run -o "$OUT" "$@"

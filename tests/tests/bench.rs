@@ -1,0 +1,80 @@
+//! The benchmark runs end to end (a `--quick` run: seconds instead of minutes) and writes
+//! a well-formed report. Not timed: the figures are the benchmark's business, this checks
+//! that every measurement ran and was reported.
+
+use integration_tests::{domain_id, root};
+use serde_json::Value;
+use std::process::Command;
+
+#[test]
+fn quick_bench_writes_a_complete_report() {
+    let out = tempfile::tempdir().unwrap();
+    let res = Command::new(root().join("target/release/bench"))
+        .args([
+            "run",
+            "--quick",
+            "--rt-priority",
+            "0",
+            "--domain",
+            &domain_id().to_string(),
+        ])
+        .arg("-o")
+        .arg(out.path())
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert!(res.status.success(), "{err}");
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("report.json")).unwrap())
+            .unwrap();
+    assert!(r["machine"]["cores"].as_u64().unwrap() >= 1);
+    assert!(!r["machine"]["cpu"].as_str().unwrap().is_empty());
+    for run in r["realtime"].as_array().unwrap() {
+        let sim = &run["processes"]["sim_robot"];
+        let lat = &sim["stats"]["histograms"]["loop_latency"];
+        assert!(lat["count"].as_u64().unwrap() > 1000, "{run}");
+        assert!(lat["p50_us"].as_f64().unwrap() > 0.0);
+        assert!(sim["stats"]["counters"]["steps"].as_u64().unwrap() >= 3000);
+        for node in [
+            "sim_robot",
+            "cop_estimator",
+            "state_estimator",
+            "balance_controller",
+        ] {
+            let p = &run["processes"][node];
+            assert!(
+                p["cpu_percent_of_one_core"].as_f64().unwrap() > 0.0,
+                "{node}: {p}"
+            );
+            assert!(p["peak_rss_kb"].as_u64().unwrap() > 1000, "{node}: {p}");
+        }
+    }
+    for run in r["lockstep"].as_array().unwrap() {
+        let c = &run["processes"]["sim_robot"]["stats"]["counters"];
+        assert_eq!(c["steps"].as_u64(), Some(2000), "{run}");
+        assert!(c["run_wall_us"].as_u64().unwrap() > 0);
+    }
+    assert!(r["simulator"]["steps_per_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(r["simulator"]["flat_steps"], r["simulator"]["steps"]);
+    assert!((r["in_process"]["final_theta"].as_f64().unwrap() + 0.088).abs() < 0.01);
+    for p in r["pingpong"].as_array().unwrap() {
+        assert_eq!(p["matched"], true, "{p}");
+        assert!(p["round_trip_us"]["count"].as_u64().unwrap() >= 290, "{p}");
+    }
+    assert!(r["memory"]["processes"]["sim_robot"]["rss_kb_after_warmup"]
+        .as_u64()
+        .is_some());
+    let targets = r["targets"].as_array().unwrap();
+    assert_eq!(targets.len(), 10, "{targets:?}");
+    let md = std::fs::read_to_string(out.path().join("report.md")).unwrap();
+    for want in [
+        "# Real-time loop benchmark",
+        "Machine:",
+        "## Targets",
+        "ping-pong",
+        "Lockstep throughput",
+    ] {
+        assert!(md.contains(want), "report.md lacks {want}");
+    }
+}

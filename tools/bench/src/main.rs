@@ -1,0 +1,278 @@
+//! `bench`: the real-time loop benchmark (issue #7). One run measures the realtime graph
+//! (per-hop and loop latency, deadline misses, CPU and peak RSS per process), lockstep
+//! throughput, the in-process floor, the simulator alone, a raw DDS ping-pong, `ddsperf`
+//! when installed, and memory over a long realtime run; it writes `report.md` and
+//! `report.json` naming the machine, each figure against its target.
+
+mod floor;
+mod graph;
+mod pingpong;
+mod procstat;
+mod report;
+
+use clap::{Parser, Subcommand};
+use serde_json::{json, Value};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(name = "bench", version, about = "Real-time loop benchmark")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand, Debug)]
+enum Cmd {
+    /// Runs every measurement and writes the report.
+    Run {
+        /// Output directory (report.md, report.json, per-run logs and statistics).
+        #[arg(short = 'o', long, default_value = "out/bench")]
+        output: PathBuf,
+        /// The experiment configuration.
+        #[arg(long, default_value = "config/ito2017_table1.yaml")]
+        config: PathBuf,
+        /// Seconds of each realtime run.
+        #[arg(long, default_value_t = 60.0)]
+        realtime_seconds: f64,
+        /// Simulated seconds of each lockstep run.
+        #[arg(long, default_value_t = 15.0)]
+        lockstep_seconds: f64,
+        /// Minutes of the memory run (0: skip).
+        #[arg(long, default_value_t = 10.0)]
+        memory_minutes: f64,
+        /// Ping-pong samples per QoS.
+        #[arg(long, default_value_t = 5000)]
+        pings: u64,
+        /// SCHED_FIFO priority for the nodes (0: normal scheduler; refused without rights).
+        #[arg(long, default_value_t = 80)]
+        rt_priority: u8,
+        /// A short run of everything (seconds instead of minutes), for tests.
+        #[arg(long)]
+        quick: bool,
+        /// ROS domain id for the runs.
+        #[arg(long, default_value_t = 230)]
+        domain: u16,
+    },
+    /// Only the DDS ping-pong (prints its JSON).
+    Pingpong {
+        #[arg(long, default_value_t = 230)]
+        domain: u16,
+        #[arg(long, default_value = "reliable")]
+        qos: String,
+        #[arg(long, default_value_t = 5000)]
+        samples: u64,
+    },
+    /// The echo side of the ping-pong (started by `run`).
+    Echo {
+        #[arg(long)]
+        domain: u16,
+        #[arg(long)]
+        qos: String,
+        #[arg(long)]
+        seconds: f64,
+    },
+}
+
+fn machine() -> Value {
+    let read = |p: &str| std::fs::read_to_string(p).unwrap_or_default();
+    let cpu = read("/proc/cpuinfo")
+        .lines()
+        .find(|l| l.starts_with("model name"))
+        .and_then(|l| l.split(':').nth(1))
+        .map(|s| s.trim().to_string())
+        .unwrap_or_default();
+    let cmd = |c: &str, a: &[&str]| {
+        std::process::Command::new(c)
+            .args(a)
+            .output()
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+            .unwrap_or_default()
+    };
+    json!({
+        "hostname": read("/proc/sys/kernel/hostname").trim(),
+        "cpu": cpu,
+        "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0),
+        "kernel": read("/proc/sys/kernel/osrelease").trim(),
+        "memory_kb": read("/proc/meminfo").lines().next().and_then(|l| l.split_whitespace().nth(1)).and_then(|v| v.parse::<u64>().ok()),
+        "date": cmd("date", &["-u", "+%Y-%m-%dT%H:%M:%SZ"]),
+        "rustc": cmd("rustc", &["--version"]),
+    })
+}
+
+fn ddsperf(seconds: u32) -> Value {
+    let which = std::process::Command::new("sh")
+        .args(["-c", "command -v ddsperf"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if !which {
+        return json!({"installed": false});
+    }
+    let mut pong = match std::process::Command::new("ddsperf")
+        .args(["-D", &(seconds + 5).to_string(), "pong"])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+    {
+        Ok(c) => c,
+        Err(e) => return json!({"installed": true, "error": e.to_string()}),
+    };
+    let out = std::process::Command::new("ddsperf")
+        .args(["-D", &seconds.to_string(), "ping", "1000Hz"])
+        .output();
+    let _ = pong.kill();
+    let _ = pong.wait();
+    match out {
+        Ok(o) => {
+            json!({"installed": true, "output_tail": String::from_utf8_lossy(&o.stdout).lines().rev().take(6).collect::<Vec<_>>()})
+        }
+        Err(e) => json!({"installed": true, "error": e.to_string()}),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_all(
+    out: PathBuf,
+    config: PathBuf,
+    rt_s: f64,
+    ls_s: f64,
+    mem_min: f64,
+    pings: u64,
+    prio: u8,
+    domain: u16,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(&out)?;
+    let bin = graph::bin_dir();
+    let config = std::fs::canonicalize(&config)?;
+    let step = |what: &str| eprintln!("bench: {what} ...");
+    let mut runs = Vec::new();
+    for (i, inputs) in ["sensors", "estimators"].iter().enumerate() {
+        step(&format!("realtime graph, inputs {inputs}, {rt_s} s"));
+        runs.push(graph::run(
+            &bin,
+            &config,
+            domain,
+            &out.join(format!("realtime_{inputs}")),
+            &graph::GraphRun {
+                name: format!("realtime_{inputs}"),
+                realtime: true,
+                inputs: inputs.to_string(),
+                duration_s: rt_s,
+                rt_priority: prio,
+                warmup_s: 0.0,
+            },
+        )?);
+        let _ = i;
+    }
+    let mut lock = Vec::new();
+    for inputs in ["sensors", "estimators"] {
+        step(&format!(
+            "lockstep graph, inputs {inputs}, {ls_s} simulated s"
+        ));
+        lock.push(graph::run(
+            &bin,
+            &config,
+            domain,
+            &out.join(format!("lockstep_{inputs}")),
+            &graph::GraphRun {
+                name: format!("lockstep_{inputs}"),
+                realtime: false,
+                inputs: inputs.to_string(),
+                duration_s: ls_s,
+                rt_priority: prio,
+                warmup_s: 0.0,
+            },
+        )?);
+    }
+    step("in-process loop and simulator alone");
+    let floor = floor::in_process((ls_s * 1000.0) as usize, 5);
+    let sim = floor::simulator(2_000_000);
+    step(&format!("DDS ping-pong, {pings} samples per QoS"));
+    let pp = vec![
+        pingpong::ping(domain, "reliable", pings)?,
+        pingpong::ping(domain, "sensor_data", pings)?,
+    ];
+    step("ddsperf (when installed)");
+    let dp = ddsperf(10);
+    let memory = if mem_min > 0.0 {
+        step(&format!("memory: realtime graph for {mem_min} min"));
+        let warm = (mem_min * 60.0 * 0.1).clamp(1.0, 60.0);
+        Some(graph::run(
+            &bin,
+            &config,
+            domain,
+            &out.join("memory"),
+            &graph::GraphRun {
+                name: "memory".into(),
+                realtime: true,
+                inputs: "sensors".into(),
+                duration_s: mem_min * 60.0,
+                rt_priority: prio,
+                warmup_s: warm,
+            },
+        )?)
+    } else {
+        None
+    };
+    let all = json!({
+        "machine": machine(),
+        "realtime": runs, "lockstep": lock, "in_process": floor, "simulator": sim,
+        "pingpong": pp, "ddsperf": dp, "memory": memory,
+    });
+    let (md, summary) = report::markdown(&all);
+    let mut all = all;
+    all["targets"] = summary;
+    std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&all)?)?;
+    std::fs::write(out.join("report.md"), &md)?;
+    print!("{md}");
+    eprintln!("bench: report in {}", out.join("report.md").display());
+    Ok(())
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let r = match cli.cmd {
+        Cmd::Run {
+            output,
+            config,
+            realtime_seconds,
+            lockstep_seconds,
+            memory_minutes,
+            pings,
+            rt_priority,
+            quick,
+            domain,
+        } => {
+            if quick {
+                run_all(output, config, 3.0, 2.0, 0.1, 300, rt_priority, domain)
+            } else {
+                run_all(
+                    output,
+                    config,
+                    realtime_seconds,
+                    lockstep_seconds,
+                    memory_minutes,
+                    pings,
+                    rt_priority,
+                    domain,
+                )
+            }
+        }
+        Cmd::Echo {
+            domain,
+            qos,
+            seconds,
+        } => pingpong::echo(domain, &qos, seconds),
+        Cmd::Pingpong {
+            domain,
+            qos,
+            samples,
+        } => pingpong::ping(domain, &qos, samples).map(|v| println!("{v}")),
+    };
+    match r {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("bench: {e:#}");
+            std::process::ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! The transport baseline: a raw DDS ping-pong between two processes through the same
+//! layer the nodes use (dds_link over ros2-client/rustdds), a JointState each way at
+//! 1 kHz, round trip measured in the pinging process.
+
+use balance_msgs::{Header, JointState, Time};
+use dds_link::{qos, Input, Poller, RosNode};
+use node_runtime::histogram::Histogram;
+use node_runtime::param_set::ParamSet;
+use node_runtime::{CommonArgs, NodeConfig, NodeIdentity};
+use serde_json::{json, Value};
+use std::time::{Duration, Instant};
+
+fn node(name: &str, domain: u16) -> anyhow::Result<RosNode> {
+    let cfg: NodeConfig<()> = NodeConfig {
+        identity: NodeIdentity::resolve(name, &[])?,
+        params: (),
+        param_set: ParamSet::new(vec![]),
+        remaps: vec![],
+        ros: Default::default(),
+        domain_id: domain,
+        use_sim_time: false,
+        log_level: "warn".into(),
+        common: CommonArgs::default(),
+    };
+    Ok(RosNode::new(&cfg)?)
+}
+
+fn profile(name: &str) -> dds_link::QosProfile {
+    qos::loop_qos(name)
+}
+
+fn msg(k: u64) -> JointState {
+    JointState {
+        header: Header {
+            stamp: Time::from_nanos(k),
+            frame_id: String::new(),
+        },
+        name: vec!["ankle_pitch".into()],
+        position: vec![0.0],
+        velocity: vec![0.0],
+        effort: vec![0.0],
+    }
+}
+
+/// The echo side: answers every `bench/ping` on `bench/pong` until `seconds` pass.
+pub fn echo(domain: u16, qos_name: &str, seconds: f64) -> anyhow::Result<()> {
+    let mut n = node("bench_echo", domain)?;
+    let mut ping = Input::new(
+        n.subscription::<JointState>("bench/ping", profile(qos_name))?,
+        "bench/ping",
+    );
+    let pong = n.publisher::<JointState>("bench/pong", profile(qos_name))?;
+    let mut poller = Poller::new()?;
+    poller.register(&mut ping.sub, 0)?;
+    let start = Instant::now();
+    while start.elapsed().as_secs_f64() < seconds {
+        poller.wait(Duration::from_millis(5))?;
+        while let Some(t) = ping.take() {
+            dds_link::publish(&pong, t.msg, "bench/pong")?;
+        }
+    }
+    Ok(())
+}
+
+/// The ping side: spawns the echo process, waits until it answers, then sends `samples`
+/// pings 1 ms apart and times each round trip.
+pub fn ping(domain: u16, qos_name: &str, samples: u64) -> anyhow::Result<Value> {
+    let exe = std::env::current_exe()?;
+    let budget = samples as f64 * 0.001 + 40.0;
+    let mut child = std::process::Command::new(exe)
+        .args([
+            "echo",
+            "--domain",
+            &domain.to_string(),
+            "--qos",
+            qos_name,
+            "--seconds",
+            &budget.to_string(),
+        ])
+        .spawn()?;
+    let mut n = node("bench_ping", domain)?;
+    let mut pong = Input::new(
+        n.subscription::<JointState>("bench/pong", profile(qos_name))?,
+        "bench/pong",
+    );
+    let ping = n.publisher::<JointState>("bench/ping", profile(qos_name))?;
+    let mut poller = Poller::new()?;
+    poller.register(&mut pong.sub, 0)?;
+    // Until the echo is matched both ways (discovery), ping every 50 ms.
+    let t = Instant::now();
+    let mut ready = false;
+    while t.elapsed() < Duration::from_secs(30) && !ready {
+        dds_link::publish(&ping, msg(u64::MAX), "bench/ping")?;
+        poller.wait(Duration::from_millis(50))?;
+        while pong.take().is_some() {
+            ready = true;
+        }
+    }
+    let mut rtt = Histogram::new();
+    let mut lost = 0u64;
+    if ready {
+        let start = Instant::now();
+        for k in 0..samples {
+            let due = start + Duration::from_millis(k);
+            while Instant::now() < due {
+                std::hint::spin_loop();
+            }
+            let sent = Instant::now();
+            dds_link::publish(&ping, msg(k), "bench/ping")?;
+            let mut got = false;
+            while !got && sent.elapsed() < Duration::from_millis(100) {
+                poller.wait(Duration::from_millis(1))?;
+                while let Some(t) = pong.take() {
+                    if t.msg.header.stamp.nanos() == k {
+                        rtt.record(sent.elapsed().as_nanos() as u64);
+                        got = true;
+                    }
+                }
+            }
+            if !got {
+                lost += 1;
+            }
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    Ok(json!({
+        "qos": qos_name, "matched": ready, "samples": samples, "lost": lost,
+        "round_trip_us": serde_json::from_str::<Value>(&rtt.to_json()).unwrap_or(Value::Null),
+    }))
+}

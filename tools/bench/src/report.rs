@@ -1,0 +1,241 @@
+//! The benchmark report: Markdown tables from the measurements, each target with what
+//! was measured and whether it is met.
+
+use serde_json::{json, Value};
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+fn hist_row(label: &str, h: &Value) -> String {
+    format!(
+        "| {label} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |\n",
+        h["count"],
+        f(&h["p50_us"]),
+        f(&h["p90_us"]),
+        f(&h["p99_us"]),
+        f(&h["p999_us"]),
+        f(&h["max_us"])
+    )
+}
+
+fn proc_stats<'a>(run: &'a Value, node: &str) -> &'a Value {
+    &run["processes"][node]["stats"]
+}
+
+fn misses(run: &Value) -> (u64, u64) {
+    let c = &proc_stats(run, "sim_robot")["counters"];
+    (
+        c["deadline_misses"].as_u64().unwrap_or(0),
+        c["steps"].as_u64().unwrap_or(0),
+    )
+}
+
+fn lockstep_rate(run: &Value) -> f64 {
+    let c = &proc_stats(run, "sim_robot")["counters"];
+    let us = f(&c["run_wall_us"]);
+    f(&c["steps"]) / (us * 1e-6)
+}
+
+/// The Markdown report and the target summary (JSON).
+pub fn markdown(all: &Value) -> (String, Value) {
+    let m = &all["machine"];
+    let mut s = format!(
+        "# Real-time loop benchmark\n\nMachine: `{}`, {} ({} cores), kernel {}, {} kB RAM; {}; {}.\n\n",
+        m["hostname"].as_str().unwrap_or(""), m["cpu"].as_str().unwrap_or(""), m["cores"],
+        m["kernel"].as_str().unwrap_or(""), m["memory_kb"], m["rustc"].as_str().unwrap_or(""),
+        m["date"].as_str().unwrap_or("")
+    );
+    let mut targets = Vec::new();
+    let mut target = |name: &str, measured: String, goal: &str, ok: bool| {
+        targets.push(json!({"target": name, "measured": measured, "goal": goal, "met": ok}));
+    };
+    let empty = Vec::new();
+    let runs = all["realtime"].as_array().unwrap_or(&empty);
+    for run in runs {
+        let inputs = run["inputs"].as_str().unwrap_or("");
+        let (mi, steps) = misses(run);
+        s.push_str(&format!(
+            "## Realtime graph, controller inputs: {inputs} ({} s at 1 kHz, SCHED_FIFO {} requested)\n\n",
+            run["duration_s"], run["rt_priority"]
+        ));
+        s.push_str(
+            "| latency [µs] | n | p50 | p90 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|\n",
+        );
+        let sim = &proc_stats(run, "sim_robot")["histograms"];
+        let ctl = &proc_stats(run, "balance_controller")["histograms"];
+        s.push_str(&hist_row(
+            "**loop**: sensors published → command in the simulator",
+            &sim["loop_latency"],
+        ));
+        if inputs == "sensors" {
+            s.push_str(&hist_row(
+                "hop joint_states → controller",
+                &ctl["kin_latency"],
+            ));
+            s.push_str(&hist_row(
+                "hop load_cells → controller",
+                &ctl["cop_latency"],
+            ));
+        } else {
+            s.push_str(&hist_row(
+                "hop joint_states → state_estimator",
+                &proc_stats(run, "state_estimator")["histograms"]["joint_states_latency"],
+            ));
+            s.push_str(&hist_row(
+                "hop load_cells → cop_estimator",
+                &proc_stats(run, "cop_estimator")["histograms"]["load_cells_latency"],
+            ));
+            s.push_str(&hist_row(
+                "hop kinematic_state → controller",
+                &ctl["kin_latency"],
+            ));
+            s.push_str(&hist_row("hop cop → controller", &ctl["cop_latency"]));
+        }
+        s.push_str(&hist_row(
+            "hop joint_commands → simulator",
+            &sim["command_hop"],
+        ));
+        s.push_str(&hist_row(
+            "controller input sent → command sent",
+            &ctl["input_to_command"],
+        ));
+        s.push_str(&hist_row("controller compute", &ctl["compute"]));
+        s.push_str(&hist_row(
+            "simulator tick lateness (timer + scheduling)",
+            &sim["tick_lateness"],
+        ));
+        let pct = 100.0 * mi as f64 / (steps.max(1)) as f64;
+        s.push_str(&format!("\nDeadline misses (a step taken before the previous step's command arrived): {mi} of {steps} ({pct:.3} %).\n\n"));
+        s.push_str("| process | CPU [% of one core] | RSS start → end [kB] | peak RSS [kB] |\n|---|---|---|---|\n");
+        for node in [
+            "sim_robot",
+            "cop_estimator",
+            "state_estimator",
+            "balance_controller",
+        ] {
+            let p = &run["processes"][node];
+            s.push_str(&format!(
+                "| {node} | {:.1} | {} → {} | {} |\n",
+                f(&p["cpu_percent_of_one_core"]),
+                p["rss_kb_start"],
+                p["rss_kb_end"],
+                p["peak_rss_kb"]
+            ));
+        }
+        let cpu = f(&run["graph_cpu_percent_of_one_core"]);
+        s.push_str(&format!("| **graph** | **{cpu:.1}** | | |\n\n"));
+        let p99 = f(&sim["loop_latency"]["p99_us"]);
+        target(
+            &format!("realtime ({inputs}) loop latency p99"),
+            format!("{p99:.0} µs"),
+            "≤ 1000 µs",
+            p99 <= 1000.0,
+        );
+        target(
+            &format!("realtime ({inputs}) deadline misses"),
+            format!("{pct:.3} %"),
+            "≤ 0.1 %",
+            pct <= 0.1,
+        );
+        target(
+            &format!("realtime ({inputs}) graph CPU"),
+            format!("{cpu:.1} % of one core"),
+            "≤ 60 %",
+            cpu <= 60.0,
+        );
+    }
+    s.push_str("## Lockstep throughput\n\n| controller inputs | simulated steps | wall [s] | steps/s |\n|---|---|---|---|\n");
+    for run in all["lockstep"].as_array().unwrap_or(&empty) {
+        let c = &proc_stats(run, "sim_robot")["counters"];
+        let rate = lockstep_rate(run);
+        s.push_str(&format!(
+            "| {} | {} | {:.2} | {:.0} |\n",
+            run["inputs"].as_str().unwrap_or(""),
+            c["steps"],
+            f(&c["run_wall_us"]) * 1e-6,
+            rate
+        ));
+        target(
+            &format!(
+                "lockstep ({}) throughput",
+                run["inputs"].as_str().unwrap_or("")
+            ),
+            format!("{rate:.0} steps/s"),
+            "≥ 3000 steps/s",
+            rate >= 3000.0,
+        );
+    }
+    let ip = &all["in_process"];
+    let sim = &all["simulator"];
+    s.push_str(&format!(
+        "\n## Floors without DDS\n\n- the whole loop in one process (same library code): {:.0} steps/s (best of 5, final θ {:.6})\n- the planar simulator alone: {:.0} steps/s ({} of {} steps with the foot flat)\n\n",
+        f(&ip["steps_per_s"]), f(&ip["final_theta"]), f(&sim["steps_per_s"]), sim["flat_steps"], sim["steps"]
+    ));
+    target(
+        "planar simulator alone",
+        format!("{:.2e} steps/s", f(&sim["steps_per_s"])),
+        "≥ 1e6 steps/s",
+        f(&sim["steps_per_s"]) >= 1e6,
+    );
+    s.push_str("## Transport baseline: DDS ping-pong between two processes (1 kHz, JointState)\n\n| QoS | lost | n | p50 | p90 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|---|\n");
+    for p in all["pingpong"].as_array().unwrap_or(&empty) {
+        let h = &p["round_trip_us"];
+        s.push_str(&format!(
+            "| {} | {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |\n",
+            p["qos"].as_str().unwrap_or(""),
+            p["lost"],
+            h["count"],
+            f(&h["p50_us"]),
+            f(&h["p90_us"]),
+            f(&h["p99_us"]),
+            f(&h["p999_us"]),
+            f(&h["max_us"])
+        ));
+    }
+    let dp = &all["ddsperf"];
+    s.push_str(&format!(
+        "\nCyclone `ddsperf`: {}\n\n",
+        if dp["installed"] == true {
+            format!("{}", dp["output_tail"])
+        } else {
+            "not installed (Debian's cyclonedds-tools)".into()
+        }
+    ));
+    if let Some(mem) = all["memory"].as_object() {
+        s.push_str(&format!("## Memory over a {:.1}-minute realtime run\n\n| process | RSS after warm-up [kB] | RSS at end [kB] | growth [kB] |\n|---|---|---|---|\n", f(&mem["duration_s"]) / 60.0));
+        let mut worst: f64 = 0.0;
+        for node in [
+            "sim_robot",
+            "cop_estimator",
+            "state_estimator",
+            "balance_controller",
+        ] {
+            let p = &mem["processes"][node];
+            let g = f(&p["rss_kb_end"]) - f(&p["rss_kb_after_warmup"]);
+            worst = worst.max(g);
+            s.push_str(&format!(
+                "| {node} | {} | {} | {g:+.0} |\n",
+                p["rss_kb_after_warmup"], p["rss_kb_end"]
+            ));
+        }
+        target(
+            "RSS growth after warm-up (worst process)",
+            format!("{worst:+.0} kB"),
+            "≤ 512 kB (allocator/page noise)",
+            worst <= 512.0,
+        );
+        s.push('\n');
+    }
+    s.push_str("## Targets\n\n| target | measured | goal | met |\n|---|---|---|---|\n");
+    for t in &targets {
+        s.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            t["target"].as_str().unwrap_or(""),
+            t["measured"].as_str().unwrap_or(""),
+            t["goal"].as_str().unwrap_or(""),
+            if t["met"] == true { "yes" } else { "**no**" }
+        ));
+    }
+    (s, Value::Array(targets))
+}
