@@ -12,6 +12,10 @@
 #   trajectory.csv   one row per step (columns in README.md), written by sim_robot
 #   <node>.log       each node's log
 #   outcome.txt      completed | fell | failed (exit status N)
+# CPU placement (PIN=0 turns it off; needs 2 CPUs): sim_robot and balance_controller on
+# CPU 0 — on this kind of VM a wake-up across CPUs costs more than the whole hop —, the
+# estimators with them when the controller reads them (inputs: estimators), else on
+# CPU 1 with the recorder (inputs: sensors: they are off the critical path).
 # Set RECORD=0 to run without a bag; NODE_ARGS (e.g. "--rt-priority 80 --mlockall", or
 # "--stats DIR/x.json" is not per node: use the bench) goes to every node before --ros-args.
 # Exit status: 0 the run completed, 3 the robot fell, anything else a failure. No process
@@ -81,16 +85,26 @@ wait_for_log() {
 }
 
 cd "$ROOT"
+CRIT=() EST=() AUX=()
+if [[ ${PIN:-1} != 0 && $(nproc) -ge 2 ]]; then
+  CRIT=(--cpus 0) AUX=(--cpus 1)
+  if grep -qE 'inputs:[[:space:]]*sensors' "$CONFIG" || [[ " ${EXTRA[*]} " == *"inputs:=sensors"* ]]; then
+    EST=(--cpus 1)
+  else
+    EST=(--cpus 0)
+  fi
+fi
 SIM_ARGS=()
 if [[ ${RECORD:-1} != 0 ]]; then
   [[ -e $OUT/bag ]] && { echo "error: $OUT/bag already exists: choose a new OUT_DIR" >&2; exit 2; }
-  "$BIN/bag_recorder" -o "$OUT/bag" ${BAG_ARGS:-} >"$OUT/bag_recorder.log" 2>&1 &
+  "$BIN/bag_recorder" "${AUX[@]}" -o "$OUT/bag" ${BAG_ARGS:-} >"$OUT/bag_recorder.log" 2>&1 &
   RECORDER=$!
   wait_for_log "$OUT/bag_recorder.log" "recording .* topics" 1
   SIM_ARGS=(-p sim_robot:handshake_min_subscribers:=2)
 fi
 for node in cop_estimator state_estimator balance_controller; do
-  "$BIN/$node" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
+  if [[ $node == balance_controller ]]; then PLACE=("${CRIT[@]}"); else PLACE=("${EST[@]}"); fi
+  "$BIN/$node" "${PLACE[@]}" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
   PIDS+=($!)
 done
 if [[ -n $RECORDER ]]; then
@@ -98,7 +112,7 @@ if [[ -n $RECORDER ]]; then
   wait_for_log "$OUT/bag_recorder.log" "publisher found on" 4
 fi
 set +e
-"$BIN/sim_robot" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
+"$BIN/sim_robot" "${CRIT[@]}" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
 SIM=$!
 PIDS+=($SIM)
 wait $SIM

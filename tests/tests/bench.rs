@@ -66,7 +66,8 @@ fn quick_bench_writes_a_complete_report() {
         .as_u64()
         .is_some());
     let targets = r["targets"].as_array().unwrap();
-    assert_eq!(targets.len(), 10, "{targets:?}");
+    // 3 realtime runs x 3 targets, 3 lockstep runs, the simulator, memory.
+    assert_eq!(targets.len(), 14, "{targets:?}");
     let md = std::fs::read_to_string(out.path().join("report.md")).unwrap();
     for want in [
         "# Real-time loop benchmark",

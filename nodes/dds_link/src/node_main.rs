@@ -37,6 +37,7 @@ where
     };
     // Before the DDS threads exist, so that they inherit the policy.
     node_runtime::realtime::apply(cfg.common.rt_priority, cfg.common.mlockall);
+    let _ = node_runtime::realtime::pin(&cfg.common.cpus);
     let node = match RosNode::new(&cfg) {
         Ok(n) => n,
         Err(e) => {

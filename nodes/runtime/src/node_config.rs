@@ -18,6 +18,10 @@ pub struct CommonArgs {
     /// Run with SCHED_FIFO at this priority (1-99; all threads, DDS's included); 0: off.
     #[arg(long, value_name = "PRIO", default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=99))]
     pub rt_priority: u8,
+    /// Pin the node (all its threads, DDS's included) to these CPUs, e.g. `0` or `0,1`.
+    /// On a small VM, one core for the whole loop avoids cross-CPU wake-ups.
+    #[arg(long, value_name = "CPUS", value_delimiter = ',')]
+    pub cpus: Vec<usize>,
     /// Lock all memory (mlockall) so page faults cannot stall the loop.
     #[arg(long)]
     pub mlockall: bool,

@@ -2,6 +2,38 @@
 //! before the DDS threads start, so they inherit it) and mlockall. Without the rights the
 //! node says so in one log line and runs with the normal scheduler.
 
+/// Pins the calling thread (and the threads it creates later) to `cpus`; logs the
+/// outcome. Empty: no change.
+pub fn pin(cpus: &[usize]) -> Result<(), String> {
+    if cpus.is_empty() {
+        return Ok(());
+    }
+    // SAFETY: cpu_set_t is plain data; CPU_ZERO/CPU_SET write within it; the syscall
+    // reads `size_of::<cpu_set_t>()` bytes of it.
+    let rc = unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        libc::CPU_ZERO(&mut set);
+        for &c in cpus {
+            if c >= libc::CPU_SETSIZE as usize {
+                return Err(format!(
+                    "--cpus {c}: expected a CPU number below {}",
+                    libc::CPU_SETSIZE
+                ));
+            }
+            libc::CPU_SET(c, &mut set);
+        }
+        libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
+    };
+    if rc == 0 {
+        log::info!("pinned to CPUs {cpus:?}");
+        Ok(())
+    } else {
+        let e = std::io::Error::last_os_error().to_string();
+        log::warn!("cannot pin to CPUs {cpus:?} ({e}); running unpinned");
+        Err(e)
+    }
+}
+
 /// What could be applied.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RealtimeReport {

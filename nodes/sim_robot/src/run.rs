@@ -60,21 +60,22 @@ impl Sim {
         }
     }
 
-    /// Publishes step `s`: the loop's sensors first (the critical path), then ground
-    /// truth and /clock.
+    /// Publishes step `s`: the loop's sensors first (the critical path; the load cells
+    /// before the joints, so that a controller cycling on the joint sample has the same
+    /// step's CoP), then ground truth and /clock.
     fn publish(&mut self, s: &StepData) -> anyhow::Result<()> {
         let f = &self.p.frame_id;
         let t0 = wall_ns();
         self.sent_ns[(s.stamp_ns / self.dt_ns) as usize % RING] = t0;
         dds_link::publish(
-            &self.out.joints,
-            sensors::joint_state(s, &self.p.joint_name, f),
-            "joint states",
-        )?;
-        dds_link::publish(
             &self.out.cells,
             sensors::load_cells(s, &self.p.cell_names, f),
             "load cells",
+        )?;
+        dds_link::publish(
+            &self.out.joints,
+            sensors::joint_state(s, &self.p.joint_name, f),
+            "joint states",
         )?;
         dds_link::publish(
             &self.out.truth,
@@ -217,6 +218,10 @@ impl Sim {
             return Ok(Outcome::Interrupted);
         };
         let dt = Duration::from_nanos(self.dt_ns);
+        // SAFETY: prctl(PR_SET_TIMERSLACK) takes a plain integer; it only affects this thread.
+        unsafe {
+            libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong);
+        }
         let start = Instant::now();
         let mut newest_stamp = 0u64;
         let mut late = Histogram::new();
@@ -275,12 +280,12 @@ impl Sim {
     }
 }
 
-/// Sleeps until `deadline`: the OS sleep to 100 µs before it, then a spin (a 1 kHz tick
-/// must not drift by the timer's slack).
+/// Sleeps until `deadline`: the OS sleep to 30 µs before it (with the timer slack set to
+/// 1 ns at start), then a spin, so a 1 kHz tick neither drifts nor burns a core.
 fn sleep_until(deadline: Instant) {
     let now = Instant::now();
-    if deadline > now + Duration::from_micros(150) {
-        std::thread::sleep(deadline - now - Duration::from_micros(100));
+    if deadline > now + Duration::from_micros(50) {
+        std::thread::sleep(deadline - now - Duration::from_micros(30));
     }
     while Instant::now() < deadline {
         std::hint::spin_loop();

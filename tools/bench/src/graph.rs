@@ -18,6 +18,9 @@ pub struct GraphRun {
     pub inputs: String,
     pub duration_s: f64,
     pub rt_priority: u8,
+    /// Place the processes as experiment.sh does: simulator and controller on CPU 0, the
+    /// estimators with them (inputs: estimators) or on CPU 1 (inputs: sensors).
+    pub pin: bool,
     /// Also sample memory this long after the start (the warm-up reading) [s].
     pub warmup_s: f64,
 }
@@ -51,14 +54,19 @@ pub fn run(
     run: &GraphRun,
 ) -> anyhow::Result<Value> {
     std::fs::create_dir_all(dir)?;
-    let mut common: Vec<String> = Vec::new();
-    if run.rt_priority > 0 {
-        common.extend([
-            "--rt-priority".into(),
-            run.rt_priority.to_string(),
-            "--mlockall".into(),
-        ]);
-    }
+    // SCHED_FIFO: the simulator above the controller (its tick must not wait for the
+    // controller's publish on the shared CPU), the estimators below both.
+    let prio = |name: &str| -> Vec<String> {
+        if run.rt_priority == 0 {
+            return vec![];
+        }
+        let p = match name {
+            "sim_robot" => run.rt_priority.saturating_add(5).min(99),
+            "balance_controller" => run.rt_priority,
+            _ => run.rt_priority.saturating_sub(10).max(1),
+        };
+        vec!["--rt-priority".into(), p.to_string(), "--mlockall".into()]
+    };
     let mode = if run.realtime { "realtime" } else { "lockstep" };
     let mut ros: Vec<String> = vec![
         "--ros-args".into(),
@@ -76,11 +84,23 @@ pub fn run(
     if run.realtime {
         p("loop_qos:=sensor_data".into());
     }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let place = |name: &str| -> Vec<String> {
+        if !run.pin || cores < 2 {
+            return vec![];
+        }
+        let cpu = match name {
+            "cop_estimator" | "state_estimator" if run.inputs == "sensors" => "1",
+            _ => "0",
+        };
+        vec!["--cpus".into(), cpu.into()]
+    };
     let spawn = |name: &str| -> anyhow::Result<Child> {
         let stats = dir.join(format!("{name}.json"));
         let log = std::fs::File::create(dir.join(format!("{name}.log")))?;
         Command::new(bin.join(name))
-            .args(&common)
+            .args(place(name))
+            .args(prio(name))
             .arg("--stats")
             .arg(&stats)
             .args(&ros)
@@ -170,7 +190,7 @@ pub fn run(
     }
     Ok(json!({
         "name": run.name, "mode": mode, "inputs": run.inputs, "duration_s": run.duration_s,
-        "rt_priority": run.rt_priority, "handshake": handshake,
+        "rt_priority": run.rt_priority, "pinned": run.pin, "handshake": handshake,
         "measured_wall_s": wall, "graph_cpu_percent_of_one_core": total_cpu,
         "processes": Value::Object(procs),
         "dir": dir.display().to_string(),

@@ -144,41 +144,58 @@ fn run_all(
     let bin = graph::bin_dir();
     let config = std::fs::canonicalize(&config)?;
     let step = |what: &str| eprintln!("bench: {what} ...");
+    // (inputs, pinned, SCHED_FIFO): the design as shipped, then what it is measured against.
+    let variants = [
+        ("sensors", true, prio),
+        ("estimators", true, prio),
+        ("sensors", false, 0),
+    ];
     let mut runs = Vec::new();
-    for (i, inputs) in ["sensors", "estimators"].iter().enumerate() {
-        step(&format!("realtime graph, inputs {inputs}, {rt_s} s"));
+    for (inputs, pin, p) in variants {
+        let name = format!(
+            "realtime_{inputs}{}",
+            if pin { "_pinned" } else { "_unpinned" }
+        );
+        step(&format!("{name}, {rt_s} s"));
         runs.push(graph::run(
             &bin,
             &config,
             domain,
-            &out.join(format!("realtime_{inputs}")),
+            &out.join(&name),
             &graph::GraphRun {
-                name: format!("realtime_{inputs}"),
+                name: name.clone(),
                 realtime: true,
                 inputs: inputs.to_string(),
                 duration_s: rt_s,
-                rt_priority: prio,
+                rt_priority: p,
+                pin,
                 warmup_s: 0.0,
             },
         )?);
-        let _ = i;
     }
     let mut lock = Vec::new();
-    for inputs in ["sensors", "estimators"] {
-        step(&format!(
-            "lockstep graph, inputs {inputs}, {ls_s} simulated s"
-        ));
+    for (inputs, pin) in [
+        ("sensors", true),
+        ("estimators", true),
+        ("estimators", false),
+    ] {
+        let name = format!(
+            "lockstep_{inputs}{}",
+            if pin { "_pinned" } else { "_unpinned" }
+        );
+        step(&format!("{name}, {ls_s} simulated s"));
         lock.push(graph::run(
             &bin,
             &config,
             domain,
-            &out.join(format!("lockstep_{inputs}")),
+            &out.join(&name),
             &graph::GraphRun {
-                name: format!("lockstep_{inputs}"),
+                name: name.clone(),
                 realtime: false,
                 inputs: inputs.to_string(),
                 duration_s: ls_s,
-                rt_priority: prio,
+                rt_priority: 0,
+                pin,
                 warmup_s: 0.0,
             },
         )?);
@@ -207,6 +224,7 @@ fn run_all(
                 inputs: "sensors".into(),
                 duration_s: mem_min * 60.0,
                 rt_priority: prio,
+                pin: true,
                 warmup_s: warm,
             },
         )?)

@@ -54,10 +54,14 @@ pub fn markdown(all: &Value) -> (String, Value) {
     let runs = all["realtime"].as_array().unwrap_or(&empty);
     for run in runs {
         let inputs = run["inputs"].as_str().unwrap_or("");
+        let name = run["name"].as_str().unwrap_or("");
         let (mi, steps) = misses(run);
+        let fifo = run["rt_priority"].as_u64().unwrap_or(0) > 0;
         s.push_str(&format!(
-            "## Realtime graph, controller inputs: {inputs} ({} s at 1 kHz, SCHED_FIFO {} requested)\n\n",
-            run["duration_s"], run["rt_priority"]
+            "## Realtime graph `{name}`: controller inputs {inputs}, {}, SCHED_FIFO {} ({} s at 1 kHz)\n\n",
+            if run["pinned"] == true { "pinned" } else { "not pinned" },
+            if fifo { format!("{} requested", run["rt_priority"]) } else { "off".into() },
+            run["duration_s"]
         ));
         s.push_str(
             "| latency [µs] | n | p50 | p90 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|\n",
@@ -127,40 +131,37 @@ pub fn markdown(all: &Value) -> (String, Value) {
         s.push_str(&format!("| **graph** | **{cpu:.1}** | | |\n\n"));
         let p99 = f(&sim["loop_latency"]["p99_us"]);
         target(
-            &format!("realtime ({inputs}) loop latency p99"),
+            &format!("{name} loop latency p99"),
             format!("{p99:.0} µs"),
             "≤ 1000 µs",
             p99 <= 1000.0,
         );
         target(
-            &format!("realtime ({inputs}) deadline misses"),
+            &format!("{name} deadline misses"),
             format!("{pct:.3} %"),
             "≤ 0.1 %",
             pct <= 0.1,
         );
         target(
-            &format!("realtime ({inputs}) graph CPU"),
+            &format!("{name} graph CPU"),
             format!("{cpu:.1} % of one core"),
             "≤ 60 %",
             cpu <= 60.0,
         );
     }
-    s.push_str("## Lockstep throughput\n\n| controller inputs | simulated steps | wall [s] | steps/s |\n|---|---|---|---|\n");
+    s.push_str("## Lockstep throughput\n\n| run | simulated steps | wall [s] | steps/s |\n|---|---|---|---|\n");
     for run in all["lockstep"].as_array().unwrap_or(&empty) {
         let c = &proc_stats(run, "sim_robot")["counters"];
         let rate = lockstep_rate(run);
+        let name = run["name"].as_str().unwrap_or("");
         s.push_str(&format!(
-            "| {} | {} | {:.2} | {:.0} |\n",
-            run["inputs"].as_str().unwrap_or(""),
+            "| {name} | {} | {:.2} | {:.0} |\n",
             c["steps"],
             f(&c["run_wall_us"]) * 1e-6,
             rate
         ));
         target(
-            &format!(
-                "lockstep ({}) throughput",
-                run["inputs"].as_str().unwrap_or("")
-            ),
+            &format!("{name} throughput"),
             format!("{rate:.0} steps/s"),
             "≥ 3000 steps/s",
             rate >= 3000.0,
