@@ -1,0 +1,126 @@
+//! Interoperability with an independent DDS: Python `cyclonedds` (the C library rclpy
+//! uses through rmw_cyclonedds), with message classes built from our .msg files by
+//! tests/python/ros_cyclone.py. It reads every topic and type the suite publishes, its
+//! load cells drive our CoP estimator, and its rosgraph_msgs/Clock drives use_sim_time.
+
+use integration_tests::{bin, domain_id, read_csv, root, venv_python, Graph};
+use serde_json::Value;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+fn peer(args: &[&str]) -> std::process::Child {
+    Command::new(venv_python())
+        .arg(root().join("tests/python/ros_cyclone.py"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn result(child: std::process::Child) -> Value {
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "ros_cyclone.py failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn cyclone_reads_every_topic_and_type_of_a_run() {
+    let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]);
+    let listener = peer(&["listen", &g.domain.to_string(), "12"]);
+    // The sim starts once the Cyclone reader is the second subscriber of its sensors.
+    let (mut sim, csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
+    assert_eq!(sim.wait().unwrap().code(), Some(0), "{}", g.logs());
+    let v = result(listener);
+    for (topic, n) in v.as_object().unwrap() {
+        assert!(n["count"].as_u64().unwrap() >= 1, "nothing on {topic}: {v}");
+    }
+    let rows = read_csv(&csv);
+    let truth = &v["/sim/ground_truth"];
+    assert_eq!(truth["last_stamp"].as_f64(), Some(2.0), "{v}");
+    assert_eq!(
+        truth["last_theta"].as_f64(),
+        Some(rows[rows.len() - 1].theta),
+        "{v}"
+    );
+    assert_eq!(
+        v["/load_cells"]["cells"],
+        serde_json::json!(["heel", "toe"])
+    );
+    assert!(v["/cop"]["valid_count"].as_u64().unwrap() >= 1, "{v}");
+    assert!(v["/cop"]["last_cop_x"].as_f64().unwrap().abs() < 0.06);
+    assert!(v["/kinematic_state"]["joint_names"]
+        .as_array()
+        .unwrap()
+        .contains(&Value::from("ankle_pitch")));
+    assert_eq!(v["/controller/status"]["law"], "ankle_grf");
+    assert_eq!(v["/controller/status"]["watchdog_state"], "ok");
+    assert!(v["/joint_commands"]["last_effort"][0]
+        .as_f64()
+        .unwrap()
+        .is_finite());
+}
+
+#[test]
+fn cyclone_load_cells_drive_the_cop_estimator() {
+    let domain = domain_id();
+    let mut est = Command::new(bin("cop_estimator"))
+        .args(["--ros-args", "--params-file"])
+        .arg(root().join("config/ito2017_table1.yaml"))
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let v = result(peer(&["cells", &domain.to_string(), "4", "10", "30"]));
+    let _ = Command::new("kill")
+        .args(["-INT", &est.id().to_string()])
+        .status();
+    let _ = est.wait();
+    assert!(v["received"].as_u64().unwrap() >= 10, "{v}");
+    assert_eq!(v["valid"], true, "{v}");
+    // Eq. 16 with the cells at x = -0.06 (heel, 10 N) and +0.06 (toe, 30 N).
+    assert!((v["cop_x"].as_f64().unwrap() - 0.03).abs() < 1e-12, "{v}");
+    assert_eq!(v["normal_force"].as_f64(), Some(40.0));
+}
+
+#[test]
+fn a_cyclone_clock_drives_use_sim_time() {
+    let domain = domain_id();
+    let log = tempfile::NamedTempFile::new().unwrap();
+    let mut ctl = Command::new(bin("balance_controller"))
+        .args(["--ros-args", "--params-file"])
+        .arg(root().join("config/ito2017_table1.yaml"))
+        .args(["-p", "use_sim_time:=true"])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stderr(log.reopen().unwrap())
+        .spawn()
+        .unwrap();
+    let v = result(peer(&["clock", &domain.to_string(), "3", "100.0"]));
+    std::thread::sleep(Duration::from_millis(200));
+    let _ = Command::new("kill")
+        .args(["-INT", &ctl.id().to_string()])
+        .status();
+    assert_eq!(ctl.wait().unwrap().code(), Some(0));
+    let text = std::fs::read_to_string(log.path()).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.contains("sim time at exit"))
+        .unwrap_or_else(|| panic!("no sim time line:\n{text}"));
+    let nums: Vec<f64> = line
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    let (sim_s, msgs) = (nums[nums.len() - 2], nums[nums.len() - 1]);
+    let last = v["last_s"].as_f64().unwrap();
+    // The controller's clock is the newest Clock it took: the publisher's last value
+    // (it stopped 0.2 s before the controller did), give or take the last few samples.
+    assert!(
+        sim_s > 100.5 && sim_s <= last + 1e-9,
+        "{line} (publisher ended at {last})"
+    );
+    assert!(msgs >= 50.0, "{line}");
+}
