@@ -1,6 +1,6 @@
 //! Interoperability with an independent DDS: Python `cyclonedds` (the C library rclpy
 //! uses through rmw_cyclonedds), with message classes built from our .msg files by
-//! tests/python/ros_cyclone.py. It reads every topic and type the suite publishes, its
+//! sim_py/ros_cyclone.py. It reads every topic and type the suite publishes, its
 //! load cells drive our CoP estimator, and its rosgraph_msgs/Clock drives use_sim_time.
 
 use integration_tests::{bin, domain_id, read_csv, root, venv_python, Graph};
@@ -10,7 +10,7 @@ use std::time::Duration;
 
 fn peer(args: &[&str]) -> std::process::Child {
     Command::new(venv_python())
-        .arg(root().join("tests/python/ros_cyclone.py"))
+        .arg(root().join("sim_py/ros_cyclone.py"))
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

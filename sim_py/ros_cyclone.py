@@ -22,7 +22,7 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 PRIMITIVES = {
     "float64": t.float64, "float32": t.float32, "int8": t.int8, "uint8": t.uint8,
     "int16": t.int16, "uint16": t.uint16, "int32": t.int32, "uint32": t.uint32,

@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""The planar simulator of Ito et al. 2017 in Python over Cyclone DDS, a stand-in for
+`sim_robot` in lockstep mode: the same topics, types and QoS (joint_states, load_cells,
+sim/ground_truth reliable keep-last 10; /clock best-effort keep-last 1; joint_commands in),
+the same protocol (step k stamped k*dt; integrate to k+1 only after the command stamped
+k*dt; before step 0, re-publish it every 200 ms until its command arrives).
+
+  cyclone_sim.py DOMAIN DURATION_S SLOPE_RAD [DT]   prints a JSON summary at the end
+"""
+import json
+import math
+import sys
+import time
+
+import planar_model as pm
+import ros_cyclone as rc
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.core import WaitSet, ReadCondition, SampleState, ViewState, InstanceState
+from cyclonedds.util import duration
+
+JOINT = "ankle_pitch"
+
+
+def main():
+    domain, seconds, slope = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
+    dt = float(sys.argv[4]) if len(sys.argv) > 4 else 0.001
+    p = pm.Params()
+    f = pm.slope_force(slope, p)
+    T = {n: rc.ros_type(n) for n in [
+        "builtin_interfaces/msg/Time", "std_msgs/msg/Header", "sensor_msgs/msg/JointState",
+        "balance_msgs/msg/LoadCell", "balance_msgs/msg/LoadCellArray",
+        "balance_msgs/msg/GroundTruth", "rosgraph_msgs/msg/Clock"]}
+    dp = DomainParticipant(domain)
+    w = lambda name, ty, rel, depth: DataWriter(dp, rc.topic(dp, name, ty), qos=rc.qos(rel, depth))
+    joints = w("/joint_states", "sensor_msgs/msg/JointState", True, 10)
+    cells = w("/load_cells", "balance_msgs/msg/LoadCellArray", True, 10)
+    truth = w("/sim/ground_truth", "balance_msgs/msg/GroundTruth", True, 10)
+    clock = w("/clock", "rosgraph_msgs/msg/Clock", False, 1)
+    cmd = DataReader(dp, rc.topic(dp, "/joint_commands", "sensor_msgs/msg/JointState"), qos=rc.qos(True, 10))
+    ws = WaitSet(dp)
+    ws.attach(ReadCondition(cmd, SampleState.Any | ViewState.Any | InstanceState.Any))
+
+    def stamp(k):
+        ns = k * round(dt * 1e9)
+        return T["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+    def publish(k, theta, theta_dot, tau, fh, ft):
+        hdr = lambda frame: T["std_msgs/msg/Header"](stamp=stamp(k), frame_id=frame)
+        Cell = T["balance_msgs/msg/LoadCell"]
+        cells.write(T["balance_msgs/msg/LoadCellArray"](header=hdr("foot"), cells=[Cell(name="heel", force=fh), Cell(name="toe", force=ft)]))
+        joints.write(T["sensor_msgs/msg/JointState"](header=hdr("foot"), name=[JOINT], position=[theta], velocity=[theta_dot], effort=[tau]))
+        truth.write(T["balance_msgs/msg/GroundTruth"](
+            header=hdr("world"), disturbance_force_x=f[0], disturbance_force_y=f[1], slope=slope,
+            theta=theta, theta_dot=theta_dot, heel_force=fh, toe_force=ft,
+            cop=(ft - fh) * p.foot_half_length / (ft + fh), foot_angle=0.0, contact_state="flat",
+            fell=False, loop_latency=math.nan, deadline_misses=0))
+        clock.write(T["rosgraph_msgs/msg/Clock"](clock=stamp(k)))
+
+    def command_for(k, timeout):
+        """The effort of the command stamped k*dt, or None after `timeout` seconds."""
+        want = stamp(k)
+        end = time.time() + timeout
+        while time.time() < end:
+            for s in cmd.take(N=100):
+                if type(s).__name__ == "InvalidSample":
+                    continue
+                if (s.header.stamp.sec, s.header.stamp.nanosec) == (want.sec, want.nanosec) and JOINT in s.name:
+                    e = s.effort[s.name.index(JOINT)]
+                    if math.isfinite(e):
+                        return e
+            ws.wait(duration(milliseconds=1))
+        return None
+
+    steps = int(round(seconds / dt))
+    theta, theta_dot, tau = 0.0, 0.0, 0.0
+    fh, ft = pm.forces(theta, theta_dot, tau, f, p)
+    started = time.time()
+    e = None
+    while e is None and time.time() - started < 30:  # the handshake
+        publish(0, theta, theta_dot, tau, fh, ft)
+        e = command_for(0, 0.2)
+    if e is None:
+        sys.exit("no joint_commands answered step 0 within 30 s")
+    handshake = time.time() - started
+    t0 = time.time()
+    tipped = None
+    for k in range(steps):
+        tau = e
+        theta, theta_dot = pm.step(theta, theta_dot, tau, f, p, dt)
+        fh, ft = pm.forces(theta, theta_dot, tau, f, p)
+        publish(k + 1, theta, theta_dot, tau, fh, ft)
+        if min(fh, ft) < 0:
+            tipped = (k + 1) * dt
+            break
+        if k + 1 < steps:
+            e = command_for(k + 1, 5.0)
+            if e is None:
+                sys.exit(f"no command for step {k + 1} within 5 s")
+    print(json.dumps({"steps": steps, "final_t": (k + 1) * dt, "final_theta": theta, "final_tau": tau,
+                      "heel": fh, "toe": ft, "tipped_at": tipped, "handshake_s": handshake,
+                      "steps_per_s": steps / max(time.time() - t0, 1e-9)}))
+
+
+if __name__ == "__main__":
+    main()

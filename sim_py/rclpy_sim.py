@@ -1,0 +1,103 @@
+#!/usr/bin/env python3
+"""The planar simulator of sim_py/cyclone_sim.py as an rclpy node, for users with ROS 2
+(Jazzy) and this repository's balance_msgs built in their colcon workspace. Same topics,
+types, QoS and lockstep protocol as `sim_robot`, so our estimators and controller run
+beside it unchanged:
+
+  ros2 run balance_msgs ... (see README: "Our nodes beside an rclpy simulator")
+  python3 sim_py/rclpy_sim.py --duration 15 --slope 0.1
+
+It cannot run where ROS 2 is not installed (our CI); there it is byte-compiled, and the
+Cyclone version, which shares planar_model.py and the protocol, runs in the tests.
+"""
+import argparse
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import planar_model as pm  # noqa: E402
+
+import rclpy  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy, qos_profile_clock  # noqa: E402
+from builtin_interfaces.msg import Time  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Header  # noqa: E402
+from balance_msgs.msg import GroundTruth, LoadCell, LoadCellArray  # noqa: E402
+
+JOINT = "ankle_pitch"
+RELIABLE = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE,
+                      history=HistoryPolicy.KEEP_LAST, depth=10)
+
+
+class PlanarSim(Node):
+    def __init__(self, duration, slope, dt):
+        super().__init__("sim_robot")
+        self.p, self.dt, self.slope = pm.Params(), dt, slope
+        self.f = pm.slope_force(slope, self.p)
+        self.steps = int(round(duration / dt))
+        self.joints = self.create_publisher(JointState, "joint_states", RELIABLE)
+        self.cells = self.create_publisher(LoadCellArray, "load_cells", RELIABLE)
+        self.truth = self.create_publisher(GroundTruth, "sim/ground_truth", RELIABLE)
+        self.clock = self.create_publisher(Clock, "/clock", qos_profile_clock)
+        self.create_subscription(JointState, "joint_commands", self.on_command, RELIABLE)
+        self.k, self.theta, self.theta_dot, self.tau = 0, 0.0, 0.0, 0.0
+        self.done = False
+        self.publish_step()
+        self.handshake = self.create_timer(0.2, self.publish_step)  # until step 0 is answered
+
+    def stamp(self, k):
+        ns = k * round(self.dt * 1e9)
+        return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+    def publish_step(self):
+        fh, ft = pm.forces(self.theta, self.theta_dot, self.tau, self.f, self.p)
+        h = Header(stamp=self.stamp(self.k), frame_id="foot")
+        self.cells.publish(LoadCellArray(header=h, cells=[LoadCell(name="heel", force=fh), LoadCell(name="toe", force=ft)]))
+        self.joints.publish(JointState(header=h, name=[JOINT], position=[self.theta], velocity=[self.theta_dot], effort=[self.tau]))
+        self.truth.publish(GroundTruth(
+            header=Header(stamp=h.stamp, frame_id="world"), disturbance_force_x=self.f[0],
+            disturbance_force_y=self.f[1], slope=self.slope, theta=self.theta, theta_dot=self.theta_dot,
+            heel_force=fh, toe_force=ft, cop=(ft - fh) * self.p.foot_half_length / (ft + fh),
+            foot_angle=0.0, contact_state="flat", fell=False, loop_latency=math.nan, deadline_misses=0))
+        self.clock.publish(Clock(clock=h.stamp))
+        if min(fh, ft) < 0:
+            self.get_logger().warn(f"the foot tips at t = {self.k * self.dt:.3f} s")
+            self.done = True
+
+    def on_command(self, msg):
+        if self.done or (msg.header.stamp.sec, msg.header.stamp.nanosec) != (self.stamp(self.k).sec, self.stamp(self.k).nanosec):
+            return
+        if JOINT not in msg.name or not math.isfinite(msg.effort[msg.name.index(JOINT)]):
+            self.get_logger().error("rejected command: no finite effort for " + JOINT)
+            return
+        if self.handshake is not None:
+            self.destroy_timer(self.handshake)
+            self.handshake = None
+        self.tau = msg.effort[msg.name.index(JOINT)]
+        self.theta, self.theta_dot = pm.step(self.theta, self.theta_dot, self.tau, self.f, self.p, self.dt)
+        self.k += 1
+        self.publish_step()
+        if self.k >= self.steps:
+            self.get_logger().info(f"run completed: theta = {self.theta:.6f} rad at t = {self.k * self.dt:.3f} s")
+            self.done = True
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=15.0)
+    ap.add_argument("--slope", type=float, default=0.1)
+    ap.add_argument("--dt", type=float, default=0.001)
+    a = ap.parse_args()
+    rclpy.init()
+    node = PlanarSim(a.duration, a.slope, a.dt)
+    while rclpy.ok() and not node.done:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,71 @@
+//! An independent simulator in the loop: sim_py/cyclone_sim.py, the planar model written
+//! in Python from the paper's equations, speaking ROS 2 over Cyclone DDS with sim_robot's
+//! topics, types, QoS and lockstep protocol. Our Rust estimators and controller balance it
+//! to θ → −α, step for step the same trajectory as with sim_robot.
+
+use integration_tests::{root, venv_python, Graph};
+use serde_json::Value;
+use std::process::Command;
+use std::time::Duration;
+
+#[test]
+fn our_nodes_balance_the_cyclone_simulator_like_sim_robot() {
+    let duration = "6.0";
+    // The reference: the same graph with sim_robot.
+    let reference = Graph::start(
+        "config/ito2017_table1.yaml",
+        &[&format!("sim_robot:duration:={duration}")],
+    );
+    let (code, rows) = reference.run_sim(Duration::from_secs(120));
+    assert_eq!(code, 0, "{}", reference.logs());
+    let last = &rows[rows.len() - 1];
+
+    let g = Graph::start("config/ito2017_table1.yaml", &[]);
+    let out = Command::new(venv_python())
+        .arg(root().join("sim_py/cyclone_sim.py"))
+        .args([&g.domain.to_string(), duration, "0.1"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "cyclone_sim.py: {}\n{}",
+        String::from_utf8_lossy(&out.stderr),
+        g.logs()
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let theta = v["final_theta"].as_f64().unwrap();
+    assert_eq!(v["tipped_at"], Value::Null);
+    assert!(
+        (theta + 0.1).abs() < 2e-4,
+        "θ(6 s) = {theta}, expected −α = −0.1"
+    );
+    // Same equations, same RK4, same torques: the two simulators agree to round-off.
+    assert!((v["final_t"].as_f64().unwrap() - last.t).abs() < 1e-12);
+    assert!(
+        (theta - last.theta).abs() < 1e-9,
+        "{theta} vs sim_robot {}",
+        last.theta
+    );
+    assert!((v["final_tau"].as_f64().unwrap() - last.tau).abs() < 1e-9);
+}
+
+#[test]
+fn the_rclpy_simulator_and_the_python_peers_compile() {
+    for f in [
+        "sim_py/rclpy_sim.py",
+        "sim_py/cyclone_sim.py",
+        "sim_py/planar_model.py",
+        "sim_py/ros_cyclone.py",
+    ] {
+        let out = Command::new(venv_python())
+            .args(["-m", "py_compile"])
+            .arg(root().join(f))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{f}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
