@@ -7,6 +7,12 @@ as rmw writes it).
   ros_cyclone.py listen  DOMAIN SECONDS           subscribe to every suite topic, print what arrived
   ros_cyclone.py clock   DOMAIN SECONDS START_S   publish rosgraph_msgs/Clock from START_S, 100 Hz
   ros_cyclone.py cells   DOMAIN SECONDS HEEL TOE  publish load_cells, print the cop that comes back
+  ros_cyclone.py qos-readers DOMAIN SECONDS     per suite topic, one reader per rclpy profile: which receive
+  ros_cyclone.py qos-writers DOMAIN SECONDS     load_cells from one writer per rclpy profile: which reach cop
+
+The rclpy profiles: `default` (reliable, volatile, keep-last 10: QoSProfile(depth=10)),
+`sensor_data` (best-effort, volatile, keep-last 5: qos_profile_sensor_data) and
+`transient_local` (reliable, transient-local, keep-last 10: latched topics).
 """
 import json
 import pathlib
@@ -84,10 +90,58 @@ SUITE = {
 }
 
 
-def qos(reliable, depth):
+def qos(reliable, depth, transient_local=False):
     rel = Policy.Reliability.Reliable(duration(milliseconds=100)) if reliable else Policy.Reliability.BestEffort
-    return Qos(rel, Policy.Durability.Volatile, Policy.History.KeepLast(depth),
+    dur = Policy.Durability.TransientLocal if transient_local else Policy.Durability.Volatile
+    return Qos(rel, dur, Policy.History.KeepLast(depth),
                Policy.DataRepresentation(use_cdrv0_representation=True))
+
+
+PROFILES = {
+    "default": lambda: qos(True, 10),
+    "sensor_data": lambda: qos(False, 5),
+    "transient_local": lambda: qos(True, 10, transient_local=True),
+}
+
+
+def valid(samples):
+    return [s for s in samples if type(s).__name__ != "InvalidSample"]
+
+
+def qos_readers(domain, seconds):
+    dp = DomainParticipant(domain)
+    readers = {(n, p): DataReader(dp, topic(dp, n, ty), qos=mk()) for n, ty in SUITE.items() for p, mk in PROFILES.items()}
+    got = {f"{n} {p}": 0 for n, p in readers}
+    end = time.time() + seconds
+    while time.time() < end:
+        for (n, p), r in readers.items():
+            got[f"{n} {p}"] += len(valid(r.take(N=1000)))
+        time.sleep(0.005)
+    print(json.dumps(got))
+
+
+def qos_writers(domain, seconds):
+    """Each profile's writer sends heel 10 N and toe 10*i N; the normal force of the cop
+    that comes back tells whose samples the estimator took."""
+    dp = DomainParticipant(domain)
+    Arr, Cell = ros_type("balance_msgs/msg/LoadCellArray"), ros_type("balance_msgs/msg/LoadCell")
+    Header, Time = ros_type("std_msgs/msg/Header"), ros_type("builtin_interfaces/msg/Time")
+    writers = {p: (i + 1, DataWriter(dp, topic(dp, "/load_cells", "balance_msgs/msg/LoadCellArray"), qos=mk()))
+               for i, (p, mk) in enumerate(PROFILES.items())}
+    r = DataReader(dp, topic(dp, "/cop", "balance_msgs/msg/CenterOfPressure"), qos=qos(False, 1000))
+    seen = {p: 0 for p in PROFILES}
+    end, k = time.time() + seconds, 0
+    while time.time() < end:
+        for p, (i, w) in writers.items():
+            w.write(Arr(header=Header(stamp=Time(sec=k, nanosec=i), frame_id="foot"),
+                        cells=[Cell(name="heel", force=10.0), Cell(name="toe", force=10.0 * i)]))
+        k += 1
+        time.sleep(0.01)
+        for s in valid(r.take(N=1000)):
+            for p, (i, _) in writers.items():
+                if s.valid and abs(s.normal_force - 10.0 * (i + 1)) < 1e-9:
+                    seen[p] += 1
+    print(json.dumps(seen))
 
 
 def topic(dp, name, full):
@@ -175,6 +229,10 @@ def main():
         listen(domain, seconds)
     elif mode == "clock":
         clock(domain, seconds, float(sys.argv[4]))
+    elif mode == "qos-readers":
+        qos_readers(domain, seconds)
+    elif mode == "qos-writers":
+        qos_writers(domain, seconds)
     elif mode == "cells":
         cells(domain, seconds, float(sys.argv[4]), float(sys.argv[5]))
     else:
