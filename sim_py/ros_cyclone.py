@@ -7,6 +7,7 @@ as rmw writes it).
   ros_cyclone.py listen  DOMAIN SECONDS           subscribe to every suite topic, print what arrived
   ros_cyclone.py clock   DOMAIN SECONDS START_S   publish rosgraph_msgs/Clock from START_S, 100 Hz
   ros_cyclone.py cells   DOMAIN SECONDS HEEL TOE  publish load_cells, print the cop that comes back
+  ros_cyclone.py rosout DOMAIN SECONDS          print the rcl_interfaces/msg/Log records on /rosout
   ros_cyclone.py qos-readers DOMAIN SECONDS     per suite topic, one reader per rclpy profile: which receive
   ros_cyclone.py qos-writers DOMAIN SECONDS     load_cells from one writer per rclpy profile: which reach cop
 
@@ -106,6 +107,20 @@ PROFILES = {
 
 def valid(samples):
     return [s for s in samples if type(s).__name__ != "InvalidSample"]
+
+
+def rosout(domain, seconds):
+    """A reader as `ros2 topic echo /rosout` (rcl's rosout QoS: reliable, transient local)."""
+    dp = DomainParticipant(domain)
+    r = DataReader(dp, topic(dp, "/rosout", "rcl_interfaces/msg/Log"), qos=qos(True, 1000, transient_local=True))
+    out = []
+    end = time.time() + seconds
+    while time.time() < end:
+        for s in valid(r.take(N=100)):
+            out.append({"name": s.name, "level": s.level, "msg": s.msg, "file": s.file, "line": s.line,
+                        "stamp": s.stamp.sec + s.stamp.nanosec * 1e-9})
+        time.sleep(0.01)
+    print(json.dumps(out))
 
 
 def qos_readers(domain, seconds):
@@ -229,6 +244,8 @@ def main():
         listen(domain, seconds)
     elif mode == "clock":
         clock(domain, seconds, float(sys.argv[4]))
+    elif mode == "rosout":
+        rosout(domain, seconds)
     elif mode == "qos-readers":
         qos_readers(domain, seconds)
     elif mode == "qos-writers":

@@ -124,3 +124,42 @@ fn a_cyclone_clock_drives_use_sim_time() {
     );
     assert!(msgs >= 50.0, "{line}");
 }
+
+#[test]
+fn our_logs_reach_rosout_as_rcl_interfaces_log() {
+    let domain = domain_id();
+    let listener = peer(&["rosout", &domain.to_string(), "5"]);
+    std::thread::sleep(Duration::from_millis(500));
+    let mut est = Command::new(bin("cop_estimator"))
+        .args(["--ros-args", "--params-file"])
+        .arg(root().join("config/ito2017_table1.yaml"))
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(2));
+    let _ = Command::new("kill")
+        .args(["-INT", &est.id().to_string()])
+        .status();
+    let _ = est.wait();
+    let v = result(listener);
+    let records = v.as_array().unwrap();
+    let ours: Vec<&Value> = records
+        .iter()
+        .filter(|r| r["name"] == "cop_estimator")
+        .collect();
+    let started = ours
+        .iter()
+        .find(|r| {
+            r["msg"]
+                .as_str()
+                .unwrap()
+                .starts_with("started as /cop_estimator")
+        })
+        .unwrap_or_else(|| panic!("no start-up record on /rosout: {v}"));
+    assert_eq!(started["level"], 20, "INFO is 20 in rcl_interfaces/msg/Log");
+    assert!(started["file"].as_str().unwrap().ends_with(".rs"));
+    assert!(ours
+        .iter()
+        .any(|r| r["msg"].as_str().unwrap().contains("2 cells on feet")));
+}

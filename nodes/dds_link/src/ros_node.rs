@@ -46,11 +46,33 @@ impl RosNode {
             }
         })?;
         let node = context
-            .new_node(name, NodeOptions::new().enable_rosout(false))
+            .new_node(name, NodeOptions::new().enable_rosout(true))
             .map_err(|e| LinkError::Node {
                 node: fqn.clone(),
                 message: format!("{e:?}"),
             })?;
+        // Our log records go to /rosout as rcl_interfaces/msg/Log, named like rcl's
+        // loggers (the node name) and stamped with the wall clock.
+        let handle = node.logging_handle();
+        let logger_name = cfg.identity.name.clone();
+        node_runtime::logging::set_sink(Box::new(move |level, msg, file, line| {
+            use ros2_client::RosoutRaw;
+            let lvl = match level {
+                log::Level::Error => ros2_client::log::LogLevel::Error,
+                log::Level::Warn => ros2_client::log::LogLevel::Warn,
+                log::Level::Info => ros2_client::log::LogLevel::Info,
+                _ => ros2_client::log::LogLevel::Debug,
+            };
+            handle.rosout_raw(
+                ros2_client::builtin_interfaces::Time::now(),
+                lvl,
+                &logger_name,
+                msg,
+                file,
+                "",
+                line,
+            );
+        }));
         Ok(Self {
             node,
             context,

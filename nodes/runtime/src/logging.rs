@@ -1,8 +1,60 @@
 //! Logs to stderr in the ROS console format `[LEVEL] [time] [node]: message`, with the
-//! level from `--log-level` (the DDS libraries only show errors unless at debug).
+//! level from `--log-level` (the DDS libraries only show errors unless at debug), and,
+//! once a node has set a [`Sink`], to `/rosout` too (our own records, not the DDS
+//! libraries': a record emitted while publishing to /rosout must not publish again).
 
 use log::LevelFilter;
+use std::cell::Cell;
 use std::io::Write;
+use std::sync::OnceLock;
+
+/// Where records go besides stderr: `(level, message, file, line)`.
+pub type Sink = Box<dyn Fn(log::Level, &str, &str, u32) + Send + Sync>;
+
+static SINK: OnceLock<Sink> = OnceLock::new();
+
+thread_local! {
+    static IN_SINK: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Sets the second destination of log records (once per process).
+pub fn set_sink(sink: Sink) {
+    let _ = SINK.set(sink);
+}
+
+struct Logger {
+    inner: env_logger::Logger,
+}
+
+impl log::Log for Logger {
+    fn enabled(&self, m: &log::Metadata) -> bool {
+        self.inner.enabled(m)
+    }
+    fn log(&self, rec: &log::Record) {
+        if !self.inner.matches(rec) {
+            return;
+        }
+        self.inner.log(rec);
+        let ours = !["rustdds", "ros2_client", "mio", "speedy"]
+            .iter()
+            .any(|p| rec.target().starts_with(p));
+        if let (true, Some(sink)) = (ours, SINK.get()) {
+            if !IN_SINK.with(|f| f.replace(true)) {
+                let msg = rec.args().to_string();
+                sink(
+                    rec.level(),
+                    &msg,
+                    rec.file().unwrap_or(""),
+                    rec.line().unwrap_or(0),
+                );
+                IN_SINK.with(|f| f.set(false));
+            }
+        }
+    }
+    fn flush(&self) {
+        self.inner.flush();
+    }
+}
 
 /// Maps an rcl level name to a `log` filter (`fatal` shows errors).
 pub fn level_filter(level: &str) -> LevelFilter {
@@ -23,7 +75,7 @@ pub fn init(node_name: &str, level: &str) {
         LevelFilter::Error
     };
     let name = node_name.to_string();
-    let _ = env_logger::Builder::new()
+    let inner = env_logger::Builder::new()
         .filter_level(filter)
         .filter_module("rustdds", lib)
         .filter_module("ros2_client", lib)
@@ -43,7 +95,11 @@ pub fn init(node_name: &str, level: &str) {
             writeln!(buf, "[{lvl}] [{t:.6}] [{name}]: {}", rec.args())
         })
         .target(env_logger::Target::Stderr)
-        .try_init();
+        .build();
+    let max = inner.filter();
+    if log::set_boxed_logger(Box::new(Logger { inner })).is_ok() {
+        log::set_max_level(max);
+    }
 }
 
 /// Counts a repeated fault and says when to log it: the 1st, 2nd, 4th, 8th, ...
