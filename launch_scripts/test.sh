@@ -2,7 +2,8 @@
 # Everything the tests need on a fresh machine, then the whole suite:
 #  - a Python venv with the independent references: rosbags (re-checks the CDR fixtures,
 #    reads our bags), mcap + mcap-ros2-support (reads our bags from their schemas) and
-#    cyclonedds (an independent DDS peer, the C library of rmw_cyclonedds),
+#    cyclonedds (an independent DDS peer, the C library of rmw_cyclonedds) and catkin_pkg
+#    (the package.xml parser colcon uses),
 #  - a TrueType font for the report figures (Debian's fonts-dejavu-core when none is found),
 #  - the release binaries the integration tests spawn,
 #  - cargo test (unit, golden, integration; realtime tests serialised in their own binary).
@@ -12,7 +13,7 @@ VENV=${BALANCE_VENV:-.venv}
 if [[ ! -x $VENV/bin/python ]]; then
   python3 -m venv "$VENV"
 fi
-"$VENV/bin/pip" install --quiet --disable-pip-version-check rosbags==0.11.9 numpy mcap==1.6.0 mcap-ros2-support==0.6.0 cyclonedds==11.0.1
+"$VENV/bin/pip" install --quiet --disable-pip-version-check rosbags==0.11.9 numpy mcap==1.6.0 mcap-ros2-support==0.6.0 cyclonedds==11.0.1 catkin_pkg==1.1.1
 # The committed CDR fixtures must be what the independent implementation writes today.
 "$VENV/bin/python" msgs/fixtures/make_fixtures.py --check
 if [[ -z ${BALANCE_FONT:-} && ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ]]; then
