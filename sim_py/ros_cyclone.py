@@ -7,6 +7,7 @@ as rmw writes it).
   ros_cyclone.py listen  DOMAIN SECONDS           subscribe to every suite topic, print what arrived
   ros_cyclone.py clock   DOMAIN SECONDS START_S   publish rosgraph_msgs/Clock from START_S, 100 Hz
   ros_cyclone.py cells   DOMAIN SECONDS HEEL TOE  publish load_cells, print the cop that comes back
+  ros_cyclone.py graph  DOMAIN SECONDS          print the nodes ros_discovery_info announces
   ros_cyclone.py rosout DOMAIN SECONDS          print the rcl_interfaces/msg/Log records on /rosout
   ros_cyclone.py qos-readers DOMAIN SECONDS     per suite topic, one reader per rclpy profile: which receive
   ros_cyclone.py qos-writers DOMAIN SECONDS     load_cells from one writer per rclpy profile: which reach cop
@@ -33,7 +34,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 PRIMITIVES = {
     "float64": t.float64, "float32": t.float32, "int8": t.int8, "uint8": t.uint8,
     "int16": t.int16, "uint16": t.uint16, "int32": t.int32, "uint32": t.uint32,
-    "int64": t.int64, "uint64": t.uint64, "bool": bool, "string": str, "byte": t.uint8,
+    "int64": t.int64, "uint64": t.uint64, "bool": bool, "string": str, "byte": t.uint8, "char": t.uint8,
 }
 TYPES = {}
 
@@ -107,6 +108,29 @@ PROFILES = {
 
 def valid(samples):
     return [s for s in samples if type(s).__name__ != "InvalidSample"]
+
+
+def graph(domain, seconds):
+    """What `ros2 node list` / `ros2 node info` read: ros_discovery_info
+    (rmw_dds_common/msg/ParticipantEntitiesInfo; reliable, transient local)."""
+    dp = DomainParticipant(domain)
+    # A DDS-level topic: no "rt/" prefix.
+    t = Topic(dp, "ros_discovery_info", ros_type("rmw_dds_common/msg/ParticipantEntitiesInfo"))
+    r = DataReader(dp, t, qos=qos(True, 100, transient_local=True))
+    latest = {}
+    end = time.time() + seconds
+    while time.time() < end:
+        for s in valid(r.take(N=100)):
+            latest[bytes(s.gid.data).hex()] = s
+        time.sleep(0.02)
+    hexgid = lambda g: bytes(g.data).hex()
+    nodes = []
+    for pgid, s in latest.items():
+        for n in s.node_entities_info_seq:
+            nodes.append({"namespace": n.node_namespace, "name": n.node_name, "participant_gid": pgid,
+                          "readers": [hexgid(g) for g in n.reader_gid_seq],
+                          "writers": [hexgid(g) for g in n.writer_gid_seq]})
+    print(json.dumps(nodes))
 
 
 def rosout(domain, seconds):
@@ -244,6 +268,8 @@ def main():
         listen(domain, seconds)
     elif mode == "clock":
         clock(domain, seconds, float(sys.argv[4]))
+    elif mode == "graph":
+        graph(domain, seconds)
     elif mode == "rosout":
         rosout(domain, seconds)
     elif mode == "qos-readers":

@@ -163,3 +163,62 @@ fn our_logs_reach_rosout_as_rcl_interfaces_log() {
         .iter()
         .any(|r| r["msg"].as_str().unwrap().contains("2 cells on feet")));
 }
+
+#[test]
+fn ros_discovery_info_lists_our_nodes_with_their_endpoints() {
+    let domain = domain_id();
+    let spawn = |name: &str, extra: &[&str]| {
+        Command::new(bin(name))
+            .args(["--ros-args", "--params-file"])
+            .arg(root().join("config/ito2017_table1.yaml"))
+            .args(extra)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    let mut est = spawn("cop_estimator", &["-r", "__ns:=/robot1"]);
+    let mut sim = spawn("sim_robot", &["-p", "handshake_timeout:=6.0"]);
+    let v = result(peer(&["graph", &domain.to_string(), "3"]));
+    for c in [&mut est, &mut sim] {
+        let _ = Command::new("kill")
+            .args(["-INT", &c.id().to_string()])
+            .status();
+        let _ = c.wait();
+    }
+    let nodes = v.as_array().unwrap();
+    let find = |ns: &str, name: &str| {
+        nodes
+            .iter()
+            .find(|n| n["namespace"] == ns && n["name"] == name)
+            .unwrap_or_else(|| panic!("{ns} {name} not in ros_discovery_info: {v}"))
+    };
+    // (node, readers at least, writers at least): cop_estimator reads load_cells and
+    // writes cop and /rosout; sim_robot reads joint_commands and writes its 4 topics.
+    for (node, ns, readers, writers) in [
+        (find("/robot1", "cop_estimator"), "/robot1", 1, 2),
+        (find("/", "sim_robot"), "/", 1, 5),
+    ] {
+        let pgid = node["participant_gid"].as_str().unwrap();
+        assert_eq!(pgid.len(), 32, "Jazzy GIDs are 16 bytes: {node}");
+        for kind in ["readers", "writers"] {
+            for g in node[kind].as_array().unwrap() {
+                let g = g.as_str().unwrap();
+                assert_eq!(g.len(), 32, "{ns}: {g}");
+                assert_eq!(
+                    &g[..24],
+                    &pgid[..24],
+                    "{ns}: an endpoint of another participant"
+                );
+            }
+        }
+        assert!(
+            node["readers"].as_array().unwrap().len() >= readers,
+            "{node}"
+        );
+        assert!(
+            node["writers"].as_array().unwrap().len() >= writers,
+            "{node}"
+        );
+    }
+}
