@@ -5,7 +5,7 @@
 //! axis, prismatic, rotated joint and inertial origins, a branch, fixed frames) and of
 //! the planar model. Tolerance 1e-9 relative to the magnitudes (metres, ~1).
 
-use nalgebra::{DMatrix, Matrix3};
+use nalgebra::DMatrix;
 use robot_model::{Data, Model};
 use serde_json::Value;
 use std::path::Path;
@@ -26,6 +26,16 @@ fn close(a: f64, b: f64, what: &str) {
         (a - b).abs() <= TOL * (1.0 + b.abs()),
         "{what}: {a} vs Pinocchio {b}"
     );
+}
+
+fn close3(a: [f64; 3], b: [f64; 3], what: &str) {
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        close(*x, y, &format!("{what}[{k}]"));
+    }
+}
+
+fn col_of(m: &DMatrix<f64>, j: usize) -> [f64; 3] {
+    [m[(0, j)], m[(1, j)], m[(2, j)]]
 }
 
 fn check(robot: &str) {
@@ -51,55 +61,35 @@ fn check(robot: &str) {
             q[model.joint_index(name).unwrap()] = v.as_f64().unwrap();
         }
         model.forward(&q, &mut data);
-        let com = vec3(&case["com"]);
-        for k in 0..3 {
-            close(data.com[k], com[k], &format!("{robot} case {c} com[{k}]"));
-        }
+        close3(
+            data.com.into(),
+            vec3(&case["com"]),
+            &format!("{robot} case {c} com"),
+        );
         model.com_jacobian(&data, &mut jac);
         for (name, col) in case["com_jacobian"].as_object().unwrap() {
             let j = model.joint_index(name).unwrap();
-            let want = vec3(col);
-            for k in 0..3 {
-                close(
-                    jac[(k, j)],
-                    want[k],
-                    &format!("{robot} case {c} Jcom[{k}, {name}]"),
-                );
-            }
+            let what = format!("{robot} case {c} Jcom[{name}]");
+            close3(col_of(&jac, j), vec3(col), &what);
         }
         for (frame, f) in case["frames"].as_object().unwrap() {
             let b = model.body_index(frame).unwrap();
             let p = model.frame_jacobian(&data, b, &mut jac);
-            let want = vec3(&f["translation"]);
-            for k in 0..3 {
-                close(
-                    p[k],
-                    want[k],
-                    &format!("{robot} case {c} {frame} position[{k}]"),
-                );
-            }
+            let what = format!("{robot} case {c} {frame}");
+            close3(
+                p.into(),
+                vec3(&f["translation"]),
+                &format!("{what} position"),
+            );
             let rows: Vec<[f64; 3]> = f["rotation"].as_array().unwrap().iter().map(vec3).collect();
-            let r_want = Matrix3::from_fn(|i, j| rows[i][j]);
             let r = data.placements[b].rotation.to_rotation_matrix();
-            for i in 0..3 {
-                for j in 0..3 {
-                    close(
-                        r[(i, j)],
-                        r_want[(i, j)],
-                        &format!("{robot} case {c} {frame} R[{i}{j}]"),
-                    );
-                }
+            for (i, row) in rows.iter().enumerate() {
+                let got = [r[(i, 0)], r[(i, 1)], r[(i, 2)]];
+                close3(got, *row, &format!("{what} rotation row {i}"));
             }
             for (name, col) in f["jacobian"].as_object().unwrap() {
                 let j = model.joint_index(name).unwrap();
-                let want = vec3(col);
-                for k in 0..3 {
-                    close(
-                        jac[(k, j)],
-                        want[k],
-                        &format!("{robot} case {c} J_{frame}[{k}, {name}]"),
-                    );
-                }
+                close3(col_of(&jac, j), vec3(col), &format!("{what} J[{name}]"));
             }
         }
     }
