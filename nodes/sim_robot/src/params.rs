@@ -59,6 +59,8 @@ node_runtime::parameters! {
         handshake_timeout: f64 = 30.0, Range::float(0.1, 3600.0), fixed;
         /// Before step 0, wait (up to handshake_timeout) until joint_states and load_cells have this many subscribers (2 with a recorder).
         handshake_min_subscribers: i64 = 0, Range::int(0, 100), fixed;
+        /// Realtime: busy-wait this long before each tick instead of sleeping [µs] (absorbs late wake-ups; costs CPU).
+        realtime_spin_us: i64 = 30, Range::int(0, 900), fixed;
         /// Lockstep: wall seconds to wait for a command before giving up on a silent peer.
         step_timeout: f64 = 5.0, Range::float(0.01, 3600.0), fixed;
         /// End the run when the robot falls (exit status 3).

@@ -222,12 +222,13 @@ impl Sim {
         unsafe {
             libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong);
         }
+        let spin = Duration::from_micros(self.p.realtime_spin_us as u64);
         let start = Instant::now();
         let mut newest_stamp = 0u64;
         let mut late = Histogram::new();
         for k in 0..=steps {
             let deadline = start + dt * k as u32;
-            sleep_until(deadline);
+            sleep_until(deadline, spin);
             // How late the tick itself is (timer and scheduling), for the report.
             late.record(deadline.elapsed().as_nanos() as u64);
             if self.shutdown.requested() {
@@ -280,12 +281,13 @@ impl Sim {
     }
 }
 
-/// Sleeps until `deadline`: the OS sleep to 30 µs before it (with the timer slack set to
-/// 1 ns at start), then a spin, so a 1 kHz tick neither drifts nor burns a core.
-fn sleep_until(deadline: Instant) {
+/// Sleeps until `deadline`: the OS sleep to `spin` before it (with the timer slack set to
+/// 1 ns at start), then a busy wait, so a 1 kHz tick does not drift by the wake-up's
+/// lateness (each µs of spin costs 0.1 % of a core).
+fn sleep_until(deadline: Instant, spin: Duration) {
     let now = Instant::now();
-    if deadline > now + Duration::from_micros(50) {
-        std::thread::sleep(deadline - now - Duration::from_micros(30));
+    if deadline > now + spin + Duration::from_micros(20) {
+        std::thread::sleep(deadline - now - spin);
     }
     while Instant::now() < deadline {
         std::hint::spin_loop();
