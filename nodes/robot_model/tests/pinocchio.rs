@@ -1,6 +1,7 @@
 //! Kinematics equal to Pinocchio's (fixtures/*.json, written by fixtures/make_fixtures.py
 //! with PyPI `pin`): every listed frame's world placement, the total mass, the CoM, the
-//! CoM Jacobian and the translational frame Jacobians (LOCAL_WORLD_ALIGNED) at 25 seeded
+//! CoM Jacobian, the generalised gravity and the translational frame Jacobians
+//! (LOCAL_WORLD_ALIGNED) at 25 seeded
 //! random configurations of a 5-joint 3D test chain (revolute about x, y, z and a skewed
 //! axis, prismatic, rotated joint and inertial origins, a branch, fixed frames) and of
 //! the planar model. Tolerance 1e-9 relative to the magnitudes (metres, ~1).
@@ -66,6 +67,16 @@ fn check(robot: &str) {
             vec3(&case["com"]),
             &format!("{robot} case {c} com"),
         );
+        let mut g = vec![0.0; n];
+        model.gravity_torques(&data, 9.81, &mut jac, &mut g);
+        for (name, v) in case["gravity"].as_object().unwrap() {
+            let j = model.joint_index(name).unwrap();
+            close(
+                g[j],
+                v.as_f64().unwrap(),
+                &format!("{robot} case {c} g[{name}]"),
+            );
+        }
         model.com_jacobian(&data, &mut jac);
         for (name, col) in case["com_jacobian"].as_object().unwrap() {
             let j = model.joint_index(name).unwrap();

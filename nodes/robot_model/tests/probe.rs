@@ -1,0 +1,100 @@
+//! The probe CLI on a real URDF: its JSON equals the Pinocchio fixture at a fixture
+//! configuration, and bad input exits 2 naming the problem.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn probe(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_robot_probe"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn probe_prints_what_pinocchio_computes() {
+    let fx: Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/test_chain.json")).unwrap(),
+    )
+    .unwrap();
+    let case = &fx["cases"][3];
+    let q: Vec<String> = case["q"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| format!("{k}={}", v.as_f64().unwrap()))
+        .collect();
+    let urdf = root().join("../../urdf/test_chain.urdf");
+    let (code, out, err) = probe(&[
+        urdf.to_str().unwrap(),
+        "--q",
+        &q.join(","),
+        "--frames",
+        "tool,sensor",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let order: Vec<&str> = v["joint_order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j.as_str().unwrap())
+        .collect();
+    let close = |a: &Value, b: &Value| (a.as_f64().unwrap() - b.as_f64().unwrap()).abs() < 1e-9;
+    for k in 0..3 {
+        assert!(close(&v["com"][k], &case["com"][k]), "com {v}");
+        assert!(close(
+            &v["frames"]["tool"]["position"][k],
+            &case["frames"]["tool"]["translation"][k]
+        ));
+    }
+    for (j, name) in order.iter().enumerate() {
+        assert!(
+            close(&v["gravity_torques"][j], &case["gravity"][name]),
+            "g[{name}]"
+        );
+        for k in 0..3 {
+            assert!(close(
+                &v["com_jacobian"][k][j],
+                &case["com_jacobian"][name][k]
+            ));
+            assert!(close(
+                &v["frames"]["sensor"]["jacobian"][k][j],
+                &case["frames"]["sensor"]["jacobian"][name][k]
+            ));
+        }
+    }
+}
+
+#[test]
+fn probe_refuses_bad_input_with_exit_2() {
+    let urdf = root().join("../../urdf/test_chain.urdf");
+    let u = urdf.to_str().unwrap();
+    let bad = std::env::temp_dir().join("robot_probe_bad.urdf");
+    std::fs::write(&bad, "<robot name=\"x\"><link name=\"a\"/><joint name=\"j\" type=\"revolute\"><parent link=\"nope\"/><child link=\"a\"/><axis xyz=\"0 0 1\"/><limit lower=\"0\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint></robot>").unwrap();
+    for (args, want) in [
+        (vec![u, "--q", "j_knee=0.1"], "j_knee"),
+        (vec![u, "--q", "j_z=abc"], "not a finite number"),
+        (vec![u, "--frames", "hand"], "hand"),
+        (
+            vec![u, "--base", "0", "0", "1", "0", "0", "0", "1"],
+            "floating-base",
+        ),
+        (vec![bad.to_str().unwrap()], "nope"),
+        (vec!["/nonexistent.urdf"], "nonexistent"),
+    ] {
+        let (code, _, err) = probe(&args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: `{want}` not in {err}");
+    }
+}
