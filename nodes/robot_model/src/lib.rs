@@ -6,6 +6,7 @@
 
 pub mod gravity;
 pub mod kinematics;
+pub mod mass_matrix;
 pub mod model;
 
 pub use kinematics::Data;

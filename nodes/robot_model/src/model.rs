@@ -55,6 +55,9 @@ pub struct Body {
     pub mass: f64,
     /// CoM in the link frame.
     pub com: Vector3<f64>,
+    /// Rotational inertia about the CoM, in the link frame (the URDF tensor turned by
+    /// the inertial origin's rotation).
+    pub inertia: nalgebra::Matrix3<f64>,
 }
 
 /// A model built from a URDF.
@@ -234,6 +237,12 @@ impl Model {
                 }
             };
             let com = link.inertial.origin.xyz;
+            let i = &link.inertial.inertia;
+            let tensor = nalgebra::Matrix3::new(
+                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+            );
+            let r = pose(&link.inertial.origin).rotation.to_rotation_matrix();
+            let inertia = r.matrix() * tensor * r.matrix().transpose();
             bodies.push(Body {
                 name: link.name.clone(),
                 parent,
@@ -242,6 +251,7 @@ impl Model {
                 joint,
                 mass: link.inertial.mass.value,
                 com: Vector3::new(com[0], com[1], com[2]),
+                inertia,
             });
         }
         let total_mass = bodies.iter().map(|b| b.mass).sum();

@@ -1,6 +1,6 @@
 //! Kinematics equal to Pinocchio's (fixtures/*.json, written by fixtures/make_fixtures.py
 //! with PyPI `pin`): every listed frame's world placement, the total mass, the CoM, the
-//! CoM Jacobian, the generalised gravity and the translational frame Jacobians
+//! CoM Jacobian, the generalised gravity, the mass matrix and the translational frame Jacobians
 //! (LOCAL_WORLD_ALIGNED) at 25 seeded
 //! random configurations of a 5-joint 3D test chain (revolute about x, y, z and a skewed
 //! axis, prismatic, rotated joint and inertial origins, a branch, fixed frames) and of
@@ -76,6 +76,19 @@ fn check(robot: &str) {
                 v.as_f64().unwrap(),
                 &format!("{robot} case {c} g[{name}]"),
             );
+        }
+        let mut mm = DMatrix::zeros(n, n);
+        let (mut jv, mut jw) = (DMatrix::zeros(3, n), DMatrix::zeros(3, n));
+        model.mass_matrix(&data, &mut jv, &mut jw, &mut mm);
+        for (a, row) in case["mass_matrix"].as_object().unwrap() {
+            for (b, v) in row.as_object().unwrap() {
+                let (i, j) = (model.joint_index(a).unwrap(), model.joint_index(b).unwrap());
+                close(
+                    mm[(i, j)],
+                    v.as_f64().unwrap(),
+                    &format!("{robot} case {c} M[{a}, {b}]"),
+                );
+            }
         }
         model.com_jacobian(&data, &mut jac);
         for (name, col) in case["com_jacobian"].as_object().unwrap() {

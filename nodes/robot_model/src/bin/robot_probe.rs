@@ -4,9 +4,9 @@
 //!   robot_probe URDF [--q joint=value ...] [--frames a,b,...] [--gravity 9.81]
 //!
 //! Prints the joint order, total mass, CoM, CoM Jacobian (3 x nq, rows), the generalised
-//! gravity g(q), and for each frame asked its world position, rotation (rows) and
-//! translational Jacobian (LOCAL_WORLD_ALIGNED). Joints not given are 0. Not yet: the
-//! mass matrix (CRBA) and a floating-base pose (`--base` is refused). Bad input (a bad
+//! gravity g(q), the mass matrix M(q), and for each frame asked its world position,
+//! rotation (rows) and translational Jacobian (LOCAL_WORLD_ALIGNED). Joints not given are
+//! 0. Not yet: a floating-base pose (`--base` is refused). Bad input (a bad
 //! URDF, an unknown joint or frame, a non-finite value): a message naming it, exit 2.
 
 use clap::Parser;
@@ -67,6 +67,10 @@ fn probe(cli: &Cli) -> Result<Value, String> {
     let mut jac = DMatrix::zeros(3, n);
     let mut g = vec![0.0; n];
     model.gravity_torques(&data, cli.gravity, &mut jac, &mut g);
+    let mut mm = DMatrix::zeros(n, n);
+    let mut jw = DMatrix::zeros(3, n);
+    let mut jv = DMatrix::zeros(3, n);
+    model.mass_matrix(&data, &mut jv, &mut jw, &mut mm);
     model.com_jacobian(&data, &mut jac);
     let jcom = rows(&jac);
     let mut frames = serde_json::Map::new();
@@ -91,6 +95,7 @@ fn probe(cli: &Cli) -> Result<Value, String> {
         "com": [data.com.x, data.com.y, data.com.z],
         "com_jacobian": jcom,
         "gravity_torques": g,
+        "mass_matrix": rows(&mm),
         "frames": frames,
     }))
 }
