@@ -4,10 +4,12 @@
 //!
 //! Supported joints: revolute, continuous, prismatic and fixed, on a fixed base.
 
+pub mod dynamics;
 pub mod gravity;
 pub mod kinematics;
 pub mod mass_matrix;
 pub mod model;
 
+pub use dynamics::Dynamics;
 pub use kinematics::Data;
 pub use model::{Model, ModelError};

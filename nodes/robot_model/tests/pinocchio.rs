@@ -1,6 +1,7 @@
 //! Kinematics equal to Pinocchio's (fixtures/*.json, written by fixtures/make_fixtures.py
 //! with PyPI `pin`): every listed frame's world placement, the total mass, the CoM, the
-//! CoM Jacobian, the generalised gravity, the mass matrix and the translational frame Jacobians
+//! CoM Jacobian, the generalised gravity, the mass matrix, RNEA, forward dynamics (ABA)
+//! and the translational frame Jacobians
 //! (LOCAL_WORLD_ALIGNED) at 25 seeded
 //! random configurations of a 5-joint 3D test chain (revolute about x, y, z and a skewed
 //! axis, prismatic, rotated joint and inertial origins, a branch, fixed frames) and of
@@ -75,6 +76,35 @@ fn check(robot: &str) {
                 g[j],
                 v.as_f64().unwrap(),
                 &format!("{robot} case {c} g[{name}]"),
+            );
+        }
+        let by_name = |key: &str| {
+            let mut x = vec![0.0; n];
+            for (name, v) in case[key].as_object().unwrap() {
+                x[model.joint_index(name).unwrap()] = v.as_f64().unwrap();
+            }
+            x
+        };
+        let (v, a, tau_in) = (by_name("v"), by_name("a"), by_name("tau"));
+        let mut dynamics = robot_model::Dynamics::new(&model);
+        let mut tau = vec![0.0; n];
+        model.rnea(&data, &mut dynamics, &v, &a, 9.81, &mut tau);
+        let want = by_name("rnea");
+        for j in 0..n {
+            close(
+                tau[j],
+                want[j],
+                &format!("{robot} case {c} rnea[{}]", model.joint_names[j]),
+            );
+        }
+        let mut qdd = vec![0.0; n];
+        assert!(model.forward_dynamics(&data, &mut dynamics, &v, &tau_in, 9.81, &mut qdd));
+        let want = by_name("aba");
+        for j in 0..n {
+            close(
+                qdd[j],
+                want[j],
+                &format!("{robot} case {c} aba[{}]", model.joint_names[j]),
             );
         }
         let mut mm = DMatrix::zeros(n, n);

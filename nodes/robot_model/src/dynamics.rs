@@ -1,0 +1,188 @@
+//! Inverse dynamics by the recursive Newton–Euler algorithm (RNEA: τ = M(q) q̈ +
+//! C(q, q̇) q̇ + g(q)) and forward dynamics q̈ = M(q)⁻¹ (τ − C q̇ − g) for a fixed base,
+//! in world-aligned vectors: a forward pass of angular velocity and acceleration and of
+//! the link origins' linear acceleration (gravity as an upward acceleration of the base),
+//! a backward pass of forces and moments. Forward dynamics solves with the mass matrix
+//! (a Cholesky factorisation in the workspace), not Featherstone's O(n) articulated-body
+//! recursion: the same q̈, O(n³). Nothing allocates once the [`Dynamics`] workspace exists.
+
+use crate::kinematics::Data;
+use crate::model::{JointKind, Model};
+use nalgebra::{DMatrix, Point3, Vector3};
+
+/// The per-body vectors and matrices the dynamics reuse.
+#[derive(Debug, Clone)]
+pub struct Dynamics {
+    omega: Vec<Vector3<f64>>,
+    omega_dot: Vec<Vector3<f64>>,
+    acc: Vec<Vector3<f64>>,
+    force: Vec<Vector3<f64>>,
+    moment: Vec<Vector3<f64>>,
+    jv: DMatrix<f64>,
+    jw: DMatrix<f64>,
+    mass: DMatrix<f64>,
+    rhs: Vec<f64>,
+}
+
+impl Dynamics {
+    pub fn new(model: &Model) -> Self {
+        let (b, n) = (model.bodies.len(), model.nq());
+        Self {
+            omega: vec![Vector3::zeros(); b],
+            omega_dot: vec![Vector3::zeros(); b],
+            acc: vec![Vector3::zeros(); b],
+            force: vec![Vector3::zeros(); b],
+            moment: vec![Vector3::zeros(); b],
+            jv: DMatrix::zeros(3, n),
+            jw: DMatrix::zeros(3, n),
+            mass: DMatrix::zeros(n, n),
+            rhs: vec![0.0; n],
+        }
+    }
+}
+
+impl Model {
+    /// τ = RNEA(q, q̇, q̈) into `tau`, gravity `g` along −z. Needs [`Model::forward`] at q.
+    pub fn rnea(
+        &self,
+        data: &Data,
+        dynamics: &mut Dynamics,
+        v: &[f64],
+        a: &[f64],
+        g: f64,
+        tau: &mut [f64],
+    ) {
+        let w = dynamics;
+        for (i, b) in self.bodies.iter().enumerate() {
+            let p_i = data.placements[i].translation.vector;
+            let (om_p, omd_p, acc_p, p_p) = match b.parent {
+                Some(p) => (
+                    w.omega[p],
+                    w.omega_dot[p],
+                    w.acc[p],
+                    data.placements[p].translation.vector,
+                ),
+                None => (
+                    Vector3::zeros(),
+                    Vector3::zeros(),
+                    Vector3::new(0.0, 0.0, g),
+                    p_i,
+                ),
+            };
+            let r = p_i - p_p;
+            let mut acc = acc_p + omd_p.cross(&r) + om_p.cross(&om_p.cross(&r));
+            let s = data.joint_axes[i];
+            let (om, omd) = match b.joint {
+                JointKind::Revolute { q_index, .. } => (
+                    om_p + s * v[q_index],
+                    omd_p + s * a[q_index] + om_p.cross(&(s * v[q_index])),
+                ),
+                JointKind::Prismatic { q_index, .. } => {
+                    acc += s * a[q_index] + 2.0 * om_p.cross(&(s * v[q_index]));
+                    (om_p, omd_p)
+                }
+                JointKind::Fixed => (om_p, omd_p),
+            };
+            w.omega[i] = om;
+            w.omega_dot[i] = omd;
+            w.acc[i] = acc;
+            // Newton and Euler for the body, about its CoM.
+            let c = (data.placements[i] * Point3::from(b.com)).coords - p_i;
+            let a_c = acc + omd.cross(&c) + om.cross(&om.cross(&c));
+            let rot = data.placements[i].rotation.to_rotation_matrix();
+            let iw = rot.matrix() * b.inertia * rot.matrix().transpose();
+            let f = b.mass * a_c;
+            w.force[i] = f;
+            w.moment[i] = iw * omd + om.cross(&(iw * om)) + c.cross(&f);
+        }
+        // Backward: children (later in the list) pass their loads to their parents.
+        for i in (0..self.bodies.len()).rev() {
+            let b = &self.bodies[i];
+            match b.joint {
+                JointKind::Revolute { q_index, .. } => {
+                    tau[q_index] = data.joint_axes[i].dot(&w.moment[i])
+                }
+                JointKind::Prismatic { q_index, .. } => {
+                    tau[q_index] = data.joint_axes[i].dot(&w.force[i])
+                }
+                JointKind::Fixed => {}
+            }
+            if let Some(p) = b.parent {
+                let r =
+                    data.placements[i].translation.vector - data.placements[p].translation.vector;
+                let (f, m) = (w.force[i], w.moment[i]);
+                w.force[p] += f;
+                w.moment[p] += m + r.cross(&f);
+            }
+        }
+    }
+
+    /// q̈ from τ (forward dynamics) into `qdd`. Needs [`Model::forward`] at q. Returns
+    /// false when M(q) is not positive definite (a model error).
+    pub fn forward_dynamics(
+        &self,
+        data: &Data,
+        dynamics: &mut Dynamics,
+        v: &[f64],
+        tau: &[f64],
+        g: f64,
+        qdd: &mut [f64],
+    ) -> bool {
+        let n = self.nq();
+        // h = C q̇ + g: RNEA with q̈ = 0 (qdd as the zero vector and then the output).
+        qdd.fill(0.0);
+        let mut h = std::mem::take(&mut dynamics.rhs);
+        self.rnea(data, dynamics, v, qdd, g, &mut h);
+        for (x, t) in h.iter_mut().zip(tau) {
+            *x = t - *x;
+        }
+        let (mut jv, mut jw, mut m) = (
+            std::mem::take(&mut dynamics.jv),
+            std::mem::take(&mut dynamics.jw),
+            std::mem::take(&mut dynamics.mass),
+        );
+        self.mass_matrix(data, &mut jv, &mut jw, &mut m);
+        // In-place Cholesky M = L Lᵀ (lower triangle), then two triangular solves.
+        let mut ok = true;
+        for j in 0..n {
+            let mut d = m[(j, j)];
+            for k in 0..j {
+                d -= m[(j, k)] * m[(j, k)];
+            }
+            if d <= 0.0 || !d.is_finite() {
+                ok = false;
+                break;
+            }
+            let d = d.sqrt();
+            m[(j, j)] = d;
+            for i in j + 1..n {
+                let mut s = m[(i, j)];
+                for k in 0..j {
+                    s -= m[(i, k)] * m[(j, k)];
+                }
+                m[(i, j)] = s / d;
+            }
+        }
+        if ok {
+            for i in 0..n {
+                let mut s = h[i];
+                for k in 0..i {
+                    s -= m[(i, k)] * qdd[k];
+                }
+                qdd[i] = s / m[(i, i)];
+            }
+            for i in (0..n).rev() {
+                let mut s = qdd[i];
+                for k in i + 1..n {
+                    s -= m[(k, i)] * qdd[k];
+                }
+                qdd[i] = s / m[(i, i)];
+            }
+        }
+        dynamics.rhs = h;
+        dynamics.jv = jv;
+        dynamics.jw = jw;
+        dynamics.mass = m;
+        ok
+    }
+}
