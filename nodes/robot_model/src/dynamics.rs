@@ -73,12 +73,13 @@ impl Model {
             let mut acc = acc_p + omd_p.cross(&r) + om_p.cross(&om_p.cross(&r));
             let s = data.joint_axes[i];
             let (om, omd) = match b.joint {
-                JointKind::Revolute { q_index, .. } => (
-                    om_p + s * v[q_index],
-                    omd_p + s * a[q_index] + om_p.cross(&(s * v[q_index])),
-                ),
-                JointKind::Prismatic { q_index, .. } => {
-                    acc += s * a[q_index] + 2.0 * om_p.cross(&(s * v[q_index]));
+                JointKind::Revolute { q_index, scale, .. } => {
+                    let (qd, qdd) = (scale * v[q_index], scale * a[q_index]);
+                    (om_p + s * qd, omd_p + s * qdd + om_p.cross(&(s * qd)))
+                }
+                JointKind::Prismatic { q_index, scale, .. } => {
+                    let (qd, qdd) = (scale * v[q_index], scale * a[q_index]);
+                    acc += s * qdd + 2.0 * om_p.cross(&(s * qd));
                     (om_p, omd_p)
                 }
                 JointKind::Fixed => (om_p, omd_p),
@@ -95,15 +96,17 @@ impl Model {
             w.force[i] = f;
             w.moment[i] = iw * omd + om.cross(&(iw * om)) + c.cross(&f);
         }
-        // Backward: children (later in the list) pass their loads to their parents.
+        // Backward: children (later in the list) pass their loads to their parents; a
+        // mimic joint adds its load, times its multiplier, to its master's torque.
+        tau.fill(0.0);
         for i in (0..self.bodies.len()).rev() {
             let b = &self.bodies[i];
             match b.joint {
-                JointKind::Revolute { q_index, .. } => {
-                    tau[q_index] = data.joint_axes[i].dot(&w.moment[i])
+                JointKind::Revolute { q_index, scale, .. } => {
+                    tau[q_index] += scale * data.joint_axes[i].dot(&w.moment[i])
                 }
-                JointKind::Prismatic { q_index, .. } => {
-                    tau[q_index] = data.joint_axes[i].dot(&w.force[i])
+                JointKind::Prismatic { q_index, scale, .. } => {
+                    tau[q_index] += scale * data.joint_axes[i].dot(&w.force[i])
                 }
                 JointKind::Fixed => {}
             }

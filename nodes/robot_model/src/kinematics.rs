@@ -38,12 +38,22 @@ impl Model {
             let joint_frame = parent * b.origin;
             let motion = match b.joint {
                 JointKind::Fixed => Isometry3::identity(),
-                JointKind::Revolute { axis, q_index } => Isometry3::from_parts(
+                JointKind::Revolute {
+                    axis,
+                    q_index,
+                    scale,
+                    offset,
+                } => Isometry3::from_parts(
                     Translation3::identity(),
-                    UnitQuaternion::from_scaled_axis(axis * q[q_index]),
+                    UnitQuaternion::from_scaled_axis(axis * (scale * q[q_index] + offset)),
                 ),
-                JointKind::Prismatic { axis, q_index } => Isometry3::from_parts(
-                    Translation3::from(axis * q[q_index]),
+                JointKind::Prismatic {
+                    axis,
+                    q_index,
+                    scale,
+                    offset,
+                } => Isometry3::from_parts(
+                    Translation3::from(axis * (scale * q[q_index] + offset)),
                     UnitQuaternion::identity(),
                 ),
             };
@@ -82,15 +92,16 @@ impl Model {
             let b = &self.bodies[i];
             match b.joint {
                 JointKind::Fixed => {}
-                JointKind::Revolute { q_index, .. } => {
-                    let col = data.joint_axes[i].cross(&(p - data.joint_origins[i])) * weight;
+                JointKind::Revolute { q_index, scale, .. } => {
+                    let col =
+                        data.joint_axes[i].cross(&(p - data.joint_origins[i])) * (weight * scale);
                     for r in 0..3 {
                         jac[(r, q_index)] += col[r];
                     }
                 }
-                JointKind::Prismatic { q_index, .. } => {
+                JointKind::Prismatic { q_index, scale, .. } => {
                     for r in 0..3 {
-                        jac[(r, q_index)] += data.joint_axes[i][r] * weight;
+                        jac[(r, q_index)] += data.joint_axes[i][r] * (weight * scale);
                     }
                 }
             }

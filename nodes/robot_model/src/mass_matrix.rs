@@ -13,9 +13,9 @@ impl Model {
     pub fn add_angular_jacobian(&self, data: &Data, body: usize, jac: &mut DMatrix<f64>) {
         let mut k = Some(body);
         while let Some(i) = k {
-            if let JointKind::Revolute { q_index, .. } = self.bodies[i].joint {
+            if let JointKind::Revolute { q_index, scale, .. } = self.bodies[i].joint {
                 for r in 0..3 {
-                    jac[(r, q_index)] += data.joint_axes[i][r];
+                    jac[(r, q_index)] += data.joint_axes[i][r] * scale;
                 }
             }
             k = self.bodies[i].parent;

@@ -28,6 +28,12 @@ pub enum ModelError {
     JointType { joint: String, kind: String },
     #[error("joint `{joint}`: axis {axis:?} has zero length")]
     Axis { joint: String, axis: [f64; 3] },
+    #[error("joint `{joint}`: mimics `{master}`, which is {why}")]
+    Mimic {
+        joint: String,
+        master: String,
+        why: String,
+    },
     #[error("unknown link or frame `{0}`")]
     UnknownFrame(String),
     #[error("unknown joint `{0}`")]
@@ -38,8 +44,21 @@ pub enum ModelError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum JointKind {
     Fixed,
-    Revolute { axis: Vector3<f64>, q_index: usize },
-    Prismatic { axis: Vector3<f64>, q_index: usize },
+    /// Angle `scale * q[q_index] + offset`: scale 1 and offset 0 for a joint of its own,
+    /// the URDF `<mimic>` multiplier and offset for a joint that follows another.
+    Revolute {
+        axis: Vector3<f64>,
+        q_index: usize,
+        scale: f64,
+        offset: f64,
+    },
+    /// Displacement `scale * q[q_index] + offset` along `axis`.
+    Prismatic {
+        axis: Vector3<f64>,
+        q_index: usize,
+        scale: f64,
+        offset: f64,
+    },
 }
 
 /// One link with the joint that attaches it.
@@ -191,6 +210,7 @@ impl Model {
         }
         let mut bodies: Vec<Body> = Vec::with_capacity(order.len());
         let mut joint_names = Vec::new();
+        let mut mimics: Vec<(usize, String, String)> = Vec::new();
         for &li in &order {
             let link = &robot.links[li];
             let (parent, joint_name, origin, joint) = match parent_joint[li] {
@@ -210,22 +230,48 @@ impl Model {
                             })
                         }
                     };
+                    // A mimic joint takes its master's q index once all are known.
+                    let (q_index, scale, offset) = match (&j.mimic, &j.joint_type) {
+                        (
+                            Some(m),
+                            urdf_rs::JointType::Revolute
+                            | urdf_rs::JointType::Continuous
+                            | urdf_rs::JointType::Prismatic,
+                        ) => {
+                            mimics.push((bodies.len(), j.name.clone(), m.joint.clone()));
+                            (
+                                usize::MAX,
+                                m.multiplier.unwrap_or(1.0),
+                                m.offset.unwrap_or(0.0),
+                            )
+                        }
+                        (
+                            _,
+                            urdf_rs::JointType::Revolute
+                            | urdf_rs::JointType::Continuous
+                            | urdf_rs::JointType::Prismatic,
+                        ) => {
+                            joint_names.push(j.name.clone());
+                            (joint_names.len() - 1, 1.0, 0.0)
+                        }
+                        _ => (usize::MAX, 1.0, 0.0),
+                    };
                     let kind = match j.joint_type {
                         urdf_rs::JointType::Fixed => JointKind::Fixed,
                         urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                            joint_names.push(j.name.clone());
                             JointKind::Revolute {
                                 axis: unit()?,
-                                q_index: joint_names.len() - 1,
+                                q_index,
+                                scale,
+                                offset,
                             }
                         }
-                        urdf_rs::JointType::Prismatic => {
-                            joint_names.push(j.name.clone());
-                            JointKind::Prismatic {
-                                axis: unit()?,
-                                q_index: joint_names.len() - 1,
-                            }
-                        }
+                        urdf_rs::JointType::Prismatic => JointKind::Prismatic {
+                            axis: unit()?,
+                            q_index,
+                            scale,
+                            offset,
+                        },
                         ref other => {
                             return Err(ModelError::JointType {
                                 joint: j.name.clone(),
@@ -253,6 +299,29 @@ impl Model {
                 com: Vector3::new(com[0], com[1], com[2]),
                 inertia,
             });
+        }
+        for (body, joint, master) in mimics {
+            let err = |why: &str| ModelError::Mimic {
+                joint: joint.clone(),
+                master: master.clone(),
+                why: why.to_string(),
+            };
+            let q = joint_names
+                .iter()
+                .position(|n| *n == master)
+                .ok_or_else(|| {
+                    if robot.joints.iter().any(|j| j.name == master) {
+                        err("not a joint of its own (fixed, or itself a mimic)")
+                    } else {
+                        err("not a joint of this URDF")
+                    }
+                })?;
+            match &mut bodies[body].joint {
+                JointKind::Revolute { q_index, .. } | JointKind::Prismatic { q_index, .. } => {
+                    *q_index = q
+                }
+                JointKind::Fixed => {}
+            }
         }
         let total_mass = bodies.iter().map(|b| b.mass).sum();
         Ok(Self {

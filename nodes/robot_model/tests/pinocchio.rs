@@ -155,6 +155,12 @@ fn test_chain_kinematics_equal_pinocchio() {
 }
 
 #[test]
+fn mimic_joints_equal_pinocchio() {
+    // j_finger follows j_y (multiplier -0.7, offset 0.1): 5 configuration variables.
+    check("test_mimic");
+}
+
+#[test]
 fn planar_model_kinematics_equal_pinocchio() {
     check("planar_biped");
 }

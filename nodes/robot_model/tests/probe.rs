@@ -82,7 +82,16 @@ fn probe_refuses_bad_input_with_exit_2() {
     let u = urdf.to_str().unwrap();
     let bad = std::env::temp_dir().join("robot_probe_bad.urdf");
     std::fs::write(&bad, "<robot name=\"x\"><link name=\"a\"/><joint name=\"j\" type=\"revolute\"><parent link=\"nope\"/><child link=\"a\"/><axis xyz=\"0 0 1\"/><limit lower=\"0\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint></robot>").unwrap();
+    let mimic = std::env::temp_dir().join("robot_probe_mimic.urdf");
+    let text = std::fs::read_to_string(root().join("../../urdf/test_mimic.urdf"))
+        .unwrap()
+        .replace("<mimic joint=\"j_y\"", "<mimic joint=\"j_nope\"");
+    std::fs::write(&mimic, text).unwrap();
     for (args, want) in [
+        (
+            vec![mimic.to_str().unwrap()],
+            "joint `j_finger`: mimics `j_nope`, which is not a joint of this URDF",
+        ),
         (vec![u, "--q", "j_knee=0.1"], "j_knee"),
         (vec![u, "--q", "j_z=abc"], "not a finite number"),
         (vec![u, "--frames", "hand"], "hand"),
