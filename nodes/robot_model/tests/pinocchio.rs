@@ -161,6 +161,12 @@ fn mimic_joints_equal_pinocchio() {
 }
 
 #[test]
+fn gifu_biped_equals_pinocchio() {
+    // Ito Sec. 4's robot: 4.12 kg, hips as variables, ankles coupled (mimic -1).
+    check("gifu_biped");
+}
+
+#[test]
 fn planar_model_kinematics_equal_pinocchio() {
     check("planar_biped");
 }
