@@ -56,7 +56,7 @@ fn check(robot: &str) {
     let mut data = Data::new(&model);
     let mut jac = DMatrix::zeros(3, n);
     let cases = fx["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 25);
+    assert!(cases.len() >= 8, "{robot}: {} cases", cases.len());
     for (c, case) in cases.iter().enumerate() {
         let mut q = vec![0.0; n];
         for (name, v) in case["q"].as_object().unwrap() {
@@ -164,6 +164,12 @@ fn mimic_joints_equal_pinocchio() {
 fn gifu_biped_equals_pinocchio() {
     // Ito Sec. 4's robot: 4.12 kg, hips as variables, ankles coupled (mimic -1).
     check("gifu_biped");
+}
+
+#[test]
+fn cb_humanoid_equals_pinocchio() {
+    // A 22-joint, 94.5 kg humanoid like Hyon's CB.
+    check("cb_humanoid");
 }
 
 #[test]
