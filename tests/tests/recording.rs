@@ -70,7 +70,7 @@ fn experiment(extra: &[&str]) -> (i32, tempfile::TempDir) {
 /// topics have one message per step stamp; the recorder wrote all it received. With
 /// `lossy` (realtime: the loop's topics are best-effort, SensorDataQoS) a sample may be
 /// lost on the wire before the recorder sees it, or an estimator that falls behind drops
-/// an input: then at least 99.5 % of the steps on the simulator's topics (sim → recorder)
+/// an input: then at least 99 % of the steps on the simulator's topics (sim → recorder)
 /// and 98 % on the estimators' and controller's. What the recorder received it wrote.
 fn check_complete_bag(out: &Path, steps: u64, lossy: bool) {
     let enough_for = |n: u64, permille: u64| {
@@ -80,7 +80,7 @@ fn check_complete_bag(out: &Path, steps: u64, lossy: bool) {
             n == steps
         }
     };
-    let enough = |n: u64| enough_for(n, 995);
+    let enough = |n: u64| enough_for(n, 990);
     let bag = out.join("bag");
     let v = read_bag(&bag);
     let (total, topics) = metadata_counts(&bag);

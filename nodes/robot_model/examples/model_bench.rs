@@ -53,7 +53,12 @@ fn main() {
         model.forward(std::hint::black_box(&q), &mut data);
         model.rnea(&data, &mut dy, &v, &a, 9.81, &mut out);
     });
+    let mut composite = vec![nalgebra::Matrix6::zeros(); model.bodies.len()];
     let crba = median_ns(|| {
+        model.forward(std::hint::black_box(&q), &mut data);
+        model.mass_matrix_crba(&data, &mut composite, &mut mm);
+    });
+    let jacobian_form = median_ns(|| {
         model.forward(std::hint::black_box(&q), &mut data);
         model.mass_matrix(&data, &mut jv, &mut jw, &mut mm);
     });
@@ -62,6 +67,6 @@ fn main() {
         std::hint::black_box(model.forward_dynamics(&data, &mut dy, &v, &tau, 9.81, &mut out));
     });
     println!(
-        "{{\"nq\": {n}, \"com_jacobians_gravity_ns\": {kin:.1}, \"rnea_ns\": {rnea:.1}, \"crba_ns\": {crba:.1}, \"aba_ns\": {aba:.1}}}"
+        "{{\"nq\": {n}, \"com_jacobians_gravity_ns\": {kin:.1}, \"rnea_ns\": {rnea:.1}, \"crba_ns\": {crba:.1}, \"mass_matrix_jacobian_form_ns\": {jacobian_form:.1}, \"aba_ns\": {aba:.1}}}"
     );
 }

@@ -3,12 +3,12 @@
 //! in world-aligned vectors: a forward pass of angular velocity and acceleration and of
 //! the link origins' linear acceleration (gravity as an upward acceleration of the base),
 //! a backward pass of forces and moments. Forward dynamics solves with the mass matrix
-//! (a Cholesky factorisation in the workspace), not Featherstone's O(n) articulated-body
+//! (CRBA, then a Cholesky factorisation in the workspace), not Featherstone's O(n) articulated-body
 //! recursion: the same q̈, O(n³). Nothing allocates once the [`Dynamics`] workspace exists.
 
 use crate::kinematics::Data;
 use crate::model::{JointKind, Model};
-use nalgebra::{DMatrix, Point3, Vector3};
+use nalgebra::{DMatrix, Matrix6, Point3, Vector3};
 
 /// The per-body vectors and matrices the dynamics reuse.
 #[derive(Debug, Clone)]
@@ -18,8 +18,7 @@ pub struct Dynamics {
     acc: Vec<Vector3<f64>>,
     force: Vec<Vector3<f64>>,
     moment: Vec<Vector3<f64>>,
-    jv: DMatrix<f64>,
-    jw: DMatrix<f64>,
+    composite: Vec<Matrix6<f64>>,
     mass: DMatrix<f64>,
     rhs: Vec<f64>,
 }
@@ -33,8 +32,7 @@ impl Dynamics {
             acc: vec![Vector3::zeros(); b],
             force: vec![Vector3::zeros(); b],
             moment: vec![Vector3::zeros(); b],
-            jv: DMatrix::zeros(3, n),
-            jw: DMatrix::zeros(3, n),
+            composite: vec![Matrix6::zeros(); b],
             mass: DMatrix::zeros(n, n),
             rhs: vec![0.0; n],
         }
@@ -139,12 +137,8 @@ impl Model {
         for (x, t) in h.iter_mut().zip(tau) {
             *x = t - *x;
         }
-        let (mut jv, mut jw, mut m) = (
-            std::mem::take(&mut dynamics.jv),
-            std::mem::take(&mut dynamics.jw),
-            std::mem::take(&mut dynamics.mass),
-        );
-        self.mass_matrix(data, &mut jv, &mut jw, &mut m);
+        let mut m = std::mem::take(&mut dynamics.mass);
+        self.mass_matrix_crba(data, &mut dynamics.composite, &mut m);
         // In-place Cholesky M = L Lᵀ (lower triangle), then two triangular solves.
         let mut ok = true;
         for j in 0..n {
@@ -183,8 +177,6 @@ impl Model {
             }
         }
         dynamics.rhs = h;
-        dynamics.jv = jv;
-        dynamics.jw = jw;
         dynamics.mass = m;
         ok
     }

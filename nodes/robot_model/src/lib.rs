@@ -4,6 +4,7 @@
 //!
 //! Supported joints: revolute, continuous, prismatic and fixed, on a fixed base.
 
+pub mod crba;
 pub mod dynamics;
 pub mod gravity;
 pub mod kinematics;

@@ -110,6 +110,13 @@ fn check(robot: &str) {
         let mut mm = DMatrix::zeros(n, n);
         let (mut jv, mut jw) = (DMatrix::zeros(3, n), DMatrix::zeros(3, n));
         model.mass_matrix(&data, &mut jv, &mut jw, &mut mm);
+        let mut mc = DMatrix::zeros(n, n);
+        let mut composite = vec![nalgebra::Matrix6::zeros(); model.bodies.len()];
+        model.mass_matrix_crba(&data, &mut composite, &mut mc);
+        assert!(
+            (&mc - &mm).amax() < 1e-12 * (1.0 + mm.amax()),
+            "{robot} case {c}: CRBA vs Jacobian form"
+        );
         for (a, row) in case["mass_matrix"].as_object().unwrap() {
             for (b, v) in row.as_object().unwrap() {
                 let (i, j) = (model.joint_index(a).unwrap(), model.joint_index(b).unwrap());

@@ -68,9 +68,8 @@ fn probe(cli: &Cli) -> Result<Value, String> {
     let mut g = vec![0.0; n];
     model.gravity_torques(&data, cli.gravity, &mut jac, &mut g);
     let mut mm = DMatrix::zeros(n, n);
-    let mut jw = DMatrix::zeros(3, n);
-    let mut jv = DMatrix::zeros(3, n);
-    model.mass_matrix(&data, &mut jv, &mut jw, &mut mm);
+    let mut composite = vec![nalgebra::Matrix6::zeros(); model.bodies.len()];
+    model.mass_matrix_crba(&data, &mut composite, &mut mm);
     model.com_jacobian(&data, &mut jac);
     let jcom = rows(&jac);
     let mut frames = serde_json::Map::new();

@@ -1,0 +1,87 @@
+//! The joint-space mass matrix M(q) by the composite-rigid-body algorithm (CRBA, what
+//! Pinocchio's `crba` computes): spatial inertias and joint motion axes expressed at the
+//! world origin, so that the composite inertia of each subtree is a plain sum and
+//! M[i][j] = S_jᵀ I_c(i) S_i for every joint j on the path from i to the root. A mimic
+//! joint's axis carries its multiplier and its entries add to its master's.
+//! O(bodies · depth), against O(bodies · nq²) for the Jacobian form in `mass_matrix.rs`
+//! (kept as the independent cross-check); no allocation given the workspace.
+
+use crate::kinematics::Data;
+use crate::model::{JointKind, Model};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Point3, Vector3, Vector6};
+
+/// The cross-product matrix [v]×.
+fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+impl Model {
+    /// Body `i`'s joint motion axis at the world origin, (angular; linear), with its
+    /// multiplier, and its q index; None for a fixed joint.
+    fn motion_axis(&self, data: &Data, i: usize) -> Option<(Vector6<f64>, usize)> {
+        let s = data.joint_axes[i];
+        match self.bodies[i].joint {
+            JointKind::Revolute { q_index, scale, .. } => {
+                let o = data.joint_origins[i];
+                let lin = o.cross(&s);
+                Some((
+                    Vector6::new(s.x, s.y, s.z, lin.x, lin.y, lin.z) * scale,
+                    q_index,
+                ))
+            }
+            JointKind::Prismatic { q_index, scale, .. } => {
+                Some((Vector6::new(0.0, 0.0, 0.0, s.x, s.y, s.z) * scale, q_index))
+            }
+            JointKind::Fixed => None,
+        }
+    }
+
+    /// M(q) into `out` (nq x nq); `composite` (one 6 x 6 per body) is the workspace.
+    /// Needs [`Model::forward`] at q first.
+    pub fn mass_matrix_crba(
+        &self,
+        data: &Data,
+        composite: &mut [Matrix6<f64>],
+        out: &mut DMatrix<f64>,
+    ) {
+        out.fill(0.0);
+        for (i, b) in self.bodies.iter().enumerate() {
+            let c = (data.placements[i] * Point3::from(b.com)).coords;
+            let r = data.placements[i].rotation.to_rotation_matrix();
+            let ic = r.matrix() * b.inertia * r.matrix().transpose();
+            let cx = skew(&c);
+            let mut m6 = Matrix6::zeros();
+            m6.fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&(ic + cx * cx.transpose() * b.mass));
+            m6.fixed_view_mut::<3, 3>(0, 3).copy_from(&(cx * b.mass));
+            m6.fixed_view_mut::<3, 3>(3, 0)
+                .copy_from(&(cx.transpose() * b.mass));
+            m6.fixed_view_mut::<3, 3>(3, 3)
+                .copy_from(&(Matrix3::identity() * b.mass));
+            composite[i] = m6;
+        }
+        // Children come after their parents: accumulate subtrees from the leaves up.
+        for i in (0..self.bodies.len()).rev() {
+            if let Some(p) = self.bodies[i].parent {
+                let ci = composite[i];
+                composite[p] += ci;
+            }
+        }
+        for (i, ci) in composite.iter().enumerate().take(self.bodies.len()) {
+            let Some((si, qi)) = self.motion_axis(data, i) else {
+                continue;
+            };
+            let f = ci * si;
+            out[(qi, qi)] += si.dot(&f);
+            let mut k = self.bodies[i].parent;
+            while let Some(j) = k {
+                if let Some((sj, qj)) = self.motion_axis(data, j) {
+                    let v = sj.dot(&f);
+                    out[(qi, qj)] += v;
+                    out[(qj, qi)] += v;
+                }
+                k = self.bodies[j].parent;
+            }
+        }
+    }
+}
