@@ -277,3 +277,46 @@ pub fn wait_for_lines(path: &Path, needle: &str, count: usize, timeout: Duration
     }
     false
 }
+
+/// Starts node `name` alone on `domain` with the Table 1 parameter file and the extra ROS
+/// arguments `extra`; its log goes to `stderr`.
+pub fn spawn_node(name: &str, domain: u16, extra: &[&str], stderr: Stdio) -> Child {
+    Command::new(bin(name))
+        .args(["--ros-args", "--params-file"])
+        .arg(root().join("config/ito2017_table1.yaml"))
+        .args(extra)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stderr(stderr)
+        .spawn()
+        .unwrap()
+}
+
+/// Stops `child` with SIGINT (a clean node shutdown) and returns its exit code.
+pub fn interrupt(child: &mut Child) -> Option<i32> {
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    child.wait().ok().and_then(|s| s.code())
+}
+
+/// Starts the Cyclone DDS peer (sim_py/ros_cyclone.py) with `args`.
+pub fn cyclone_peer(args: &[&str]) -> Child {
+    Command::new(venv_python())
+        .arg(root().join("sim_py/ros_cyclone.py"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits for a peer started by [`cyclone_peer`] and parses the JSON it printed.
+pub fn peer_result(child: Child) -> serde_json::Value {
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "ros_cyclone.py failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}

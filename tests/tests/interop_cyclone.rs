@@ -3,39 +3,21 @@
 //! sim_py/ros_cyclone.py. It reads every topic and type the suite publishes, its
 //! load cells drive our CoP estimator, and its rosgraph_msgs/Clock drives use_sim_time.
 
-use integration_tests::{bin, domain_id, read_csv, root, venv_python, Graph};
+use integration_tests::{
+    cyclone_peer, domain_id, interrupt, peer_result, read_csv, spawn_node, Graph,
+};
 use serde_json::Value;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::Duration;
-
-fn peer(args: &[&str]) -> std::process::Child {
-    Command::new(venv_python())
-        .arg(root().join("sim_py/ros_cyclone.py"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-fn result(child: std::process::Child) -> Value {
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "ros_cyclone.py failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 #[test]
 fn cyclone_reads_every_topic_and_type_of_a_run() {
     let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]);
-    let listener = peer(&["listen", &g.domain.to_string(), "12"]);
+    let listener = cyclone_peer(&["listen", &g.domain.to_string(), "12"]);
     // The sim starts once the Cyclone reader is the second subscriber of its sensors.
     let (mut sim, csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
     assert_eq!(sim.wait().unwrap().code(), Some(0), "{}", g.logs());
-    let v = result(listener);
+    let v = peer_result(listener);
     for (topic, n) in v.as_object().unwrap() {
         assert!(n["count"].as_u64().unwrap() >= 1, "nothing on {topic}: {v}");
     }
@@ -68,18 +50,15 @@ fn cyclone_reads_every_topic_and_type_of_a_run() {
 #[test]
 fn cyclone_load_cells_drive_the_cop_estimator() {
     let domain = domain_id();
-    let mut est = Command::new(bin("cop_estimator"))
-        .args(["--ros-args", "--params-file"])
-        .arg(root().join("config/ito2017_table1.yaml"))
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let v = result(peer(&["cells", &domain.to_string(), "4", "10", "30"]));
-    let _ = Command::new("kill")
-        .args(["-INT", &est.id().to_string()])
-        .status();
-    let _ = est.wait();
+    let mut est = spawn_node("cop_estimator", domain, &[], Stdio::null());
+    let v = peer_result(cyclone_peer(&[
+        "cells",
+        &domain.to_string(),
+        "4",
+        "10",
+        "30",
+    ]));
+    interrupt(&mut est);
     assert!(v["received"].as_u64().unwrap() >= 10, "{v}");
     assert_eq!(v["valid"], true, "{v}");
     // Eq. 16 with the cells at x = -0.06 (heel, 10 N) and +0.06 (toe, 30 N).
@@ -91,20 +70,15 @@ fn cyclone_load_cells_drive_the_cop_estimator() {
 fn a_cyclone_clock_drives_use_sim_time() {
     let domain = domain_id();
     let log = tempfile::NamedTempFile::new().unwrap();
-    let mut ctl = Command::new(bin("balance_controller"))
-        .args(["--ros-args", "--params-file"])
-        .arg(root().join("config/ito2017_table1.yaml"))
-        .args(["-p", "use_sim_time:=true"])
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stderr(log.reopen().unwrap())
-        .spawn()
-        .unwrap();
-    let v = result(peer(&["clock", &domain.to_string(), "3", "100.0"]));
+    let mut ctl = spawn_node(
+        "balance_controller",
+        domain,
+        &["-p", "use_sim_time:=true"],
+        log.reopen().unwrap().into(),
+    );
+    let v = peer_result(cyclone_peer(&["clock", &domain.to_string(), "3", "100.0"]));
     std::thread::sleep(Duration::from_millis(200));
-    let _ = Command::new("kill")
-        .args(["-INT", &ctl.id().to_string()])
-        .status();
-    assert_eq!(ctl.wait().unwrap().code(), Some(0));
+    assert_eq!(interrupt(&mut ctl), Some(0));
     let text = std::fs::read_to_string(log.path()).unwrap();
     let line = text
         .lines()
@@ -128,21 +102,12 @@ fn a_cyclone_clock_drives_use_sim_time() {
 #[test]
 fn our_logs_reach_rosout_as_rcl_interfaces_log() {
     let domain = domain_id();
-    let listener = peer(&["rosout", &domain.to_string(), "5"]);
+    let listener = cyclone_peer(&["rosout", &domain.to_string(), "5"]);
     std::thread::sleep(Duration::from_millis(500));
-    let mut est = Command::new(bin("cop_estimator"))
-        .args(["--ros-args", "--params-file"])
-        .arg(root().join("config/ito2017_table1.yaml"))
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut est = spawn_node("cop_estimator", domain, &[], Stdio::null());
     std::thread::sleep(Duration::from_secs(2));
-    let _ = Command::new("kill")
-        .args(["-INT", &est.id().to_string()])
-        .status();
-    let _ = est.wait();
-    let v = result(listener);
+    interrupt(&mut est);
+    let v = peer_result(listener);
     let records = v.as_array().unwrap();
     let ours: Vec<&Value> = records
         .iter()
@@ -167,24 +132,12 @@ fn our_logs_reach_rosout_as_rcl_interfaces_log() {
 #[test]
 fn ros_discovery_info_lists_our_nodes_with_their_endpoints() {
     let domain = domain_id();
-    let spawn = |name: &str, extra: &[&str]| {
-        Command::new(bin(name))
-            .args(["--ros-args", "--params-file"])
-            .arg(root().join("config/ito2017_table1.yaml"))
-            .args(extra)
-            .env("ROS_DOMAIN_ID", domain.to_string())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap()
-    };
+    let spawn = |name: &str, extra: &[&str]| spawn_node(name, domain, extra, Stdio::null());
     let mut est = spawn("cop_estimator", &["-r", "__ns:=/robot1"]);
     let mut sim = spawn("sim_robot", &["-p", "handshake_timeout:=6.0"]);
-    let v = result(peer(&["graph", &domain.to_string(), "3"]));
+    let v = peer_result(cyclone_peer(&["graph", &domain.to_string(), "3"]));
     for c in [&mut est, &mut sim] {
-        let _ = Command::new("kill")
-            .args(["-INT", &c.id().to_string()])
-            .status();
-        let _ = c.wait();
+        interrupt(c);
     }
     let nodes = v.as_array().unwrap();
     let find = |ns: &str, name: &str| {

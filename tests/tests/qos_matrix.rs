@@ -4,32 +4,12 @@
 //! reach them. The DDS rules (a reliable reader needs a reliable writer, a
 //! transient-local reader needs a transient-local writer) are what the README documents.
 
-use integration_tests::{bin, domain_id, root, venv_python, Graph};
+use integration_tests::{cyclone_peer, domain_id, interrupt, peer_result, spawn_node, Graph};
 use serde_json::Value;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::Duration;
 
 const PROFILES: [&str; 3] = ["default", "sensor_data", "transient_local"];
-
-fn peer(args: &[&str]) -> std::process::Child {
-    Command::new(venv_python())
-        .arg(root().join("sim_py/ros_cyclone.py"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-fn result(child: std::process::Child) -> Value {
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 /// Which rclpy reader profiles receive each of our topics, with the loop on `loop_qos`.
 fn readers_matrix(loop_qos: &str, realtime: bool) -> Value {
@@ -43,14 +23,14 @@ fn readers_matrix(loop_qos: &str, realtime: bool) -> Value {
             "sim_robot:duration:=3.0",
         ],
     );
-    let readers = peer(&["qos-readers", &g.domain.to_string(), "9"]);
+    let readers = cyclone_peer(&["qos-readers", &g.domain.to_string(), "9"]);
     let (mut sim, _) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
     let t = std::time::Instant::now();
     while sim.try_wait().unwrap().is_none() {
         assert!(t.elapsed() < Duration::from_secs(60), "{}", g.logs());
         std::thread::sleep(Duration::from_millis(50));
     }
-    result(readers)
+    peer_result(readers)
 }
 
 fn check(v: &Value, topic: &str, expect: [bool; 3]) {
@@ -98,19 +78,10 @@ fn rclpy_writers_against_our_subscriptions() {
         ("sensor_data", [true, true, true]),
     ] {
         let domain = domain_id();
-        let mut est = Command::new(bin("cop_estimator"))
-            .args(["--ros-args", "--params-file"])
-            .arg(root().join("config/ito2017_table1.yaml"))
-            .args(["-p", &format!("loop_qos:={loop_qos}")])
-            .env("ROS_DOMAIN_ID", domain.to_string())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let v = result(peer(&["qos-writers", &domain.to_string(), "4"]));
-        let _ = Command::new("kill")
-            .args(["-INT", &est.id().to_string()])
-            .status();
-        let _ = est.wait();
+        let q = format!("loop_qos:={loop_qos}");
+        let mut est = spawn_node("cop_estimator", domain, &["-p", &q], Stdio::null());
+        let v = peer_result(cyclone_peer(&["qos-writers", &domain.to_string(), "4"]));
+        interrupt(&mut est);
         for (p, want) in PROFILES.iter().zip(expect) {
             let n = v[*p].as_u64().unwrap();
             assert_eq!(
