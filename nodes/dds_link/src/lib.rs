@@ -17,7 +17,7 @@ pub use node_main::{run_node, usage};
 pub use poller::Poller;
 pub use raw_reader::{offered_on, OfferedPolicies, RawReader, Received};
 pub use ros2_client::QosProfile;
-pub use ros_node::{publish, take_each, LinkError, Publisher, RosNode, Subscription};
+pub use ros_node::{publish, LinkError, Publisher, RosNode, Subscription};
 
 /// Re-exports for binaries that poll subscriptions.
 pub use rustdds::mio1;

@@ -162,29 +162,6 @@ impl RosNode {
     }
 }
 
-/// Takes every waiting message of `sub` and hands it to `f`. A sample that cannot be
-/// decoded is logged (naming `topic`) and the drain stops until the next wake-up.
-pub fn take_each<T: DeserializeOwned + 'static>(
-    sub: &Subscription<T>,
-    topic: &str,
-    mut f: impl FnMut(T) -> anyhow::Result<()>,
-) -> anyhow::Result<usize> {
-    let mut n = 0;
-    loop {
-        match sub.take() {
-            Ok(Some((m, _))) => {
-                n += 1;
-                f(m)?;
-            }
-            Ok(None) => return Ok(n),
-            Err(e) => {
-                log::warn!("cannot decode a {topic} message: {e:?}");
-                return Ok(n);
-            }
-        }
-    }
-}
-
 /// Publishes `msg`; a failure becomes an error naming `topic`.
 pub fn publish<T: Serialize + std::fmt::Debug>(
     publisher: &Publisher<T>,
