@@ -144,34 +144,38 @@ fn run_all(
     let bin = graph::bin_dir();
     let config = std::fs::canonicalize(&config)?;
     let step = |what: &str| eprintln!("bench: {what} ...");
+    // One graph run, in its own directory named after it.
+    let run = |run: graph::GraphRun| -> anyhow::Result<serde_json::Value> {
+        let what = if run.realtime {
+            format!("{} s", run.duration_s)
+        } else {
+            format!("{} simulated s", run.duration_s)
+        };
+        step(&format!("{}, {what}", run.name));
+        graph::run(&bin, &config, domain, &out.join(&run.name), &run)
+    };
+    let named = |mode: &str, inputs: &str, pin: bool| {
+        format!(
+            "{mode}_{inputs}{}",
+            if pin { "_pinned" } else { "_unpinned" }
+        )
+    };
     // (inputs, pinned, SCHED_FIFO): the design as shipped, then what it is measured against.
-    let variants = [
+    let mut runs = Vec::new();
+    for (inputs, pin, p) in [
         ("sensors", true, prio),
         ("estimators", true, prio),
         ("sensors", false, 0),
-    ];
-    let mut runs = Vec::new();
-    for (inputs, pin, p) in variants {
-        let name = format!(
-            "realtime_{inputs}{}",
-            if pin { "_pinned" } else { "_unpinned" }
-        );
-        step(&format!("{name}, {rt_s} s"));
-        runs.push(graph::run(
-            &bin,
-            &config,
-            domain,
-            &out.join(&name),
-            &graph::GraphRun {
-                name: name.clone(),
-                realtime: true,
-                inputs: inputs.to_string(),
-                duration_s: rt_s,
-                rt_priority: p,
-                pin,
-                warmup_s: 0.0,
-            },
-        )?);
+    ] {
+        runs.push(run(graph::GraphRun {
+            name: named("realtime", inputs, pin),
+            realtime: true,
+            inputs: inputs.to_string(),
+            duration_s: rt_s,
+            rt_priority: p,
+            pin,
+            warmup_s: 0.0,
+        })?);
     }
     let mut lock = Vec::new();
     for (inputs, pin) in [
@@ -179,26 +183,15 @@ fn run_all(
         ("estimators", true),
         ("estimators", false),
     ] {
-        let name = format!(
-            "lockstep_{inputs}{}",
-            if pin { "_pinned" } else { "_unpinned" }
-        );
-        step(&format!("{name}, {ls_s} simulated s"));
-        lock.push(graph::run(
-            &bin,
-            &config,
-            domain,
-            &out.join(&name),
-            &graph::GraphRun {
-                name: name.clone(),
-                realtime: false,
-                inputs: inputs.to_string(),
-                duration_s: ls_s,
-                rt_priority: 0,
-                pin,
-                warmup_s: 0.0,
-            },
-        )?);
+        lock.push(run(graph::GraphRun {
+            name: named("lockstep", inputs, pin),
+            realtime: false,
+            inputs: inputs.to_string(),
+            duration_s: ls_s,
+            rt_priority: 0,
+            pin,
+            warmup_s: 0.0,
+        })?);
     }
     step("in-process loop and simulator alone");
     let floor = floor::in_process((ls_s * 1000.0) as usize, 5);
@@ -211,23 +204,15 @@ fn run_all(
     step("ddsperf (when installed)");
     let dp = ddsperf(10);
     let memory = if mem_min > 0.0 {
-        step(&format!("memory: realtime graph for {mem_min} min"));
-        let warm = (mem_min * 60.0 * 0.1).clamp(1.0, 60.0);
-        Some(graph::run(
-            &bin,
-            &config,
-            domain,
-            &out.join("memory"),
-            &graph::GraphRun {
-                name: "memory".into(),
-                realtime: true,
-                inputs: "sensors".into(),
-                duration_s: mem_min * 60.0,
-                rt_priority: prio,
-                pin: true,
-                warmup_s: warm,
-            },
-        )?)
+        Some(run(graph::GraphRun {
+            name: "memory".into(),
+            realtime: true,
+            inputs: "sensors".into(),
+            duration_s: mem_min * 60.0,
+            rt_priority: prio,
+            pin: true,
+            warmup_s: (mem_min * 60.0 * 0.1).clamp(1.0, 60.0),
+        })?)
     } else {
         None
     };
