@@ -46,13 +46,28 @@ def msg_path(full):
     return ROOT / "msgs" / "defs" / pkg / "msg" / f"{name}.msg"
 
 
-def ros_type(full):
-    """The cyclonedds class of ROS type `pkg/msg/Name`, built from its .msg file."""
-    if full in TYPES:
-        return TYPES[full]
-    pkg, _, name = full.split("/")
-    annotations = {}
-    for line in msg_path(full).read_text().splitlines():
+def msg_text(full):
+    """The field lines of `pkg/msg/Name`, or of one half of a service (`pkg/srv/Name_Request`,
+    `pkg/srv/Name_Response`) split from its .srv file as rosidl splits it."""
+    pkg, kind, name = full.split("/")
+    if kind != "srv":
+        return msg_path(full).read_text()
+    srv, half = name.rsplit("_", 1)
+    lines = (ROOT / "msgs" / "defs" / pkg / "srv" / f"{srv}.srv").read_text().splitlines()
+    cut = lines.index("---")
+    return "\n".join(lines[:cut] if half == "Request" else lines[cut + 1:])
+
+
+def ros_type(full, header=None):
+    """The cyclonedds class of ROS type `pkg/msg/Name` (or `pkg/srv/Name_Request`), built
+    from its .msg/.srv file. `header`: fields put before the message's own, as
+    rmw_cyclonedds prepends its request header to a service payload."""
+    key = (full, tuple(header or ()))
+    if key in TYPES:
+        return TYPES[key]
+    pkg, kind, name = full.split("/")
+    annotations = dict(header or {})
+    for line in msg_text(full).splitlines():
         line = line.split("#")[0].strip()
         if not line:
             continue
@@ -75,8 +90,8 @@ def ros_type(full):
             annotations[field] = t.sequence[inner]
         else:
             annotations[field] = t.array[inner, int(arr)]
-    cls = make_idl_struct(name, f"{pkg}::msg::dds_::{name}_", annotations)
-    TYPES[full] = cls
+    cls = make_idl_struct(name + ("_WithHeader" if header else ""), f"{pkg}::{kind}::dds_::{name}_", annotations)
+    TYPES[key] = cls
     return cls
 
 

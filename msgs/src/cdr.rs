@@ -44,3 +44,20 @@ pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CdrError> {
         .map_err(|e| CdrError::Decode(e.to_string()))?;
     Ok(value)
 }
+
+/// Decodes a little-endian CDR body (no encapsulation header) that must hold exactly one
+/// `T`: at most 3 bytes of padding may follow it. For payloads whose framing is not
+/// known in advance (a service request with or without rmw_cyclonedds' header), where a
+/// decode that leaves bytes over means the framing guess was wrong.
+pub fn decode_body_exact<T: DeserializeOwned>(body: &[u8]) -> Result<T, CdrError> {
+    let (value, consumed) = cdr_encoding::from_bytes::<T, LittleEndian>(body)
+        .map_err(|e| CdrError::Decode(e.to_string()))?;
+    if body.len() - consumed.min(body.len()) > 3 {
+        return Err(CdrError::Decode(format!(
+            "{} bytes left over after the message ({consumed} of {} used)",
+            body.len() - consumed,
+            body.len()
+        )));
+    }
+    Ok(value)
+}

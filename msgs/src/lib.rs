@@ -12,6 +12,7 @@ pub mod catalogue;
 pub mod cdr;
 pub mod message;
 pub mod msg_file;
+pub mod rcl_interfaces;
 pub mod standard;
 pub mod type_hash;
 

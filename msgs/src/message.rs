@@ -27,12 +27,14 @@ pub trait RosMessage: Serialize + DeserializeOwned + Clone + std::fmt::Debug + P
     fn collect_definitions(out: &mut Vec<(&'static str, &'static str)>);
 
     /// The DDS type name ROS 2 uses on the wire, e.g. `sensor_msgs::msg::dds_::JointState_`.
+    /// A service's request or response (`pkg/srv/Name_Request`) maps to
+    /// `pkg::srv::dds_::Name_Request_`, as rosidl generates it.
     fn dds_type_name() -> String {
         let mut parts = Self::TYPE_NAME.split('/');
         let pkg = parts.next().unwrap_or_default();
-        let _msg = parts.next();
+        let kind = parts.next().unwrap_or("msg");
         let name = parts.next().unwrap_or_default();
-        format!("{pkg}::msg::dds_::{name}_")
+        format!("{pkg}::{kind}::dds_::{name}_")
     }
 
     /// `(package, type)` as ros2-client's `MessageTypeName::new` wants it.
@@ -83,6 +85,19 @@ macro_rules! ros_message {
             $( $(#[$fmeta:meta])* pub $field:ident : $fty:ty ),* $(,)?
         }
     ) => {
+        $crate::ros_message! {
+            $(#[$meta])*
+            pub struct $name = $type_name, text include_str!($msg_file), deps [$($dep),*] {
+                $( $(#[$fmeta])* pub $field : $fty ),*
+            }
+        }
+    };
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident = $type_name:expr, text $msg_text:expr, deps [$($dep:ty),*] {
+            $( $(#[$fmeta:meta])* pub $field:ident : $fty:ty ),* $(,)?
+        }
+    ) => {
         $(#[$meta])*
         #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
         pub struct $name {
@@ -91,7 +106,7 @@ macro_rules! ros_message {
 
         impl $crate::message::RosMessage for $name {
             const TYPE_NAME: &'static str = $type_name;
-            const MSG_TEXT: &'static str = include_str!($msg_file);
+            const MSG_TEXT: &'static str = $msg_text;
             const FIELDS: &'static [$crate::message::FieldSpec] = &[
                 $( $crate::message::FieldSpec { name: stringify!($field), rust_type: stringify!($fty) } ),*
             ];
@@ -99,9 +114,33 @@ macro_rules! ros_message {
                 if out.iter().any(|(n, _)| *n == $type_name) {
                     return;
                 }
-                out.push(($type_name, include_str!($msg_file)));
+                out.push(($type_name, $msg_text));
                 $( <$dep as $crate::message::RosMessage>::collect_definitions(out); )*
             }
         }
     };
+}
+
+/// One half of a `.srv` text: the request (before the `---` line) or the response (after
+/// it), as rosidl splits a service into two message types. `const`, so a service half
+/// can be a message's [`RosMessage::MSG_TEXT`].
+pub const fn srv_half(srv: &'static str, response: bool) -> &'static str {
+    let b = srv.as_bytes();
+    let mut i = 0;
+    while i + 3 <= b.len() {
+        if b[i] == b'-' && b[i + 1] == b'-' && b[i + 2] == b'-' && (i == 0 || b[i - 1] == b'\n') {
+            break;
+        }
+        i += 1;
+    }
+    if i + 3 > b.len() {
+        // No separator: all request, empty response.
+        return if response { "" } else { srv };
+    }
+    let (request, rest) = srv.split_at(i);
+    if !response {
+        return request;
+    }
+    let (_dashes, after) = rest.split_at(3);
+    after
 }

@@ -12,7 +12,13 @@ fn check<T: RosMessage>() {
         .collect();
     let from_rust: Vec<(String, String)> = T::FIELDS
         .iter()
-        .map(|f| (f.name.to_string(), f.rust_type.replace(' ', "")))
+        // `type_` carries the .msg field `type` (a Rust keyword); .msg names never end in `_`.
+        .map(|f| {
+            (
+                f.name.trim_end_matches('_').to_string(),
+                f.rust_type.replace(' ', ""),
+            )
+        })
         .collect();
     let from_file: Vec<(String, String)> = from_file
         .into_iter()
@@ -62,6 +68,43 @@ fn every_type_matches_its_msg_file() {
     check::<KinematicState>();
     check::<ControllerStatus>();
     check::<GroundTruth>();
+}
+
+#[test]
+fn rcl_interfaces_types_match_their_msg_and_srv_files() {
+    use balance_msgs::rcl_interfaces::*;
+    check::<ParameterValue>();
+    check::<Parameter>();
+    check::<FloatingPointRange>();
+    check::<IntegerRange>();
+    check::<ParameterDescriptor>();
+    check::<SetParametersResult>();
+    check::<ListParametersResult>();
+    check::<ParameterEvent>();
+    check::<GetParametersRequest>();
+    check::<GetParametersResponse>();
+    check::<GetParameterTypesRequest>();
+    check::<GetParameterTypesResponse>();
+    check::<ListParametersRequest>();
+    check::<ListParametersResponse>();
+    check::<SetParametersRequest>();
+    check::<SetParametersResponse>();
+    check::<SetParametersAtomicallyRequest>();
+    check::<SetParametersAtomicallyResponse>();
+    check::<DescribeParametersRequest>();
+    check::<DescribeParametersResponse>();
+    assert_eq!(
+        GetParametersRequest::dds_type_name(),
+        "rcl_interfaces::srv::dds_::GetParameters_Request_"
+    );
+    assert_eq!(
+        ListParametersRequest::MSG_TEXT.trim(),
+        "uint64 DEPTH_RECURSIVE=0\nstring[] prefixes\nuint64 depth"
+    );
+    assert_eq!(
+        ListParametersResponse::MSG_TEXT.trim(),
+        "ListParametersResult result"
+    );
 }
 
 #[test]

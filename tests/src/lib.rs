@@ -301,8 +301,13 @@ pub fn interrupt(child: &mut Child) -> Option<i32> {
 
 /// Starts the Cyclone DDS peer (sim_py/ros_cyclone.py) with `args`.
 pub fn cyclone_peer(args: &[&str]) -> Child {
+    python_peer("ros_cyclone.py", args)
+}
+
+/// Starts the Python script `sim_py/<script>` of the test venv with `args`, its output piped.
+pub fn python_peer(script: &str, args: &[&str]) -> Child {
     Command::new(venv_python())
-        .arg(root().join("sim_py/ros_cyclone.py"))
+        .arg(root().join("sim_py").join(script))
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

@@ -102,8 +102,10 @@ fn a_cyclone_clock_drives_use_sim_time() {
 #[test]
 fn our_logs_reach_rosout_as_rcl_interfaces_log() {
     let domain = domain_id();
-    let listener = cyclone_peer(&["rosout", &domain.to_string(), "5"]);
-    std::thread::sleep(Duration::from_millis(500));
+    let listener = cyclone_peer(&["rosout", &domain.to_string(), "8"]);
+    // Python needs about a second to import cyclonedds and create its reader (more under
+    // the load of the parallel tests); our records before that would be missed.
+    std::thread::sleep(Duration::from_secs(2));
     let mut est = spawn_node("cop_estimator", domain, &[], Stdio::null());
     std::thread::sleep(Duration::from_secs(2));
     interrupt(&mut est);
@@ -135,8 +137,17 @@ fn ros_discovery_info_lists_our_nodes_with_their_endpoints() {
     let spawn = |name: &str, extra: &[&str]| spawn_node(name, domain, extra, Stdio::null());
     let mut est = spawn("cop_estimator", &["-r", "__ns:=/robot1"]);
     let mut sim = spawn("sim_robot", &["-p", "handshake_timeout:=6.0"]);
-    let v = peer_result(cyclone_peer(&["graph", &domain.to_string(), "3"]));
-    for c in [&mut est, &mut sim] {
+    let bag = tempfile::tempdir().unwrap();
+    let mut rec = std::process::Command::new(integration_tests::bin("bag_recorder"))
+        .arg("-o")
+        .arg(bag.path().join("bag"))
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let v = peer_result(cyclone_peer(&["graph", &domain.to_string(), "4"]));
+    for c in [&mut est, &mut sim, &mut rec] {
         interrupt(c);
     }
     let nodes = v.as_array().unwrap();
@@ -147,10 +158,14 @@ fn ros_discovery_info_lists_our_nodes_with_their_endpoints() {
             .unwrap_or_else(|| panic!("{ns} {name} not in ros_discovery_info: {v}"))
     };
     // (node, readers at least, writers at least): cop_estimator reads load_cells and
-    // writes cop and /rosout; sim_robot reads joint_commands and writes its 4 topics.
+    // writes cop and /rosout; sim_robot reads joint_commands and writes its 4 topics and
+    // /rosout; each also has 6 parameter service readers and 6 reply writers. The
+    // recorder's raw readers of the sim's 4 topics are listed too (it subscribes to a
+    // topic once its publisher is discovered).
     for (node, ns, readers, writers) in [
-        (find("/robot1", "cop_estimator"), "/robot1", 1, 2),
-        (find("/", "sim_robot"), "/", 1, 5),
+        (find("/robot1", "cop_estimator"), "/robot1", 1 + 6, 2 + 6),
+        (find("/", "sim_robot"), "/", 1 + 6, 5 + 6),
+        (find("/", "bag_recorder"), "/", 4, 1),
     ] {
         let pgid = node["participant_gid"].as_str().unwrap();
         assert_eq!(pgid.len(), 32, "Jazzy GIDs are 16 bytes: {node}");

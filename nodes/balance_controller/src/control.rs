@@ -8,9 +8,9 @@ use balance_core::watchdog::{SafeHold, Watchdog, WatchdogState};
 use balance_msgs::{
     CenterOfPressure, ControllerStatus, Header, JointState, KinematicState, LoadCellArray,
 };
-use dds_link::{qos::loop_qos, usage, wall_ns, Input, Poller, Publisher, RosNode};
+use dds_link::{qos::loop_qos, usage, wall_ns, Input, ParamServer, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
-use node_runtime::{NodeConfig, NodeStats, Shutdown};
+use node_runtime::{NodeConfig, NodeParameters, NodeStats, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
 const KIN: usize = 0;
@@ -56,6 +56,24 @@ struct Controller {
 }
 
 impl Controller {
+    /// Takes parameters set at run time (`names` changed in `set`) into use from the next
+    /// cycle. A new K_f keeps K_f tau_f, so the torque does not jump (`ItoLaw::set_kf`).
+    fn apply_params(&mut self, set: &ParamSet, names: &[String]) {
+        match ControllerParams::from_set(set) {
+            Ok(p) => {
+                self.law.set_kf(p.kf);
+                let tau_f = self.law.tau_f;
+                self.law.gains = p.gains();
+                self.law.tau_f = tau_f;
+                self.watchdog.deadline_ns = (p.watchdog__deadline * 1e9) as u64;
+                self.p = p;
+                log::info!("parameters changed at run time: {}", names.join(", "));
+                log_stability(&self.p);
+            }
+            Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
+        }
+    }
+
     fn now_ns(&self) -> u64 {
         self.epoch.elapsed().as_nanos() as u64
     }
@@ -350,6 +368,8 @@ pub fn run(
         poller.register(f.subscription_mut(), 2)?;
     }
     let mut clock_msgs = 0usize;
+    let mut param_set = cfg.param_set.clone();
+    let mut params = ParamServer::new(&mut node, &param_set)?;
     let deadline_ns = (p.watchdog__deadline * 1e9) as u64;
     let mut c = Controller {
         law: ItoLaw::new(p.gains()),
@@ -425,6 +445,10 @@ pub fn run(
         if let Some(f) = &clock {
             clock_msgs += f.drain();
         }
+        let changed = params.poll_due(&mut param_set);
+        if !changed.is_empty() {
+            c.apply_params(&param_set, &changed);
+        }
     }
     if let Some(f) = &clock {
         log::info!(
@@ -462,7 +486,8 @@ pub fn run(
     c.stats.add("decode_errors", decode_errors);
     c.stats
         .finish("balance_controller", cfg.common.stats.as_deref());
-    drop((c, inputs, clock));
+    log::info!("{} parameter requests answered", params.served);
+    drop((c, inputs, clock, params));
     drop(node);
     Ok(0)
 }

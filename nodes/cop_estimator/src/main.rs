@@ -8,7 +8,7 @@ use balance_msgs::{CenterOfPressure, Header, LoadCellArray, Point, Time};
 use clap::Parser;
 use dds_link::{qos::loop_qos, usage, Input, Poller, RosNode};
 use node_runtime::logging::Repeated;
-use node_runtime::{CommonArgs, NodeConfig, NodeStats, Range, Shutdown};
+use node_runtime::{CommonArgs, NodeConfig, NodeParameters, NodeStats, Range, Shutdown};
 use std::time::{Duration, Instant};
 
 node_runtime::parameters! {
@@ -122,8 +122,10 @@ fn invalid(header: Header, reason: String, feet: &[String]) -> CenterOfPressure 
 }
 
 fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
-    let p = cfg.params.clone();
-    let est = estimator(&p)?;
+    let mut p = cfg.params.clone();
+    let mut est = estimator(&p)?;
+    let mut param_set = cfg.param_set.clone();
+    let mut params = dds_link::ParamServer::new(&mut node, &param_set)?;
     let lq = loop_qos(&p.loop_qos);
     let mut sub = Input::new(
         node.subscription::<LoadCellArray>("load_cells", lq.clone())?,
@@ -138,10 +140,25 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     let mut last_stale = Instant::now();
     let mut last_stamp = Time::default();
     let mut errors = Repeated::default();
-    let stale = Duration::from_secs_f64(p.stale_timeout);
+    let mut stale = Duration::from_secs_f64(p.stale_timeout);
     log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(2))?;
+        let changed = params.poll_due(&mut param_set);
+        if !changed.is_empty() {
+            // Thresholds and the stale timeout set at run time apply from the next message.
+            match CopParams::from_set(&param_set)
+                .map_err(anyhow::Error::from)
+                .and_then(|n| Ok((estimator(&n)?, n)))
+            {
+                Ok((e, n)) => {
+                    (est, p) = (e, n);
+                    stale = Duration::from_secs_f64(p.stale_timeout);
+                    log::info!("parameters changed at run time: {}", changed.join(", "));
+                }
+                Err(e) => log::error!("parameters set at run time cannot be used: {e:#}"),
+            }
+        }
         while let Some(t) = sub.take() {
             let t0 = Instant::now();
             let msg = t.msg;
@@ -215,7 +232,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
         "load_cells_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((sub, publ));
+    drop((sub, publ, params));
     drop(node);
     Ok(0)
 }

@@ -6,6 +6,7 @@
 pub mod clock_follower;
 pub mod input;
 pub mod node_main;
+pub mod param_server;
 pub mod poller;
 pub mod qos;
 pub mod raw_reader;
@@ -14,6 +15,7 @@ pub mod ros_node;
 pub use clock_follower::ClockFollower;
 pub use input::{wall_ns, Input, Taken};
 pub use node_main::{run_node, usage};
+pub use param_server::ParamServer;
 pub use poller::Poller;
 pub use raw_reader::{offered_on, OfferedPolicies, RawReader, Received};
 pub use ros2_client::QosProfile;

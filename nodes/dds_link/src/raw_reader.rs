@@ -122,6 +122,8 @@ impl RawReader {
         let reader = subscriber
             .create_simple_datareader_no_key::<RawSample, RawAdapter>(&topic, Some(dds_qos))
             .map_err(|e| err(format!("{e:?}")))?;
+        // Listed with the node in ros_discovery_info, as ros2-client's own readers are.
+        node.node.add_reader(ros2_client::Gid::from(reader.guid()));
         Ok(Self {
             reader,
             dds_topic: rustdds::TopicDescription::name(&topic),

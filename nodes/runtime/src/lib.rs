@@ -11,6 +11,7 @@ pub mod names;
 pub mod node_config;
 pub mod param_error;
 pub mod param_file;
+pub mod param_service;
 pub mod param_set;
 pub mod param_spec;
 pub mod param_value;
