@@ -11,14 +11,14 @@ use crate::model::{JointKind, Model};
 use nalgebra::{DMatrix, Matrix3, Matrix6, Point3, Vector3, Vector6};
 
 /// The cross-product matrix [v]×.
-fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
 impl Model {
     /// Body `i`'s joint motion axis at the world origin, (angular; linear), with its
     /// multiplier, and its q index; None for a fixed joint.
-    fn motion_axis(&self, data: &Data, i: usize) -> Option<(Vector6<f64>, usize)> {
+    pub(crate) fn motion_axis(&self, data: &Data, i: usize) -> Option<(Vector6<f64>, usize)> {
         let s = data.joint_axes[i];
         match self.bodies[i].joint {
             JointKind::Revolute { q_index, scale, .. } => {
@@ -45,6 +45,18 @@ impl Model {
         out: &mut DMatrix<f64>,
     ) {
         out.fill(0.0);
+        self.crba_into(data, composite, out, 0);
+    }
+
+    /// Adds the joint block of M(q) to `out` at rows and columns `off..off + nq`, leaving
+    /// in `composite[i]` the composite inertia of the subtree at body `i` (world origin).
+    pub(crate) fn crba_into(
+        &self,
+        data: &Data,
+        composite: &mut [Matrix6<f64>],
+        out: &mut DMatrix<f64>,
+        off: usize,
+    ) {
         for (i, b) in self.bodies.iter().enumerate() {
             let c = (data.placements[i] * Point3::from(b.com)).coords;
             let r = data.placements[i].rotation.to_rotation_matrix();
@@ -72,13 +84,14 @@ impl Model {
                 continue;
             };
             let f = ci * si;
+            let qi = qi + off;
             out[(qi, qi)] += si.dot(&f);
             let mut k = self.bodies[i].parent;
             while let Some(j) = k {
                 if let Some((sj, qj)) = self.motion_axis(data, j) {
                     let v = sj.dot(&f);
-                    out[(qi, qj)] += v;
-                    out[(qj, qi)] += v;
+                    out[(qi, qj + off)] += v;
+                    out[(qj + off, qi)] += v;
                 }
                 k = self.bodies[j].parent;
             }

@@ -10,22 +10,81 @@ use crate::kinematics::Data;
 use crate::model::{JointKind, Model};
 use nalgebra::{DMatrix, Matrix6, Point3, Vector3};
 
+/// How the root link moves (world-aligned, at its origin): angular velocity and
+/// acceleration, and the origin's linear acceleration with gravity's upward `g` added.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RootMotion {
+    pub omega: Vector3<f64>,
+    pub omega_dot: Vector3<f64>,
+    pub acc: Vector3<f64>,
+}
+
+/// Solves `m x = b` for a symmetric positive definite `m` (n x n, n = `b.len()`) by an
+/// in-place Cholesky factorisation `m = L Lᵀ` (lower triangle) and two triangular solves.
+/// False (x untouched beyond the failure) when `m` is not positive definite.
+pub(crate) fn cholesky_solve(m: &mut DMatrix<f64>, b: &[f64], x: &mut [f64]) -> bool {
+    let n = b.len();
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= m[(j, k)] * m[(j, k)];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        m[(j, j)] = d;
+        for i in j + 1..n {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= m[(i, k)] * m[(j, k)];
+            }
+            m[(i, j)] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= m[(i, k)] * x[k];
+        }
+        x[i] = s / m[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = x[i];
+        for k in i + 1..n {
+            s -= m[(k, i)] * x[k];
+        }
+        x[i] = s / m[(i, i)];
+    }
+    true
+}
+
 /// The per-body vectors and matrices the dynamics reuse.
 #[derive(Debug, Clone)]
 pub struct Dynamics {
     omega: Vec<Vector3<f64>>,
     omega_dot: Vec<Vector3<f64>>,
     acc: Vec<Vector3<f64>>,
-    force: Vec<Vector3<f64>>,
-    moment: Vec<Vector3<f64>>,
-    composite: Vec<Matrix6<f64>>,
-    mass: DMatrix<f64>,
-    rhs: Vec<f64>,
+    pub(crate) force: Vec<Vector3<f64>>,
+    pub(crate) moment: Vec<Vector3<f64>>,
+    pub(crate) composite: Vec<Matrix6<f64>>,
+    pub(crate) mass: DMatrix<f64>,
+    pub(crate) rhs: Vec<f64>,
 }
 
 impl Dynamics {
+    /// The workspace of a fixed-base model.
     pub fn new(model: &Model) -> Self {
-        let (b, n) = (model.bodies.len(), model.nq());
+        Self::sized(model, model.nq())
+    }
+
+    /// The workspace of the model on a free flyer (6 + nq velocities).
+    pub fn floating(model: &Model) -> Self {
+        Self::sized(model, model.nq() + 6)
+    }
+
+    fn sized(model: &Model, n: usize) -> Self {
+        let b = model.bodies.len();
         Self {
             omega: vec![Vector3::zeros(); b],
             omega_dot: vec![Vector3::zeros(); b],
@@ -50,6 +109,26 @@ impl Model {
         g: f64,
         tau: &mut [f64],
     ) {
+        let root = RootMotion {
+            omega: Vector3::zeros(),
+            omega_dot: Vector3::zeros(),
+            acc: Vector3::new(0.0, 0.0, g),
+        };
+        self.rnea_from(data, dynamics, &root, v, a, tau);
+    }
+
+    /// RNEA with the root link moving as `root` (gravity included in `root.acc`): the
+    /// joint torques into `tau`; the root's total force and moment (about its origin,
+    /// world-aligned) are left in `dynamics.force[0]`, `dynamics.moment[0]`.
+    pub(crate) fn rnea_from(
+        &self,
+        data: &Data,
+        dynamics: &mut Dynamics,
+        root: &RootMotion,
+        v: &[f64],
+        a: &[f64],
+        tau: &mut [f64],
+    ) {
         let w = dynamics;
         for (i, b) in self.bodies.iter().enumerate() {
             let p_i = data.placements[i].translation.vector;
@@ -60,12 +139,7 @@ impl Model {
                     w.acc[p],
                     data.placements[p].translation.vector,
                 ),
-                None => (
-                    Vector3::zeros(),
-                    Vector3::zeros(),
-                    Vector3::new(0.0, 0.0, g),
-                    p_i,
-                ),
+                None => (root.omega, root.omega_dot, root.acc, p_i),
             };
             let r = p_i - p_p;
             let mut acc = acc_p + omd_p.cross(&r) + om_p.cross(&om_p.cross(&r));
@@ -129,7 +203,6 @@ impl Model {
         g: f64,
         qdd: &mut [f64],
     ) -> bool {
-        let n = self.nq();
         // h = C q̇ + g: RNEA with q̈ = 0 (qdd as the zero vector and then the output).
         qdd.fill(0.0);
         let mut h = std::mem::take(&mut dynamics.rhs);
@@ -139,43 +212,7 @@ impl Model {
         }
         let mut m = std::mem::take(&mut dynamics.mass);
         self.mass_matrix_crba(data, &mut dynamics.composite, &mut m);
-        // In-place Cholesky M = L Lᵀ (lower triangle), then two triangular solves.
-        let mut ok = true;
-        for j in 0..n {
-            let mut d = m[(j, j)];
-            for k in 0..j {
-                d -= m[(j, k)] * m[(j, k)];
-            }
-            if d <= 0.0 || !d.is_finite() {
-                ok = false;
-                break;
-            }
-            let d = d.sqrt();
-            m[(j, j)] = d;
-            for i in j + 1..n {
-                let mut s = m[(i, j)];
-                for k in 0..j {
-                    s -= m[(i, k)] * m[(j, k)];
-                }
-                m[(i, j)] = s / d;
-            }
-        }
-        if ok {
-            for i in 0..n {
-                let mut s = h[i];
-                for k in 0..i {
-                    s -= m[(i, k)] * qdd[k];
-                }
-                qdd[i] = s / m[(i, i)];
-            }
-            for i in (0..n).rev() {
-                let mut s = qdd[i];
-                for k in i + 1..n {
-                    s -= m[(k, i)] * qdd[k];
-                }
-                qdd[i] = s / m[(i, i)];
-            }
-        }
+        let ok = cholesky_solve(&mut m, &h, qdd);
         dynamics.rhs = h;
         dynamics.mass = m;
         ok

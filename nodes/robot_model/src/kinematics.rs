@@ -13,6 +13,9 @@ pub struct Data {
     pub joint_axes: Vec<Vector3<f64>>,
     pub joint_origins: Vec<Vector3<f64>>,
     pub com: Vector3<f64>,
+    /// World placement of the root link: identity for a fixed base, the free flyer's pose
+    /// for a floating base ([`Model::forward_floating`]).
+    pub base: Isometry3<f64>,
 }
 
 impl Data {
@@ -23,18 +26,17 @@ impl Data {
             joint_axes: vec![Vector3::zeros(); n],
             joint_origins: vec![Vector3::zeros(); n],
             com: Vector3::zeros(),
+            base: Isometry3::identity(),
         }
     }
 }
 
 impl Model {
-    /// Forward kinematics and CoM at configuration `q` (length `nq`).
+    /// Forward kinematics and CoM at joint configuration `q` (length `nq`), the root link
+    /// at `data.base` (the world origin unless [`Model::forward_floating`] set it).
     pub fn forward(&self, q: &[f64], data: &mut Data) {
         for (i, b) in self.bodies.iter().enumerate() {
-            let parent = b
-                .parent
-                .map(|p| data.placements[p])
-                .unwrap_or_else(Isometry3::identity);
+            let parent = b.parent.map(|p| data.placements[p]).unwrap_or(data.base);
             let joint_frame = parent * b.origin;
             let motion = match b.joint {
                 JointKind::Fixed => Isometry3::identity(),
@@ -87,6 +89,20 @@ impl Model {
         weight: f64,
         jac: &mut DMatrix<f64>,
     ) {
+        self.add_point_jacobian_at(data, body, p, weight, jac, 0);
+    }
+
+    /// As [`Model::add_point_jacobian`], joint `k`'s column at `off + k` (a floating base
+    /// puts its 6 columns first).
+    pub(crate) fn add_point_jacobian_at(
+        &self,
+        data: &Data,
+        body: usize,
+        p: &Vector3<f64>,
+        weight: f64,
+        jac: &mut DMatrix<f64>,
+        off: usize,
+    ) {
         let mut k = Some(body);
         while let Some(i) = k {
             let b = &self.bodies[i];
@@ -96,12 +112,12 @@ impl Model {
                     let col =
                         data.joint_axes[i].cross(&(p - data.joint_origins[i])) * (weight * scale);
                     for r in 0..3 {
-                        jac[(r, q_index)] += col[r];
+                        jac[(r, off + q_index)] += col[r];
                     }
                 }
                 JointKind::Prismatic { q_index, scale, .. } => {
                     for r in 0..3 {
-                        jac[(r, q_index)] += data.joint_axes[i][r] * (weight * scale);
+                        jac[(r, off + q_index)] += data.joint_axes[i][r] * (weight * scale);
                     }
                 }
             }
@@ -112,13 +128,18 @@ impl Model {
     /// The CoM Jacobian (3 x nq) into `jac`.
     pub fn com_jacobian(&self, data: &Data, jac: &mut DMatrix<f64>) {
         jac.fill(0.0);
+        self.add_com_jacobian_at(data, jac, 0);
+    }
+
+    /// Adds the joints' CoM Jacobian columns at `off..off + nq`.
+    pub(crate) fn add_com_jacobian_at(&self, data: &Data, jac: &mut DMatrix<f64>, off: usize) {
         if self.total_mass <= 0.0 {
             return;
         }
         for (i, b) in self.bodies.iter().enumerate() {
             if b.mass > 0.0 {
                 let c = (data.placements[i] * Point3::from(b.com)).coords;
-                self.add_point_jacobian(data, i, &c, b.mass / self.total_mass, jac);
+                self.add_point_jacobian_at(data, i, &c, b.mass / self.total_mass, jac, off);
             }
         }
     }

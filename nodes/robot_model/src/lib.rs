@@ -2,10 +2,12 @@
 //! [`Model`] (tree, inertias, joint axes) and a reusable [`Data`] workspace, so that
 //! kinematic queries allocate nothing once the workspace exists.
 //!
-//! Supported joints: revolute, continuous, prismatic and fixed, on a fixed base.
+//! Supported joints: revolute, continuous, prismatic and fixed (and `<mimic>`), on a fixed
+//! base or a floating base (free flyer, [`floating`]).
 
 pub mod crba;
 pub mod dynamics;
+pub mod floating;
 pub mod gravity;
 pub mod kinematics;
 pub mod mass_matrix;

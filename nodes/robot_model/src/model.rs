@@ -38,6 +38,8 @@ pub enum ModelError {
     UnknownFrame(String),
     #[error("unknown joint `{0}`")]
     UnknownJoint(String),
+    #[error("floating-base pose {0}")]
+    BasePose(String),
 }
 
 /// How a link moves relative to its parent.

@@ -64,9 +64,51 @@ fn no_allocation_in_calls(urdf: &str, frame: &str) {
     }
 }
 
+/// The floating-base calls, likewise.
+fn no_allocation_floating(urdf: &str, frame: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../urdf")
+        .join(urdf);
+    let model = Model::from_file(&path).unwrap();
+    let (n, nv) = (model.nq(), model.nq() + 6);
+    let body = model.body_index(frame).unwrap();
+    let mut data = Data::new(&model);
+    let mut dynamics = Dynamics::floating(&model);
+    let mut jac = DMatrix::zeros(3, nv);
+    let mut mm = DMatrix::zeros(nv, nv);
+    let base =
+        robot_model::floating::base_pose(&[0.1, -0.2, 0.8, 0.1, 0.2, -0.1, 0.9695359714832659])
+            .unwrap();
+    let (mut q, v, a) = (vec![0.1; n], vec![0.2; nv], vec![-0.3; nv]);
+    let (mut tau, mut g, mut acc) = (vec![0.0; nv], vec![0.0; nv], vec![0.0; nv]);
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for k in 0..200 {
+        q[k % n] += 1e-3;
+        model.forward_floating(&base, &q, &mut data);
+        model.com_jacobian_floating(&data, &mut jac);
+        std::hint::black_box(model.frame_jacobian_floating(&data, body, &mut jac));
+        model.gravity_floating(&data, &mut dynamics, 9.81, &mut g);
+        model.mass_matrix_floating(&data, &mut dynamics, &mut mm);
+        model.rnea_floating(&data, &mut dynamics, &v, &a, 9.81, &mut tau);
+        assert!(model.forward_dynamics_floating(&data, &mut dynamics, &v, &tau, 9.81, &mut acc));
+    }
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    assert_eq!(
+        after - before,
+        0,
+        "{urdf} floating: {} allocations",
+        after - before
+    );
+    for (x, y) in acc.iter().zip(&a) {
+        assert!((x - y).abs() < 1e-9, "{x} vs {y}");
+    }
+}
+
 // One test: the counter is global, and the test harness runs tests on parallel threads.
 #[test]
 fn calls_allocate_nothing() {
     no_allocation_in_calls("cb_humanoid.urdf", "l_sole_toe_out");
     no_allocation_in_calls("test_mimic.urdf", "tool");
+    no_allocation_floating("cb_humanoid.urdf", "l_sole_toe_out");
+    no_allocation_floating("gifu_biped.urdf", "l_cell_toe_left");
 }

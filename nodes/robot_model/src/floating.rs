@@ -1,0 +1,204 @@
+//! The model on a floating base (Pinocchio's free flyer): the root link's pose is part
+//! of the configuration, `q = [x y z qx qy qz qw | joints]` (nq + 7), and its velocity
+//! of the generalised velocity, `v = [v ω | joint rates]` (nq + 6) with v and ω the root
+//! origin's linear and the angular velocity in the root frame, as Pinocchio orders them.
+//! Jacobians, gravity, RNEA, the mass matrix and forward dynamics then have 6 leading
+//! base columns/entries; a base entry of τ is the wrench on the root in its own frame.
+
+use crate::crba::skew;
+use crate::dynamics::{cholesky_solve, Dynamics, RootMotion};
+use crate::kinematics::Data;
+use crate::model::{Model, ModelError};
+use nalgebra::{
+    DMatrix, Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3, Vector6,
+};
+
+/// Generalised velocities a floating base adds (Pinocchio's free flyer nv).
+pub const BASE_DOF: usize = 6;
+
+/// The root pose from Pinocchio's free-flyer coordinates `x y z qx qy qz qw`. The
+/// quaternion must be finite and of unit norm within 1e-6 (it is normalised then).
+pub fn base_pose(q7: &[f64; 7]) -> Result<Isometry3<f64>, ModelError> {
+    let [x, y, z, qx, qy, qz, qw] = *q7;
+    let norm = (qx * qx + qy * qy + qz * qz + qw * qw).sqrt();
+    if !q7.iter().all(|c| c.is_finite()) || (norm - 1.0).abs() > 1e-6 {
+        return Err(ModelError::BasePose(format!(
+            "{q7:?}: expected finite x y z and a unit quaternion qx qy qz qw (norm {norm})"
+        )));
+    }
+    Ok(Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_quaternion(Quaternion::new(qw, qx, qy, qz)),
+    ))
+}
+
+impl Model {
+    /// Forward kinematics and CoM with the root link at `base`.
+    pub fn forward_floating(&self, base: &Isometry3<f64>, q: &[f64], data: &mut Data) {
+        data.base = *base;
+        self.forward(q, data);
+    }
+
+    /// Adds `weight` times the base columns of the translational Jacobian of world point
+    /// `p` (moving with the base) into `jac[.., 0..6]`.
+    fn add_base_point_jacobian(
+        &self,
+        data: &Data,
+        p: &Vector3<f64>,
+        weight: f64,
+        jac: &mut DMatrix<f64>,
+    ) {
+        let r = data.base.rotation.to_rotation_matrix();
+        let lin: Matrix3<f64> = *r.matrix() * weight;
+        let ang: Matrix3<f64> = -skew(&(p - data.base.translation.vector)) * r.matrix() * weight;
+        for i in 0..3 {
+            for j in 0..3 {
+                jac[(i, j)] += lin[(i, j)];
+                jac[(i, 3 + j)] += ang[(i, j)];
+            }
+        }
+    }
+
+    /// The CoM Jacobian on a floating base (3 x (6 + nq)) into `jac`.
+    pub fn com_jacobian_floating(&self, data: &Data, jac: &mut DMatrix<f64>) {
+        jac.fill(0.0);
+        self.add_com_jacobian_at(data, jac, BASE_DOF);
+        let c = data.com;
+        self.add_base_point_jacobian(data, &c, 1.0, jac);
+    }
+
+    /// World position of frame `body` and its translational Jacobian on a floating base
+    /// (3 x (6 + nq), LOCAL_WORLD_ALIGNED) into `jac`.
+    pub fn frame_jacobian_floating(
+        &self,
+        data: &Data,
+        body: usize,
+        jac: &mut DMatrix<f64>,
+    ) -> Vector3<f64> {
+        jac.fill(0.0);
+        let p = data.placements[body].translation.vector;
+        self.add_point_jacobian_at(data, body, &p, 1.0, jac, BASE_DOF);
+        self.add_base_point_jacobian(data, &p, 1.0, jac);
+        p
+    }
+
+    /// τ = RNEA(q, v, a) on a floating base into `tau` (6 + nq): `v`, `a` are the
+    /// generalised velocity and acceleration (base first, Pinocchio's order and frames).
+    /// Needs [`Model::forward_floating`] at q.
+    pub fn rnea_floating(
+        &self,
+        data: &Data,
+        dynamics: &mut Dynamics,
+        v: &[f64],
+        a: &[f64],
+        g: f64,
+        tau: &mut [f64],
+    ) {
+        let r = data.base.rotation;
+        let (vl, wl) = (
+            Vector3::new(v[0], v[1], v[2]),
+            Vector3::new(v[3], v[4], v[5]),
+        );
+        let (al, dwl) = (
+            Vector3::new(a[0], a[1], a[2]),
+            Vector3::new(a[3], a[4], a[5]),
+        );
+        // The spatial acceleration's linear part plus ω × v is the origin's classical one.
+        let root = RootMotion {
+            omega: r * wl,
+            omega_dot: r * dwl,
+            acc: r * (al + wl.cross(&vl)) + Vector3::new(0.0, 0.0, g),
+        };
+        let (base, joints) = tau.split_at_mut(BASE_DOF);
+        self.rnea_from(
+            data,
+            dynamics,
+            &root,
+            &v[BASE_DOF..],
+            &a[BASE_DOF..],
+            joints,
+        );
+        let f = r.inverse() * dynamics.force[0];
+        let m = r.inverse() * dynamics.moment[0];
+        base.copy_from_slice(&[f.x, f.y, f.z, m.x, m.y, m.z]);
+    }
+
+    /// The generalised gravity g(q) on a floating base (6 + nq): RNEA at rest.
+    pub fn gravity_floating(&self, data: &Data, dynamics: &mut Dynamics, g: f64, out: &mut [f64]) {
+        let mut zero = std::mem::take(&mut dynamics.rhs);
+        zero.fill(0.0);
+        self.rnea_floating(data, dynamics, &zero, &zero, g, out);
+        dynamics.rhs = zero;
+    }
+
+    /// The base's six motion axes at the world origin, (angular; linear) as in the CRBA.
+    fn base_axes(&self, data: &Data) -> [Vector6<f64>; 6] {
+        let r = data.base.rotation.to_rotation_matrix();
+        let p0 = data.base.translation.vector;
+        std::array::from_fn(|k| {
+            let d = r.matrix().column(k % 3).into_owned();
+            if k < 3 {
+                Vector6::new(0.0, 0.0, 0.0, d.x, d.y, d.z)
+            } else {
+                let lin = p0.cross(&d);
+                Vector6::new(d.x, d.y, d.z, lin.x, lin.y, lin.z)
+            }
+        })
+    }
+
+    /// M(q) on a floating base ((6 + nq) square) into `out`. Needs
+    /// [`Model::forward_floating`] at q.
+    pub fn mass_matrix_floating(
+        &self,
+        data: &Data,
+        dynamics: &mut Dynamics,
+        out: &mut DMatrix<f64>,
+    ) {
+        out.fill(0.0);
+        self.crba_into(data, &mut dynamics.composite, out, BASE_DOF);
+        let s = self.base_axes(data);
+        let root = dynamics.composite[0];
+        for k in 0..BASE_DOF {
+            let f = root * s[k];
+            for (l, sl) in s.iter().enumerate() {
+                out[(l, k)] = sl.dot(&f);
+            }
+        }
+        for i in 0..self.bodies.len() {
+            if let Some((si, qi)) = self.motion_axis(data, i) {
+                let f = dynamics.composite[i] * si;
+                for (k, sk) in s.iter().enumerate() {
+                    let m = sk.dot(&f);
+                    out[(k, BASE_DOF + qi)] += m;
+                    out[(BASE_DOF + qi, k)] += m;
+                }
+            }
+        }
+    }
+
+    /// Forward dynamics on a floating base: the generalised acceleration (6 + nq) for
+    /// torques `tau` (base entries: the external wrench on the root, usually zero) into
+    /// `acc`. False when M(q) is not positive definite.
+    pub fn forward_dynamics_floating(
+        &self,
+        data: &Data,
+        dynamics: &mut Dynamics,
+        v: &[f64],
+        tau: &[f64],
+        g: f64,
+        acc: &mut [f64],
+    ) -> bool {
+        acc.fill(0.0);
+        let mut h = std::mem::take(&mut dynamics.rhs);
+        self.rnea_floating(data, dynamics, v, acc, g, &mut h);
+        for (x, t) in h.iter_mut().zip(tau) {
+            *x = t - *x;
+        }
+        let mut m = std::mem::take(&mut dynamics.mass);
+        self.mass_matrix_floating(data, dynamics, &mut m);
+        let ok = cholesky_solve(&mut m, &h, acc);
+        dynamics.rhs = h;
+        dynamics.mass = m;
+        ok
+    }
+}
