@@ -203,18 +203,37 @@ impl Model {
         g: f64,
         qdd: &mut [f64],
     ) -> bool {
-        // h = C q̇ + g: RNEA with q̈ = 0 (qdd as the zero vector and then the output).
-        qdd.fill(0.0);
-        let mut h = std::mem::take(&mut dynamics.rhs);
-        self.rnea(data, dynamics, v, qdd, g, &mut h);
-        for (x, t) in h.iter_mut().zip(tau) {
-            *x = t - *x;
-        }
-        let mut m = std::mem::take(&mut dynamics.mass);
-        self.mass_matrix_crba(data, &mut dynamics.composite, &mut m);
-        let ok = cholesky_solve(&mut m, &h, qdd);
-        dynamics.rhs = h;
-        dynamics.mass = m;
-        ok
+        solve_forward(
+            dynamics,
+            tau,
+            qdd,
+            |d, zero, h| self.rnea(data, d, v, zero, g, h),
+            |d, m| self.mass_matrix_crba(data, &mut d.composite, m),
+        )
     }
+}
+
+/// Forward dynamics from its two parts, shared by the fixed and the floating base: the
+/// bias h = C q̇ + g (`bias` is RNEA at zero acceleration, given `acc` zeroed as that
+/// acceleration), then M(q) (`mass`), then `M acc = tau − h` by Cholesky. Uses the
+/// workspace's `rhs` and `mass`, sized for the model's velocities.
+pub(crate) fn solve_forward(
+    dynamics: &mut Dynamics,
+    tau: &[f64],
+    acc: &mut [f64],
+    bias: impl FnOnce(&mut Dynamics, &[f64], &mut [f64]),
+    mass: impl FnOnce(&mut Dynamics, &mut DMatrix<f64>),
+) -> bool {
+    acc.fill(0.0);
+    let mut h = std::mem::take(&mut dynamics.rhs);
+    bias(dynamics, acc, &mut h);
+    for (x, t) in h.iter_mut().zip(tau) {
+        *x = t - *x;
+    }
+    let mut m = std::mem::take(&mut dynamics.mass);
+    mass(dynamics, &mut m);
+    let ok = cholesky_solve(&mut m, &h, acc);
+    dynamics.rhs = h;
+    dynamics.mass = m;
+    ok
 }

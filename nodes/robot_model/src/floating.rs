@@ -6,7 +6,7 @@
 //! base columns/entries; a base entry of τ is the wrench on the root in its own frame.
 
 use crate::crba::skew;
-use crate::dynamics::{cholesky_solve, Dynamics, RootMotion};
+use crate::dynamics::{solve_forward, Dynamics, RootMotion};
 use crate::kinematics::Data;
 use crate::model::{Model, ModelError};
 use nalgebra::{
@@ -188,17 +188,12 @@ impl Model {
         g: f64,
         acc: &mut [f64],
     ) -> bool {
-        acc.fill(0.0);
-        let mut h = std::mem::take(&mut dynamics.rhs);
-        self.rnea_floating(data, dynamics, v, acc, g, &mut h);
-        for (x, t) in h.iter_mut().zip(tau) {
-            *x = t - *x;
-        }
-        let mut m = std::mem::take(&mut dynamics.mass);
-        self.mass_matrix_floating(data, dynamics, &mut m);
-        let ok = cholesky_solve(&mut m, &h, acc);
-        dynamics.rhs = h;
-        dynamics.mass = m;
-        ok
+        solve_forward(
+            dynamics,
+            tau,
+            acc,
+            |d, zero, h| self.rnea_floating(data, d, v, zero, g, h),
+            |d, m| self.mass_matrix_floating(data, d, m),
+        )
     }
 }
