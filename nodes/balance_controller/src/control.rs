@@ -61,10 +61,9 @@ impl Controller {
     fn apply_params(&mut self, set: &ParamSet, names: &[String]) {
         match ControllerParams::from_set(set) {
             Ok(p) => {
+                // set_kf rescales tau_f; the other gains replace the old ones as they are.
                 self.law.set_kf(p.kf);
-                let tau_f = self.law.tau_f;
                 self.law.gains = p.gains();
-                self.law.tau_f = tau_f;
                 self.watchdog.deadline_ns = (p.watchdog__deadline * 1e9) as u64;
                 self.p = p;
                 log::info!("parameters changed at run time: {}", names.join(", "));
@@ -368,8 +367,7 @@ pub fn run(
         poller.register(f.subscription_mut(), 2)?;
     }
     let mut clock_msgs = 0usize;
-    let mut param_set = cfg.param_set.clone();
-    let mut params = ParamServer::new(&mut node, &param_set)?;
+    let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
     let deadline_ns = (p.watchdog__deadline * 1e9) as u64;
     let mut c = Controller {
         law: ItoLaw::new(p.gains()),
@@ -445,9 +443,9 @@ pub fn run(
         if let Some(f) = &clock {
             clock_msgs += f.drain();
         }
-        let changed = params.poll_due(&mut param_set);
+        let changed = params.poll_due();
         if !changed.is_empty() {
-            c.apply_params(&param_set, &changed);
+            c.apply_params(params.params(), &changed);
         }
     }
     if let Some(f) = &clock {

@@ -124,8 +124,7 @@ fn invalid(header: Header, reason: String, feet: &[String]) -> CenterOfPressure 
 fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     let mut p = cfg.params.clone();
     let mut est = estimator(&p)?;
-    let mut param_set = cfg.param_set.clone();
-    let mut params = dds_link::ParamServer::new(&mut node, &param_set)?;
+    let mut params = dds_link::ParamServer::new(&mut node, cfg.param_set.clone())?;
     let lq = loop_qos(&p.loop_qos);
     let mut sub = Input::new(
         node.subscription::<LoadCellArray>("load_cells", lq.clone())?,
@@ -144,10 +143,10 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(2))?;
-        let changed = params.poll_due(&mut param_set);
+        let changed = params.poll_due();
         if !changed.is_empty() {
             // Thresholds and the stale timeout set at run time apply from the next message.
-            match CopParams::from_set(&param_set)
+            match CopParams::from_set(params.params())
                 .map_err(anyhow::Error::from)
                 .and_then(|n| Ok((estimator(&n)?, n)))
             {

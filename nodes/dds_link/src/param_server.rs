@@ -113,8 +113,9 @@ struct Endpoint {
     writer: DataWriter<RawReply, RawReplyAdapter>,
 }
 
-/// The parameter services of one node.
+/// The parameter services of one node, with the node's parameter store they answer from.
 pub struct ParamServer {
+    set: ParamSet,
     endpoints: Vec<Endpoint>,
     events: Publisher<ParameterEvent>,
     fqn: String,
@@ -177,9 +178,10 @@ fn answer<Q: RosMessage + DeserializeOwned, P: RosMessage>(
 }
 
 impl ParamServer {
-    /// Creates the services of `node` and announces `set`'s parameters on
-    /// `/parameter_events` as `new_parameters`, as rclcpp does when it declares them.
-    pub fn new(node: &mut RosNode, set: &ParamSet) -> Result<Self, LinkError> {
+    /// Creates the services of `node` over `set` (the node's loaded parameters) and
+    /// announces them on `/parameter_events` as `new_parameters`, as rclcpp does when it
+    /// declares them.
+    pub fn new(node: &mut RosNode, set: ParamSet) -> Result<Self, LinkError> {
         let qos = crate::qos::parameters();
         let dds_qos: QosPolicies = (&qos).into();
         let fqn = node.fqn().to_string();
@@ -233,6 +235,7 @@ impl ParamServer {
         }
         let events = node.publisher::<ParameterEvent>("/parameter_events", qos)?;
         let server = Self {
+            set,
             endpoints,
             events,
             fqn,
@@ -240,8 +243,13 @@ impl ParamServer {
             bad: Repeated::default(),
             polled: std::time::Instant::now(),
         };
-        server.publish_event(svc::all_parameters(set), Vec::new());
+        server.publish_event(svc::all_parameters(&server.set), Vec::new());
         Ok(server)
+    }
+
+    /// The current parameters, with every accepted set applied.
+    pub fn params(&self) -> &ParamSet {
+        &self.set
     }
 
     fn publish_event(&self, new: Vec<Parameter>, changed: Vec<Parameter>) {
@@ -252,23 +260,23 @@ impl ParamServer {
     }
 
     /// [`Self::poll`] if [`POLL_PERIOD`] has passed since the last look, else nothing.
-    pub fn poll_due(&mut self, set: &mut ParamSet) -> Vec<String> {
+    pub fn poll_due(&mut self) -> Vec<String> {
         if self.polled.elapsed() < POLL_PERIOD {
             return Vec::new();
         }
         self.polled = std::time::Instant::now();
-        self.poll(set)
+        self.poll()
     }
 
-    /// Answers every waiting request against `set` (sets change it). Returns the names of
+    /// Answers every waiting request (sets change [`Self::params`]). Returns the names of
     /// the parameters that changed, for the node to apply; they are also published on
     /// `/parameter_events`. Never blocks.
-    pub fn poll(&mut self, set: &mut ParamSet) -> Vec<String> {
+    pub fn poll(&mut self) -> Vec<String> {
         let mut changed: Vec<Parameter> = Vec::new();
         for i in 0..self.endpoints.len() {
+            self.endpoints[i].reader.drain_read_notifications();
             loop {
                 let ep = &self.endpoints[i];
-                ep.reader.drain_read_notifications();
                 let dcc = match ep.reader.try_take_one() {
                     Ok(Some(d)) => d,
                     Ok(None) => break,
@@ -289,7 +297,13 @@ impl ParamServer {
                 };
                 let service = ep.service;
                 let data = dcc.into_value().data;
-                let r = self.handle(service, &data, related.is_some(), set, &mut changed);
+                let r = handle(
+                    service,
+                    &data,
+                    related.is_some(),
+                    &mut self.set,
+                    &mut changed,
+                );
                 let ep = &self.endpoints[i];
                 let written = r.and_then(|(reply, framing)| {
                     let w = match framing {
@@ -327,38 +341,37 @@ impl ParamServer {
             );
         }
     }
+}
 
-    /// The reply body for one request payload (with its 4-byte encapsulation header).
-    fn handle(
-        &self,
-        service: Service,
-        data: &[u8],
-        has_identity: bool,
-        set: &mut ParamSet,
-        changed: &mut Vec<Parameter>,
-    ) -> Result<(Vec<u8>, Framing), String> {
-        if data.len() < 4 || data[0..2] != cdr::CDR_LE_HEADER[0..2] {
-            return Err(format!(
-                "request payload {:02x?}…: expected little-endian CDR",
-                &data[..data.len().min(4)]
-            ));
-        }
-        let (body, id) = (&data[4..], has_identity);
-        match service {
-            Service::GetParameters => answer(body, id, |q| svc::get(set, &q)),
-            Service::GetParameterTypes => answer(body, id, |q| svc::get_types(set, &q)),
-            Service::ListParameters => answer(body, id, |q| svc::list(set, &q)),
-            Service::DescribeParameters => answer(body, id, |q| svc::describe(set, &q)),
-            Service::SetParameters => answer(body, id, |q| {
-                let (r, c) = svc::set_each(set, &q);
-                changed.extend(c);
-                r
-            }),
-            Service::SetParametersAtomically => answer(body, id, |q| {
-                let (r, c) = svc::set_atomically(set, &q);
-                changed.extend(c);
-                r
-            }),
-        }
+/// The reply body for one request payload (with its 4-byte encapsulation header).
+fn handle(
+    service: Service,
+    data: &[u8],
+    has_identity: bool,
+    set: &mut ParamSet,
+    changed: &mut Vec<Parameter>,
+) -> Result<(Vec<u8>, Framing), String> {
+    if data.len() < 4 || data[0..2] != cdr::CDR_LE_HEADER[0..2] {
+        return Err(format!(
+            "request payload {:02x?}…: expected little-endian CDR",
+            &data[..data.len().min(4)]
+        ));
+    }
+    let (body, id) = (&data[4..], has_identity);
+    match service {
+        Service::GetParameters => answer(body, id, |q| svc::get(set, &q)),
+        Service::GetParameterTypes => answer(body, id, |q| svc::get_types(set, &q)),
+        Service::ListParameters => answer(body, id, |q| svc::list(set, &q)),
+        Service::DescribeParameters => answer(body, id, |q| svc::describe(set, &q)),
+        Service::SetParameters => answer(body, id, |q| {
+            let (r, c) = svc::set_each(set, &q);
+            changed.extend(c);
+            r
+        }),
+        Service::SetParametersAtomically => answer(body, id, |q| {
+            let (r, c) = svc::set_atomically(set, &q);
+            changed.extend(c);
+            r
+        }),
     }
 }

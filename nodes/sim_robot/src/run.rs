@@ -44,7 +44,6 @@ struct Sim {
     /// The parameter services (every sim parameter is fixed once it runs: sets are refused
     /// as read-only), looked at whenever commands are.
     params: dds_link::ParamServer,
-    param_set: node_runtime::ParamSet,
 }
 
 impl Sim {
@@ -100,7 +99,7 @@ impl Sim {
     /// Each command's end-to-end latency (its step's sensors published -> the command
     /// received by this process's DDS reader) goes into the `loop_latency` histogram.
     fn drain_commands(&mut self) -> anyhow::Result<Option<(u64, f64)>> {
-        self.params.poll_due(&mut self.param_set);
+        self.params.poll_due();
         let mut newest: Option<(u64, f64)> = None;
         while let Some(t) = self.cmd.take() {
             match command_effort(&t.msg, &self.p.joint_name) {
@@ -387,11 +386,9 @@ pub fn run(
         CsvLog::open(&p.output_csv).with_context(|| format!("output_csv `{}`", p.output_csv))?;
     let dt_ns = (p.dt * 1e9).round() as u64;
     let steps = (p.duration / p.dt).round() as u64;
-    let param_set = cfg.param_set.clone();
-    let params = dds_link::ParamServer::new(&mut node, &param_set)?;
+    let params = dds_link::ParamServer::new(&mut node, cfg.param_set.clone())?;
     let mut sim = Sim {
         params,
-        param_set,
         model: PlanarModel::new(p.planar()),
         dist,
         out,

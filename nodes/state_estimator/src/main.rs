@@ -190,11 +190,10 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     let mut stats = NodeStats::new(&["compute"], &["rejected", "decode_errors"]);
     // Every parameter of this node is fixed once it runs: the services answer get, list
     // and describe, and refuse sets as read-only.
-    let mut param_set = cfg.param_set.clone();
-    let mut params = dds_link::ParamServer::new(&mut node, &param_set)?;
+    let mut params = dds_link::ParamServer::new(&mut node, cfg.param_set.clone())?;
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(5))?;
-        params.poll_due(&mut param_set);
+        params.poll_due();
         while let Some(t) = sub.take() {
             let t0 = Instant::now();
             match est.estimate(&t.msg, &p) {
