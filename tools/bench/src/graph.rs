@@ -27,6 +27,14 @@ pub struct GraphRun {
 
 const NODES: [&str; 3] = ["cop_estimator", "state_estimator", "balance_controller"];
 
+/// Every process of a planar graph run, in report order: the simulator, then [`NODES`].
+pub const PROCESSES: [&str; 4] = [
+    "sim_robot",
+    "cop_estimator",
+    "state_estimator",
+    "balance_controller",
+];
+
 fn wait_for(path: &Path, needle: &str, timeout: Duration) -> bool {
     let t = Instant::now();
     while t.elapsed() < timeout {

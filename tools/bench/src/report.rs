@@ -112,12 +112,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
         let pct = 100.0 * mi as f64 / (steps.max(1)) as f64;
         s.push_str(&format!("\nDeadline misses (a step taken before the previous step's command arrived): {mi} of {steps} ({pct:.3} %).\n\n"));
         s.push_str("| process | CPU [% of one core] | RSS start → end [kB] | peak RSS [kB] |\n|---|---|---|---|\n");
-        for node in [
-            "sim_robot",
-            "cop_estimator",
-            "state_estimator",
-            "balance_controller",
-        ] {
+        for node in crate::graph::PROCESSES {
             let p = &run["processes"][node];
             s.push_str(&format!(
                 "| {node} | {:.1} | {} → {} | {} |\n",
@@ -206,12 +201,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
     if let Some(mem) = all["memory"].as_object() {
         s.push_str(&format!("## Memory over a {:.1}-minute realtime run\n\n| process | RSS after warm-up [kB] | RSS at end [kB] | growth [kB] |\n|---|---|---|---|\n", f(&mem["duration_s"]) / 60.0));
         let mut worst: f64 = 0.0;
-        for node in [
-            "sim_robot",
-            "cop_estimator",
-            "state_estimator",
-            "balance_controller",
-        ] {
+        for node in crate::graph::PROCESSES {
             let p = &mem["processes"][node];
             let g = f(&p["rss_kb_end"]) - f(&p["rss_kb_after_warmup"]);
             worst = worst.max(g);
