@@ -92,7 +92,15 @@ fn check_complete_bag(out: &Path, steps: u64, lossy: bool) {
         // One message per step; step 0 may repeat (the handshake re-sends it until the
         // controller answers), no other step may.
         let n = count(&v, "rosbags", t, "distinct_stamps");
-        assert!(enough(n), "{t}: {n} of {steps} steps");
+        let span = (
+            &v["rosbags"]["topics"][t]["first_stamp"],
+            &v["rosbags"]["topics"][t]["last_stamp"],
+        );
+        assert!(
+            enough(n),
+            "{t}: {n} of {steps} steps, stamps {span:?}; sim_robot.log:\n{}",
+            std::fs::read_to_string(out.join("sim_robot.log")).unwrap_or_default()
+        );
         let repeated = &v["rosbags"]["topics"][t]["repeated_stamps"];
         assert!(
             repeated

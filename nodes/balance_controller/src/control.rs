@@ -53,6 +53,8 @@ struct Controller {
     lockstep: bool,
     stats: NodeStats,
     bad: Repeated,
+    /// The newest kinematic sample repeats the last answered stamp: answer it again.
+    answer_again: bool,
 }
 
 impl Controller {
@@ -82,6 +84,12 @@ impl Controller {
     fn set_kin(&mut self, stamp: u64, value: Result<(f64, f64), String>, sent_ns: Option<i64>) {
         match value {
             Ok((theta, theta_dot)) => {
+                // The same stamp again is a re-sent sample: the simulator re-publishes
+                // step 0 until it has an answer, and the first answer may have gone to a
+                // reader that had not matched us yet. Answer it again, unchanged.
+                if self.last_stamp == Some(stamp) {
+                    self.answer_again = true;
+                }
                 self.kin = Some(Kin {
                     stamp,
                     theta,
@@ -150,6 +158,9 @@ impl Controller {
     /// Runs a cycle if the inputs allow one.
     fn try_cycle(&mut self) -> anyhow::Result<()> {
         let Some(kin) = self.kin else { return Ok(()) };
+        if std::mem::take(&mut self.answer_again) && self.last_stamp == Some(kin.stamp) {
+            return self.publish_command(kin.stamp, self.last_tau);
+        }
         if self.last_stamp.is_some_and(|s| kin.stamp <= s) {
             return Ok(());
         }
@@ -217,20 +228,7 @@ impl Controller {
         self.last_stamp = Some(kin.stamp);
         self.cycles += 1;
         let stamp = balance_msgs::Time::from_nanos(kin.stamp);
-        let published = dds_link::publish(
-            &self.cmd,
-            JointState {
-                header: Header {
-                    stamp: stamp.clone(),
-                    frame_id: String::new(),
-                },
-                name: vec![self.p.joint_name.clone()],
-                position: vec![],
-                velocity: vec![],
-                effort: vec![tau],
-            },
-            "joint_commands",
-        );
+        let published = self.publish_command(kin.stamp, tau);
         // The input sample's send time (the sensor's, with inputs: sensors) to the command
         // leaving: everything but the last hop into the simulator.
         let sensor_to_command = match kin.sent_ns {
@@ -265,6 +263,27 @@ impl Controller {
             deadline_misses: self.misses,
         };
         dds_link::publish(&self.status, status, "controller/status")?;
+        Ok(())
+    }
+}
+
+impl Controller {
+    /// Publishes the torque `tau` for the step stamped `stamp` on `joint_commands`.
+    fn publish_command(&self, stamp: u64, tau: f64) -> anyhow::Result<()> {
+        dds_link::publish(
+            &self.cmd,
+            JointState {
+                header: Header {
+                    stamp: balance_msgs::Time::from_nanos(stamp),
+                    frame_id: String::new(),
+                },
+                name: vec![self.p.joint_name.clone()],
+                position: vec![],
+                velocity: vec![],
+                effort: vec![tau],
+            },
+            "joint_commands",
+        )?;
         Ok(())
     }
 }
@@ -395,6 +414,7 @@ pub fn run(
             &["cycles", "safe_cycles", "watchdog_trips", "decode_errors"],
         ),
         bad: Repeated::default(),
+        answer_again: false,
         p,
     };
     let (heel, toe) = (

@@ -167,11 +167,45 @@ impl Sim {
         }
     }
 
+    /// Waits (at most [`ACK_WAIT`]) until every reliable subscriber of the sensor topics
+    /// has acknowledged step 0. The controller's answer proves only the loop's path; a
+    /// recorder the writers have discovered may not have matched them yet (discovery is
+    /// asymmetric) and would miss the first steps. A reader acknowledges only a writer it
+    /// has matched. Best-effort writers return at once. A subscriber that does not answer
+    /// is named in a warning, and the run goes on.
+    fn await_acknowledgments(&self) {
+        let waits = [
+            (
+                "joint_states",
+                self.out.joints.wait_for_acknowledgments(ACK_WAIT),
+            ),
+            (
+                "load_cells",
+                self.out.cells.wait_for_acknowledgments(ACK_WAIT),
+            ),
+            (
+                "sim/ground_truth",
+                self.out.truth.wait_for_acknowledgments(ACK_WAIT),
+            ),
+        ];
+        for (topic, acked) in waits {
+            match acked {
+                Ok(true) => {}
+                Ok(false) => log::warn!(
+                    "a subscriber of {topic} has not acknowledged step 0 within {} s: it may miss the first steps",
+                    ACK_WAIT.as_secs_f64()
+                ),
+                Err(e) => log::warn!("{topic}: waiting for acknowledgments failed: {e:?}"),
+            }
+        }
+    }
+
     /// Publishes step 0 until its command arrives: peers are matched end to end.
     fn handshake(&mut self, s0: &StepData) -> anyhow::Result<Option<f64>> {
         let started = Instant::now();
         match self.await_command(0, self.p.handshake_timeout, Some(s0))? {
             Wait::Got(e) => {
+                self.await_acknowledgments();
                 self.run_started = Some(Instant::now());
                 log::info!("all peers answer: handshake took {:.3} s", started.elapsed().as_secs_f64());
                 Ok(Some(e))
@@ -297,6 +331,9 @@ fn sleep_until(deadline: Instant, spin: Duration) {
         std::hint::spin_loop();
     }
 }
+
+/// How long the handshake waits for the sensor topics' subscribers to acknowledge step 0.
+const ACK_WAIT: Duration = Duration::from_secs(2);
 
 /// How a wait for a command ended.
 enum Wait {
