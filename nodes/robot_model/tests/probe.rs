@@ -76,6 +76,86 @@ fn probe_prints_what_pinocchio_computes() {
     }
 }
 
+/// With `--base` the Gifu biped floats: the probe's JSON equals Pinocchio's free-flyer
+/// model (the floating fixture) at a fixture pose, base columns included.
+#[test]
+fn probe_with_a_floating_base_prints_what_pinocchio_computes() {
+    let fx: Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/gifu_biped_floating.json")).unwrap(),
+    )
+    .unwrap();
+    let case = &fx["cases"][1];
+    let q: Vec<String> = case["q"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| format!("{k}={}", v.as_f64().unwrap()))
+        .collect();
+    let base: Vec<String> = case["base"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap().to_string())
+        .collect();
+    let urdf = root().join("../../urdf/gifu_biped.urdf");
+    let mut args = vec![
+        urdf.to_str().unwrap().to_string(),
+        "--q".into(),
+        q.join(","),
+    ];
+    args.push("--base".into());
+    args.extend(base);
+    args.extend(["--frames".to_string(), "l_foot".to_string()]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, out, err) = probe(&args);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let order: Vec<&str> = v["velocity_order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j.as_str().unwrap())
+        .collect();
+    assert_eq!(order.len(), 6 + case["q"].as_object().unwrap().len());
+    assert_eq!(
+        order[..6],
+        ["base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz"]
+    );
+    let close = |a: &Value, b: &Value| {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        (a - b).abs() < 1e-9 * (1.0 + b.abs())
+    };
+    for k in 0..3 {
+        assert!(close(&v["com"][k], &case["com"][k]), "com {v}");
+        assert!(close(
+            &v["frames"]["l_foot"]["position"][k],
+            &case["frames"]["l_foot"]["translation"][k]
+        ));
+    }
+    for (j, name) in order.iter().enumerate() {
+        assert!(
+            close(&v["gravity_torques"][j], &case["gravity"][name]),
+            "g[{name}]"
+        );
+        for k in 0..3 {
+            assert!(close(
+                &v["com_jacobian"][k][j],
+                &case["com_jacobian"][name][k]
+            ));
+            assert!(close(
+                &v["frames"]["l_foot"]["jacobian"][k][j],
+                &case["frames"]["l_foot"]["jacobian"][name][k]
+            ));
+        }
+        for (i, other) in order.iter().enumerate() {
+            assert!(
+                close(&v["mass_matrix"][i][j], &case["mass_matrix"][other][name]),
+                "M[{other}][{name}]"
+            );
+        }
+    }
+}
+
 #[test]
 fn probe_refuses_bad_input_with_exit_2() {
     let urdf = root().join("../../urdf/test_chain.urdf");
@@ -96,8 +176,12 @@ fn probe_refuses_bad_input_with_exit_2() {
         (vec![u, "--q", "j_z=abc"], "not a finite number"),
         (vec![u, "--frames", "hand"], "hand"),
         (
-            vec![u, "--base", "0", "0", "1", "0", "0", "0", "1"],
-            "floating-base",
+            vec![u, "--base", "0", "0", "1", "0", "0", "0", "2"],
+            "unit quaternion",
+        ),
+        (
+            vec![u, "--base", "0", "0", "nan", "0", "0", "0", "1"],
+            "--base",
         ),
         (vec![bad.to_str().unwrap()], "nope"),
         (vec!["/nonexistent.urdf"], "nonexistent"),

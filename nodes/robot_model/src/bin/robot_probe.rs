@@ -2,16 +2,22 @@
 //! as JSON, for users and tests.
 //!
 //!   robot_probe URDF [--q joint=value ...] [--frames a,b,...] [--gravity 9.81]
+//!                    [--base x y z qx qy qz qw]
 //!
-//! Prints the joint order, total mass, CoM, CoM Jacobian (3 x nq, rows), the generalised
+//! Prints the joint order, total mass, CoM, CoM Jacobian (3 x nv, rows), the generalised
 //! gravity g(q), the mass matrix M(q), and for each frame asked its world position,
 //! rotation (rows) and translational Jacobian (LOCAL_WORLD_ALIGNED). Joints not given are
-//! 0. Not yet: a floating-base pose (`--base` is refused). Bad input (a bad
-//! URDF, an unknown joint or frame, a non-finite value): a message naming it, exit 2.
+//! 0. With `--base` the root link floats (Pinocchio's free flyer) at that pose: the
+//! velocity order (`velocity_order`) then starts with the six base coordinates
+//! `base_vx .. base_wz` (root-frame linear and angular velocity) and every Jacobian,
+//! g and M have those leading columns. Bad input (a bad URDF, an unknown joint or frame,
+//! a non-finite value, a base quaternion that is not of unit norm): a message naming it,
+//! exit 2.
 
 use clap::Parser;
 use nalgebra::DMatrix;
-use robot_model::{Data, Model};
+use robot_model::floating::{base_pose, BASE_DOF};
+use robot_model::{Data, Dynamics, Model};
 use serde_json::{json, Value};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -31,7 +37,7 @@ struct Cli {
     /// Gravitational acceleration along −z [m/s²].
     #[arg(long, default_value_t = 9.81)]
     gravity: f64,
-    /// Floating-base pose `x y z qx qy qz qw` (not supported yet: refused).
+    /// Floating-base pose `x y z qx qy qz qw` [m, unit quaternion]: the root link floats.
     #[arg(long, num_args = 7, allow_hyphen_values = true)]
     base: Vec<f64>,
 }
@@ -42,14 +48,15 @@ fn rows(m: &DMatrix<f64>) -> Value {
         .collect::<Vec<_>>())
 }
 
-fn probe(cli: &Cli) -> Result<Value, String> {
-    if !cli.base.is_empty() {
-        return Err("--base: floating-base models are not supported yet (fixed base only)".into());
-    }
-    let model = Model::from_file(&cli.urdf).map_err(|e| e.to_string())?;
-    let n = model.nq();
-    let mut q = vec![0.0; n];
-    for item in &cli.q {
+/// The six base coordinates of a floating model's velocity, in Pinocchio's order.
+const BASE_NAMES: [&str; BASE_DOF] = [
+    "base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz",
+];
+
+/// Joint values from `name=value` items, 0 for joints not named.
+fn joint_values(model: &Model, items: &[String]) -> Result<Vec<f64>, String> {
+    let mut q = vec![0.0; model.nq()];
+    for item in items {
         let (name, value) = item
             .split_once('=')
             .ok_or_else(|| format!("--q `{item}`: expected joint=value"))?;
@@ -62,20 +69,52 @@ fn probe(cli: &Cli) -> Result<Value, String> {
         let i = model.joint_index(name.trim()).map_err(|e| e.to_string())?;
         q[i] = v;
     }
+    Ok(q)
+}
+
+fn probe(cli: &Cli) -> Result<Value, String> {
+    let model = Model::from_file(&cli.urdf).map_err(|e| e.to_string())?;
+    let q = joint_values(&model, &cli.q)?;
+    let base = match cli.base.as_slice() {
+        [] => None,
+        b => {
+            let b: [f64; 7] = b
+                .try_into()
+                .map_err(|_| format!("--base: {} values, expected x y z qx qy qz qw", b.len()))?;
+            Some(base_pose(&b).map_err(|e| format!("--base: {e}"))?)
+        }
+    };
+    let offset = if base.is_some() { BASE_DOF } else { 0 };
+    let nv = offset + model.nq();
     let mut data = Data::new(&model);
-    model.forward(&q, &mut data);
-    let mut jac = DMatrix::zeros(3, n);
-    let mut g = vec![0.0; n];
-    model.gravity_torques(&data, cli.gravity, &mut jac, &mut g);
-    let mut mm = DMatrix::zeros(n, n);
-    let mut composite = vec![nalgebra::Matrix6::zeros(); model.bodies.len()];
-    model.mass_matrix_crba(&data, &mut composite, &mut mm);
-    model.com_jacobian(&data, &mut jac);
+    let mut jac = DMatrix::zeros(3, nv);
+    let mut g = vec![0.0; nv];
+    let mut mm = DMatrix::zeros(nv, nv);
+    match &base {
+        Some(b) => {
+            let mut dynamics = Dynamics::floating(&model);
+            model.forward_floating(b, &q, &mut data);
+            model.gravity_floating(&data, &mut dynamics, cli.gravity, &mut g);
+            model.mass_matrix_floating(&data, &mut dynamics, &mut mm);
+            model.com_jacobian_floating(&data, &mut jac);
+        }
+        None => {
+            model.forward(&q, &mut data);
+            model.gravity_torques(&data, cli.gravity, &mut jac, &mut g);
+            let mut composite = vec![nalgebra::Matrix6::zeros(); model.bodies.len()];
+            model.mass_matrix_crba(&data, &mut composite, &mut mm);
+            model.com_jacobian(&data, &mut jac);
+        }
+    }
     let jcom = rows(&jac);
     let mut frames = serde_json::Map::new();
     for f in &cli.frames {
         let b = model.body_index(f).map_err(|e| e.to_string())?;
-        let p = model.frame_jacobian(&data, b, &mut jac);
+        let p = if base.is_some() {
+            model.frame_jacobian_floating(&data, b, &mut jac)
+        } else {
+            model.frame_jacobian(&data, b, &mut jac)
+        };
         let r = data.placements[b].rotation.to_rotation_matrix();
         frames.insert(
             f.clone(),
@@ -86,9 +125,19 @@ fn probe(cli: &Cli) -> Result<Value, String> {
             }),
         );
     }
+    let velocity_order: Vec<&str> = BASE_NAMES[..offset]
+        .iter()
+        .copied()
+        .chain(model.joint_names.iter().map(String::as_str))
+        .collect();
     Ok(json!({
         "robot": model.name,
         "joint_order": model.joint_names,
+        "velocity_order": velocity_order,
+        "base": base.map(|b| {
+            let (t, r) = (b.translation.vector, b.rotation);
+            [t.x, t.y, t.z, r.i, r.j, r.k, r.w]
+        }),
         "q": q,
         "total_mass": model.total_mass,
         "com": [data.com.x, data.com.y, data.com.z],
