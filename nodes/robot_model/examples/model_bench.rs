@@ -27,7 +27,7 @@ fn main() {
     let model = Model::from_file(std::path::Path::new(&args[1])).expect("URDF");
     let frames: Vec<usize> = args[2]
         .split(',')
-        .map(|f| model.body_index(f).expect("frame"))
+        .map(|f| model.frame_index(f).expect("frame"))
         .collect();
     let n = model.nq();
     let mut data = Data::new(&model);

@@ -67,16 +67,17 @@ impl Model {
         self.add_base_point_jacobian(data, &c, 1.0, jac);
     }
 
-    /// World position of frame `body` and its translational Jacobian on a floating base
+    /// World position of frame `frame` and its translational Jacobian on a floating base
     /// (3 x (6 + nq), LOCAL_WORLD_ALIGNED) into `jac`.
     pub fn frame_jacobian_floating(
         &self,
         data: &Data,
-        body: usize,
+        frame: usize,
         jac: &mut DMatrix<f64>,
     ) -> Vector3<f64> {
         jac.fill(0.0);
-        let p = data.placements[body].translation.vector;
+        let p = self.frame_placement(data, frame).translation.vector;
+        let body = self.frames[frame].body;
         self.add_point_jacobian_at(data, body, &p, 1.0, jac, BASE_DOF);
         self.add_base_point_jacobian(data, &p, 1.0, jac);
         p

@@ -143,14 +143,6 @@ impl Model {
             }
         }
     }
-
-    /// The world position of frame `body` and its translational Jacobian into `jac`.
-    pub fn frame_jacobian(&self, data: &Data, body: usize, jac: &mut DMatrix<f64>) -> Vector3<f64> {
-        jac.fill(0.0);
-        let p = data.placements[body].translation.vector;
-        self.add_point_jacobian(data, body, &p, 1.0, jac);
-        p
-    }
 }
 
 #[cfg(test)]
@@ -174,7 +166,7 @@ mod tests {
         m.com_jacobian(&d, &mut j);
         let want_j = Vector3::new(4.0 * 0.15 * th.cos(), 0.0, -4.0 * 0.15 * th.sin()) / 4.12;
         assert!((j.column(0) - want_j).norm() < 1e-12);
-        let toe = m.body_index("toe_contact").unwrap();
+        let toe = m.frame_index("toe_contact").unwrap();
         let p = m.frame_jacobian(&d, toe, &mut j);
         assert!((p - Vector3::new(0.06, 0.0, 0.0)).norm() < 1e-12);
         assert!(

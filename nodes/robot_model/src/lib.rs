@@ -8,6 +8,7 @@
 pub mod crba;
 pub mod dynamics;
 pub mod floating;
+pub mod frames;
 pub mod gravity;
 pub mod kinematics;
 pub mod mass_matrix;

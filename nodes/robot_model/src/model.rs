@@ -1,5 +1,6 @@
 //! The kinematic tree of a URDF: links in topological order, each with its parent joint.
 
+use crate::frames::{merge_fixed, Frame};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use std::path::Path;
 
@@ -63,7 +64,8 @@ pub enum JointKind {
     },
 }
 
-/// One link with the joint that attaches it.
+/// A rigid body with the joint that attaches it (a link, with the links fixed to it
+/// merged in).
 #[derive(Debug, Clone)]
 pub struct Body {
     pub name: String,
@@ -85,8 +87,12 @@ pub struct Body {
 #[derive(Debug, Clone)]
 pub struct Model {
     pub name: String,
-    /// Links, parents before children.
+    /// The bodies that move relative to their parent (the root link and one per joint of
+    /// its own or mimic joint), parents before children; links on fixed joints are merged
+    /// into them ([`crate::frames`]).
     pub bodies: Vec<Body>,
+    /// Every link of the URDF as a frame on its body, in topological order.
+    pub frames: Vec<Frame>,
     /// Names of the movable joints, in configuration order.
     pub joint_names: Vec<String>,
     pub total_mass: f64,
@@ -325,10 +331,12 @@ impl Model {
                 JointKind::Fixed => {}
             }
         }
+        let (bodies, frames) = merge_fixed(bodies);
         let total_mass = bodies.iter().map(|b| b.mass).sum();
         Ok(Self {
             name: robot.name.clone(),
             bodies,
+            frames,
             joint_names,
             total_mass,
         })
@@ -337,13 +345,6 @@ impl Model {
     /// Number of configuration variables.
     pub fn nq(&self) -> usize {
         self.joint_names.len()
-    }
-
-    pub fn body_index(&self, name: &str) -> Result<usize, ModelError> {
-        self.bodies
-            .iter()
-            .position(|b| b.name == name)
-            .ok_or_else(|| ModelError::UnknownFrame(name.to_string()))
     }
 
     pub fn joint_index(&self, name: &str) -> Result<usize, ModelError> {

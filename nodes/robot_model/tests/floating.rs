@@ -87,7 +87,7 @@ fn check(robot: &str) {
             }
         }
         for (frame, f) in case["frames"].as_object().unwrap() {
-            let body = model.body_index(frame).unwrap();
+            let body = model.frame_index(frame).unwrap();
             let p = model.frame_jacobian_floating(&data, body, &mut jac);
             for r in 0..3 {
                 close(

@@ -28,7 +28,7 @@ fn no_allocation_in_calls(urdf: &str, frame: &str) {
         .join(urdf);
     let model = Model::from_file(&path).unwrap();
     let n = model.nq();
-    let body = model.body_index(frame).unwrap();
+    let body = model.frame_index(frame).unwrap();
     let mut data = Data::new(&model);
     let mut dynamics = Dynamics::new(&model);
     let (mut jac, mut jv, mut jw) = (
@@ -71,7 +71,7 @@ fn no_allocation_floating(urdf: &str, frame: &str) {
         .join(urdf);
     let model = Model::from_file(&path).unwrap();
     let (n, nv) = (model.nq(), model.nq() + 6);
-    let body = model.body_index(frame).unwrap();
+    let body = model.frame_index(frame).unwrap();
     let mut data = Data::new(&model);
     let mut dynamics = Dynamics::floating(&model);
     let mut jac = DMatrix::zeros(3, nv);

@@ -134,7 +134,7 @@ fn check(robot: &str) {
             close3(col_of(&jac, j), vec3(col), &what);
         }
         for (frame, f) in case["frames"].as_object().unwrap() {
-            let b = model.body_index(frame).unwrap();
+            let b = model.frame_index(frame).unwrap();
             let p = model.frame_jacobian(&data, b, &mut jac);
             let what = format!("{robot} case {c} {frame}");
             close3(
@@ -143,7 +143,10 @@ fn check(robot: &str) {
                 &format!("{what} position"),
             );
             let rows: Vec<[f64; 3]> = f["rotation"].as_array().unwrap().iter().map(vec3).collect();
-            let r = data.placements[b].rotation.to_rotation_matrix();
+            let r = model
+                .frame_placement(&data, b)
+                .rotation
+                .to_rotation_matrix();
             for (i, row) in rows.iter().enumerate() {
                 let got = [r[(i, 0)], r[(i, 1)], r[(i, 2)]];
                 close3(got, *row, &format!("{what} rotation row {i}"));

@@ -156,7 +156,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     let contacts = p
         .contact_frames
         .iter()
-        .map(|f| model.body_index(f))
+        .map(|f| model.frame_index(f))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| usage(format!("contact_frames: {e}")))?;
     let n = model.nq();

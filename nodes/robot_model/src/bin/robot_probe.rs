@@ -109,13 +109,16 @@ fn probe(cli: &Cli) -> Result<Value, String> {
     let jcom = rows(&jac);
     let mut frames = serde_json::Map::new();
     for f in &cli.frames {
-        let b = model.body_index(f).map_err(|e| e.to_string())?;
+        let b = model.frame_index(f).map_err(|e| e.to_string())?;
         let p = if base.is_some() {
             model.frame_jacobian_floating(&data, b, &mut jac)
         } else {
             model.frame_jacobian(&data, b, &mut jac)
         };
-        let r = data.placements[b].rotation.to_rotation_matrix();
+        let r = model
+            .frame_placement(&data, b)
+            .rotation
+            .to_rotation_matrix();
         frames.insert(
             f.clone(),
             json!({
