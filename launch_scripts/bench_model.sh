@@ -17,8 +17,10 @@ for spec in "gifu_biped l_cell_toe_left,l_cell_heel_right,r_cell_toe_right,r_cel
   "$PY" - "$1" "$ours" "$pin" <<'PYEOF'
 import json, sys
 name, o, p = sys.argv[1], json.loads(sys.argv[2]), json.loads(sys.argv[3])
-for k, label in [("com_jacobians_gravity_ns", "CoM + CoM Jacobian + contact Jacobians + gravity"),
-                 ("rnea_ns", "RNEA"), ("crba_ns", "CRBA (mass matrix)"), ("aba_ns", "forward dynamics (ABA)")]:
+fd = "forward dynamics (" + ("ABA" if o["aba"] else "CRBA + Cholesky: mimic joints") + ")"
+rows = [("com_jacobians_gravity_ns", "CoM + CoM Jacobian + contact Jacobians + gravity"),
+        ("rnea_ns", "RNEA"), ("crba_ns", "CRBA (mass matrix)"), ("aba_ns", fd)]
+for k, label in rows + [("floating_" + k, "floating base: " + label) for k, label in rows]:
     pv = p.get(k)
     ratio = f"{o[k] / pv:.2f}" if pv else "-"
     print(f"| {name} (nq {o['nq']}) | {label} | {o[k]:.0f} | {pv if pv is None else round(pv)} | {ratio} |")

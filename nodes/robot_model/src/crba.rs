@@ -36,6 +36,25 @@ impl Model {
         }
     }
 
+    /// Body `i`'s spatial inertia at the world origin, (angular; linear) ordering: the
+    /// momentum (about the origin; linear) of the body moving with a spatial velocity.
+    pub(crate) fn spatial_inertia(&self, data: &Data, i: usize) -> Matrix6<f64> {
+        let b = &self.bodies[i];
+        let c = (data.placements[i] * Point3::from(b.com)).coords;
+        let r = data.placements[i].rotation.to_rotation_matrix();
+        let ic = r.matrix() * b.inertia * r.matrix().transpose();
+        let cx = skew(&c);
+        let mut m6 = Matrix6::zeros();
+        m6.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(ic + cx * cx.transpose() * b.mass));
+        m6.fixed_view_mut::<3, 3>(0, 3).copy_from(&(cx * b.mass));
+        m6.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&(cx.transpose() * b.mass));
+        m6.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() * b.mass));
+        m6
+    }
+
     /// M(q) into `out` (nq x nq); `composite` (one 6 x 6 per body) is the workspace.
     /// Needs [`Model::forward`] at q first.
     pub fn mass_matrix_crba(
@@ -57,20 +76,8 @@ impl Model {
         out: &mut DMatrix<f64>,
         off: usize,
     ) {
-        for (i, b) in self.bodies.iter().enumerate() {
-            let c = (data.placements[i] * Point3::from(b.com)).coords;
-            let r = data.placements[i].rotation.to_rotation_matrix();
-            let ic = r.matrix() * b.inertia * r.matrix().transpose();
-            let cx = skew(&c);
-            let mut m6 = Matrix6::zeros();
-            m6.fixed_view_mut::<3, 3>(0, 0)
-                .copy_from(&(ic + cx * cx.transpose() * b.mass));
-            m6.fixed_view_mut::<3, 3>(0, 3).copy_from(&(cx * b.mass));
-            m6.fixed_view_mut::<3, 3>(3, 0)
-                .copy_from(&(cx.transpose() * b.mass));
-            m6.fixed_view_mut::<3, 3>(3, 3)
-                .copy_from(&(Matrix3::identity() * b.mass));
-            composite[i] = m6;
+        for (i, c) in composite.iter_mut().enumerate().take(self.bodies.len()) {
+            *c = self.spatial_inertia(data, i);
         }
         // Children come after their parents: accumulate subtrees from the leaves up.
         for i in (0..self.bodies.len()).rev() {

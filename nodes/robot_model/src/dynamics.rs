@@ -2,10 +2,12 @@
 //! C(q, q̇) q̇ + g(q)) and forward dynamics q̈ = M(q)⁻¹ (τ − C q̇ − g) for a fixed base,
 //! in world-aligned vectors: a forward pass of angular velocity and acceleration and of
 //! the link origins' linear acceleration (gravity as an upward acceleration of the base),
-//! a backward pass of forces and moments. Forward dynamics solves with the mass matrix
-//! (CRBA, then a Cholesky factorisation in the workspace), not Featherstone's O(n) articulated-body
-//! recursion: the same q̈, O(n³). Nothing allocates once the [`Dynamics`] workspace exists.
+//! a backward pass of forces and moments. Forward dynamics is the articulated-body
+//! algorithm (`aba.rs`, O(n)) or, with mimic joints, a solve with the mass matrix (CRBA,
+//! then a Cholesky factorisation in the workspace, O(n³)); the two agree (tested).
+//! Nothing allocates once the [`Dynamics`] workspace exists.
 
+use crate::aba::AbaWork;
 use crate::kinematics::Data;
 use crate::model::{JointKind, Model};
 use nalgebra::{DMatrix, Matrix6, Point3, Vector3};
@@ -70,6 +72,7 @@ pub struct Dynamics {
     pub(crate) composite: Vec<Matrix6<f64>>,
     pub(crate) mass: DMatrix<f64>,
     pub(crate) rhs: Vec<f64>,
+    pub(crate) aba: AbaWork,
 }
 
 impl Dynamics {
@@ -94,6 +97,7 @@ impl Dynamics {
             composite: vec![Matrix6::zeros(); b],
             mass: DMatrix::zeros(n, n),
             rhs: vec![0.0; n],
+            aba: AbaWork::new(b),
         }
     }
 }
@@ -192,9 +196,29 @@ impl Model {
         }
     }
 
-    /// q̈ from τ (forward dynamics) into `qdd`. Needs [`Model::forward`] at q. Returns
-    /// false when M(q) is not positive definite (a model error).
+    /// q̈ from τ (forward dynamics) into `qdd`, by the articulated-body algorithm
+    /// ([`Model::forward_dynamics_aba`], O(n)) or, for a model with mimic joints, by the
+    /// mass matrix ([`Model::forward_dynamics_crba`]). Needs [`Model::forward`] at q.
+    /// False when the inertia is singular (a model error).
     pub fn forward_dynamics(
+        &self,
+        data: &Data,
+        dynamics: &mut Dynamics,
+        v: &[f64],
+        tau: &[f64],
+        g: f64,
+        qdd: &mut [f64],
+    ) -> bool {
+        if self.supports_aba() {
+            self.forward_dynamics_aba(data, dynamics, v, tau, g, qdd)
+        } else {
+            self.forward_dynamics_crba(data, dynamics, v, tau, g, qdd)
+        }
+    }
+
+    /// q̈ by M(q) q̈ = τ − h (CRBA, RNEA at zero acceleration, Cholesky; O(n³)): any
+    /// model, mimic joints included. False when M(q) is not positive definite.
+    pub fn forward_dynamics_crba(
         &self,
         data: &Data,
         dynamics: &mut Dynamics,

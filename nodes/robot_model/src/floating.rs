@@ -133,7 +133,7 @@ impl Model {
     }
 
     /// The base's six motion axes at the world origin, (angular; linear) as in the CRBA.
-    fn base_axes(&self, data: &Data) -> [Vector6<f64>; 6] {
+    pub(crate) fn base_axes(&self, data: &Data) -> [Vector6<f64>; 6] {
         let r = data.base.rotation.to_rotation_matrix();
         let p0 = data.base.translation.vector;
         std::array::from_fn(|k| {
@@ -179,8 +179,28 @@ impl Model {
 
     /// Forward dynamics on a floating base: the generalised acceleration (6 + nq) for
     /// torques `tau` (base entries: the external wrench on the root, usually zero) into
-    /// `acc`. False when M(q) is not positive definite.
+    /// `acc`, by the articulated-body algorithm ([`Model::forward_dynamics_floating_aba`])
+    /// or, for a model with mimic joints, by the mass matrix
+    /// ([`Model::forward_dynamics_floating_crba`]). False when the inertia is singular.
     pub fn forward_dynamics_floating(
+        &self,
+        data: &Data,
+        dynamics: &mut Dynamics,
+        v: &[f64],
+        tau: &[f64],
+        g: f64,
+        acc: &mut [f64],
+    ) -> bool {
+        if self.supports_aba() {
+            self.forward_dynamics_floating_aba(data, dynamics, v, tau, g, acc)
+        } else {
+            self.forward_dynamics_floating_crba(data, dynamics, v, tau, g, acc)
+        }
+    }
+
+    /// Floating-base forward dynamics by M(q) acc = τ − h (CRBA, RNEA and a Cholesky
+    /// solve, O(n³)): mimic joints allowed. False when M(q) is not positive definite.
+    pub fn forward_dynamics_floating_crba(
         &self,
         data: &Data,
         dynamics: &mut Dynamics,

@@ -5,6 +5,7 @@
 //! Supported joints: revolute, continuous, prismatic and fixed (and `<mimic>`), on a fixed
 //! base or a floating base (free flyer, [`floating`]).
 
+pub mod aba;
 pub mod crba;
 pub mod dynamics;
 pub mod floating;
