@@ -1,7 +1,7 @@
 //! Our own messages, `balance_msgs/msg/*` (definitions in `msgs/msg/`).
 
 use crate::ros_message;
-use crate::standard::{Header, Point, Vector3};
+use crate::standard::{Header, Point, Quaternion, Vector3};
 
 ros_message! {
     /// One load cell: configured name and vertical force [N].
@@ -37,8 +37,13 @@ ros_message! {
 
 ros_message! {
     /// Kinematic state: CoM, joint state, contact points and their Jacobians (Hyon 2007 eq. 28).
-    pub struct KinematicState = "balance_msgs/msg/KinematicState", "../msg/KinematicState.msg", deps [Header, Point, Vector3] {
+    pub struct KinematicState = "balance_msgs/msg/KinematicState", "../msg/KinematicState.msg", deps [Header, Point, Quaternion, Vector3] {
         pub header: Header,
+        pub floating_base: bool,
+        pub base_position: Point,
+        pub base_orientation: Quaternion,
+        pub base_linear_velocity: Vector3,
+        pub base_angular_velocity: Vector3,
         pub com: Point,
         pub com_velocity: Vector3,
         pub joint_names: Vec<String>,
@@ -47,6 +52,7 @@ ros_message! {
         pub jacobian_columns: u32,
         pub com_jacobian: Vec<f64>,
         pub contact_names: Vec<String>,
+        pub contact_active: Vec<bool>,
         pub contact_positions: Vec<Point>,
         pub contact_jacobians: Vec<f64>,
     }

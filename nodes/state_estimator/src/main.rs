@@ -1,19 +1,23 @@
 //! `state_estimator`: from the URDF and `joint_states`, publishes `kinematic_state`
 //! (CoM, CoM velocity, joint state in model order, contact points and their Jacobians)
-//! with the joint state's stamp. Unknown, missing or non-finite joints are rejected with
-//! a message naming them; nothing is published for such a sample.
+//! with the joint state's stamp. On a floating base (`base: floating`) it also takes the
+//! base orientation and rate from `imu` and the feet's contact flags from `cop`, and
+//! estimates the base position and velocity by leg odometry (`leg_odometry.rs`).
+//! Unknown, missing or non-finite joints, a non-unit IMU quaternion or a CoP without a
+//! configured foot are rejected with a message naming them; nothing is published for
+//! such a sample.
 
-mod velocity_filter;
-
-use balance_msgs::{Header, JointState, KinematicState, Point, Vector3};
+use balance_msgs::{CenterOfPressure, Imu, JointState};
 use clap::Parser;
 use dds_link::{qos::loop_qos, usage, Input, Poller, RosNode};
-use nalgebra::DMatrix;
+use nalgebra::Vector3;
 use node_runtime::logging::Repeated;
 use node_runtime::{CommonArgs, NodeConfig, NodeStats, Range, Shutdown};
-use robot_model::{Data, Model};
+use robot_model::Model;
+use state_estimator::estimator::{Estimator, FloatingSetup};
+use state_estimator::leg_odometry::LegOdometry;
+use state_estimator::velocity_filter::VelocityFilter;
 use std::time::{Duration, Instant};
-use velocity_filter::VelocityFilter;
 
 node_runtime::parameters! {
     /// Parameters of the state estimator.
@@ -32,6 +36,20 @@ node_runtime::parameters! {
         frame_id: String = "world".to_string(), Range::Any, fixed;
         /// Joints in joint_states that are not in the model: error (reject the sample) or ignore.
         unknown_joints: String = "error".to_string(), Range::OneOf(&["error", "ignore"]), fixed;
+        /// The root link: fixed (the world's origin) or floating (free flyer: IMU and leg odometry).
+        base: String = "fixed".to_string(), Range::OneOf(&["fixed", "floating"]), fixed;
+        /// Floating base: the frame (link) of the IMU, rigidly on the root link; empty: the root link.
+        imu_frame: String = String::new(), Range::Any, fixed;
+        /// Floating base: the feet, by the CoP estimator's foot names.
+        feet__names: Vec<String> = vec![], Range::Any, fixed;
+        /// Floating base: each foot's frame, anchored while the foot is in contact (same length as feet.names).
+        feet__frames: Vec<String> = vec![], Range::Any, fixed;
+        /// Floating base: the foot (of feet.names) each contact frame belongs to (same length as contact_frames).
+        contact_feet: Vec<String> = vec![], Range::Any, fixed;
+        /// Floating base: the base position [m] before the first foot touches down.
+        initial_base_position: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e6, 1e6), fixed;
+        /// Floating base: estimate when joint_states, imu and cop of the same stamp are in (stamp: lockstep) or from the newest of each (newest: realtime).
+        sync: String = "stamp".to_string(), Range::OneOf(&["stamp", "newest"]), fixed;
     }
 }
 
@@ -43,109 +61,136 @@ struct Cli {
     common: CommonArgs,
 }
 
-struct Estimator {
-    model: Model,
-    data: Data,
-    contacts: Vec<usize>,
-    q: Vec<f64>,
-    v: Vec<f64>,
-    jac: DMatrix<f64>,
-    filter: Option<VelocityFilter>,
-    ignore_unknown: bool,
+/// The floating-base set-up from the parameters, each name checked against the model.
+fn floating_setup(model: &Model, p: &StateParams) -> Result<FloatingSetup, String> {
+    let root = &model.frames[0].name;
+    let imu_frame = if p.imu_frame.is_empty() {
+        root
+    } else {
+        &p.imu_frame
+    };
+    let imu = model
+        .frame_index(imu_frame)
+        .map_err(|e| format!("imu_frame: {e}"))?;
+    if model.frames[imu].body != 0 {
+        return Err(format!(
+            "imu_frame `{imu_frame}` is not rigidly attached to the root link `{root}`: the base orientation is the IMU's"
+        ));
+    }
+    if p.feet__names.is_empty() || p.feet__names.len() != p.feet__frames.len() {
+        return Err(format!(
+            "feet.names has {} entries and feet.frames {}: a floating base needs one frame per foot, at least one foot",
+            p.feet__names.len(),
+            p.feet__frames.len()
+        ));
+    }
+    let feet = p
+        .feet__frames
+        .iter()
+        .map(|f| {
+            model
+                .frame_index(f)
+                .map_err(|e| format!("feet.frames: {e}"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if p.contact_feet.len() != p.contact_frames.len() {
+        return Err(format!(
+            "contact_feet has {} entries, contact_frames {}: expected the foot of each contact frame",
+            p.contact_feet.len(),
+            p.contact_frames.len()
+        ));
+    }
+    let contact_foot = p
+        .contact_feet
+        .iter()
+        .map(|f| {
+            p.feet__names.iter().position(|n| n == f).ok_or_else(|| {
+                format!(
+                    "contact_feet: `{f}` is not one of feet.names {:?}",
+                    p.feet__names
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let [x, y, z] = p.initial_base_position[..] else {
+        return Err(format!(
+            "initial_base_position has {} entries: expected x y z",
+            p.initial_base_position.len()
+        ));
+    };
+    Ok(FloatingSetup {
+        imu_in_root: model.frames[imu].placement,
+        foot_names: p.feet__names.clone(),
+        odometry: LegOdometry::new(feet, Vector3::new(x, y, z)),
+        contact_foot,
+    })
 }
 
-impl Estimator {
-    fn estimate(&mut self, msg: &JointState, p: &StateParams) -> Result<KinematicState, String> {
-        let n = self.model.nq();
-        if msg.position.len() != msg.name.len()
-            || (!msg.velocity.is_empty() && msg.velocity.len() != msg.name.len())
-        {
-            return Err(format!(
-                "joint_states has {} names, {} positions, {} velocities: expected equal lengths",
-                msg.name.len(),
-                msg.position.len(),
-                msg.velocity.len()
-            ));
+/// The floating base's inputs and the newest sample of each.
+struct FloatingInputs {
+    imu: Input<Imu>,
+    cop: Input<CenterOfPressure>,
+    joints: Option<JointState>,
+    /// A joint state arrived that has not been estimated from (a re-sent one included).
+    new_joints: bool,
+    newest_imu: Option<Imu>,
+    newest_cop: Option<CenterOfPressure>,
+    done: Option<u64>,
+    waiting_since: Option<Instant>,
+}
+
+impl FloatingInputs {
+    /// Takes what arrived; returns the samples to estimate from when they are ready
+    /// (`exact`: all three stamped alike; else the newest of each, for a joint state not
+    /// yet estimated).
+    fn ready(&mut self, exact: bool) -> Option<(JointState, Imu, CenterOfPressure)> {
+        while let Some(t) = self.imu.take() {
+            self.newest_imu = Some(t.msg);
         }
-        let mut seen = vec![false; n];
-        for (i, name) in msg.name.iter().enumerate() {
-            let Ok(j) = self.model.joint_index(name) else {
-                if self.ignore_unknown {
-                    continue;
-                }
-                return Err(format!(
-                    "joint `{name}` is not in the model `{}` (joints: {:?})",
-                    self.model.name, self.model.joint_names
-                ));
-            };
-            let q = msg.position[i];
-            let v = msg.velocity.get(i).copied().unwrap_or(0.0);
-            if !q.is_finite() || !v.is_finite() {
-                return Err(format!(
-                    "joint `{name}`: position {q}, velocity {v}: expected finite numbers"
-                ));
-            }
-            self.q[j] = q;
-            self.v[j] = v;
-            seen[j] = true;
+        while let Some(t) = self.cop.take() {
+            self.newest_cop = Some(t.msg);
         }
-        if let Some(j) = seen.iter().position(|s| !s) {
-            return Err(format!(
-                "joint `{}` of the model is missing from joint_states",
-                self.model.joint_names[j]
-            ));
+        let (j, i, c) = (
+            self.joints.as_ref()?,
+            self.newest_imu.as_ref()?,
+            self.newest_cop.as_ref()?,
+        );
+        let stamp = j.header.stamp.nanos();
+        // A re-sent sample (a simulator's step-0 handshake) is answered again.
+        let fresh = self.new_joints && self.done.is_none_or(|d| stamp >= d);
+        let matched = i.header.stamp.nanos() == stamp && c.header.stamp.nanos() == stamp;
+        if !fresh || (exact && !matched) {
+            return None;
         }
-        if let Some(f) = &mut self.filter {
-            let v = f.update(msg.header.stamp.nanos(), &self.q);
-            self.v.copy_from_slice(v);
+        self.done = Some(stamp);
+        self.new_joints = false;
+        self.waiting_since = None;
+        Some((j.clone(), i.clone(), c.clone()))
+    }
+
+    /// What the newest joint state still waits for, once it has waited over a second.
+    fn stalled(&mut self) -> Option<String> {
+        let j = self.joints.as_ref()?;
+        let stamp = j.header.stamp.nanos();
+        if !self.new_joints || self.done.is_some_and(|d| stamp < d) {
+            return None;
         }
-        self.model.forward(&self.q, &mut self.data);
-        self.model.com_jacobian(&self.data, &mut self.jac);
-        let vc = &self.jac * nalgebra::DVector::from_column_slice(&self.v);
-        let com_jacobian: Vec<f64> = (0..3)
-            .flat_map(|r| (0..n).map(move |c| (r, c)))
-            .map(|(r, c)| self.jac[(r, c)])
-            .collect();
-        let mut contact_positions = Vec::with_capacity(self.contacts.len());
-        let mut contact_jacobians = Vec::with_capacity(3 * n * self.contacts.len());
-        for &b in &self.contacts {
-            let pos = self.model.frame_jacobian(&self.data, b, &mut self.jac);
-            contact_positions.push(Point {
-                x: pos.x,
-                y: pos.y,
-                z: pos.z,
-            });
-            for r in 0..3 {
-                for c in 0..n {
-                    contact_jacobians.push(self.jac[(r, c)]);
-                }
-            }
+        let since = *self.waiting_since.get_or_insert_with(Instant::now);
+        if since.elapsed() < Duration::from_secs(1) {
+            return None;
         }
-        let c = self.data.com;
-        Ok(KinematicState {
-            header: Header {
-                stamp: msg.header.stamp.clone(),
-                frame_id: p.frame_id.clone(),
-            },
-            com: Point {
-                x: c.x,
-                y: c.y,
-                z: c.z,
-            },
-            com_velocity: Vector3 {
-                x: vc[0],
-                y: vc[1],
-                z: vc[2],
-            },
-            joint_names: self.model.joint_names.clone(),
-            joint_positions: self.q.clone(),
-            joint_velocities: self.v.clone(),
-            jacobian_columns: n as u32,
-            com_jacobian,
-            contact_names: p.contact_frames.clone(),
-            contact_positions,
-            contact_jacobians,
-        })
+        self.waiting_since = Some(Instant::now());
+        let of = |s: Option<u64>| {
+            s.map_or("none yet".to_string(), |s| {
+                format!("{:.3} s", s as f64 * 1e-9)
+            })
+        };
+        Some(format!(
+            "joint_states stamped {:.3} s waits for imu (newest {}) and cop (newest {}) of its stamp (sync: stamp)",
+            stamp as f64 * 1e-9,
+            of(self.newest_imu.as_ref().map(|m| m.header.stamp.nanos())),
+            of(self.newest_cop.as_ref().map(|m| m.header.stamp.nanos())),
+        ))
     }
 }
 
@@ -159,44 +204,92 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         .map(|f| model.frame_index(f))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| usage(format!("contact_frames: {e}")))?;
+    let floating = (p.base == "floating")
+        .then(|| floating_setup(&model, &p))
+        .transpose()
+        .map_err(usage)?;
     let n = model.nq();
     log::info!(
-        "model `{}`: {} joints {:?}, mass {:.3} kg",
+        "model `{}`: {} joints {:?}, mass {:.3} kg, {} base",
         model.name,
         n,
         model.joint_names,
-        model.total_mass
+        model.total_mass,
+        p.base
     );
-    let mut est = Estimator {
-        data: Data::new(&model),
-        contacts,
-        q: vec![0.0; n],
-        v: vec![0.0; n],
-        jac: DMatrix::zeros(3, n),
-        filter: (p.velocity_source == "differentiate")
-            .then(|| VelocityFilter::new(p.velocity_filter_cutoff, n)),
-        ignore_unknown: p.unknown_joints == "ignore",
+    let filter = (p.velocity_source == "differentiate")
+        .then(|| VelocityFilter::new(p.velocity_filter_cutoff, n));
+    let mut est = Estimator::new(
         model,
-    };
+        contacts,
+        p.contact_frames.clone(),
+        filter,
+        p.unknown_joints == "ignore",
+        floating,
+    );
     let lq = loop_qos(&cfg.params.loop_qos);
     let mut sub = Input::new(
         node.subscription::<JointState>("joint_states", lq.clone())?,
         "joint_states",
     );
-    let publ = node.publisher::<KinematicState>("kinematic_state", lq)?;
     let mut poller = Poller::new()?;
     poller.register(&mut sub.sub, 0)?;
+    let mut fin = if est.is_floating() {
+        let mut imu = Input::new(node.subscription::<Imu>("imu", lq.clone())?, "imu");
+        let mut cop = Input::new(
+            node.subscription::<CenterOfPressure>("cop", lq.clone())?,
+            "cop",
+        );
+        poller.register(&mut imu.sub, 1)?;
+        poller.register(&mut cop.sub, 2)?;
+        Some(FloatingInputs {
+            imu,
+            cop,
+            joints: None,
+            new_joints: false,
+            newest_imu: None,
+            newest_cop: None,
+            done: None,
+            waiting_since: None,
+        })
+    } else {
+        None
+    };
+    let publ = node.publisher::<balance_msgs::KinematicState>("kinematic_state", lq)?;
     let mut errors = Repeated::default();
+    let mut stalls = Repeated::default();
     let mut stats = NodeStats::new(&["compute"], &["rejected", "decode_errors"]);
     // Every parameter of this node is fixed once it runs: the services answer get, list
     // and describe, and refuse sets as read-only.
     let mut params = dds_link::ParamServer::new(&mut node, cfg.param_set.clone())?;
+    let exact = p.sync == "stamp";
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(5))?;
         params.poll_due();
-        while let Some(t) = sub.take() {
+        loop {
             let t0 = Instant::now();
-            match est.estimate(&t.msg, &p) {
+            let result = match &mut fin {
+                None => {
+                    let Some(t) = sub.take() else { break };
+                    est.estimate(&t.msg, &p.frame_id)
+                }
+                Some(f) => {
+                    while let Some(t) = sub.take() {
+                        f.joints = Some(t.msg);
+                        f.new_joints = true;
+                    }
+                    let Some((j, i, c)) = f.ready(exact) else {
+                        if let Some(why) = f.stalled() {
+                            if let Some(n) = stalls.hit() {
+                                log::warn!("{why} ({n} so far)");
+                            }
+                        }
+                        break;
+                    };
+                    est.estimate_floating(&j, &i, &c, &p.frame_id)
+                }
+            };
+            match result {
                 Ok(k) => dds_link::publish(&publ, k, "kinematic_state")?,
                 Err(why) => {
                     stats.add("rejected", 1);
@@ -208,14 +301,18 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
             stats.record("compute", t0.elapsed().as_nanos() as u64);
         }
     }
-    stats.add("decode_errors", sub.decode_errors());
+    let mut decode_errors = sub.decode_errors();
+    if let Some(f) = &fin {
+        decode_errors += f.imu.decode_errors() + f.cop.decode_errors();
+    }
+    stats.add("decode_errors", decode_errors);
     stats.finish_with_input(
         "state_estimator",
         &sub.latency,
         "joint_states_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((sub, publ));
+    drop((sub, fin, publ));
     drop(node);
     Ok(0)
 }
