@@ -33,9 +33,13 @@ pub fn base_pose(q7: &[f64; 7]) -> Result<Isometry3<f64>, ModelError> {
 }
 
 impl Model {
-    /// Forward kinematics and CoM with the root link at `base`.
+    /// Forward kinematics and CoM with the free flyer at `base`: the root link's pose, or
+    /// for a URDF floating joint the joint's motion after its origin.
     pub fn forward_floating(&self, base: &Isometry3<f64>, q: &[f64], data: &mut Data) {
-        data.base = *base;
+        data.base = match &self.floating_joint {
+            Some(j) => j.origin * base,
+            None => *base,
+        };
         self.forward(q, data);
     }
 

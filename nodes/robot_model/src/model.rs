@@ -25,8 +25,18 @@ pub enum ModelError {
     Mass { link: String, mass: f64 },
     #[error("link `{link}`: inertia is not positive definite or violates the triangle inequality")]
     Inertia { link: String },
-    #[error("joint `{joint}`: type {kind} is not supported by this model (revolute, continuous, prismatic, fixed)")]
+    #[error("joint `{joint}`: type {kind} is not supported by this model (revolute, continuous, prismatic, fixed; floating from the root link)")]
     JointType { joint: String, kind: String },
+    #[error("joint `{joint}`: {why}")]
+    FloatingJoint { joint: String, why: String },
+    #[error("joint `{joint}`: limit lower {lower} upper {upper} effort {effort} velocity {velocity}: expected lower <= upper and effort, velocity >= 0, all finite")]
+    Limits {
+        joint: String,
+        lower: f64,
+        upper: f64,
+        effort: f64,
+        velocity: f64,
+    },
     #[error("joint `{joint}`: axis {axis:?} has zero length")]
     Axis { joint: String, axis: [f64; 3] },
     #[error("joint `{joint}`: mimics `{master}`, which is {why}")]
@@ -83,6 +93,25 @@ pub struct Body {
     pub inertia: nalgebra::Matrix3<f64>,
 }
 
+/// A joint variable's limits from its URDF `<limit>`: position [rad or m] (unbounded for
+/// a continuous joint), effort [N m or N] and velocity [rad/s or m/s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    pub lower: f64,
+    pub upper: f64,
+    pub effort: f64,
+    pub velocity: f64,
+}
+
+/// A URDF `floating` joint from a massless root link (the world) to the robot: the
+/// model's root is then its child, and the free flyer's pose is the joint's motion after
+/// `origin` (as Pinocchio's URDF parser reads it).
+#[derive(Debug, Clone)]
+pub struct FloatingJoint {
+    pub name: String,
+    pub origin: Isometry3<f64>,
+}
+
 /// A model built from a URDF.
 #[derive(Debug, Clone)]
 pub struct Model {
@@ -95,6 +124,10 @@ pub struct Model {
     pub frames: Vec<Frame>,
     /// Names of the movable joints, in configuration order.
     pub joint_names: Vec<String>,
+    /// Their limits, in the same order.
+    pub limits: Vec<JointLimits>,
+    /// The URDF's floating joint, if it has one ([`crate::floating`] then applies).
+    pub floating_joint: Option<FloatingJoint>,
     pub total_mass: f64,
 }
 
@@ -129,6 +162,94 @@ fn check_inertia(link: &urdf_rs::Link) -> Result<(), ModelError> {
     Ok(())
 }
 
+/// The limits of a revolute, continuous or prismatic joint.
+fn joint_limits(j: &urdf_rs::Joint) -> Result<JointLimits, ModelError> {
+    let l = &j.limit;
+    let (lower, upper) = match j.joint_type {
+        urdf_rs::JointType::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+        _ => (l.lower, l.upper),
+    };
+    let ok = lower <= upper
+        && (lower.is_finite() || lower == f64::NEG_INFINITY)
+        && (upper.is_finite() || upper == f64::INFINITY)
+        && l.effort.is_finite()
+        && l.effort >= 0.0
+        && l.velocity.is_finite()
+        && l.velocity >= 0.0;
+    if !ok {
+        return Err(ModelError::Limits {
+            joint: j.name.clone(),
+            lower,
+            upper,
+            effort: l.effort,
+            velocity: l.velocity,
+        });
+    }
+    Ok(JointLimits {
+        lower,
+        upper,
+        effort: l.effort,
+        velocity: l.velocity,
+    })
+}
+
+/// The robot without its floating joint and the world link above it, and that joint.
+/// A floating joint must be the only joint of a massless root link; anywhere else it is
+/// an error naming it.
+fn split_floating_joint(
+    robot: &urdf_rs::Robot,
+) -> Result<(urdf_rs::Robot, Option<FloatingJoint>), ModelError> {
+    let floating: Vec<&urdf_rs::Joint> = robot
+        .joints
+        .iter()
+        .filter(|j| j.joint_type == urdf_rs::JointType::Floating)
+        .collect();
+    let Some(j) = floating.first() else {
+        return Ok((robot.clone(), None));
+    };
+    let err = |why: String| ModelError::FloatingJoint {
+        joint: j.name.clone(),
+        why,
+    };
+    if floating.len() > 1 {
+        return Err(err(format!(
+            "one of {} floating joints: a model has at most one (its free-flyer base)",
+            floating.len()
+        )));
+    }
+    let parent = &j.parent.link;
+    if robot.joints.iter().any(|o| &o.child.link == parent) {
+        return Err(err(format!(
+            "its parent `{parent}` is not the root link: a floating joint must join the world (the root) to the robot"
+        )));
+    }
+    if robot
+        .joints
+        .iter()
+        .any(|o| &o.parent.link == parent && o.name != j.name)
+    {
+        return Err(err(format!(
+            "the world link `{parent}` has other joints: only the floating joint may leave it"
+        )));
+    }
+    let world = robot.links.iter().find(|l| &l.name == parent);
+    if world.is_some_and(|l| l.inertial.mass.value != 0.0) {
+        return Err(err(format!(
+            "its parent `{parent}` has mass: the link above a floating joint is the world"
+        )));
+    }
+    let mut rest = robot.clone();
+    rest.joints.retain(|o| o.name != j.name);
+    rest.links.retain(|l| &l.name != parent);
+    Ok((
+        rest,
+        Some(FloatingJoint {
+            name: j.name.clone(),
+            origin: pose(&j.origin),
+        }),
+    ))
+}
+
 impl Model {
     /// Reads and builds a model from a URDF file.
     pub fn from_file(path: &Path) -> Result<Self, ModelError> {
@@ -156,6 +277,8 @@ impl Model {
     }
 
     pub fn from_urdf(robot: &urdf_rs::Robot) -> Result<Self, ModelError> {
+        let (robot, floating_joint) = split_floating_joint(robot)?;
+        let robot = &robot;
         let link_index = |name: &str| robot.links.iter().position(|l| l.name == name);
         let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
         for (ji, j) in robot.joints.iter().enumerate() {
@@ -218,6 +341,7 @@ impl Model {
         }
         let mut bodies: Vec<Body> = Vec::with_capacity(order.len());
         let mut joint_names = Vec::new();
+        let mut limits = Vec::new();
         let mut mimics: Vec<(usize, String, String)> = Vec::new();
         for &li in &order {
             let link = &robot.links[li];
@@ -260,6 +384,7 @@ impl Model {
                             | urdf_rs::JointType::Prismatic,
                         ) => {
                             joint_names.push(j.name.clone());
+                            limits.push(joint_limits(j)?);
                             (joint_names.len() - 1, 1.0, 0.0)
                         }
                         _ => (usize::MAX, 1.0, 0.0),
@@ -338,6 +463,8 @@ impl Model {
             bodies,
             frames,
             joint_names,
+            limits,
+            floating_joint,
             total_mass,
         })
     }

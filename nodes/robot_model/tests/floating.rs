@@ -147,6 +147,49 @@ fn mimic_chain_on_a_free_flyer_equals_pinocchio() {
     check("test_mimic");
 }
 
+/// The URDF declares the free flyer itself (a `floating` joint from a massless world link,
+/// with an offset, turned origin): Pinocchio's URDF reading, the same numbers.
+#[test]
+fn urdf_floating_joint_equals_pinocchio() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let model = Model::from_file(&root.join("../../urdf/test_free_flyer.urdf")).unwrap();
+    let j = model.floating_joint.as_ref().unwrap();
+    assert_eq!(j.name, "root_free");
+    assert!(
+        model.frame_index("world").is_err(),
+        "the world link is not part of the robot"
+    );
+    check("test_free_flyer");
+}
+
+/// A floating joint anywhere but from a massless root link is an error naming it.
+#[test]
+fn misplaced_floating_joints_are_errors() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("../../urdf/test_free_flyer.urdf")).unwrap();
+    let heavy = text.replace(
+        "<link name=\"world\"/>",
+        "<link name=\"world\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>",
+    );
+    let mid = text.replace(
+        "<joint name=\"j_y\" type=\"revolute\">",
+        "<joint name=\"j_y\" type=\"floating\">",
+    );
+    assert_ne!(mid, text, "the test edits a joint that exists");
+    let mid_only = mid.replace(
+        "name=\"root_free\" type=\"floating\"",
+        "name=\"root_free\" type=\"fixed\"",
+    );
+    for (urdf, joint, want) in [
+        (heavy, "root_free", "has mass"),
+        (mid, "root_free", "one of 2 floating joints"),
+        (mid_only, "j_y", "is not the root link"),
+    ] {
+        let e = Model::from_str(&urdf).unwrap_err().to_string();
+        assert!(e.contains(joint) && e.contains(want), "{e}");
+    }
+}
+
 #[test]
 fn a_bad_base_quaternion_is_an_error() {
     let e = base_pose(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5]).unwrap_err();

@@ -1,7 +1,7 @@
 //! Kinematics equal to Pinocchio's (fixtures/*.json, written by fixtures/make_fixtures.py
 //! with PyPI `pin`): every listed frame's world placement, the total mass, the CoM, the
-//! CoM Jacobian, the generalised gravity, the mass matrix, RNEA, forward dynamics (ABA)
-//! and the translational frame Jacobians
+//! CoM Jacobian, the generalised gravity, the mass matrix, RNEA, forward dynamics (ABA),
+//! the joint limits and the translational frame Jacobians
 //! (LOCAL_WORLD_ALIGNED) at 25 seeded
 //! random configurations of a 5-joint 3D test chain (revolute about x, y, z and a skewed
 //! axis, prismatic, rotated joint and inertial origins, a branch, fixed frames) and of
@@ -52,6 +52,22 @@ fn check(robot: &str) {
         fx["total_mass"].as_f64().unwrap(),
         "total mass",
     );
+    // Joint limits as Pinocchio reads the URDF's <limit> tags.
+    for (name, want) in fx["limits"].as_object().unwrap() {
+        let l = model.limits[model.joint_index(name).unwrap()];
+        for (got, key) in [
+            (l.lower, "lower"),
+            (l.upper, "upper"),
+            (l.effort, "effort"),
+            (l.velocity, "velocity"),
+        ] {
+            close(
+                got,
+                want[key].as_f64().unwrap(),
+                &format!("{robot} {name} {key}"),
+            );
+        }
+    }
     let n = model.nq();
     let mut data = Data::new(&model);
     let mut jac = DMatrix::zeros(3, n);

@@ -167,7 +167,15 @@ fn probe_refuses_bad_input_with_exit_2() {
         .unwrap()
         .replace("<mimic joint=\"j_y\"", "<mimic joint=\"j_nope\"");
     std::fs::write(&mimic, text).unwrap();
+    let limits = std::env::temp_dir().join("robot_probe_limits.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap().replacen(
+        "lower=\"-3\" upper=\"3\"",
+        "lower=\"3\" upper=\"-3\"",
+        1,
+    );
+    std::fs::write(&limits, text).unwrap();
     for (args, want) in [
+        (vec![limits.to_str().unwrap()], "limit lower 3 upper -3"),
         (
             vec![mimic.to_str().unwrap()],
             "joint `j_finger`: mimics `j_nope`, which is not a joint of this URDF",

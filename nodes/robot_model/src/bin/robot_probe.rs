@@ -10,7 +10,9 @@
 //! 0. With `--base` the root link floats (Pinocchio's free flyer) at that pose: the
 //! velocity order (`velocity_order`) then starts with the six base coordinates
 //! `base_vx .. base_wz` (root-frame linear and angular velocity) and every Jacobian,
-//! g and M have those leading columns. Bad input (a bad URDF, an unknown joint or frame,
+//! g and M have those leading columns; a URDF with a `floating` joint floats without it
+//! too (its motion the identity unless `--base` gives it). The joint limits are printed.
+//! Bad input (a bad URDF, an unknown joint or frame,
 //! a non-finite value, a base quaternion that is not of unit norm): a message naming it,
 //! exit 2.
 
@@ -72,10 +74,21 @@ fn joint_values(model: &Model, items: &[String]) -> Result<Vec<f64>, String> {
     Ok(q)
 }
 
+/// JSON has no infinity: an unbounded limit is null.
+fn finite_or_null(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
 fn probe(cli: &Cli) -> Result<Value, String> {
     let model = Model::from_file(&cli.urdf).map_err(|e| e.to_string())?;
     let q = joint_values(&model, &cli.q)?;
     let base = match cli.base.as_slice() {
+        // A URDF floating joint floats the model: its motion is the identity unless given.
+        [] if model.floating_joint.is_some() => Some(nalgebra::Isometry3::identity()),
         [] => None,
         b => {
             let b: [f64; 7] = b
@@ -142,6 +155,9 @@ fn probe(cli: &Cli) -> Result<Value, String> {
             [t.x, t.y, t.z, r.i, r.j, r.k, r.w]
         }),
         "q": q,
+        "limits": model.joint_names.iter().zip(&model.limits).map(|(n, l)| {
+            (n.clone(), json!({"lower": finite_or_null(l.lower), "upper": finite_or_null(l.upper), "effort": l.effort, "velocity": l.velocity}))
+        }).collect::<serde_json::Map<_, _>>(),
         "total_mass": model.total_mass,
         "com": [data.com.x, data.com.y, data.com.z],
         "com_jacobian": jcom,
