@@ -87,6 +87,20 @@ impl Model {
         p
     }
 
+    /// The translational Jacobian (3 x (6 + nq)) of world point `p` moving with `body`
+    /// (for a force applied there: its generalised force is Jᵀ f) into `jac`.
+    pub fn point_jacobian_floating(
+        &self,
+        data: &Data,
+        body: usize,
+        p: &Vector3<f64>,
+        jac: &mut DMatrix<f64>,
+    ) {
+        jac.fill(0.0);
+        self.add_point_jacobian_at(data, body, p, 1.0, jac, BASE_DOF);
+        self.add_base_point_jacobian(data, p, 1.0, jac);
+    }
+
     /// τ = RNEA(q, v, a) on a floating base into `tau` (6 + nq): `v`, `a` are the
     /// generalised velocity and acceleration (base first, Pinocchio's order and frames).
     /// Needs [`Model::forward_floating`] at q.

@@ -1,0 +1,15 @@
+//! Floating-base multibody simulation of a URDF robot standing on compliant contacts:
+//! the full-body simulator of Hyon 2007 (SD/FAST with a spring–damper ground) and of Ito
+//! 2017's slope experiments (a board whose slope changes). No DDS: `sim_robot` wires it.
+//!
+//! - [`ground`]: the ground plane, its slope over time, its motion;
+//! - [`contact`]: spring–damper normal force, Coulomb friction with stick and slip;
+//! - [`sim`]: the robot on a free flyer, torques, pushes, integration.
+
+pub mod contact;
+pub mod ground;
+pub mod sim;
+
+pub use contact::{ContactForce, ContactParams};
+pub use ground::{Ground, SlopeKey};
+pub use sim::{Push, SimConfig, SimError, Simulator};

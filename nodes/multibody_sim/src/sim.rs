@@ -1,0 +1,272 @@
+//! The floating-base simulator: the robot of a URDF on a free flyer, its contact points
+//! against the ground ([`crate::contact`]), effort-limited joint torques, viscous joint
+//! friction and pushes at points of its links; forward dynamics by the robot-model
+//! library's articulated-body algorithm, integrated by semi-implicit (symplectic) Euler
+//! with `substeps` per step, so that stiff contacts stay stable at the 1 kHz loop rate.
+
+use crate::contact::{ContactForce, ContactParams, ContactPoint};
+use crate::ground::Ground;
+use nalgebra::{DMatrix, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use robot_model::floating::BASE_DOF;
+use robot_model::{Data, Dynamics, Model};
+
+/// What went wrong in a step.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    #[error("joint torques: {got} values, expected {want} (the model's joints in order)")]
+    TorqueCount { got: usize, want: usize },
+    #[error("joint torque {value} for `{joint}`: expected a finite number")]
+    Torque { joint: String, value: f64 },
+    #[error("the mass matrix is singular at t = {0} s: the model's inertias are degenerate")]
+    Singular(f64),
+    #[error("the state diverged at t = {0} s (non-finite velocity): the step is too long for the contact stiffness")]
+    Diverged(f64),
+    #[error("{0}")]
+    Config(String),
+}
+
+/// The simulator's physical settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Gravitational acceleration along −z [m/s²].
+    pub gravity: f64,
+    /// Integration substeps per [`Simulator::step`].
+    pub substeps: usize,
+    pub contact: ContactParams,
+    /// Viscous joint friction [N m s/rad or N s/m].
+    pub joint_damping: f64,
+}
+
+/// A force applied at a point of a link for a while (Hyon 2007 Figs. 10, 12, 14–16).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Push {
+    /// The frame it acts at and the point in that frame [m].
+    pub frame: usize,
+    pub offset: Vector3<f64>,
+    /// The force, world frame [N].
+    pub force: Vector3<f64>,
+    pub start: f64,
+    pub duration: f64,
+}
+
+/// The simulation of one robot.
+pub struct Simulator {
+    pub model: Model,
+    pub ground: Ground,
+    pub config: SimConfig,
+    pub pushes: Vec<Push>,
+    /// Time [s].
+    pub t: f64,
+    /// The root link's pose and the generalised velocity (Pinocchio's free-flyer order:
+    /// root-frame linear and angular velocity, then joint rates) and joint positions.
+    pub base: Isometry3<f64>,
+    pub q: Vec<f64>,
+    pub v: Vec<f64>,
+    /// The generalised acceleration of the last substep.
+    pub acc: Vec<f64>,
+    contact_frames: Vec<usize>,
+    contacts: Vec<ContactPoint>,
+    /// The contact forces of the last substep, one per contact frame.
+    pub forces: Vec<ContactForce>,
+    /// The joint torques applied in the last step, after the effort limits.
+    pub applied: Vec<f64>,
+    pub data: Data,
+    dynamics: Dynamics,
+    jac: DMatrix<f64>,
+    tau: Vec<f64>,
+}
+
+impl Simulator {
+    /// A simulator of `model` with contact points at `contact_frames`, the root at
+    /// `base`, the joints at `q`, at rest.
+    pub fn new(
+        model: Model,
+        contact_frames: Vec<usize>,
+        ground: Ground,
+        config: SimConfig,
+        base: Isometry3<f64>,
+        q: Vec<f64>,
+    ) -> Result<Self, SimError> {
+        config.contact.check().map_err(SimError::Config)?;
+        ground.check().map_err(SimError::Config)?;
+        let n = model.nq();
+        if q.len() != n || q.iter().any(|x| !x.is_finite()) {
+            return Err(SimError::Config(format!(
+                "initial joint positions {q:?}: expected {n} finite values"
+            )));
+        }
+        if config.substeps == 0 || !(config.gravity.is_finite() && config.joint_damping >= 0.0) {
+            return Err(SimError::Config(format!(
+                "{config:?}: expected at least one substep, finite gravity, non-negative damping"
+            )));
+        }
+        let nv = n + BASE_DOF;
+        Ok(Self {
+            data: Data::new(&model),
+            dynamics: Dynamics::floating(&model),
+            jac: DMatrix::zeros(3, nv),
+            tau: vec![0.0; nv],
+            acc: vec![0.0; nv],
+            v: vec![0.0; nv],
+            q,
+            base,
+            contacts: vec![ContactPoint::default(); contact_frames.len()],
+            forces: vec![ContactForce::default(); contact_frames.len()],
+            applied: vec![0.0; n],
+            contact_frames,
+            pushes: Vec::new(),
+            t: 0.0,
+            model,
+            ground,
+            config,
+        })
+    }
+
+    /// Advances `dt` seconds with joint torques `tau` (model order), held for the step.
+    /// A torque beyond the joint's effort limit is clamped to it (a URDF effort of 0 is
+    /// taken as no limit given).
+    pub fn step(&mut self, tau: &[f64], dt: f64) -> Result<(), SimError> {
+        let n = self.model.nq();
+        if tau.len() != n {
+            return Err(SimError::TorqueCount {
+                got: tau.len(),
+                want: n,
+            });
+        }
+        for (j, (&x, l)) in tau.iter().zip(&self.model.limits).enumerate() {
+            if !x.is_finite() {
+                return Err(SimError::Torque {
+                    joint: self.model.joint_names[j].clone(),
+                    value: x,
+                });
+            }
+            self.applied[j] = if l.effort > 0.0 {
+                x.clamp(-l.effort, l.effort)
+            } else {
+                x
+            };
+        }
+        let h = dt / self.config.substeps as f64;
+        for _ in 0..self.config.substeps {
+            self.substep(h)?;
+        }
+        Ok(())
+    }
+
+    /// The generalised forces of contacts, pushes, torques and friction at the current
+    /// state into `self.tau` (kinematics updated first).
+    fn forces(&mut self) {
+        self.model
+            .forward_floating(&self.base, &self.q, &mut self.data);
+        let nv = self.v.len();
+        self.tau[..BASE_DOF].fill(0.0);
+        for j in 0..self.model.nq() {
+            self.tau[BASE_DOF + j] =
+                self.applied[j] - self.config.joint_damping * self.v[BASE_DOF + j];
+        }
+        for (i, &frame) in self.contact_frames.iter().enumerate() {
+            let p = self
+                .model
+                .frame_jacobian_floating(&self.data, frame, &mut self.jac);
+            let vp = mul(&self.jac, &self.v);
+            let f = self.contacts[i].force(&p, &vp, &self.ground, self.t, &self.config.contact);
+            add_transpose(&self.jac, &f.force, &mut self.tau[..nv]);
+            self.forces[i] = f;
+        }
+        for push in &self.pushes {
+            if self.t < push.start || self.t >= push.start + push.duration {
+                continue;
+            }
+            let frame = &self.model.frames[push.frame];
+            let p = (self.model.frame_placement(&self.data, push.frame)
+                * Point3::from(push.offset))
+            .coords;
+            self.model
+                .point_jacobian_floating(&self.data, frame.body, &p, &mut self.jac);
+            add_transpose(&self.jac, &push.force, &mut self.tau[..nv]);
+        }
+    }
+
+    fn substep(&mut self, h: f64) -> Result<(), SimError> {
+        self.forces();
+        if !self.model.forward_dynamics_floating(
+            &self.data,
+            &mut self.dynamics,
+            &self.v,
+            &self.tau,
+            self.config.gravity,
+            &mut self.acc,
+        ) {
+            return Err(SimError::Singular(self.t));
+        }
+        for (v, a) in self.v.iter_mut().zip(&self.acc) {
+            *v += h * a;
+        }
+        if self.v.iter().any(|x| !x.is_finite()) {
+            return Err(SimError::Diverged(self.t));
+        }
+        // Positions with the new velocities: the root's twist is in its own frame.
+        let lin = Vector3::new(self.v[0], self.v[1], self.v[2]);
+        let ang = Vector3::new(self.v[3], self.v[4], self.v[5]);
+        let r = self.base.rotation;
+        self.base = Isometry3::from_parts(
+            Translation3::from(self.base.translation.vector + r * lin * h),
+            r * UnitQuaternion::from_scaled_axis(ang * h),
+        );
+        for (q, v) in self.q.iter_mut().zip(&self.v[BASE_DOF..]) {
+            *q += h * v;
+        }
+        self.t += h;
+        Ok(())
+    }
+
+    /// Kinetic plus gravitational potential energy [J] at the current state.
+    pub fn energy(&mut self) -> f64 {
+        self.model
+            .forward_floating(&self.base, &self.q, &mut self.data);
+        let nv = self.v.len();
+        let mut m = DMatrix::zeros(nv, nv);
+        self.model
+            .mass_matrix_floating(&self.data, &mut self.dynamics, &mut m);
+        let v = nalgebra::DVector::from_column_slice(&self.v);
+        0.5 * (v.transpose() * &m * &v)[(0, 0)]
+            + self.model.total_mass * self.config.gravity * self.data.com.z
+    }
+
+    /// The CoM [m] and the total momentum: linear [kg m/s] and angular about the CoM
+    /// [kg m²/s], world frame, at the current state.
+    pub fn momentum(&mut self) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        self.model
+            .forward_floating(&self.base, &self.q, &mut self.data);
+        let nv = self.v.len();
+        let mut m = DMatrix::zeros(nv, nv);
+        self.model
+            .mass_matrix_floating(&self.data, &mut self.dynamics, &mut m);
+        let h = &m * nalgebra::DVector::from_column_slice(&self.v);
+        // The base rows of M v: linear momentum and angular momentum about the root's
+        // origin, both in the root frame.
+        let r = self.base.rotation;
+        let p = r * Vector3::new(h[0], h[1], h[2]);
+        let l_origin = r * Vector3::new(h[3], h[4], h[5]);
+        let c = self.data.com;
+        let l_com = l_origin - (c - self.base.translation.vector).cross(&p);
+        (c, p, l_com)
+    }
+
+    /// The contact frames, in the order of [`Simulator::forces`].
+    pub fn contact_frames(&self) -> &[usize] {
+        &self.contact_frames
+    }
+}
+
+/// J v for a 3 x nv Jacobian.
+fn mul(jac: &DMatrix<f64>, v: &[f64]) -> Vector3<f64> {
+    Vector3::from_fn(|k, _| (0..v.len()).map(|c| jac[(k, c)] * v[c]).sum::<f64>())
+}
+
+/// tau += Jᵀ f.
+fn add_transpose(jac: &DMatrix<f64>, f: &Vector3<f64>, tau: &mut [f64]) {
+    for (c, t) in tau.iter_mut().enumerate() {
+        *t += jac[(0, c)] * f.x + jac[(1, c)] * f.y + jac[(2, c)] * f.z;
+    }
+}

@@ -1,0 +1,194 @@
+//! The simulator against closed forms: a free-flying humanoid conserves energy, moves
+//! its CoM on the parabola of free fall and keeps its angular momentum about the CoM;
+//! a box on a plane comes to rest carrying its weight; on a slope below the friction
+//! limit it sticks, beyond it it slides with a = g (sin α − μ cos α); on a board that
+//! flattens below the limit it turns with the board without sliding.
+
+use multibody_sim::{ContactParams, Ground, SimConfig, Simulator, SlopeKey};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use robot_model::Model;
+use std::path::Path;
+
+fn model(name: &str) -> Model {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    Model::from_file(&root.join(format!("../../urdf/{name}.urdf"))).unwrap()
+}
+
+const CONTACT: ContactParams = ContactParams {
+    k_normal: 2e4,
+    c_normal: 200.0,
+    k_tangent: 2e4,
+    c_tangent: 200.0,
+    mu: 0.5,
+};
+
+fn config(substeps: usize) -> SimConfig {
+    SimConfig {
+        gravity: 9.81,
+        substeps,
+        contact: CONTACT,
+        joint_damping: 0.0,
+    }
+}
+
+/// The box standing on its 4 lower corners on `ground`, its bottom face on the plane at
+/// the static deflection of 4 springs.
+fn box_on(ground: Ground) -> Simulator {
+    let m = model("box");
+    let corners = [
+        "c_mmm", "c_pmm", "c_mpm", "c_ppm", "c_mmp", "c_pmp", "c_mpp", "c_ppp",
+    ]
+    .iter()
+    .map(|c| m.frame_index(c).unwrap())
+    .collect();
+    let r = ground.rotation(0.0);
+    let sag = 2.0 * 9.81 * r.matrix()[(2, 2)] / (4.0 * CONTACT.k_normal);
+    let center = ground.pivot + r * Vector3::new(0.0, 0.0, 0.025 - sag);
+    let base = Isometry3::from_parts(
+        Translation3::from(center),
+        UnitQuaternion::from_rotation_matrix(&r),
+    );
+    Simulator::new(m, corners, ground, config(10), base, vec![]).unwrap()
+}
+
+/// The humanoid thrown spinning into the air, joints moving, no torque, for 0.5 s at
+/// step `dt`: how far it ends from the closed forms, relative to each quantity's size —
+/// energy (constant), CoM (c0 + v0 t + g t²/2), linear momentum (p0 + m g t), angular
+/// momentum about the CoM (constant: gravity has no moment about it).
+fn free_flight_errors(dt: f64) -> [f64; 4] {
+    let m = model("cb_humanoid");
+    let n = m.nq();
+    let mut ground = Ground::flat();
+    ground.pivot.z = -1e3; // far below: no contact
+    let base = Isometry3::from_parts(
+        Translation3::new(0.0, 0.0, 1.0),
+        UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3),
+    );
+    let q: Vec<f64> = (0..n).map(|i| 0.3 * (i as f64 * 1.7).sin()).collect();
+    let mut sim = Simulator::new(m, vec![], ground, config(1), base, q).unwrap();
+    for (i, v) in sim.v.iter_mut().enumerate() {
+        *v = 0.5 * (i as f64 * 0.9 + 0.3).cos();
+    }
+    let e0 = sim.energy();
+    let (c0, p0, l0) = sim.momentum();
+    let tau = vec![0.0; n];
+    for _ in 0..(0.5 / dt).round() as usize {
+        sim.step(&tau, dt).unwrap();
+    }
+    let (c, p, l) = sim.momentum();
+    let (t, mass) = (sim.t, sim.model.total_mass);
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    let want_c = c0 + p0 / mass * t + g * (0.5 * t * t);
+    let want_p = p0 + g * mass * t;
+    [
+        (sim.energy() - e0).abs() / e0.abs(),
+        (c - want_c).norm() / want_c.norm(),
+        (p - want_p).norm() / want_p.norm(),
+        (l - l0).norm() / l0.norm(),
+    ]
+}
+
+#[test]
+fn free_flight_conserves_energy_and_momentum_and_falls_on_a_parabola() {
+    let fine = free_flight_errors(1e-4);
+    let coarse = free_flight_errors(2e-4);
+    // Semi-implicit Euler is first order: every error halves with the step, as it must
+    // when the forces are right (a wrong force leaves an error that does not vanish);
+    // measured at 1e-4 s: energy 2.3e-4 (0.22 J of 987 J), CoM 7.2e-4 (it integrates
+    // the velocity error), linear momentum 5.7e-5, angular momentum 3.4e-5.
+    let bound = [3e-4, 1e-3, 1e-4, 1e-4];
+    for (k, name) in ["energy", "CoM", "linear momentum", "angular momentum"]
+        .iter()
+        .enumerate()
+    {
+        assert!(fine[k] < bound[k], "{name}: relative error {:e}", fine[k]);
+        let order = coarse[k] / fine[k];
+        assert!(
+            (1.7..2.3).contains(&order),
+            "{name}: error {:e} at 2e-4 s, {:e} at 1e-4 s",
+            coarse[k],
+            fine[k]
+        );
+    }
+}
+
+#[test]
+fn a_box_on_flat_ground_comes_to_rest_carrying_its_weight() {
+    let mut sim = box_on(Ground::flat());
+    sim.base.translation.vector.z += 0.01; // dropped from 1 cm
+    for _ in 0..2000 {
+        sim.step(&[], 1e-3).unwrap();
+    }
+    let speed = sim.v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!(speed < 1e-6, "still moving at {speed}");
+    let load: f64 = sim.forces.iter().map(|f| f.normal).sum();
+    assert!(
+        (load - 2.0 * 9.81).abs() < 1e-6,
+        "the corners carry {load} N"
+    );
+    assert!(sim.forces.iter().all(|f| !f.sliding));
+}
+
+/// How far the box's centre moves along the board in `seconds` on a slope of `alpha`.
+fn slide(alpha: f64, seconds: f64) -> f64 {
+    let mut sim = box_on(Ground::constant(alpha, 0.0));
+    let start = sim.base.translation.vector;
+    let steps = (seconds / 1e-3).round() as usize;
+    for _ in 0..steps {
+        sim.step(&[], 1e-3).unwrap();
+    }
+    // Positive pitch: the ground falls toward +x, downhill along the board's x axis.
+    let downhill = sim.ground.rotation(0.0) * Vector3::x();
+    (sim.base.translation.vector - start).dot(&downhill)
+}
+
+#[test]
+fn below_the_friction_limit_the_box_sticks_beyond_it_slides_at_the_coulomb_rate() {
+    // tan 0.3 = 0.31 < mu = 0.5: only the elastic stretch of the stick springs.
+    let stuck = slide(0.3, 1.0);
+    assert!(stuck.abs() < 2e-4, "slid {stuck} m below the limit");
+    // tan 0.6 = 0.68 > 0.5: s = a t²/2 with a = g (sin α − μ cos α) = 1.491 m/s².
+    let alpha: f64 = 0.6;
+    let a = 9.81 * (alpha.sin() - 0.5 * alpha.cos());
+    let s = slide(alpha, 1.0);
+    assert!(
+        (s - 0.5 * a).abs() < 0.02 * 0.5 * a,
+        "slid {s} m in 1 s, Coulomb says {}",
+        0.5 * a
+    );
+}
+
+#[test]
+fn on_a_board_that_flattens_below_the_limit_the_box_turns_with_it() {
+    let ground = Ground {
+        pivot: Vector3::new(0.3, 0.0, 0.0),
+        keys: vec![
+            SlopeKey {
+                t: 0.5,
+                pitch: 0.11,
+                roll: 0.0,
+            },
+            SlopeKey {
+                t: 1.5,
+                pitch: 0.0,
+                roll: 0.0,
+            },
+        ],
+    };
+    let mut sim = box_on(ground);
+    let start = sim.ground.to_board(&sim.base.translation.vector, 0.0);
+    for _ in 0..2500 {
+        sim.step(&[], 1e-3).unwrap();
+    }
+    let end = sim.ground.to_board(&sim.base.translation.vector, sim.t);
+    assert!(
+        (end - start).norm() < 1e-4,
+        "moved {} m on the board",
+        (end - start).norm()
+    );
+    let tilt = sim.base.rotation.angle();
+    assert!(
+        tilt < 1e-4,
+        "the box still leans {tilt} rad on the flat board"
+    );
+}
