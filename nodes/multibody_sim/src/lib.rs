@@ -4,12 +4,15 @@
 //!
 //! - [`ground`]: the ground plane, its slope over time, its motion;
 //! - [`contact`]: spring–damper normal force, Coulomb friction with stick and slip;
-//! - [`sim`]: the robot on a free flyer, torques, pushes, integration.
+//! - [`sim`]: the robot on a free flyer, torques, pushes, integration;
+//! - [`sensors`]: encoders, IMU, load cells, noise and quantisation.
 
 pub mod contact;
 pub mod ground;
+pub mod sensors;
 pub mod sim;
 
 pub use contact::{ContactForce, ContactParams};
 pub use ground::{Ground, SlopeKey};
+pub use sensors::{Gaussian, ImuReading, SensorNoise};
 pub use sim::{Push, SimConfig, SimError, Simulator};

@@ -2,7 +2,9 @@
 //! its CoM on the parabola of free fall and keeps its angular momentum about the CoM;
 //! a box on a plane comes to rest carrying its weight; on a slope below the friction
 //! limit it sticks, beyond it it slides with a = g (sin α − μ cos α); on a board that
-//! flattens below the limit it turns with the board without sliding.
+//! flattens below the limit it turns with the board without sliding; its IMU reads g up
+//! at rest (tilted on a slope) and nothing in free fall; the Gifu biped with PD-held
+//! joints stands on its 8 load cells, which carry its weight.
 
 use multibody_sim::{ContactParams, Ground, SimConfig, Simulator, SlopeKey};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -191,4 +193,80 @@ fn on_a_board_that_flattens_below_the_limit_the_box_turns_with_it() {
         tilt < 1e-4,
         "the box still leans {tilt} rad on the flat board"
     );
+}
+
+#[test]
+fn the_imu_reads_gravity_at_rest_and_nothing_in_free_fall() {
+    let imu = Isometry3::translation(0.05, 0.0, 0.02);
+    for alpha in [0.0, 0.3] {
+        let mut sim = box_on(Ground::constant(alpha, 0.0));
+        for _ in 0..1000 {
+            sim.step(&[], 1e-3).unwrap();
+        }
+        let r = sim.imu(&imu);
+        // At rest on the board the specific force is g straight up, seen from the tilted box.
+        let want = r.orientation.inverse() * Vector3::new(0.0, 0.0, 9.81);
+        assert!(
+            (r.linear_acceleration - want).norm() < 1e-3,
+            "{alpha}: {} vs {want}",
+            r.linear_acceleration
+        );
+        assert!(
+            (want.x - 9.81 * alpha.sin()).abs() < 1e-3,
+            "the box leans with the slope"
+        );
+        assert!(r.angular_velocity.norm() < 1e-6);
+    }
+    let mut sim = box_on(Ground::flat());
+    sim.base.translation.vector.z += 1.0;
+    sim.v[3] = 2.0; // spinning about its x axis while it falls
+    sim.step(&[], 1e-3).unwrap();
+    let r = sim.imu(&Isometry3::identity());
+    assert!(
+        r.linear_acceleration.norm() < 1e-9,
+        "free fall: {}",
+        r.linear_acceleration
+    );
+    assert!((r.angular_velocity.x - 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn the_gifu_biped_stands_on_its_load_cells() {
+    let m = model("gifu_biped");
+    let cells: Vec<usize> = m
+        .frames
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.name.contains("_cell_"))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(cells.len(), 8);
+    // Soles on the ground: the base as high as the cells are below it, less the sag.
+    let mut data = robot_model::Data::new(&m);
+    m.forward(&[0.0; 4], &mut data);
+    let low = cells
+        .iter()
+        .map(|&c| m.frame_placement(&data, c).translation.z)
+        .fold(f64::INFINITY, f64::min);
+    let sag = m.total_mass * 9.81 / (8.0 * CONTACT.k_normal);
+    let base = Isometry3::translation(0.0, 0.0, -low - sag);
+    let mut sim = Simulator::new(m, cells, Ground::flat(), config(10), base, vec![0.0; 4]).unwrap();
+    let (kp, kd) = (20.0, 0.5);
+    for _ in 0..2000 {
+        let (q, v) = sim.encoders();
+        let tau: Vec<f64> = q.iter().zip(v).map(|(q, v)| -kp * q - kd * v).collect();
+        sim.step(&tau, 1e-3).unwrap();
+    }
+    let load: f64 = sim.load_cells().iter().sum();
+    assert!(
+        (load - sim.model.total_mass * 9.81).abs() < 1e-3,
+        "the cells carry {load} N"
+    );
+    assert!(
+        sim.load_cells().iter().all(|f| *f > 1.0),
+        "{:?}",
+        sim.load_cells()
+    );
+    assert!((sim.base.translation.z - base.translation.z).abs() < 1e-3);
+    assert!(sim.base.rotation.angle() < 1e-3);
 }
