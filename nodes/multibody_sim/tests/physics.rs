@@ -211,9 +211,10 @@ fn the_imu_reads_gravity_at_rest_and_nothing_in_free_fall() {
             "{alpha}: {} vs {want}",
             r.linear_acceleration
         );
+        // Up is toward the box's −x (uphill) side by the slope angle.
         assert!(
-            (want.x - 9.81 * alpha.sin()).abs() < 1e-3,
-            "the box leans with the slope"
+            (want.x + 9.81 * alpha.sin()).abs() < 1e-3,
+            "the box does not lean with the slope: {want}"
         );
         assert!(r.angular_velocity.norm() < 1e-6);
     }
