@@ -211,10 +211,12 @@ fn the_imu_reads_gravity_at_rest_and_nothing_in_free_fall() {
             "{alpha}: {} vs {want}",
             r.linear_acceleration
         );
-        // Up is toward the box's −x (uphill) side by the slope angle.
+        // Up is toward the box's −x (uphill) side by the slope angle (within the tilt of
+        // the unevenly loaded corner springs: 0.2 mrad).
+        let lean = (-want.x).atan2(want.z);
         assert!(
-            (want.x + 9.81 * alpha.sin()).abs() < 1e-3,
-            "the box does not lean with the slope: {want}"
+            (lean - alpha).abs() < 1e-3,
+            "the box leans {lean} rad on a {alpha} rad slope"
         );
         assert!(r.angular_velocity.norm() < 1e-6);
     }
