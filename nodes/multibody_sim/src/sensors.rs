@@ -20,11 +20,11 @@ pub struct ImuReading {
 }
 
 impl Simulator {
-    /// The IMU at `imu_in_root` (its placement in the root link's frame). The
-    /// acceleration is the last substep's.
+    /// The IMU at `imu_in_root` (its placement in the root link's frame), at the state
+    /// the last substep's acceleration was computed at (so that the two agree).
     pub fn imu(&self, imu_in_root: &Isometry3<f64>) -> ImuReading {
-        let r = self.base.rotation;
-        let v = |k: usize| Vector3::new(self.v[k], self.v[k + 1], self.v[k + 2]);
+        let r = self.acc_base.rotation;
+        let v = |k: usize| Vector3::new(self.acc_v[k], self.acc_v[k + 1], self.acc_v[k + 2]);
         let a = |k: usize| Vector3::new(self.acc[k], self.acc[k + 1], self.acc[k + 2]);
         let (v_lin, omega) = (v(0), v(3));
         // Pinocchio's base acceleration is spatial; the origin's classical one adds ω × v.

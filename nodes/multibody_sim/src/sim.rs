@@ -62,8 +62,11 @@ pub struct Simulator {
     pub base: Isometry3<f64>,
     pub q: Vec<f64>,
     pub v: Vec<f64>,
-    /// The generalised acceleration of the last substep.
+    /// The generalised acceleration of the last substep, and the root pose and velocity
+    /// it was computed at (the state before that substep's update).
     pub acc: Vec<f64>,
+    pub acc_base: Isometry3<f64>,
+    pub acc_v: Vec<f64>,
     contact_frames: Vec<usize>,
     contacts: Vec<ContactPoint>,
     /// The contact forces of the last substep, one per contact frame.
@@ -107,6 +110,8 @@ impl Simulator {
             jac: DMatrix::zeros(3, nv),
             tau: vec![0.0; nv],
             acc: vec![0.0; nv],
+            acc_base: base,
+            acc_v: vec![0.0; nv],
             v: vec![0.0; nv],
             q,
             base,
@@ -199,6 +204,8 @@ impl Simulator {
         ) {
             return Err(SimError::Singular(self.t));
         }
+        self.acc_base = self.base;
+        self.acc_v.copy_from_slice(&self.v);
         for (v, a) in self.v.iter_mut().zip(&self.acc) {
             *v += h * a;
         }
