@@ -14,6 +14,7 @@
 
 pub mod cop;
 pub mod disturbance;
+pub mod hyon;
 pub mod ito_law;
 pub mod planar_loop;
 pub mod planar_model;

@@ -1,0 +1,185 @@
+//! The optimal distribution of a desired ground applied force (GAF) over the contact
+//! points through a desired CoP (Hyon 2007 Sec. II-C): the normal forces by the
+//! pseudo-inverse of the contact-force distribution matrix A_z (eqs. 21–22, weighted as
+//! in footnote 2), the horizontal forces by A_x and A_y (eqs. 23–26) or, with a yaw
+//! moment to generate, by C = [A_x; A_y; B] (eqs. 36–39). Positions are relative to the
+//! CoM, world-aligned; forces are those the robot applies to the ground (a supporting
+//! normal force is negative).
+
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+
+/// Why a distribution cannot be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DistributionError {
+    #[error("{what}: the contact points do not span it (A W⁻¹ Aᵀ is singular: fewer than 3 points, or all on one line)")]
+    Degenerate { what: &'static str },
+    #[error(
+        "weights: {got} values for {points} contact points, each expected positive and finite"
+    )]
+    Weights { got: usize, points: usize },
+}
+
+/// x = W⁻¹ Aᵀ (A W⁻¹ Aᵀ)⁻¹ b: the W-weighted least-norm solution of A x = b.
+fn weighted_pinv(
+    a: &DMatrix<f64>,
+    w_inv: &DVector<f64>,
+    b: &DVector<f64>,
+    what: &'static str,
+) -> Result<DVector<f64>, DistributionError> {
+    let awt = DMatrix::from_fn(a.ncols(), a.nrows(), |i, j| w_inv[i] * a[(j, i)]);
+    let gram = a * &awt;
+    let y = gram
+        .cholesky()
+        .ok_or(DistributionError::Degenerate { what })?
+        .solve(b);
+    Ok(awt * y)
+}
+
+/// The desired contact forces f̄_S for a desired GAF `f_p` through the desired CoP
+/// `cop` (both relative to the CoM), at contact points `points` (relative to the CoM),
+/// weighted by `weights` (empty: all 1). `yaw_moment`: a desired moment T̄_z about the
+/// vertical through the CoP (eq. 36, the points taken relative to the CoP), or None for
+/// eqs. 25–26.
+pub fn distribute(
+    points: &[Vector3<f64>],
+    weights: &[f64],
+    cop: &Vector2<f64>,
+    f_p: &Vector3<f64>,
+    yaw_moment: Option<f64>,
+) -> Result<Vec<Vector3<f64>>, DistributionError> {
+    let n = points.len();
+    if !(weights.is_empty() || weights.len() == n)
+        || weights.iter().any(|w| !(w.is_finite() && *w > 0.0))
+    {
+        return Err(DistributionError::Weights {
+            got: weights.len(),
+            points: n,
+        });
+    }
+    let w_inv = DVector::from_fn(n, |i, _| 1.0 / weights.get(i).copied().unwrap_or(1.0));
+    let row = |k: usize| DVector::from_fn(n, |i, _| if k == 0 { points[i].x } else { points[i].y });
+    let (xs, ys) = (row(0), row(1));
+    // Eqs. 21–22.
+    let az = DMatrix::from_fn(3, n, |r, c| match r {
+        0 => xs[c],
+        1 => ys[c],
+        _ => 1.0,
+    });
+    let bz = DVector::from_vec(vec![cop.x * f_p.z, cop.y * f_p.z, f_p.z]);
+    let fz = weighted_pinv(&az, &w_inv, &bz, "normal forces (A_z, eq. 21)")?;
+    let (fx, fy) = match yaw_moment {
+        None => {
+            // Eqs. 23–26: each horizontal component has its first moment at the CoP.
+            let ax = DMatrix::from_fn(2, n, |r, c| if r == 0 { xs[c] } else { 1.0 });
+            let ay = DMatrix::from_fn(2, n, |r, c| if r == 0 { ys[c] } else { 1.0 });
+            let bx = DVector::from_vec(vec![cop.x * f_p.x, f_p.x]);
+            let by = DVector::from_vec(vec![cop.y * f_p.y, f_p.y]);
+            (
+                weighted_pinv(&ax, &w_inv, &bx, "horizontal forces (A_x, eq. 23)")?,
+                weighted_pinv(&ay, &w_inv, &by, "horizontal forces (A_y, eq. 24)")?,
+            )
+        }
+        Some(tz) => {
+            // Eqs. 37–39: C = [A_x 0; 0 A_y; B] over (f_x; f_y), B = [−(y − y_P), (x − x_P)].
+            let mut c = DMatrix::zeros(5, 2 * n);
+            for i in 0..n {
+                c[(0, i)] = xs[i];
+                c[(1, i)] = 1.0;
+                c[(2, n + i)] = ys[i];
+                c[(3, n + i)] = 1.0;
+                c[(4, i)] = -(ys[i] - cop.y);
+                c[(4, n + i)] = xs[i] - cop.x;
+            }
+            let b = DVector::from_vec(vec![cop.x * f_p.x, f_p.x, cop.y * f_p.y, f_p.y, tz]);
+            let w2 = DVector::from_fn(2 * n, |i, _| w_inv[i % n]);
+            let f = weighted_pinv(&c, &w2, &b, "horizontal forces with yaw moment (C, eq. 38)")?;
+            (f.rows(0, n).into_owned(), f.rows(n, n).into_owned())
+        }
+    };
+    Ok((0..n).map(|i| Vector3::new(fx[i], fy[i], fz[i])).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The 8 sole corners of two feet, 0.8 m below the CoM.
+    fn corners() -> Vec<Vector3<f64>> {
+        let mut p = Vec::new();
+        for y in [-0.16, -0.04, 0.04, 0.16] {
+            for x in [-0.1, 0.17] {
+                p.push(Vector3::new(x, y, -0.8));
+            }
+        }
+        p
+    }
+
+    #[test]
+    fn forces_sum_to_the_gaf_with_their_cop_where_asked() {
+        let p = corners();
+        let f_p = Vector3::new(12.0, -5.0, -927.0);
+        let cop = Vector2::new(0.03, -0.02);
+        for yaw in [None, Some(4.0)] {
+            let f = distribute(&p, &[], &cop, &f_p, yaw).unwrap();
+            let total: Vector3<f64> = f.iter().sum();
+            assert!((total - f_p).norm() < 1e-9, "eq. 20: {total}");
+            let fz: f64 = f.iter().map(|f| f.z).sum();
+            let x: f64 = p.iter().zip(&f).map(|(p, f)| p.x * f.z).sum::<f64>() / fz;
+            let y: f64 = p.iter().zip(&f).map(|(p, f)| p.y * f.z).sum::<f64>() / fz;
+            assert!(
+                (x - cop.x).abs() < 1e-12 && (y - cop.y).abs() < 1e-12,
+                "eq. 19"
+            );
+            // Inside the hull with a downward GAF every corner pushes down (unilateral).
+            assert!(f.iter().all(|f| f.z < 0.0));
+            if let Some(tz) = yaw {
+                let t: f64 = p
+                    .iter()
+                    .zip(&f)
+                    .map(|(p, f)| (p.x - cop.x) * f.y - (p.y - cop.y) * f.x)
+                    .sum();
+                assert!((t - tz).abs() < 1e-9, "eq. 36: {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_pseudo_inverse_is_the_least_norm_solution_and_weights_shift_the_load() {
+        let p = corners();
+        let f_p = Vector3::new(0.0, 0.0, -800.0);
+        let cop = Vector2::new(0.035, 0.0);
+        let f = distribute(&p, &[], &cop, &f_p, None).unwrap();
+        // Any other solution of eq. 21 is larger: add a null-space direction of A_z.
+        let norm = |f: &[Vector3<f64>]| f.iter().map(|f| f.z * f.z).sum::<f64>();
+        let az = DMatrix::from_fn(3, 8, |r, c| [p[c].x, p[c].y, 1.0][r]);
+        // r minus its projection on the row space of A_z: a direction A_z does not see.
+        let r = DVector::from_fn(8, |i, _| ((i * 7 + 3) % 5) as f64 - 2.0);
+        let gram = &az * az.transpose();
+        let null = &r - az.transpose() * gram.cholesky().unwrap().solve(&(&az * &r));
+        assert!((&az * &null).norm() < 1e-12);
+        let other: Vec<Vector3<f64>> = f
+            .iter()
+            .enumerate()
+            .map(|(i, f)| Vector3::new(0.0, 0.0, f.z + 10.0 * null[i]))
+            .collect();
+        assert!(norm(&other) > norm(&f));
+        // Heavier weight on the right foot (y < 0) moves normal load to the left foot.
+        let w: Vec<f64> = p
+            .iter()
+            .map(|p| if p.y < 0.0 { 4.0 } else { 1.0 })
+            .collect();
+        let fw = distribute(&p, &w, &cop, &f_p, None).unwrap();
+        let left = |f: &[Vector3<f64>]| -> f64 {
+            p.iter()
+                .zip(f)
+                .filter(|(p, _)| p.y > 0.0)
+                .map(|(_, f)| f.z)
+                .sum()
+        };
+        assert!(left(&fw) < left(&f), "the left foot carries more");
+        assert!(
+            distribute(&p[..2], &[], &cop, &f_p, None).is_err(),
+            "two points span no plane"
+        );
+    }
+}

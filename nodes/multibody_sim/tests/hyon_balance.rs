@@ -1,0 +1,266 @@
+//! Hyon 2007's full-body law (balance_core::hyon) closing the loop on the simulated
+//! humanoid, in one process at 1 kHz: the simulator's state → CoM, contact points and
+//! Jacobians (robot_model) → balancer, distribution, τ = J_Sᵀ f̄_S − D q̇ → simulator.
+
+use balance_core::hyon::balancer::{balance, BalanceGains, CoMState};
+use balance_core::hyon::distribution::distribute;
+use balance_core::hyon::hull::Hull;
+use balance_core::hyon::{horizontal, relative, torques, Kinematics};
+use multibody_sim::{ContactParams, Ground, Push, SimConfig, Simulator};
+use nalgebra::{DMatrix, Isometry3, Vector2, Vector3};
+use robot_model::floating::BASE_DOF;
+use robot_model::{Data, Model};
+use std::path::Path;
+
+const CORNERS: [&str; 8] = [
+    "l_sole_heel_in",
+    "l_sole_heel_out",
+    "l_sole_toe_in",
+    "l_sole_toe_out",
+    "r_sole_heel_in",
+    "r_sole_heel_out",
+    "r_sole_toe_in",
+    "r_sole_toe_out",
+];
+
+/// Sec. III-D's gains: (K_PC, K_DC) = (100, 50) horizontal, (5000, 500) vertical.
+const GAINS: BalanceGains = BalanceGains {
+    kp_horizontal: 100.0,
+    kd_horizontal: 50.0,
+    kp_vertical: 5000.0,
+    kd_vertical: 500.0,
+    min_normal_force: 50.0,
+};
+
+struct Robot {
+    sim: Simulator,
+    corners: Vec<usize>,
+    data: Data,
+    damping: Vec<f64>,
+    target: Vector3<f64>,
+}
+
+/// The humanoid standing with bent knees, feet flat on the ground.
+fn humanoid() -> Robot {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let model = Model::from_file(&root.join("../../urdf/cb_humanoid.urdf")).unwrap();
+    let mut q = vec![0.0; model.nq()];
+    for (name, value) in [
+        ("l_hip_pitch", -0.25),
+        ("r_hip_pitch", -0.25),
+        ("l_knee", 0.5),
+        ("r_knee", 0.5),
+        ("l_ankle_pitch", -0.25),
+        ("r_ankle_pitch", -0.25),
+    ] {
+        q[model.joint_index(name).unwrap()] = value;
+    }
+    let corners: Vec<usize> = CORNERS
+        .iter()
+        .map(|c| model.frame_index(c).unwrap())
+        .collect();
+    let mut data = Data::new(&model);
+    model.forward(&q, &mut data);
+    let low = corners
+        .iter()
+        .map(|&c| model.frame_placement(&data, c).translation.z)
+        .sum::<f64>()
+        / 8.0;
+    let contact = ContactParams {
+        k_normal: 1e5,
+        c_normal: 1e3,
+        k_tangent: 1e5,
+        c_tangent: 1e3,
+        mu: 1.0,
+    };
+    let sag = model.total_mass * 9.81 / (8.0 * contact.k_normal);
+    let base = Isometry3::translation(0.0, 0.0, -low - sag);
+    // Sec. III-D: d = 2 for the legs, 8 for the torso (and, here, 2 for the arms).
+    let damping = model
+        .joint_names
+        .iter()
+        .map(|n| if n.starts_with("waist") { 8.0 } else { 2.0 })
+        .collect();
+    let config = SimConfig {
+        gravity: 9.81,
+        substeps: 10,
+        contact,
+        joint_damping: 0.0,
+    };
+    let sim = Simulator::new(model, corners.clone(), Ground::flat(), config, base, q).unwrap();
+    let mut r = Robot {
+        sim,
+        corners,
+        data,
+        damping,
+        target: Vector3::zeros(),
+    };
+    let (com, _) = r.kinematics(|_, _| ());
+    r.target = com;
+    r
+}
+
+/// One control cycle's record.
+struct Cycle {
+    com: Vector3<f64>,
+    com_velocity: Vector3<f64>,
+    cop_inside: bool,
+    unilateral: bool,
+}
+
+impl Robot {
+    /// CoM and its velocity at the simulator's state; `with` sees the kinematics and the
+    /// CoM velocity.
+    fn kinematics(
+        &mut self,
+        with: impl FnOnce(&Kinematics, Vector3<f64>),
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let m = &self.sim.model;
+        m.forward_floating(&self.sim.base, &self.sim.q, &mut self.data);
+        let nv = m.nq() + BASE_DOF;
+        let mut jac = DMatrix::zeros(3, nv);
+        m.com_jacobian_floating(&self.data, &mut jac);
+        let rows = |j: &DMatrix<f64>| j.transpose().iter().copied().collect::<Vec<f64>>();
+        let com_jacobian = rows(&jac);
+        let v = nalgebra::DVector::from_column_slice(&self.sim.v);
+        let com_velocity: Vector3<f64> = (&jac * &v).fixed_rows::<3>(0).into_owned();
+        let mut contacts = Vec::new();
+        let mut contact_jacobians = Vec::new();
+        for &c in &self.corners {
+            contacts.push(m.frame_jacobian_floating(&self.data, c, &mut jac));
+            contact_jacobians.extend(rows(&jac));
+        }
+        let k = Kinematics {
+            columns: nv,
+            joints: m.nq(),
+            com: self.data.com,
+            com_jacobian: &com_jacobian,
+            contacts: &contacts,
+            contact_jacobians: &contact_jacobians,
+            joint_velocities: &self.sim.v[BASE_DOF..],
+        };
+        with(&k, com_velocity);
+        (self.data.com, com_velocity)
+    }
+
+    /// One 1 ms cycle of the law (`gcomp_only`: f_u = 0) and the simulator.
+    fn cycle(&mut self, gcomp_only: bool) -> Cycle {
+        let (mass, target, damping) =
+            (self.sim.model.total_mass, self.target, self.damping.clone());
+        let mut tau = vec![0.0; self.sim.model.nq()];
+        let (mut inside, mut unilateral) = (true, true);
+        let (com, com_velocity) = self.kinematics(|k, com_velocity| {
+            let state = CoMState {
+                com: k.com,
+                com_velocity,
+                target,
+                target_velocity: Vector3::zeros(),
+                mass,
+                gravity: 9.81,
+            };
+            let b = balance(&state, &GAINS, k.contacts, gcomp_only);
+            let points = relative(k);
+            let hull = Hull::of(
+                &points
+                    .iter()
+                    .map(|p| Vector2::new(p.x, p.y))
+                    .collect::<Vec<_>>(),
+            );
+            inside = hull.contains(&horizontal(&b.cop));
+            let f = distribute(&points, &[], &horizontal(&b.cop), &b.f_p, None).unwrap();
+            unilateral = f.iter().all(|f| f.z <= 0.0);
+            torques(k, &f, &damping, &mut tau);
+        });
+        self.sim.step(&tau, 1e-3).unwrap();
+        Cycle {
+            com,
+            com_velocity,
+            cop_inside: inside,
+            unilateral,
+        }
+    }
+
+    fn corners_in_contact(&self) -> usize {
+        self.sim.forces.iter().filter(|f| f.in_contact).count()
+    }
+}
+
+#[test]
+fn the_humanoid_stands_and_recovers_from_a_push_at_the_torso() {
+    let mut r = humanoid();
+    let chest = r.sim.model.frame_index("chest").unwrap();
+    r.sim.pushes.push(Push {
+        frame: chest,
+        offset: Vector3::zeros(),
+        force: Vector3::new(60.0, 0.0, 0.0),
+        start: 1.0,
+        duration: 0.2,
+    });
+    let mut worst = 0.0f64;
+    let mut min_contacts = 8;
+    let mut late = 0.0f64;
+    for k in 0..10_000 {
+        let c = r.cycle(false);
+        assert!(
+            c.cop_inside && c.unilateral,
+            "step {k}: CoP outside the hull or a pulling contact"
+        );
+        worst = worst.max((c.com - r.target).xy().norm());
+        min_contacts = min_contacts.min(r.corners_in_contact());
+        if k >= 8000 {
+            late = late.max((c.com - r.target).xy().norm());
+        }
+    }
+    println!("largest CoM excursion {worst:.4} m, largest in the last 2 s {late:.4} m, fewest corners in contact {min_contacts}");
+    // Sec. III-D's horizontal gains on 94.5 kg: ω = 1.03 rad/s, damping ratio 0.26, so
+    // the CoM swings back through its target and settles over ~10 s (e^(−0.27 t)).
+    assert!(worst > 0.05, "the push moved the CoM only {worst} m");
+    assert!(
+        late < worst / 3.0,
+        "still swinging {late} m after 9 s (pushed {worst} m)"
+    );
+    assert_eq!(min_contacts, 8, "a foot lifted");
+}
+
+/// Property 2 of Sec. II-B: with gravity compensation alone (f_u = 0) no force pulls the
+/// CoM anywhere, so once a push has set it moving it goes on at (nearly) constant
+/// velocity — unlike the balancing law, which brings it back.
+#[test]
+fn gravity_compensation_alone_leaves_the_com_coasting() {
+    let mut velocities = Vec::new();
+    for gcomp_only in [true, false] {
+        let mut r = humanoid();
+        let chest = r.sim.model.frame_index("chest").unwrap();
+        r.sim.pushes.push(Push {
+            frame: chest,
+            offset: Vector3::zeros(),
+            force: Vector3::new(20.0, 0.0, 0.0),
+            start: 0.2,
+            duration: 0.1,
+        });
+        let mut v = Vec::new();
+        for k in 0..1200 {
+            let c = r.cycle(gcomp_only);
+            assert!(c.cop_inside && c.unilateral, "step {k}");
+            if k == 500 || k == 1100 {
+                v.push(c.com_velocity.x);
+            }
+        }
+        velocities.push(v);
+    }
+    println!(
+        "CoM velocity at 0.5 s and 1.1 s: G-comp only {:?}, balancing {:?}",
+        velocities[0], velocities[1]
+    );
+    let (g, b) = (&velocities[0], &velocities[1]);
+    // The push gave 2 N s to 94.5 kg: about 0.02 m/s.
+    assert!(g[0] > 0.01, "the push did not set the CoM moving: {g:?}");
+    // Eq. 10 holds for quasi-static motion; the dynamic terms it neglects (γ, C of
+    // eq. 7) and the damping's f_ζ take 11 % of the velocity in 0.6 s (measured 0.887 of
+    // it kept, 0.885 with D = 0), against 59 % under the balancing law (0.41 kept).
+    assert!(g[1] > 0.85 * g[0], "G-comp only: the CoM slowed {g:?}");
+    assert!(
+        b[1] < 0.5 * b[0],
+        "the balancing law does not slow the CoM: {b:?}"
+    );
+}
