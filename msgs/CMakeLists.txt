@@ -14,6 +14,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/KinematicState.msg"
   "msg/ControllerStatus.msg"
   "msg/GroundTruth.msg"
+  "msg/RobotGroundTruth.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

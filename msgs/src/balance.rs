@@ -96,3 +96,27 @@ ros_message! {
         pub deadline_misses: u64,
     }
 }
+
+ros_message! {
+    /// Simulator ground truth of a floating-base robot: base pose and twist, CoM, slope,
+    /// contact forces, pushes, fell flag.
+    pub struct RobotGroundTruth = "balance_msgs/msg/RobotGroundTruth", "../msg/RobotGroundTruth.msg", deps [Header, Point, Quaternion, Vector3] {
+        pub header: Header,
+        pub base_position: Point,
+        pub base_orientation: Quaternion,
+        pub base_linear_velocity: Vector3,
+        pub base_angular_velocity: Vector3,
+        pub com: Point,
+        pub com_velocity: Vector3,
+        pub slope_pitch: f64,
+        pub slope_roll: f64,
+        pub contact_names: Vec<String>,
+        pub contact_forces: Vec<Vector3>,
+        pub contact_active: Vec<bool>,
+        pub contact_sliding: Vec<bool>,
+        pub push_force: Vector3,
+        pub fell: bool,
+        pub loop_latency: f64,
+        pub deadline_misses: u64,
+    }
+}

@@ -44,6 +44,7 @@ pub fn all() -> Vec<TypeInfo> {
         info::<KinematicState>(),
         info::<ControllerStatus>(),
         info::<GroundTruth>(),
+        info::<RobotGroundTruth>(),
     ]
 }
 

@@ -61,6 +61,7 @@ fn our_types_match_rosbags() {
     golden::<KinematicState>();
     golden::<ControllerStatus>();
     golden::<GroundTruth>();
+    golden::<RobotGroundTruth>();
 }
 
 #[test]

@@ -68,6 +68,7 @@ fn every_type_matches_its_msg_file() {
     check::<KinematicState>();
     check::<ControllerStatus>();
     check::<GroundTruth>();
+    check::<RobotGroundTruth>();
 }
 
 #[test]

@@ -23,7 +23,7 @@ fn check<T: RosMessage>(want: &BTreeMap<String, String>) {
 #[test]
 fn hashes_match_rosbags() {
     let want = expected();
-    assert_eq!(want.len(), 12);
+    assert_eq!(want.len(), 13);
     check::<JointState>(&want);
     check::<WrenchStamped>(&want);
     check::<Imu>(&want);
@@ -36,4 +36,5 @@ fn hashes_match_rosbags() {
     check::<KinematicState>(&want);
     check::<ControllerStatus>(&want);
     check::<GroundTruth>(&want);
+    check::<RobotGroundTruth>(&want);
 }

@@ -325,3 +325,23 @@ pub fn peer_result(child: Child) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).unwrap()
 }
+
+/// Runs launch_scripts/experiment.sh on `config` (relative to the root) with `extra`
+/// arguments and returns its exit status and output directory. The graph is not pinned
+/// to CPUs (`PIN=0`): other tests run beside it, and pinning four processes to CPU 0
+/// while they do would starve the loop. `record`: with the bag recorder.
+pub fn experiment(config: &str, extra: &[&str], record: bool) -> (i32, tempfile::TempDir) {
+    let out = tempfile::tempdir().unwrap();
+    let mut c = Command::new(root().join("launch_scripts/experiment.sh"));
+    c.arg(root().join(config))
+        .arg(out.path())
+        .args(extra)
+        .env("BALANCE_BIN_DIR", root().join("target/release"))
+        .env("ROS_DOMAIN_ID", domain_id().to_string())
+        .env("PIN", "0")
+        .env("RECORD", if record { "1" } else { "0" })
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
+    let code = c.status().unwrap().code().unwrap_or(-1);
+    (code, out)
+}

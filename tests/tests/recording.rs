@@ -2,7 +2,7 @@
 //! opened by two independent readers (Python rosbags and mcap, tests/python/read_bag.py);
 //! SIGKILL recovery with `bag_reindex`; bad input that must exit 2 before recording.
 
-use integration_tests::{bin, domain_id, read_bag, read_csv, root, wait_for_lines, Graph};
+use integration_tests::{bin, domain_id, read_bag, read_csv, wait_for_lines, Graph};
 use serde_json::Value;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -48,22 +48,9 @@ fn recorder_counts(log: &Path) -> (u64, u64) {
     (nums[0], nums[1])
 }
 
-/// Runs launch_scripts/experiment.sh (which records a bag) and returns its output dir.
-/// The graph is not pinned to CPUs (`PIN=0`): the other tests of this binary run beside
-/// it, and pinning four processes to CPU 0 while they do would starve the realtime loop.
+/// Runs launch_scripts/experiment.sh on Table 1's config, recording a bag.
 fn experiment(extra: &[&str]) -> (i32, tempfile::TempDir) {
-    let out = tempfile::tempdir().unwrap();
-    let mut c = Command::new(root().join("launch_scripts/experiment.sh"));
-    c.arg(root().join("config/ito2017_table1.yaml"))
-        .arg(out.path())
-        .args(extra)
-        .env("BALANCE_BIN_DIR", root().join("target/release"))
-        .env("ROS_DOMAIN_ID", domain_id().to_string())
-        .env("PIN", "0")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null());
-    let code = c.status().unwrap().code().unwrap_or(-1);
-    (code, out)
+    integration_tests::experiment("config/ito2017_table1.yaml", extra, true)
 }
 
 /// Every step of the run is in the bag once per sim topic, and in both readers; loop
@@ -196,7 +183,8 @@ fn experiment_bag_holds_every_step_and_opens_in_independent_readers() {
 
 #[test]
 fn realtime_minute_at_1khz_loses_nothing() {
-    // 60 s of the realtime graph at 1 kHz: 8 topics, about 480 000 messages.
+    // 60 s of the realtime graph at 1 kHz: 8 of the 10 suite topics carry messages
+    // (imu and sim/robot_state only with model: urdf), about 480 000 messages.
     let (code, out) = experiment(&["--realtime", "-p", "sim_robot:duration:=60.0"]);
     assert_eq!(code, 0, "experiment failed");
     check_complete_bag(out.path(), 60_001, true);
@@ -291,7 +279,7 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
     );
     assert!(wait_for_lines(
         &log,
-        "recording 8 topics",
+        "recording 10 topics",
         1,
         Duration::from_secs(20)
     ));

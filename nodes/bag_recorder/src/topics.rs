@@ -25,6 +25,12 @@ pub fn suite() -> Vec<(&'static str, &'static str, QosProfile)> {
             "balance_msgs/msg/GroundTruth",
             qos::default_qos(),
         ),
+        ("imu", "sensor_msgs/msg/Imu", qos::default_qos()),
+        (
+            "sim/robot_state",
+            "balance_msgs/msg/RobotGroundTruth",
+            qos::default_qos(),
+        ),
         (
             "cop",
             "balance_msgs/msg/CenterOfPressure",

@@ -71,6 +71,12 @@ impl Ground {
         (last.pitch, last.roll, 0.0, 0.0)
     }
 
+    /// The board's pitch and roll at `t` [rad].
+    pub fn slope(&self, t: f64) -> (f64, f64) {
+        let (p, r, _, _) = self.angles(t);
+        (p, r)
+    }
+
     /// The board's orientation at `t`: Ry(pitch) Rx(roll).
     pub fn rotation(&self, t: f64) -> Rotation3<f64> {
         let (p, r, _, _) = self.angles(t);

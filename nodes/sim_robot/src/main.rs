@@ -4,8 +4,11 @@
 //! arrives (bit-reproducible); realtime: steps on the wall clock, holding the last command.
 //! Exit status: 0 run completed, 3 the robot fell, 2 bad parameters, 1 a peer went silent.
 
+mod multibody;
 mod params;
+mod planar;
 mod run;
+mod runner;
 mod sensors;
 
 use clap::Parser;

@@ -7,8 +7,8 @@ use node_runtime::Range;
 node_runtime::parameters! {
     /// The simulator's parameters.
     pub struct SimParams {
-        /// Robot model: planar (Ito 2017 Fig. 2).
-        model: String = "planar".to_string(), Range::OneOf(&["planar"]), fixed;
+        /// Robot model: planar (Ito 2017 Fig. 2) or urdf (a floating-base robot from urdf.file on compliant contacts).
+        model: String = "planar".to_string(), Range::OneOf(&["planar", "urdf"]), fixed;
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
         loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
         /// lockstep: step k+1 only after the command stamped t_k arrives; realtime: 1 kHz on the wall clock.
@@ -67,6 +67,68 @@ node_runtime::parameters! {
         stop_on_fall: bool = true, Range::Any, fixed;
         /// Write the ground-truth trajectory as CSV here ('' = none).
         output_csv: String = String::new(), Range::Any, fixed;
+        /// urdf: the robot's URDF file.
+        urdf__file: String = String::new(), Range::Any, fixed;
+        /// urdf: the contact points (frames), each with a load cell under it.
+        urdf__contact_frames: Vec<String> = vec![], Range::Any, fixed;
+        /// urdf: the load cells' names in /load_cells, one per contact frame (empty: the frame names).
+        urdf__cell_names: Vec<String> = vec![], Range::Any, fixed;
+        /// urdf: the IMU's frame, rigidly on the root link (empty: the root link).
+        urdf__imu_frame: String = String::new(), Range::Any, fixed;
+        /// urdf: joints set at start (names), with urdf.initial_positions; the others start at 0.
+        urdf__initial_joints: Vec<String> = vec![], Range::Any, fixed;
+        /// urdf: their positions [rad or m].
+        urdf__initial_positions: Vec<f64> = vec![], Range::float(-100.0, 100.0), fixed;
+        /// urdf: the root's start position x y [m]; its height puts the contact points on the ground.
+        urdf__initial_xy: Vec<f64> = vec![0.0, 0.0], Range::float(-1e4, 1e4), fixed;
+        /// urdf: integration substeps per dt (semi-implicit Euler; stiff contacts need several).
+        urdf__substeps: i64 = 10, Range::int(1, 1000), fixed;
+        /// urdf: viscous joint friction [N m s/rad].
+        urdf__joint_damping: f64 = 0.0, Range::float(0.0, 1e4), fixed;
+        /// urdf: the robot has fallen when its CoM is below this fraction of its start height above the ground.
+        urdf__fall_fraction: f64 = 0.5, Range::float(0.0, 1.0), fixed;
+        /// urdf: contact normal stiffness [N/m] per contact point.
+        contact__k_normal: f64 = 1e5, Range::float(1.0, 1e9), fixed;
+        /// urdf: contact normal damping [N s/m].
+        contact__c_normal: f64 = 1e3, Range::float(0.0, 1e7), fixed;
+        /// urdf: tangential (stick) stiffness [N/m].
+        contact__k_tangent: f64 = 1e5, Range::float(1.0, 1e9), fixed;
+        /// urdf: tangential damping [N s/m].
+        contact__c_tangent: f64 = 1e3, Range::float(0.0, 1e7), fixed;
+        /// urdf: Coulomb friction coefficient.
+        contact__mu: f64 = 1.0, Range::float(0.0, 10.0), fixed;
+        /// urdf: the board's slope key frame times [s] (piecewise linear in between; empty: flat).
+        ground__times: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
+        /// urdf: the board's pitch at each key time [rad] (positive: the ground falls toward +x).
+        ground__pitch: Vec<f64> = vec![], Range::float(-1.5, 1.5), fixed;
+        /// urdf: the board's roll at each key time [rad] (empty: 0).
+        ground__roll: Vec<f64> = vec![], Range::float(-1.5, 1.5), fixed;
+        /// urdf: the point the board turns about [m].
+        ground__pivot: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e4, 1e4), fixed;
+        /// urdf: pushes: the frame each acts at (its origin).
+        pushes__frames: Vec<String> = vec![], Range::Any, fixed;
+        /// urdf: their forces, x y z per push, world frame [N].
+        pushes__forces: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
+        /// urdf: the pushes' start times [s].
+        pushes__start: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
+        /// urdf: the pushes' durations [s].
+        pushes__duration: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
+        /// urdf: joint position noise (standard deviation) [rad].
+        noise__joint_position: f64 = 0.0, Range::float(0.0, 10.0), fixed;
+        /// urdf: joint velocity noise [rad/s].
+        noise__joint_velocity: f64 = 0.0, Range::float(0.0, 100.0), fixed;
+        /// urdf: encoder resolution [rad] (0: none).
+        noise__encoder_step: f64 = 0.0, Range::float(0.0, 1.0), fixed;
+        /// urdf: gyro noise [rad/s].
+        noise__gyro: f64 = 0.0, Range::float(0.0, 100.0), fixed;
+        /// urdf: accelerometer noise [m/s^2].
+        noise__accelerometer: f64 = 0.0, Range::float(0.0, 100.0), fixed;
+        /// urdf: load-cell noise [N].
+        noise__load_cell: f64 = 0.0, Range::float(0.0, 1e4), fixed;
+        /// urdf: load-cell resolution [N] (0: none).
+        noise__load_cell_step: f64 = 0.0, Range::float(0.0, 1e4), fixed;
+        /// urdf: the noise generator's seed.
+        noise__seed: i64 = 1, Range::int(1, i64::MAX), fixed;
     }
 }
 

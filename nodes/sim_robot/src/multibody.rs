@@ -1,0 +1,495 @@
+//! A floating-base robot from a URDF on compliant contacts (multibody_sim) as the loop's
+//! plant: every joint commanded by effort, the IMU on the root link, a load cell under
+//! each contact point, a board whose slope may change, pushes; `sim/robot_state` carries
+//! the ground truth.
+
+use crate::params::SimParams;
+use crate::planar::ACK_WAIT;
+use crate::runner::{report_acknowledgment, Plant};
+use crate::sensors::header;
+use anyhow::Context;
+use balance_msgs::{
+    Clock, Imu, JointState, LoadCell, LoadCellArray, Point, Quaternion, RobotGroundTruth, Time,
+    Vector3 as V3,
+};
+use dds_link::{qos, qos::loop_qos, usage, Publisher, RosNode};
+use multibody_sim::{
+    ContactParams, Gaussian, Ground, Push, SensorNoise, SimConfig, Simulator, SlopeKey,
+};
+use nalgebra::{Isometry3, Vector3};
+use robot_model::Model;
+use std::io::Write;
+
+pub struct MultibodyPlant {
+    p: SimParams,
+    sim: Simulator,
+    imu_in_root: Isometry3<f64>,
+    cell_names: Vec<String>,
+    noise: SensorNoise,
+    rng: Gaussian,
+    stamp_ns: u64,
+    fall_height: f64,
+    joints: Publisher<JointState>,
+    imu: Publisher<Imu>,
+    cells: Publisher<LoadCellArray>,
+    truth: Publisher<RobotGroundTruth>,
+    clock: Publisher<Clock>,
+    csv: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+fn point(v: &Vector3<f64>) -> Point {
+    Point {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
+fn vector(v: &Vector3<f64>) -> V3 {
+    V3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
+/// The ground from the `ground.*` parameters.
+fn ground(p: &SimParams) -> Result<Ground, String> {
+    let (t, pitch, roll) = (&p.ground__times, &p.ground__pitch, &p.ground__roll);
+    if pitch.len() != t.len() || !(roll.is_empty() || roll.len() == t.len()) {
+        return Err(format!(
+            "ground.times has {} entries, ground.pitch {}, ground.roll {}: expected one pitch (and roll, or none) per time",
+            t.len(),
+            pitch.len(),
+            roll.len()
+        ));
+    }
+    let [x, y, z] = p.ground__pivot[..] else {
+        return Err(format!(
+            "ground.pivot has {} entries: expected x y z",
+            p.ground__pivot.len()
+        ));
+    };
+    let g = Ground {
+        pivot: Vector3::new(x, y, z),
+        keys: (0..t.len())
+            .map(|i| SlopeKey {
+                t: t[i],
+                pitch: pitch[i],
+                roll: roll.get(i).copied().unwrap_or(0.0),
+            })
+            .collect(),
+    };
+    g.check().map_err(|e| format!("ground: {e}"))?;
+    Ok(g)
+}
+
+/// The pushes from the `pushes.*` parameters.
+fn pushes(p: &SimParams, model: &Model) -> Result<Vec<Push>, String> {
+    let n = p.pushes__frames.len();
+    if p.pushes__forces.len() != 3 * n
+        || p.pushes__start.len() != n
+        || p.pushes__duration.len() != n
+    {
+        return Err(format!(
+            "pushes: {n} frames, {} force values, {} starts, {} durations: expected 3 force values, a start and a duration per frame",
+            p.pushes__forces.len(),
+            p.pushes__start.len(),
+            p.pushes__duration.len()
+        ));
+    }
+    (0..n)
+        .map(|i| {
+            let frame = model
+                .frame_index(&p.pushes__frames[i])
+                .map_err(|e| format!("pushes.frames: {e}"))?;
+            let f = &p.pushes__forces[3 * i..3 * i + 3];
+            Ok(Push {
+                frame,
+                offset: Vector3::zeros(),
+                force: Vector3::new(f[0], f[1], f[2]),
+                start: p.pushes__start[i],
+                duration: p.pushes__duration[i],
+            })
+        })
+        .collect()
+}
+
+impl MultibodyPlant {
+    pub fn new(p: &SimParams, node: &mut RosNode) -> anyhow::Result<Self> {
+        let model = Model::from_file(std::path::Path::new(&p.urdf__file))
+            .map_err(|e| usage(format!("urdf.file: {e}")))?;
+        let frames = p
+            .urdf__contact_frames
+            .iter()
+            .map(|f| model.frame_index(f))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| usage(format!("urdf.contact_frames: {e}")))?;
+        if frames.is_empty() {
+            return Err(usage(
+                "urdf.contact_frames is empty: the robot needs contact points to stand on",
+            ));
+        }
+        let cell_names = if p.urdf__cell_names.is_empty() {
+            p.urdf__contact_frames.clone()
+        } else if p.urdf__cell_names.len() == frames.len() {
+            p.urdf__cell_names.clone()
+        } else {
+            return Err(usage(format!(
+                "urdf.cell_names has {} entries for {} contact frames: expected one name per frame (or none)",
+                p.urdf__cell_names.len(),
+                frames.len()
+            )));
+        };
+        let root = model.frames[0].name.clone();
+        let imu_frame = if p.urdf__imu_frame.is_empty() {
+            &root
+        } else {
+            &p.urdf__imu_frame
+        };
+        let imu = model
+            .frame_index(imu_frame)
+            .map_err(|e| usage(format!("urdf.imu_frame: {e}")))?;
+        if model.frames[imu].body != 0 {
+            return Err(usage(format!(
+                "urdf.imu_frame `{imu_frame}` is not rigidly attached to the root link `{root}`"
+            )));
+        }
+        let imu_in_root = model.frames[imu].placement;
+        if p.urdf__initial_joints.len() != p.urdf__initial_positions.len() {
+            return Err(usage(format!(
+                "urdf.initial_joints has {} names, urdf.initial_positions {} values: expected one value per name",
+                p.urdf__initial_joints.len(),
+                p.urdf__initial_positions.len()
+            )));
+        }
+        let mut q = vec![0.0; model.nq()];
+        for (name, v) in p
+            .urdf__initial_joints
+            .iter()
+            .zip(&p.urdf__initial_positions)
+        {
+            let j = model
+                .joint_index(name)
+                .map_err(|e| usage(format!("urdf.initial_joints: {e}")))?;
+            q[j] = *v;
+        }
+        let ground = ground(p).map_err(usage)?;
+        let pushes = pushes(p, &model).map_err(usage)?;
+        let contact = ContactParams {
+            k_normal: p.contact__k_normal,
+            c_normal: p.contact__c_normal,
+            k_tangent: p.contact__k_tangent,
+            c_tangent: p.contact__c_tangent,
+            mu: p.contact__mu,
+        };
+        // Standing: the contact points' mean height on the board at the root's x y, less
+        // the static sag of the springs under the robot's weight.
+        let [x, y] = p.urdf__initial_xy[..] else {
+            return Err(usage(format!(
+                "urdf.initial_xy has {} entries: expected x y",
+                p.urdf__initial_xy.len()
+            )));
+        };
+        let mut data = robot_model::Data::new(&model);
+        model.forward(&q, &mut data);
+        let mean = frames
+            .iter()
+            .map(|&f| model.frame_placement(&data, f).translation.vector)
+            .sum::<Vector3<f64>>()
+            / frames.len() as f64;
+        let sag = model.total_mass * p.gravity / (frames.len() as f64 * contact.k_normal);
+        let r = ground.rotation(0.0);
+        let on_board = ground.pivot + Vector3::new(x, y, 0.0);
+        let base_pos = on_board - r * mean - r * Vector3::z() * sag;
+        let base = Isometry3::from_parts(
+            base_pos.into(),
+            nalgebra::UnitQuaternion::from_rotation_matrix(&r),
+        );
+        let config = SimConfig {
+            gravity: p.gravity,
+            substeps: p.urdf__substeps as usize,
+            contact,
+            joint_damping: p.urdf__joint_damping,
+        };
+        log::info!(
+            "urdf model `{}`: {} joints, {:.2} kg, {} contact points, {} pushes, slope keys {:?}",
+            model.name,
+            model.nq(),
+            model.total_mass,
+            frames.len(),
+            pushes.len(),
+            ground.keys
+        );
+        let mut sim = Simulator::new(model, frames, ground, config, base, q)
+            .map_err(|e| usage(e.to_string()))?;
+        sim.pushes = pushes;
+        // The first evaluation of the forces, so that step 0's load cells read the weight.
+        sim.step(&vec![0.0; sim.model.nq()], 0.0)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let com0 = sim.momentum().0;
+        let fall_height = p.urdf__fall_fraction * sim.ground.height(&com0, 0.0);
+        let csv = if p.output_csv.is_empty() {
+            None
+        } else {
+            let mut f = std::io::BufWriter::new(
+                std::fs::File::create(&p.output_csv)
+                    .with_context(|| format!("output_csv `{}`", p.output_csv))?,
+            );
+            writeln!(f, "t,base_x,base_y,base_z,qx,qy,qz,qw,com_x,com_y,com_z,com_vx,com_vy,com_vz,slope_pitch,slope_roll,normal_force,fell,command_latency_us")?;
+            Some(f)
+        };
+        let lq = loop_qos(&p.loop_qos);
+        Ok(Self {
+            noise: SensorNoise {
+                joint_position: p.noise__joint_position,
+                joint_velocity: p.noise__joint_velocity,
+                encoder_step: p.noise__encoder_step,
+                gyro: p.noise__gyro,
+                accelerometer: p.noise__accelerometer,
+                load_cell: p.noise__load_cell,
+                load_cell_step: p.noise__load_cell_step,
+            },
+            rng: Gaussian::new(p.noise__seed as u64),
+            stamp_ns: 0,
+            fall_height,
+            imu_in_root,
+            cell_names,
+            joints: node.publisher("joint_states", lq.clone())?,
+            imu: node.publisher("imu", lq.clone())?,
+            cells: node.publisher("load_cells", lq.clone())?,
+            truth: node.publisher("sim/robot_state", lq)?,
+            clock: node.publisher("/clock", qos::clock())?,
+            csv,
+            sim,
+            p: p.clone(),
+        })
+    }
+
+    fn com(&mut self) -> (Vector3<f64>, Vector3<f64>) {
+        let (c, momentum, _) = self.sim.momentum();
+        (c, momentum / self.sim.model.total_mass)
+    }
+}
+
+impl Plant for MultibodyPlant {
+    type Command = Vec<f64>;
+
+    /// Every joint of the model by name, a finite effort each; a name the model lacks is
+    /// an error, so is a joint left out.
+    fn command(&self, msg: &JointState) -> Result<Vec<f64>, String> {
+        let m = &self.sim.model;
+        if msg.effort.len() != msg.name.len() {
+            return Err(format!(
+                "/joint_commands has {} names but {} efforts: expected one effort per name",
+                msg.name.len(),
+                msg.effort.len()
+            ));
+        }
+        let mut tau = vec![f64::NAN; m.nq()];
+        for (name, e) in msg.name.iter().zip(&msg.effort) {
+            let j = m.joint_index(name).map_err(|_| {
+                format!(
+                    "/joint_commands names `{name}`, which is not a joint of `{}`",
+                    m.name
+                )
+            })?;
+            if !e.is_finite() {
+                return Err(format!(
+                    "/joint_commands effort for `{name}` is {e}: expected a finite torque"
+                ));
+            }
+            tau[j] = *e;
+        }
+        if let Some(j) = tau.iter().position(|t| t.is_nan()) {
+            return Err(format!(
+                "/joint_commands has no effort for joint `{}`",
+                m.joint_names[j]
+            ));
+        }
+        Ok(tau)
+    }
+
+    fn stamp_ns(&self) -> u64 {
+        self.stamp_ns
+    }
+
+    fn publish(&mut self, loop_latency: f64, deadline_misses: u64) -> anyhow::Result<()> {
+        let f = &self.p.frame_id;
+        let n = &self.noise;
+        let cells: Vec<LoadCell> = self
+            .sim
+            .load_cells()
+            .iter()
+            .zip(&self.cell_names)
+            .map(|(force, name)| LoadCell {
+                name: name.clone(),
+                force: self.rng.measure(*force, n.load_cell, n.load_cell_step),
+            })
+            .collect();
+        dds_link::publish(
+            &self.cells,
+            LoadCellArray {
+                header: header(self.stamp_ns, f),
+                cells,
+            },
+            "load cells",
+        )?;
+        let (q, v) = self.sim.encoders();
+        let position = q
+            .iter()
+            .map(|x| self.rng.measure(*x, n.joint_position, n.encoder_step))
+            .collect();
+        let velocity = v
+            .iter()
+            .map(|x| self.rng.measure(*x, n.joint_velocity, 0.0))
+            .collect();
+        dds_link::publish(
+            &self.joints,
+            JointState {
+                header: header(self.stamp_ns, f),
+                name: self.sim.model.joint_names.clone(),
+                position,
+                velocity,
+                effort: self.sim.applied.clone(),
+            },
+            "joint states",
+        )?;
+        let r = self.sim.imu(&self.imu_in_root);
+        let o = r.orientation;
+        let noisy = |v: Vector3<f64>, s: f64, rng: &mut Gaussian| v.map(|x| rng.measure(x, s, 0.0));
+        let gyro = noisy(r.angular_velocity, n.gyro, &mut self.rng);
+        let acc = noisy(r.linear_acceleration, n.accelerometer, &mut self.rng);
+        let var = |s: f64| {
+            let mut c = [0.0; 9];
+            c[0] = s * s;
+            c[4] = s * s;
+            c[8] = s * s;
+            c
+        };
+        dds_link::publish(
+            &self.imu,
+            Imu {
+                header: header(self.stamp_ns, f),
+                orientation: Quaternion {
+                    x: o.i,
+                    y: o.j,
+                    z: o.k,
+                    w: o.w,
+                },
+                orientation_covariance: [0.0; 9],
+                angular_velocity: vector(&gyro),
+                angular_velocity_covariance: var(n.gyro),
+                linear_acceleration: vector(&acc),
+                linear_acceleration_covariance: var(n.accelerometer),
+            },
+            "imu",
+        )?;
+        let (com, com_v) = self.com();
+        let s = &self.sim;
+        let rot = s.base.rotation;
+        let lin = rot * Vector3::new(s.v[0], s.v[1], s.v[2]);
+        let ang = rot * Vector3::new(s.v[3], s.v[4], s.v[5]);
+        let (pitch, roll) = s.ground.slope(s.t);
+        let push: Vector3<f64> = s
+            .pushes
+            .iter()
+            .filter(|p| s.t >= p.start && s.t < p.start + p.duration)
+            .map(|p| p.force)
+            .sum();
+        let truth = RobotGroundTruth {
+            header: header(self.stamp_ns, "world"),
+            base_position: point(&s.base.translation.vector),
+            base_orientation: Quaternion {
+                x: rot.i,
+                y: rot.j,
+                z: rot.k,
+                w: rot.w,
+            },
+            base_linear_velocity: vector(&lin),
+            base_angular_velocity: vector(&ang),
+            com: point(&com),
+            com_velocity: vector(&com_v),
+            slope_pitch: pitch,
+            slope_roll: roll,
+            contact_names: self.cell_names.clone(),
+            contact_forces: s.forces.iter().map(|c| vector(&c.force)).collect(),
+            contact_active: s.forces.iter().map(|c| c.in_contact).collect(),
+            contact_sliding: s.forces.iter().map(|c| c.sliding).collect(),
+            push_force: vector(&push),
+            fell: self.fallen(),
+            loop_latency,
+            deadline_misses,
+        };
+        dds_link::publish(&self.truth, truth, "robot state")?;
+        dds_link::publish(
+            &self.clock,
+            Clock {
+                clock: Time::from_nanos(self.stamp_ns),
+            },
+            "/clock",
+        )?;
+        Ok(())
+    }
+
+    fn step(&mut self, cmd: &Vec<f64>, stamp_ns: u64) -> anyhow::Result<()> {
+        let dt = stamp_ns.saturating_sub(self.stamp_ns) as f64 * 1e-9;
+        self.sim
+            .step(cmd, dt)
+            .map_err(|e| anyhow::anyhow!("simulation at t = {:.3} s: {e}", self.sim.t))?;
+        self.stamp_ns = stamp_ns;
+        Ok(())
+    }
+
+    fn fallen(&self) -> bool {
+        let c = self.sim.data.com;
+        self.sim.ground.height(&c, self.sim.t) < self.fall_height
+    }
+
+    fn log(&mut self, latency_us: f64) -> anyhow::Result<()> {
+        if self.csv.is_none() {
+            return Ok(());
+        }
+        let (c, v) = self.com();
+        let s = &self.sim;
+        let (b, r) = (s.base.translation.vector, s.base.rotation);
+        let (pitch, roll) = s.ground.slope(s.t);
+        let normal: f64 = s.load_cells().iter().sum();
+        let fell = self.fallen();
+        if let Some(f) = &mut self.csv {
+            writeln!(
+                f,
+                "{:.9},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{}",
+                self.stamp_ns as f64 * 1e-9,
+                b.x, b.y, b.z, r.i, r.j, r.k, r.w, c.x, c.y, c.z, v.x, v.y, v.z, pitch, roll, normal, fell, latency_us
+            )?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> anyhow::Result<()> {
+        if let Some(f) = &mut self.csv {
+            f.flush()?;
+        }
+        Ok(())
+    }
+
+    fn await_acknowledgments(&self) {
+        report_acknowledgment(
+            "joint_states",
+            self.joints.wait_for_acknowledgments(ACK_WAIT),
+            ACK_WAIT,
+        );
+        report_acknowledgment("imu", self.imu.wait_for_acknowledgments(ACK_WAIT), ACK_WAIT);
+        report_acknowledgment(
+            "load_cells",
+            self.cells.wait_for_acknowledgments(ACK_WAIT),
+            ACK_WAIT,
+        );
+        report_acknowledgment(
+            "sim/robot_state",
+            self.truth.wait_for_acknowledgments(ACK_WAIT),
+            ACK_WAIT,
+        );
+    }
+}

@@ -1,0 +1,399 @@
+//! The simulation loop in its two modes, for any simulated robot (a [`Plant`]): the
+//! step-0 handshake, lockstep (step k+1 only after the command stamped t_k), realtime (a
+//! 1 kHz tick on the wall clock, holding the newest command), the end-to-end loop latency
+//! and deadline misses, and the parameter services.
+
+use crate::params::SimParams;
+use balance_msgs::JointState;
+use dds_link::{wall_ns, Input, Poller, RosNode};
+use node_runtime::histogram::Histogram;
+use node_runtime::logging::Repeated;
+use node_runtime::{NodeStats, Shutdown};
+use std::time::{Duration, Instant};
+
+/// How many recent steps' publish times are kept (a command older than that is not
+/// timed: it is over a second late at 1 kHz).
+const RING: usize = 1024;
+
+/// A simulated robot as the loop drives it: its state at the current step, the
+/// messages it publishes for it, and one step forward under a command.
+pub trait Plant {
+    /// A usable joint command (the planar model: one effort; a URDF robot: one per joint).
+    type Command;
+    /// The command in a `joint_commands` sample, or why it cannot be used.
+    fn command(&self, msg: &JointState) -> Result<Self::Command, String>;
+    /// The current step's stamp [ns].
+    fn stamp_ns(&self) -> u64;
+    /// Publishes the current step: the loop's sensors first, then ground truth (with the
+    /// realtime loop's newest latency [s] and misses so far) and /clock.
+    fn publish(&mut self, loop_latency: f64, deadline_misses: u64) -> anyhow::Result<()>;
+    /// Advances one step to `stamp_ns` with `cmd` held.
+    fn step(&mut self, cmd: &Self::Command, stamp_ns: u64) -> anyhow::Result<()>;
+    fn fallen(&self) -> bool;
+    /// Logs the current step (CSV); `latency_us` is NaN in lockstep.
+    fn log(&mut self, latency_us: f64) -> anyhow::Result<()>;
+    fn finish(&mut self) -> anyhow::Result<()>;
+    /// Waits (boundedly) until the reliable subscribers of the sensor topics have
+    /// acknowledged what was published: then they have matched us and miss no step.
+    fn await_acknowledgments(&self);
+}
+
+/// Warns when a sensor topic's reliable subscribers have not acknowledged step 0 within
+/// `wait` (`acked` from its writer's wait for acknowledgments): the controller's answer
+/// proves only the loop's path; a recorder the writers discovered may not have matched
+/// them yet (discovery is asymmetric) and would miss the first steps. A reader
+/// acknowledges only a writer it has matched; best-effort writers answer at once.
+pub fn report_acknowledgment<E: std::fmt::Debug>(
+    topic: &str,
+    acked: Result<bool, E>,
+    wait: Duration,
+) {
+    match acked {
+        Ok(true) => {}
+        Ok(false) => log::warn!(
+            "a subscriber of {topic} has not acknowledged step 0 within {} s: it may miss the first steps",
+            wait.as_secs_f64()
+        ),
+        Err(e) => log::warn!("{topic}: waiting for acknowledgments failed: {e:?}"),
+    }
+}
+
+/// How a run ended.
+pub enum Outcome {
+    Completed,
+    Fell(f64),
+    Interrupted,
+}
+
+/// How a wait for a command ended.
+enum Wait<C> {
+    Got(C),
+    TimedOut,
+    Interrupted,
+}
+
+/// The loop around one plant.
+pub struct Runner<P: Plant> {
+    pub plant: P,
+    p: SimParams,
+    cmd: Input<JointState>,
+    poller: Poller,
+    /// Wall time [ns] each recent step's sensors were published, by step % RING.
+    sent_ns: Vec<i64>,
+    /// End-to-end latency of the newest command [s] and deadline misses (realtime).
+    last_latency: f64,
+    misses: u64,
+    pub stats: NodeStats,
+    /// When step 0's command arrived (the run proper starts).
+    pub run_started: Option<Instant>,
+    dt_ns: u64,
+    shutdown: Shutdown,
+    rejected: Repeated,
+    /// The parameter services (every sim parameter is fixed once it runs: sets are refused
+    /// as read-only), looked at whenever commands are.
+    params: dds_link::ParamServer,
+}
+
+impl<P: Plant> Runner<P> {
+    pub fn new(
+        plant: P,
+        p: SimParams,
+        mut cmd: Input<JointState>,
+        params: dds_link::ParamServer,
+        shutdown: Shutdown,
+    ) -> anyhow::Result<Self> {
+        let mut poller = Poller::new()?;
+        poller.register(&mut cmd.sub, 0)?;
+        Ok(Self {
+            plant,
+            dt_ns: (p.dt * 1e9).round() as u64,
+            p,
+            cmd,
+            poller,
+            sent_ns: vec![0; RING],
+            last_latency: f64::NAN,
+            misses: 0,
+            stats: NodeStats::new(
+                &[
+                    "loop_latency",
+                    "command_hop",
+                    "tick_lateness",
+                    "step",
+                    "publish",
+                ],
+                &["steps", "deadline_misses", "run_wall_us"],
+            ),
+            run_started: None,
+            shutdown,
+            rejected: Repeated::default(),
+            params,
+        })
+    }
+
+    /// Runs `steps` steps in the configured mode.
+    pub fn run(&mut self, steps: u64) -> anyhow::Result<Outcome> {
+        let outcome = if self.p.mode == "realtime" {
+            self.realtime(steps)?
+        } else {
+            self.lockstep(steps)?
+        };
+        if let Some(t) = self.run_started {
+            self.stats
+                .add("run_wall_us", t.elapsed().as_micros() as u64);
+            if self.p.mode == "lockstep" {
+                self.stats.add("steps", steps);
+            }
+        }
+        self.plant.finish()?;
+        Ok(outcome)
+    }
+
+    /// Publishes the plant's current step, noting when (for the loop latency).
+    fn publish(&mut self) -> anyhow::Result<()> {
+        let t0 = wall_ns();
+        self.sent_ns[(self.plant.stamp_ns() / self.dt_ns) as usize % RING] = t0;
+        self.plant.publish(self.last_latency, self.misses)?;
+        self.stats.record("publish", (wall_ns() - t0).max(0) as u64);
+        Ok(())
+    }
+
+    /// Takes every waiting command; returns the newest `(stamp, command)` that is usable.
+    /// Each command's end-to-end latency (its step's sensors published -> the command
+    /// received by this process's DDS reader) goes into the `loop_latency` histogram.
+    fn drain_commands(&mut self) -> anyhow::Result<Option<(u64, P::Command)>> {
+        self.params.poll_due();
+        let mut newest: Option<(u64, P::Command)> = None;
+        while let Some(t) = self.cmd.take() {
+            match self.plant.command(&t.msg) {
+                Ok(e) => {
+                    let stamp = t.msg.header.stamp.nanos();
+                    let step = stamp / self.dt_ns;
+                    let sent = self.sent_ns[step as usize % RING];
+                    let arrived = t.received_ns.unwrap_or(t.taken_ns);
+                    if let Some(sent) = t.sent_ns {
+                        self.stats
+                            .record("command_hop", (arrived - sent).max(0) as u64);
+                    }
+                    if sent > 0 && arrived >= sent && arrived - sent < 1_000_000_000 {
+                        let l = (arrived - sent) as u64;
+                        self.stats.record("loop_latency", l);
+                        self.last_latency = l as f64 * 1e-9;
+                    }
+                    if newest.as_ref().is_none_or(|(s, _)| stamp >= *s) {
+                        newest = Some((stamp, e));
+                    }
+                }
+                Err(why) => {
+                    if let Some(n) = self.rejected.hit() {
+                        log::error!(
+                            "rejected command ({n} so far): {why}; holding the previous torque"
+                        );
+                    }
+                }
+            }
+        }
+        Ok(newest)
+    }
+
+    /// Waits up to `timeout` wall seconds for the command stamped `want`, re-publishing
+    /// the current step every 200 ms while waiting when `resend` (the step-0 handshake:
+    /// samples sent before the peers are matched are lost).
+    fn await_command(
+        &mut self,
+        want: u64,
+        timeout: f64,
+        resend: bool,
+    ) -> anyhow::Result<Wait<P::Command>> {
+        let started = Instant::now();
+        let mut last_sent: Option<Instant> = None;
+        loop {
+            if self.shutdown.requested() {
+                return Ok(Wait::Interrupted);
+            }
+            if resend && last_sent.is_none_or(|t| t.elapsed() > Duration::from_millis(200)) {
+                self.publish()?;
+                last_sent = Some(Instant::now());
+            }
+            if let Some((stamp, e)) = self.drain_commands()? {
+                if stamp == want {
+                    return Ok(Wait::Got(e));
+                }
+            }
+            if started.elapsed().as_secs_f64() > timeout {
+                return Ok(Wait::TimedOut);
+            }
+            self.poller
+                .wait(Duration::from_millis(if resend { 5 } else { 1 }))?;
+        }
+    }
+
+    /// Publishes step 0 until its command arrives: peers are matched end to end.
+    fn handshake(&mut self) -> anyhow::Result<Option<P::Command>> {
+        let started = Instant::now();
+        match self.await_command(0, self.p.handshake_timeout, true)? {
+            Wait::Got(e) => {
+                self.plant.await_acknowledgments();
+                self.run_started = Some(Instant::now());
+                log::info!("all peers answer: handshake took {:.3} s", started.elapsed().as_secs_f64());
+                Ok(Some(e))
+            }
+            Wait::Interrupted => Ok(None),
+            Wait::TimedOut => anyhow::bail!(
+                "no /joint_commands answered step 0 within handshake_timeout = {} s: is balance_controller running on this domain?",
+                self.p.handshake_timeout
+            ),
+        }
+    }
+
+    fn lockstep(&mut self, steps: u64) -> anyhow::Result<Outcome> {
+        let Some(mut cmd) = self.handshake()? else {
+            return Ok(Outcome::Interrupted);
+        };
+        self.plant.log(f64::NAN)?;
+        for k in 0..steps {
+            self.plant.step(&cmd, (k + 1) * self.dt_ns)?;
+            self.publish()?;
+            self.plant.log(f64::NAN)?;
+            if self.plant.fallen() {
+                return Ok(Outcome::Fell((k + 1) as f64 * self.p.dt));
+            }
+            if k + 1 == steps {
+                break;
+            }
+            let stamp = self.plant.stamp_ns();
+            cmd = match self.await_command(stamp, self.p.step_timeout, false)? {
+                Wait::Got(e) => e,
+                Wait::Interrupted => return Ok(Outcome::Interrupted),
+                Wait::TimedOut => anyhow::bail!(
+                    "no /joint_commands for step {} (t = {:.3} s) within step_timeout = {} s: a peer stopped answering",
+                    k + 1,
+                    stamp as f64 * 1e-9,
+                    self.p.step_timeout
+                ),
+            };
+        }
+        Ok(Outcome::Completed)
+    }
+
+    fn realtime(&mut self, steps: u64) -> anyhow::Result<Outcome> {
+        let Some(mut cmd) = self.handshake()? else {
+            return Ok(Outcome::Interrupted);
+        };
+        let dt = Duration::from_nanos(self.dt_ns);
+        // SAFETY: prctl(PR_SET_TIMERSLACK) takes a plain integer; it only affects this thread.
+        unsafe {
+            libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong);
+        }
+        let spin = Duration::from_micros(self.p.realtime_spin_us as u64);
+        let start = Instant::now();
+        let mut newest_stamp = 0u64;
+        let mut late = Histogram::new();
+        for k in 0..=steps {
+            let deadline = start + dt * k as u32;
+            sleep_until(deadline, spin);
+            // How late the tick itself is (timer and scheduling), for the report.
+            late.record(deadline.elapsed().as_nanos() as u64);
+            if self.shutdown.requested() {
+                return Ok(Outcome::Interrupted);
+            }
+            if let Some((stamp, e)) = self.drain_commands()? {
+                newest_stamp = newest_stamp.max(stamp);
+                cmd = e;
+            }
+            if k > 0 {
+                // A miss: stepping to k before the command for step k-1 arrived.
+                if newest_stamp + self.dt_ns < k * self.dt_ns {
+                    self.misses += 1;
+                }
+                let t0 = Instant::now();
+                self.plant.step(&cmd, k * self.dt_ns)?;
+                self.stats.record("step", t0.elapsed().as_nanos() as u64);
+            }
+            self.publish()?;
+            self.plant.log(self.last_latency * 1e6)?;
+            if self.plant.fallen() {
+                self.report_realtime(k, &late);
+                return Ok(Outcome::Fell(k as f64 * self.p.dt));
+            }
+        }
+        self.report_realtime(steps, &late);
+        Ok(Outcome::Completed)
+    }
+
+    fn report_realtime(&mut self, steps: u64, late: &Histogram) {
+        self.stats.add("steps", steps);
+        self.stats.add("deadline_misses", self.misses);
+        if let Some(h) = self.stats.hist("tick_lateness") {
+            h.merge(late);
+        }
+        let lat = self
+            .stats
+            .hist("loop_latency")
+            .map(|h| h.summary_us())
+            .unwrap_or_default();
+        log::info!(
+            "realtime loop latency (sensor publish -> command received): {lat}; deadline misses {} of {steps} ({:.3} %)",
+            self.misses,
+            100.0 * self.misses as f64 / steps.max(1) as f64
+        );
+    }
+}
+
+/// Sleeps until `deadline`: the OS sleep to `spin` before it (with the timer slack set to
+/// 1 ns at start), then a busy wait, so a 1 kHz tick does not drift by the wake-up's
+/// lateness (each µs of spin costs 0.1 % of a core).
+fn sleep_until(deadline: Instant, spin: Duration) {
+    let now = Instant::now();
+    if deadline > now + spin + Duration::from_micros(20) {
+        std::thread::sleep(deadline - now - spin);
+    }
+    while Instant::now() < deadline {
+        std::hint::spin_loop();
+    }
+}
+
+/// Waits until `joint_states` and `load_cells` each have `handshake_min_subscribers`
+/// readers (2: the estimator and a recorder, which then misses no step; the recorder's
+/// other subscriptions are announced in the same discovery exchange). False when
+/// interrupted.
+pub fn wait_for_subscribers(
+    node: &RosNode,
+    p: &SimParams,
+    shutdown: &Shutdown,
+) -> anyhow::Result<bool> {
+    let want = p.handshake_min_subscribers as usize;
+    if want == 0 {
+        return Ok(true);
+    }
+    let topics = ["joint_states", "load_cells"];
+    let started = Instant::now();
+    loop {
+        let mut missing = Vec::new();
+        for t in topics {
+            let n = node.discovered_readers(t)?;
+            if n < want {
+                missing.push(format!("{t} ({n})"));
+            }
+        }
+        if missing.is_empty() {
+            log::info!(
+                "{want} subscribers on joint_states and load_cells after {:.3} s",
+                started.elapsed().as_secs_f64()
+            );
+            // Discovery has the readers; give the writers' matching a moment to follow.
+            std::thread::sleep(Duration::from_millis(100));
+            return Ok(true);
+        }
+        if shutdown.requested() {
+            return Ok(false);
+        }
+        if started.elapsed().as_secs_f64() > p.handshake_timeout {
+            anyhow::bail!(
+                "fewer than handshake_min_subscribers = {want} subscribers within handshake_timeout = {} s on: {}",
+                p.handshake_timeout,
+                missing.join(", ")
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
