@@ -325,6 +325,9 @@ pub fn run(
     mut node: RosNode,
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
+    if cfg.params.law == "full_body" {
+        return crate::full_body::run(cfg, node, shutdown);
+    }
     let p = cfg.params.clone();
     if p.joint_name.is_empty() {
         return Err(usage(

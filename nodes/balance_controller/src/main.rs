@@ -4,6 +4,7 @@
 //! when an input is late or invalid, says why in the status, and recovers when inputs return.
 
 mod control;
+mod full_body;
 mod params;
 mod sensors;
 

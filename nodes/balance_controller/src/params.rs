@@ -7,8 +7,8 @@ use node_runtime::Range;
 node_runtime::parameters! {
     /// The controller's parameters.
     pub struct ControllerParams {
-        /// Control law: ankle_grf (Ito 2017 eqs. 1, 2, 20, 22).
-        law: String = "ankle_grf".to_string(), Range::OneOf(&["ankle_grf"]), fixed;
+        /// Control law: ankle_grf (Ito 2017 eqs. 1, 2, 20, 22) or full_body (Hyon 2007 eqs. 21-32 with 28: every joint, from kinematic_state's contact Jacobians).
+        law: String = "ankle_grf".to_string(), Range::OneOf(&["ankle_grf", "full_body"]), fixed;
         /// Integrated feedback: force_difference (eq. 2, F_H - F_T) or cop (eq. 20, P_d - P_cop).
         feedback: String = "force_difference".to_string(), Range::OneOf(&["force_difference", "cop"]), fixed;
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
@@ -63,6 +63,34 @@ node_runtime::parameters! {
         safe__kd: f64 = 1.25, Range::float(0.0, 1e5), dynamic;
         /// Slope the start-up stability analysis assumes [rad] (eq. 21).
         analysis_slope: f64 = 0.1, Range::float(-1.0, 1.0), fixed;
+        /// full_body: the robot's total mass M [kg] (gravity compensation M g, eq. 11).
+        full_body__mass: f64 = 0.0, Range::float(0.0, 1e5), dynamic;
+        /// full_body: horizontal CoM stiffness K_PC [N/m] (eq. 29; Hyon Sec. III-D: 100).
+        full_body__kp_horizontal: f64 = 100.0, Range::float(0.0, 1e7), dynamic;
+        /// full_body: horizontal CoM damping K_DC [N s/m] (Sec. III-D: 50).
+        full_body__kd_horizontal: f64 = 50.0, Range::float(0.0, 1e7), dynamic;
+        /// full_body: vertical CoM stiffness [N/m] (Sec. III-D: 5000).
+        full_body__kp_vertical: f64 = 5000.0, Range::float(0.0, 1e7), dynamic;
+        /// full_body: vertical CoM damping [N s/m] (Sec. III-D: 500).
+        full_body__kd_vertical: f64 = 500.0, Range::float(0.0, 1e7), dynamic;
+        /// full_body: the least normal force the feet keep pressing [N] (the bound on f_uz, Sec. III-A).
+        full_body__min_normal_force: f64 = 50.0, Range::float(0.0, 1e6), dynamic;
+        /// full_body: gravity compensation alone, f_u = 0 (the robot is passive: property 2 of Sec. II-B).
+        full_body__gravity_compensation_only: bool = false, Range::Any, dynamic;
+        /// full_body: the CoM target x y z [m] (empty: the CoM at the first cycle).
+        full_body__com_target: Vec<f64> = vec![], Range::float(-1e4, 1e4), dynamic;
+        /// full_body: joint damping D [N m s/rad] of joints not named in damping_joints (eq. 15; Sec. III-D: 2 for the legs).
+        full_body__damping_default: f64 = 2.0, Range::float(0.0, 1e4), dynamic;
+        /// full_body: joints with their own damping (Sec. III-D: 8 for the torso).
+        full_body__damping_joints: Vec<String> = vec![], Range::Any, dynamic;
+        /// full_body: their damping values, one per name [N m s/rad].
+        full_body__damping_values: Vec<f64> = vec![], Range::float(0.0, 1e4), dynamic;
+        /// full_body: weights of the contact points in the distribution (footnote 2; empty: all 1).
+        full_body__contact_weights: Vec<f64> = vec![], Range::float(1e-9, 1e9), dynamic;
+        /// full_body: yaw moment control gains K_PY [N m/rad], K_DY [N m s/rad] (eq. 40; 0 and 0: eqs. 25-26 instead of 39).
+        full_body__yaw_kp: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
+        /// full_body: yaw damping K_DY [N m s/rad] (eq. 40).
+        full_body__yaw_kd: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
     }
 }
 

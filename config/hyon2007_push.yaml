@@ -1,0 +1,62 @@
+# Hyon et al. 2007 on the CB-like humanoid (urdf/cb_humanoid.urdf, 94.5 kg): the full-body
+# law (eqs. 21-32, 28) balancing on the 8 sole corners, pushed at the chest (Figs. 10, 14):
+# 60 N forward for 0.2 s at t = 1 s. Gains of Sec. III-D. Every node reads this file.
+sim_robot:
+  ros__parameters:
+    model: urdf
+    mode: lockstep
+    dt: 0.001
+    duration: 8.0
+    gravity: 9.81
+    urdf:
+      file: urdf/cb_humanoid.urdf
+      contact_frames: [l_sole_heel_in, l_sole_heel_out, l_sole_toe_in, l_sole_toe_out,
+                       r_sole_heel_in, r_sole_heel_out, r_sole_toe_in, r_sole_toe_out]
+      imu_frame: pelvis
+      initial_joints: [l_hip_pitch, r_hip_pitch, l_knee, r_knee, l_ankle_pitch, r_ankle_pitch]
+      initial_positions: [-0.25, -0.25, 0.5, 0.5, -0.25, -0.25]
+      substeps: 10
+    contact: {k_normal: 100000.0, c_normal: 1000.0, k_tangent: 100000.0, c_tangent: 1000.0, mu: 1.0}
+    pushes:
+      frames: [chest]
+      forces: [60.0, 0.0, 0.0]
+      start: [1.0]
+      duration: [0.2]
+cop_estimator:
+  ros__parameters:
+    # The sole corners at the standing posture, in the pelvis's ground projection [m].
+    cells:
+      names: [l_sole_heel_in, l_sole_heel_out, l_sole_toe_in, l_sole_toe_out,
+              r_sole_heel_in, r_sole_heel_out, r_sole_toe_in, r_sole_toe_out]
+      feet: [left, left, left, left, right, right, right, right]
+      x: [-0.09, -0.09, 0.18, 0.18, -0.09, -0.09, 0.18, 0.18]
+      y: [0.03, 0.15, 0.03, 0.15, -0.03, -0.15, -0.03, -0.15]
+    contact_threshold: 5.0
+    max_force: 5000.0
+state_estimator:
+  ros__parameters:
+    urdf_file: urdf/cb_humanoid.urdf
+    base: floating
+    imu_frame: pelvis
+    feet:
+      names: [left, right]
+      frames: [l_foot, r_foot]
+    contact_frames: [l_sole_heel_in, l_sole_heel_out, l_sole_toe_in, l_sole_toe_out,
+                     r_sole_heel_in, r_sole_heel_out, r_sole_toe_in, r_sole_toe_out]
+    contact_feet: [left, left, left, left, right, right, right, right]
+    sync: stamp
+balance_controller:
+  ros__parameters:
+    law: full_body
+    mode: lockstep
+    torque_limit: 200.0
+    full_body:
+      mass: 94.5
+      kp_horizontal: 100.0
+      kd_horizontal: 50.0
+      kp_vertical: 5000.0
+      kd_vertical: 500.0
+      min_normal_force: 50.0
+      damping_default: 2.0
+      damping_joints: [waist_pitch, waist_yaw]
+      damping_values: [8.0, 8.0]

@@ -1,0 +1,297 @@
+//! `law: full_body`: Hyon 2007's full-body law (balance_core::hyon) on every joint of a
+//! multi-DoF robot, from `kinematic_state` (CoM, CoM Jacobian, the preset contact points
+//! and their Jacobians) alone: one command per kinematic sample, stamped with it. An
+//! unusable sample (wrong lengths, non-finite values, contact points that span no plane)
+//! holds the previous command and says why in the status.
+
+use crate::params::ControllerParams;
+use balance_core::hyon::balancer::{balance, BalanceGains, CoMState};
+use balance_core::hyon::distribution::distribute;
+use balance_core::hyon::{horizontal, relative, torques, Kinematics};
+use balance_msgs::{ControllerStatus, Header, JointState, KinematicState};
+use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
+use nalgebra::{UnitQuaternion, Vector3};
+use node_runtime::logging::Repeated;
+use node_runtime::{NodeConfig, NodeParameters, NodeStats, Shutdown};
+use std::time::{Duration, Instant};
+
+/// One cycle's torques, desired GAF and desired CoP (relative to the CoM).
+struct Outcome {
+    tau: Vec<f64>,
+    f_p: Vector3<f64>,
+    cop: Vector3<f64>,
+}
+
+struct FullBody {
+    p: ControllerParams,
+    target: Option<Vector3<f64>>,
+    last: Option<JointState>,
+    last_stamp: Option<u64>,
+    cycles: u64,
+    misses: u64,
+    cmd: Publisher<JointState>,
+    status: Publisher<ControllerStatus>,
+    stats: NodeStats,
+    bad: Repeated,
+}
+
+fn v3(p: &balance_msgs::Point) -> Vector3<f64> {
+    Vector3::new(p.x, p.y, p.z)
+}
+
+impl FullBody {
+    /// The joint torques for `k`, with the desired GAF and CoP (relative to the CoM).
+    fn law(&mut self, k: &KinematicState) -> Result<Outcome, String> {
+        let n = k.joint_names.len();
+        let cols = k.jacobian_columns as usize;
+        let c = k.contact_positions.len();
+        if k.joint_velocities.len() != n
+            || cols < n
+            || k.com_jacobian.len() != 3 * cols
+            || k.contact_jacobians.len() != 3 * cols * c
+        {
+            return Err(format!(
+                "kinematic_state: {n} joints, {} velocities, {cols} Jacobian columns, CoM Jacobian of {}, {c} contacts with {} Jacobian entries: expected 3 x columns per Jacobian",
+                k.joint_velocities.len(),
+                k.com_jacobian.len(),
+                k.contact_jacobians.len()
+            ));
+        }
+        let finite = k
+            .joint_velocities
+            .iter()
+            .chain(&k.com_jacobian)
+            .chain(&k.contact_jacobians)
+            .all(|x| x.is_finite());
+        let com = v3(&k.com);
+        let com_velocity = Vector3::new(k.com_velocity.x, k.com_velocity.y, k.com_velocity.z);
+        if !finite || !com.iter().chain(com_velocity.iter()).all(|x| x.is_finite()) {
+            return Err("kinematic_state has non-finite values".into());
+        }
+        let contacts: Vec<Vector3<f64>> = k.contact_positions.iter().map(v3).collect();
+        let target = *self
+            .target
+            .get_or_insert(match self.p.full_body__com_target[..] {
+                [x, y, z] => Vector3::new(x, y, z),
+                _ => com,
+            });
+        let mass = self.p.full_body__mass;
+        let gains = BalanceGains {
+            kp_horizontal: self.p.full_body__kp_horizontal,
+            kd_horizontal: self.p.full_body__kd_horizontal,
+            kp_vertical: self.p.full_body__kp_vertical,
+            kd_vertical: self.p.full_body__kd_vertical,
+            min_normal_force: self.p.full_body__min_normal_force,
+        };
+        let state = CoMState {
+            com,
+            com_velocity,
+            target,
+            target_velocity: Vector3::zeros(),
+            mass,
+            gravity: self.p.gravity,
+        };
+        let b = balance(
+            &state,
+            &gains,
+            &contacts,
+            self.p.full_body__gravity_compensation_only,
+        );
+        let kin = Kinematics {
+            columns: cols,
+            joints: n,
+            com,
+            com_jacobian: &k.com_jacobian,
+            contacts: &contacts,
+            contact_jacobians: &k.contact_jacobians,
+            joint_velocities: &k.joint_velocities,
+        };
+        // Eq. 40: yaw of the base from its orientation, rate about the world vertical.
+        let yaw = (self.p.full_body__yaw_kp > 0.0 || self.p.full_body__yaw_kd > 0.0).then(|| {
+            let o = &k.base_orientation;
+            let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z));
+            let (_, _, e3) = q.euler_angles();
+            -self.p.full_body__yaw_kp * e3 - self.p.full_body__yaw_kd * k.base_angular_velocity.z
+        });
+        let forces = distribute(
+            &relative(&kin),
+            &self.p.full_body__contact_weights,
+            &horizontal(&b.cop),
+            &b.f_p,
+            yaw,
+        )
+        .map_err(|e| e.to_string())?;
+        let damping: Vec<f64> = k
+            .joint_names
+            .iter()
+            .map(|j| {
+                self.p
+                    .full_body__damping_joints
+                    .iter()
+                    .position(|d| d == j)
+                    .and_then(|i| self.p.full_body__damping_values.get(i).copied())
+                    .unwrap_or(self.p.full_body__damping_default)
+            })
+            .collect();
+        let mut tau = vec![0.0; n];
+        torques(&kin, &forces, &damping, &mut tau);
+        let limit = self.p.torque_limit;
+        for t in &mut tau {
+            *t = t.clamp(-limit, limit);
+        }
+        Ok(Outcome {
+            tau,
+            f_p: b.f_p,
+            cop: b.cop,
+        })
+    }
+
+    fn cycle(&mut self, k: &KinematicState) -> anyhow::Result<()> {
+        let t0 = Instant::now();
+        let result = self.law(k);
+        self.stats.record("compute", t0.elapsed().as_nanos() as u64);
+        let header = Header {
+            stamp: k.header.stamp.clone(),
+            frame_id: String::new(),
+        };
+        let (command, reason, state) = match result {
+            Ok(Outcome { tau, f_p, cop }) => (
+                JointState {
+                    header: header.clone(),
+                    name: k.joint_names.clone(),
+                    position: vec![],
+                    velocity: vec![],
+                    effort: tau,
+                },
+                String::new(),
+                vec![f_p.x, f_p.y, f_p.z, cop.x, cop.y],
+            ),
+            Err(why) => {
+                if let Some(n) = self.bad.hit() {
+                    log::error!("unusable kinematic_state ({n} so far): {why}; holding the previous command");
+                }
+                self.misses += 1;
+                let mut held = self.last.clone().unwrap_or_default();
+                held.header = header.clone();
+                (held, why, vec![])
+            }
+        };
+        self.cycles += 1;
+        let effort = command.effort.clone();
+        dds_link::publish(&self.cmd, command.clone(), "joint_commands")?;
+        if reason.is_empty() {
+            self.last = Some(command);
+        }
+        let status = ControllerStatus {
+            header,
+            mode: self.p.mode.clone(),
+            law: "full_body".into(),
+            feedback: if self.p.full_body__gravity_compensation_only {
+                "gravity_compensation_only".into()
+            } else {
+                "com_pd".into()
+            },
+            watchdog_state: if reason.is_empty() {
+                "ok".into()
+            } else {
+                "tripped".into()
+            },
+            watchdog_reason: reason,
+            safe_mode: false,
+            integrator_state: state,
+            effort,
+            loop_latency: f64::NAN,
+            compute_time: t0.elapsed().as_secs_f64(),
+            cycles: self.cycles,
+            deadline_misses: self.misses,
+        };
+        dds_link::publish(&self.status, status, "controller/status")?;
+        Ok(())
+    }
+}
+
+/// Runs the full-body law until shutdown.
+pub fn run(
+    cfg: NodeConfig<ControllerParams>,
+    mut node: RosNode,
+    shutdown: Shutdown,
+) -> anyhow::Result<u8> {
+    let p = cfg.params.clone();
+    if p.full_body__mass <= 0.0 {
+        return Err(usage("full_body.mass is 0: expected the robot's total mass [kg] (gravity compensation needs it)"));
+    }
+    if p.full_body__damping_joints.len() != p.full_body__damping_values.len() {
+        return Err(usage(format!(
+            "full_body.damping_joints has {} names, full_body.damping_values {} values: expected one value per name",
+            p.full_body__damping_joints.len(),
+            p.full_body__damping_values.len()
+        )));
+    }
+    if !(p.full_body__com_target.is_empty() || p.full_body__com_target.len() == 3) {
+        return Err(usage("full_body.com_target: expected x y z or nothing"));
+    }
+    log::info!(
+        "full-body law (Hyon 2007): mass {} kg, CoM gains horizontal ({}, {}), vertical ({}, {}){}",
+        p.full_body__mass,
+        p.full_body__kp_horizontal,
+        p.full_body__kd_horizontal,
+        p.full_body__kp_vertical,
+        p.full_body__kd_vertical,
+        if p.full_body__gravity_compensation_only {
+            ", gravity compensation only"
+        } else {
+            ""
+        }
+    );
+    let lq = loop_qos(&p.loop_qos);
+    let mut kin = Input::new(
+        node.subscription::<KinematicState>("kinematic_state", lq.clone())?,
+        "kinematic_state",
+    );
+    let mut c = FullBody {
+        cmd: node.publisher::<JointState>("joint_commands", lq.clone())?,
+        status: node.publisher::<ControllerStatus>("controller/status", lq)?,
+        target: None,
+        last: None,
+        last_stamp: None,
+        cycles: 0,
+        misses: 0,
+        stats: NodeStats::new(&["compute"], &["cycles", "decode_errors"]),
+        bad: Repeated::default(),
+        p,
+    };
+    let mut poller = Poller::new()?;
+    poller.register(&mut kin.sub, 0)?;
+    let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
+    while !shutdown.requested() {
+        poller.wait(Duration::from_millis(1))?;
+        if !params.poll_due().is_empty() {
+            match ControllerParams::from_set(params.params()) {
+                Ok(p) => c.p = p,
+                Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
+            }
+        }
+        while let Some(t) = kin.take() {
+            // One answer per stamp; the same stamp again is a re-sent sample (a
+            // simulator's step-0 handshake) and is answered again.
+            let stamp = t.msg.header.stamp.nanos();
+            if c.last_stamp.is_some_and(|s| stamp < s) {
+                continue;
+            }
+            c.last_stamp = Some(stamp);
+            c.cycle(&t.msg)?;
+        }
+    }
+    let mut stats = std::mem::replace(&mut c.stats, NodeStats::new(&[], &[]));
+    stats.add("cycles", c.cycles);
+    stats.add("decode_errors", kin.decode_errors());
+    stats.finish_with_input(
+        "balance_controller",
+        &kin.latency,
+        "kin_latency",
+        cfg.common.stats.as_deref(),
+    );
+    drop((kin, c));
+    drop(node);
+    Ok(0)
+}
