@@ -34,6 +34,17 @@ fn count(v: &Value, reader: &str, topic: &str, field: &str) -> u64 {
         .unwrap_or_else(|| panic!("{reader}: no {field} for {topic}: {v}"))
 }
 
+/// How many messages of `topic` the reader found: a topic of the bag without messages
+/// (the recorder subscribes to every suite topic; `imu` and `sim/robot_state` have a
+/// publisher only with `model: urdf`) has none to find.
+fn messages(v: &Value, reader: &str, topic: &str) -> u64 {
+    if v[reader]["topics"][topic].is_null() {
+        0
+    } else {
+        count(v, reader, topic, "count")
+    }
+}
+
 /// The recorder's closing line: (received, written).
 fn recorder_counts(log: &Path) -> (u64, u64) {
     let text = std::fs::read_to_string(log).unwrap();
@@ -72,8 +83,8 @@ fn check_complete_bag(out: &Path, steps: u64, lossy: bool) {
     let v = read_bag(&bag);
     let (total, topics) = metadata_counts(&bag);
     for (name, n) in &topics {
-        assert_eq!(count(&v, "rosbags", name, "count"), *n, "{name}");
-        assert_eq!(count(&v, "mcap", name, "count"), *n, "{name}");
+        assert_eq!(messages(&v, "rosbags", name), *n, "{name}");
+        assert_eq!(messages(&v, "mcap", name), *n, "{name}");
     }
     for t in SIM_TOPICS {
         // One message per step; step 0 may repeat (the handshake re-sends it until the
@@ -243,8 +254,8 @@ fn killed_recorder_leaves_a_bag_that_reindex_makes_whole() {
     let v = read_bag(&bag);
     let mut sum = 0;
     for (name, n) in &topics {
-        assert_eq!(count(&v, "rosbags", name, "count"), *n, "{name}");
-        assert_eq!(count(&v, "mcap", name, "count"), *n, "{name}");
+        assert_eq!(messages(&v, "rosbags", name), *n, "{name}");
+        assert_eq!(messages(&v, "mcap", name), *n, "{name}");
         sum += n;
     }
     assert_eq!(sum, total);
@@ -288,7 +299,7 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
         .status();
     assert_eq!(rec.wait().unwrap().code(), Some(0));
     let (total, topics) = metadata_counts(&bag);
-    assert_eq!((total, topics.len()), (0, 8));
+    assert_eq!((total, topics.len()), (0, 10));
 
     let run = |args: &[&str]| {
         let out = Command::new(bin("bag_recorder"))

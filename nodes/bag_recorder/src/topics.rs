@@ -133,7 +133,7 @@ mod tests {
     #[test]
     fn default_is_the_suite_and_bad_names_are_refused() {
         assert_eq!(choose(&[]).unwrap().len(), suite().len());
-        let c = choose(&["cop".into(), "/imu:sensor_msgs/msg/Imu".into()]).unwrap();
+        let c = choose(&["cop".into(), "/ft:geometry_msgs/msg/WrenchStamped".into()]).unwrap();
         assert_eq!(c[0].ty.name, "balance_msgs/msg/CenterOfPressure");
         assert!(c[1].publisher_qos.is_none());
         let e = choose(&["/nope".into()]).unwrap_err();
