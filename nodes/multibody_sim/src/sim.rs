@@ -227,29 +227,28 @@ impl Simulator {
         Ok(())
     }
 
-    /// Kinetic plus gravitational potential energy [J] at the current state.
-    pub fn energy(&mut self) -> f64 {
+    /// The generalised momentum M(q) v at the current state (kinematics updated).
+    fn generalised_momentum(&mut self) -> nalgebra::DVector<f64> {
         self.model
             .forward_floating(&self.base, &self.q, &mut self.data);
         let nv = self.v.len();
         let mut m = DMatrix::zeros(nv, nv);
         self.model
             .mass_matrix_floating(&self.data, &mut self.dynamics, &mut m);
-        let v = nalgebra::DVector::from_column_slice(&self.v);
-        0.5 * (v.transpose() * &m * &v)[(0, 0)]
-            + self.model.total_mass * self.config.gravity * self.data.com.z
+        m * nalgebra::DVector::from_column_slice(&self.v)
+    }
+
+    /// Kinetic plus gravitational potential energy [J] at the current state.
+    pub fn energy(&mut self) -> f64 {
+        let h = self.generalised_momentum();
+        let kinetic = 0.5 * h.iter().zip(&self.v).map(|(h, v)| h * v).sum::<f64>();
+        kinetic + self.model.total_mass * self.config.gravity * self.data.com.z
     }
 
     /// The CoM [m] and the total momentum: linear [kg m/s] and angular about the CoM
     /// [kg m²/s], world frame, at the current state.
     pub fn momentum(&mut self) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-        self.model
-            .forward_floating(&self.base, &self.q, &mut self.data);
-        let nv = self.v.len();
-        let mut m = DMatrix::zeros(nv, nv);
-        self.model
-            .mass_matrix_floating(&self.data, &mut self.dynamics, &mut m);
-        let h = &m * nalgebra::DVector::from_column_slice(&self.v);
+        let h = self.generalised_momentum();
         // The base rows of M v: linear momentum and angular momentum about the root's
         // origin, both in the root frame.
         let r = self.base.rotation;
