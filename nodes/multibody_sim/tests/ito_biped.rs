@@ -1,29 +1,41 @@
-//! Ito 2017 Sec. 4.2 on the simulated Gifu biped, in one process at 1 kHz: standing on a
-//! 0.11 rad (6.3°) upward slope that flattens at 10 s within 1 s, law (20) at the ankles
-//! in the sagittal and frontal planes (K_d = 0.001, K_p = 20, K_f = 90, gravity
-//! compensation) from 2 s on, the CoP from the 8 load cells. As in the paper the CoP is
-//! brought to the foot centre on the slope, runs forward when the slope flattens and comes
-//! back, and the ankle moves by the difference of the two postures whose CoM stands over
-//! the foot centre. That difference is the model's: this URDF's parallel linkage keeps the
-//! trunk parallel to the soles (its CoM 37.5 mm above the hips), which gives 0.19 rad; the
-//! paper's 0.156 rad (0.161 measured) is its robot's, a pendulum 65 mm above the soles.
+//! Ito 2017 Sec. 4 on the simulated Gifu biped, in one process at 1 kHz: the robot set up
+//! standing on an upward slope, its posture held by joint PD for 2 s, then law (20) (or
+//! (2), its force-difference form) at the ankles in the sagittal and frontal planes, the
+//! CoP from the 8 load cells, θ_d chosen so that the torque is continuous at 2 s (Sec.
+//! 4.2.1); the board flattens at 10 s (9.5 s in Sec. 4.4).
+//!
+//! The ankle moves by the difference of the two postures whose CoM stands over the foot
+//! centre. That difference is the model's: this URDF's parallel linkage keeps the trunk
+//! parallel to the soles (its CoM 37.5 mm above the hips), which gives 0.19 rad on the
+//! 0.11 rad slope; the paper's 0.156 rad (0.161 measured) is its robot's, which it models
+//! as a pendulum 65 mm above the soles.
+//!
+//! K_d of 0.001 (Sec. 4.2) leaves the damping to the joints' own friction, which the paper
+//! identified on its robot (Sec. 4.3): the simulated joints have 0.3 N m s/rad of viscous
+//! friction; with none the loop of Sec. 4.2 oscillates and the robot falls 3 s after the
+//! law starts.
 
-use balance_core::ito_law::{Feedback, ItoGains, ItoInput, ItoLaw};
+use balance_core::ito_law::{force_difference_from_cop, Feedback, ItoGains, ItoInput, ItoLaw};
 use multibody_sim::{ContactParams, Ground, SimConfig, Simulator, SlopeKey};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use robot_model::Model;
 use std::path::Path;
 
-fn gains() -> ItoGains {
+/// Half the sole's length, ankle to toe [m] (the load cells sit at ±0.08 m).
+const HALF_FOOT: f64 = 0.08;
+
+/// Law (20) with the CoP fed back, or (2) with F_H − F_T (K_f = 0.18 there is K_f = 90
+/// of the CoP form: F_H − F_T = −P N / l, N / l ≈ 500 N/m on this robot).
+fn gains(kd: f64, kp: f64, kf: f64, feedback: Feedback, gravity_compensation: bool) -> ItoGains {
     ItoGains {
-        kd: 0.001,
-        kp: 20.0,
-        kf: 90.0,
+        kd,
+        kp,
+        kf,
         theta_d: 0.0,
-        feedback: Feedback::Cop,
+        feedback,
         desired_cop: 0.0,
         desired_force_difference: 0.0,
-        gravity_compensation: true,
+        gravity_compensation,
         gravity_compensation_offset: 0.0,
         // The body above the ankles as a pendulum: trunk 3.0 kg at the hips 0.15 m up,
         // legs 0.6 kg at 0.075 m (M L = 0.495 kg m; the trunk stays parallel to the feet).
@@ -34,220 +46,383 @@ fn gains() -> ItoGains {
     }
 }
 
-/// The lean θ (both hip pitches) at which the CoM stands vertically over the centre of
-/// the soles on a board at `pitch`, by bisection on the model's kinematics.
-fn standing_lean(model: &Model, cells: &[usize], pitch: f64) -> f64 {
-    let (lp, rp) = (
-        model.joint_index("l_hip_pitch").unwrap(),
-        model.joint_index("r_hip_pitch").unwrap(),
-    );
-    let mut data = robot_model::Data::new(model);
-    let board = UnitQuaternion::from_euler_angles(0.0, pitch, 0.0);
-    let mut offset = |th: f64| {
-        let mut q = vec![0.0; model.nq()];
-        q[lp] = th;
-        q[rp] = th;
-        // The trunk parallel to the soles, which lie on the board.
-        model.forward_floating(
-            &Isometry3::from_parts(Translation3::identity(), board),
-            &q,
-            &mut data,
-        );
-        let sole = cells
+/// One experiment.
+struct Experiment {
+    /// The upward slope [rad], when it starts to flatten [s] and how long it takes [s].
+    slope: f64,
+    flatten_at: f64,
+    flatten_in: f64,
+    gains: ItoGains,
+    seconds: f64,
+    /// Viscous joint friction [N m s/rad].
+    friction: f64,
+}
+
+/// One step of a run: ankle lean θ [rad], CoP x and y [m], fell.
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    theta: f64,
+    cop_x: f64,
+    cop_y: f64,
+    fell: bool,
+}
+
+struct Biped {
+    model: Model,
+    cells: Vec<usize>,
+}
+
+impl Biped {
+    fn new() -> Self {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let model = Model::from_file(&root.join("../../urdf/gifu_biped.urdf")).unwrap();
+        let cells = model
+            .frames
             .iter()
-            .map(|&c| model.frame_placement(&data, c).translation.vector)
-            .sum::<Vector3<f64>>()
-            / cells.len() as f64;
-        data.com.x - sole.x
-    };
-    let (mut lo, mut hi) = (-0.5, 0.5);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if offset(lo) * offset(mid) <= 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
+            .enumerate()
+            .filter(|(_, f)| f.name.contains("_cell_"))
+            .map(|(i, _)| i)
+            .collect();
+        Self { model, cells }
     }
-    0.5 * (lo + hi)
+
+    /// The lean θ (both hip pitches) at which the CoM stands vertically over the centre
+    /// of the soles on a board at `pitch`, by bisection on the model's kinematics.
+    fn standing_lean(&self, pitch: f64) -> f64 {
+        let m = &self.model;
+        let (lp, rp) = (
+            m.joint_index("l_hip_pitch").unwrap(),
+            m.joint_index("r_hip_pitch").unwrap(),
+        );
+        let mut data = robot_model::Data::new(m);
+        let board = UnitQuaternion::from_euler_angles(0.0, pitch, 0.0);
+        let mut offset = |th: f64| {
+            let mut q = vec![0.0; m.nq()];
+            q[lp] = th;
+            q[rp] = th;
+            // The trunk parallel to the soles, which lie on the board.
+            m.forward_floating(
+                &Isometry3::from_parts(Translation3::identity(), board),
+                &q,
+                &mut data,
+            );
+            let sole = self
+                .cells
+                .iter()
+                .map(|&c| m.frame_placement(&data, c).translation.vector)
+                .sum::<Vector3<f64>>()
+                / self.cells.len() as f64;
+            data.com.x - sole.x
+        };
+        let (mut lo, mut hi) = (-0.5, 0.5);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if offset(lo) * offset(mid) <= 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// Runs `e` and returns one sample per 1 ms step.
+    fn run(&self, e: &Experiment) -> Vec<Sample> {
+        let m = &self.model;
+        let cell = |c: usize| {
+            let f = &m.frames[c].name;
+            let x = if f.contains("toe") {
+                HALF_FOOT
+            } else {
+                -HALF_FOOT
+            };
+            let side = if f.starts_with("l_") { 0.05 } else { -0.05 };
+            (x, side + if f.ends_with("left") { 0.04 } else { -0.04 })
+        };
+        let (cell_x, cell_y): (Vec<f64>, Vec<f64>) = self.cells.iter().map(|&c| cell(c)).unzip();
+        let idx = |n: &str| m.joint_index(n).unwrap();
+        let (lp, rp, lr, rr) = (
+            idx("l_hip_pitch"),
+            idx("r_hip_pitch"),
+            idx("l_hip_roll"),
+            idx("r_hip_roll"),
+        );
+        // Upward: the ground rises toward +x (negative pitch).
+        let ground = Ground {
+            pivot: Vector3::new(0.3, 0.0, 0.0),
+            keys: vec![
+                SlopeKey {
+                    t: e.flatten_at,
+                    pitch: -e.slope,
+                    roll: 0.0,
+                },
+                SlopeKey {
+                    t: e.flatten_at + e.flatten_in,
+                    pitch: 0.0,
+                    roll: 0.0,
+                },
+            ],
+        };
+        let contact = ContactParams {
+            k_normal: 2e4,
+            c_normal: 200.0,
+            k_tangent: 2e4,
+            c_tangent: 200.0,
+            mu: 1.0,
+        };
+        let mut data = robot_model::Data::new(m);
+        m.forward(&[0.0; 4], &mut data);
+        let low = self
+            .cells
+            .iter()
+            .map(|&c| m.frame_placement(&data, c).translation.z)
+            .sum::<f64>()
+            / 8.0;
+        let r = ground.rotation(0.0);
+        let sag = m.total_mass * 9.81 / (8.0 * contact.k_normal);
+        let base_pos = ground.pivot - r * Vector3::new(0.0, 0.0, low) - r * Vector3::z() * sag;
+        let base = Isometry3::from_parts(base_pos.into(), UnitQuaternion::from_rotation_matrix(&r));
+        let config = SimConfig {
+            gravity: 9.81,
+            substeps: 10,
+            contact,
+            joint_damping: e.friction,
+        };
+        let mut sim = Simulator::new(
+            m.clone(),
+            self.cells.clone(),
+            ground,
+            config,
+            base,
+            vec![0.0; 4],
+        )
+        .unwrap();
+        sim.step(&[0.0; 4], 0.0).unwrap(); // the contact forces of the start
+        let (mut sagittal, mut frontal) = (ItoLaw::new(e.gains), ItoLaw::new(e.gains));
+        let start_height = sim.momentum().0.z;
+        let mut out = Vec::new();
+        let steps = (e.seconds * 1000.0).round() as usize;
+        for k in 0..steps {
+            let f = sim.load_cells();
+            let n: f64 = f.iter().sum();
+            let (cop_x, cop_y) = if n > 1.0 {
+                (
+                    f.iter().zip(&cell_x).map(|(f, x)| f * x).sum::<f64>() / n,
+                    f.iter().zip(&cell_y).map(|(f, y)| f * y).sum::<f64>() / n,
+                )
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            let fell = sim.momentum().0.z < 0.5 * start_height || n <= 1.0;
+            let (q, v) = sim.encoders();
+            // Lean toward the toes (+x) is +q of the hip pitch; toward +y is −q of the roll.
+            let (th, thd) = (0.5 * (q[lp] + q[rp]), 0.5 * (v[lp] + v[rp]));
+            let (ph, phd) = (-0.5 * (q[lr] + q[rr]), -0.5 * (v[lr] + v[rr]));
+            out.push(Sample {
+                theta: th,
+                cop_x,
+                cop_y,
+                fell,
+            });
+            if fell {
+                break;
+            }
+            let hold = |x: f64, xd: f64| -20.0 * x - 0.5 * xd;
+            let input = |theta, theta_dot, cop| ItoInput {
+                theta,
+                theta_dot,
+                force_difference: force_difference_from_cop(cop, n, HALF_FOOT),
+                cop,
+            };
+            let (ts, tf) = if k < 2000 {
+                (hold(th, thd), hold(ph, phd))
+            } else {
+                if k == 2000 {
+                    // θ_d so that the law's torque equals the holding torque (Sec. 4.2.1).
+                    for (law, x, xd) in [(&mut sagittal, th, thd), (&mut frontal, ph, phd)] {
+                        law.gains.theta_d = 0.0;
+                        let at_zero = law.torque(&input(x, xd, 0.0));
+                        law.gains.theta_d = (hold(x, xd) - at_zero) / law.gains.kp;
+                    }
+                }
+                (
+                    sagittal.step(&input(th, thd, cop_x), 1e-3),
+                    frontal.step(&input(ph, phd, cop_y), 1e-3),
+                )
+            };
+            let mut tau = vec![0.0; 4];
+            tau[lp] = 0.5 * ts;
+            tau[rp] = 0.5 * ts;
+            tau[lr] = -0.5 * tf;
+            tau[rr] = -0.5 * tf;
+            sim.step(&tau, 1e-3).unwrap();
+        }
+        out
+    }
+}
+
+fn at(run: &[Sample], t: f64) -> Sample {
+    run[((t * 1000.0) as usize).min(run.len() - 1)]
 }
 
 #[test]
-fn on_a_slope_that_flattens_the_cop_returns_to_the_foot_centre() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let model = Model::from_file(&root.join("../../urdf/gifu_biped.urdf")).unwrap();
-    let cells: Vec<usize> = model
-        .frames
-        .iter()
-        .enumerate()
-        .filter(|(_, f)| f.name.contains("_cell_"))
-        .map(|(i, _)| i)
-        .collect();
-    let cell_x: Vec<f64> = cells
-        .iter()
-        .map(|&c| {
-            if model.frames[c].name.contains("toe") {
-                0.08
-            } else {
-                -0.08
-            }
-        })
-        .collect();
-    let cell_y: Vec<f64> = cells
-        .iter()
-        .map(|&c| {
-            let f = &model.frames[c];
-            let side = if f.name.starts_with("l_") {
-                0.05
-            } else {
-                -0.05
-            };
-            side + if f.name.ends_with("left") {
-                0.04
-            } else {
-                -0.04
-            }
-        })
-        .collect();
-    let idx = |n: &str| model.joint_index(n).unwrap();
-    let (lp, rp, lr, rr) = (
-        idx("l_hip_pitch"),
-        idx("r_hip_pitch"),
-        idx("l_hip_roll"),
-        idx("r_hip_roll"),
-    );
-    // Upward slope: the ground rises toward +x (negative pitch), flat from 11 s.
-    let ground = Ground {
-        pivot: Vector3::new(0.3, 0.0, 0.0),
-        keys: vec![
-            SlopeKey {
-                t: 10.0,
-                pitch: -0.11,
-                roll: 0.0,
-            },
-            SlopeKey {
-                t: 11.0,
-                pitch: 0.0,
-                roll: 0.0,
-            },
-        ],
-    };
-    let contact = ContactParams {
-        k_normal: 2e4,
-        c_normal: 200.0,
-        k_tangent: 2e4,
-        c_tangent: 200.0,
-        mu: 1.0,
-    };
-    let mut data = robot_model::Data::new(&model);
-    model.forward(&[0.0; 4], &mut data);
-    let low = cells
-        .iter()
-        .map(|&c| model.frame_placement(&data, c).translation.z)
-        .sum::<f64>()
-        / 8.0;
-    let r = ground.rotation(0.0);
-    let sag = model.total_mass * 9.81 / (8.0 * contact.k_normal);
-    let base_pos = ground.pivot - r * Vector3::new(0.0, 0.0, low) - r * Vector3::z() * sag;
-    let base = Isometry3::from_parts(base_pos.into(), UnitQuaternion::from_rotation_matrix(&r));
-    // K_d = 0.001 leaves the damping to the joints' own friction (the paper identified
-    // its robot's, Sec. 4.3): 0.3 N m s/rad of viscous friction; with none the loop
-    // oscillates and the robot falls within 3 s of the law's start.
-    let config = SimConfig {
-        gravity: 9.81,
-        substeps: 10,
-        contact,
-        joint_damping: 0.3,
-    };
-    let (slope_lean, flat_lean) = (
-        standing_lean(&model, &cells, -0.11),
-        standing_lean(&model, &cells, 0.0),
-    );
+fn sec_4_2_on_a_slope_that_flattens_the_cop_returns_to_the_foot_centre() {
+    let b = Biped::new();
+    let run = b.run(&Experiment {
+        slope: 0.11,
+        flatten_at: 10.0,
+        flatten_in: 1.0,
+        gains: gains(0.001, 20.0, 90.0, Feedback::Cop, true),
+        seconds: 20.0,
+        friction: 0.3,
+    });
+    let (slope_lean, flat_lean) = (b.standing_lean(-0.11), b.standing_lean(0.0));
     let expected = slope_lean - flat_lean;
-    let mut sim = Simulator::new(model, cells, ground, config, base, vec![0.0; 4]).unwrap();
-    sim.step(&[0.0; 4], 0.0).unwrap(); // the contact forces of the start
-    let (mut sagittal, mut frontal) = (ItoLaw::new(gains()), ItoLaw::new(gains()));
-    let mut log = Vec::new();
-    for k in 0..20_000 {
-        let f = sim.load_cells();
-        let n: f64 = f.iter().sum();
-        let cop_x = f.iter().zip(&cell_x).map(|(f, x)| f * x).sum::<f64>() / n;
-        let cop_y = f.iter().zip(&cell_y).map(|(f, y)| f * y).sum::<f64>() / n;
-        let (q, v) = sim.encoders();
-        // Lean toward the toes (+x) is +q of the hip pitch; toward +y is −q of the roll.
-        let th = 0.5 * (q[lp] + q[rp]);
-        let thd = 0.5 * (v[lp] + v[rp]);
-        let ph = -0.5 * (q[lr] + q[rr]);
-        let phd = -0.5 * (v[lr] + v[rr]);
-        let (tp, tr) = if k < 2000 {
-            // The first 2 s hold the initial posture (as the experiment did).
-            (-20.0 * th - 0.5 * thd, -(-20.0 * ph - 0.5 * phd))
-        } else {
-            let ts = sagittal.step(
-                &ItoInput {
-                    theta: th,
-                    theta_dot: thd,
-                    force_difference: 0.0,
-                    cop: cop_x,
-                },
-                1e-3,
-            );
-            let tf = frontal.step(
-                &ItoInput {
-                    theta: ph,
-                    theta_dot: phd,
-                    force_difference: 0.0,
-                    cop: cop_y,
-                },
-                1e-3,
-            );
-            (ts, -tf)
-        };
-        let mut tau = vec![0.0; 4];
-        tau[lp] = 0.5 * tp;
-        tau[rp] = 0.5 * tp;
-        tau[lr] = 0.5 * tr;
-        tau[rr] = 0.5 * tr;
-        if let Err(e) = sim.step(&tau, 1e-3) {
-            panic!(
-                "t {}: {e}; th {th} cop {cop_x} {cop_y} n {n}",
-                k as f64 * 1e-3
-            );
-        }
-        log.push((th, cop_x, cop_y));
-    }
-    let at = |t: f64| log[(t * 1000.0) as usize];
-    let (on_slope, flat) = (at(10.0), at(19.999));
-    let change = on_slope.0 - flat.0;
-    let peak_cop = log[10_000..].iter().map(|l| l.1).fold(f64::MIN, f64::max);
+    let (on_slope, flat) = (at(&run, 10.0), at(&run, 19.999));
+    let change = on_slope.theta - flat.theta;
+    let peak = run[10_000..]
+        .iter()
+        .map(|s| s.cop_x)
+        .fold(f64::MIN, f64::max);
     println!(
-        "CoP before the law {:.4} m, at 10 s {:.5} m, peak after the slope flattens {peak_cop:.4} m, at 20 s {:.5} m; ankle {:.4} -> {:.4} rad: change {change:.4} rad (static CoM over the sole centre: {expected:.4}; the paper: 0.156 expected, 0.161 measured)",
-        at(1.999).1, on_slope.1, flat.1, on_slope.0, flat.0
+        "Sec. 4.2: CoP before the law {:.4} m, at 10 s {:.5} m, peak after the slope flattens {peak:.4} m, at 20 s {:.5} m; ankle {:.4} -> {:.4} rad: change {change:.4} rad (the model's static postures: {expected:.4}; the paper: 0.156 expected, 0.161 measured)",
+        at(&run, 1.999).cop_x, on_slope.cop_x, flat.cop_x, on_slope.theta, flat.theta
     );
+    assert!(run.iter().all(|s| !s.fell), "the robot fell");
     // The law starts from a CoP behind the centre (the robot set up on the slope) ...
-    assert!(at(1.999).1 < -0.02);
+    assert!(at(&run, 1.999).cop_x < -0.02);
     // ... and brings it to the centre by 10 s (within 0.5 mm of the 80 mm half-foot).
-    assert!(on_slope.1.abs() < 5e-4, "CoP {} m at 10 s", on_slope.1);
-    // When the slope flattens the CoP runs forward, and the feedback brings it back.
-    assert!(peak_cop > 0.01, "the CoP did not move forward: {peak_cop}");
-    assert!(flat.1.abs() < 5e-4, "CoP {} m at 20 s", flat.1);
-    // The frontal plane stays centred (the slope is sagittal).
-    assert!(log.iter().all(|l| l.2.abs() < 1e-6));
-    // The ankle moves by the change of standing posture: each posture within 5 mrad of
-    // its static one (the integral still closes in at 10 s and 20 s: 2.6 and 1.2 mrad
-    // here; the run is deterministic).
     assert!(
-        (on_slope.0 - slope_lean).abs() < 5e-3,
+        on_slope.cop_x.abs() < 5e-4,
+        "CoP {} m at 10 s",
+        on_slope.cop_x
+    );
+    // When the slope flattens the CoP runs forward, and the feedback brings it back.
+    assert!(peak > 0.01, "the CoP did not move forward: {peak}");
+    assert!(flat.cop_x.abs() < 5e-4, "CoP {} m at 20 s", flat.cop_x);
+    // The frontal plane stays centred (the slope is sagittal).
+    assert!(run.iter().all(|s| s.cop_y.abs() < 1e-6));
+    // Each posture within 5 mrad of its static one (the integral still closes in at 10 s
+    // and 20 s; the run is deterministic), so the change within 3 %.
+    assert!(
+        (on_slope.theta - slope_lean).abs() < 5e-3,
         "lean {} on the slope vs {slope_lean}",
-        on_slope.0
+        on_slope.theta
     );
     assert!(
-        (flat.0 - flat_lean).abs() < 5e-3,
+        (flat.theta - flat_lean).abs() < 5e-3,
         "lean {} on the flat vs {flat_lean}",
-        flat.0
+        flat.theta
     );
     assert!(
         (change - expected).abs() < 0.03 * expected,
         "ankle change {change} vs {expected}"
     );
+}
+
+/// The CoP's swing after the slope flattens: the largest |CoP| from `from` s on, and the
+/// largest |CoP| over the last second.
+fn swing(run: &[Sample], from: f64) -> (f64, f64) {
+    let k = (from * 1000.0) as usize;
+    let last = run.len().saturating_sub(1000);
+    let max = |s: &[Sample]| s.iter().map(|s| s.cop_x.abs()).fold(0.0, f64::max);
+    (max(&run[k..]), max(&run[last..]))
+}
+
+/// Sec. 4.3 (Fig. 12): the 5° slope with the gains of the optimal design, in the
+/// force-difference form, with gravity compensation: the CoP settles at the foot centre
+/// after the slope flattens. Without it, the paper's robot oscillated with an amplitude
+/// near the foot edge (Fig. 13); this model does not (printed, not asserted): with the
+/// joint friction fixed for every experiment here (0.3 N m s/rad) the loop without
+/// gravity compensation is still well damped, and with less friction both versions swing
+/// (0.05 N m s/rad: 32 mm left with, the foot's edge without). The paper's margin came
+/// from its robot's friction, which it identified and this model does not have.
+#[test]
+fn sec_4_3_with_gravity_compensation_the_cop_settles_on_the_5_degree_slope() {
+    let b = Biped::new();
+    let run = |gc| {
+        b.run(&Experiment {
+            slope: 5f64.to_radians(),
+            flatten_at: 10.0,
+            flatten_in: 1.0,
+            gains: gains(0.2, 28.2, 0.18, Feedback::ForceDifference, gc),
+            seconds: 20.0,
+            friction: 0.3,
+        })
+    };
+    let (with, without) = (run(true), run(false));
+    let (w_peak, w_end) = swing(&with, 2.0);
+    let (n_peak, n_end) = swing(&without, 2.0);
+    println!(
+        "Sec. 4.3 (5°, K_d 0.2, K_p 28.2, K_f 0.18): with gravity compensation the CoP swings to {w_peak:.4} m and ends within {w_end:.5} m; without, to {n_peak:.4} m, {n_end:.5} m in the last second (the foot's edge: {HALF_FOOT} m){}",
+        if without.iter().any(|s| s.fell) { "; it fell" } else { "" }
+    );
+    assert!(with.iter().all(|s| !s.fell));
+    assert!(
+        w_peak > 0.01,
+        "the flattening did not move the CoP: {w_peak}"
+    );
+    assert!(
+        w_end < 2e-3,
+        "with gravity compensation the CoP still moves {w_end} m"
+    );
+}
+
+/// Sec. 4.4 (Fig. 14): the 9° slope flattened at 9.5 s at five speeds (1 s to 0.25 s),
+/// the gains of Sec. 4.3 with gravity compensation. Every run keeps its balance and its
+/// CoP converges to the foot centre; realigned as the paper does (at 9.5 s, and at the
+/// instant the CoP first exceeds 0.05 m, or its peak where it does not), the mean and the
+/// 95 % band (t distribution, 4 degrees of freedom) of θ and the CoP are printed.
+#[test]
+fn sec_4_4_five_flattening_speeds_on_the_9_degree_slope_all_converge() {
+    let b = Biped::new();
+    let runs: Vec<Vec<Sample>> = [1.0, 0.7, 0.5, 0.35, 0.25]
+        .iter()
+        .map(|&d| {
+            b.run(&Experiment {
+                slope: 9f64.to_radians(),
+                flatten_at: 9.5,
+                flatten_in: d,
+                gains: gains(0.2, 28.2, 0.18, Feedback::ForceDifference, true),
+                seconds: 20.0,
+                friction: 0.3,
+            })
+        })
+        .collect();
+    for (i, r) in runs.iter().enumerate() {
+        assert!(r.iter().all(|s| !s.fell), "run {i} fell");
+        let (peak, end) = swing(r, 9.5);
+        println!(
+            "Sec. 4.4 run {i}: CoP peak {peak:.4} m after 9.5 s, {end:.5} m in the last second"
+        );
+        assert!(end < 2e-3, "run {i}: the CoP still moves {end} m");
+    }
+    // Realign at the first |CoP| > 0.05 m after 9.5 s (else the peak), then mean and band.
+    let align: Vec<usize> = runs
+        .iter()
+        .map(|r| {
+            (9500..r.len())
+                .find(|&k| r[k].cop_x.abs() > 0.05)
+                .unwrap_or_else(|| {
+                    (9500..r.len())
+                        .max_by(|&a, &b| r[a].cop_x.abs().total_cmp(&r[b].cop_x.abs()))
+                        .unwrap()
+                })
+        })
+        .collect();
+    let t95 = 2.776; // Student's t, 4 degrees of freedom, two-sided 95 %
+    for dt in [0.0, 0.5, 1.0, 2.0, 5.0] {
+        let at = |f: fn(&Sample) -> f64| -> (f64, f64) {
+            let x: Vec<f64> = runs
+                .iter()
+                .zip(&align)
+                .map(|(r, &a)| f(&r[(a + (dt * 1000.0) as usize).min(r.len() - 1)]))
+                .collect();
+            let mean = x.iter().sum::<f64>() / 5.0;
+            let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 4.0).sqrt();
+            (mean, t95 * sd / 5f64.sqrt())
+        };
+        let ((th, th_band), (cop, cop_band)) = (at(|s| s.theta), at(|s| s.cop_x));
+        println!("Sec. 4.4 realigned +{dt:.1} s: theta {th:.4} ± {th_band:.4} rad, CoP {cop:.4} ± {cop_band:.4} m");
+    }
 }
