@@ -47,12 +47,15 @@ class ParamClient:
         return self.endpoints[service]
 
     def call(self, service, srv, timeout=10.0, **fields):
-        """Sends the request (again every 0.5 s until the server has matched us, as
-        wait_for_service would) and returns the reply that echoes our header."""
+        """Sends the request and returns the reply that echoes our header. Until a reply
+        comes the same request (same header: client id and sequence number) goes out
+        again every 0.5 s, as wait_for_service would wait for the match (a request sent
+        before it is lost); the server answers a retried header once, so a slow reply
+        does not get a set applied twice."""
         req, w, r = self._endpoint(service, srv)
         end = time.time() + timeout
+        self.seq += 1
         while time.time() < end:
-            self.seq += 1
             w.write(req(client_id=self.client_id, sequence=self.seq, **fields))
             resend = time.time() + 0.5
             while time.time() < resend:
@@ -108,6 +111,10 @@ def session(domain, timeout, node):
             param("kp", DOUBLE, -1.0)]
     res = c.call("set_parameters", "SetParameters", parameters=sets).results
     out["set"] = [{"successful": r.successful, "reason": r.reason} for r in res]
+    # A retry of that request (the same header) is answered again, not applied again.
+    c.seq -= 1
+    again = c.call("set_parameters", "SetParameters", parameters=sets).results
+    out["retry_same_reply"] = [(r.successful, r.reason) for r in again] == [(r.successful, r.reason) for r in res]
     settle = time.time() + 0.5
     while time.time() < settle:
         samples += [(s.cycles, s.integrator_state[0], s.effort[0]) for s in valid(status.take(N=1000))]

@@ -117,6 +117,8 @@ fn cyclone_client_gets_sets_lists_and_describes_and_kf_changes_bumplessly() {
         .iter()
         .filter(|e| !e["changed"].as_array().unwrap().is_empty())
         .collect();
+    // The request was sent twice with one header (a retry): answered twice, applied once.
+    assert_eq!(v["retry_same_reply"], true, "{v}");
     assert_eq!(changed.len(), 1, "one event for the one accepted set: {v}");
     assert_eq!(changed[0]["changed"], serde_json::json!([["kf", 3, 0.15]]));
 

@@ -123,7 +123,15 @@ pub struct ParamServer {
     pub served: u64,
     bad: Repeated,
     polled: std::time::Instant,
+    /// The newest Cyclone-framed requests answered (service, 16-byte header, reply): a
+    /// client that retries a request with the same header (its client id and sequence
+    /// number) gets the same reply again and the request runs once, so a retried set is
+    /// not applied (and announced) twice.
+    answered: std::collections::VecDeque<(Service, Vec<u8>, Vec<u8>)>,
 }
+
+/// How many answered requests [`ParamServer`] remembers for retries.
+const ANSWERED: usize = 64;
 
 /// How often [`ParamServer::poll_due`] looks at the services: parameter requests are rare,
 /// and looking every 10 ms keeps six reader checks off each 1 kHz cycle.
@@ -242,6 +250,7 @@ impl ParamServer {
             served: 0,
             bad: Repeated::default(),
             polled: std::time::Instant::now(),
+            answered: std::collections::VecDeque::with_capacity(ANSWERED),
         };
         server.publish_event(svc::all_parameters(&server.set), Vec::new());
         Ok(server)
@@ -297,13 +306,35 @@ impl ParamServer {
                 };
                 let service = ep.service;
                 let data = dcc.into_value().data;
-                let r = handle(
-                    service,
-                    &data,
-                    related.is_some(),
-                    &mut self.set,
-                    &mut changed,
-                );
+                let header = data.get(4..4 + CYCLONE_HEADER).map(<[u8]>::to_vec);
+                let retried = header.as_ref().and_then(|h| {
+                    self.answered
+                        .iter()
+                        .find(|(s, a, _)| *s == service && a == h)
+                        .map(|(_, _, reply)| (reply.clone(), Framing::CycloneHeader))
+                });
+                let r = match retried {
+                    Some(cached) => Ok(cached),
+                    None => handle(
+                        service,
+                        &data,
+                        related.is_some(),
+                        &mut self.set,
+                        &mut changed,
+                    ),
+                };
+                if let (Ok((reply, Framing::CycloneHeader)), Some(h)) = (&r, header) {
+                    if !self
+                        .answered
+                        .iter()
+                        .any(|(s, a, _)| *s == service && *a == h)
+                    {
+                        if self.answered.len() == ANSWERED {
+                            self.answered.pop_front();
+                        }
+                        self.answered.push_back((service, h, reply.clone()));
+                    }
+                }
                 let ep = &self.endpoints[i];
                 let written = r.and_then(|(reply, framing)| {
                     let w = match framing {
