@@ -325,8 +325,10 @@ pub fn run(
     mut node: RosNode,
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
-    if cfg.params.law == "full_body" {
-        return crate::full_body::run(cfg, node, shutdown);
+    match cfg.params.law.as_str() {
+        "full_body" => return crate::full_body::run(cfg, node, shutdown),
+        "ankle_biped" => return crate::ankle_biped::run(cfg, node, shutdown),
+        _ => {}
     }
     let p = cfg.params.clone();
     if p.joint_name.is_empty() {

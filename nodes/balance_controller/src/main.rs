@@ -3,6 +3,7 @@
 //! the sensor stamp it answers) and `controller/status`. A watchdog switches to a safe hold
 //! when an input is late or invalid, says why in the status, and recovers when inputs return.
 
+mod ankle_biped;
 mod control;
 mod full_body;
 mod params;

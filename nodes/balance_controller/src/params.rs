@@ -7,8 +7,8 @@ use node_runtime::Range;
 node_runtime::parameters! {
     /// The controller's parameters.
     pub struct ControllerParams {
-        /// Control law: ankle_grf (Ito 2017 eqs. 1, 2, 20, 22) or full_body (Hyon 2007 eqs. 21-32 with 28: every joint, from kinematic_state's contact Jacobians).
-        law: String = "ankle_grf".to_string(), Range::OneOf(&["ankle_grf", "full_body"]), fixed;
+        /// Control law: ankle_grf (Ito 2017 eqs. 1, 2, 20, 22), ankle_biped (the same per plane on a multi-DoF biped, Sec. 2.4) or full_body (Hyon 2007 eqs. 21-32 with 28: every joint, from kinematic_state's contact Jacobians).
+        law: String = "ankle_grf".to_string(), Range::OneOf(&["ankle_grf", "ankle_biped", "full_body"]), fixed;
         /// Integrated feedback: force_difference (eq. 2, F_H - F_T) or cop (eq. 20, P_d - P_cop).
         feedback: String = "force_difference".to_string(), Range::OneOf(&["force_difference", "cop"]), fixed;
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
@@ -63,6 +63,20 @@ node_runtime::parameters! {
         safe__kd: f64 = 1.25, Range::float(0.0, 1e5), dynamic;
         /// Slope the start-up stability analysis assumes [rad] (eq. 21).
         analysis_slope: f64 = 0.1, Range::float(-1.0, 1.0), fixed;
+        /// ankle_biped: the joints of the sagittal plane (their mean times pitch_sign is the lean toward +x).
+        ankle_biped__pitch_joints: Vec<String> = vec![], Range::Any, fixed;
+        /// ankle_biped: +1 or -1: the sign from the joints' angle to the lean toward +x.
+        ankle_biped__pitch_sign: f64 = 1.0, Range::float(-1.0, 1.0), fixed;
+        /// ankle_biped: the joints of the frontal plane.
+        ankle_biped__roll_joints: Vec<String> = vec![], Range::Any, fixed;
+        /// ankle_biped: +1 or -1: the sign from the joints' angle to the lean toward +y.
+        ankle_biped__roll_sign: f64 = -1.0, Range::float(-1.0, 1.0), fixed;
+        /// ankle_biped: until this stamp time [s] the posture is held by joint PD (Sec. 4.2.1: 2 s).
+        ankle_biped__hold_time: f64 = 2.0, Range::float(0.0, 1e6), fixed;
+        /// ankle_biped: the holding PD's stiffness [N m/rad].
+        ankle_biped__hold_kp: f64 = 20.0, Range::float(0.0, 1e5), dynamic;
+        /// ankle_biped: the holding PD's damping [N m s/rad].
+        ankle_biped__hold_kd: f64 = 0.5, Range::float(0.0, 1e5), dynamic;
         /// full_body: the robot's total mass M [kg] (gravity compensation M g, eq. 11).
         full_body__mass: f64 = 0.0, Range::float(0.0, 1e5), dynamic;
         /// full_body: horizontal CoM stiffness K_PC [N/m] (eq. 29; Hyon Sec. III-D: 100).

@@ -236,7 +236,13 @@ impl MultibodyPlant {
                 std::fs::File::create(&p.output_csv)
                     .with_context(|| format!("output_csv `{}`", p.output_csv))?,
             );
-            writeln!(f, "t,base_x,base_y,base_z,qx,qy,qz,qw,com_x,com_y,com_z,com_vx,com_vy,com_vz,slope_pitch,slope_roll,normal_force,fell,command_latency_us")?;
+            let joints: String = sim
+                .model
+                .joint_names
+                .iter()
+                .map(|j| format!(",q_{j}"))
+                .collect();
+            writeln!(f, "t,base_x,base_y,base_z,qx,qy,qz,qw,com_x,com_y,com_z,com_vx,com_vy,com_vz,slope_pitch,slope_roll,normal_force,fell,command_latency_us{joints}")?;
             Some(f)
         };
         let lq = loop_qos(&p.loop_qos);
@@ -457,12 +463,16 @@ impl Plant for MultibodyPlant {
         let normal: f64 = s.load_cells().iter().sum();
         let fell = self.fallen();
         if let Some(f) = &mut self.csv {
-            writeln!(
+            write!(
                 f,
                 "{:.9},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{}",
                 self.stamp_ns as f64 * 1e-9,
                 b.x, b.y, b.z, r.i, r.j, r.k, r.w, c.x, c.y, c.z, v.x, v.y, v.z, pitch, roll, normal, fell, latency_us
             )?;
+            for q in &s.q {
+                write!(f, ",{q:e}")?;
+            }
+            writeln!(f)?;
         }
         Ok(())
     }

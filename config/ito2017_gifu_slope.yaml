@@ -1,0 +1,67 @@
+# Ito et al. 2017 Sec. 4.2 on the simulated Gifu biped (urdf/gifu_biped.urdf): standing on
+# a 0.11 rad (6.3°) upward slope that flattens at 10 s within 1 s; the posture held for
+# 2 s, then law (20) at the ankles in the sagittal and frontal planes, K_d = 0.001,
+# K_p = 20, K_f = 90, with gravity compensation. Every node reads this file.
+sim_robot:
+  ros__parameters:
+    model: urdf
+    mode: lockstep
+    dt: 0.001
+    duration: 20.0
+    gravity: 9.81
+    urdf:
+      file: urdf/gifu_biped.urdf
+      contact_frames: [l_cell_heel_right, l_cell_heel_left, l_cell_toe_right, l_cell_toe_left,
+                       r_cell_heel_right, r_cell_heel_left, r_cell_toe_right, r_cell_toe_left]
+      imu_frame: trunk
+      substeps: 10
+      # K_d = 0.001 leaves the damping to the joints' friction (the paper identified its
+      # robot's, Sec. 4.3); without it the loop oscillates and the robot falls.
+      joint_damping: 0.3
+    contact: {k_normal: 20000.0, c_normal: 200.0, k_tangent: 20000.0, c_tangent: 200.0, mu: 1.0}
+    ground:
+      times: [10.0, 11.0]
+      pitch: [-0.11, 0.0]       # negative: the ground rises toward +x (an upward slope)
+      pivot: [0.3, 0.0, 0.0]
+
+cop_estimator:
+  ros__parameters:
+    # The load cells at the sole corners, in the feet's frame (x toward the toes) [m].
+    cells:
+      names: [l_cell_heel_right, l_cell_heel_left, l_cell_toe_right, l_cell_toe_left,
+              r_cell_heel_right, r_cell_heel_left, r_cell_toe_right, r_cell_toe_left]
+      feet: [left, left, left, left, right, right, right, right]
+      x: [-0.08, -0.08, 0.08, 0.08, -0.08, -0.08, 0.08, 0.08]
+      y: [0.01, 0.09, 0.01, 0.09, -0.09, -0.01, -0.09, -0.01]
+    contact_threshold: 1.0
+state_estimator:
+  ros__parameters:
+    urdf_file: urdf/gifu_biped.urdf
+    base: floating
+    imu_frame: trunk
+    feet:
+      names: [left, right]
+      frames: [l_foot, r_foot]
+    contact_frames: [l_cell_heel_right, l_cell_heel_left, l_cell_toe_right, l_cell_toe_left,
+                     r_cell_heel_right, r_cell_heel_left, r_cell_toe_right, r_cell_toe_left]
+    contact_feet: [left, left, left, left, right, right, right, right]
+    sync: stamp
+balance_controller:
+  ros__parameters:
+    law: ankle_biped
+    mode: lockstep
+    feedback: cop
+    kd: 0.001
+    kp: 20.0
+    kf: 90.0
+    gravity_compensation: true
+    # The body above the ankles as a pendulum: M L = 0.495 kg m (trunk 3.0 kg at the
+    # hips 0.15 m up, legs 0.6 kg at 0.075 m).
+    model: {body_mass: 3.6, com_distance: 0.1375, foot_half_length: 0.08}
+    torque_limit: 10.0
+    ankle_biped:
+      pitch_joints: [l_hip_pitch, r_hip_pitch]
+      pitch_sign: 1.0
+      roll_joints: [l_hip_roll, r_hip_roll]
+      roll_sign: -1.0
+      hold_time: 2.0
