@@ -1,0 +1,202 @@
+//! A floating-base robot's simulator built from `sim_robot`'s `urdf.*`, `contact.*`,
+//! `ground.*` and `pushes.*` parameters, each checked with a message naming it: the model
+//! and its contact points, the IMU's frame, the start posture standing on the board.
+
+use crate::params::SimParams;
+use dds_link::usage;
+use multibody_sim::{ContactParams, Ground, Push, SimConfig, Simulator, SlopeKey};
+use nalgebra::{Isometry3, Vector3};
+use robot_model::Model;
+
+/// The simulator and what the plant needs beside it.
+pub struct Built {
+    pub sim: Simulator,
+    pub imu_in_root: Isometry3<f64>,
+    pub cell_names: Vec<String>,
+    /// The CoM height above the ground below which the robot has fallen [m].
+    pub fall_height: f64,
+}
+
+/// The ground from the `ground.*` parameters.
+fn ground(p: &SimParams) -> Result<Ground, String> {
+    let (t, pitch, roll) = (&p.ground__times, &p.ground__pitch, &p.ground__roll);
+    if pitch.len() != t.len() || !(roll.is_empty() || roll.len() == t.len()) {
+        return Err(format!(
+            "ground.times has {} entries, ground.pitch {}, ground.roll {}: expected one pitch (and roll, or none) per time",
+            t.len(),
+            pitch.len(),
+            roll.len()
+        ));
+    }
+    let [x, y, z] = p.ground__pivot[..] else {
+        return Err(format!(
+            "ground.pivot has {} entries: expected x y z",
+            p.ground__pivot.len()
+        ));
+    };
+    let g = Ground {
+        pivot: Vector3::new(x, y, z),
+        keys: (0..t.len())
+            .map(|i| SlopeKey {
+                t: t[i],
+                pitch: pitch[i],
+                roll: roll.get(i).copied().unwrap_or(0.0),
+            })
+            .collect(),
+    };
+    g.check().map_err(|e| format!("ground: {e}"))?;
+    Ok(g)
+}
+
+/// The pushes from the `pushes.*` parameters.
+fn pushes(p: &SimParams, model: &Model) -> Result<Vec<Push>, String> {
+    let n = p.pushes__frames.len();
+    if p.pushes__forces.len() != 3 * n
+        || p.pushes__start.len() != n
+        || p.pushes__duration.len() != n
+    {
+        return Err(format!(
+            "pushes: {n} frames, {} force values, {} starts, {} durations: expected 3 force values, a start and a duration per frame",
+            p.pushes__forces.len(),
+            p.pushes__start.len(),
+            p.pushes__duration.len()
+        ));
+    }
+    (0..n)
+        .map(|i| {
+            let frame = model
+                .frame_index(&p.pushes__frames[i])
+                .map_err(|e| format!("pushes.frames: {e}"))?;
+            let f = &p.pushes__forces[3 * i..3 * i + 3];
+            Ok(Push {
+                frame,
+                offset: Vector3::zeros(),
+                force: Vector3::new(f[0], f[1], f[2]),
+                start: p.pushes__start[i],
+                duration: p.pushes__duration[i],
+            })
+        })
+        .collect()
+}
+
+/// The simulator for the parameters `p`, its robot standing on the board at rest.
+pub fn build(p: &SimParams) -> anyhow::Result<Built> {
+    let model = Model::from_file(std::path::Path::new(&p.urdf__file))
+        .map_err(|e| usage(format!("urdf.file: {e}")))?;
+    let frames = p
+        .urdf__contact_frames
+        .iter()
+        .map(|f| model.frame_index(f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| usage(format!("urdf.contact_frames: {e}")))?;
+    if frames.is_empty() {
+        return Err(usage(
+            "urdf.contact_frames is empty: the robot needs contact points to stand on",
+        ));
+    }
+    let cell_names = if p.urdf__cell_names.is_empty() {
+        p.urdf__contact_frames.clone()
+    } else if p.urdf__cell_names.len() == frames.len() {
+        p.urdf__cell_names.clone()
+    } else {
+        return Err(usage(format!(
+            "urdf.cell_names has {} entries for {} contact frames: expected one name per frame (or none)",
+            p.urdf__cell_names.len(),
+            frames.len()
+        )));
+    };
+    let root = model.frames[0].name.clone();
+    let imu_frame = if p.urdf__imu_frame.is_empty() {
+        &root
+    } else {
+        &p.urdf__imu_frame
+    };
+    let imu = model
+        .frame_index(imu_frame)
+        .map_err(|e| usage(format!("urdf.imu_frame: {e}")))?;
+    if model.frames[imu].body != 0 {
+        return Err(usage(format!(
+            "urdf.imu_frame `{imu_frame}` is not rigidly attached to the root link `{root}`"
+        )));
+    }
+    let imu_in_root = model.frames[imu].placement;
+    if p.urdf__initial_joints.len() != p.urdf__initial_positions.len() {
+        return Err(usage(format!(
+            "urdf.initial_joints has {} names, urdf.initial_positions {} values: expected one value per name",
+            p.urdf__initial_joints.len(),
+            p.urdf__initial_positions.len()
+        )));
+    }
+    let mut q = vec![0.0; model.nq()];
+    for (name, v) in p
+        .urdf__initial_joints
+        .iter()
+        .zip(&p.urdf__initial_positions)
+    {
+        let j = model
+            .joint_index(name)
+            .map_err(|e| usage(format!("urdf.initial_joints: {e}")))?;
+        q[j] = *v;
+    }
+    let ground = ground(p).map_err(usage)?;
+    let pushes = pushes(p, &model).map_err(usage)?;
+    let contact = ContactParams {
+        k_normal: p.contact__k_normal,
+        c_normal: p.contact__c_normal,
+        k_tangent: p.contact__k_tangent,
+        c_tangent: p.contact__c_tangent,
+        mu: p.contact__mu,
+    };
+    // Standing: the contact points' mean height on the board at the root's x y, less
+    // the static sag of the springs under the robot's weight.
+    let [x, y] = p.urdf__initial_xy[..] else {
+        return Err(usage(format!(
+            "urdf.initial_xy has {} entries: expected x y",
+            p.urdf__initial_xy.len()
+        )));
+    };
+    let mut data = robot_model::Data::new(&model);
+    model.forward(&q, &mut data);
+    let mean = frames
+        .iter()
+        .map(|&f| model.frame_placement(&data, f).translation.vector)
+        .sum::<Vector3<f64>>()
+        / frames.len() as f64;
+    let sag = model.total_mass * p.gravity / (frames.len() as f64 * contact.k_normal);
+    let r = ground.rotation(0.0);
+    let on_board = ground.pivot + Vector3::new(x, y, 0.0);
+    let base_pos = on_board - r * mean - r * Vector3::z() * sag;
+    let base = Isometry3::from_parts(
+        base_pos.into(),
+        nalgebra::UnitQuaternion::from_rotation_matrix(&r),
+    );
+    let config = SimConfig {
+        gravity: p.gravity,
+        substeps: p.urdf__substeps as usize,
+        contact,
+        joint_damping: p.urdf__joint_damping,
+    };
+    log::info!(
+        "urdf model `{}`: {} joints, {:.2} kg, {} contact points, {} pushes, slope keys {:?}",
+        model.name,
+        model.nq(),
+        model.total_mass,
+        frames.len(),
+        pushes.len(),
+        ground.keys
+    );
+    let mut sim =
+        Simulator::new(model, frames, ground, config, base, q).map_err(|e| usage(e.to_string()))?;
+    sim.pushes = pushes;
+    // The first evaluation of the forces, so that step 0's load cells read the weight.
+    sim.step(&vec![0.0; sim.model.nq()], 0.0)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let com0 = sim.momentum().0;
+    let fall_height = p.urdf__fall_fraction * sim.ground.height(&com0, 0.0);
+    Ok(Built {
+        sim,
+        imu_in_root,
+        cell_names,
+        fall_height,
+    })
+}
