@@ -183,3 +183,82 @@ fn sigterm_stops_a_node_cleanly() {
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(0));
 }
+
+/// The floating-base modes refuse what they cannot use, naming it: the simulator's URDF,
+/// contact frames, pushes and slope keys; the full-body law without a mass; the biped
+/// ankle law without its joints; the estimator's feet.
+#[test]
+fn floating_base_modes_exit_2_naming_the_problem() {
+    let hyon = root().join("config/hyon2007_push.yaml");
+    let hyon = hyon.to_str().unwrap();
+    let cases: Vec<(&str, Vec<&str>, &str)> = vec![
+        (
+            "sim_robot",
+            vec!["-p", "urdf.file:=/nope.urdf"],
+            "urdf.file",
+        ),
+        (
+            "sim_robot",
+            vec!["-p", "urdf.contact_frames:=[l_sole_heel_in,toe_x]"],
+            "urdf.contact_frames: unknown link or frame `toe_x`",
+        ),
+        (
+            "sim_robot",
+            vec!["-p", "pushes.forces:=[1.0,2.0]"],
+            "expected 3 force values, a start and a duration per frame",
+        ),
+        (
+            "sim_robot",
+            vec!["-p", "ground.times:=[1.0,2.0]", "-p", "ground.pitch:=[0.1]"],
+            "ground.times has 2 entries, ground.pitch 1",
+        ),
+        (
+            "sim_robot",
+            vec![
+                "-p",
+                "ground.times:=[2.0,1.0]",
+                "-p",
+                "ground.pitch:=[0.1,0.0]",
+            ],
+            "expected increasing times",
+        ),
+        (
+            "sim_robot",
+            vec!["-p", "urdf.imu_frame:=l_foot"],
+            "not rigidly attached to the root link",
+        ),
+        (
+            "balance_controller",
+            vec!["-p", "full_body.mass:=0.0"],
+            "full_body.mass is 0",
+        ),
+        (
+            "balance_controller",
+            vec!["-p", "law:=ankle_biped"],
+            "ankle_biped.pitch_joints",
+        ),
+        (
+            "state_estimator",
+            vec!["-p", "feet.frames:=[l_foot]"],
+            "feet.names has 2 entries and feet.frames 1",
+        ),
+        (
+            "state_estimator",
+            vec![
+                "-p",
+                "contact_feet:=[left,middle,left,left,right,right,right,right]",
+            ],
+            "contact_feet: `middle` is not one of feet.names",
+        ),
+    ];
+    for (node, extra, want) in cases {
+        let mut args = vec!["--ros-args", "--params-file", hyon];
+        args.extend(extra.iter().copied());
+        let (code, _, err) = run(node, &args);
+        assert_eq!(code, 2, "{node} {extra:?}: {err}");
+        assert!(
+            err.contains(want),
+            "{node} {extra:?}: `{want}` not in\n{err}"
+        );
+    }
+}
