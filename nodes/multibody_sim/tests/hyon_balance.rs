@@ -38,6 +38,7 @@ struct Robot {
     data: Data,
     damping: Vec<f64>,
     target: Vector3<f64>,
+    target_velocity: Vector3<f64>,
 }
 
 /// The humanoid standing with bent knees, feet flat on the ground.
@@ -94,6 +95,7 @@ fn humanoid() -> Robot {
         data,
         damping,
         target: Vector3::zeros(),
+        target_velocity: Vector3::zeros(),
     };
     let (com, _) = r.kinematics(|_, _| ());
     r.target = com;
@@ -145,8 +147,12 @@ impl Robot {
 
     /// One 1 ms cycle of the law (`gcomp_only`: f_u = 0) and the simulator.
     fn cycle(&mut self, gcomp_only: bool) -> Cycle {
-        let (mass, target, damping) =
-            (self.sim.model.total_mass, self.target, self.damping.clone());
+        let (mass, target, target_velocity, damping) = (
+            self.sim.model.total_mass,
+            self.target,
+            self.target_velocity,
+            self.damping.clone(),
+        );
         let mut tau = vec![0.0; self.sim.model.nq()];
         let (mut inside, mut unilateral) = (true, true);
         let (com, com_velocity) = self.kinematics(|k, com_velocity| {
@@ -154,7 +160,7 @@ impl Robot {
                 com: k.com,
                 com_velocity,
                 target,
-                target_velocity: Vector3::zeros(),
+                target_velocity,
                 mass,
                 gravity: 9.81,
             };
@@ -185,14 +191,16 @@ impl Robot {
     }
 }
 
-#[test]
-fn the_humanoid_stands_and_recovers_from_a_push_at_the_torso() {
+/// The largest CoM excursion (horizontal) after `force` for 0.2 s at `frame` from 1 s,
+/// the largest in the last 2 of 10 s, and the fewest corners down; every step's desired
+/// CoP inside the hull and every desired contact force pushing.
+fn push_and_recover(frame: &str, force: Vector3<f64>) -> (f64, f64, usize) {
     let mut r = humanoid();
-    let chest = r.sim.model.frame_index("chest").unwrap();
+    let frame = r.sim.model.frame_index(frame).unwrap();
     r.sim.pushes.push(Push {
-        frame: chest,
+        frame,
         offset: Vector3::zeros(),
-        force: Vector3::new(60.0, 0.0, 0.0),
+        force,
         start: 1.0,
         duration: 0.2,
     });
@@ -211,15 +219,32 @@ fn the_humanoid_stands_and_recovers_from_a_push_at_the_torso() {
             late = late.max((c.com - r.target).xy().norm());
         }
     }
-    println!("largest CoM excursion {worst:.4} m, largest in the last 2 s {late:.4} m, fewest corners in contact {min_contacts}");
-    // Sec. III-D's horizontal gains on 94.5 kg: ω = 1.03 rad/s, damping ratio 0.26, so
-    // the CoM swings back through its target and settles over ~10 s (e^(−0.27 t)).
-    assert!(worst > 0.05, "the push moved the CoM only {worst} m");
-    assert!(
-        late < worst / 3.0,
-        "still swinging {late} m after 9 s (pushed {worst} m)"
-    );
-    assert_eq!(min_contacts, 8, "a foot lifted");
+    (worst, late, min_contacts)
+}
+
+/// Figs. 10, 14–16: pushes at the torso (chest), the hip (pelvis) and the knee (the left
+/// shank's top) for 0.2 s. Sec. III-D's horizontal gains on 94.5 kg give ω = 1.03 rad/s
+/// and a damping ratio of 0.26, so the CoM swings back through its target and settles over
+/// ~10 s (e^(−0.27 t)): in the last 2 s it stays within a third of its largest excursion.
+#[test]
+fn the_humanoid_recovers_from_pushes_at_the_torso_hip_and_knee() {
+    for (frame, force, least) in [
+        ("chest", Vector3::new(60.0, 0.0, 0.0), 0.05),
+        ("pelvis", Vector3::new(60.0, 0.0, 0.0), 0.05),
+        ("l_shank", Vector3::new(-40.0, 0.0, 0.0), 0.02),
+    ] {
+        let (worst, late, min_contacts) = push_and_recover(frame, force);
+        println!("push at {frame}: largest CoM excursion {worst:.4} m, largest in the last 2 s {late:.4} m, fewest corners in contact {min_contacts}");
+        assert!(
+            worst > least,
+            "{frame}: the push moved the CoM only {worst} m"
+        );
+        assert!(
+            late < worst / 3.0,
+            "{frame}: still swinging {late} m after 9 s (pushed {worst} m)"
+        );
+        assert_eq!(min_contacts, 8, "{frame}: a foot lifted");
+    }
 }
 
 /// Property 2 of Sec. II-B: with gravity compensation alone (f_u = 0) no force pulls the
@@ -262,5 +287,42 @@ fn gravity_compensation_alone_leaves_the_com_coasting() {
     assert!(
         b[1] < 0.5 * b[0],
         "the balancing law does not slow the CoM: {b:?}"
+    );
+}
+
+/// Figs. 5–6 without the torso swing: a balanced squat, the CoM target going down 8 cm
+/// and back up twice (0.5 Hz), the vertical gains of Sec. III-D (5000, 500). The robot
+/// squats to the target's depth (within 15 %) and back, keeping its feet down and the
+/// desired CoP in the hull. The CoM lags its target by up to 2 cm (printed): more than the
+/// 8.5 mm the vertical PD alone would give for this target (no feed-forward), the rest
+/// from the dynamics eq. 10 neglects.
+#[test]
+fn a_balanced_squat_follows_the_com_height() {
+    let mut r = humanoid();
+    let z0 = r.target.z;
+    let (depth, w) = (0.08, std::f64::consts::PI);
+    let mut worst = 0.0f64;
+    let mut lowest = f64::MAX;
+    let mut last = 0.0;
+    for k in 0..4000 {
+        let t = k as f64 * 1e-3;
+        r.target.z = z0 - 0.5 * depth * (1.0 - (w * t).cos());
+        r.target_velocity.z = -0.5 * depth * w * (w * t).sin();
+        let c = r.cycle(false);
+        assert!(c.cop_inside && c.unilateral, "step {k}");
+        assert_eq!(r.corners_in_contact(), 8, "a foot lifted at {t} s");
+        worst = worst.max((c.com.z - r.target.z).abs());
+        lowest = lowest.min(c.com.z);
+        last = c.com.z - r.target.z;
+    }
+    let reached = z0 - lowest;
+    println!("squat: {reached:.4} m deep (target {depth}), CoM height lag at most {worst:.4} m, {last:.4} m at the end");
+    assert!(
+        (reached - depth).abs() < 0.15 * depth,
+        "the robot squatted {reached} m"
+    );
+    assert!(
+        last.abs() < 0.01,
+        "the CoM ends {last} m off its start height"
     );
 }
