@@ -227,6 +227,15 @@ impl Simulator {
         Ok(())
     }
 
+    /// The CoM [m] and its velocity [m/s] at the current state (kinematics updated), from
+    /// the CoM Jacobian in the simulator's workspace: nothing allocates.
+    pub fn com_state(&mut self) -> (Vector3<f64>, Vector3<f64>) {
+        self.model
+            .forward_floating(&self.base, &self.q, &mut self.data);
+        self.model.com_jacobian_floating(&self.data, &mut self.jac);
+        (self.data.com, mul(&self.jac, &self.v))
+    }
+
     /// The generalised momentum M(q) v at the current state (kinematics updated).
     fn generalised_momentum(&mut self) -> nalgebra::DVector<f64> {
         self.model

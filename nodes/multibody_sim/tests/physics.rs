@@ -273,3 +273,28 @@ fn the_gifu_biped_stands_on_its_load_cells() {
     assert!((sim.base.translation.z - base.translation.z).abs() < 1e-3);
     assert!(sim.base.rotation.angle() < 1e-3);
 }
+
+/// The allocation-free CoM state (CoM Jacobian times v) is the total momentum over the
+/// mass (the base rows of M v).
+#[test]
+fn com_state_is_the_momentum_over_the_mass() {
+    let m = model("cb_humanoid");
+    let n = m.nq();
+    let q: Vec<f64> = (0..n).map(|i| 0.2 * (i as f64 * 1.3).cos()).collect();
+    let base = Isometry3::from_parts(
+        Translation3::new(0.1, -0.2, 0.9),
+        UnitQuaternion::from_euler_angles(-0.2, 0.1, 0.5),
+    );
+    let mut sim = Simulator::new(m, vec![], Ground::flat(), config(1), base, q).unwrap();
+    for (i, v) in sim.v.iter_mut().enumerate() {
+        *v = 0.4 * (i as f64 * 0.7 + 0.1).sin();
+    }
+    let (c, v) = sim.com_state();
+    let (c2, p, _) = sim.momentum();
+    assert!((c - c2).norm() < 1e-15);
+    assert!(
+        (v - p / sim.model.total_mass).norm() < 1e-12,
+        "{v} vs {}",
+        p / sim.model.total_mass
+    );
+}

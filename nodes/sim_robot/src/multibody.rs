@@ -27,6 +27,9 @@ pub struct MultibodyPlant {
     rng: Gaussian,
     stamp_ns: u64,
     fall_height: f64,
+    /// The CoM and its velocity at the current step (once per step, for the ground
+    /// truth, the CSV and the fall check).
+    com: (Vector3<f64>, Vector3<f64>),
     joints: Publisher<JointState>,
     imu: Publisher<Imu>,
     cells: Publisher<LoadCellArray>,
@@ -54,7 +57,7 @@ fn vector(v: &Vector3<f64>) -> V3 {
 impl MultibodyPlant {
     pub fn new(p: &SimParams, node: &mut RosNode) -> anyhow::Result<Self> {
         let Built {
-            sim,
+            mut sim,
             imu_in_root,
             cell_names,
             fall_height,
@@ -88,6 +91,7 @@ impl MultibodyPlant {
             },
             rng: Gaussian::new(p.noise__seed as u64),
             stamp_ns: 0,
+            com: sim.com_state(),
             fall_height,
             imu_in_root,
             cell_names,
@@ -100,11 +104,6 @@ impl MultibodyPlant {
             sim,
             p: p.clone(),
         })
-    }
-
-    fn com(&mut self) -> (Vector3<f64>, Vector3<f64>) {
-        let (c, momentum, _) = self.sim.momentum();
-        (c, momentum / self.sim.model.total_mass)
     }
 }
 
@@ -221,7 +220,7 @@ impl Plant for MultibodyPlant {
             },
             "imu",
         )?;
-        let (com, com_v) = self.com();
+        let (com, com_v) = self.com;
         let s = &self.sim;
         let rot = s.base.rotation;
         let lin = rot * Vector3::new(s.v[0], s.v[1], s.v[2]);
@@ -274,11 +273,12 @@ impl Plant for MultibodyPlant {
             .step(cmd, dt)
             .map_err(|e| anyhow::anyhow!("simulation at t = {:.3} s: {e}", self.sim.t))?;
         self.stamp_ns = stamp_ns;
+        self.com = self.sim.com_state();
         Ok(())
     }
 
     fn fallen(&self) -> bool {
-        let c = self.sim.data.com;
+        let c = self.com.0;
         self.sim.ground.height(&c, self.sim.t) < self.fall_height
     }
 
@@ -286,7 +286,7 @@ impl Plant for MultibodyPlant {
         if self.csv.is_none() {
             return Ok(());
         }
-        let (c, v) = self.com();
+        let (c, v) = self.com;
         let s = &self.sim;
         let (b, r) = (s.base.translation.vector, s.base.rotation);
         let (pitch, roll) = s.ground.slope(s.t);

@@ -191,7 +191,7 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
     // The first evaluation of the forces, so that step 0's load cells read the weight.
     sim.step(&vec![0.0; sim.model.nq()], 0.0)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let com0 = sim.momentum().0;
+    let com0 = sim.com_state().0;
     let fall_height = p.urdf__fall_fraction * sim.ground.height(&com0, 0.0);
     Ok(Built {
         sim,
