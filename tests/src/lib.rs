@@ -345,3 +345,61 @@ pub fn experiment(config: &str, extra: &[&str], record: bool) -> (i32, tempfile:
     let code = c.status().unwrap().code().unwrap_or(-1);
     (code, out)
 }
+
+/// A CSV with a header line (sim_robot's `model: urdf` trajectory), read by column name.
+pub struct Table {
+    head: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    pub fn read(path: &Path) -> Self {
+        let text =
+            std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut lines = text.lines();
+        let head = lines
+            .next()
+            .unwrap_or_default()
+            .split(',')
+            .map(String::from)
+            .collect();
+        let rows = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        Self { head, rows }
+    }
+
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The column `name` as text.
+    pub fn text(&self, name: &str) -> Vec<&str> {
+        let c = self
+            .head
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name}: {:?}", self.head));
+        self.rows.iter().map(|r| r[c].as_str()).collect()
+    }
+
+    /// The column `name` as numbers.
+    pub fn column(&self, name: &str) -> Vec<f64> {
+        self.text(name)
+            .iter()
+            .map(|v| {
+                v.parse()
+                    .unwrap_or_else(|_| panic!("{name}: `{v}` is not a number"))
+            })
+            .collect()
+    }
+}
+
+/// The log a node of an experiment wrote into `out` (empty when there is none).
+pub fn node_log(out: &Path, node: &str) -> String {
+    std::fs::read_to_string(out.join(format!("{node}.log"))).unwrap_or_default()
+}

@@ -5,40 +5,12 @@
 //! chest with 60 N for 0.2 s at t = 1 s, the robot keeps its feet down and brings its CoM
 //! back (Figs. 10, 14).
 
-use integration_tests::{experiment, read_bag};
-use std::path::Path;
-
-/// The trajectory CSV's rows: (t, com x, com z, total normal force, fell).
-fn trajectory(path: &Path) -> Vec<(f64, f64, f64, f64, bool)> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| {
-        head.iter()
-            .position(|h| *h == name)
-            .unwrap_or_else(|| panic!("no {name}: {head:?}"))
-    };
-    let (t, x, z, n, f) = (
-        col("t"),
-        col("com_x"),
-        col("com_z"),
-        col("normal_force"),
-        col("fell"),
-    );
-    lines
-        .map(|l| {
-            let v: Vec<&str> = l.split(',').collect();
-            let num = |i: usize| v[i].parse::<f64>().unwrap();
-            (num(t), num(x), num(z), num(n), v[f] == "true")
-        })
-        .collect()
-}
+use integration_tests::{experiment, node_log, read_bag, Table};
 
 #[test]
 fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
     let (code, out) = experiment("config/hyon2007_push.yaml", &[], true);
-    let log =
-        |n: &str| std::fs::read_to_string(out.path().join(format!("{n}.log"))).unwrap_or_default();
+    let log = |n: &str| node_log(out.path(), n);
     assert_eq!(
         code,
         0,
@@ -46,20 +18,22 @@ fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
         log("sim_robot"),
         log("balance_controller")
     );
-    let rows = trajectory(&out.path().join("trajectory.csv"));
-    assert_eq!(rows.len(), 8001, "one row per step");
-    let (x0, weight) = (rows[0].1, rows[0].3);
+    let csv = Table::read(&out.path().join("trajectory.csv"));
+    assert_eq!(csv.len(), 8001, "one row per step");
+    let (t, x, normal) = (
+        csv.column("t"),
+        csv.column("com_x"),
+        csv.column("normal_force"),
+    );
+    let (x0, weight) = (x[0], normal[0]);
     assert!(
         (weight - 94.5 * 9.81).abs() < 1.0,
         "the corners carry {weight} N at rest"
     );
-    let after: Vec<_> = rows.iter().filter(|r| r.0 >= 1.0).collect();
-    let ahead = after.iter().map(|r| r.1 - x0).fold(f64::MIN, f64::max);
-    let back = after
-        .iter()
-        .filter(|r| r.0 >= 3.0)
-        .map(|r| r.1 - x0)
-        .fold(f64::MAX, f64::min);
+    let t = &t;
+    let since = |from: f64| (0..t.len()).filter(move |&k| t[k] >= from);
+    let ahead = since(1.0).map(|k| x[k] - x0).fold(f64::MIN, f64::max);
+    let back = since(3.0).map(|k| x[k] - x0).fold(f64::MAX, f64::min);
     // 12 N s into 94.5 kg: the CoM runs 8.5 cm ahead (the in-process loop of
     // multibody_sim/tests/hyon_balance.rs with the true state gives 0.0851 m), then the
     // CoM law (ω = 1.03 rad/s, damping ratio 0.26) brings it back through its start.
@@ -71,9 +45,12 @@ fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
         back < 0.0,
         "the CoM never came back: at least {back} m ahead after 3 s"
     );
-    assert!(rows.iter().all(|r| !r.4), "the robot fell");
+    assert!(
+        csv.text("fell").iter().all(|f| *f == "false"),
+        "the robot fell"
+    );
     // Unilateral support: at no step do the 8 corners carry less than a third of the weight.
-    let least = rows.iter().map(|r| r.3).fold(f64::MAX, f64::min);
+    let least = normal.iter().copied().fold(f64::MAX, f64::min);
     assert!(least > weight / 3.0, "normal force down to {least} N");
     assert!(
         !log("balance_controller").contains("unusable kinematic_state"),

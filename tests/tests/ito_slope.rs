@@ -5,7 +5,7 @@
 //! The CoM is brought over the foot centre on the slope and again on the flat, and the
 //! ankle moves by the difference of the two standing postures of this model.
 
-use integration_tests::experiment;
+use integration_tests::{experiment, node_log, Table};
 
 /// The lean both hip pitches give, between standing with the CoM over the centre of the
 /// soles on the 0.11 rad upward slope and on the flat, for urdf/gifu_biped.urdf: computed
@@ -17,8 +17,7 @@ const STANDING_CHANGE: f64 = 0.1909;
 #[test]
 fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
     let (code, out) = experiment("config/ito2017_gifu_slope.yaml", &[], false);
-    let log =
-        |n: &str| std::fs::read_to_string(out.path().join(format!("{n}.log"))).unwrap_or_default();
+    let log = |n: &str| node_log(out.path(), n);
     assert_eq!(
         code,
         0,
@@ -26,27 +25,20 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
         log("sim_robot"),
         log("balance_controller")
     );
-    let text = std::fs::read_to_string(out.path().join("trajectory.csv")).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |n: &str| {
-        head.iter()
-            .position(|h| *h == n)
-            .unwrap_or_else(|| panic!("no {n}: {head:?}"))
-    };
-    let (cx, lp, rp, fell) = (
-        col("com_x"),
-        col("q_l_hip_pitch"),
-        col("q_r_hip_pitch"),
-        col("fell"),
+    let csv = Table::read(&out.path().join("trajectory.csv"));
+    assert_eq!(csv.len(), 20_001);
+    assert!(
+        csv.text("fell").iter().all(|f| *f == "false"),
+        "the robot fell"
     );
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 20_001);
-    assert!(rows.iter().all(|r| r[fell] == "false"), "the robot fell");
-    let num = |k: usize, c: usize| rows[k][c].parse::<f64>().unwrap();
-    let lean = |k: usize| 0.5 * (num(k, lp) + num(k, rp));
+    let (cx, lp, rp) = (
+        csv.column("com_x"),
+        csv.column("q_l_hip_pitch"),
+        csv.column("q_r_hip_pitch"),
+    );
+    let lean = |k: usize| 0.5 * (lp[k] + rp[k]);
     // The feet stand at the board's pivot, x = 0.3 m, on the slope and on the flat.
-    let off = |k: usize| num(k, cx) - 0.3;
+    let off = |k: usize| cx[k] - 0.3;
     println!(
         "CoM ahead of the foot centre: {:.4} m at 2 s, {:.5} m at 10 s, {:.5} m at 20 s; lean {:.4} -> {:.4} rad",
         off(2000), off(10_000), off(20_000), lean(10_000), lean(20_000)
