@@ -21,35 +21,50 @@ fn probe(args: &[&str]) -> (Option<i32>, String, String) {
     )
 }
 
-#[test]
-fn probe_prints_what_pinocchio_computes() {
+/// Case `i` of the Pinocchio fixture `fixtures/<name>.json`.
+fn fixture_case(name: &str, i: usize) -> Value {
     let fx: Value = serde_json::from_str(
-        &std::fs::read_to_string(root().join("fixtures/test_chain.json")).unwrap(),
+        &std::fs::read_to_string(root().join(format!("fixtures/{name}.json"))).unwrap(),
     )
     .unwrap();
-    let case = &fx["cases"][3];
+    fx["cases"][i].clone()
+}
+
+/// The `--q` argument (`joint=value,...`) of a fixture case.
+fn q_arg(case: &Value) -> String {
     let q: Vec<String> = case["q"]
         .as_object()
         .unwrap()
         .iter()
         .map(|(k, v)| format!("{k}={}", v.as_f64().unwrap()))
         .collect();
+    q.join(",")
+}
+
+/// The names in the probe output's list `key` (joint_order, velocity_order).
+fn names<'a>(v: &'a Value, key: &str) -> Vec<&'a str> {
+    v[key]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j.as_str().unwrap())
+        .collect()
+}
+
+#[test]
+fn probe_prints_what_pinocchio_computes() {
+    let case = &fixture_case("test_chain", 3);
     let urdf = root().join("../../urdf/test_chain.urdf");
     let (code, out, err) = probe(&[
         urdf.to_str().unwrap(),
         "--q",
-        &q.join(","),
+        &q_arg(case),
         "--frames",
         "tool,sensor",
     ]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    let order: Vec<&str> = v["joint_order"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|j| j.as_str().unwrap())
-        .collect();
+    let order = names(&v, "joint_order");
     let close = |a: &Value, b: &Value| (a.as_f64().unwrap() - b.as_f64().unwrap()).abs() < 1e-9;
     for k in 0..3 {
         assert!(close(&v["com"][k], &case["com"][k]), "com {v}");
@@ -80,17 +95,7 @@ fn probe_prints_what_pinocchio_computes() {
 /// model (the floating fixture) at a fixture pose, base columns included.
 #[test]
 fn probe_with_a_floating_base_prints_what_pinocchio_computes() {
-    let fx: Value = serde_json::from_str(
-        &std::fs::read_to_string(root().join("fixtures/gifu_biped_floating.json")).unwrap(),
-    )
-    .unwrap();
-    let case = &fx["cases"][1];
-    let q: Vec<String> = case["q"]
-        .as_object()
-        .unwrap()
-        .iter()
-        .map(|(k, v)| format!("{k}={}", v.as_f64().unwrap()))
-        .collect();
+    let case = &fixture_case("gifu_biped_floating", 1);
     let base: Vec<String> = case["base"]
         .as_array()
         .unwrap()
@@ -101,7 +106,7 @@ fn probe_with_a_floating_base_prints_what_pinocchio_computes() {
     let mut args = vec![
         urdf.to_str().unwrap().to_string(),
         "--q".into(),
-        q.join(","),
+        q_arg(case),
     ];
     args.push("--base".into());
     args.extend(base);
@@ -110,12 +115,7 @@ fn probe_with_a_floating_base_prints_what_pinocchio_computes() {
     let (code, out, err) = probe(&args);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    let order: Vec<&str> = v["velocity_order"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|j| j.as_str().unwrap())
-        .collect();
+    let order = names(&v, "velocity_order");
     assert_eq!(order.len(), 6 + case["q"].as_object().unwrap().len());
     assert_eq!(
         order[..6],
