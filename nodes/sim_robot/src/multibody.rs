@@ -5,8 +5,7 @@
 
 use crate::multibody_setup::{build, Built};
 use crate::params::SimParams;
-use crate::planar::ACK_WAIT;
-use crate::runner::{report_acknowledgment, Plant};
+use crate::runner::{await_acknowledgment, Plant};
 use crate::sensors::header;
 use anyhow::Context;
 use balance_msgs::{
@@ -315,21 +314,9 @@ impl Plant for MultibodyPlant {
     }
 
     fn await_acknowledgments(&self) {
-        report_acknowledgment(
-            "joint_states",
-            self.joints.wait_for_acknowledgments(ACK_WAIT),
-            ACK_WAIT,
-        );
-        report_acknowledgment("imu", self.imu.wait_for_acknowledgments(ACK_WAIT), ACK_WAIT);
-        report_acknowledgment(
-            "load_cells",
-            self.cells.wait_for_acknowledgments(ACK_WAIT),
-            ACK_WAIT,
-        );
-        report_acknowledgment(
-            "sim/robot_state",
-            self.truth.wait_for_acknowledgments(ACK_WAIT),
-            ACK_WAIT,
-        );
+        await_acknowledgment("joint_states", &self.joints);
+        await_acknowledgment("imu", &self.imu);
+        await_acknowledgment("load_cells", &self.cells);
+        await_acknowledgment("sim/robot_state", &self.truth);
     }
 }

@@ -2,17 +2,13 @@
 //! toe load cells, the planar ground truth.
 
 use crate::params::SimParams;
-use crate::runner::{report_acknowledgment, Plant};
+use crate::runner::{await_acknowledgment, Plant};
 use crate::sensors::{self, command_effort, CsvLog, StepData};
 use anyhow::Context;
 use balance_core::disturbance::Disturbance;
 use balance_core::planar_model::{Contact, PlanarModel, PlanarState};
 use balance_msgs::{Clock, GroundTruth, JointState, LoadCellArray};
 use dds_link::{qos, qos::loop_qos, usage, Publisher, RosNode};
-use std::time::Duration;
-
-/// How long the handshake waits for the sensor topics' subscribers to acknowledge step 0.
-pub const ACK_WAIT: Duration = Duration::from_secs(2);
 
 pub struct PlanarPlant {
     p: SimParams,
@@ -132,20 +128,8 @@ impl Plant for PlanarPlant {
     }
 
     fn await_acknowledgments(&self) {
-        report_acknowledgment(
-            "joint_states",
-            self.joints.wait_for_acknowledgments(ACK_WAIT),
-            ACK_WAIT,
-        );
-        report_acknowledgment(
-            "load_cells",
-            self.cells.wait_for_acknowledgments(ACK_WAIT),
-            ACK_WAIT,
-        );
-        report_acknowledgment(
-            "sim/ground_truth",
-            self.truth.wait_for_acknowledgments(ACK_WAIT),
-            ACK_WAIT,
-        );
+        await_acknowledgment("joint_states", &self.joints);
+        await_acknowledgment("load_cells", &self.cells);
+        await_acknowledgment("sim/ground_truth", &self.truth);
     }
 }

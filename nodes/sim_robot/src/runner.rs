@@ -38,21 +38,20 @@ pub trait Plant {
     fn await_acknowledgments(&self);
 }
 
-/// Warns when a sensor topic's reliable subscribers have not acknowledged step 0 within
-/// `wait` (`acked` from its writer's wait for acknowledgments): the controller's answer
-/// proves only the loop's path; a recorder the writers discovered may not have matched
-/// them yet (discovery is asymmetric) and would miss the first steps. A reader
+/// How long the handshake waits for the sensor topics' subscribers to acknowledge step 0.
+const ACK_WAIT: Duration = Duration::from_secs(2);
+
+/// Waits (at most [`ACK_WAIT`]) until the reliable subscribers of `topic` have
+/// acknowledged what `writer` published, and warns when they have not: the controller's
+/// answer proves only the loop's path; a recorder the writers discovered may not have
+/// matched them yet (discovery is asymmetric) and would miss the first steps. A reader
 /// acknowledges only a writer it has matched; best-effort writers answer at once.
-pub fn report_acknowledgment<E: std::fmt::Debug>(
-    topic: &str,
-    acked: Result<bool, E>,
-    wait: Duration,
-) {
-    match acked {
+pub fn await_acknowledgment<M: serde::Serialize>(topic: &str, writer: &dds_link::Publisher<M>) {
+    match writer.wait_for_acknowledgments(ACK_WAIT) {
         Ok(true) => {}
         Ok(false) => log::warn!(
             "a subscriber of {topic} has not acknowledged step 0 within {} s: it may miss the first steps",
-            wait.as_secs_f64()
+            ACK_WAIT.as_secs_f64()
         ),
         Err(e) => log::warn!("{topic}: waiting for acknowledgments failed: {e:?}"),
     }
