@@ -37,22 +37,6 @@ pub struct MultibodyPlant {
     csv: Option<std::io::BufWriter<std::fs::File>>,
 }
 
-fn point(v: &Vector3<f64>) -> Point {
-    Point {
-        x: v.x,
-        y: v.y,
-        z: v.z,
-    }
-}
-
-fn vector(v: &Vector3<f64>) -> V3 {
-    V3 {
-        x: v.x,
-        y: v.y,
-        z: v.z,
-    }
-}
-
 impl MultibodyPlant {
     pub fn new(p: &SimParams, node: &mut RosNode) -> anyhow::Result<Self> {
         let Built {
@@ -205,16 +189,11 @@ impl Plant for MultibodyPlant {
             &self.imu,
             Imu {
                 header: header(self.stamp_ns, f),
-                orientation: Quaternion {
-                    x: o.i,
-                    y: o.j,
-                    z: o.k,
-                    w: o.w,
-                },
+                orientation: Quaternion::from(&o),
                 orientation_covariance: [0.0; 9],
-                angular_velocity: vector(&gyro),
+                angular_velocity: V3::from(&gyro),
                 angular_velocity_covariance: var(n.gyro),
-                linear_acceleration: vector(&acc),
+                linear_acceleration: V3::from(&acc),
                 linear_acceleration_covariance: var(n.accelerometer),
             },
             "imu",
@@ -233,24 +212,19 @@ impl Plant for MultibodyPlant {
             .sum();
         let truth = RobotGroundTruth {
             header: header(self.stamp_ns, "world"),
-            base_position: point(&s.base.translation.vector),
-            base_orientation: Quaternion {
-                x: rot.i,
-                y: rot.j,
-                z: rot.k,
-                w: rot.w,
-            },
-            base_linear_velocity: vector(&lin),
-            base_angular_velocity: vector(&ang),
-            com: point(&com),
-            com_velocity: vector(&com_v),
+            base_position: Point::from(&s.base.translation.vector),
+            base_orientation: Quaternion::from(&rot),
+            base_linear_velocity: V3::from(&lin),
+            base_angular_velocity: V3::from(&ang),
+            com: Point::from(&com),
+            com_velocity: V3::from(&com_v),
             slope_pitch: pitch,
             slope_roll: roll,
             contact_names: self.cell_names.clone(),
-            contact_forces: s.forces.iter().map(|c| vector(&c.force)).collect(),
+            contact_forces: s.forces.iter().map(|c| V3::from(&c.force)).collect(),
             contact_active: s.forces.iter().map(|c| c.in_contact).collect(),
             contact_sliding: s.forces.iter().map(|c| c.sliding).collect(),
-            push_force: vector(&push),
+            push_force: V3::from(&push),
             fell: self.fallen(),
             loop_latency,
             deadline_misses,

@@ -65,22 +65,6 @@ fn finite3(v: &Vector3, what: &str) -> Result<V3<f64>, String> {
     }
 }
 
-fn point(p: &V3<f64>) -> Point {
-    Point {
-        x: p.x,
-        y: p.y,
-        z: p.z,
-    }
-}
-
-fn vector(p: &V3<f64>) -> Vector3 {
-    Vector3 {
-        x: p.x,
-        y: p.y,
-        z: p.z,
-    }
-}
-
 impl Estimator {
     /// An estimator of `model` publishing the frames `contacts` (named `contact_names`);
     /// `floating` for a floating base.
@@ -270,7 +254,7 @@ impl Estimator {
             } else {
                 self.model.frame_jacobian(&self.data, f, &mut self.jac)
             };
-            contact_positions.push(point(&pos));
+            contact_positions.push(Point::from(&pos));
             contact_jacobians.extend(self.jac.transpose().iter());
         }
         let contact_active = match &self.floating {
@@ -289,17 +273,12 @@ impl Estimator {
                 frame_id: frame_id.to_string(),
             },
             floating_base: floating,
-            base_position: point(&pose.translation.vector),
-            base_orientation: Quaternion {
-                x: r.i,
-                y: r.j,
-                z: r.k,
-                w: r.w,
-            },
-            base_linear_velocity: vector(&v_base),
-            base_angular_velocity: vector(&w_base),
-            com: point(&self.data.com),
-            com_velocity: vector(&com_velocity),
+            base_position: Point::from(&pose.translation.vector),
+            base_orientation: Quaternion::from(&r),
+            base_linear_velocity: Vector3::from(&v_base),
+            base_angular_velocity: Vector3::from(&w_base),
+            com: Point::from(&self.data.com),
+            com_velocity: Vector3::from(&com_velocity),
             joint_names: self.model.joint_names.clone(),
             joint_positions: self.q.clone(),
             joint_velocities: self.v.clone(),
