@@ -65,6 +65,11 @@ fn finite3(v: &Vector3, what: &str) -> Result<V3<f64>, String> {
     }
 }
 
+/// A matrix's entries row by row (the messages' row-major layout), without a transposed copy.
+fn rows(m: &DMatrix<f64>) -> impl Iterator<Item = f64> + '_ {
+    (0..m.nrows()).flat_map(move |r| (0..m.ncols()).map(move |c| m[(r, c)]))
+}
+
 impl Estimator {
     /// An estimator of `model` publishing the frames `contacts` (named `contact_names`);
     /// `floating` for a floating base.
@@ -244,7 +249,7 @@ impl Estimator {
             V3::from_fn(|k, _| (0..nv).map(|c| jac[(k, c)] * v[c]).sum::<f64>())
         };
         let com_velocity = times_v(&self.jac, &self.v_full);
-        let com_jacobian: Vec<f64> = self.jac.transpose().iter().copied().collect();
+        let com_jacobian: Vec<f64> = rows(&self.jac).collect();
         let mut contact_positions = Vec::with_capacity(self.contacts.len());
         let mut contact_jacobians = Vec::with_capacity(3 * nv * self.contacts.len());
         for &f in &self.contacts {
@@ -255,7 +260,7 @@ impl Estimator {
                 self.model.frame_jacobian(&self.data, f, &mut self.jac)
             };
             contact_positions.push(Point::from(&pos));
-            contact_jacobians.extend(self.jac.transpose().iter());
+            contact_jacobians.extend(rows(&self.jac));
         }
         let contact_active = match &self.floating {
             Some(fl) => fl
