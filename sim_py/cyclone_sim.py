@@ -5,7 +5,12 @@ sim/ground_truth reliable keep-last 10; /clock best-effort keep-last 1; joint_co
 the same protocol (step k stamped k*dt; integrate to k+1 only after the command stamped
 k*dt; before step 0, re-publish it every 200 ms until its command arrives).
 
-  cyclone_sim.py DOMAIN DURATION_S SLOPE_RAD [DT]   prints a JSON summary at the end
+With `--estimates` it stands in for the simulator and both estimators: instead of the
+sensors it publishes what cop_estimator and state_estimator would (`/cop` by eq. 16 from
+the heel and toe forces, `/kinematic_state` with the ankle angle and rate; the CoM fields,
+which the ankle law does not read, are zero), so balance_controller runs on Cyclone input.
+
+  cyclone_sim.py DOMAIN DURATION_S SLOPE_RAD [DT] [--estimates]   prints a JSON summary
 """
 import json
 import math
@@ -24,18 +29,26 @@ JOINT = "ankle_pitch"
 
 
 def main():
-    domain, seconds, slope = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
-    dt = float(sys.argv[4]) if len(sys.argv) > 4 else 0.001
+    estimates = "--estimates" in sys.argv
+    args = [a for a in sys.argv[1:] if a != "--estimates"]
+    domain, seconds, slope = int(args[0]), float(args[1]), float(args[2])
+    dt = float(args[3]) if len(args) > 3 else 0.001
     p = pm.Params()
     f = pm.slope_force(slope, p)
     T = {n: rc.ros_type(n) for n in [
         "builtin_interfaces/msg/Time", "std_msgs/msg/Header", "sensor_msgs/msg/JointState",
         "balance_msgs/msg/LoadCell", "balance_msgs/msg/LoadCellArray",
-        "balance_msgs/msg/GroundTruth", "rosgraph_msgs/msg/Clock"]}
+        "balance_msgs/msg/GroundTruth", "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/Point",
+        "geometry_msgs/msg/Vector3", "geometry_msgs/msg/Quaternion",
+        "balance_msgs/msg/CenterOfPressure", "balance_msgs/msg/KinematicState"]}
     dp = DomainParticipant(domain)
     w = lambda name, ty, rel, depth: DataWriter(dp, rc.topic(dp, name, ty), qos=rc.qos(rel, depth))
-    joints = w("/joint_states", "sensor_msgs/msg/JointState", True, 10)
-    cells = w("/load_cells", "balance_msgs/msg/LoadCellArray", True, 10)
+    if estimates:
+        kin = w("/kinematic_state", "balance_msgs/msg/KinematicState", True, 10)
+        cop = w("/cop", "balance_msgs/msg/CenterOfPressure", True, 10)
+    else:
+        joints = w("/joint_states", "sensor_msgs/msg/JointState", True, 10)
+        cells = w("/load_cells", "balance_msgs/msg/LoadCellArray", True, 10)
     truth = w("/sim/ground_truth", "balance_msgs/msg/GroundTruth", True, 10)
     clock = w("/clock", "rosgraph_msgs/msg/Clock", False, 1)
     cmd = DataReader(dp, rc.topic(dp, "/joint_commands", "sensor_msgs/msg/JointState"), qos=rc.qos(True, 10))
@@ -46,11 +59,31 @@ def main():
         ns = k * round(dt * 1e9)
         return T["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
+    def publish_estimates(hdr, theta, theta_dot, fh, ft):
+        """What our estimators publish for these sensors: eq. 16 with the cells at -l and +l."""
+        P, V = T["geometry_msgs/msg/Point"], T["geometry_msgs/msg/Vector3"]
+        n = fh + ft
+        x = (ft - fh) * p.foot_half_length / n
+        cop.write(T["balance_msgs/msg/CenterOfPressure"](
+            header=hdr("foot"), valid=True, reason="", cop=P(x=x, y=0.0, z=0.0), normal_force=n,
+            foot_names=["foot"], foot_cop=[P(x=x, y=0.0, z=0.0)], foot_normal_force=[n], foot_contact=[True]))
+        kin.write(T["balance_msgs/msg/KinematicState"](
+            header=hdr("world"), floating_base=False, base_position=P(x=0.0, y=0.0, z=0.0),
+            base_orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+            base_linear_velocity=V(x=0.0, y=0.0, z=0.0), base_angular_velocity=V(x=0.0, y=0.0, z=0.0),
+            com=P(x=0.0, y=0.0, z=0.0), com_velocity=V(x=0.0, y=0.0, z=0.0),
+            joint_names=[JOINT], joint_positions=[theta], joint_velocities=[theta_dot],
+            jacobian_columns=0, com_jacobian=[], contact_names=[], contact_active=[],
+            contact_positions=[], contact_jacobians=[]))
+
     def publish(k, theta, theta_dot, tau, fh, ft):
         hdr = lambda frame: T["std_msgs/msg/Header"](stamp=stamp(k), frame_id=frame)
-        Cell = T["balance_msgs/msg/LoadCell"]
-        cells.write(T["balance_msgs/msg/LoadCellArray"](header=hdr("foot"), cells=[Cell(name="heel", force=fh), Cell(name="toe", force=ft)]))
-        joints.write(T["sensor_msgs/msg/JointState"](header=hdr("foot"), name=[JOINT], position=[theta], velocity=[theta_dot], effort=[tau]))
+        if estimates:
+            publish_estimates(hdr, theta, theta_dot, fh, ft)
+        else:
+            Cell = T["balance_msgs/msg/LoadCell"]
+            cells.write(T["balance_msgs/msg/LoadCellArray"](header=hdr("foot"), cells=[Cell(name="heel", force=fh), Cell(name="toe", force=ft)]))
+            joints.write(T["sensor_msgs/msg/JointState"](header=hdr("foot"), name=[JOINT], position=[theta], velocity=[theta_dot], effort=[tau]))
         truth.write(T["balance_msgs/msg/GroundTruth"](
             header=hdr("world"), disturbance_force_x=f[0], disturbance_force_y=f[1], slope=slope,
             theta=theta, theta_dot=theta_dot, heel_force=fh, toe_force=ft,

@@ -87,6 +87,16 @@ impl Graph {
     /// Starts cop_estimator, state_estimator and balance_controller with `config` and the
     /// `-p node:name:=value` overrides in `params`.
     pub fn start(config: &str, params: &[&str]) -> Self {
+        Self::start_nodes(
+            config,
+            params,
+            &["cop_estimator", "state_estimator", "balance_controller"],
+        )
+    }
+
+    /// Like [`Graph::start`] with only the reactive nodes `nodes` (an independent peer
+    /// stands in for the others).
+    pub fn start_nodes(config: &str, params: &[&str], nodes: &[&str]) -> Self {
         let dir = tempfile::tempdir().unwrap();
         let mut args = vec![
             "--ros-args".to_string(),
@@ -104,7 +114,7 @@ impl Graph {
             args,
             children: Vec::new(),
         };
-        for n in ["cop_estimator", "state_estimator", "balance_controller"] {
+        for n in nodes {
             g.spawn(n);
         }
         g

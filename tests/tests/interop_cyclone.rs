@@ -1,10 +1,12 @@
 //! Interoperability with an independent DDS: Python `cyclonedds` (the C library rclpy
 //! uses through rmw_cyclonedds), with message classes built from our .msg files by
 //! sim_py/ros_cyclone.py. It reads every topic and type the suite publishes, its
-//! load cells drive our CoP estimator, and its rosgraph_msgs/Clock drives use_sim_time.
+//! load cells drive our CoP estimator, its rosgraph_msgs/Clock drives use_sim_time, and
+//! its joint commands drive sim_robot. (Its estimates drive the controller in
+//! python_simulator.rs; its joint states and IMU the state estimator in floating_state.rs.)
 
 use integration_tests::{
-    cyclone_peer, domain_id, interrupt, peer_result, read_csv, spawn_node, Graph,
+    cyclone_peer, domain_id, interrupt, peer_result, python_peer, read_csv, spawn_node, Graph,
 };
 use serde_json::Value;
 use std::process::Stdio;
@@ -189,4 +191,36 @@ fn ros_discovery_info_lists_our_nodes_with_their_endpoints() {
             "{node}"
         );
     }
+}
+
+#[test]
+fn a_cyclone_controller_drives_sim_robot() {
+    // sim_robot alone, with a Python controller (its own law, not ours) answering each step.
+    let g = Graph::start_nodes(
+        "config/ito2017_table1.yaml",
+        &["sim_robot:duration:=2.0"],
+        &[],
+    );
+    let peer = python_peer(
+        "cyclone_controller.py",
+        &[&g.domain.to_string(), "2000", "0.1"],
+    );
+    let (code, rows) = g.run_sim(Duration::from_secs(120));
+    assert_eq!(code, 0, "{}", g.logs());
+    let v = peer_result(peer);
+    let last = &rows[rows.len() - 1];
+    // Every step was published to the peer, and the simulator ran on its torques: its
+    // state equals the Python model's under the same law to round-off.
+    assert_eq!(v["last_step"], 2000, "{v}");
+    assert_eq!(v["steps_seen"], 2001, "{v}");
+    assert!((last.t - 2.0).abs() < 1e-12);
+    let predicted = v["predicted_theta"].as_f64().unwrap();
+    assert!(
+        (last.theta - predicted).abs() < 1e-9,
+        "sim_robot θ(2 s) = {} vs the Python model {predicted}",
+        last.theta
+    );
+    assert!((v["last_theta"].as_f64().unwrap() - last.theta).abs() < 1e-12);
+    // Not the ankle law's answer: this law settles where K_P θ balances the slope force.
+    assert!(predicted > 0.05, "{predicted}");
 }

@@ -54,6 +54,7 @@ fn the_rclpy_simulator_and_the_python_peers_compile() {
     for f in [
         "sim_py/rclpy_sim.py",
         "sim_py/cyclone_sim.py",
+        "sim_py/cyclone_controller.py",
         "sim_py/planar_model.py",
         "sim_py/ros_cyclone.py",
     ] {
@@ -68,4 +69,48 @@ fn the_rclpy_simulator_and_the_python_peers_compile() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
+}
+
+#[test]
+fn cyclone_estimates_drive_the_controller_like_our_estimators() {
+    // The Python simulator publishes what our estimators would (/cop, /kinematic_state), so
+    // balance_controller alone runs on Cyclone input: the same trajectory as the full graph.
+    let duration = "3.0";
+    let reference = Graph::start(
+        "config/ito2017_table1.yaml",
+        &[&format!("sim_robot:duration:={duration}")],
+    );
+    let (code, rows) = reference.run_sim(Duration::from_secs(120));
+    assert_eq!(code, 0, "{}", reference.logs());
+    let last = &rows[rows.len() - 1];
+
+    let g = Graph::start_nodes("config/ito2017_table1.yaml", &[], &["balance_controller"]);
+    let out = Command::new(venv_python())
+        .arg(root().join("sim_py/cyclone_sim.py"))
+        .args([
+            &g.domain.to_string(),
+            duration,
+            "0.1",
+            "0.001",
+            "--estimates",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "cyclone_sim.py --estimates: {}\n{}",
+        String::from_utf8_lossy(&out.stderr),
+        g.logs()
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let theta = v["final_theta"].as_f64().unwrap();
+    assert_eq!(v["tipped_at"], Value::Null);
+    assert!((v["final_t"].as_f64().unwrap() - last.t).abs() < 1e-12);
+    // The CoP is computed in Python instead of by cop_estimator: equal up to round-off.
+    assert!(
+        (theta - last.theta).abs() < 1e-9,
+        "{theta} vs the full graph {}",
+        last.theta
+    );
+    assert!((v["final_tau"].as_f64().unwrap() - last.tau).abs() < 1e-9);
 }
