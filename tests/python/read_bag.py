@@ -29,14 +29,20 @@ def stamp_ns(msg):
 def with_rosbags(bag):
     out = {}
     with AnyReader([bag]) as reader:
-        for conn, _t, raw in reader.messages():
+        for conn, log_t, raw in reader.messages():
             msg = reader.deserialize(raw, conn.msgtype)
-            t = out.setdefault(conn.topic, {"type": conn.msgtype, "count": 0, "stamps": []})
+            t = out.setdefault(conn.topic, {"type": conn.msgtype, "count": 0, "stamps": [], "lag": []})
             t["count"] += 1
-            t["stamps"].append(stamp_ns(msg))
+            st = stamp_ns(msg)
+            t["stamps"].append(st)
+            if st is not None:
+                t["lag"].append(log_t - st)
         duration = reader.duration
         qos = {c.topic: len(c.ext.offered_qos_profiles) for c in reader.connections}
     for t in out.values():
+        # log time minus the message's own stamp [ns]: how the bag's clock relates to it.
+        lag = t.pop("lag")
+        t["log_minus_stamp"] = [min(lag), max(lag)] if lag else None
         s = [x for x in t.pop("stamps") if x is not None]
         t["first_stamp"] = min(s) if s else None
         t["last_stamp"] = max(s) if s else None

@@ -328,6 +328,10 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
         ),
         (vec!["-o", &new, "--topics", "/nope"], "`/nope`"),
         (
+            vec!["-o", &new, "--topics", "/cop", "--use-sim-time"],
+            "takes log times from /clock",
+        ),
+        (
             vec!["-o", &new, "--compression", "rar"],
             "--compression `rar`",
         ),
@@ -340,4 +344,58 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
         !Path::new(&new).exists(),
         "a refused recorder created its output"
     );
+}
+
+#[test]
+fn use_sim_time_log_times_follow_the_clock() {
+    // `--use-sim-time`, as `ros2 bag record --use-sim-time`: a message's log time is the
+    // newest /clock the recorder had taken, not the wall time it arrived.
+    let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]);
+    let bag = g.dir.path().join("bag");
+    let log = g.dir.path().join("bag_recorder.log");
+    let mut rec = recorder(
+        g.domain,
+        &["-o", bag.to_str().unwrap(), "--use-sim-time"],
+        &log,
+    );
+    assert!(
+        wait_for_lines(&log, "publisher found on", 4, Duration::from_secs(30)),
+        "{}",
+        g.logs()
+    );
+    let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
+    let status = sim.wait().unwrap();
+    assert!(status.success(), "{}", g.logs());
+    std::thread::sleep(Duration::from_millis(500));
+    let _ = Command::new("kill")
+        .args(["-INT", &rec.id().to_string()])
+        .status();
+    assert!(rec.wait().unwrap().success());
+    let v = read_bag(&bag);
+    let topics = &v["rosbags"]["topics"];
+    let lag = |t: &str| {
+        let l = &topics[t]["log_minus_stamp"];
+        (l[0].as_i64().unwrap(), l[1].as_i64().unwrap())
+    };
+    // A /clock message is logged at its own time.
+    assert_eq!(lag("/clock"), (0, 0), "{}", topics["/clock"]);
+    assert!(count(&v, "rosbags", "/clock", "count") > 1900);
+    // A step's sensors leave before its /clock (sim_robot publishes them first), so they
+    // are logged at the same or an earlier step's time, never at a wall time (1.7e18 ns).
+    // An answer to step k (cop, command) may reach the recorder after the simulator,
+    // which waited for it, has already published step k + 1's clock: at most a step later.
+    // Before the recorder's first /clock its clock reads 0, like rclcpp's; a /clock
+    // sample lost on the way (it is best-effort) dates the next samples a step earlier.
+    for (t, latest) in [
+        ("/sim/ground_truth", 0),
+        ("/joint_states", 0),
+        ("/cop", 1_000_000),
+        ("/joint_commands", 1_000_000),
+    ] {
+        let (lo, hi) = lag(t);
+        assert!(hi <= latest, "{t}: logged {hi} ns after its stamp");
+        assert!(lo >= -2_000_000_000, "{t}: logged {lo} ns before its stamp");
+    }
+    let (_, hi) = lag("/sim/ground_truth");
+    assert!(hi == 0 || hi == -1_000_000, "{hi}");
 }

@@ -1,6 +1,6 @@
 //! `bag_recorder`: records topics of the running graph into a rosbag2 directory (MCAP
 //! storage), like `ros2 bag record -s mcap`. Samples are stored as received (CDR bytes),
-//! log time = receive time, publish time = the publisher's source timestamp.
+//! log time = receive time (with `use_sim_time: true`, the newest `/clock`), publish time = the publisher's source timestamp.
 //!
 //! SIGINT/SIGTERM: the last chunk is flushed, the files are finished and metadata.yaml is
 //! written; the recorder prints messages received and written per topic and exits 0.
@@ -8,6 +8,7 @@
 //! readable and `bag_reindex` rebuilds the metadata. Bad options, an existing or
 //! unwritable output directory, or a topic of unknown type: exit 2 before recording.
 
+mod log_clock;
 mod recording;
 mod topics;
 
@@ -42,6 +43,10 @@ pub struct Cli {
     /// Split into a new file after this many seconds of recording (0: never).
     #[arg(long, default_value_t = 0.0, value_name = "SECONDS")]
     max_bag_duration: f64,
+    /// Log times from `/clock` instead of the receive time, as `ros2 bag record
+    /// --use-sim-time` (the same as `-p use_sim_time:=true`).
+    #[arg(long)]
+    use_sim_time: bool,
     /// Push the open chunk to disk at least this often [s]: the most a kill can lose.
     #[arg(long, default_value_t = 0.5, value_name = "SECONDS")]
     flush_interval: f64,
@@ -51,6 +56,9 @@ fn main() -> std::process::ExitCode {
     dds_link::run_node::<Cli, RecorderParams>(
         "bag_recorder",
         |c| &c.common,
-        |cli, _cfg, node, sd| recording::run(cli, node, sd),
+        |cli, cfg, node, sd| {
+            let sim = cli.use_sim_time || cfg.use_sim_time;
+            recording::run(cli, sim, node, sd)
+        },
     )
 }

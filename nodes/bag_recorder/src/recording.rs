@@ -1,5 +1,6 @@
 //! The recording loop: one raw reader per topic, every sample written as received.
 
+use crate::log_clock::LogClock;
 use crate::topics;
 use crate::Cli;
 use dds_link::{offered_on, usage, OfferedPolicies, Poller, RawReader, RosNode};
@@ -107,9 +108,26 @@ fn options(cli: &Cli) -> anyhow::Result<WriterOptions> {
 }
 
 /// Records until SIGINT/SIGTERM; returns the exit code.
-pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
+pub fn run(
+    cli: Cli,
+    use_sim_time: bool,
+    mut node: RosNode,
+    shutdown: Shutdown,
+) -> anyhow::Result<u8> {
     let opts = options(&cli)?;
     let choices = topics::choose(&cli.topics).map_err(usage)?;
+    let mut clock = LogClock::new(use_sim_time, &node.resolve("/clock")?);
+    if let Some(topic) = clock.follows() {
+        let names = choices
+            .iter()
+            .map(|c| node.resolve(&c.name))
+            .collect::<Result<Vec<_>, _>>()?;
+        if !names.iter().any(|n| n == topic) {
+            return Err(usage(format!(
+                "use_sim_time: true takes log times from {topic}, which is not among the recorded topics {names:?}"
+            )));
+        }
+    }
     let mut writer = BagWriter::create(&cli.output, opts)
         .map_err(|e| usage(format!("cannot create the bag: {e}")))?;
     let mut poller = Poller::new()?;
@@ -130,6 +148,14 @@ pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8
             id,
             received: 0,
         });
+    }
+    if let Some(topic) = clock.follows() {
+        // The clock is taken first in every round, so that it is known when the samples
+        // it dates are written.
+        if let Some(i) = recorded.iter().position(|r| r.name == topic) {
+            recorded[..=i].rotate_right(1);
+        }
+        log::info!("use_sim_time: log times follow {topic}");
     }
     log::info!(
         "recording {} topics to {}",
@@ -186,8 +212,9 @@ pub fn run(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8
                     }
                 };
                 r.received += 1;
-                if let Err(e) = writer.write(r.id, got.receive_ns, got.source_ns, &got.sample.data)
-                {
+                clock.observe(&r.name, got.receive_ns, &got.sample.data);
+                let log_time = clock.log_time(got.receive_ns);
+                if let Err(e) = writer.write(r.id, log_time, got.source_ns, &got.sample.data) {
                     failure = Some(format!("{}: {e}", r.name));
                     break 'topics;
                 }
