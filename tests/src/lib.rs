@@ -413,3 +413,35 @@ impl Table {
 pub fn node_log(out: &Path, node: &str) -> String {
     std::fs::read_to_string(out.join(format!("{node}.log"))).unwrap_or_default()
 }
+
+/// Runs `report figures` on the experiment directory `out` into `out/report`, checks that
+/// each figure of `names` was written as a real PNG and SVG with a curve, and returns the
+/// first run's summary from summary.json.
+pub fn report_summary(out: &Path, names: &[&str]) -> serde_json::Value {
+    let report = out.join("report");
+    let o = Command::new(bin("report"))
+        .args([
+            "figures",
+            out.to_str().unwrap(),
+            "-o",
+            report.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "report: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for name in names.iter().chain(&["overview"]) {
+        let png = std::fs::read(report.join(format!("{name}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png");
+        assert!(png.len() > 10_000, "{name}.png is only {} bytes", png.len());
+        let svg = std::fs::read_to_string(report.join(format!("{name}.svg"))).unwrap();
+        assert!(svg.contains("<polyline"), "{name}.svg has no curve");
+    }
+    let sums: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("summary.json")).unwrap())
+            .unwrap();
+    sums[0].clone()
+}

@@ -5,7 +5,7 @@
 //! chest with 60 N for 0.2 s at t = 1 s, the robot keeps its feet down and brings its CoM
 //! back (Figs. 10, 14).
 
-use integration_tests::{experiment, node_log, read_bag, Table};
+use integration_tests::{experiment, node_log, read_bag, report_summary, Table};
 
 #[test]
 fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
@@ -73,4 +73,18 @@ fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
         let n = v["rosbags"]["topics"][t]["count"].as_u64().unwrap_or(0);
         assert!(n >= 8001, "{t}: {n} messages in the bag");
     }
+
+    // The report from the bag: its figures, and a summary that agrees with the CSV.
+    let s = report_summary(out.path(), &["com", "cop", "contacts", "slope"]);
+    let y = csv.column("com_y");
+    let (excursion, _) = (0..t.len())
+        .map(|k| ((x[k] - x0).hypot(y[k] - y[0]), t[k]))
+        .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
+    assert!(
+        (s["max_com_excursion"].as_f64().unwrap() - excursion).abs() < 1e-12,
+        "{s} vs {excursion}"
+    );
+    assert_eq!(s["min_points_down"], 8, "{s}");
+    assert_eq!(s["fell"], false);
+    assert!(s["min_point_force"].as_f64().unwrap() >= 0.0, "{s}");
 }

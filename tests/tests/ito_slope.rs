@@ -5,7 +5,7 @@
 //! The CoM is brought over the foot centre on the slope and again on the flat, and the
 //! ankle moves by the difference of the two standing postures of this model.
 
-use integration_tests::{experiment, node_log, Table};
+use integration_tests::{experiment, node_log, report_summary, Table};
 
 /// The lean both hip pitches give, between standing with the CoM over the centre of the
 /// soles on the 0.11 rad upward slope and on the flat, for urdf/gifu_biped.urdf: computed
@@ -16,7 +16,7 @@ const STANDING_CHANGE: f64 = 0.1909;
 
 #[test]
 fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
-    let (code, out) = experiment("config/ito2017_gifu_slope.yaml", &[], false);
+    let (code, out) = experiment("config/ito2017_gifu_slope.yaml", &[], true);
     let log = |n: &str| node_log(out.path(), n);
     assert_eq!(
         code,
@@ -56,4 +56,21 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
         (change - STANDING_CHANGE).abs() < 0.03 * STANDING_CHANGE,
         "ankle change {change} rad vs {STANDING_CHANGE}"
     );
+    // The report from the bag: its figures, a summary that agrees with the CSV, and the
+    // measured CoP inside the 160 mm soles throughout, forward of the centre once the
+    // board flattens (Fig. 9: the CoP runs ahead, then returns).
+    let s = report_summary(out.path(), &["com", "cop", "contacts", "slope"]);
+    let cy = csv.column("com_y");
+    let excursion = (0..cx.len())
+        .map(|k| (cx[k] - cx[0]).hypot(cy[k] - cy[0]))
+        .fold(0.0, f64::max);
+    assert!(
+        (s["max_com_excursion"].as_f64().unwrap() - excursion).abs() < 1e-12,
+        "{s} vs {excursion}"
+    );
+    assert_eq!(s["min_points_down"], 8, "{s}");
+    let cop = &s["cop_x_range"];
+    let (lo, hi) = (cop[0].as_f64().unwrap(), cop[1].as_f64().unwrap());
+    assert!(lo > -0.08 && hi < 0.08, "CoP x {lo}..{hi} leaves the soles");
+    assert!(hi > 0.01, "the CoP never ran forward: {lo}..{hi}");
 }

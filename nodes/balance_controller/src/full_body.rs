@@ -19,6 +19,7 @@ use std::time::{Duration, Instant};
 struct Outcome {
     tau: Vec<f64>,
     f_p: Vector3<f64>,
+    /// The desired CoP in the world frame (z: the support's height).
     cop: Vector3<f64>,
 }
 
@@ -142,7 +143,9 @@ impl FullBody {
         Ok(Outcome {
             tau,
             f_p: b.f_p,
-            cop: b.cop,
+            // The balancer's CoP is relative to the CoM; the status reports it in the
+            // world frame, where the measured CoP is.
+            cop: com + b.cop,
         })
     }
 

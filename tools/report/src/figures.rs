@@ -66,7 +66,12 @@ fn range(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     if !x.0.is_finite() {
         return ((0.0, 1.0), (-1.0, 1.0));
     }
-    let pad = ((y.1 - y.0) * 0.08).max(1e-6);
+    // A constant series gets a visible band around it instead of a degenerate axis.
+    let pad = if y.1 - y.0 > 1e-9 {
+        (y.1 - y.0) * 0.08
+    } else {
+        (y.0.abs() * 0.1).max(0.1)
+    };
     ((x.0, x.1.max(x.0 + 1e-6)), (y.0 - pad, y.1 + pad))
 }
 

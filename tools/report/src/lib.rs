@@ -1,8 +1,10 @@
 //! Experiment reports from rosbag2 bags: the series of a run ([`series`]), its summary
-//! ([`summary`]) and paper-style figures ([`figures`]).
+//! ([`summary`]) and paper-style figures ([`figures`]); a floating-base robot's run
+//! ([`robot`]) has its own series, panels and summary.
 
 pub mod figures;
 pub mod font;
+pub mod robot;
 pub mod series;
 pub mod summary;
 
@@ -13,8 +15,13 @@ pub enum ReportError {
     Bag { path: String, message: String },
     #[error("{topic}: cannot decode a message: {message}")]
     Decode { topic: String, message: String },
-    #[error("{0}: no /sim/ground_truth messages: was this bag recorded next to sim_robot?")]
+    #[error("{0}: no /sim/ground_truth or /sim/robot_state messages: was this bag recorded next to sim_robot?")]
     NoTruth(String),
+    #[error("planar runs {planar:?} and robot runs {robot:?} cannot share one figure: report them separately")]
+    MixedRuns {
+        planar: Vec<String>,
+        robot: Vec<String>,
+    },
     #[error("{path}: cannot draw the figure: {message}")]
     Figure { path: String, message: String },
     #[error("no TrueType font for figure text (tried {0}): install fonts-dejavu-core or set BALANCE_FONT")]

@@ -5,11 +5,13 @@
 //!
 //! `figures` reads each bag (an experiment's `bag/` or the experiment directory itself)
 //! and writes theta, cop, forces, torque and overview figures (PNG + SVG) overlaying the
-//! runs, summary.json and summary.txt. `sweep` runs launch_scripts/experiment.sh once per
+//! runs, summary.json and summary.txt; for runs of a floating-base robot (`model: urdf`,
+//! a `/sim/robot_state` topic) the figures are com, cop, contacts, slope and overview. `sweep` runs launch_scripts/experiment.sh once per
 //! value (progress and ETA on stderr), then does the same over all runs.
 
 use clap::{Parser, Subcommand};
 use report::figures::{self, Panel};
+use report::robot::{self, RobotRun, RobotSummary};
 use report::series::Run;
 use report::summary::{self, Summary};
 use report::ReportError;
@@ -93,41 +95,87 @@ fn label_of(p: &Path) -> String {
     )
 }
 
-/// Loads the runs, writes every figure and the summaries; returns the summaries.
-fn figures(
-    bags: &[PathBuf],
-    labels: &[String],
-    out: &Path,
-    band: f64,
-) -> Result<Vec<Summary>, ReportError> {
-    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
-        path: out.display().to_string(),
-        source: e,
-    })?;
-    report::font::register()?;
-    let mut runs = Vec::new();
+/// The runs of the bags: all of the planar model or all of a floating-base robot.
+enum Runs {
+    Planar(Vec<Run>),
+    Robot(Vec<RobotRun>),
+}
+
+fn load_runs(bags: &[PathBuf], labels: &[String]) -> Result<Runs, ReportError> {
+    let mut planar = Vec::new();
+    let mut robot = Vec::new();
     for (i, b) in bags.iter().enumerate() {
         let label = labels.get(i).cloned().unwrap_or_else(|| label_of(b));
-        runs.push(Run::load(&bag_dir(b), &label)?);
+        let dir = bag_dir(b);
+        match RobotRun::load(&dir, &label)? {
+            Some(r) => robot.push(r),
+            None => planar.push(Run::load(&dir, &label)?),
+        }
     }
-    // Shade where the disturbance acts in the first run (a sweep shares it, or not: then
-    // the overlays show each run's own onset in its curves).
-    let shade = runs[0].disturbance_intervals();
-    let panels = figures::paper_panels(&runs);
-    let names = ["theta", "cop", "forces", "torque"];
+    match (planar.is_empty(), robot.is_empty()) {
+        (_, true) => Ok(Runs::Planar(planar)),
+        (true, false) => Ok(Runs::Robot(robot)),
+        (false, false) => Err(ReportError::MixedRuns {
+            planar: planar.iter().map(|r| r.label.clone()).collect(),
+            robot: robot.iter().map(|r| r.label.clone()).collect(),
+        }),
+    }
+}
+
+/// Writes each panel as its own figure and all of them stacked as `overview`.
+fn write_panels(
+    out: &Path,
+    names: &[&str],
+    panels: Vec<Panel>,
+    shade: &[(f64, f64)],
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut written = Vec::new();
     let mut all: Vec<Panel> = Vec::new();
     for (name, panel) in names.iter().zip(panels) {
         written.extend(figures::write(
             &out.join(name),
             std::slice::from_ref(&panel),
-            &shade,
+            shade,
         )?);
         all.push(panel);
     }
-    written.extend(figures::write(&out.join("overview"), &all, &shade)?);
-    let sums: Vec<Summary> = runs.iter().map(|r| summary::summarise(r, band)).collect();
-    let json = serde_json::to_string_pretty(&sums).unwrap_or_default();
+    written.extend(figures::write(&out.join("overview"), &all, shade)?);
+    Ok(written)
+}
+
+/// Loads the runs, writes every figure and the summaries.
+fn figures(bags: &[PathBuf], labels: &[String], out: &Path, band: f64) -> Result<(), ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    report::font::register()?;
+    // Shade where the disturbance acts in the first run (a sweep shares it, or not: then
+    // the overlays show each run's own onset in its curves).
+    let (written, json, table) = match load_runs(bags, labels)? {
+        Runs::Planar(runs) => {
+            let shade = runs[0].disturbance_intervals();
+            let names = ["theta", "cop", "forces", "torque"];
+            let written = write_panels(out, &names, figures::paper_panels(&runs), &shade)?;
+            let sums: Vec<Summary> = runs.iter().map(|r| summary::summarise(r, band)).collect();
+            (
+                written,
+                serde_json::to_string_pretty(&sums),
+                summary::table(&sums),
+            )
+        }
+        Runs::Robot(runs) => {
+            let shade = runs[0].disturbance_intervals();
+            let names = ["com", "cop", "contacts", "slope"];
+            let written = write_panels(out, &names, robot::robot_panels(&runs), &shade)?;
+            let sums: Vec<RobotSummary> = runs.iter().map(robot::summarise).collect();
+            (
+                written,
+                serde_json::to_string_pretty(&sums),
+                robot::table(&sums),
+            )
+        }
+    };
     let write = |name: &str, text: &str| {
         let p = out.join(name);
         std::fs::write(&p, text).map_err(|e| ReportError::Io {
@@ -135,15 +183,14 @@ fn figures(
             source: e,
         })
     };
-    write("summary.json", &json)?;
-    let table = summary::table(&sums);
+    write("summary.json", &json.unwrap_or_default())?;
     write("summary.txt", &table)?;
     print!("{table}");
     for w in written {
         println!("figure: {}", w.display());
     }
     println!("summary: {}", out.join("summary.json").display());
-    Ok(sums)
+    Ok(())
 }
 
 fn fmt_secs(s: f64) -> String {
@@ -230,9 +277,7 @@ fn main() -> ExitCode {
             output,
             labels,
             settle_band,
-        } => figures(&bags, &labels, &output, settle_band)
-            .map(|_| ())
-            .map_err(anyhow::Error::from),
+        } => figures(&bags, &labels, &output, settle_band).map_err(anyhow::Error::from),
         Cmd::Sweep {
             config,
             output,

@@ -40,11 +40,50 @@ pub struct Run {
     pub watchdog: Vec<WatchdogEvent>,
 }
 
-fn seconds(t: &Time) -> f64 {
+/// A stamp in seconds.
+pub(crate) fn seconds(t: &Time) -> f64 {
     f64::from(t.sec) + f64::from(t.nanosec) * 1e-9
 }
 
-fn decode<T: RosMessage>(topic: &str, data: &[u8]) -> Result<T, ReportError> {
+/// A stamp as an ordering key in nanoseconds (step 0 re-sent by the handshake maps to one).
+pub(crate) fn stamp_key(t: &Time) -> u64 {
+    u64::from(t.sec as u32) * 1_000_000_000 + u64::from(t.nanosec)
+}
+
+/// A storage error of the bag in `dir`, with its path.
+pub(crate) fn bag_error(dir: &Path, e: ReportError) -> ReportError {
+    match e {
+        ReportError::Storage(b) => ReportError::Bag {
+            path: dir.display().to_string(),
+            message: b.to_string(),
+        },
+        other => other,
+    }
+}
+
+/// The intervals [t0, t1] over which `(t, on)` samples are on.
+pub(crate) fn intervals(samples: impl Iterator<Item = (f64, bool)>) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut open: Option<f64> = None;
+    let mut last = None;
+    for (t, on) in samples {
+        match (on, open) {
+            (true, None) => open = Some(t),
+            (false, Some(t0)) => {
+                out.push((t0, t));
+                open = None;
+            }
+            _ => {}
+        }
+        last = Some(t);
+    }
+    if let (Some(t0), Some(t1)) = (open, last) {
+        out.push((t0, t1));
+    }
+    out
+}
+
+pub(crate) fn decode<T: RosMessage>(topic: &str, data: &[u8]) -> Result<T, ReportError> {
     cdr::decode(data).map_err(|e| ReportError::Decode {
         topic: topic.to_string(),
         message: e.to_string(),
@@ -57,7 +96,7 @@ impl Run {
         let mut truth = BTreeMap::new();
         let mut torque = BTreeMap::new();
         let mut status: BTreeMap<u64, (String, String)> = BTreeMap::new();
-        let key = |t: &Time| u64::from(t.sec as u32) * 1_000_000_000 + u64::from(t.nanosec);
+        let key = stamp_key;
         rosbag::for_each_message(dir, |m| {
             match (m.topic, m.type_name) {
                 ("/sim/ground_truth", GroundTruth::TYPE_NAME) => {
@@ -91,13 +130,7 @@ impl Run {
             }
             Ok::<(), ReportError>(())
         })
-        .map_err(|e| match e {
-            ReportError::Storage(b) => ReportError::Bag {
-                path: dir.display().to_string(),
-                message: b.to_string(),
-            },
-            other => other,
-        })?;
+        .map_err(|e| bag_error(dir, e))?;
         if truth.is_empty() {
             return Err(ReportError::NoTruth(dir.display().to_string()));
         }
@@ -125,22 +158,10 @@ impl Run {
 
     /// The intervals [t0, t1] during which a disturbance acts (slope or force non-zero).
     pub fn disturbance_intervals(&self) -> Vec<(f64, f64)> {
-        let mut out = Vec::new();
-        let mut open: Option<f64> = None;
-        for s in &self.truth {
-            let on = s.slope != 0.0 || s.force_x != 0.0 || s.force_y != 0.0;
-            match (on, open) {
-                (true, None) => open = Some(s.t),
-                (false, Some(t0)) => {
-                    out.push((t0, s.t));
-                    open = None;
-                }
-                _ => {}
-            }
-        }
-        if let (Some(t0), Some(last)) = (open, self.truth.last()) {
-            out.push((t0, last.t));
-        }
-        out
+        intervals(
+            self.truth
+                .iter()
+                .map(|s| (s.t, s.slope != 0.0 || s.force_x != 0.0 || s.force_y != 0.0)),
+        )
     }
 }

@@ -1,0 +1,320 @@
+//! A recorded run of a floating-base robot (`sim_robot model: urdf`): its series from the
+//! bag (`/sim/robot_state`: CoM, contact forces, slope, push; `/cop`: the measured centre
+//! of pressure; `/controller/status` of the full-body law: the desired CoP of eqs. 30–32),
+//! the figure panels (CoM, CoP, contacts, disturbance) and its summary. Times are the
+//! stamps (simulated time) in seconds.
+
+use crate::figures::{Line, Panel};
+use crate::series::{decode, seconds, stamp_key};
+use crate::ReportError;
+use balance_msgs::{CenterOfPressure, ControllerStatus, RobotGroundTruth, RosMessage};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// One sample of the simulator's ground truth for the robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotSample {
+    pub t: f64,
+    pub com: [f64; 3],
+    pub slope_pitch: f64,
+    pub slope_roll: f64,
+    pub push: [f64; 3],
+    /// Sum of the contact points' vertical forces [N].
+    pub normal_force: f64,
+    /// The smallest vertical force of a contact point [N] (< 0 would pull the ground).
+    pub min_point_force: f64,
+    /// Contact points touching the ground, of `points`.
+    pub active: usize,
+    pub points: usize,
+    pub fell: bool,
+}
+
+/// A recorded robot run.
+#[derive(Debug, Clone)]
+pub struct RobotRun {
+    pub label: String,
+    pub truth: Vec<RobotSample>,
+    /// (t, x, y) of the valid `/cop` estimates.
+    pub cop: Vec<(f64, f64, f64)>,
+    /// (t, x, y) of the full-body balancer's desired CoP (`controller/status`).
+    pub desired_cop: Vec<(f64, f64, f64)>,
+}
+
+impl RobotRun {
+    /// Reads the robot run recorded in `dir`; `None` when the bag has no
+    /// `/sim/robot_state` (not a `model: urdf` run).
+    pub fn load(dir: &Path, label: &str) -> Result<Option<Self>, ReportError> {
+        let mut truth = BTreeMap::new();
+        let mut cop = BTreeMap::new();
+        let mut desired = BTreeMap::new();
+        rosbag::for_each_message(dir, |m| {
+            match (m.topic, m.type_name) {
+                ("/sim/robot_state", RobotGroundTruth::TYPE_NAME) => {
+                    let g: RobotGroundTruth = decode(m.topic, m.data)?;
+                    let fz = g.contact_forces.iter().map(|f| f.z);
+                    truth.insert(
+                        stamp_key(&g.header.stamp),
+                        RobotSample {
+                            t: seconds(&g.header.stamp),
+                            com: [g.com.x, g.com.y, g.com.z],
+                            slope_pitch: g.slope_pitch,
+                            slope_roll: g.slope_roll,
+                            push: [g.push_force.x, g.push_force.y, g.push_force.z],
+                            normal_force: fz.clone().sum(),
+                            min_point_force: fz.fold(f64::INFINITY, f64::min),
+                            active: g.contact_active.iter().filter(|a| **a).count(),
+                            points: g.contact_active.len(),
+                            fell: g.fell,
+                        },
+                    );
+                }
+                ("/cop", CenterOfPressure::TYPE_NAME) => {
+                    let c: CenterOfPressure = decode(m.topic, m.data)?;
+                    if c.valid {
+                        let t = seconds(&c.header.stamp);
+                        cop.insert(stamp_key(&c.header.stamp), (t, c.cop.x, c.cop.y));
+                    }
+                }
+                ("/controller/status", ControllerStatus::TYPE_NAME) => {
+                    let s: ControllerStatus = decode(m.topic, m.data)?;
+                    // The full-body law reports [f_P (3), desired CoP (x, y)].
+                    if s.law == "full_body" && s.integrator_state.len() == 5 {
+                        let t = seconds(&s.header.stamp);
+                        let (x, y) = (s.integrator_state[3], s.integrator_state[4]);
+                        desired.insert(stamp_key(&s.header.stamp), (t, x, y));
+                    }
+                }
+                _ => {}
+            }
+            Ok::<(), ReportError>(())
+        })
+        .map_err(|e| crate::series::bag_error(dir, e))?;
+        if truth.is_empty() {
+            return Ok(None);
+        }
+        Ok(Some(Self {
+            label: label.to_string(),
+            truth: truth.into_values().collect(),
+            cop: cop.into_values().collect(),
+            desired_cop: desired.into_values().collect(),
+        }))
+    }
+
+    /// The intervals during which a push acts or the slope is not flat.
+    pub fn disturbance_intervals(&self) -> Vec<(f64, f64)> {
+        crate::series::intervals(self.truth.iter().map(|s| {
+            let on =
+                s.push.iter().any(|f| *f != 0.0) || s.slope_pitch != 0.0 || s.slope_roll != 0.0;
+            (s.t, on)
+        }))
+    }
+}
+
+/// The robot figure's panels for `runs`: CoM x and y relative to the start, CoP (measured
+/// solid, desired dashed) in x and y, the contact points down, the slope.
+pub fn robot_panels(runs: &[RobotRun]) -> Vec<Panel> {
+    let truth =
+        |i: usize, r: &RobotRun, name: &str, dashed: bool, f: &dyn Fn(&RobotSample) -> f64| Line {
+            label: format!("{} {name}", r.label),
+            points: r.truth.iter().map(|s| (s.t, f(s))).collect(),
+            color: i,
+            dashed,
+        };
+    let xy = |i: usize, label: String, pts: &[(f64, f64, f64)], y: bool, dashed: bool| Line {
+        label,
+        points: pts
+            .iter()
+            .map(|p| (p.0, if y { p.2 } else { p.1 }))
+            .collect(),
+        color: i,
+        dashed,
+    };
+    let mut com = Vec::new();
+    let mut cop = Vec::new();
+    let mut contacts = Vec::new();
+    let mut slope = Vec::new();
+    for (i, r) in runs.iter().enumerate() {
+        let c0 = r.truth[0].com;
+        com.push(truth(i, r, "x", false, &|s| s.com[0] - c0[0]));
+        com.push(truth(i, r, "y", true, &|s| s.com[1] - c0[1]));
+        cop.push(xy(i, format!("{} x", r.label), &r.cop, false, false));
+        cop.push(xy(i, format!("{} y", r.label), &r.cop, true, false));
+        if !r.desired_cop.is_empty() {
+            cop.push(xy(
+                i,
+                format!("{} desired x", r.label),
+                &r.desired_cop,
+                false,
+                true,
+            ));
+            cop.push(xy(
+                i,
+                format!("{} desired y", r.label),
+                &r.desired_cop,
+                true,
+                true,
+            ));
+        }
+        contacts.push(truth(i, r, "points down", false, &|s| s.active as f64));
+        slope.push(truth(i, r, "pitch", false, &|s| s.slope_pitch));
+        slope.push(truth(i, r, "roll", true, &|s| s.slope_roll));
+    }
+    vec![
+        Panel {
+            title: "CoM displacement from the start (y dashed; grey: push or slope acting)".into(),
+            y_label: "CoM [m]".into(),
+            lines: com,
+        },
+        Panel {
+            title: "Centre of pressure, measured (desired: dashed)".into(),
+            y_label: "CoP [m]".into(),
+            lines: cop,
+        },
+        Panel {
+            title: "Contact points on the ground".into(),
+            y_label: "points".into(),
+            lines: contacts,
+        },
+        Panel {
+            title: "Ground slope (roll dashed)".into(),
+            y_label: "slope [rad]".into(),
+            lines: slope,
+        },
+    ]
+}
+
+/// What a robot run did, in numbers.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct RobotSummary {
+    pub label: String,
+    pub duration: f64,
+    /// The CoM at the last sample minus at the first [m].
+    pub final_com_offset: [f64; 3],
+    /// The largest horizontal distance of the CoM from its start [m], and when.
+    pub max_com_excursion: f64,
+    pub max_com_excursion_at: f64,
+    /// The fewest contact points down at any sample, of `contact_points`.
+    pub min_points_down: usize,
+    pub contact_points: usize,
+    /// The smallest vertical force of any contact point at any sample [N].
+    pub min_point_force: f64,
+    /// Valid CoP estimates: their range in x and y [m] ([min, max]).
+    pub cop_x_range: Option<[f64; 2]>,
+    pub cop_y_range: Option<[f64; 2]>,
+    pub fell: bool,
+    pub fell_at: Option<f64>,
+}
+
+/// Summarises a robot run.
+pub fn summarise(run: &RobotRun) -> RobotSummary {
+    let (first, last) = (run.truth[0], run.truth[run.truth.len() - 1]);
+    let (excursion, at) = run
+        .truth
+        .iter()
+        .map(|s| {
+            (
+                (s.com[0] - first.com[0]).hypot(s.com[1] - first.com[1]),
+                s.t,
+            )
+        })
+        .fold((0.0, first.t), |a, b| if b.0 > a.0 { b } else { a });
+    let range = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
+        (!run.cop.is_empty()).then(|| {
+            run.cop
+                .iter()
+                .map(f)
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |r, v| {
+                    [r[0].min(v), r[1].max(v)]
+                })
+        })
+    };
+    let fell_at = run.truth.iter().find(|s| s.fell).map(|s| s.t);
+    RobotSummary {
+        label: run.label.clone(),
+        duration: last.t - first.t,
+        final_com_offset: [0, 1, 2].map(|k| last.com[k] - first.com[k]),
+        max_com_excursion: excursion,
+        max_com_excursion_at: at,
+        min_points_down: run.truth.iter().map(|s| s.active).min().unwrap_or(0),
+        contact_points: first.points,
+        min_point_force: run
+            .truth
+            .iter()
+            .map(|s| s.min_point_force)
+            .fold(f64::INFINITY, f64::min),
+        cop_x_range: range(&|c| c.1),
+        cop_y_range: range(&|c| c.2),
+        fell: fell_at.is_some(),
+        fell_at,
+    }
+}
+
+/// A short fixed-width table of robot summaries.
+pub fn table(rows: &[RobotSummary]) -> String {
+    let mut s = format!(
+        "{:<24} {:>10} {:>10} {:>8} {:>12} {:>12} {:>6}\n",
+        "run", "max CoM [m]", "at [s]", "min down", "min f_z [N]", "CoP x [m]", "fell"
+    );
+    for r in rows {
+        let cop = r
+            .cop_x_range
+            .map_or("-".to_string(), |c| format!("{:.3}..{:.3}", c[0], c[1]));
+        let fell = r.fell_at.map_or("no".to_string(), |t| format!("{t:.2}s"));
+        s.push_str(&format!(
+            "{:<24} {:>10.4} {:>10.3} {:>5}/{:<2} {:>12.2} {:>12} {:>6}\n",
+            r.label,
+            r.max_com_excursion,
+            r.max_com_excursion_at,
+            r.min_points_down,
+            r.contact_points,
+            r.min_point_force,
+            cop,
+            fell
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(t: f64, x: f64, y: f64, active: usize, fz: f64) -> RobotSample {
+        RobotSample {
+            t,
+            com: [x, y, 0.8],
+            slope_pitch: 0.0,
+            slope_roll: 0.0,
+            push: [if (1.0..1.2).contains(&t) { 60.0 } else { 0.0 }, 0.0, 0.0],
+            normal_force: 900.0,
+            min_point_force: fz,
+            active,
+            points: 8,
+            fell: false,
+        }
+    }
+
+    #[test]
+    fn the_summary_finds_the_largest_excursion_the_fewest_points_and_the_cop_range() {
+        let run = RobotRun {
+            label: "r".into(),
+            truth: vec![
+                sample(0.0, 0.1, 0.0, 8, 50.0),
+                sample(1.1, 0.13, 0.04, 6, 0.0),
+                sample(2.0, 0.05, 0.0, 8, 20.0),
+            ],
+            cop: vec![(0.0, 0.01, -0.02), (1.1, 0.09, 0.0)],
+            desired_cop: vec![],
+        };
+        let s = summarise(&run);
+        assert!((s.max_com_excursion - 0.05).abs() < 1e-12);
+        assert_eq!(s.max_com_excursion_at, 1.1);
+        assert_eq!((s.min_points_down, s.contact_points), (6, 8));
+        assert_eq!(s.min_point_force, 0.0);
+        assert_eq!(s.cop_x_range, Some([0.01, 0.09]));
+        assert_eq!(s.cop_y_range, Some([-0.02, 0.0]));
+        assert!((s.final_com_offset[0] + 0.05).abs() < 1e-12);
+        assert_eq!(run.disturbance_intervals(), vec![(1.1, 2.0)]);
+    }
+}
