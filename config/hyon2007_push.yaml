@@ -50,6 +50,9 @@ balance_controller:
     law: full_body
     mode: lockstep
     torque_limit: 200.0
+    # Realtime safe mode: the joint hold from joint_states (per joint). Not exercised here:
+    # this humanoid's simulation runs slower than real time on these machines.
+    safe: {kp: 400.0, kd: 10.0}
     full_body:
       mass: 94.5
       kp_horizontal: 100.0

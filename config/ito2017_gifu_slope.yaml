@@ -59,6 +59,8 @@ balance_controller:
     # hips 0.15 m up, legs 0.6 kg at 0.075 m).
     model: {body_mass: 3.6, com_distance: 0.1375, foot_half_length: 0.08}
     torque_limit: 10.0
+    # Realtime safe mode: the joint hold from joint_states, as stiff as the start-up hold.
+    safe: {kp: 20.0, kd: 0.5}
     ankle_biped:
       pitch_joints: [l_hip_pitch, r_hip_pitch]
       pitch_sign: 1.0

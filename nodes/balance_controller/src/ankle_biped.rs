@@ -5,8 +5,10 @@
 //! torque shared equally by the plane's joints. For the first `ankle_biped.hold_time`
 //! seconds (stamp time) the posture is held by joint PD, then the law takes over with θ_d
 //! set so that the torque is continuous (Sec. 4.2.1). Joints of no plane are PD-held.
-//! One command per stamp that has both inputs (lockstep pairs them by stamp).
+//! One command per stamp that has both inputs (lockstep pairs them by stamp). In realtime
+//! a silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
 
+use crate::joint_hold::JointHold;
 use crate::params::ControllerParams;
 use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
@@ -197,6 +199,31 @@ impl Biped {
     }
 }
 
+impl Biped {
+    /// Publishes the joint hold's command and a status that says so.
+    fn publish_hold(&mut self, command: JointState, reason: &str) -> anyhow::Result<()> {
+        self.cycles += 1;
+        let status = ControllerStatus {
+            header: command.header.clone(),
+            mode: self.p.mode.clone(),
+            law: "ankle_biped".into(),
+            feedback: "safe_hold".into(),
+            watchdog_state: "tripped".into(),
+            watchdog_reason: reason.to_string(),
+            safe_mode: true,
+            integrator_state: self.planes.iter().map(|p| p.law.tau_f).collect(),
+            effort: command.effort.clone(),
+            loop_latency: f64::NAN,
+            compute_time: 0.0,
+            cycles: self.cycles,
+            deadline_misses: self.misses,
+        };
+        dds_link::publish(&self.cmd, command, "joint_commands")?;
+        dds_link::publish(&self.status, status, "controller/status")?;
+        Ok(())
+    }
+}
+
 /// Runs the biped ankle law until shutdown.
 pub fn run(
     cfg: NodeConfig<ControllerParams>,
@@ -243,9 +270,19 @@ pub fn run(
         bad: Repeated::default(),
         p,
     };
+    let mut hold = JointHold::new(
+        &mut node,
+        &["kinematic_state", "cop"],
+        b.p.watchdog__deadline,
+        b.p.mode == "realtime",
+        loop_qos(&b.p.loop_qos),
+        b.p.safe__kp,
+        b.p.safe__kd,
+    )?;
     let mut poller = Poller::new()?;
     poller.register(&mut kin.sub, 0)?;
     poller.register(&mut cop.sub, 1)?;
+    hold.register(&mut poller, 2)?;
     let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(1))?;
@@ -253,11 +290,15 @@ pub fn run(
         loop {
             let mut any = false;
             if let Some(t) = cop.take() {
+                hold.feed(1);
                 b.cop = Some(t.msg);
                 any = true;
-                b.try_cycle()?;
+                if !hold.active() {
+                    b.try_cycle()?;
+                }
             }
             if let Some(t) = kin.take() {
+                hold.feed(0);
                 let stamp = t.msg.header.stamp.nanos();
                 if b.last_stamp == Some(stamp) {
                     // A re-sent sample (the simulator's step-0 handshake): answer again.
@@ -267,11 +308,17 @@ pub fn run(
                 }
                 b.kin = Some(t.msg);
                 any = true;
-                b.try_cycle()?;
+                if !hold.active() {
+                    b.try_cycle()?;
+                }
             }
             if !any {
                 break;
             }
+        }
+        if let Some(command) = hold.poll(b.last.as_ref()) {
+            b.misses += 1;
+            b.publish_hold(command, hold.reason())?;
         }
     }
     let mut stats = NodeStats::new(&[], &["cycles", "decode_errors"]);

@@ -2,8 +2,10 @@
 //! multi-DoF robot, from `kinematic_state` (CoM, CoM Jacobian, the preset contact points
 //! and their Jacobians) alone: one command per kinematic sample, stamped with it. An
 //! unusable sample (wrong lengths, non-finite values, contact points that span no plane)
-//! holds the previous command and says why in the status.
+//! holds the previous command and says why in the status. In realtime a silent
+//! `kinematic_state` hands the robot to the joint hold (joint_hold.rs).
 
+use crate::joint_hold::JointHold;
 use crate::params::ControllerParams;
 use balance_core::hyon::balancer::{balance, BalanceGains, CoMState};
 use balance_core::hyon::distribution::distribute;
@@ -213,6 +215,31 @@ impl FullBody {
     }
 }
 
+impl FullBody {
+    /// Publishes the joint hold's command and a status that says so.
+    fn publish_hold(&mut self, command: JointState, reason: &str) -> anyhow::Result<()> {
+        self.cycles += 1;
+        let status = ControllerStatus {
+            header: command.header.clone(),
+            mode: self.p.mode.clone(),
+            law: "full_body".into(),
+            feedback: "safe_hold".into(),
+            watchdog_state: "tripped".into(),
+            watchdog_reason: reason.to_string(),
+            safe_mode: true,
+            integrator_state: vec![],
+            effort: command.effort.clone(),
+            loop_latency: f64::NAN,
+            compute_time: 0.0,
+            cycles: self.cycles,
+            deadline_misses: self.misses,
+        };
+        dds_link::publish(&self.cmd, command, "joint_commands")?;
+        dds_link::publish(&self.status, status, "controller/status")?;
+        Ok(())
+    }
+}
+
 /// Runs the full-body law until shutdown.
 pub fn run(
     cfg: NodeConfig<ControllerParams>,
@@ -263,18 +290,32 @@ pub fn run(
         bad: Repeated::default(),
         p,
     };
+    let mut hold = JointHold::new(
+        &mut node,
+        &["kinematic_state"],
+        c.p.watchdog__deadline,
+        c.p.mode == "realtime",
+        loop_qos(&c.p.loop_qos),
+        c.p.safe__kp,
+        c.p.safe__kd,
+    )?;
     let mut poller = Poller::new()?;
     poller.register(&mut kin.sub, 0)?;
+    hold.register(&mut poller, 1)?;
     let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(1))?;
         if !params.poll_due().is_empty() {
             match ControllerParams::from_set(params.params()) {
-                Ok(p) => c.p = p,
+                Ok(p) => {
+                    (hold.kp, hold.kd) = (p.safe__kp, p.safe__kd);
+                    c.p = p;
+                }
                 Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
             }
         }
         while let Some(t) = kin.take() {
+            hold.feed(0);
             // One answer per stamp; the same stamp again is a re-sent sample (a
             // simulator's step-0 handshake) and is answered again.
             let stamp = t.msg.header.stamp.nanos();
@@ -282,7 +323,13 @@ pub fn run(
                 continue;
             }
             c.last_stamp = Some(stamp);
-            c.cycle(&t.msg)?;
+            if !hold.active() {
+                c.cycle(&t.msg)?;
+            }
+        }
+        if let Some(command) = hold.poll(c.last.as_ref()) {
+            c.misses += 1;
+            c.publish_hold(command, hold.reason())?;
         }
     }
     let mut stats = std::mem::replace(&mut c.stats, NodeStats::new(&[], &[]));

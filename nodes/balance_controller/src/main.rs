@@ -6,6 +6,7 @@
 mod ankle_biped;
 mod control;
 mod full_body;
+mod joint_hold;
 mod params;
 mod sensors;
 

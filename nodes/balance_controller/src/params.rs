@@ -57,9 +57,9 @@ node_runtime::parameters! {
         watchdog__deadline: f64 = 0.005, Range::float(1e-4, 60.0), dynamic;
         /// Lockstep: wall time to wait for the matching input before tripping [s] (longer than the realtime deadline: scheduling noise must not change a lockstep result).
         watchdog__lockstep_deadline: f64 = 1.0, Range::float(1e-4, 60.0), dynamic;
-        /// Safe mode: proportional gain about the posture held at entry [N m/rad].
+        /// Safe mode: proportional gain about the posture held at entry [N m/rad] (the ankle; with ankle_biped and full_body, every joint, from joint_states).
         safe__kp: f64 = 6.0, Range::float(0.0, 1e5), dynamic;
-        /// Safe mode: damping [N m s/rad].
+        /// Safe mode: damping [N m s/rad] (per joint, as safe.kp).
         safe__kd: f64 = 1.25, Range::float(0.0, 1e5), dynamic;
         /// Slope the start-up stability analysis assumes [rad] (eq. 21).
         analysis_slope: f64 = 0.1, Range::float(-1.0, 1.0), fixed;

@@ -1,0 +1,204 @@
+//! The safe mode of the multi-DoF laws (`ankle_biped`, `full_body`) in realtime: when an
+//! estimator's output is older than `watchdog.deadline`, the controller stops its law and
+//! holds the posture where it tripped from the raw encoders (`joint_states`, which need no
+//! estimator): per joint `tau = tau_hold + K_p (q_hold - q) - K_d q'`, `tau_hold` the
+//! last command the law gave, so entering the hold causes no jump. It says so in the log
+//! and in `controller/status` (watchdog tripped, the reason, safe_mode), and gives the
+//! robot back to the law when every input is fresh again. In lockstep the simulator waits
+//! for each command, so there is no silent input to guard against.
+
+use balance_core::watchdog::{Watchdog, WatchdogState};
+use balance_msgs::JointState;
+use dds_link::{Input, Poller, RosNode};
+use std::time::Instant;
+
+/// The posture and torques held.
+struct Hold {
+    names: Vec<String>,
+    q: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+/// The watchdog over the law's inputs and the joint hold it falls back to.
+pub struct JointHold {
+    watchdog: Watchdog,
+    epoch: Instant,
+    joints: Option<Input<JointState>>,
+    newest: Option<JointState>,
+    hold: Option<Hold>,
+    reason: String,
+    pub kp: f64,
+    pub kd: f64,
+}
+
+impl JointHold {
+    /// Guards `inputs` (watchdog input names, fed by index with [`JointHold::feed`]) with
+    /// `deadline_s`; `realtime`: subscribes to `joint_states` for the hold (otherwise the
+    /// guard is off).
+    pub fn new(
+        node: &mut RosNode,
+        inputs: &[&str],
+        deadline_s: f64,
+        realtime: bool,
+        qos: dds_link::QosProfile,
+        kp: f64,
+        kd: f64,
+    ) -> Result<Self, dds_link::LinkError> {
+        let joints = if realtime {
+            Some(Input::new(
+                node.subscription::<JointState>("joint_states", qos)?,
+                "joint_states",
+            ))
+        } else {
+            None
+        };
+        Ok(Self {
+            watchdog: Watchdog::new((deadline_s * 1e9) as u64, inputs),
+            epoch: Instant::now(),
+            joints,
+            newest: None,
+            hold: None,
+            reason: String::new(),
+            kp,
+            kd,
+        })
+    }
+
+    /// Registers the encoder subscription (if any) with `poller` under `token`.
+    pub fn register(&mut self, poller: &mut Poller, token: usize) -> std::io::Result<()> {
+        match &mut self.joints {
+            Some(j) => poller.register(&mut j.sub, token),
+            None => Ok(()),
+        }
+    }
+
+    /// Input `i` arrived now.
+    pub fn feed(&mut self, i: usize) {
+        let now = self.epoch.elapsed().as_nanos() as u64;
+        self.watchdog.feed(i, now);
+    }
+
+    /// Whether the hold is on (the law must not command).
+    pub fn active(&self) -> bool {
+        self.hold.is_some()
+    }
+
+    /// Why the hold is on.
+    pub fn reason(&self) -> &str {
+        &self.reason
+    }
+
+    /// Checks the deadlines and takes the encoder samples. Entering the hold keeps
+    /// `last_command` (the law's newest) as the torque held; leaving it logs. Returns the
+    /// hold's command for the newest encoder sample when the hold is on and one came.
+    pub fn poll(&mut self, last_command: Option<&JointState>) -> Option<JointState> {
+        let joints = self.joints.as_mut()?;
+        let mut fresh = false;
+        while let Some(t) = joints.take() {
+            self.newest = Some(t.msg);
+            fresh = true;
+        }
+        let now = self.epoch.elapsed().as_nanos() as u64;
+        match self.watchdog.check(now).clone() {
+            WatchdogState::Ok => {
+                if self.hold.take().is_some() {
+                    log::info!("inputs back: leaving safe mode, resuming the law");
+                    self.reason.clear();
+                }
+                None
+            }
+            WatchdogState::Tripped(why) => {
+                if self.hold.is_none() {
+                    let js = self.newest.as_ref()?;
+                    let (names, q) = (js.name.clone(), js.position.clone());
+                    let tau = names
+                        .iter()
+                        .map(|n| {
+                            last_command
+                                .and_then(|c| {
+                                    c.name
+                                        .iter()
+                                        .position(|m| m == n)
+                                        .and_then(|i| c.effort.get(i).copied())
+                                })
+                                .unwrap_or(0.0)
+                        })
+                        .collect();
+                    log::warn!(
+                        "watchdog: {why}; safe mode: holding the posture of {} joints from joint_states (K_p {}, K_d {}) on the last command",
+                        names.len(),
+                        self.kp,
+                        self.kd
+                    );
+                    self.hold = Some(Hold { names, q, tau });
+                    fresh = true;
+                }
+                self.reason = why;
+                let (hold, js) = (self.hold.as_ref()?, self.newest.as_ref()?);
+                if !fresh {
+                    return None;
+                }
+                Some(JointState {
+                    header: js.header.clone(),
+                    name: hold.names.clone(),
+                    position: vec![],
+                    velocity: vec![],
+                    effort: torques(hold, js, self.kp, self.kd),
+                })
+            }
+        }
+    }
+}
+
+/// The hold's torques for the encoder sample `js`; a joint missing from it, or with a
+/// non-finite reading, gets the held torque alone.
+fn torques(hold: &Hold, js: &JointState, kp: f64, kd: f64) -> Vec<f64> {
+    hold.names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let j = js.name.iter().position(|m| m == n);
+            let q = j.and_then(|j| js.position.get(j)).copied();
+            let v = j.and_then(|j| js.velocity.get(j)).copied().unwrap_or(0.0);
+            match q {
+                Some(q) if q.is_finite() && v.is_finite() => {
+                    hold.tau[i] + kp * (hold.q[i] - q) - kd * v
+                }
+                _ => hold.tau[i],
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_hold_pulls_back_to_its_posture_on_top_of_the_held_torque() {
+        let hold = Hold {
+            names: vec!["a".into(), "b".into()],
+            q: vec![0.1, -0.2],
+            tau: vec![1.0, 2.0],
+        };
+        let js = JointState {
+            name: vec!["b".into(), "a".into()],
+            position: vec![-0.1, 0.1],
+            velocity: vec![0.5, 0.0],
+            ..Default::default()
+        };
+        let t = torques(&hold, &js, 10.0, 2.0);
+        assert!(
+            (t[0] - 1.0).abs() < 1e-12,
+            "at its posture, at rest: the held torque"
+        );
+        assert!((t[1] - (2.0 + 10.0 * -0.1 - 2.0 * 0.5)).abs() < 1e-12);
+        let missing = JointState {
+            name: vec!["a".into()],
+            position: vec![f64::NAN],
+            velocity: vec![0.0],
+            ..Default::default()
+        };
+        assert_eq!(torques(&hold, &missing, 10.0, 2.0), vec![1.0, 2.0]);
+    }
+}
