@@ -88,3 +88,58 @@ fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
     assert_eq!(s["fell"], false);
     assert!(s["min_point_force"].as_f64().unwrap() >= 0.0, "{s}");
 }
+
+/// Figs. 14–16 over DDS: the same graph pushed at the hip (the pelvis, 60 N) and at the
+/// knee (the left shank's top, 40 N backward) for 0.2 s at 1 s, 10 s long. As in one
+/// process (multibody_sim/tests/hyon_balance.rs): the push moves the CoM (there 6.8 and
+/// 2.4 cm), the law brings it back (in the last 2 s within a third of the largest
+/// excursion: damping ratio 0.26 with Sec. III-D's gains), and no corner lets go.
+#[test]
+fn the_humanoid_recovers_from_hip_and_knee_pushes_through_the_dds_graph() {
+    for (frame, force, least) in [
+        ("pelvis", "[60.0, 0.0, 0.0]", 0.05),
+        ("l_shank", "[-40.0, 0.0, 0.0]", 0.02),
+    ] {
+        let frames = format!("sim_robot:pushes.frames:=[{frame}]");
+        let forces = format!("sim_robot:pushes.forces:={force}");
+        let (code, out) = experiment(
+            "config/hyon2007_push.yaml",
+            &[
+                "-p",
+                &frames,
+                "-p",
+                &forces,
+                "-p",
+                "sim_robot:duration:=10.0",
+            ],
+            true,
+        );
+        assert_eq!(
+            code,
+            0,
+            "{frame}: experiment failed:\n{}",
+            node_log(out.path(), "sim_robot")
+        );
+        let csv = Table::read(&out.path().join("trajectory.csv"));
+        let (t, x, y) = (csv.column("t"), csv.column("com_x"), csv.column("com_y"));
+        let d = |k: usize| (x[k] - x[0]).hypot(y[k] - y[0]);
+        let worst = (0..t.len()).map(d).fold(0.0, f64::max);
+        let late = (0..t.len())
+            .filter(|&k| t[k] >= 8.0)
+            .map(d)
+            .fold(0.0, f64::max);
+        println!("push at {frame} over DDS: largest CoM excursion {worst:.4} m, in the last 2 s {late:.4} m");
+        assert!(
+            worst > least,
+            "{frame}: the push moved the CoM only {worst} m"
+        );
+        assert!(
+            late < worst / 3.0,
+            "{frame}: still {late} m off after 8 s (pushed {worst} m)"
+        );
+        let s = report_summary(out.path(), &["com", "cop", "contacts", "slope"]);
+        assert_eq!(s["min_points_down"], 8, "{frame}: a foot lifted: {s}");
+        assert!((s["max_com_excursion"].as_f64().unwrap() - worst).abs() < 1e-12);
+        assert_eq!(s["fell"], false);
+    }
+}
