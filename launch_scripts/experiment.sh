@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Runs one experiment headlessly: every node of the planar graph from one parameter file.
 #
-#   launch_scripts/experiment.sh CONFIG.yaml OUT_DIR [--realtime] [-p node:name:=value ...]
+#   launch_scripts/experiment.sh CONFIG.yaml OUT_DIR [--realtime] [--params-file MORE.yaml ...]
+#                                [-p node:name:=value ...]
 #
+# Every node reads CONFIG.yaml, then each MORE.yaml (a later file wins, as with several
+# --params-file in ROS 2: e.g. a scenario's changes layered on its set-up), then the -p's.
 # Builds the binaries if needed, starts bag_recorder (recording every topic of the suite),
 # cop_estimator, state_estimator and balance_controller, waits until the recorder has
 # found their publishers, then starts sim_robot (which waits until the estimators and the
@@ -23,7 +26,7 @@
 set -euo pipefail
 
 if [[ $# -lt 2 ]]; then
-  echo "usage: $0 CONFIG.yaml OUT_DIR [--realtime] [-p node:name:=value ...]" >&2
+  echo "usage: $0 CONFIG.yaml OUT_DIR [--realtime] [--params-file MORE.yaml ...] [-p node:name:=value ...]" >&2
   exit 2
 fi
 CONFIG=$1
@@ -36,11 +39,15 @@ mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
 
 EXTRA=()
+LAYERS=()
 MODE_ARGS=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     --realtime) MODE_ARGS=(-p sim_robot:mode:=realtime -p balance_controller:mode:=realtime -p loop_qos:=sensor_data); shift ;;
     -p) EXTRA+=(-p "$2"); shift 2 ;;
+    --params-file)
+      [[ -f ${2:-} ]] || { echo "error: --params-file ${2:-}: no such file" >&2; exit 2; }
+      LAYERS+=(--params-file "$(cd "$(dirname "$2")" && pwd)/$(basename "$2")"); shift 2 ;;
     *) echo "error: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -104,7 +111,7 @@ if [[ ${RECORD:-1} != 0 ]]; then
 fi
 for node in cop_estimator state_estimator balance_controller; do
   if [[ $node == balance_controller ]]; then PLACE=("${CRIT[@]}"); else PLACE=("${EST[@]}"); fi
-  "$BIN/$node" "${PLACE[@]}" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
+  "$BIN/$node" "${PLACE[@]}" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
   PIDS+=($!)
 done
 if [[ -n $RECORDER ]]; then
@@ -112,7 +119,7 @@ if [[ -n $RECORDER ]]; then
   wait_for_log "$OUT/bag_recorder.log" "publisher found on" 4
 fi
 set +e
-"$BIN/sim_robot" "${CRIT[@]}" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
+"$BIN/sim_robot" "${CRIT[@]}" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
 SIM=$!
 PIDS+=($SIM)
 wait $SIM

@@ -5,7 +5,7 @@
 //! The CoM is brought over the foot centre on the slope and again on the flat, and the
 //! ankle moves by the difference of the two standing postures of this model.
 
-use integration_tests::{experiment, node_log, report_summary, Table};
+use integration_tests::{experiment, node_log, report_summary, root, Table};
 
 /// The lean both hip pitches give, between standing with the CoM over the centre of the
 /// soles on the 0.11 rad upward slope and on the flat, for urdf/gifu_biped.urdf: computed
@@ -73,4 +73,164 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
     let (lo, hi) = (cop[0].as_f64().unwrap(), cop[1].as_f64().unwrap());
     assert!(lo > -0.08 && hi < 0.08, "CoP x {lo}..{hi} leaves the soles");
     assert!(hi > 0.01, "the CoP never ran forward: {lo}..{hi}");
+}
+
+/// Sec. 4.3 (Figs. 12–13) over DDS, config/ito2017_sec43_5deg.yaml on the Sec. 4.2 set-up:
+/// the 5° slope flattened at 10 s, K_d 0.2, K_p 28.2, K_f 0.18 (eq. 2). With gravity
+/// compensation the flattening moves the CoP forward and it settles at the foot centre
+/// (as in one process, multibody_sim/tests/ito_biped.rs). Without it the paper's robot
+/// oscillated near the foot edge; this model does not (its joint friction is fixed at
+/// 0.3 N m s/rad for every run, not identified): that run is printed and must only stay
+/// up.
+#[test]
+fn sec_4_3_with_gravity_compensation_the_cop_settles_after_the_5_degree_slope() {
+    let run = |on: &str| {
+        let gc = format!("balance_controller:gravity_compensation:={on}");
+        let layer = root().join("config/ito2017_sec43_5deg.yaml");
+        let args = ["--params-file", layer.to_str().unwrap(), "-p", &gc];
+        let (code, out) = experiment("config/ito2017_gifu_slope.yaml", &args, true);
+        assert_eq!(code, 0, "{gc}: {}", node_log(out.path(), "sim_robot"));
+        let ctl = node_log(out.path(), "balance_controller");
+        assert!(
+            ctl.contains("K_d 0.2 K_p 28.2 K_f 0.18 (force_difference)")
+                && ctl.contains(&format!("gravity compensation {on}")),
+            "the layered parameters did not reach the controller:\n{ctl}"
+        );
+        let s = report_summary(out.path(), &["com", "cop", "contacts", "slope"]);
+        (s, out)
+    };
+    let ((with, _a), (without, _b)) = std::thread::scope(|sc| {
+        let w = sc.spawn(|| run("true"));
+        let n = sc.spawn(|| run("false"));
+        (w.join().unwrap(), n.join().unwrap())
+    });
+    let range =
+        |s: &serde_json::Value, k: &str| (s[k][0].as_f64().unwrap(), s[k][1].as_f64().unwrap());
+    let (w_lo, w_hi) = range(&with, "cop_x_range");
+    let (w_end_lo, w_end_hi) = range(&with, "cop_x_last_second");
+    let (n_lo, n_hi) = range(&without, "cop_x_range");
+    let (n_end_lo, n_end_hi) = range(&without, "cop_x_last_second");
+    println!(
+        "Sec. 4.3 over DDS: with gravity compensation CoP {w_lo:.4}..{w_hi:.4} m, last second {w_end_lo:.5}..{w_end_hi:.5} m; without {n_lo:.4}..{n_hi:.4} m, last second {n_end_lo:.5}..{n_end_hi:.5} m (the foot's edge: 0.08 m)"
+    );
+    assert_eq!(with["fell"], false);
+    assert_eq!(without["fell"], false);
+    assert!(w_hi > 0.01, "the flattening did not move the CoP: {with}");
+    assert!(
+        w_end_lo.abs() < 2e-3 && w_end_hi.abs() < 2e-3,
+        "with gravity compensation the CoP has not settled at the centre: {with}"
+    );
+}
+
+/// Sec. 4.4 (Fig. 14) over DDS, config/ito2017_sec44_9deg.yaml on the Sec. 4.2 set-up: the
+/// 9° slope flattened from 9.5 s within 1, 0.7, 0.5, 0.35 and 0.25 s (the paper's five
+/// pulls by hand). Every run keeps its balance and its CoP settles at the foot centre;
+/// `report band` realigns them as the paper does (at the first |CoP| > 0.05 m after 9.5 s,
+/// or the peak) and its mean and 95 % band agree with the runs' own trajectories.
+#[test]
+fn sec_4_4_five_flattening_speeds_realigned_mean_and_band() {
+    let layer = root().join("config/ito2017_sec44_9deg.yaml");
+    let speeds = [1.0, 0.7, 0.5, 0.35, 0.25];
+    let run = |d: f64| {
+        let times = format!("sim_robot:ground.times:=[9.5,{:.3}]", 9.5 + d);
+        let args = ["--params-file", layer.to_str().unwrap(), "-p", &times];
+        let (code, out) = experiment("config/ito2017_gifu_slope.yaml", &args, true);
+        assert_eq!(code, 0, "{d} s: {}", node_log(out.path(), "sim_robot"));
+        out
+    };
+    // Two graphs at a time on two cores.
+    let mut outs = Vec::new();
+    for pair in speeds.chunks(2) {
+        outs.extend(std::thread::scope(|sc| {
+            let hs: Vec<_> = pair.iter().map(|&d| sc.spawn(move || run(d))).collect();
+            hs.into_iter()
+                .map(|h| h.join().unwrap())
+                .collect::<Vec<_>>()
+        }));
+    }
+    for (d, out) in speeds.iter().zip(&outs) {
+        let s = report_summary(out.path(), &["com", "cop", "contacts", "slope"]);
+        assert_eq!(s["fell"], false, "{d} s");
+        let end = &s["cop_x_last_second"];
+        let worst = end[0]
+            .as_f64()
+            .unwrap()
+            .abs()
+            .max(end[1].as_f64().unwrap().abs());
+        assert!(
+            worst < 2e-3,
+            "flattened in {d} s: the CoP still at {end} m at the end"
+        );
+    }
+    let band_dir = outs[0].path().join("band");
+    let o = std::process::Command::new(integration_tests::bin("report"))
+        .arg("band")
+        .args(outs.iter().map(|o| o.path()))
+        .args([
+            "-o",
+            band_dir.to_str().unwrap(),
+            "--after",
+            "9.5",
+            "--threshold",
+            "0.05",
+        ])
+        .args(["--lean-joints", "l_hip_pitch,r_hip_pitch"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(band_dir.join("band.png")).unwrap().len() > 10_000);
+    let b: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(band_dir.join("band.json")).unwrap())
+            .unwrap();
+    let align: Vec<f64> = b["align_times"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(align.len(), 5);
+    assert!(align.iter().all(|t| (9.5..12.0).contains(t)), "{align:?}");
+    // The lean at each run's alignment instant, from its CSV: mean and band as the paper
+    // computes them (Student's t, 4 degrees of freedom: 2.776).
+    let lean: Vec<f64> = outs
+        .iter()
+        .zip(&align)
+        .map(|(o, &t)| {
+            let csv = Table::read(&o.path().join("trajectory.csv"));
+            let k = csv.column("t").iter().position(|&x| x >= t - 1e-9).unwrap();
+            0.5 * (csv.column("q_l_hip_pitch")[k] + csv.column("q_r_hip_pitch")[k])
+        })
+        .collect();
+    let mean = lean.iter().sum::<f64>() / 5.0;
+    let sd = (lean.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 4.0).sqrt();
+    let offsets = b["offsets"].as_array().unwrap();
+    let zero = offsets
+        .iter()
+        .position(|v| v.as_f64().unwrap().abs() < 1e-9)
+        .unwrap();
+    let (m0, h0) = (
+        b["lean"]["mean"][zero].as_f64().unwrap(),
+        b["lean"]["half_width"][zero].as_f64().unwrap(),
+    );
+    assert!(
+        (m0 - mean).abs() < 1e-9,
+        "band mean {m0} vs the CSVs' {mean}"
+    );
+    assert!(
+        (h0 - 2.776 * sd / 5f64.sqrt()).abs() < 1e-3 * h0.max(1e-6),
+        "{h0}"
+    );
+    for dt in [0.0, 0.5, 1.0, 2.0, 5.0] {
+        let k = offsets
+            .iter()
+            .position(|v| (v.as_f64().unwrap() - dt).abs() < 1e-9)
+            .unwrap();
+        println!(
+            "Sec. 4.4 over DDS, realigned +{dt:.1} s: θ {:.4} ± {:.4} rad, CoP {:.4} ± {:.4} m",
+            b["lean"]["mean"][k].as_f64().unwrap(),
+            b["lean"]["half_width"][k].as_f64().unwrap(),
+            b["cop"]["mean"][k].as_f64().unwrap(),
+            b["cop"]["half_width"][k].as_f64().unwrap()
+        );
+    }
 }

@@ -2,6 +2,7 @@
 //! ([`summary`]) and paper-style figures ([`figures`]); a floating-base robot's run
 //! ([`robot`]) has its own series, panels and summary.
 
+pub mod band;
 pub mod figures;
 pub mod font;
 pub mod robot;
@@ -22,6 +23,8 @@ pub enum ReportError {
         planar: Vec<String>,
         robot: Vec<String>,
     },
+    #[error("band: {0}")]
+    Band(String),
     #[error("{path}: cannot draw the figure: {message}")]
     Figure { path: String, message: String },
     #[error("no TrueType font for figure text (tried {0}): install fonts-dejavu-core or set BALANCE_FONT")]

@@ -1,13 +1,16 @@
 //! `report`: figures and summaries of recorded experiments.
 //!
 //!   report figures BAG_DIR... -o OUT [--labels a,b,...]
+//!   report band BAG_DIR... -o OUT --after T --threshold X --lean-joints a,b [--lean-sign S]
 //!   report sweep CONFIG -o OUT --param node:name --values v1,v2,... [--realtime] [-p node:name:=value ...]
 //!
 //! `figures` reads each bag (an experiment's `bag/` or the experiment directory itself)
 //! and writes theta, cop, forces, torque and overview figures (PNG + SVG) overlaying the
 //! runs, summary.json and summary.txt; for runs of a floating-base robot (`model: urdf`,
 //! a `/sim/robot_state` topic) the figures are com, cop, contacts, slope and overview. `sweep` runs launch_scripts/experiment.sh once per
-//! value (progress and ETA on stderr), then does the same over all runs.
+//! value (progress and ETA on stderr), then does the same over all runs. `band` realigns
+//! repeated floating-base runs as Ito 2017 Sec. 4.4 does and draws the mean and 95 %
+//! band of the lean and the CoP (band.png/svg, band.json).
 
 use clap::{Parser, Subcommand};
 use report::figures::{self, Panel};
@@ -46,6 +49,32 @@ enum Cmd {
         /// Settling band around the final angle [rad].
         #[arg(long, default_value_t = 0.002)]
         settle_band: f64,
+    },
+    /// Mean and 95 % band of repeated robot runs, realigned (Ito 2017 Sec. 4.4, Fig. 14).
+    Band {
+        /// Bag directories (or experiment directories holding `bag/`) of `model: urdf` runs.
+        #[arg(required = true)]
+        bags: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+        /// Realign at the first |CoP x| above `threshold` after this time [s].
+        #[arg(long)]
+        after: f64,
+        /// The CoP threshold [m] (where it is never crossed: the peak |CoP x|).
+        #[arg(long)]
+        threshold: f64,
+        /// The joints whose mean angle is the lean θ.
+        #[arg(long, value_delimiter = ',', required = true)]
+        lean_joints: Vec<String>,
+        /// The lean's sign (θ = sign × mean of the joints).
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+        lean_sign: f64,
+        /// The window around the alignment instant [s].
+        #[arg(long, default_value_t = -2.0, allow_hyphen_values = true)]
+        from: f64,
+        #[arg(long, default_value_t = 8.0)]
+        to: f64,
     },
     /// Runs one experiment per parameter value, then the overlay figures.
     Sweep {
@@ -193,6 +222,55 @@ fn figures(bags: &[PathBuf], labels: &[String], out: &Path, band: f64) -> Result
     Ok(())
 }
 
+/// Realigns the robot runs of `bags` and writes band.png/svg and band.json.
+#[allow(clippy::too_many_arguments)]
+fn band(
+    bags: &[PathBuf],
+    out: &Path,
+    after: f64,
+    threshold: f64,
+    lean_joints: &[String],
+    lean_sign: f64,
+    window: (f64, f64),
+) -> Result<(), ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    report::font::register()?;
+    let Runs::Robot(runs) = load_runs(bags, &[])? else {
+        return Err(ReportError::Band(
+            "the bags are planar runs: band takes runs of model: urdf (a /sim/robot_state topic)"
+                .into(),
+        ));
+    };
+    let r = report::band::realign(
+        &runs,
+        after,
+        threshold,
+        lean_joints,
+        lean_sign,
+        window.0,
+        window.1,
+        0.001,
+    )
+    .map_err(ReportError::Band)?;
+    let written = figures::write(&out.join("band"), &report::band::band_panels(&r), &[])?;
+    let p = out.join("band.json");
+    std::fs::write(&p, serde_json::to_string(&r).unwrap_or_default()).map_err(|e| {
+        ReportError::Io {
+            path: p.display().to_string(),
+            source: e,
+        }
+    })?;
+    println!("{} runs realigned at {:?} s", r.labels.len(), r.align_times);
+    for w in written {
+        println!("figure: {}", w.display());
+    }
+    println!("band: {}", p.display());
+    Ok(())
+}
+
 fn fmt_secs(s: f64) -> String {
     if s >= 90.0 {
         format!("{:.1} min", s / 60.0)
@@ -278,6 +356,25 @@ fn main() -> ExitCode {
             labels,
             settle_band,
         } => figures(&bags, &labels, &output, settle_band).map_err(anyhow::Error::from),
+        Cmd::Band {
+            bags,
+            output,
+            after,
+            threshold,
+            lean_joints,
+            lean_sign,
+            from,
+            to,
+        } => band(
+            &bags,
+            &output,
+            after,
+            threshold,
+            &lean_joints,
+            lean_sign,
+            (from, to),
+        )
+        .map_err(anyhow::Error::from),
         Cmd::Sweep {
             config,
             output,

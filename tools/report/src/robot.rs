@@ -1,13 +1,14 @@
 //! A recorded run of a floating-base robot (`sim_robot model: urdf`): its series from the
 //! bag (`/sim/robot_state`: CoM, contact forces, slope, push; `/cop`: the measured centre
-//! of pressure; `/controller/status` of the full-body law: the desired CoP of eqs. 30–32),
+//! of pressure; `/joint_states`: the joint angles; `/controller/status` of the full-body
+//! law: the desired CoP of eqs. 30–32),
 //! the figure panels (CoM, CoP, contacts, disturbance) and its summary. Times are the
 //! stamps (simulated time) in seconds.
 
 use crate::figures::{Line, Panel};
 use crate::series::{decode, seconds, stamp_key};
 use crate::ReportError;
-use balance_msgs::{CenterOfPressure, ControllerStatus, RobotGroundTruth, RosMessage};
+use balance_msgs::{CenterOfPressure, ControllerStatus, JointState, RobotGroundTruth, RosMessage};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -39,6 +40,9 @@ pub struct RobotRun {
     pub cop: Vec<(f64, f64, f64)>,
     /// (t, x, y) of the full-body balancer's desired CoP (`controller/status`).
     pub desired_cop: Vec<(f64, f64, f64)>,
+    /// The joint names of `/joint_states` and (t, positions) of each sample.
+    pub joint_names: Vec<String>,
+    pub joints: Vec<(f64, Vec<f64>)>,
 }
 
 impl RobotRun {
@@ -48,6 +52,8 @@ impl RobotRun {
         let mut truth = BTreeMap::new();
         let mut cop = BTreeMap::new();
         let mut desired = BTreeMap::new();
+        let mut joints = BTreeMap::new();
+        let mut joint_names = Vec::new();
         rosbag::for_each_message(dir, |m| {
             match (m.topic, m.type_name) {
                 ("/sim/robot_state", RobotGroundTruth::TYPE_NAME) => {
@@ -68,6 +74,16 @@ impl RobotRun {
                             fell: g.fell,
                         },
                     );
+                }
+                ("/joint_states", JointState::TYPE_NAME) => {
+                    let j: JointState = decode(m.topic, m.data)?;
+                    if joint_names.is_empty() {
+                        joint_names = j.name.clone();
+                    }
+                    if j.name == joint_names {
+                        let t = seconds(&j.header.stamp);
+                        joints.insert(stamp_key(&j.header.stamp), (t, j.position));
+                    }
                 }
                 ("/cop", CenterOfPressure::TYPE_NAME) => {
                     let c: CenterOfPressure = decode(m.topic, m.data)?;
@@ -98,7 +114,34 @@ impl RobotRun {
             truth: truth.into_values().collect(),
             cop: cop.into_values().collect(),
             desired_cop: desired.into_values().collect(),
+            joint_names,
+            joints: joints.into_values().collect(),
         }))
+    }
+
+    /// The mean angle of the joints `names` times `sign` over time (a plane's lean, as
+    /// `ankle_biped` takes it), or the first name the run has no joint of.
+    pub fn lean(&self, names: &[String], sign: f64) -> Result<Vec<(f64, f64)>, String> {
+        let idx = names
+            .iter()
+            .map(|n| {
+                self.joint_names
+                    .iter()
+                    .position(|m| m == n)
+                    .ok_or(n.clone())
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(self
+            .joints
+            .iter()
+            .map(|(t, q)| {
+                let sum: f64 = idx
+                    .iter()
+                    .map(|&i| q.get(i).copied().unwrap_or(f64::NAN))
+                    .sum();
+                (*t, sign * sum / idx.len().max(1) as f64)
+            })
+            .collect())
     }
 
     /// The intervals during which a push acts or the slope is not flat.
@@ -202,6 +245,8 @@ pub struct RobotSummary {
     /// Valid CoP estimates: their range in x and y [m] ([min, max]).
     pub cop_x_range: Option<[f64; 2]>,
     pub cop_y_range: Option<[f64; 2]>,
+    /// The CoP x range over the run's last second [m]: how far it still moves at the end.
+    pub cop_x_last_second: Option<[f64; 2]>,
     pub fell: bool,
     pub fell_at: Option<f64>,
 }
@@ -219,16 +264,15 @@ pub fn summarise(run: &RobotRun) -> RobotSummary {
             )
         })
         .fold((0.0, first.t), |a, b| if b.0 > a.0 { b } else { a });
-    let range = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
-        (!run.cop.is_empty()).then(|| {
-            run.cop
-                .iter()
-                .map(f)
-                .fold([f64::INFINITY, f64::NEG_INFINITY], |r, v| {
-                    [r[0].min(v), r[1].max(v)]
-                })
+    let range_from = |from: f64, f: &dyn Fn(&(f64, f64, f64)) -> f64| {
+        let mut it = run.cop.iter().filter(|c| c.0 >= from).map(f).peekable();
+        it.peek().is_some().then(|| {
+            it.fold([f64::INFINITY, f64::NEG_INFINITY], |r, v| {
+                [r[0].min(v), r[1].max(v)]
+            })
         })
     };
+    let range = |f: &dyn Fn(&(f64, f64, f64)) -> f64| range_from(f64::NEG_INFINITY, f);
     let fell_at = run.truth.iter().find(|s| s.fell).map(|s| s.t);
     RobotSummary {
         label: run.label.clone(),
@@ -245,6 +289,7 @@ pub fn summarise(run: &RobotRun) -> RobotSummary {
             .fold(f64::INFINITY, f64::min),
         cop_x_range: range(&|c| c.1),
         cop_y_range: range(&|c| c.2),
+        cop_x_last_second: range_from(last.t - 1.0, &|c| c.1),
         fell: fell_at.is_some(),
         fell_at,
     }
@@ -306,6 +351,8 @@ mod tests {
             ],
             cop: vec![(0.0, 0.01, -0.02), (1.1, 0.09, 0.0)],
             desired_cop: vec![],
+            joint_names: vec![],
+            joints: vec![],
         };
         let s = summarise(&run);
         assert!((s.max_com_excursion - 0.05).abs() < 1e-12);
@@ -314,6 +361,7 @@ mod tests {
         assert_eq!(s.min_point_force, 0.0);
         assert_eq!(s.cop_x_range, Some([0.01, 0.09]));
         assert_eq!(s.cop_y_range, Some([-0.02, 0.0]));
+        assert_eq!(s.cop_x_last_second, Some([0.09, 0.09]));
         assert!((s.final_com_offset[0] + 0.05).abs() < 1e-12);
         assert_eq!(run.disturbance_intervals(), vec![(1.1, 2.0)]);
     }
