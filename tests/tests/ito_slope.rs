@@ -125,8 +125,8 @@ fn sec_4_3_with_gravity_compensation_the_cop_settles_after_the_5_degree_slope() 
 /// Sec. 4.4 (Fig. 14) over DDS, config/ito2017_sec44_9deg.yaml on the Sec. 4.2 set-up: the
 /// 9° slope flattened from 9.5 s within 1, 0.7, 0.5, 0.35 and 0.25 s (the paper's five
 /// pulls by hand). Every run keeps its balance and its CoP settles at the foot centre;
-/// `report band` realigns them as the paper does (at the first |CoP| > 0.05 m after 9.5 s,
-/// or the peak) and its mean and 95 % band agree with the runs' own trajectories.
+/// `report band` realigns them as the paper does (at the first CoP > 0.05 m, toward the
+/// toes, after 9.5 s, or the forward peak) and its mean and 95 % band agree with the runs' own trajectories.
 #[test]
 fn sec_4_4_five_flattening_speeds_realigned_mean_and_band() {
     let layer = root().join("config/ito2017_sec44_9deg.yaml");

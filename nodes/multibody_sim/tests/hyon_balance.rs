@@ -5,6 +5,7 @@
 use balance_core::hyon::balancer::{balance, BalanceGains, CoMState};
 use balance_core::hyon::distribution::distribute;
 use balance_core::hyon::hull::Hull;
+use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
 use balance_core::hyon::{horizontal, relative, torques, Kinematics};
 use multibody_sim::{ContactParams, Ground, Push, SimConfig, Simulator};
 use nalgebra::{DMatrix, Isometry3, Vector2, Vector3};
@@ -39,6 +40,8 @@ struct Robot {
     damping: Vec<f64>,
     target: Vector3<f64>,
     target_velocity: Vector3<f64>,
+    /// The torso's orientation control of Figs. 5–6, on top of the law.
+    swing: Option<PostureSwing>,
 }
 
 /// The humanoid standing with bent knees, feet flat on the ground.
@@ -96,6 +99,7 @@ fn humanoid() -> Robot {
         damping,
         target: Vector3::zeros(),
         target_velocity: Vector3::zeros(),
+        swing: None,
     };
     let (com, _) = r.kinematics(|_, _| ());
     r.target = com;
@@ -177,6 +181,9 @@ impl Robot {
             unilateral = f.iter().all(|f| f.z <= 0.0);
             torques(k, &f, &damping, &mut tau);
         });
+        if let Some(s) = &self.swing {
+            s.add(self.sim.t, &self.sim.q, &self.sim.v[BASE_DOF..], &mut tau);
+        }
         self.sim.step(&tau, 1e-3).unwrap();
         Cycle {
             com,
@@ -325,4 +332,61 @@ fn a_balanced_squat_follows_the_com_height() {
         last.abs() < 0.01,
         "the CoM ends {last} m off its start height"
     );
+}
+
+/// Figs. 5–6: the balanced squat (8 cm at 0.5 Hz for 4 s) with the torso swinging forward
+/// by 0.3 rad and back over 1–3 s (balance_core::hyon::motion: a raised cosine on the
+/// waist pitch, joint PD 800/80 on top of the law, no compensation (42), as in Fig. 5).
+/// The feet stay flat, the desired CoP in the hull and the forces unilateral; the robot
+/// squats to the target depth (within 15 %), the torso follows its trajectory, and the
+/// horizontal CoM stays near its target ("small tracking errors in CoM are apparent").
+#[test]
+fn a_balanced_squat_with_the_torso_swinging() {
+    let mut r = humanoid();
+    let waist = r.sim.model.joint_index("waist_pitch").unwrap();
+    let shape = RaisedCosine {
+        frequency: 0.5,
+        start: 1.0,
+        cycles: 1.0,
+    };
+    r.swing = Some(PostureSwing {
+        shape,
+        joints: vec![waist],
+        q0: vec![r.sim.q[waist]],
+        amplitudes: vec![0.3],
+        kp: 800.0,
+        kd: 80.0,
+    });
+    let z0 = r.target.z;
+    let squat = RaisedCosine {
+        frequency: 0.5,
+        start: 0.0,
+        cycles: 2.0,
+    };
+    let start = r.target;
+    let (mut lowest, mut worst_xy, mut worst_torso, mut peak_torso) =
+        (f64::MAX, 0.0f64, 0.0f64, 0.0f64);
+    for k in 0..4500 {
+        let t = k as f64 * 1e-3;
+        let (s, ds) = squat.at(t);
+        r.target.z = z0 - 0.08 * s;
+        r.target_velocity.z = -0.08 * ds;
+        let c = r.cycle(false);
+        assert!(c.cop_inside && c.unilateral, "step {k}");
+        assert_eq!(r.corners_in_contact(), 8, "a foot lifted at {t} s");
+        lowest = lowest.min(c.com.z);
+        worst_xy = worst_xy.max((c.com.x - start.x).hypot(c.com.y - start.y));
+        let want = r.swing.as_ref().unwrap().q0[0] + 0.3 * shape.at(t).0;
+        worst_torso = worst_torso.max((r.sim.q[waist] - want).abs());
+        peak_torso = peak_torso.max(r.sim.q[waist] - r.swing.as_ref().unwrap().q0[0]);
+    }
+    let reached = z0 - lowest;
+    println!("squat with torso swing: {reached:.4} m deep (target 0.08), torso up to {peak_torso:.3} rad (target 0.3), tracking error at most {worst_torso:.4} rad, horizontal CoM within {worst_xy:.4} m of its target");
+    assert!((reached - 0.08).abs() < 0.15 * 0.08, "squatted {reached} m");
+    assert!(
+        (peak_torso - 0.3).abs() < 0.05,
+        "the torso swung {peak_torso} rad"
+    );
+    assert!(worst_torso < 0.05, "torso tracking error {worst_torso} rad");
+    assert!(worst_xy < 0.03, "the CoM strayed {worst_xy} m");
 }

@@ -1,6 +1,6 @@
 //! Repeated runs as Ito 2017 Sec. 4.4 shows them (Fig. 14): each run realigned at the
-//! instant its CoP first leaves a threshold after the disturbance begins (or, where it
-//! never does, at its largest |CoP| after it), then the mean and the 95 % confidence band
+//! instant its CoP first passes a threshold after the disturbance begins (or, where it
+//! never does, at its largest excursion that way), then the mean and the 95 % confidence band
 //! of the mean (Student's t with n − 1 degrees of freedom) of the lean θ and the CoP over
 //! the time since that instant.
 
@@ -30,13 +30,17 @@ pub struct Realigned {
     pub cop: Band,
 }
 
-/// The alignment instant of `cop` ((t, x) samples): the first after `after` with
-/// |x| > `threshold`, else the largest |x| after `after`; `None` with no sample after it.
+/// The alignment instant of `cop` ((t, x) samples): the first after `after` beyond
+/// `threshold` on its side (x > threshold for a positive one, toward the toes; x <
+/// threshold for a negative one), else the largest excursion to that side after `after`;
+/// `None` with no sample after it. Signed, because a board that starts to move at once can
+/// jerk the CoP the other way for a step before it runs forward.
 pub fn align_time(cop: &[(f64, f64)], after: f64, threshold: f64) -> Option<f64> {
+    let side = if threshold < 0.0 { -1.0 } else { 1.0 };
     let late = || cop.iter().filter(|c| c.0 >= after);
     late()
-        .find(|c| c.1.abs() > threshold)
-        .or_else(|| late().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())))
+        .find(|c| side * c.1 > side * threshold)
+        .or_else(|| late().max_by(|a, b| (side * a.1).total_cmp(&(side * b.1))))
         .map(|c| c.0)
 }
 
@@ -167,9 +171,16 @@ mod tests {
 
     #[test]
     fn alignment_takes_the_first_crossing_or_else_the_peak() {
-        let cop = [(9.0, 0.2), (9.5, 0.01), (9.6, -0.06), (9.7, 0.09)];
-        assert_eq!(align_time(&cop, 9.5, 0.05), Some(9.6));
-        assert_eq!(align_time(&cop, 9.5, 0.5), Some(9.7));
+        let cop = [
+            (9.0, 0.2),
+            (9.5, 0.01),
+            (9.6, -0.06),
+            (9.7, 0.09),
+            (9.8, 0.07),
+        ];
+        assert_eq!(align_time(&cop, 9.5, 0.05), Some(9.7));
+        assert_eq!(align_time(&cop, 9.5, -0.05), Some(9.6));
+        assert_eq!(align_time(&cop, 9.5, 0.5), Some(9.7), "the forward peak");
         assert_eq!(align_time(&cop, 10.0, 0.05), None);
     }
 

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 /// One curve.
 pub struct Line {
+    /// The legend entry; empty: none.
     pub label: String,
     pub points: Vec<(f64, f64)>,
     /// Index into the run palette (one colour per run).
@@ -127,9 +128,12 @@ where
                 chart.draw_series(LineSeries::new(pts, style))
             }
             .map_err(err(path))?;
-            drawn
-                .label(line.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            // A curve without a label (the second edge of a band) has no legend entry.
+            if !line.label.is_empty() {
+                drawn
+                    .label(line.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            }
         }
         chart
             .configure_series_labels()

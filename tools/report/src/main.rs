@@ -58,11 +58,12 @@ enum Cmd {
         /// Output directory.
         #[arg(short = 'o', long)]
         output: PathBuf,
-        /// Realign at the first |CoP x| above `threshold` after this time [s].
+        /// Realign at the first CoP x beyond `threshold` after this time [s].
         #[arg(long)]
         after: f64,
-        /// The CoP threshold [m] (where it is never crossed: the peak |CoP x|).
-        #[arg(long)]
+        /// The CoP threshold [m]: positive, x above it (toward the toes); negative, below
+        /// it. Where it is never passed: the largest excursion that way.
+        #[arg(long, allow_hyphen_values = true)]
         threshold: f64,
         /// The joints whose mean angle is the lean θ.
         #[arg(long, value_delimiter = ',', required = true)]

@@ -11,10 +11,12 @@
 //!
 //! The inputs are what `state_estimator` publishes (CoM, CoM Jacobian, contact points and
 //! their Jacobians, world-aligned), so the law needs no robot model of its own.
+//! [`motion`] gives the squat and torso-swing trajectories of Figs. 5–6.
 
 pub mod balancer;
 pub mod distribution;
 pub mod hull;
+pub mod motion;
 
 use nalgebra::{Vector2, Vector3};
 
