@@ -143,3 +143,52 @@ fn the_humanoid_recovers_from_hip_and_knee_pushes_through_the_dds_graph() {
         assert_eq!(s["fell"], false);
     }
 }
+
+/// Figs. 5–6 over DDS, config/hyon2007_squat.yaml on the push set-up: a balanced squat
+/// (8 cm at 0.5 Hz, twice) with the torso swinging 0.3 rad forward and back over 1–3 s (a
+/// joint PD on the waist pitch on top of the law, balance_core::hyon::motion). As in one
+/// process (multibody_sim/tests/hyon_balance.rs): the robot squats to the target depth
+/// (within 15 %), the torso follows its raised cosine (recomputed here), the horizontal
+/// CoM stays within 3 cm of its start and no corner lets go.
+#[test]
+fn the_humanoid_squats_with_its_torso_swinging_through_the_dds_graph() {
+    let layer = integration_tests::root().join("config/hyon2007_squat.yaml");
+    let (code, out) = experiment(
+        "config/hyon2007_push.yaml",
+        &["--params-file", layer.to_str().unwrap()],
+        true,
+    );
+    assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+    let csv = Table::read(&out.path().join("trajectory.csv"));
+    let (t, x, y, z) = (
+        csv.column("t"),
+        csv.column("com_x"),
+        csv.column("com_y"),
+        csv.column("com_z"),
+    );
+    let waist = csv.column("q_waist_pitch");
+    let depth = z[0] - z.iter().copied().fold(f64::MAX, f64::min);
+    let wander = (0..t.len())
+        .map(|k| (x[k] - x[0]).hypot(y[k] - y[0]))
+        .fold(0.0, f64::max);
+    // The torso's target: a raised cosine of 0.3 rad from 1 s to 3 s at 0.5 Hz.
+    let want = |t: f64| {
+        if (1.0..=3.0).contains(&t) {
+            0.15 * (1.0 - (std::f64::consts::PI * (t - 1.0)).cos())
+        } else {
+            0.0
+        }
+    };
+    let track = (0..t.len())
+        .map(|k| (waist[k] - waist[0] - want(t[k])).abs())
+        .fold(0.0, f64::max);
+    let peak = waist.iter().map(|q| q - waist[0]).fold(f64::MIN, f64::max);
+    println!("squat with torso swing over DDS: {depth:.4} m deep, torso up to {peak:.3} rad, tracking error at most {track:.4} rad, CoM within {wander:.4} m horizontally");
+    assert!((depth - 0.08).abs() < 0.15 * 0.08, "squatted {depth} m");
+    assert!((peak - 0.3).abs() < 0.05, "the torso swung {peak} rad");
+    assert!(track < 0.05, "torso tracking error {track} rad");
+    assert!(wander < 0.03, "the CoM strayed {wander} m");
+    let s = report_summary(out.path(), &["com", "height", "cop", "contacts", "slope"]);
+    assert_eq!(s["min_points_down"], 8, "{s}");
+    assert_eq!(s["fell"], false);
+}

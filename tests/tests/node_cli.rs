@@ -238,6 +238,16 @@ fn floating_base_modes_exit_2_naming_the_problem() {
             "ankle_biped.pitch_joints",
         ),
         (
+            "balance_controller",
+            vec![
+                "-p",
+                "full_body.swing.joints:=[waist_pitch, waist_yaw]",
+                "-p",
+                "full_body.swing.amplitudes:=[0.3]",
+            ],
+            "full_body.swing.joints has 2 names, full_body.swing.amplitudes 1 values",
+        ),
+        (
             "state_estimator",
             vec!["-p", "feet.frames:=[l_foot]"],
             "feet.names has 2 entries and feet.frames 1",

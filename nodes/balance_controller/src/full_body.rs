@@ -9,6 +9,7 @@ use crate::joint_hold::JointHold;
 use crate::params::ControllerParams;
 use balance_core::hyon::balancer::{balance, BalanceGains, CoMState};
 use balance_core::hyon::distribution::distribute;
+use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
 use balance_core::hyon::{horizontal, relative, torques, Kinematics};
 use balance_msgs::{ControllerStatus, Header, JointState, KinematicState};
 use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
@@ -28,6 +29,8 @@ struct Outcome {
 struct FullBody {
     p: ControllerParams,
     target: Option<Vector3<f64>>,
+    /// The torso swing, set up at the first sample (its joints' starting angles).
+    swing: Option<PostureSwing>,
     last: Option<JointState>,
     last_stamp: Option<u64>,
     cycles: u64,
@@ -78,6 +81,20 @@ impl FullBody {
                 [x, y, z] => Vector3::new(x, y, z),
                 _ => com,
             });
+        // Figs. 5-6: the squat lowers the CoM target and raises it again.
+        let t = k.header.stamp.nanos() as f64 * 1e-9;
+        let (s, ds) = RaisedCosine {
+            frequency: self.p.full_body__squat__frequency,
+            start: self.p.full_body__squat__start,
+            cycles: self.p.full_body__squat__cycles,
+        }
+        .at(t);
+        let depth = self.p.full_body__squat__depth;
+        let target = target - Vector3::new(0.0, 0.0, depth * s);
+        let target_velocity = Vector3::new(0.0, 0.0, -depth * ds);
+        if self.swing.is_none() && !self.p.full_body__swing__joints.is_empty() {
+            self.swing = Some(self.swing_of(k)?);
+        }
         let mass = self.p.full_body__mass;
         let gains = BalanceGains {
             kp_horizontal: self.p.full_body__kp_horizontal,
@@ -90,7 +107,7 @@ impl FullBody {
             com,
             com_velocity,
             target,
-            target_velocity: Vector3::zeros(),
+            target_velocity,
             mass,
             gravity: self.p.gravity,
         };
@@ -138,6 +155,9 @@ impl FullBody {
             .collect();
         let mut tau = vec![0.0; n];
         torques(&kin, &forces, &damping, &mut tau);
+        if let Some(sw) = &self.swing {
+            sw.add(t, &k.joint_positions, &k.joint_velocities, &mut tau);
+        }
         let limit = self.p.torque_limit;
         for t in &mut tau {
             *t = t.clamp(-limit, limit);
@@ -148,6 +168,43 @@ impl FullBody {
             // The balancer's CoP is relative to the CoM; the status reports it in the
             // world frame, where the measured CoP is.
             cop: com + b.cop,
+        })
+    }
+
+    /// The swing of `full_body.swing.*` about the angles of its joints in `k`.
+    fn swing_of(&self, k: &KinematicState) -> Result<PostureSwing, String> {
+        let names = &self.p.full_body__swing__joints;
+        let amplitudes = &self.p.full_body__swing__amplitudes;
+        if amplitudes.len() != names.len() {
+            return Err(format!(
+                "full_body.swing.joints has {} names, swing.amplitudes {} values: expected one amplitude per joint",
+                names.len(),
+                amplitudes.len()
+            ));
+        }
+        let joints = names
+            .iter()
+            .map(|n| {
+                k.joint_names.iter().position(|m| m == n).ok_or_else(|| {
+                    format!("full_body.swing.joints names `{n}`, which kinematic_state does not have (joints: {:?})", k.joint_names)
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let q0 = joints
+            .iter()
+            .map(|&j| k.joint_positions.get(j).copied().unwrap_or(0.0))
+            .collect();
+        Ok(PostureSwing {
+            shape: RaisedCosine {
+                frequency: self.p.full_body__swing__frequency,
+                start: self.p.full_body__swing__start,
+                cycles: self.p.full_body__swing__cycles,
+            },
+            joints,
+            q0,
+            amplitudes: amplitudes.clone(),
+            kp: self.p.full_body__swing__kp,
+            kd: self.p.full_body__swing__kd,
         })
     }
 
@@ -257,6 +314,13 @@ pub fn run(
             p.full_body__damping_values.len()
         )));
     }
+    if p.full_body__swing__joints.len() != p.full_body__swing__amplitudes.len() {
+        return Err(usage(format!(
+            "full_body.swing.joints has {} names, full_body.swing.amplitudes {} values: expected one amplitude per joint",
+            p.full_body__swing__joints.len(),
+            p.full_body__swing__amplitudes.len()
+        )));
+    }
     if !(p.full_body__com_target.is_empty() || p.full_body__com_target.len() == 3) {
         return Err(usage("full_body.com_target: expected x y z or nothing"));
     }
@@ -282,6 +346,7 @@ pub fn run(
         cmd: node.publisher::<JointState>("joint_commands", lq.clone())?,
         status: node.publisher::<ControllerStatus>("controller/status", lq)?,
         target: None,
+        swing: None,
         last: None,
         last_stamp: None,
         cycles: 0,

@@ -105,6 +105,28 @@ node_runtime::parameters! {
         full_body__yaw_kp: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
         /// full_body: yaw damping K_DY [N m s/rad] (eq. 40).
         full_body__yaw_kd: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
+        /// full_body: depth of a balanced squat [m]: the CoM target goes down by this and back each period (a raised cosine; Figs. 5-6); 0: none.
+        full_body__squat__depth: f64 = 0.0, Range::float(0.0, 1.0), fixed;
+        /// full_body: the squat's frequency [Hz].
+        full_body__squat__frequency: f64 = 0.5, Range::float(0.0, 100.0), fixed;
+        /// full_body: when the squat starts [s, stamp time].
+        full_body__squat__start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: how many squat periods.
+        full_body__squat__cycles: f64 = 1.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: joints swung by a joint PD on top of the law (the torso of Figs. 5-6: waist_pitch); empty: none.
+        full_body__swing__joints: Vec<String> = vec![], Range::Any, fixed;
+        /// full_body: each swing joint's excursion from its starting angle [rad] (a raised cosine).
+        full_body__swing__amplitudes: Vec<f64> = vec![], Range::float(-10.0, 10.0), fixed;
+        /// full_body: the swing's frequency [Hz].
+        full_body__swing__frequency: f64 = 0.5, Range::float(0.0, 100.0), fixed;
+        /// full_body: when the swing starts [s, stamp time].
+        full_body__swing__start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: how many swing periods.
+        full_body__swing__cycles: f64 = 1.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: the swing PD's stiffness [N m/rad] (the joints are held at their starting angle outside the swing).
+        full_body__swing__kp: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: the swing PD's damping [N m s/rad].
+        full_body__swing__kd: f64 = 0.0, Range::float(0.0, 1e6), fixed;
     }
 }
 

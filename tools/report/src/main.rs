@@ -7,7 +7,8 @@
 //! `figures` reads each bag (an experiment's `bag/` or the experiment directory itself)
 //! and writes theta, cop, forces, torque and overview figures (PNG + SVG) overlaying the
 //! runs, summary.json and summary.txt; for runs of a floating-base robot (`model: urdf`,
-//! a `/sim/robot_state` topic) the figures are com, cop, contacts, slope and overview. `sweep` runs launch_scripts/experiment.sh once per
+//! a `/sim/robot_state` topic) the figures are com, height, cop, contacts, slope and
+//! overview. `sweep` runs launch_scripts/experiment.sh once per
 //! value (progress and ETA on stderr), then does the same over all runs. `band` realigns
 //! repeated floating-base runs as Ito 2017 Sec. 4.4 does and draws the mean and 95 %
 //! band of the lean and the CoP (band.png/svg, band.json).
@@ -196,7 +197,7 @@ fn figures(bags: &[PathBuf], labels: &[String], out: &Path, band: f64) -> Result
         }
         Runs::Robot(runs) => {
             let shade = runs[0].disturbance_intervals();
-            let names = ["com", "cop", "contacts", "slope"];
+            let names = ["com", "height", "cop", "contacts", "slope"];
             let written = write_panels(out, &names, robot::robot_panels(&runs), &shade)?;
             let sums: Vec<RobotSummary> = runs.iter().map(robot::summarise).collect();
             (

@@ -154,8 +154,8 @@ impl RobotRun {
     }
 }
 
-/// The robot figure's panels for `runs`: CoM x and y relative to the start, CoP (measured
-/// solid, desired dashed) in x and y, the contact points down, the slope.
+/// The robot figure's panels for `runs`: CoM x and y relative to the start, its height,
+/// CoP (measured solid, desired dashed) in x and y, the contact points down, the slope.
 pub fn robot_panels(runs: &[RobotRun]) -> Vec<Panel> {
     let truth =
         |i: usize, r: &RobotRun, name: &str, dashed: bool, f: &dyn Fn(&RobotSample) -> f64| Line {
@@ -174,6 +174,7 @@ pub fn robot_panels(runs: &[RobotRun]) -> Vec<Panel> {
         dashed,
     };
     let mut com = Vec::new();
+    let mut height = Vec::new();
     let mut cop = Vec::new();
     let mut contacts = Vec::new();
     let mut slope = Vec::new();
@@ -181,6 +182,7 @@ pub fn robot_panels(runs: &[RobotRun]) -> Vec<Panel> {
         let c0 = r.truth[0].com;
         com.push(truth(i, r, "x", false, &|s| s.com[0] - c0[0]));
         com.push(truth(i, r, "y", true, &|s| s.com[1] - c0[1]));
+        height.push(truth(i, r, "z", false, &|s| s.com[2] - c0[2]));
         cop.push(xy(i, format!("{} x", r.label), &r.cop, false, false));
         cop.push(xy(i, format!("{} y", r.label), &r.cop, true, false));
         if !r.desired_cop.is_empty() {
@@ -208,6 +210,11 @@ pub fn robot_panels(runs: &[RobotRun]) -> Vec<Panel> {
             title: "CoM displacement from the start (y dashed; grey: push or slope acting)".into(),
             y_label: "CoM [m]".into(),
             lines: com,
+        },
+        Panel {
+            title: "CoM height from the start".into(),
+            y_label: "CoM z [m]".into(),
+            lines: height,
         },
         Panel {
             title: "Centre of pressure, measured (desired: dashed)".into(),
