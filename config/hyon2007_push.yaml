@@ -63,3 +63,6 @@ balance_controller:
       damping_default: 2.0
       damping_joints: [waist_pitch, waist_yaw]
       damping_values: [8.0, 8.0]
+      # Base heading control (eq. 40, with the sign of balancer.rs's convention).
+      yaw_kp: 200.0
+      yaw_kd: 50.0

@@ -192,3 +192,62 @@ fn the_humanoid_squats_with_its_torso_swinging_through_the_dds_graph() {
     assert_eq!(s["min_points_down"], 8, "{s}");
     assert_eq!(s["fell"], false);
 }
+
+/// The base heading of the pelvis over a run: yaw from the CSV's base quaternion.
+fn headings(csv: &Table) -> Vec<f64> {
+    let (x, y, z, w) = (
+        csv.column("qx"),
+        csv.column("qy"),
+        csv.column("qz"),
+        csv.column("qw"),
+    );
+    (0..x.len())
+        .map(|k| (2.0 * (w[k] * z[k] + x[k] * y[k])).atan2(1.0 - 2.0 * (y[k] * y[k] + z[k] * z[k])))
+        .collect()
+}
+
+/// Eqs. 36–40 over DDS, config/hyon2007_twist.yaml on the push set-up: a couple at the
+/// shoulders (6.6 N m about the vertical for 0.3 s) turns the pelvis. With the base
+/// heading control (K_PY 200, K_DY 50) it turns back (as in one process: peak 0.017 rad,
+/// then 0); without it (eqs. 25–26 only) nothing answers the yaw error and the pelvis
+/// stays turned (0.475 rad).
+#[test]
+fn the_yaw_moment_control_turns_the_humanoid_back_through_the_dds_graph() {
+    let layer = integration_tests::root().join("config/hyon2007_twist.yaml");
+    let run = |yaw: bool| {
+        let mut args = vec!["--params-file", layer.to_str().unwrap()];
+        if !yaw {
+            args.extend([
+                "-p",
+                "balance_controller:full_body.yaw_kp:=0.0",
+                "-p",
+                "balance_controller:full_body.yaw_kd:=0.0",
+            ]);
+        }
+        let (code, out) = experiment("config/hyon2007_push.yaml", &args, false);
+        assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+        headings(&Table::read(&out.path().join("trajectory.csv")))
+    };
+    let (with, without) = std::thread::scope(|s| {
+        let a = s.spawn(|| run(true));
+        let b = s.spawn(|| run(false));
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    let peak = |h: &[f64]| h.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    let (wp, we) = (peak(&with), with[with.len() - 1]);
+    let (np, ne) = (peak(&without), without[without.len() - 1]);
+    println!("twist over DDS: with eq. 40 peak {wp:.4} rad, end {we:.5}; without peak {np:.4}, end {ne:.4} rad");
+    assert!(np > 0.1, "the couple did not turn the robot: {np} rad");
+    assert!(
+        ne.abs() > 0.5 * np,
+        "without yaw control the heading came back: {ne} of {np}"
+    );
+    assert!(
+        wp < 0.2 * np,
+        "with eq. 40 the pelvis still turned {wp} rad"
+    );
+    assert!(
+        we.abs() < 0.1 * wp,
+        "with eq. 40 the heading stays at {we} rad (peak {wp})"
+    );
+}

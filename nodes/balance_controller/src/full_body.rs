@@ -131,7 +131,11 @@ impl FullBody {
             let o = &k.base_orientation;
             let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z));
             let (_, _, e3) = q.euler_angles();
-            -self.p.full_body__yaw_kp * e3 - self.p.full_body__yaw_kd * k.base_angular_velocity.z
+            // The printed eq. 40 has the opposite convention's sign, as eq. 29: T_z is the
+            // moment of the forces the robot applies to the ground (eq. 36), so the moment
+            // on the robot is −T_z (multibody_sim/tests/hyon_balance.rs: the printed sign
+            // diverges).
+            self.p.full_body__yaw_kp * e3 + self.p.full_body__yaw_kd * k.base_angular_velocity.z
         });
         let forces = distribute(
             &relative(&kin),

@@ -42,6 +42,8 @@ struct Robot {
     target_velocity: Vector3<f64>,
     /// The torso's orientation control of Figs. 5–6, on top of the law.
     swing: Option<PostureSwing>,
+    /// Eq. 40's base heading gains (K_PY, K_DY); `None`: eqs. 25–26, no yaw moment.
+    yaw: Option<(f64, f64)>,
 }
 
 /// The humanoid standing with bent knees, feet flat on the ground.
@@ -100,6 +102,7 @@ fn humanoid() -> Robot {
         target: Vector3::zeros(),
         target_velocity: Vector3::zeros(),
         swing: None,
+        yaw: None,
     };
     let (com, _) = r.kinematics(|_, _| ());
     r.target = com;
@@ -157,6 +160,13 @@ impl Robot {
             self.target_velocity,
             self.damping.clone(),
         );
+        // Eq. 40: the base heading e_3 and its rate about the world vertical (the root's
+        // angular velocity is in its own frame).
+        let yaw_moment = self.yaw.map(|(kp, kd)| {
+            let r = self.sim.base.rotation;
+            let rate = (r * Vector3::new(self.sim.v[3], self.sim.v[4], self.sim.v[5])).z;
+            kp * r.euler_angles().2 + kd * rate
+        });
         let mut tau = vec![0.0; self.sim.model.nq()];
         let (mut inside, mut unilateral) = (true, true);
         let (com, com_velocity) = self.kinematics(|k, com_velocity| {
@@ -177,7 +187,7 @@ impl Robot {
                     .collect::<Vec<_>>(),
             );
             inside = hull.contains(&horizontal(&b.cop));
-            let f = distribute(&points, &[], &horizontal(&b.cop), &b.f_p, None).unwrap();
+            let f = distribute(&points, &[], &horizontal(&b.cop), &b.f_p, yaw_moment).unwrap();
             unilateral = f.iter().all(|f| f.z <= 0.0);
             torques(k, &f, &damping, &mut tau);
         });
@@ -389,4 +399,63 @@ fn a_balanced_squat_with_the_torso_swinging() {
     );
     assert!(worst_torso < 0.05, "torso tracking error {worst_torso} rad");
     assert!(worst_xy < 0.03, "the CoM strayed {worst_xy} m");
+}
+
+/// The base heading (yaw) of the pelvis after a couple at the shoulders: ±15 N along x at
+/// y = ±0.22 m for 0.3 s (6.6 N m about the vertical): its largest, and 6 s after it.
+fn twist(yaw: Option<(f64, f64)>) -> (f64, f64) {
+    let mut r = humanoid();
+    r.yaw = yaw;
+    let chest = r.sim.model.frame_index("chest").unwrap();
+    for (y, fx) in [(0.22, -15.0), (-0.22, 15.0)] {
+        r.sim.pushes.push(Push {
+            frame: chest,
+            offset: Vector3::new(0.0, y, 0.35),
+            force: Vector3::new(fx, 0.0, 0.0),
+            start: 0.5,
+            duration: 0.3,
+        });
+    }
+    let mut peak = 0.0f64;
+    for k in 0..7000 {
+        let c = r.cycle(false);
+        assert!(
+            c.cop_inside && c.unilateral,
+            "step {k} ({yaw:?}): inside {} unilateral {}, yaw {}",
+            c.cop_inside,
+            c.unilateral,
+            r.sim.base.rotation.euler_angles().2
+        );
+        peak = peak.max(r.sim.base.rotation.euler_angles().2.abs());
+    }
+    assert_eq!(r.corners_in_contact(), 8);
+    (peak, r.sim.base.rotation.euler_angles().2)
+}
+
+/// Eqs. 36–40: the yaw moment control. A couple at the shoulders turns the pelvis about
+/// the vertical (the feet stick). With eqs. 25–26 alone no contact force answers a yaw
+/// error, so the pelvis stays turned (only joint damping acts); with the base heading
+/// control of eq. 40 (K_PY 200 N m/rad, K_DY 50 N m s/rad) the desired yaw moment, spread
+/// over the contact points by eq. 39, brings the heading back. The printed eq. 40 has the
+/// sign of the opposite convention, as eq. 29 (balancer.rs): with T_z the moment the
+/// contact forces the robot applies to the ground make (eq. 36), the moment on the robot
+/// is −T_z, so the stable law is T̄_z1 = +K_PY e_3 + K_DY ė_3; the printed sign diverges
+/// (the heading runs away to 1.3 rad in 0.3 s from rest).
+#[test]
+fn the_yaw_moment_control_brings_the_heading_back_after_a_twist() {
+    let (free_peak, free_end) = twist(None);
+    let (peak, end) = twist(Some((200.0, 50.0)));
+    println!("twist: without yaw control peak {free_peak:.4} rad, {free_end:.4} rad 6 s later; with eq. 40 peak {peak:.4}, {end:.4} rad");
+    assert!(
+        free_peak > 0.01,
+        "the couple did not turn the robot: {free_peak} rad"
+    );
+    assert!(
+        free_end.abs() > 0.5 * free_peak,
+        "without yaw control the heading came back: {free_end} of {free_peak}"
+    );
+    assert!(
+        end.abs() < 0.1 * peak,
+        "with eq. 40 the heading stays at {end} rad (peak {peak})"
+    );
 }

@@ -54,12 +54,14 @@ fn pushes(p: &SimParams, model: &Model) -> Result<Vec<Push>, String> {
     if p.pushes__forces.len() != 3 * n
         || p.pushes__start.len() != n
         || p.pushes__duration.len() != n
+        || !(p.pushes__offsets.is_empty() || p.pushes__offsets.len() == 3 * n)
     {
         return Err(format!(
-            "pushes: {n} frames, {} force values, {} starts, {} durations: expected 3 force values, a start and a duration per frame",
+            "pushes: {n} frames, {} force values, {} starts, {} durations, {} offset values: expected 3 force values, a start and a duration per frame, and 3 offset values per frame or none",
             p.pushes__forces.len(),
             p.pushes__start.len(),
-            p.pushes__duration.len()
+            p.pushes__duration.len(),
+            p.pushes__offsets.len()
         ));
     }
     (0..n)
@@ -68,9 +70,13 @@ fn pushes(p: &SimParams, model: &Model) -> Result<Vec<Push>, String> {
                 .frame_index(&p.pushes__frames[i])
                 .map_err(|e| format!("pushes.frames: {e}"))?;
             let f = &p.pushes__forces[3 * i..3 * i + 3];
+            let offset = match p.pushes__offsets.get(3 * i..3 * i + 3) {
+                Some(o) => Vector3::new(o[0], o[1], o[2]),
+                None => Vector3::zeros(),
+            };
             Ok(Push {
                 frame,
-                offset: Vector3::zeros(),
+                offset,
                 force: Vector3::new(f[0], f[1], f[2]),
                 start: p.pushes__start[i],
                 duration: p.pushes__duration[i],

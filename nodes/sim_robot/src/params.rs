@@ -105,7 +105,7 @@ node_runtime::parameters! {
         ground__roll: Vec<f64> = vec![], Range::float(-1.5, 1.5), fixed;
         /// urdf: the point the board turns about [m].
         ground__pivot: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e4, 1e4), fixed;
-        /// urdf: pushes: the frame each acts at (its origin).
+        /// urdf: pushes: the frame each acts at (its origin, or pushes.offsets in it).
         pushes__frames: Vec<String> = vec![], Range::Any, fixed;
         /// urdf: their forces, x y z per push, world frame [N].
         pushes__forces: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
@@ -113,6 +113,8 @@ node_runtime::parameters! {
         pushes__start: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
         /// urdf: the pushes' durations [s].
         pushes__duration: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
+        /// urdf: where each push acts, x y z per push in its frame [m] (empty: at the frame origins).
+        pushes__offsets: Vec<f64> = vec![], Range::float(-100.0, 100.0), fixed;
         /// urdf: joint position noise (standard deviation) [rad].
         noise__joint_position: f64 = 0.0, Range::float(0.0, 10.0), fixed;
         /// urdf: joint velocity noise [rad/s].
