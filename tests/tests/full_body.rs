@@ -251,3 +251,38 @@ fn the_yaw_moment_control_turns_the_humanoid_back_through_the_dds_graph() {
         "with eq. 40 the heading stays at {we} rad (peak {wp})"
     );
 }
+
+/// Figs. 12–13 over DDS, config/hyon2007_lateral.yaml on the push set-up: 150 N sideways at
+/// the pelvis for 0.2 s with stiffer horizontal CoM gains (4000, 500; the paper does not
+/// give its experiments' gains). As in one process (multibody_sim/tests/hyon_balance.rs):
+/// the desired CoP goes to the support foot's edge, the far foot is asked to pull and half
+/// the corners leave the ground, the robot comes down on both feet again and its CoM
+/// returns over them, here with the state from the IMU and leg odometry across the lift.
+#[test]
+fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds_graph() {
+    let layer = integration_tests::root().join("config/hyon2007_lateral.yaml");
+    let (code, out) = experiment(
+        "config/hyon2007_push.yaml",
+        &["--params-file", layer.to_str().unwrap()],
+        true,
+    );
+    assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+    let s = report_summary(out.path(), &["com", "cop", "contacts"]);
+    let csv = Table::read(&out.path().join("trajectory.csv"));
+    let (t, x, y) = (csv.column("t"), csv.column("com_x"), csv.column("com_y"));
+    let off = |k: usize| (x[k] - x[0]).hypot(y[k] - y[0]);
+    let late = (0..t.len())
+        .filter(|&k| t[k] >= 6.0)
+        .map(off)
+        .fold(0.0, f64::max);
+    println!("lateral push over DDS: {s}; CoM within {late:.4} m of its start after 6 s");
+    assert_eq!(s["fell"], false);
+    assert!(
+        s["min_points_down"].as_u64().unwrap() <= 4,
+        "no foot lifted: {s}"
+    );
+    assert!(late < 0.02, "the CoM is still {late} m off after 6 s");
+    // At rest again at the end: the corners carry the weight.
+    let normal = csv.column("normal_force");
+    assert!((normal[normal.len() - 1] - 94.5 * 9.81).abs() < 5.0);
+}

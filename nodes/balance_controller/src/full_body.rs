@@ -7,7 +7,7 @@
 
 use crate::joint_hold::JointHold;
 use crate::params::ControllerParams;
-use balance_core::hyon::balancer::{balance, BalanceGains, CoMState};
+use balance_core::hyon::balancer::{balance, BalanceGains, CoMState, CopRegion};
 use balance_core::hyon::distribution::distribute;
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
 use balance_core::hyon::{horizontal, relative, torques, Kinematics};
@@ -102,6 +102,11 @@ impl FullBody {
             kp_vertical: self.p.full_body__kp_vertical,
             kd_vertical: self.p.full_body__kd_vertical,
             min_normal_force: self.p.full_body__min_normal_force,
+            cop_region: if self.p.full_body__cop_region == "unilateral" {
+                CopRegion::Unilateral
+            } else {
+                CopRegion::Hull
+            },
         };
         let state = CoMState {
             com,
@@ -115,6 +120,7 @@ impl FullBody {
             &state,
             &gains,
             &contacts,
+            &self.p.full_body__contact_weights,
             self.p.full_body__gravity_compensation_only,
         );
         let kin = Kinematics {

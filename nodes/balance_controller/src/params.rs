@@ -89,6 +89,8 @@ node_runtime::parameters! {
         full_body__kd_vertical: f64 = 500.0, Range::float(0.0, 1e7), dynamic;
         /// full_body: the least normal force the feet keep pressing [N] (the bound on f_uz, Sec. III-A).
         full_body__min_normal_force: f64 = 50.0, Range::float(0.0, 1e6), dynamic;
+        /// full_body: where the desired CoP is kept (eq. 32): hull (the supporting hull, as the paper; near its edge the far contact points are asked to pull, which lifts a foot) or unilateral (where every contact point is asked to push).
+        full_body__cop_region: String = "hull".to_string(), Range::OneOf(&["hull", "unilateral"]), dynamic;
         /// full_body: gravity compensation alone, f_u = 0 (the robot is passive: property 2 of Sec. II-B).
         full_body__gravity_compensation_only: bool = false, Range::Any, dynamic;
         /// full_body: the CoM target x y z [m] (empty: the CoM at the first cycle).

@@ -2,7 +2,7 @@
 //! humanoid, in one process at 1 kHz: the simulator's state → CoM, contact points and
 //! Jacobians (robot_model) → balancer, distribution, τ = J_Sᵀ f̄_S − D q̇ → simulator.
 
-use balance_core::hyon::balancer::{balance, BalanceGains, CoMState};
+use balance_core::hyon::balancer::{balance, BalanceGains, CoMState, CopRegion};
 use balance_core::hyon::distribution::distribute;
 use balance_core::hyon::hull::Hull;
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
@@ -31,6 +31,7 @@ const GAINS: BalanceGains = BalanceGains {
     kp_vertical: 5000.0,
     kd_vertical: 500.0,
     min_normal_force: 50.0,
+    cop_region: CopRegion::Hull,
 };
 
 struct Robot {
@@ -44,6 +45,11 @@ struct Robot {
     swing: Option<PostureSwing>,
     /// Eq. 40's base heading gains (K_PY, K_DY); `None`: eqs. 25–26, no yaw moment.
     yaw: Option<(f64, f64)>,
+    /// Note 6: leave out the corners of a foot that carries less than 5 N (the CoP
+    /// estimator's contact flag); `false`: note 5, every preset point always.
+    tactile: bool,
+    /// The CoM law's gains (eq. 29).
+    gains: BalanceGains,
 }
 
 /// The humanoid standing with bent knees, feet flat on the ground.
@@ -103,6 +109,8 @@ fn humanoid() -> Robot {
         target_velocity: Vector3::zeros(),
         swing: None,
         yaw: None,
+        tactile: false,
+        gains: GAINS,
     };
     let (com, _) = r.kinematics(|_, _| ());
     r.target = com;
@@ -115,6 +123,8 @@ struct Cycle {
     com_velocity: Vector3<f64>,
     cop_inside: bool,
     unilateral: bool,
+    /// The largest desired normal force that pulls [N] (0 when none does).
+    max_pull: f64,
 }
 
 impl Robot {
@@ -167,9 +177,31 @@ impl Robot {
             let rate = (r * Vector3::new(self.sim.v[3], self.sim.v[4], self.sim.v[5])).z;
             kp * r.euler_angles().2 + kd * rate
         });
+        // The feet down (left: corners 0-3, right: 4-7), as the CoP estimator flags them.
+        let foot_down =
+            |f: &[multibody_sim::ContactForce]| f.iter().map(|c| c.normal).sum::<f64>() > 5.0;
+        let down = [
+            foot_down(&self.sim.forces[..4]),
+            foot_down(&self.sim.forces[4..]),
+        ];
+        let (tactile, gains) = (self.tactile, self.gains);
         let mut tau = vec![0.0; self.sim.model.nq()];
-        let (mut inside, mut unilateral) = (true, true);
+        let (mut inside, mut unilateral, mut max_pull) = (true, true, 0.0f64);
         let (com, com_velocity) = self.kinematics(|k, com_velocity| {
+            let keep: Vec<usize> = (0..k.contacts.len())
+                .filter(|&i| !tactile || down[i / 4] || !(down[0] || down[1]))
+                .collect();
+            let per = 3 * k.columns;
+            let contacts: Vec<Vector3<f64>> = keep.iter().map(|&i| k.contacts[i]).collect();
+            let jacobians: Vec<f64> = keep
+                .iter()
+                .flat_map(|&i| k.contact_jacobians[i * per..(i + 1) * per].iter().copied())
+                .collect();
+            let k = &Kinematics {
+                contacts: &contacts,
+                contact_jacobians: &jacobians,
+                ..*k
+            };
             let state = CoMState {
                 com: k.com,
                 com_velocity,
@@ -178,7 +210,7 @@ impl Robot {
                 mass,
                 gravity: 9.81,
             };
-            let b = balance(&state, &GAINS, k.contacts, gcomp_only);
+            let b = balance(&state, &gains, k.contacts, &[], gcomp_only);
             let points = relative(k);
             let hull = Hull::of(
                 &points
@@ -188,7 +220,9 @@ impl Robot {
             );
             inside = hull.contains(&horizontal(&b.cop));
             let f = distribute(&points, &[], &horizontal(&b.cop), &b.f_p, yaw_moment).unwrap();
-            unilateral = f.iter().all(|f| f.z <= 0.0);
+            // A CoP on the unilateral region's edge leaves one force at zero, to rounding.
+            unilateral = f.iter().all(|f| f.z <= 1e-6);
+            max_pull = f.iter().map(|f| f.z).fold(0.0, f64::max);
             torques(k, &f, &damping, &mut tau);
         });
         if let Some(s) = &self.swing {
@@ -200,6 +234,7 @@ impl Robot {
             com_velocity,
             cop_inside: inside,
             unilateral,
+            max_pull,
         }
     }
 
@@ -458,4 +493,85 @@ fn the_yaw_moment_control_brings_the_heading_back_after_a_twist() {
         end.abs() < 0.1 * peak,
         "with eq. 40 the heading stays at {end} rad (peak {peak})"
     );
+}
+
+/// Figs. 12–13: a large lateral push lifts one foot and the robot re-balances. With
+/// Sec. III-D's simulation gains (K_PC 100 N/m) the desired CoP hardly moves (a ZMP at the
+/// foot edge, 0.135 m, would need 1.7 m of CoM error), yet the paper's experiments show it
+/// reaching ±0.135 m (Fig. 10) and "moved onto one edge of the foot" (Fig. 12): its robot
+/// ran stiffer gains, which it does not give. Here (K_PC, K_DC) = (4000, 500) horizontally
+/// (ω = 6.5 rad/s, damping ratio 0.4), every preset corner kept in the distribution (note
+/// 5), no position control of the swinging leg, and the desired CoP kept in the hull, as
+/// the paper does. 150 N at the pelvis for 0.2 s sideways: the desired CoP goes to the
+/// support foot's edge, the distribution asks the far foot to pull (the paper: its
+/// "desired normal contact forces ... become nearly zero"), that foot leaves the ground
+/// (all four corners) and comes down again, and the CoM comes back over the feet. 100 N
+/// keeps the feet down; 200 N topples it. With the CoP kept where no corner is asked to
+/// pull (`CopRegion::Unilateral`) the CoP reaches only half as far and 150 N topples the
+/// robot (printed).
+#[test]
+fn a_large_lateral_push_lifts_one_foot_and_the_robot_rebalances() {
+    let run = |force: f64, region: CopRegion| {
+        let mut r = humanoid();
+        r.gains = BalanceGains {
+            kp_horizontal: 4000.0,
+            kd_horizontal: 500.0,
+            cop_region: region,
+            ..GAINS
+        };
+        let pelvis = r.sim.model.frame_index("pelvis").unwrap();
+        r.sim.pushes.push(Push {
+            frame: pelvis,
+            offset: Vector3::zeros(),
+            force: Vector3::new(0.0, force, 0.0),
+            start: 1.0,
+            duration: 0.2,
+        });
+        let (mut up, mut lifts, mut was_up, mut pull) = (0.0, 0, false, 0.0f64);
+        for k in 0..8000 {
+            let c = r.cycle(false);
+            if c.com.z < 0.5 {
+                return (up, lifts, pull, f64::INFINITY, Some(k as f64 * 1e-3));
+            }
+            assert!(
+                c.cop_inside,
+                "{force} N, step {k}: the desired CoP left the hull"
+            );
+            if region == CopRegion::Unilateral {
+                assert!(c.unilateral, "{force} N, step {k}: a desired force pulls");
+            }
+            pull = pull.max(c.max_pull);
+            let down = |f: &[multibody_sim::ContactForce]| f.iter().any(|c| c.in_contact);
+            let one_up = !down(&r.sim.forces[..4]) || !down(&r.sim.forces[4..]);
+            if one_up {
+                up += 1e-3;
+                lifts += usize::from(!was_up);
+            }
+            was_up = one_up;
+        }
+        let end = (r.kinematics(|_, _| ()).0 - r.target).xy().norm();
+        (up, lifts, pull, end, None)
+    };
+    for (f, region) in [
+        (100.0, CopRegion::Hull),
+        (150.0, CopRegion::Hull),
+        (200.0, CopRegion::Hull),
+        (150.0, CopRegion::Unilateral),
+    ] {
+        let (up, lifts, pull, end, fell) = run(f, region);
+        println!("lateral push {f} N for 0.2 s, CoP in the {region:?} region: a foot up {up:.3} s in {lifts} lifts, largest desired pull {pull:.1} N, CoM {end:.4} m from its target at 8 s, fell at {fell:?} s");
+        match (f as u32, region) {
+            (100, _) => assert!(
+                up == 0.0 && fell.is_none(),
+                "100 N lifted a foot or toppled"
+            ),
+            (150, CopRegion::Hull) => {
+                assert!(fell.is_none(), "150 N toppled the robot at {fell:?} s");
+                assert!(up > 0.1 && lifts >= 1, "150 N did not lift a foot ({up} s)");
+                assert!(pull > 0.0, "no corner was asked to pull");
+                assert!(end < 0.02, "the CoM ends {end} m from its target");
+            }
+            _ => {}
+        }
+    }
 }

@@ -1,8 +1,9 @@
 //! The CoP-constrained balancer (Hyon 2007 Sec. III-A): a PD law on the CoM gives the
 //! user force f_u (eq. 29), gravity compensation adds M g (eq. 11: f̄_P = f_u + M g), the
 //! "simple" ZMP of that GAF (eqs. 30–31) is the desired CoP, and when it leaves the
-//! supporting hull it is moved to the hull's edge and the horizontal GAF with it, so that
-//! the moment still balances at the CoP (eq. 32).
+//! supporting hull (or, with [`CopRegion::Unilateral`], the part of it where the
+//! distribution asks every contact point to push) it is moved to that region's edge and
+//! the horizontal GAF with it, so that the moment still balances at the CoP (eq. 32).
 //!
 //! Signs: world frame, z up, g = (0, 0, −g); f̄_P is the force the robot applies to the
 //! ground, so M c̈ = M g − f_P (eq. 5) and with f_P = f_u + M g, M c̈ = −f_u (eq. 10). The
@@ -10,8 +11,21 @@
 //! printed, −K_P(...), has the sign of the opposite convention for f_u and would push
 //! it away under eq. 10.
 
+use super::distribution::unilateral_region;
 use super::hull::Hull;
 use nalgebra::{Vector2, Vector3};
+
+/// Where the desired CoP is kept (eq. 32).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CopRegion {
+    /// The supporting hull, as the paper does. Near its edge the distribution (eq. 22)
+    /// asks the far contact points to pull: that is what lifts a foot in Figs. 12–13.
+    Hull,
+    /// Where eq. 22 asks every contact point to push ([`unilateral_region`]): desired
+    /// forces never pull, but the CoP reaches less far (two feet side by side: about half
+    /// way to a foot's outer edge).
+    Unilateral,
+}
 
 /// The balancer's gains (eq. 29) and limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,6 +38,8 @@ pub struct BalanceGains {
     /// The least normal force [N] the robot keeps pressing on the ground (the lower
     /// bound on the normal GAF that keeps every contact: Sec. III-A).
     pub min_normal_force: f64,
+    /// Where the desired CoP is kept.
+    pub cop_region: CopRegion,
 }
 
 /// The balancer's view of the robot.
@@ -46,17 +62,19 @@ pub struct Balance {
     pub f_p: Vector3<f64>,
     /// The desired CoP, relative to the CoM (z: the support's height below the CoM) [m].
     pub cop: Vector3<f64>,
-    /// True when the ZMP of the unconstrained GAF lay outside the hull (eq. 32 applied).
+    /// True when the ZMP of the unconstrained GAF lay outside the region (eq. 32 applied).
     pub constrained: bool,
 }
 
 /// The desired GAF and CoP for the CoM state `s` over contact points `points` (world),
-/// whose mean height is the support's; `gravity_compensation_only` sets f_u = 0 (the
-/// robot is then passive: property 2 of Sec. II-B).
+/// whose mean height is the support's, distributed with `weights` (footnote 2; empty:
+/// all 1); `gravity_compensation_only` sets f_u = 0 (the robot is then passive:
+/// property 2 of Sec. II-B).
 pub fn balance(
     s: &CoMState,
     g: &BalanceGains,
     points: &[Vector3<f64>],
+    weights: &[f64],
     gravity_compensation_only: bool,
 ) -> Balance {
     let e = s.com - s.target;
@@ -78,13 +96,14 @@ pub fn balance(
     let z_p = support_z - s.com.z;
     // Eq. 30: the reaction through the CoM meets the ground at z_P f_P / f_Pz.
     let zmp = Vector2::new(z_p * f_u.x / f_pz, z_p * f_u.y / f_pz);
-    let hull = Hull::of(
-        &points
-            .iter()
-            .map(|p| Vector2::new(p.x - s.com.x, p.y - s.com.y))
-            .collect::<Vec<_>>(),
-    );
-    let cop = hull.clamp(&zmp);
+    let relative: Vec<Vector3<f64>> = points.iter().map(|p| p - s.com).collect();
+    let hull = || Hull::of(&relative.iter().map(|p| p.xy()).collect::<Vec<_>>());
+    let region = match g.cop_region {
+        CopRegion::Hull => hull(),
+        // The hull itself for points that span no plane (the distribution refuses them).
+        CopRegion::Unilateral => unilateral_region(&relative, weights).unwrap_or_else(|_| hull()),
+    };
+    let cop = region.clamp(&zmp);
     let constrained = cop != zmp;
     if constrained {
         // Eq. 32: the horizontal GAF that puts the ZMP at the clamped CoP.
@@ -119,6 +138,7 @@ mod tests {
         kp_vertical: 5000.0,
         kd_vertical: 500.0,
         min_normal_force: 50.0,
+        cop_region: CopRegion::Hull,
     };
 
     fn state(com: Vector3<f64>) -> CoMState {
@@ -134,7 +154,13 @@ mod tests {
 
     #[test]
     fn a_com_ahead_of_its_target_moves_the_cop_further_ahead_pushing_it_back() {
-        let b = balance(&state(Vector3::new(0.02, 0.0, 0.8)), &GAINS, &feet(), false);
+        let b = balance(
+            &state(Vector3::new(0.02, 0.0, 0.8)),
+            &GAINS,
+            &feet(),
+            &[],
+            false,
+        );
         // Ground reaction on the robot −f_P points back; the moment balances at the CoP.
         assert!(b.f_p.x > 0.0 && b.cop.x > 0.0 && !b.constrained);
         assert!(
@@ -149,7 +175,13 @@ mod tests {
 
     #[test]
     fn a_zmp_outside_the_hull_is_clamped_with_the_gaf() {
-        let b = balance(&state(Vector3::new(0.5, 0.0, 0.8)), &GAINS, &feet(), false);
+        let b = balance(
+            &state(Vector3::new(0.5, 0.0, 0.8)),
+            &GAINS,
+            &feet(),
+            &[],
+            false,
+        );
         assert!(b.constrained);
         // Relative to the CoM at x = 0.5, the front edge x = 0.17 is at −0.33: the CoP
         // lies on the hull's edge and the GAF still points through the CoM (eq. 32).
@@ -159,14 +191,20 @@ mod tests {
 
     #[test]
     fn gravity_compensation_alone_puts_the_cop_under_the_com() {
-        let b = balance(&state(Vector3::new(0.03, 0.01, 0.7)), &GAINS, &feet(), true);
+        let b = balance(
+            &state(Vector3::new(0.03, 0.01, 0.7)),
+            &GAINS,
+            &feet(),
+            &[],
+            true,
+        );
         assert_eq!(b.f_u, Vector3::zeros());
         assert!(b.cop.x.abs() < 1e-15 && b.cop.y.abs() < 1e-15);
         // A CoM far above its target would let go of the ground: f_u is bounded so
         // that the feet stay pressed with the least normal force.
         let mut high = state(Vector3::new(0.0, 0.0, 0.8));
         high.target.z = 0.2;
-        let b = balance(&high, &GAINS, &feet(), false);
+        let b = balance(&high, &GAINS, &feet(), &[], false);
         assert!((b.f_p.z + GAINS.min_normal_force).abs() < 1e-9, "{}", b.f_p);
     }
 }

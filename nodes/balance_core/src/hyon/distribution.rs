@@ -6,7 +6,8 @@
 //! CoM, world-aligned; forces are those the robot applies to the ground (a supporting
 //! normal force is negative).
 
-use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+use super::hull::Hull;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
 
 /// Why a distribution cannot be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -33,6 +34,59 @@ fn weighted_pinv(
         .ok_or(DistributionError::Degenerate { what })?
         .solve(b);
     Ok(awt * y)
+}
+
+/// The desired CoPs (relative to the CoM) at which the normal-force distribution (eq. 22,
+/// weighted as `distribute` weights it) pushes on every contact point: a convex polygon
+/// inside the supporting hull. Eq. 22 is linear in the CoP, f̄_zSi = g_i(x_P, y_P) f̄_zP
+/// with g_i = w_i⁻¹ a_iᵀ (A_z W⁻¹ A_zᵀ)⁻¹ [x_P, y_P, 1]ᵀ and a_i = [x_i, y_i, 1], so with a
+/// downward GAF each point asks for a push exactly where g_i ≥ 0: the polygon is the
+/// intersection of those half-planes. The paper's remark that a CoP inside the hull keeps
+/// every force unilateral (after eq. 22) does not hold near the hull's edge: with two
+/// feet side by side, a CoP at one foot's outer edge asks the far corners to pull.
+pub fn unilateral_region(
+    points: &[Vector3<f64>],
+    weights: &[f64],
+) -> Result<Hull, DistributionError> {
+    let n = points.len();
+    let w_inv = |i: usize| 1.0 / weights.get(i).copied().unwrap_or(1.0);
+    let mut gram = Matrix3::zeros();
+    for (i, p) in points.iter().enumerate() {
+        let a = Vector3::new(p.x, p.y, 1.0);
+        gram += a * a.transpose() * w_inv(i);
+    }
+    let degenerate = DistributionError::Degenerate {
+        what: "the unilateral CoP region (A_z, eq. 21)",
+    };
+    let g_inv = gram.try_inverse().ok_or(degenerate.clone())?;
+    // g_i(x, y) = c_i · [x, y, 1].
+    let c: Vec<Vector3<f64>> = (0..n)
+        .map(|i| g_inv * Vector3::new(points[i].x, points[i].y, 1.0) * w_inv(i))
+        .collect();
+    let scale = c.iter().map(|c| c.norm()).fold(0.0, f64::max);
+    let mut corners = Vec::new();
+    for i in 0..n {
+        for j in i + 1..n {
+            let det = c[i].x * c[j].y - c[i].y * c[j].x;
+            if det.abs() <= 1e-12 * scale * scale {
+                continue; // parallel edges meet nowhere
+            }
+            let v = Vector2::new(
+                (-c[i].z * c[j].y + c[j].z * c[i].y) / det,
+                (-c[i].x * c[j].z + c[j].x * c[i].z) / det,
+            );
+            if c.iter()
+                .all(|c| c.x * v.x + c.y * v.y + c.z >= -1e-9 * scale)
+            {
+                corners.push(v);
+            }
+        }
+    }
+    let hull = Hull::of(&corners);
+    if hull.vertices.len() < 3 {
+        return Err(degenerate);
+    }
+    Ok(hull)
 }
 
 /// The desired contact forces f̄_S for a desired GAF `f_p` through the desired CoP
@@ -181,5 +235,43 @@ mod tests {
             distribute(&p[..2], &[], &cop, &f_p, None).is_err(),
             "two points span no plane"
         );
+    }
+
+    #[test]
+    fn the_unilateral_region_is_where_no_corner_pulls() {
+        let p = corners();
+        for weights in [vec![], vec![1.0, 2.0, 1.0, 0.5, 1.0, 1.0, 3.0, 1.0]] {
+            let region = unilateral_region(&p, &weights).unwrap();
+            let hull = Hull::of(&p.iter().map(|p| p.xy()).collect::<Vec<_>>());
+            let f_p = Vector3::new(0.0, 0.0, -927.0);
+            // On a grid over the hull: a CoP in the region gives no pulling force, one
+            // outside it (but in the hull) gives at least one.
+            let (mut inside, mut outside) = (0, 0);
+            for i in 0..=40 {
+                for j in 0..=40 {
+                    let cop = Vector2::new(
+                        -0.1 + 0.27 * i as f64 / 40.0,
+                        -0.16 + 0.32 * j as f64 / 40.0,
+                    );
+                    let f = distribute(&p, &weights, &cop, &f_p, None).unwrap();
+                    let pushes = f.iter().all(|f| f.z <= 1e-9);
+                    assert!(hull.contains(&cop));
+                    if region.contains(&cop) {
+                        inside += 1;
+                        assert!(pushes, "{cop} in the region pulls: {f:?}");
+                    } else {
+                        outside += 1;
+                        assert!(!pushes, "{cop} outside the region pushes everywhere");
+                    }
+                }
+            }
+            // The region is smaller than the hull: both kinds occur.
+            assert!(inside > 100 && outside > 100, "{inside} {outside}");
+            // Its vertices are where the forces just reach zero.
+            for v in &region.vertices {
+                let f = distribute(&p, &weights, v, &f_p, None).unwrap();
+                assert!(f.iter().all(|f| f.z <= 1e-6) && f.iter().any(|f| f.z.abs() < 1e-6));
+            }
+        }
     }
 }
