@@ -115,6 +115,7 @@ impl FullBody {
             target_velocity,
             mass,
             gravity: self.p.gravity,
+            task_force: Vector3::zeros(),
         };
         let b = balance(
             &state,

@@ -6,6 +6,7 @@ use balance_core::hyon::balancer::{balance, BalanceGains, CoMState, CopRegion};
 use balance_core::hyon::distribution::distribute;
 use balance_core::hyon::hull::Hull;
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
+use balance_core::hyon::reaching::{add_task_torques, task_force, TaskPoint};
 use balance_core::hyon::{horizontal, relative, torques, Kinematics};
 use multibody_sim::{ContactParams, Ground, Push, SimConfig, Simulator};
 use nalgebra::{DMatrix, Isometry3, Vector2, Vector3};
@@ -50,6 +51,25 @@ struct Robot {
     tactile: bool,
     /// The CoM law's gains (eq. 29).
     gains: BalanceGains,
+    /// A reaching task (eqs. 33–35): the frame, its target relative to the CoM at a time,
+    /// K_PF, K_DF, and whether the GAF is relieved of its force (eq. 35).
+    task: Option<Task>,
+}
+
+/// A target and its rate at a time.
+type Trajectory = Box<dyn Fn(f64) -> (Vector3<f64>, Vector3<f64>)>;
+
+/// A reaching task for the harness.
+struct Task {
+    frame: usize,
+    target: Trajectory,
+    kp: f64,
+    kd: f64,
+    /// A feed-forward force command added to eq. 33's at a time [N].
+    feed_forward: Box<dyn Fn(f64) -> Vector3<f64>>,
+    compensate: bool,
+    /// The task point's latest position and target (world) [m].
+    last: (Vector3<f64>, Vector3<f64>),
 }
 
 /// The humanoid standing with bent knees, feet flat on the ground.
@@ -111,6 +131,7 @@ fn humanoid() -> Robot {
         yaw: None,
         tactile: false,
         gains: GAINS,
+        task: None,
     };
     let (com, _) = r.kinematics(|_, _| ());
     r.target = com;
@@ -185,6 +206,25 @@ impl Robot {
             foot_down(&self.sim.forces[4..]),
         ];
         let (tactile, gains) = (self.tactile, self.gains);
+        // The task point's position, velocity and Jacobian (at the state the law sees).
+        let task = self.task.as_ref().map(|t| {
+            let m = &self.sim.model;
+            m.forward_floating(&self.sim.base, &self.sim.q, &mut self.data);
+            let mut jac = DMatrix::zeros(3, m.nq() + BASE_DOF);
+            let p = m.frame_jacobian_floating(&self.data, t.frame, &mut jac);
+            let v = &jac * nalgebra::DVector::from_column_slice(&self.sim.v);
+            let rows: Vec<f64> = jac.transpose().iter().copied().collect();
+            let (target, rate) = (t.target)(self.sim.t);
+            (
+                p,
+                Vector3::new(v[0], v[1], v[2]),
+                rows,
+                target,
+                rate,
+                (t.kp, t.kd, (t.feed_forward)(self.sim.t), t.compensate),
+            )
+        });
+        let mut task_last = None;
         let mut tau = vec![0.0; self.sim.model.nq()];
         let (mut inside, mut unilateral, mut max_pull) = (true, true, 0.0f64);
         let (com, com_velocity) = self.kinematics(|k, com_velocity| {
@@ -202,6 +242,25 @@ impl Robot {
                 contact_jacobians: &jacobians,
                 ..*k
             };
+            let mut task_f = None;
+            if let Some((p, v, rows, target, rate, (kp, kd, ff, _))) = &task {
+                let tp = TaskPoint {
+                    position: *p,
+                    velocity: *v,
+                    jacobian: rows,
+                    target: *target,
+                    target_velocity: *rate,
+                };
+                task_f = Some(task_force(&tp, &k.com, &com_velocity, *kp, *kd) + ff);
+                task_last = Some((*p, k.com + target));
+            }
+            // Eq. 35, when asked: the GAF relieved of the interaction force the hand exerts
+            // (the feed-forward command; the PD part of eq. 33 only moves the arm and is
+            // internal, so relieving the GAF of it would push the CoM away).
+            let relieved = match &task {
+                Some((.., (_, _, ff, true))) => *ff,
+                _ => Vector3::zeros(),
+            };
             let state = CoMState {
                 com: k.com,
                 com_velocity,
@@ -209,6 +268,7 @@ impl Robot {
                 target_velocity,
                 mass,
                 gravity: 9.81,
+                task_force: relieved,
             };
             let b = balance(&state, &gains, k.contacts, &[], gcomp_only);
             let points = relative(k);
@@ -224,7 +284,13 @@ impl Robot {
             unilateral = f.iter().all(|f| f.z <= 1e-6);
             max_pull = f.iter().map(|f| f.z).fold(0.0, f64::max);
             torques(k, &f, &damping, &mut tau);
+            if let (Some((_, _, rows, ..)), Some(tf)) = (&task, task_f) {
+                add_task_torques(k, rows, &tf, &mut tau);
+            }
         });
+        if let (Some(t), Some(l)) = (self.task.as_mut(), task_last) {
+            t.last = l;
+        }
         if let Some(s) = &self.swing {
             s.add(self.sim.t, &self.sim.q, &self.sim.v[BASE_DOF..], &mut tau);
         }
@@ -574,4 +640,132 @@ fn a_large_lateral_push_lifts_one_foot_and_the_robot_rebalances() {
             _ => {}
         }
     }
+}
+
+/// A task for the left hand: its target relative to the CoM over time.
+fn hand_task(
+    r: &mut Robot,
+    target: impl Fn(Vector3<f64>, f64) -> (Vector3<f64>, Vector3<f64>) + 'static,
+    feed_forward: impl Fn(f64) -> Vector3<f64> + 'static,
+    compensate: bool,
+) -> Vector3<f64> {
+    let hand = r.sim.model.frame_index("l_hand").unwrap();
+    r.sim
+        .model
+        .forward_floating(&r.sim.base, &r.sim.q, &mut r.data);
+    let start = r
+        .sim
+        .model
+        .frame_placement(&r.data, hand)
+        .translation
+        .vector
+        - r.target;
+    r.task = Some(Task {
+        frame: hand,
+        target: Box::new(move |t| target(start, t)),
+        kp: 2000.0,
+        kd: 100.0,
+        feed_forward: Box::new(feed_forward),
+        compensate,
+        last: (Vector3::zeros(), Vector3::zeros()),
+    });
+    start
+}
+
+/// Sec. III-B (eqs. 33–34): a reaching task by the left hand while balancing. The hand's
+/// target, relative to the CoM, moves 0.15 m forward and 0.1 m up and back at 0.2 Hz
+/// twice (a raised cosine); K_PF 2000 N/m, K_DF 100 N s/m. In free space the task force
+/// is internal, so the GAF is not relieved of it (eq. 35 is for forces the hand exerts on
+/// something; footnote 4: with CoM feedback and slow motion it is not needed): the hand
+/// follows, the feet stay down with the desired CoP in the hull and the CoM stays put.
+#[test]
+fn a_reaching_task_by_the_hand_while_balancing() {
+    let mut r = humanoid();
+    let shape = RaisedCosine {
+        frequency: 0.2,
+        start: 0.5,
+        cycles: 2.0,
+    };
+    let reach = Vector3::new(0.15, 0.0, 0.1);
+    let start = hand_task(
+        &mut r,
+        move |start, t| {
+            let (s, ds) = shape.at(t);
+            (start + reach * s, reach * ds)
+        },
+        |_| Vector3::zeros(),
+        false,
+    );
+    let (mut track, mut reached, mut wander) = (0.0f64, 0.0f64, 0.0f64);
+    let com0 = r.target;
+    for k in 0..11_000 {
+        let c = r.cycle(false);
+        assert!(c.cop_inside && c.unilateral, "step {k}");
+        assert_eq!(r.corners_in_contact(), 8, "a foot lifted at step {k}");
+        let (p, want) = r.task.as_ref().unwrap().last;
+        track = track.max((p - want).norm());
+        reached = reached.max((p - c.com - start).x);
+        wander = wander.max((c.com - com0).xy().norm());
+    }
+    println!("reaching: the hand {reached:.3} m forward (target 0.15), tracking error at most {track:.3} m, CoM within {wander:.4} m");
+    assert!(
+        (reached - 0.15).abs() < 0.02,
+        "the hand reached {reached} m"
+    );
+    assert!(track < 0.05, "hand tracking error {track} m");
+    assert!(wander < 0.01, "the CoM strayed {wander} m");
+}
+
+/// Eq. 35 with a known interaction force: the hand is pushed back with 30 N for 3 s (the
+/// simulator's push at `l_hand`), and the task holds it where it is relative to the CoM
+/// with a feed-forward force equal and opposite ("if the controller knew the external
+/// forces a priori, it would be able to compensate them ... by simply subtracting the
+/// forces ... from the desired GAF in the same way as (35)", Sec. IV-C), while the push
+/// acts. Relieving the GAF of that force before the CoP is placed keeps the robot up with
+/// its CoM within a few centimetres; without it the CoM law has to carry the push
+/// (K_PC 100 N/m: 30 N is 0.3 m of CoM error) and the robot topples. The heading control
+/// of eq. 40 is on (the hand is off the centre line, so the push also twists the robot).
+#[test]
+fn eq_35_compensation_keeps_the_com_under_a_known_hand_force() {
+    let run = |comp: bool| {
+        let mut r = humanoid();
+        r.yaw = Some((200.0, 50.0));
+        hand_task(
+            &mut r,
+            |start, _| (start, Vector3::zeros()),
+            // The force the hand must exert while the push acts.
+            |t| Vector3::new(if (0.5..3.5).contains(&t) { 30.0 } else { 0.0 }, 0.0, 0.0),
+            comp,
+        );
+        let hand = r.sim.model.frame_index("l_hand").unwrap();
+        r.sim.pushes.push(Push {
+            frame: hand,
+            offset: Vector3::zeros(),
+            force: Vector3::new(-30.0, 0.0, 0.0),
+            start: 0.5,
+            duration: 3.0,
+        });
+        let com0 = r.target;
+        let mut wander = 0.0f64;
+        for k in 0..3500 {
+            let c = r.cycle(false);
+            if c.com.z < 0.5 {
+                return f64::INFINITY;
+            }
+            assert!(c.cop_inside, "step {k}");
+            wander = wander.max((c.com - com0).xy().norm());
+        }
+        wander
+    };
+    let (with, without) = (run(true), run(false));
+    println!(
+        "30 N at the hand for 3 s: the CoM strays {with:.4} m with eq. 35, {without:.4} m without"
+    );
+    // "An approximated compensation" (the paper, after eq. 35): the CoM still moves a
+    // few centimetres, but the robot stands; without it the push topples the robot.
+    assert!(with < 0.06, "with eq. 35 the CoM strayed {with} m");
+    assert!(
+        without.is_infinite(),
+        "without eq. 35 the robot stood ({without} m)"
+    );
 }

@@ -51,6 +51,9 @@ pub struct CoMState {
     pub target_velocity: Vector3<f64>,
     pub mass: f64,
     pub gravity: f64,
+    /// The sum of the task points' forces f̄_F (eqs. 33–35; zero without tasks): the GAF
+    /// is relieved of it before the CoP is placed (eq. 35).
+    pub task_force: Vector3<f64>,
 }
 
 /// The desired GAF and CoP.
@@ -58,7 +61,7 @@ pub struct CoMState {
 pub struct Balance {
     /// f_u after the CoP constraint [N].
     pub f_u: Vector3<f64>,
-    /// f̄_P = f_u + M g [N].
+    /// f̄_P = f_u + M g − Σ f̄_F [N] (eqs. 11, 35): what the contacts apply.
     pub f_p: Vector3<f64>,
     /// The desired CoP, relative to the CoM (z: the support's height below the CoM) [m].
     pub cop: Vector3<f64>,
@@ -89,6 +92,9 @@ pub fn balance(
         )
     };
     let weight = s.mass * s.gravity;
+    // Eq. 35, "in advance": what the contacts must apply once the task points apply
+    // theirs; the CoP below is that force's.
+    f_u -= s.task_force;
     // f_Pz = f_uz − m g must stay at or below −min_normal_force.
     f_u.z = f_u.z.min(weight - g.min_normal_force);
     let f_pz = f_u.z - weight;
@@ -111,7 +117,7 @@ pub fn balance(
         f_u.y = cop.y * f_pz / z_p;
     }
     Balance {
-        f_u,
+        f_u: f_u + s.task_force,
         f_p: f_u + Vector3::new(0.0, 0.0, -weight),
         cop: Vector3::new(cop.x, cop.y, z_p),
         constrained,
@@ -149,6 +155,7 @@ mod tests {
             target_velocity: Vector3::zeros(),
             mass: 94.5,
             gravity: 9.81,
+            task_force: Vector3::zeros(),
         }
     }
 
@@ -206,5 +213,25 @@ mod tests {
         high.target.z = 0.2;
         let b = balance(&high, &GAINS, &feet(), &[], false);
         assert!((b.f_p.z + GAINS.min_normal_force).abs() < 1e-9, "{}", b.f_p);
+    }
+
+    #[test]
+    fn a_task_force_is_taken_off_the_gaf_before_the_cop_is_placed() {
+        // Eq. 35: a hand exerting 30 N forward leaves the contacts 30 N less forward GAF,
+        // and the CoP is that GAF's ZMP (eq. 30).
+        let mut s = state(Vector3::new(0.0, 0.0, 0.8));
+        s.task_force = Vector3::new(30.0, 0.0, 0.0);
+        let b = balance(&s, &GAINS, &feet(), &[], false);
+        assert!(
+            (b.f_p - Vector3::new(-30.0, 0.0, -94.5 * 9.81)).norm() < 1e-9,
+            "{}",
+            b.f_p
+        );
+        assert!((b.f_u - Vector3::zeros()).norm() < 1e-9, "{}", b.f_u);
+        assert!((b.cop.x / b.cop.z - b.f_p.x / b.f_p.z).abs() < 1e-12);
+        assert!(
+            b.cop.x < 0.0,
+            "the CoP moves back to push the ground backward"
+        );
     }
 }

@@ -11,12 +11,14 @@
 //!
 //! The inputs are what `state_estimator` publishes (CoM, CoM Jacobian, contact points and
 //! their Jacobians, world-aligned), so the law needs no robot model of its own.
-//! [`motion`] gives the squat and torso-swing trajectories of Figs. 5–6.
+//! [`motion`] gives the squat and torso-swing trajectories of Figs. 5–6, [`reaching`]
+//! the task forces of a hand or a swinging leg (eqs. 33–35).
 
 pub mod balancer;
 pub mod distribution;
 pub mod hull;
 pub mod motion;
+pub mod reaching;
 
 use nalgebra::{Vector2, Vector3};
 
