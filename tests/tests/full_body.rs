@@ -286,3 +286,41 @@ fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds
     let normal = csv.column("normal_force");
     assert!((normal[normal.len() - 1] - 94.5 * 9.81).abs() < 5.0);
 }
+
+/// Property 2 of Sec. II-B over DDS, config/hyon2007_gcomp_only.yaml on the push set-up:
+/// with gravity compensation alone (f_u = 0) a 20 N push at the chest for 0.1 s sets the
+/// CoM moving and it keeps its velocity (in one process 0.887 of it from 0.5 s to 1.1 s:
+/// eq. 10 neglects some dynamics); under the balancing law it loses most of it (0.41).
+#[test]
+fn with_gravity_compensation_alone_the_pushed_com_coasts_through_the_dds_graph() {
+    let layer = integration_tests::root().join("config/hyon2007_gcomp_only.yaml");
+    let run = |gcomp_only: bool| {
+        let flag = format!("balance_controller:full_body.gravity_compensation_only:={gcomp_only}");
+        let (code, out) = experiment(
+            "config/hyon2007_push.yaml",
+            &["--params-file", layer.to_str().unwrap(), "-p", &flag],
+            false,
+        );
+        assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+        let csv = Table::read(&out.path().join("trajectory.csv"));
+        let (t, v) = (csv.column("t"), csv.column("com_vx"));
+        let at = |s: f64| v[t.iter().position(|&x| x >= s - 1e-9).unwrap()];
+        (at(0.5), at(1.1))
+    };
+    let ((g0, g1), (b0, b1)) = std::thread::scope(|s| {
+        let g = s.spawn(|| run(true));
+        let b = s.spawn(|| run(false));
+        (g.join().unwrap(), b.join().unwrap())
+    });
+    println!("CoM velocity at 0.5 s and 1.1 s over DDS: G-comp only {g0:.4} -> {g1:.4} m/s, balancing {b0:.4} -> {b1:.4} m/s");
+    // 2 N s into 94.5 kg: about 0.02 m/s.
+    assert!(g0 > 0.01, "the push did not set the CoM moving: {g0}");
+    assert!(
+        g1 > 0.85 * g0,
+        "G-comp only: the CoM slowed from {g0} to {g1} m/s"
+    );
+    assert!(
+        b1 < 0.5 * b0,
+        "the balancing law does not slow the CoM: {b0} -> {b1} m/s"
+    );
+}
