@@ -126,6 +126,12 @@ fn label_of(p: &Path) -> String {
     )
 }
 
+/// Writes `text` to stdout; a closed pipe (`report ... | head`) is not an error.
+fn say(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
 /// The runs of the bags: all of the planar model or all of a floating-base robot.
 enum Runs {
     Planar(Vec<Run>),
@@ -216,11 +222,14 @@ fn figures(bags: &[PathBuf], labels: &[String], out: &Path, band: f64) -> Result
     };
     write("summary.json", &json.unwrap_or_default())?;
     write("summary.txt", &table)?;
-    print!("{table}");
+    say(&table);
     for w in written {
-        println!("figure: {}", w.display());
+        say(&format!("figure: {}\n", w.display()));
     }
-    println!("summary: {}", out.join("summary.json").display());
+    say(&format!(
+        "summary: {}\n",
+        out.join("summary.json").display()
+    ));
     Ok(())
 }
 
@@ -265,11 +274,15 @@ fn band(
             source: e,
         }
     })?;
-    println!("{} runs realigned at {:?} s", r.labels.len(), r.align_times);
+    say(&format!(
+        "{} runs realigned at {:?} s\n",
+        r.labels.len(),
+        r.align_times
+    ));
     for w in written {
-        println!("figure: {}", w.display());
+        say(&format!("figure: {}\n", w.display()));
     }
-    println!("band: {}", p.display());
+    say(&format!("band: {}\n", p.display()));
     Ok(())
 }
 

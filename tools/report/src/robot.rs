@@ -49,6 +49,16 @@ impl RobotRun {
     /// Reads the robot run recorded in `dir`; `None` when the bag has no
     /// `/sim/robot_state` (not a `model: urdf` run).
     pub fn load(dir: &Path, label: &str) -> Result<Option<Self>, ReportError> {
+        // A planar run's bag is not read twice: its metadata says it has no robot state.
+        let info =
+            rosbag::BagInfo::read(dir).map_err(|e| crate::series::bag_error(dir, e.into()))?;
+        if !info
+            .topics_with_message_count
+            .iter()
+            .any(|t| t.topic_metadata.name == "/sim/robot_state" && t.message_count > 0)
+        {
+            return Ok(None);
+        }
         let mut truth = BTreeMap::new();
         let mut cop = BTreeMap::new();
         let mut desired = BTreeMap::new();
