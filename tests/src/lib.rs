@@ -295,6 +295,8 @@ pub fn spawn_node(name: &str, domain: u16, extra: &[&str], stderr: Stdio) -> Chi
         .args(["--ros-args", "--params-file"])
         .arg(root().join("config/ito2017_table1.yaml"))
         .args(extra)
+        // The parameter file's paths (urdf/...) are relative to the repository.
+        .current_dir(root())
         .env("ROS_DOMAIN_ID", domain.to_string())
         .stderr(stderr)
         .spawn()

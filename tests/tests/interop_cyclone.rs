@@ -69,36 +69,78 @@ fn cyclone_load_cells_drive_the_cop_estimator() {
 }
 
 #[test]
-fn a_cyclone_clock_drives_use_sim_time() {
+fn a_cyclone_clock_drives_use_sim_time_in_every_node() {
+    // Every node with use_sim_time: true follows a standard rosgraph_msgs/Clock publisher,
+    // as rclcpp's TimeSource does: each of our nodes (and each law of the controller) on
+    // one domain with one Cyclone /clock publisher.
     let domain = domain_id();
-    let log = tempfile::NamedTempFile::new().unwrap();
-    let mut ctl = spawn_node(
-        "balance_controller",
-        domain,
-        &["-p", "use_sim_time:=true"],
-        log.reopen().unwrap().into(),
-    );
+    let cases: [(&str, &[&str]); 5] = [
+        ("cop_estimator", &[]),
+        ("state_estimator", &[]),
+        ("balance_controller", &[]),
+        (
+            "balance_controller",
+            &[
+                "-r",
+                "__node:=ctl_ankle_biped",
+                "-p",
+                "law:=ankle_biped",
+                "-p",
+                "ankle_biped.pitch_joints:=[ankle_pitch]",
+                "-p",
+                "ankle_biped.roll_joints:=[ankle_pitch]",
+            ],
+        ),
+        (
+            "balance_controller",
+            &[
+                "-r",
+                "__node:=ctl_full_body",
+                "-p",
+                "law:=full_body",
+                "-p",
+                "full_body.mass:=94.5",
+            ],
+        ),
+    ];
+    let mut nodes = Vec::new();
+    for (name, extra) in cases {
+        let log = tempfile::NamedTempFile::new().unwrap();
+        let mut args = vec!["-p", "use_sim_time:=true"];
+        args.extend_from_slice(extra);
+        let child = spawn_node(name, domain, &args, log.reopen().unwrap().into());
+        nodes.push((format!("{name} {extra:?}"), child, log));
+    }
     let v = peer_result(cyclone_peer(&["clock", &domain.to_string(), "3", "100.0"]));
     std::thread::sleep(Duration::from_millis(200));
-    assert_eq!(interrupt(&mut ctl), Some(0));
-    let text = std::fs::read_to_string(log.path()).unwrap();
-    let line = text
-        .lines()
-        .find(|l| l.contains("sim time at exit"))
-        .unwrap_or_else(|| panic!("no sim time line:\n{text}"));
-    let nums: Vec<f64> = line
-        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
-        .filter_map(|w| w.parse().ok())
-        .collect();
-    let (sim_s, msgs) = (nums[nums.len() - 2], nums[nums.len() - 1]);
     let last = v["last_s"].as_f64().unwrap();
-    // The controller's clock is the newest Clock it took: the publisher's last value
-    // (it stopped 0.2 s before the controller did), give or take the last few samples.
-    assert!(
-        sim_s > 100.5 && sim_s <= last + 1e-9,
-        "{line} (publisher ended at {last})"
-    );
-    assert!(msgs >= 50.0, "{line}");
+    // Stop them all before looking, so that a failure leaves no node behind.
+    let stopped: Vec<(String, Option<i32>, String)> = nodes
+        .into_iter()
+        .map(|(what, mut child, log)| {
+            let code = interrupt(&mut child);
+            (what, code, std::fs::read_to_string(log.path()).unwrap())
+        })
+        .collect();
+    for (what, code, text) in stopped {
+        assert_eq!(code, Some(0), "{what}:\n{text}");
+        let line = text
+            .lines()
+            .find(|l| l.contains("sim time at exit"))
+            .unwrap_or_else(|| panic!("{what}: no sim time line:\n{text}"));
+        let nums: Vec<f64> = line
+            .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .filter_map(|w| w.parse().ok())
+            .collect();
+        let (sim_s, msgs) = (nums[nums.len() - 2], nums[nums.len() - 1]);
+        // The node's clock is the newest Clock it took: the publisher's last value (it
+        // stopped 0.2 s before the node did), give or take the last few samples.
+        assert!(
+            sim_s > 100.5 && sim_s <= last + 1e-9,
+            "{what}: {line} (publisher ended at {last})"
+        );
+        assert!(msgs >= 50.0, "{what}: {line}");
+    }
 }
 
 #[test]

@@ -283,9 +283,12 @@ pub fn run(
     poller.register(&mut kin.sub, 0)?;
     poller.register(&mut cop.sub, 1)?;
     hold.register(&mut poller, 2)?;
+    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
+    clock.register(&mut poller, 3)?;
     let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(1))?;
+        clock.drain();
         params.poll_due();
         loop {
             let mut any = false;
@@ -321,6 +324,7 @@ pub fn run(
             b.publish_hold(command, hold.reason())?;
         }
     }
+    clock.log_exit();
     let mut stats = NodeStats::new(&[], &["cycles", "decode_errors"]);
     stats.add("cycles", b.cycles);
     stats.add("decode_errors", kin.decode_errors() + cop.decode_errors());

@@ -382,15 +382,8 @@ pub fn run(
         }
     }
     // With use_sim_time the node follows /clock (rosgraph_msgs/Clock), as rclcpp does.
-    let mut clock = if cfg.use_sim_time {
-        Some(dds_link::ClockFollower::new(&mut node)?)
-    } else {
-        None
-    };
-    if let Some(f) = &mut clock {
-        poller.register(f.subscription_mut(), 2)?;
-    }
-    let mut clock_msgs = 0usize;
+    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
+    clock.register(&mut poller, 2)?;
     let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
     let deadline_ns = (p.watchdog__deadline * 1e9) as u64;
     let mut c = Controller {
@@ -465,20 +458,13 @@ pub fn run(
             }
         }
         c.try_cycle()?;
-        if let Some(f) = &clock {
-            clock_msgs += f.drain();
-        }
+        clock.drain();
         let changed = params.poll_due();
         if !changed.is_empty() {
             c.apply_params(params.params(), &changed);
         }
     }
-    if let Some(f) = &clock {
-        log::info!(
-            "sim time at exit: {:.3} s ({clock_msgs} /clock messages)",
-            f.clock.now_ns() as f64 * 1e-9
-        );
-    }
+    clock.log_exit();
     log::info!(
         "stopping after {} cycles, {} in safe mode, {} watchdog trips",
         c.cycles,

@@ -378,9 +378,12 @@ pub fn run(
     let mut poller = Poller::new()?;
     poller.register(&mut kin.sub, 0)?;
     hold.register(&mut poller, 1)?;
+    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
+    clock.register(&mut poller, 2)?;
     let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(1))?;
+        clock.drain();
         if !params.poll_due().is_empty() {
             match ControllerParams::from_set(params.params()) {
                 Ok(p) => {
@@ -408,6 +411,7 @@ pub fn run(
             c.publish_hold(command, hold.reason())?;
         }
     }
+    clock.log_exit();
     let mut stats = std::mem::replace(&mut c.stats, NodeStats::new(&[], &[]));
     stats.add("cycles", c.cycles);
     stats.add("decode_errors", kin.decode_errors());

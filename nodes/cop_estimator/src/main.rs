@@ -133,6 +133,8 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     let publ = node.publisher::<CenterOfPressure>("cop", lq)?;
     let mut poller = Poller::new()?;
     poller.register(&mut sub.sub, 0)?;
+    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
+    clock.register(&mut poller, 1)?;
     let mut stats = NodeStats::new(&["compute"], &["invalid", "decode_errors"]);
     let mut scratch = Vec::new();
     let mut last_rx: Option<Instant> = None;
@@ -143,6 +145,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(2))?;
+        clock.drain();
         let changed = params.poll_due();
         if !changed.is_empty() {
             // Thresholds and the stale timeout set at run time apply from the next message.
@@ -224,6 +227,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
             }
         }
     }
+    clock.log_exit();
     stats.add("decode_errors", sub.decode_errors());
     stats.finish_with_input(
         "cop_estimator",

@@ -12,7 +12,7 @@ pub mod qos;
 pub mod raw_reader;
 pub mod ros_node;
 
-pub use clock_follower::ClockFollower;
+pub use clock_follower::{ClockFollower, NodeClock};
 pub use input::{wall_ns, Input, Taken};
 pub use node_main::{run_node, usage};
 pub use param_server::ParamServer;

@@ -262,9 +262,12 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     // Every parameter of this node is fixed once it runs: the services answer get, list
     // and describe, and refuse sets as read-only.
     let mut params = dds_link::ParamServer::new(&mut node, cfg.param_set.clone())?;
+    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
+    clock.register(&mut poller, 3)?;
     let exact = p.sync == "stamp";
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(5))?;
+        clock.drain();
         params.poll_due();
         loop {
             let t0 = Instant::now();
@@ -301,6 +304,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
             stats.record("compute", t0.elapsed().as_nanos() as u64);
         }
     }
+    clock.log_exit();
     let mut decode_errors = sub.decode_errors();
     if let Some(f) = &fin {
         decode_errors += f.imu.decode_errors() + f.cop.decode_errors();
