@@ -8,7 +8,7 @@
 //! One command per stamp that has both inputs (lockstep pairs them by stamp). In realtime
 //! a silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
 
-use crate::joint_hold::JointHold;
+use crate::joint_hold::{hold_status, JointHold};
 use crate::params::ControllerParams;
 use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
@@ -203,21 +203,15 @@ impl Biped {
     /// Publishes the joint hold's command and a status that says so.
     fn publish_hold(&mut self, command: JointState, reason: &str) -> anyhow::Result<()> {
         self.cycles += 1;
-        let status = ControllerStatus {
-            header: command.header.clone(),
-            mode: self.p.mode.clone(),
-            law: "ankle_biped".into(),
-            feedback: "safe_hold".into(),
-            watchdog_state: "tripped".into(),
-            watchdog_reason: reason.to_string(),
-            safe_mode: true,
-            integrator_state: self.planes.iter().map(|p| p.law.tau_f).collect(),
-            effort: command.effort.clone(),
-            loop_latency: f64::NAN,
-            compute_time: 0.0,
-            cycles: self.cycles,
-            deadline_misses: self.misses,
-        };
+        let status = hold_status(
+            &command,
+            &self.p.mode,
+            "ankle_biped",
+            reason,
+            self.planes.iter().map(|p| p.law.tau_f).collect(),
+            self.cycles,
+            self.misses,
+        );
         dds_link::publish(&self.cmd, command, "joint_commands")?;
         dds_link::publish(&self.status, status, "controller/status")?;
         Ok(())

@@ -5,7 +5,7 @@
 //! holds the previous command and says why in the status. In realtime a silent
 //! `kinematic_state` hands the robot to the joint hold (joint_hold.rs).
 
-use crate::joint_hold::JointHold;
+use crate::joint_hold::{hold_status, JointHold};
 use crate::params::ControllerParams;
 use balance_core::hyon::balancer::{balance, BalanceGains, CoMState, CopRegion};
 use balance_core::hyon::distribution::distribute;
@@ -287,21 +287,15 @@ impl FullBody {
     /// Publishes the joint hold's command and a status that says so.
     fn publish_hold(&mut self, command: JointState, reason: &str) -> anyhow::Result<()> {
         self.cycles += 1;
-        let status = ControllerStatus {
-            header: command.header.clone(),
-            mode: self.p.mode.clone(),
-            law: "full_body".into(),
-            feedback: "safe_hold".into(),
-            watchdog_state: "tripped".into(),
-            watchdog_reason: reason.to_string(),
-            safe_mode: true,
-            integrator_state: vec![],
-            effort: command.effort.clone(),
-            loop_latency: f64::NAN,
-            compute_time: 0.0,
-            cycles: self.cycles,
-            deadline_misses: self.misses,
-        };
+        let status = hold_status(
+            &command,
+            &self.p.mode,
+            "full_body",
+            reason,
+            vec![],
+            self.cycles,
+            self.misses,
+        );
         dds_link::publish(&self.cmd, command, "joint_commands")?;
         dds_link::publish(&self.status, status, "controller/status")?;
         Ok(())

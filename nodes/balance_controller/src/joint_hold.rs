@@ -8,7 +8,7 @@
 //! for each command, so there is no silent input to guard against.
 
 use balance_core::watchdog::{Watchdog, WatchdogState};
-use balance_msgs::JointState;
+use balance_msgs::{ControllerStatus, JointState};
 use dds_link::{Input, Poller, RosNode};
 use std::time::Instant;
 
@@ -147,6 +147,34 @@ impl JointHold {
                 })
             }
         }
+    }
+}
+
+/// The status of a cycle the hold commanded (`command`): watchdog tripped with `reason`,
+/// safe mode, feedback `safe_hold`.
+pub fn hold_status(
+    command: &JointState,
+    mode: &str,
+    law: &str,
+    reason: &str,
+    integrator_state: Vec<f64>,
+    cycles: u64,
+    misses: u64,
+) -> ControllerStatus {
+    ControllerStatus {
+        header: command.header.clone(),
+        mode: mode.to_string(),
+        law: law.to_string(),
+        feedback: "safe_hold".into(),
+        watchdog_state: "tripped".into(),
+        watchdog_reason: reason.to_string(),
+        safe_mode: true,
+        integrator_state,
+        effort: command.effort.clone(),
+        loop_latency: f64::NAN,
+        compute_time: 0.0,
+        cycles,
+        deadline_misses: misses,
     }
 }
 
