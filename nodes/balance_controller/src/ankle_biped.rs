@@ -328,7 +328,7 @@ pub fn run(
         "kin_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((kin, cop, b));
+    drop((kin, cop, b, hold, clock, params));
     drop(node);
     Ok(0)
 }

@@ -415,7 +415,7 @@ pub fn run(
         "kin_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((kin, c));
+    drop((kin, c, hold, clock, params));
     drop(node);
     Ok(0)
 }

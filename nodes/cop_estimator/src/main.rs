@@ -235,7 +235,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
         "load_cells_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((sub, publ, params));
+    drop((sub, publ, params, clock));
     drop(node);
     Ok(0)
 }

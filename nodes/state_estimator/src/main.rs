@@ -316,7 +316,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         "joint_states_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((sub, fin, publ));
+    drop((sub, fin, publ, params, clock));
     drop(node);
     Ok(0)
 }
