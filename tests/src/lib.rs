@@ -440,6 +440,10 @@ pub fn report_summary(out: &Path, names: &[&str]) -> serde_json::Value {
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png");
         assert!(png.len() > 10_000, "{name}.png is only {} bytes", png.len());
         let svg = std::fs::read_to_string(report.join(format!("{name}.svg"))).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{name}.svg"
+        );
         assert!(svg.contains("<polyline"), "{name}.svg has no curve");
     }
     let sums: serde_json::Value =

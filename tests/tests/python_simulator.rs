@@ -3,36 +3,46 @@
 //! topics, types, QoS and lockstep protocol. Our Rust estimators and controller balance it
 //! to θ → −α, step for step the same trajectory as with sim_robot.
 
-use integration_tests::{root, venv_python, Graph};
+use integration_tests::{root, venv_python, Graph, Row};
 use serde_json::Value;
 use std::process::Command;
 use std::time::Duration;
 
-#[test]
-fn our_nodes_balance_the_cyclone_simulator_like_sim_robot() {
-    let duration = "6.0";
-    // The reference: the same graph with sim_robot.
+/// The last step of the Table 1 graph with sim_robot for `duration` seconds (the
+/// reference), and the summary cyclone_sim.py prints for the same run against `nodes` of
+/// our graph, with its extra arguments `extra`.
+fn reference_and_cyclone(duration: &str, nodes: &[&str], extra: &[&str]) -> (Row, Value) {
     let reference = Graph::start(
         "config/ito2017_table1.yaml",
         &[&format!("sim_robot:duration:={duration}")],
     );
     let (code, rows) = reference.run_sim(Duration::from_secs(120));
     assert_eq!(code, 0, "{}", reference.logs());
-    let last = &rows[rows.len() - 1];
+    let last = rows[rows.len() - 1].clone();
 
-    let g = Graph::start("config/ito2017_table1.yaml", &[]);
+    let g = Graph::start_nodes("config/ito2017_table1.yaml", &[], nodes);
     let out = Command::new(venv_python())
         .arg(root().join("sim_py/cyclone_sim.py"))
-        .args([&g.domain.to_string(), duration, "0.1"])
+        .args([&g.domain.to_string(), duration, "0.1", "0.001"])
+        .args(extra)
         .output()
         .unwrap();
     assert!(
         out.status.success(),
-        "cyclone_sim.py: {}\n{}",
+        "cyclone_sim.py {extra:?}: {}\n{}",
         String::from_utf8_lossy(&out.stderr),
         g.logs()
     );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    (last, serde_json::from_slice(&out.stdout).unwrap())
+}
+
+#[test]
+fn our_nodes_balance_the_cyclone_simulator_like_sim_robot() {
+    let (last, v) = reference_and_cyclone(
+        "6.0",
+        &["cop_estimator", "state_estimator", "balance_controller"],
+        &[],
+    );
     let theta = v["final_theta"].as_f64().unwrap();
     assert_eq!(v["tipped_at"], Value::Null);
     assert!(
@@ -75,34 +85,7 @@ fn the_rclpy_simulator_and_the_python_peers_compile() {
 fn cyclone_estimates_drive_the_controller_like_our_estimators() {
     // The Python simulator publishes what our estimators would (/cop, /kinematic_state), so
     // balance_controller alone runs on Cyclone input: the same trajectory as the full graph.
-    let duration = "3.0";
-    let reference = Graph::start(
-        "config/ito2017_table1.yaml",
-        &[&format!("sim_robot:duration:={duration}")],
-    );
-    let (code, rows) = reference.run_sim(Duration::from_secs(120));
-    assert_eq!(code, 0, "{}", reference.logs());
-    let last = &rows[rows.len() - 1];
-
-    let g = Graph::start_nodes("config/ito2017_table1.yaml", &[], &["balance_controller"]);
-    let out = Command::new(venv_python())
-        .arg(root().join("sim_py/cyclone_sim.py"))
-        .args([
-            &g.domain.to_string(),
-            duration,
-            "0.1",
-            "0.001",
-            "--estimates",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "cyclone_sim.py --estimates: {}\n{}",
-        String::from_utf8_lossy(&out.stderr),
-        g.logs()
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (last, v) = reference_and_cyclone("3.0", &["balance_controller"], &["--estimates"]);
     let theta = v["final_theta"].as_f64().unwrap();
     assert_eq!(v["tipped_at"], Value::Null);
     assert!((v["final_t"].as_f64().unwrap() - last.t).abs() < 1e-12);

@@ -2,10 +2,12 @@
 //! opened by two independent readers (Python rosbags and mcap, tests/python/read_bag.py);
 //! SIGKILL recovery with `bag_reindex`; bad input that must exit 2 before recording.
 
-use integration_tests::{bin, domain_id, read_bag, read_csv, wait_for_lines, Graph};
+use integration_tests::{
+    bin, domain_id, read_bag, read_csv, report_summary, wait_for_lines, Graph,
+};
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 /// The simulator's reliable topics. `/clock` is best-effort (rclcpp's ClockQoS), so under
@@ -147,23 +149,8 @@ fn experiment_bag_holds_every_step_and_opens_in_independent_readers() {
     assert!((theta + 0.1).abs() < 0.02, "theta(3 s) = {theta}");
 
     // The report made from the bag agrees with the simulator's own trajectory file.
-    let report = out.path().join("report");
-    let status = Command::new(bin("report"))
-        .args([
-            "figures",
-            out.path().to_str().unwrap(),
-            "-o",
-            report.to_str().unwrap(),
-        ])
-        .stdout(Stdio::null())
-        .status()
-        .unwrap();
-    assert!(status.success());
+    let s = &report_summary(out.path(), &["theta", "cop", "forces", "torque"]);
     let rows = read_csv(&out.path().join("trajectory.csv"));
-    let sums: Value =
-        serde_json::from_str(&std::fs::read_to_string(report.join("summary.json")).unwrap())
-            .unwrap();
-    let s = &sums[0];
     assert!((s["final_theta"].as_f64().unwrap() - rows[rows.len() - 1].theta).abs() < 1e-9);
     let min_f = rows
         .iter()
@@ -179,17 +166,6 @@ fn experiment_bag_holds_every_step_and_opens_in_independent_readers() {
         "{s} vs {max_tau}"
     );
     assert_eq!(s["fell"], false);
-    for name in ["theta", "cop", "forces", "torque", "overview"] {
-        let png = std::fs::read(report.join(format!("{name}.png"))).unwrap();
-        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png");
-        assert!(png.len() > 10_000, "{name}.png is only {} bytes", png.len());
-        let svg = std::fs::read_to_string(report.join(format!("{name}.svg"))).unwrap();
-        assert!(
-            svg.contains("<svg") && svg.trim_end().ends_with("</svg>"),
-            "{name}.svg"
-        );
-        assert!(svg.contains("<polyline"), "{name}.svg has no curve");
-    }
 }
 
 #[test]
