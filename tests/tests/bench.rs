@@ -62,12 +62,24 @@ fn quick_bench_writes_a_complete_report() {
         assert_eq!(p["matched"], true, "{p}");
         assert!(p["round_trip_us"]["count"].as_u64().unwrap() >= 290, "{p}");
     }
+    let floor = r["timer_floor"].as_array().unwrap();
+    assert_eq!(floor.len(), 2, "{floor:?}");
+    for t in floor {
+        assert_eq!(t["ticks"].as_u64(), Some(1500), "{t}");
+        assert_eq!(t["lateness"]["count"].as_u64(), Some(1500), "{t}");
+        let m = t["implied_misses"].as_array().unwrap();
+        assert_eq!(m.len(), 3, "{t}");
+        // A longer loop can only miss more.
+        assert!(m[0]["misses"].as_u64() <= m[2]["misses"].as_u64(), "{t}");
+    }
+    assert_eq!(floor[1]["cpu_latency_us"], Value::Null);
+    assert_eq!(floor[0]["cpu_latency_us"].as_u64(), Some(0));
     assert!(r["memory"]["processes"]["sim_robot"]["rss_kb_after_warmup"]
         .as_u64()
         .is_some());
     let targets = r["targets"].as_array().unwrap();
-    // 3 realtime runs x 3 targets, 3 lockstep runs, the simulator, memory.
-    assert_eq!(targets.len(), 14, "{targets:?}");
+    // 4 realtime runs x 3 targets, 3 lockstep runs, the simulator, memory.
+    assert_eq!(targets.len(), 17, "{targets:?}");
     let md = std::fs::read_to_string(out.path().join("report.md")).unwrap();
     for want in [
         "# Real-time loop benchmark",
@@ -75,6 +87,8 @@ fn quick_bench_writes_a_complete_report() {
         "## Targets",
         "ping-pong",
         "Lockstep throughput",
+        "Timer floor",
+        "realtime_sensors_pinned_halting",
     ] {
         assert!(md.contains(want), "report.md lacks {want}");
     }

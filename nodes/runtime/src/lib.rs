@@ -5,6 +5,7 @@
 //! shutdown.
 
 pub mod clock;
+pub mod cpu_latency;
 pub mod histogram;
 pub mod logging;
 pub mod names;
@@ -19,6 +20,7 @@ pub mod realtime;
 pub mod ros_args;
 pub mod shutdown;
 pub mod stats;
+pub mod tick;
 
 pub use clock::{NodeClock, SimClock};
 pub use names::NodeIdentity;

@@ -8,6 +8,7 @@ use balance_msgs::JointState;
 use dds_link::{wall_ns, Input, Poller, RosNode};
 use node_runtime::histogram::Histogram;
 use node_runtime::logging::Repeated;
+use node_runtime::tick::{sleep_until, tight_timer_slack};
 use node_runtime::{NodeStats, Shutdown};
 use std::time::{Duration, Instant};
 
@@ -279,10 +280,7 @@ impl<P: Plant> Runner<P> {
             return Ok(Outcome::Interrupted);
         };
         let dt = Duration::from_nanos(self.dt_ns);
-        // SAFETY: prctl(PR_SET_TIMERSLACK) takes a plain integer; it only affects this thread.
-        unsafe {
-            libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong);
-        }
+        tight_timer_slack();
         let spin = Duration::from_micros(self.p.realtime_spin_us as u64);
         let start = Instant::now();
         let mut newest_stamp = 0u64;
@@ -335,19 +333,6 @@ impl<P: Plant> Runner<P> {
             self.misses,
             100.0 * self.misses as f64 / steps.max(1) as f64
         );
-    }
-}
-
-/// Sleeps until `deadline`: the OS sleep to `spin` before it (with the timer slack set to
-/// 1 ns at start), then a busy wait, so a 1 kHz tick does not drift by the wake-up's
-/// lateness (each µs of spin costs 0.1 % of a core).
-fn sleep_until(deadline: Instant, spin: Duration) {
-    let now = Instant::now();
-    if deadline > now + spin + Duration::from_micros(20) {
-        std::thread::sleep(deadline - now - spin);
-    }
-    while Instant::now() < deadline {
-        std::hint::spin_loop();
     }
 }
 

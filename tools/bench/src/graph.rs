@@ -18,6 +18,8 @@ pub struct GraphRun {
     pub inputs: String,
     pub duration_s: f64,
     pub rt_priority: u8,
+    /// Every node requests this idle wake-up latency limit (`--cpu-latency-us`); None: not.
+    pub cpu_latency_us: Option<u32>,
     /// Place the processes as experiment.sh does: simulator and controller on CPU 0, the
     /// estimators with them (inputs: estimators) or on CPU 1 (inputs: sensors).
     pub pin: bool,
@@ -75,6 +77,10 @@ pub fn run(
         };
         vec!["--rt-priority".into(), p.to_string(), "--mlockall".into()]
     };
+    let latency: Vec<String> = run
+        .cpu_latency_us
+        .map(|us| vec!["--cpu-latency-us".into(), us.to_string()])
+        .unwrap_or_default();
     let mode = if run.realtime { "realtime" } else { "lockstep" };
     let mut ros: Vec<String> = vec![
         "--ros-args".into(),
@@ -109,6 +115,7 @@ pub fn run(
         Command::new(bin.join(name))
             .args(place(name))
             .args(prio(name))
+            .args(&latency)
             .arg("--stats")
             .arg(&stats)
             .args(&ros)
@@ -131,6 +138,7 @@ pub fn run(
         .chain(std::iter::once(("sim_robot".to_string(), sim.id())))
         .collect();
     let started = Instant::now();
+    let steal_first = procstat::steal_s();
     let first: Vec<Option<ProcSample>> = pids.iter().map(|(_, p)| procstat::sample(*p)).collect();
     // Memory after warm-up, then CPU and memory just before the end (lockstep runs end
     // on their own schedule; sample them at half the expected duration instead).
@@ -142,6 +150,7 @@ pub fn run(
     };
     let mut last: Vec<Option<ProcSample>> = first.clone();
     let mut last_at = started;
+    let mut steal_last = steal_first;
     loop {
         if let Some(status) = sim.try_wait()? {
             let _ = status;
@@ -157,6 +166,7 @@ pub fn run(
             if s.iter().all(Option::is_some) {
                 last = s;
                 last_at = Instant::now();
+                steal_last = procstat::steal_s();
             }
         }
         std::thread::sleep(Duration::from_millis(if run.realtime { 100 } else { 20 }));
@@ -199,6 +209,8 @@ pub fn run(
     Ok(json!({
         "name": run.name, "mode": mode, "inputs": run.inputs, "duration_s": run.duration_s,
         "rt_priority": run.rt_priority, "pinned": run.pin, "handshake": handshake,
+        "cpu_latency_us": run.cpu_latency_us,
+        "steal_ms": steal_first.zip(steal_last).map(|(a, b)| 1e3 * (b - a)),
         "measured_wall_s": wall, "graph_cpu_percent_of_one_core": total_cpu,
         "processes": Value::Object(procs),
         "dir": dir.display().to_string(),

@@ -9,6 +9,7 @@ mod graph;
 mod pingpong;
 mod procstat;
 mod report;
+mod timer_floor;
 
 use clap::{Parser, Subcommand};
 use serde_json::{json, Value};
@@ -160,23 +161,39 @@ fn run_all(
             if pin { "_pinned" } else { "_unpinned" }
         )
     };
-    // (inputs, pinned, SCHED_FIFO): the design as shipped, then what it is measured against.
+    // (inputs, pinned, SCHED_FIFO, idle wake-up limit): the design as shipped, then what
+    // it is measured against.
     let mut runs = Vec::new();
-    for (inputs, pin, p) in [
-        ("sensors", true, prio),
-        ("estimators", true, prio),
-        ("sensors", false, 0),
+    for (inputs, pin, p, limit) in [
+        ("sensors", true, prio, Some(0)),
+        ("sensors", true, prio, None),
+        ("estimators", true, prio, Some(0)),
+        ("sensors", false, 0, None),
     ] {
+        let mut name = named("realtime", inputs, pin);
+        if limit.is_none() && pin {
+            name.push_str("_halting");
+        }
         runs.push(run(graph::GraphRun {
-            name: named("realtime", inputs, pin),
+            name,
             realtime: true,
             inputs: inputs.to_string(),
             duration_s: rt_s,
             rt_priority: p,
+            cpu_latency_us: limit,
             pin,
             warmup_s: 0.0,
         })?);
     }
+    step(&format!("timer floor, 2 x {:.0} s", rt_s / 2.0));
+    let cpu0 = (std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2).then_some(0);
+    let ticks = (rt_s * 500.0) as usize;
+    let spin = std::time::Duration::from_micros(30);
+    let sim_prio = prio.saturating_add(5).min(99);
+    let timer = vec![
+        timer_floor::run(ticks, cpu0, sim_prio, spin, Some(0)),
+        timer_floor::run(ticks, cpu0, sim_prio, spin, None),
+    ];
     let mut lock = Vec::new();
     for (inputs, pin) in [
         ("sensors", true),
@@ -189,6 +206,7 @@ fn run_all(
             inputs: inputs.to_string(),
             duration_s: ls_s,
             rt_priority: 0,
+            cpu_latency_us: None,
             pin,
             warmup_s: 0.0,
         })?);
@@ -210,6 +228,7 @@ fn run_all(
             inputs: "sensors".into(),
             duration_s: mem_min * 60.0,
             rt_priority: prio,
+            cpu_latency_us: Some(0),
             pin: true,
             warmup_s: (mem_min * 60.0 * 0.1).clamp(1.0, 60.0),
         })?)
@@ -218,7 +237,7 @@ fn run_all(
     };
     let all = json!({
         "machine": machine(),
-        "realtime": runs, "lockstep": lock, "in_process": floor, "simulator": sim,
+        "realtime": runs, "timer_floor": timer, "lockstep": lock, "in_process": floor, "simulator": sim,
         "pingpong": pp, "ddsperf": dp, "memory": memory,
     });
     let (md, summary) = report::markdown(&all);

@@ -17,11 +17,7 @@ pub fn sample(pid: u32) -> Option<ProcSample> {
     let rest = &stat[stat.rfind(')')? + 2..];
     let f: Vec<&str> = rest.split_whitespace().collect();
     let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
-    // SAFETY: sysconf with a constant name has no preconditions.
-    let hz = match unsafe { libc::sysconf(libc::_SC_CLK_TCK) } {
-        v if v > 0 => v as f64,
-        _ => 100.0,
-    };
+    let hz = clock_ticks();
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
     let kb = |key: &str| {
         status
@@ -36,4 +32,21 @@ pub fn sample(pid: u32) -> Option<ProcSample> {
         rss_kb: kb("VmRSS:"),
         hwm_kb: kb("VmHWM:"),
     })
+}
+
+fn clock_ticks() -> f64 {
+    // SAFETY: sysconf with a constant name has no preconditions.
+    match unsafe { libc::sysconf(libc::_SC_CLK_TCK) } {
+        v if v > 0 => v as f64,
+        _ => 100.0,
+    }
+}
+
+/// Steal time of all CPUs so far [s] (`/proc/stat`: time the hypervisor ran something else
+/// while a vCPU of this guest wanted to run); None where the kernel does not report it.
+pub fn steal_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let cpu = stat.lines().find(|l| l.starts_with("cpu "))?;
+    let steal: f64 = cpu.split_whitespace().nth(8)?.parse().ok()?;
+    Some(steal / clock_ticks())
 }

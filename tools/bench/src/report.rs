@@ -37,6 +37,55 @@ fn lockstep_rate(run: &Value) -> f64 {
     f(&c["steps"]) / (us * 1e-6)
 }
 
+fn latency_limit(v: &Value) -> String {
+    match v.as_u64() {
+        Some(us) => format!("idle wake-up latency ≤ {us} µs requested"),
+        None => "no idle wake-up latency limit".into(),
+    }
+}
+
+fn steal(v: &Value) -> String {
+    v.as_f64()
+        .map_or("not reported".into(), |ms| format!("{ms:.0} ms"))
+}
+
+/// The simulator's tick alone, without DDS or a loop: the floor for the deadline misses.
+fn timer_floor(v: &Value) -> String {
+    let Some(runs) = v.as_array() else {
+        return String::new();
+    };
+    let mut s = String::from(
+        "## Timer floor: the simulator's tick alone (no DDS, no loop; CPU 0, the simulator's priority)\n\n\
+         | run | ticks | lateness p50 | p99 | p99.9 | max [µs] | > 1 ms late | misses implied for a loop of 0 / 200 / 500 µs | steal |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in runs {
+        let h = &r["lateness"];
+        let m: Vec<String> = r["implied_misses"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .map(|x| format!("{:.3} %", f(&x["percent"])))
+                    .collect()
+            })
+            .unwrap_or_default();
+        s.push_str(&format!(
+            "| SCHED_FIFO {}, {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.3} % | {} | {} |\n",
+            if r["sched_fifo"] == true { "on" } else { "off" },
+            latency_limit(&r["cpu_latency_us"]),
+            r["ticks"],
+            f(&h["p50_us"]),
+            f(&h["p99_us"]),
+            f(&h["p999_us"]),
+            f(&h["max_us"]),
+            f(&r["late_over_1ms_percent"]),
+            m.join(" / "),
+            steal(&r["steal_ms"]),
+        ));
+    }
+    s.push_str("\nA step is missed when the tick that publishes a step's sensors is so much later than the next tick that the command cannot arrive in between (`node_runtime::tick::implied_misses`): the misses implied here are what any loop on this tick would see at best.\n\n");
+    s
+}
+
 /// The Markdown report and the target summary (JSON).
 pub fn markdown(all: &Value) -> (String, Value) {
     let m = &all["machine"];
@@ -58,9 +107,10 @@ pub fn markdown(all: &Value) -> (String, Value) {
         let (mi, steps) = misses(run);
         let fifo = run["rt_priority"].as_u64().unwrap_or(0) > 0;
         s.push_str(&format!(
-            "## Realtime graph `{name}`: controller inputs {inputs}, {}, SCHED_FIFO {} ({} s at 1 kHz)\n\n",
+            "## Realtime graph `{name}`: controller inputs {inputs}, {}, SCHED_FIFO {}, {} ({} s at 1 kHz)\n\n",
             if run["pinned"] == true { "pinned" } else { "not pinned" },
             if fifo { format!("{} requested", run["rt_priority"]) } else { "off".into() },
+            latency_limit(&run["cpu_latency_us"]),
             run["duration_s"]
         ));
         s.push_str(
@@ -110,7 +160,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
             &sim["tick_lateness"],
         ));
         let pct = 100.0 * mi as f64 / (steps.max(1)) as f64;
-        s.push_str(&format!("\nDeadline misses (a step taken before the previous step's command arrived): {mi} of {steps} ({pct:.3} %).\n\n"));
+        s.push_str(&format!("\nDeadline misses (a step taken before the previous step's command arrived): {mi} of {steps} ({pct:.3} %). Steal time of the VM over the run: {}.\n\n", steal(&run["steal_ms"])));
         s.push_str("| process | CPU [% of one core] | RSS start → end [kB] | peak RSS [kB] |\n|---|---|---|---|\n");
         for node in crate::graph::PROCESSES {
             let p = &run["processes"][node];
@@ -144,6 +194,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
             cpu <= 60.0,
         );
     }
+    s.push_str(&timer_floor(&all["timer_floor"]));
     s.push_str("## Lockstep throughput\n\n| run | simulated steps | wall [s] | steps/s |\n|---|---|---|---|\n");
     for run in all["lockstep"].as_array().unwrap_or(&empty) {
         let c = &proc_stats(run, "sim_robot")["counters"];
