@@ -74,7 +74,8 @@ def main():
             com=P(x=0.0, y=0.0, z=0.0), com_velocity=V(x=0.0, y=0.0, z=0.0),
             joint_names=[JOINT], joint_positions=[theta], joint_velocities=[theta_dot],
             jacobian_columns=0, com_jacobian=[], contact_names=[], contact_active=[],
-            contact_positions=[], contact_jacobians=[]))
+            contact_positions=[], contact_jacobians=[],
+            task_names=[], task_positions=[], task_velocities=[], task_jacobians=[]))
 
     def publish(k, theta, theta_dot, tau, fh, ft):
         hdr = lambda frame: T["std_msgs/msg/Header"](stamp=stamp(k), frame_id=frame)

@@ -30,3 +30,11 @@ string[] contact_names
 bool[] contact_active
 geometry_msgs/Point[] contact_positions
 float64[] contact_jacobians
+# Task points (Hyon 2007 Sec. III-B: a hand or a swinging foot the controller moves or
+# pushes with; the state estimator's task_frames, empty by default): names, positions [m],
+# velocities [m/s] (world-aligned) and the stacked 3 x jacobian_columns translational
+# Jacobians (row-major, one block per point), as eq. 34 needs.
+string[] task_names
+geometry_msgs/Point[] task_positions
+geometry_msgs/Vector3[] task_velocities
+float64[] task_jacobians

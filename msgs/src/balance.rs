@@ -55,6 +55,10 @@ ros_message! {
         pub contact_active: Vec<bool>,
         pub contact_positions: Vec<Point>,
         pub contact_jacobians: Vec<f64>,
+        pub task_names: Vec<String>,
+        pub task_positions: Vec<Point>,
+        pub task_velocities: Vec<Vector3>,
+        pub task_jacobians: Vec<f64>,
     }
 }
 

@@ -11,12 +11,15 @@ still where it was and the left swings. The base twist is the one that keeps the
 foot still (6-D LOCAL frame Jacobian of the foot: J_base v_base + J_joints q̇ = 0), the
 gyro reads its angular part. Stamps are DT apart; each step waits for its answer.
 
-  floating_state_peer.py DOMAIN URDF STEPS DT CELLS   prints a JSON summary: the largest
+  floating_state_peer.py DOMAIN URDF STEPS DT CELLS [TASKS]
+                                                      prints a JSON summary: the largest
                                                       error of each quantity, and the counts
   floating_state_peer.py initial URDF                 prints the base position at step 0
                                                       (what the estimator is told) as JSON
 
 CELLS: the estimator's contact_frames, comma-separated (`l_...` frames on the left foot).
+TASKS: its task_frames, comma-separated: their positions, velocities (the frame origin's,
+world-aligned) and Jacobians are compared too.
 """
 import json
 import pathlib
@@ -39,10 +42,11 @@ FEET = {"left": "l_foot", "right": "r_foot"}
 
 def main():
     if sys.argv[1] == "initial":
-        domain, urdf, steps, dt, CELLS = None, sys.argv[2], 0, 0.01, []
+        domain, urdf, steps, dt, CELLS, TASKS = None, sys.argv[2], 0, 0.01, [], []
     else:
         domain, urdf, steps, dt = int(sys.argv[1]), sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
         CELLS = sys.argv[5].split(",")
+    TASKS = sys.argv[6].split(",") if len(sys.argv) > 6 and sys.argv[6] else []
     model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer(), mimic=True)
     data = model.createData()
     joints = [n for n in model.names[2:] if model.joints[model.getJointId(n)].nq == 1
@@ -52,6 +56,7 @@ def main():
     assert model.nv == 6 + len(joints), (model.nv, joints)
     foot = {k: model.getFrameId(f) for k, f in FEET.items()}
     cells = [model.getFrameId(c) for c in CELLS]
+    tasks = [model.getFrameId(c) for c in TASKS]
 
     rng = np.random.default_rng(7)
     amp, freq, phase = rng.uniform(0.05, 0.25, len(joints)), rng.uniform(0.5, 1.5, len(joints)), rng.uniform(0, 6.3, len(joints))
@@ -96,6 +101,9 @@ def main():
 
     errors = {k: 0.0 for k in ["base_position", "base_orientation", "base_linear_velocity", "base_angular_velocity",
                                "com", "com_velocity", "com_jacobian", "contact_positions", "contact_jacobians"]}
+    if TASKS:
+        errors.update({k: 0.0 for k in ["task_positions", "task_velocities", "task_jacobians"]})
+    names_wrong, task_speed = 0, 0.0
     flags_wrong, answered, initial, rate = 0, 0, None, 0.0
     for k in range(steps + 1):
         t = k * dt
@@ -177,7 +185,19 @@ def main():
             err("contact_jacobians", np.array(got.contact_jacobians[3 * n * c: 3 * n * (c + 1)]).reshape(3, n), Jc[:, order])
             want = contact["left"] if CELLS[c].startswith("l_") else contact["right"]
             flags_wrong += int(got.contact_active[c] != want)
+        names_wrong += int(list(got.task_names) != TASKS)
+        if TASKS:
+            pin.forwardKinematics(model, data, q, vq)
+            pin.updateFramePlacements(model, data)
+        for c, frame in enumerate(tasks):
+            err("task_positions", [got.task_positions[c].x, got.task_positions[c].y, got.task_positions[c].z], data.oMf[frame].translation)
+            v = pin.getFrameVelocity(model, data, frame, pin.LOCAL_WORLD_ALIGNED).linear
+            task_speed = max(task_speed, float(np.linalg.norm(v)))
+            err("task_velocities", [got.task_velocities[c].x, got.task_velocities[c].y, got.task_velocities[c].z], v)
+            Jt = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
+            err("task_jacobians", np.array(got.task_jacobians[3 * n * c: 3 * n * (c + 1)]).reshape(3, n), Jt[:, order])
     print(json.dumps({"errors": errors, "answered": answered, "flags_wrong": flags_wrong, "largest_angular_rate": rate,
+                      "task_names_wrong": names_wrong, "largest_task_speed": task_speed,
                       "initial_base_position": list(initial), "floating_base": bool(got.floating_base)}))
 
 

@@ -7,9 +7,11 @@
 
 use crate::joint_hold::{hold_status, JointHold};
 use crate::params::ControllerParams;
+use crate::reach::Reach;
 use balance_core::hyon::balancer::{balance, BalanceGains, CoMState, CopRegion};
 use balance_core::hyon::distribution::distribute;
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
+use balance_core::hyon::reaching::add_task_torques;
 use balance_core::hyon::{horizontal, relative, torques, Kinematics};
 use balance_msgs::{ControllerStatus, Header, JointState, KinematicState};
 use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
@@ -24,6 +26,8 @@ struct Outcome {
     f_p: Vector3<f64>,
     /// The desired CoP in the world frame (z: the support's height).
     cop: Vector3<f64>,
+    /// The reach task's target in the world frame, when there is one.
+    reach_target: Option<Vector3<f64>>,
 }
 
 struct FullBody {
@@ -31,6 +35,9 @@ struct FullBody {
     target: Option<Vector3<f64>>,
     /// The torso swing, set up at the first sample (its joints' starting angles).
     swing: Option<PostureSwing>,
+    /// The reach task (`full_body.reach.*`), anchored at the first sample (outer None:
+    /// not set up yet).
+    reach: Option<Option<Reach>>,
     last: Option<JointState>,
     last_stamp: Option<u64>,
     cycles: u64,
@@ -90,6 +97,9 @@ impl FullBody {
         }
         .at(t);
         let depth = self.p.full_body__squat__depth;
+        if self.reach.is_none() {
+            self.reach = Some(Reach::of(&self.p, k, &target)?);
+        }
         let target = target - Vector3::new(0.0, 0.0, depth * s);
         let target_velocity = Vector3::new(0.0, 0.0, -depth * ds);
         if self.swing.is_none() && !self.p.full_body__swing__joints.is_empty() {
@@ -108,6 +118,11 @@ impl FullBody {
                 CopRegion::Hull
             },
         };
+        // Eqs. 33 and 35: the task point's force, and what the GAF is relieved of.
+        let reach = match self.reach.as_ref().and_then(Option::as_ref) {
+            Some(r) => Some((r.jacobian(k)?, r.cycle(k, t, &com, &com_velocity)?)),
+            None => None,
+        };
         let state = CoMState {
             com,
             com_velocity,
@@ -115,7 +130,7 @@ impl FullBody {
             target_velocity,
             mass,
             gravity: self.p.gravity,
-            task_force: Vector3::zeros(),
+            task_force: reach.map_or(Vector3::zeros(), |(_, c)| c.relieved),
         };
         let b = balance(
             &state,
@@ -166,6 +181,9 @@ impl FullBody {
             .collect();
         let mut tau = vec![0.0; n];
         torques(&kin, &forces, &damping, &mut tau);
+        if let Some((rows, c)) = &reach {
+            add_task_torques(&kin, rows, &c.force, &mut tau);
+        }
         if let Some(sw) = &self.swing {
             sw.add(t, &k.joint_positions, &k.joint_velocities, &mut tau);
         }
@@ -179,6 +197,7 @@ impl FullBody {
             // The balancer's CoP is relative to the CoM; the status reports it in the
             // world frame, where the measured CoP is.
             cop: com + b.cop,
+            reach_target: reach.map(|(_, c)| c.target),
         })
     }
 
@@ -228,7 +247,12 @@ impl FullBody {
             frame_id: String::new(),
         };
         let (command, reason, state) = match result {
-            Ok(Outcome { tau, f_p, cop }) => (
+            Ok(Outcome {
+                tau,
+                f_p,
+                cop,
+                reach_target,
+            }) => (
                 JointState {
                     header: header.clone(),
                     name: k.joint_names.clone(),
@@ -237,7 +261,10 @@ impl FullBody {
                     effort: tau,
                 },
                 String::new(),
-                vec![f_p.x, f_p.y, f_p.z, cop.x, cop.y],
+                [f_p.x, f_p.y, f_p.z, cop.x, cop.y]
+                    .into_iter()
+                    .chain(reach_target.iter().flat_map(|r| [r.x, r.y, r.z]))
+                    .collect(),
             ),
             Err(why) => {
                 if let Some(n) = self.bad.hit() {
@@ -352,6 +379,7 @@ pub fn run(
         status: node.publisher::<ControllerStatus>("controller/status", lq)?,
         target: None,
         swing: None,
+        reach: None,
         last: None,
         last_stamp: None,
         cycles: 0,

@@ -8,6 +8,7 @@ mod control;
 mod full_body;
 mod joint_hold;
 mod params;
+mod reach;
 mod sensors;
 
 use clap::Parser;

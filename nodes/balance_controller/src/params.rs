@@ -129,6 +129,28 @@ node_runtime::parameters! {
         full_body__swing__kp: f64 = 0.0, Range::float(0.0, 1e6), fixed;
         /// full_body: the swing PD's damping [N m s/rad].
         full_body__swing__kd: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: the task point (of kinematic_state's task_names: the state estimator's task_frames) of a reaching or force task (Hyon eqs. 33-35); empty: none.
+        full_body__reach__frame: String = String::new(), Range::Any, fixed;
+        /// full_body: the reach's excursion x y z [m] of the point's target from where it starts relative to the CoM target (a raised cosine); empty: hold it there.
+        full_body__reach__offset: Vec<f64> = vec![], Range::float(-10.0, 10.0), fixed;
+        /// full_body: the reach's frequency [Hz].
+        full_body__reach__frequency: f64 = 0.2, Range::float(0.0, 100.0), fixed;
+        /// full_body: when the reach starts [s, stamp time].
+        full_body__reach__start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: how many reach periods.
+        full_body__reach__cycles: f64 = 1.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: the task point's stiffness K_PF [N/m] (eq. 33).
+        full_body__reach__kp: f64 = 2000.0, Range::float(0.0, 1e7), fixed;
+        /// full_body: the task point's damping K_DF [N s/m] (eq. 33).
+        full_body__reach__kd: f64 = 100.0, Range::float(0.0, 1e7), fixed;
+        /// full_body: a known force x y z [N] the point exerts on something while force_start <= t < force_start + force_duration (a feed-forward on eq. 33); empty: none.
+        full_body__reach__force: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
+        /// full_body: when the known force starts [s, stamp time].
+        full_body__reach__force_start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: how long the known force lasts [s].
+        full_body__reach__force_duration: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: relieve the desired GAF of the known force before the CoP is placed (eq. 35); the PD part of eq. 33 is internal and never relieved.
+        full_body__reach__compensate: bool = true, Range::Any, fixed;
     }
 }
 

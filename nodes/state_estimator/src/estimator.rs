@@ -30,6 +30,9 @@ pub struct Estimator {
     data: Data,
     contacts: Vec<usize>,
     contact_names: Vec<String>,
+    /// Task points (a hand, a swinging foot: Hyon eq. 34) and their names.
+    tasks: Vec<usize>,
+    task_names: Vec<String>,
     q: Vec<f64>,
     v: Vec<f64>,
     jac: DMatrix<f64>,
@@ -88,6 +91,8 @@ impl Estimator {
             data: Data::new(&model),
             contacts,
             contact_names,
+            tasks: Vec::new(),
+            task_names: Vec::new(),
             q: vec![0.0; n],
             v: vec![0.0; n],
             jac: DMatrix::zeros(3, nv),
@@ -99,6 +104,14 @@ impl Estimator {
             feet_contact: vec![false; feet],
             model,
         }
+    }
+
+    /// Also publishes the frames `tasks` (named `names`) as task points: position,
+    /// velocity and Jacobian, for a reaching or force task (Hyon eqs. 33-34).
+    pub fn with_tasks(mut self, tasks: Vec<usize>, names: Vec<String>) -> Self {
+        self.tasks = tasks;
+        self.task_names = names;
+        self
     }
 
     /// True on a floating base (which needs the IMU and the contact flags).
@@ -262,6 +275,20 @@ impl Estimator {
             contact_positions.push(Point::from(&pos));
             contact_jacobians.extend(rows(&self.jac));
         }
+        let mut task_positions = Vec::with_capacity(self.tasks.len());
+        let mut task_velocities = Vec::with_capacity(self.tasks.len());
+        let mut task_jacobians = Vec::with_capacity(3 * nv * self.tasks.len());
+        for &f in &self.tasks {
+            let pos = if floating {
+                self.model
+                    .frame_jacobian_floating(&self.data, f, &mut self.jac)
+            } else {
+                self.model.frame_jacobian(&self.data, f, &mut self.jac)
+            };
+            task_positions.push(Point::from(&pos));
+            task_velocities.push(Vector3::from(&times_v(&self.jac, &self.v_full)));
+            task_jacobians.extend(rows(&self.jac));
+        }
         let contact_active = match &self.floating {
             Some(fl) => fl
                 .contact_foot
@@ -293,6 +320,10 @@ impl Estimator {
             contact_active,
             contact_positions,
             contact_jacobians,
+            task_names: self.task_names.clone(),
+            task_positions,
+            task_velocities,
+            task_jacobians,
         }
     }
 }

@@ -28,6 +28,8 @@ node_runtime::parameters! {
         urdf_file: String = "urdf/planar_biped.urdf".to_string(), Range::Any, fixed;
         /// Frames (links) whose positions and Jacobians are published as contact points.
         contact_frames: Vec<String> = vec!["heel_contact".to_string(), "toe_contact".to_string()], Range::Any, fixed;
+        /// Frames (links) published as task points (position, velocity, Jacobian): a hand or a swinging foot for full_body's reach task (Hyon eqs. 33-34); empty: none.
+        task_frames: Vec<String> = vec![], Range::Any, fixed;
         /// Joint velocities: measured (from joint_states) or differentiate (filtered finite difference of positions).
         velocity_source: String = "measured".to_string(), Range::OneOf(&["measured", "differentiate"]), fixed;
         /// Cut-off of the differentiating filter [Hz].
@@ -204,6 +206,12 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         .map(|f| model.frame_index(f))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| usage(format!("contact_frames: {e}")))?;
+    let tasks = p
+        .task_frames
+        .iter()
+        .map(|f| model.frame_index(f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| usage(format!("task_frames: {e}")))?;
     let floating = (p.base == "floating")
         .then(|| floating_setup(&model, &p))
         .transpose()
@@ -226,7 +234,8 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         filter,
         p.unknown_joints == "ignore",
         floating,
-    );
+    )
+    .with_tasks(tasks, p.task_frames.clone());
     let lq = loop_qos(&cfg.params.loop_qos);
     let mut sub = Input::new(
         node.subscription::<JointState>("joint_states", lq.clone())?,

@@ -8,6 +8,7 @@ pub mod font;
 pub mod robot;
 pub mod series;
 pub mod summary;
+pub mod task;
 
 /// Why a report cannot be made; each case names the bag, topic or file.
 #[derive(Debug, thiserror::Error)]

@@ -203,8 +203,15 @@ fn figures(bags: &[PathBuf], labels: &[String], out: &Path, band: f64) -> Result
         }
         Runs::Robot(runs) => {
             let shade = runs[0].disturbance_intervals();
-            let names = ["com", "height", "cop", "contacts", "slope"];
-            let written = write_panels(out, &names, robot::robot_panels(&runs), &shade)?;
+            let mut names = vec!["com", "height", "cop", "contacts", "slope"];
+            let mut panels = robot::robot_panels(&runs);
+            if let Some(p) =
+                report::task::task_panel(runs.iter().map(|r| (r.label.as_str(), &r.task)))
+            {
+                names.push("task");
+                panels.push(p);
+            }
+            let written = write_panels(out, &names, panels, &shade)?;
             let sums: Vec<RobotSummary> = runs.iter().map(robot::summarise).collect();
             (
                 written,

@@ -7,8 +7,11 @@
 
 use crate::figures::{Line, Panel};
 use crate::series::{decode, seconds, stamp_key};
+use crate::task::{TaskSeries, TaskSummary};
 use crate::ReportError;
-use balance_msgs::{CenterOfPressure, ControllerStatus, JointState, RobotGroundTruth, RosMessage};
+use balance_msgs::{
+    CenterOfPressure, ControllerStatus, JointState, KinematicState, RobotGroundTruth, RosMessage,
+};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -43,6 +46,8 @@ pub struct RobotRun {
     /// The joint names of `/joint_states` and (t, positions) of each sample.
     pub joint_names: Vec<String>,
     pub joints: Vec<(f64, Vec<f64>)>,
+    /// The reach task's point and target, when the run has one.
+    pub task: TaskSeries,
 }
 
 impl RobotRun {
@@ -64,6 +69,7 @@ impl RobotRun {
         let mut desired = BTreeMap::new();
         let mut joints = BTreeMap::new();
         let mut joint_names = Vec::new();
+        let mut task = TaskSeries::default();
         rosbag::for_each_message(dir, |m| {
             match (m.topic, m.type_name) {
                 ("/sim/robot_state", RobotGroundTruth::TYPE_NAME) => {
@@ -105,11 +111,17 @@ impl RobotRun {
                 ("/controller/status", ControllerStatus::TYPE_NAME) => {
                     let s: ControllerStatus = decode(m.topic, m.data)?;
                     // The full-body law reports [f_P (3), desired CoP (x, y)].
-                    if s.law == "full_body" && s.integrator_state.len() == 5 {
+                    if s.law == "full_body" && s.integrator_state.len() >= 5 {
                         let t = seconds(&s.header.stamp);
                         let (x, y) = (s.integrator_state[3], s.integrator_state[4]);
                         desired.insert(stamp_key(&s.header.stamp), (t, x, y));
+                        task.status(stamp_key(&s.header.stamp), &s);
                     }
+                }
+                ("/kinematic_state", KinematicState::TYPE_NAME) => {
+                    let k: KinematicState = decode(m.topic, m.data)?;
+                    let t = seconds(&k.header.stamp);
+                    task.kinematic(stamp_key(&k.header.stamp), t, &k);
                 }
                 _ => {}
             }
@@ -119,6 +131,7 @@ impl RobotRun {
         if truth.is_empty() {
             return Ok(None);
         }
+        task.finish();
         Ok(Some(Self {
             label: label.to_string(),
             truth: truth.into_values().collect(),
@@ -126,6 +139,7 @@ impl RobotRun {
             desired_cop: desired.into_values().collect(),
             joint_names,
             joints: joints.into_values().collect(),
+            task,
         }))
     }
 
@@ -266,6 +280,8 @@ pub struct RobotSummary {
     pub cop_x_last_second: Option<[f64; 2]>,
     pub fell: bool,
     pub fell_at: Option<f64>,
+    /// The reach task, when the run has one.
+    pub task: Option<TaskSummary>,
 }
 
 /// Summarises a robot run.
@@ -309,6 +325,7 @@ pub fn summarise(run: &RobotRun) -> RobotSummary {
         cop_x_last_second: range_from(last.t - 1.0, &|c| c.1),
         fell: fell_at.is_some(),
         fell_at,
+        task: run.task.summary(),
     }
 }
 
@@ -370,8 +387,10 @@ mod tests {
             desired_cop: vec![],
             joint_names: vec![],
             joints: vec![],
+            task: TaskSeries::default(),
         };
         let s = summarise(&run);
+        assert_eq!(s.task, None);
         assert!((s.max_com_excursion - 0.05).abs() < 1e-12);
         assert_eq!(s.max_com_excursion_at, 1.1);
         assert_eq!((s.min_points_down, s.contact_points), (6, 8));
