@@ -7,8 +7,9 @@
 //! The ankle moves by the difference of the two postures whose CoM stands over the foot
 //! centre. That difference is the model's: this URDF's parallel linkage keeps the trunk
 //! parallel to the soles (its CoM 37.5 mm above the hips), which gives 0.19 rad on the
-//! 0.11 rad slope; the paper's 0.156 rad (0.161 measured) is its robot's, which it models
-//! as a pendulum 65 mm above the soles.
+//! 0.11 rad slope; the paper's 0.156 rad (0.161 measured) is the slope corrected for its
+//! robot's 65 mm ankle height, a correction that depends on where the mass sits above the
+//! ankle (0.156 implies about 0.155 m there; the paper gives only mass and height).
 //!
 //! K_d of 0.001 (Sec. 4.2) leaves the damping to the joints' own friction, which the paper
 //! identified on its robot (Sec. 4.3): the simulated joints have 0.3 N m s/rad of viscous
@@ -335,8 +336,10 @@ fn swing(run: &[Sample], from: f64) -> (f64, f64) {
 /// near the foot edge (Fig. 13); this model does not (printed, not asserted): with the
 /// joint friction fixed for every experiment here (0.3 N m s/rad) the loop without
 /// gravity compensation is still well damped, and with less friction both versions swing
-/// (0.05 N m s/rad: 32 mm left with, the foot's edge without). The paper's margin came
-/// from its robot's friction, which it identified and this model does not have.
+/// (0.05 N m s/rad: 32 mm left with, the foot's edge without). The paper's linear model
+/// (eq. 25) of this robot does not predict the difference either (checked below), so the
+/// paper's oscillation came from something outside it (its robot's friction, which it
+/// identified and this model does not have, or backlash).
 #[test]
 fn sec_4_3_with_gravity_compensation_the_cop_settles_on_the_5_degree_slope() {
     let b = Biped::new();
@@ -366,6 +369,37 @@ fn sec_4_3_with_gravity_compensation_the_cop_settles_on_the_5_degree_slope() {
         w_end < 2e-3,
         "with gravity compensation the CoP still moves {w_end} m"
     );
+    // The paper's own linearisation (eq. 25) of this robot as its pendulum (M L 0.495 kg m,
+    // I 0.072 kg m² about the ankles: the trunk translates with the hips; K_d plus the two
+    // hips' friction) does not predict Fig. 13 either: the oscillatory mode is damped alike
+    // with and without gravity compensation (ζ 0.215 and 0.234).
+    let zeta = |rho: f64| {
+        let r = balance_core::stability::analyse(&balance_core::stability::StabilityInput {
+            body_mass: 3.6,
+            com_distance: 0.1375,
+            body_inertia: 0.072,
+            foot_half_length: HALF_FOOT,
+            gravity: 9.81,
+            kd: 0.2 + 2.0 * 0.3,
+            kp: 28.2,
+            kf: 0.18,
+            theta_d: 0.0,
+            fx: -3.6 * 9.81 * 5f64.to_radians().sin(),
+            fy: 0.0,
+            rho,
+        });
+        assert!(r.routh_hurwitz_stable, "{r:?}");
+        let (re, im) = r
+            .eigenvalues
+            .iter()
+            .copied()
+            .find(|e| e.1 > 0.0)
+            .expect("an oscillatory mode");
+        -re / re.hypot(im)
+    };
+    let (z_with, z_without) = (zeta(1.0), zeta(0.0));
+    println!("eq. 25 for this robot: damping ratio {z_with:.3} with gravity compensation, {z_without:.3} without");
+    assert!((z_with - z_without).abs() < 0.05, "{z_with} vs {z_without}");
 }
 
 /// Sec. 4.4 (Fig. 14): the 9° slope flattened at 9.5 s at five speeds (1 s to 0.25 s),
