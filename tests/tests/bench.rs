@@ -68,9 +68,9 @@ fn quick_bench_writes_a_complete_report() {
         assert_eq!(t["ticks"].as_u64(), Some(1500), "{t}");
         assert_eq!(t["lateness"]["count"].as_u64(), Some(1500), "{t}");
         let m = t["implied_misses"].as_array().unwrap();
-        assert_eq!(m.len(), 3, "{t}");
+        assert_eq!(m.len(), 4, "{t}");
         // A longer loop can only miss more.
-        assert!(m[0]["misses"].as_u64() <= m[2]["misses"].as_u64(), "{t}");
+        assert!(m[0]["misses"].as_u64() <= m[3]["misses"].as_u64(), "{t}");
     }
     assert_eq!(floor[1]["cpu_latency_us"], Value::Null);
     assert_eq!(floor[0]["cpu_latency_us"].as_u64(), Some(0));

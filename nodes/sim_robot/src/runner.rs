@@ -83,6 +83,9 @@ pub struct Runner<P: Plant> {
     /// End-to-end latency of the newest command [s] and deadline misses (realtime).
     last_latency: f64,
     misses: u64,
+    /// Of `misses`, those in a window the simulator's own late tick cut below 90 % of a
+    /// step (the previous tick later than this one by more than a tenth of a step).
+    short_window_misses: u64,
     pub stats: NodeStats,
     /// When step 0's command arrived (the run proper starts).
     pub run_started: Option<Instant>,
@@ -113,6 +116,7 @@ impl<P: Plant> Runner<P> {
             sent_ns: vec![0; RING],
             last_latency: f64::NAN,
             misses: 0,
+            short_window_misses: 0,
             stats: NodeStats::new(
                 &[
                     "loop_latency",
@@ -121,7 +125,12 @@ impl<P: Plant> Runner<P> {
                     "step",
                     "publish",
                 ],
-                &["steps", "deadline_misses", "run_wall_us"],
+                &[
+                    "steps",
+                    "deadline_misses",
+                    "deadline_misses_short_window",
+                    "run_wall_us",
+                ],
             ),
             run_started: None,
             shutdown,
@@ -285,11 +294,17 @@ impl<P: Plant> Runner<P> {
         let start = Instant::now();
         let mut newest_stamp = 0u64;
         let mut late = Histogram::new();
+        let mut previous_lateness = Duration::ZERO;
         for k in 0..=steps {
             let deadline = start + dt * k as u32;
             sleep_until(deadline, spin);
             // How late the tick itself is (timer and scheduling), for the report.
-            late.record(deadline.elapsed().as_nanos() as u64);
+            let lateness = deadline.elapsed();
+            late.record(lateness.as_nanos() as u64);
+            // The loop's window for the previous step's command: a step, less what the
+            // previous tick was later than this one.
+            let window = (dt + lateness).saturating_sub(previous_lateness);
+            previous_lateness = lateness;
             if self.shutdown.requested() {
                 return Ok(Outcome::Interrupted);
             }
@@ -301,6 +316,9 @@ impl<P: Plant> Runner<P> {
                 // A miss: stepping to k before the command for step k-1 arrived.
                 if newest_stamp + self.dt_ns < k * self.dt_ns {
                     self.misses += 1;
+                    if window < dt * 9 / 10 {
+                        self.short_window_misses += 1;
+                    }
                 }
                 let t0 = Instant::now();
                 self.plant.step(&cmd, k * self.dt_ns)?;
@@ -320,6 +338,8 @@ impl<P: Plant> Runner<P> {
     fn report_realtime(&mut self, steps: u64, late: &Histogram) {
         self.stats.add("steps", steps);
         self.stats.add("deadline_misses", self.misses);
+        self.stats
+            .add("deadline_misses_short_window", self.short_window_misses);
         if let Some(h) = self.stats.hist("tick_lateness") {
             h.merge(late);
         }
@@ -329,9 +349,10 @@ impl<P: Plant> Runner<P> {
             .map(|h| h.summary_us())
             .unwrap_or_default();
         log::info!(
-            "realtime loop latency (sensor publish -> command received): {lat}; deadline misses {} of {steps} ({:.3} %)",
+            "realtime loop latency (sensor publish -> command received): {lat}; deadline misses {} of {steps} ({:.3} %), {} of them in a window the simulator's late tick cut below 90 % of a step",
             self.misses,
-            100.0 * self.misses as f64 / steps.max(1) as f64
+            100.0 * self.misses as f64 / steps.max(1) as f64,
+            self.short_window_misses
         );
     }
 }

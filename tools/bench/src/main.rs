@@ -63,6 +63,17 @@ enum Cmd {
         #[arg(long, default_value_t = 5000)]
         samples: u64,
     },
+    /// Only the timer floor: the simulator's tick alone on CPU 0 (prints its JSON).
+    Floor {
+        #[arg(long, default_value_t = 20.0)]
+        seconds: f64,
+        /// SCHED_FIFO priority (0: normal scheduler).
+        #[arg(long, default_value_t = 85)]
+        rt_priority: u8,
+        /// Hold this idle wake-up latency limit while it runs [µs].
+        #[arg(long)]
+        cpu_latency_us: Option<u32>,
+    },
     /// The echo side of the ping-pong (started by `run`).
     Echo {
         #[arg(long)]
@@ -278,6 +289,23 @@ fn main() -> std::process::ExitCode {
                     domain,
                 )
             }
+        }
+        Cmd::Floor {
+            seconds,
+            rt_priority,
+            cpu_latency_us,
+        } => {
+            let cpu0 =
+                (std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2).then_some(0);
+            let v = timer_floor::run(
+                (seconds * 1000.0) as usize,
+                cpu0,
+                rt_priority,
+                std::time::Duration::from_micros(30),
+                cpu_latency_us,
+            );
+            println!("{v}");
+            Ok(())
         }
         Cmd::Echo {
             domain,

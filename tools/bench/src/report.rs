@@ -23,11 +23,12 @@ fn proc_stats<'a>(run: &'a Value, node: &str) -> &'a Value {
     &run["processes"][node]["stats"]
 }
 
-fn misses(run: &Value) -> (u64, u64) {
+fn misses(run: &Value) -> (u64, u64, u64) {
     let c = &proc_stats(run, "sim_robot")["counters"];
     (
         c["deadline_misses"].as_u64().unwrap_or(0),
         c["steps"].as_u64().unwrap_or(0),
+        c["deadline_misses_short_window"].as_u64().unwrap_or(0),
     )
 }
 
@@ -56,7 +57,7 @@ fn timer_floor(v: &Value) -> String {
     };
     let mut s = String::from(
         "## Timer floor: the simulator's tick alone (no DDS, no loop; CPU 0, the simulator's priority)\n\n\
-         | run | ticks | lateness p50 | p99 | p99.9 | max [µs] | > 1 ms late | misses implied for a loop of 0 / 200 / 500 µs | steal |\n|---|---|---|---|---|---|---|---|---|\n",
+         | run | ticks | lateness p50 | p99 | p99.9 | max [µs] | > 1 ms late | misses implied for a loop of 0 / 100 / 200 / 500 µs | steal |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in runs {
         let h = &r["lateness"];
@@ -104,7 +105,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
     for run in runs {
         let inputs = run["inputs"].as_str().unwrap_or("");
         let name = run["name"].as_str().unwrap_or("");
-        let (mi, steps) = misses(run);
+        let (mi, steps, short) = misses(run);
         let fifo = run["rt_priority"].as_u64().unwrap_or(0) > 0;
         s.push_str(&format!(
             "## Realtime graph `{name}`: controller inputs {inputs}, {}, SCHED_FIFO {}, {} ({} s at 1 kHz)\n\n",
@@ -160,7 +161,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
             &sim["tick_lateness"],
         ));
         let pct = 100.0 * mi as f64 / (steps.max(1)) as f64;
-        s.push_str(&format!("\nDeadline misses (a step taken before the previous step's command arrived): {mi} of {steps} ({pct:.3} %). Steal time of the VM over the run: {}.\n\n", steal(&run["steal_ms"])));
+        s.push_str(&format!("\nDeadline misses (a step taken before the previous step's command arrived): {mi} of {steps} ({pct:.3} %); {short} of them in a window the simulator's own late tick had cut below 90 % of a step, {} with the window whole. Steal time of the VM over the run: {}.\n\n", mi - short.min(mi), steal(&run["steal_ms"])));
         s.push_str("| process | CPU [% of one core] | RSS start → end [kB] | peak RSS [kB] |\n|---|---|---|---|\n");
         for node in crate::graph::PROCESSES {
             let p = &run["processes"][node];

@@ -10,7 +10,7 @@ use serde_json::{json, Value};
 use std::time::{Duration, Instant};
 
 /// The loop latencies [µs] for which the implied misses are reported.
-const LATENCIES_US: [u64; 3] = [0, 200, 500];
+const LATENCIES_US: [u64; 4] = [0, 100, 200, 500];
 
 /// Runs `ticks` ticks of 1 ms in a thread pinned to `cpu` at SCHED_FIFO `priority` (0:
 /// normal scheduler), spinning `spin` before each, with the CPU latency limit held when
