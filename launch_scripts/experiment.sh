@@ -19,7 +19,8 @@
 # CPU 0 — on this kind of VM a wake-up across CPUs costs more than the whole hop —, the
 # estimators with them when the controller reads them (inputs: estimators), else on
 # CPU 1 with the recorder (inputs: sensors: they are off the critical path).
-# Set RECORD=0 to run without a bag; NODE_ARGS (e.g. "--rt-priority 80 --mlockall", or
+# Set RECORD=0 to run without a bag; NODE_ARGS (e.g. "--rt-priority 80 --mlockall
+# --cpu-latency-us 0" for a realtime run, or
 # "--stats DIR/x.json" is not per node: use the bench) goes to every node before --ros-args.
 # Exit status: 0 the run completed, 3 the robot fell, anything else a failure. No process
 # is left behind, also when a node fails or the script is interrupted.

@@ -25,9 +25,9 @@ pub struct CommonArgs {
     /// Lock all memory (mlockall) so page faults cannot stall the loop.
     #[arg(long)]
     pub mlockall: bool,
-    /// Keep every CPU's idle wake-up latency at or below this many µs while the node
-    /// runs (/dev/cpu_dma_latency, system-wide; 0: idle CPUs poll instead of halting). On a
-    /// VM a halted vCPU can wake a 1 ms timer milliseconds late.
+    /// Keep the idle wake-up latency of the node's CPUs (--cpus; without it every CPU's)
+    /// at or below this many µs while the node runs (PM QoS; 0: idle CPUs poll instead of
+    /// halting). On a VM a halted vCPU can wake a 1 ms timer milliseconds late.
     #[arg(long, value_name = "US")]
     pub cpu_latency_us: Option<u32>,
     /// At exit, write the node's timing statistics (JSON) to this file.

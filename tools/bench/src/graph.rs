@@ -77,10 +77,6 @@ pub fn run(
         };
         vec!["--rt-priority".into(), p.to_string(), "--mlockall".into()]
     };
-    let latency: Vec<String> = run
-        .cpu_latency_us
-        .map(|us| vec!["--cpu-latency-us".into(), us.to_string()])
-        .unwrap_or_default();
     let mode = if run.realtime { "realtime" } else { "lockstep" };
     let mut ros: Vec<String> = vec![
         "--ros-args".into(),
@@ -109,13 +105,24 @@ pub fn run(
         };
         vec!["--cpus".into(), cpu.into()]
     };
+    // The idle wake-up limit for the loop's CPU only (the processes placed there; each
+    // limits its own CPUs): polling both vCPUs gets them preempted by the host more.
+    let latency = |name: &str| -> Vec<String> {
+        let placed = place(name);
+        match run.cpu_latency_us {
+            Some(us) if placed.is_empty() || placed[1] == "0" => {
+                vec!["--cpu-latency-us".into(), us.to_string()]
+            }
+            _ => vec![],
+        }
+    };
     let spawn = |name: &str| -> anyhow::Result<Child> {
         let stats = dir.join(format!("{name}.json"));
         let log = std::fs::File::create(dir.join(format!("{name}.log")))?;
         Command::new(bin.join(name))
             .args(place(name))
             .args(prio(name))
-            .args(&latency)
+            .args(latency(name))
             .arg("--stats")
             .arg(&stats)
             .args(&ros)

@@ -40,7 +40,7 @@ fn lockstep_rate(run: &Value) -> f64 {
 
 fn latency_limit(v: &Value) -> String {
     match v.as_u64() {
-        Some(us) => format!("idle wake-up latency ≤ {us} µs requested"),
+        Some(us) => format!("idle wake-up latency ≤ {us} µs requested on CPU 0"),
         None => "no idle wake-up latency limit".into(),
     }
 }

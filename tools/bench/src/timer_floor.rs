@@ -27,7 +27,7 @@ pub fn run(
         let pinned = node_runtime::realtime::pin(&cpus).is_ok() && cpu.is_some();
         let rt = node_runtime::realtime::apply(priority, false);
         let fifo = rt.is_some_and(|r| r.fifo.is_ok());
-        let limit = node_runtime::cpu_latency::request(cpu_latency_us);
+        let limit = node_runtime::cpu_latency::request(cpu_latency_us, &cpus);
         tight_timer_slack();
         let period = Duration::from_millis(1);
         let mut late = Vec::with_capacity(ticks);
