@@ -39,7 +39,8 @@ where
     node_runtime::realtime::apply(cfg.common.rt_priority, cfg.common.mlockall);
     let _ = node_runtime::realtime::pin(&cfg.common.cpus);
     // Held until the node returns: the kernel keeps the limit while the file is open.
-    let _cpu_latency = node_runtime::cpu_latency::request(cfg.common.cpu_latency_us, &cfg.common.cpus);
+    let _cpu_latency =
+        node_runtime::cpu_latency::request(cfg.common.cpu_latency_us, &cfg.common.cpus);
     let node = match RosNode::new(&cfg) {
         Ok(n) => n,
         Err(e) => {

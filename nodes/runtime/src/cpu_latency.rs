@@ -88,10 +88,7 @@ impl Drop for CpuLatencyRequest {
 
 /// Requests that no CPU take longer than `limit_us` to leave idle, through `path` (the
 /// kernel reads a native-endian 32-bit integer and keeps it until the file is closed).
-pub fn request_global_at(
-    path: &str,
-    limit_us: u32,
-) -> Result<CpuLatencyRequest, CpuLatencyError> {
+pub fn request_global_at(path: &str, limit_us: u32) -> Result<CpuLatencyRequest, CpuLatencyError> {
     let err = |source| CpuLatencyError::Write {
         limit_us,
         path: path.to_string(),
@@ -216,7 +213,10 @@ mod tests {
     fn a_per_cpu_limit_sets_only_the_pinned_cpus_and_is_put_back() {
         let dir = cpu_files(2);
         let r = request_per_cpu_at(dir.path(), &[0], 0).unwrap();
-        assert_eq!((value(dir.path(), 0), value(dir.path(), 1)), ("n/a".into(), "0".into()));
+        assert_eq!(
+            (value(dir.path(), 0), value(dir.path(), 1)),
+            ("n/a".into(), "0".into())
+        );
         drop(r);
         assert_eq!(value(dir.path(), 0), "0");
         let r = request_per_cpu_at(dir.path(), &[1], 20).unwrap();
