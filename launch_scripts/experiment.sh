@@ -19,8 +19,8 @@
 # CPU 0 — on this kind of VM a wake-up across CPUs costs more than the whole hop —, the
 # estimators with them when the controller reads them (inputs: estimators), else on
 # CPU 1 with the recorder (inputs: sensors: they are off the critical path).
-# Set RECORD=0 to run without a bag; NODE_ARGS (e.g. "--rt-priority 80 --mlockall
-# --cpu-latency-us 0" for a realtime run, or
+# Set RECORD=0 to run without a bag; RT_PRIORITY=80 for the realtime set-up the bench
+# measures (below); NODE_ARGS (e.g. "--rt-priority 80 --mlockall", or
 # "--stats DIR/x.json" is not per node: use the bench) goes to every node before --ros-args.
 # Exit status: 0 the run completed, 3 the robot fell, anything else a failure. No process
 # is left behind, also when a node fails or the script is interrupted.
@@ -93,6 +93,19 @@ wait_for_log() {
 }
 
 cd "$ROOT"
+# RT_PRIORITY=P: the shipped realtime set-up of the bench — SCHED_FIFO by role (the
+# simulator at P+5 above the controller at P, the estimators at P-10), mlockall, and the
+# idle wake-up limit on the loop's CPU 0 (--cpu-latency-us 0 for the processes there);
+# refused rights are logged by each node and not fatal.
+rt_args() {  # rt_args ROLE_OFFSET ON_CPU0
+  [[ -z ${RT_PRIORITY:-} ]] && return 0
+  local p=$(( RT_PRIORITY + $1 ))
+  (( p > 99 )) && p=99
+  (( p < 1 )) && p=1
+  echo "--rt-priority $p --mlockall"
+  [[ $2 == 1 ]] && echo "--cpu-latency-us 0"
+  return 0
+}
 CRIT=() EST=() AUX=()
 if [[ ${PIN:-1} != 0 && $(nproc) -ge 2 ]]; then
   CRIT=(--cpus 0) AUX=(--cpus 1)
@@ -111,8 +124,10 @@ if [[ ${RECORD:-1} != 0 ]]; then
   SIM_ARGS=(-p sim_robot:handshake_min_subscribers:=2)
 fi
 for node in cop_estimator state_estimator balance_controller; do
-  if [[ $node == balance_controller ]]; then PLACE=("${CRIT[@]}"); else PLACE=("${EST[@]}"); fi
-  "$BIN/$node" "${PLACE[@]}" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
+  if [[ $node == balance_controller ]]; then PLACE=("${CRIT[@]}") ROLE=0; else PLACE=("${EST[@]}") ROLE=-10; fi
+  ON0=0; [[ ${PLACE[*]:-} == "--cpus 0" ]] && ON0=1
+  # shellcheck disable=SC2046
+  "$BIN/$node" "${PLACE[@]}" $(rt_args $ROLE $ON0) ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
   PIDS+=($!)
 done
 if [[ -n $RECORDER ]]; then
@@ -120,7 +135,9 @@ if [[ -n $RECORDER ]]; then
   wait_for_log "$OUT/bag_recorder.log" "publisher found on" 4
 fi
 set +e
-"$BIN/sim_robot" "${CRIT[@]}" ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
+ON0=0; [[ ${CRIT[*]:-} == "--cpus 0" ]] && ON0=1
+# shellcheck disable=SC2046
+"$BIN/sim_robot" "${CRIT[@]}" $(rt_args 5 $ON0) ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
 SIM=$!
 PIDS+=($SIM)
 wait $SIM
