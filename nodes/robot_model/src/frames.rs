@@ -85,6 +85,11 @@ impl Model {
             .ok_or_else(|| ModelError::UnknownFrame(name.to_string()))
     }
 
+    /// The indices of the frames `names`, in order; the first unknown name is the error.
+    pub fn frame_indices(&self, names: &[String]) -> Result<Vec<usize>, ModelError> {
+        names.iter().map(|n| self.frame_index(n)).collect()
+    }
+
     /// The world placement of frame `frame`. Needs [`Model::forward`] first.
     pub fn frame_placement(&self, data: &Data, frame: usize) -> Isometry3<f64> {
         let f = &self.frames[frame];

@@ -89,11 +89,8 @@ fn pushes(p: &SimParams, model: &Model) -> Result<Vec<Push>, String> {
 pub fn build(p: &SimParams) -> anyhow::Result<Built> {
     let model = Model::from_file(std::path::Path::new(&p.urdf__file))
         .map_err(|e| usage(format!("urdf.file: {e}")))?;
-    let frames = p
-        .urdf__contact_frames
-        .iter()
-        .map(|f| model.frame_index(f))
-        .collect::<Result<Vec<_>, _>>()
+    let frames = model
+        .frame_indices(&p.urdf__contact_frames)
         .map_err(|e| usage(format!("urdf.contact_frames: {e}")))?;
     if frames.is_empty() {
         return Err(usage(

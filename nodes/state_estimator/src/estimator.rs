@@ -243,6 +243,17 @@ impl Estimator {
         Ok(self.state(&msg.header.stamp, frame_id, (base, velocity, omega)))
     }
 
+    /// Frame `f`'s world position, with its translational Jacobian (the base's columns
+    /// first on a floating base) left in `jac`.
+    fn frame_jacobian(&mut self, f: usize) -> V3<f64> {
+        if self.floating.is_some() {
+            self.model
+                .frame_jacobian_floating(&self.data, f, &mut self.jac)
+        } else {
+            self.model.frame_jacobian(&self.data, f, &mut self.jac)
+        }
+    }
+
     /// The message from `data` (forward kinematics done) and `v_full`; `base` is the
     /// base pose and its world-aligned linear and angular velocity.
     fn state(
@@ -265,26 +276,16 @@ impl Estimator {
         let com_jacobian: Vec<f64> = rows(&self.jac).collect();
         let mut contact_positions = Vec::with_capacity(self.contacts.len());
         let mut contact_jacobians = Vec::with_capacity(3 * nv * self.contacts.len());
-        for &f in &self.contacts {
-            let pos = if floating {
-                self.model
-                    .frame_jacobian_floating(&self.data, f, &mut self.jac)
-            } else {
-                self.model.frame_jacobian(&self.data, f, &mut self.jac)
-            };
+        for i in 0..self.contacts.len() {
+            let pos = self.frame_jacobian(self.contacts[i]);
             contact_positions.push(Point::from(&pos));
             contact_jacobians.extend(rows(&self.jac));
         }
         let mut task_positions = Vec::with_capacity(self.tasks.len());
         let mut task_velocities = Vec::with_capacity(self.tasks.len());
         let mut task_jacobians = Vec::with_capacity(3 * nv * self.tasks.len());
-        for &f in &self.tasks {
-            let pos = if floating {
-                self.model
-                    .frame_jacobian_floating(&self.data, f, &mut self.jac)
-            } else {
-                self.model.frame_jacobian(&self.data, f, &mut self.jac)
-            };
+        for i in 0..self.tasks.len() {
+            let pos = self.frame_jacobian(self.tasks[i]);
             task_positions.push(Point::from(&pos));
             task_velocities.push(Vector3::from(&times_v(&self.jac, &self.v_full)));
             task_jacobians.extend(rows(&self.jac));

@@ -200,17 +200,11 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     let p = cfg.params.clone();
     let model = Model::from_file(std::path::Path::new(&p.urdf_file))
         .map_err(|e| usage(format!("urdf_file: {e}")))?;
-    let contacts = p
-        .contact_frames
-        .iter()
-        .map(|f| model.frame_index(f))
-        .collect::<Result<Vec<_>, _>>()
+    let contacts = model
+        .frame_indices(&p.contact_frames)
         .map_err(|e| usage(format!("contact_frames: {e}")))?;
-    let tasks = p
-        .task_frames
-        .iter()
-        .map(|f| model.frame_index(f))
-        .collect::<Result<Vec<_>, _>>()
+    let tasks = model
+        .frame_indices(&p.task_frames)
         .map_err(|e| usage(format!("task_frames: {e}")))?;
     let floating = (p.base == "floating")
         .then(|| floating_setup(&model, &p))
