@@ -63,7 +63,7 @@ fn quick_bench_writes_a_complete_report() {
         assert!(p["round_trip_us"]["count"].as_u64().unwrap() >= 290, "{p}");
     }
     let floor = r["timer_floor"].as_array().unwrap();
-    assert_eq!(floor.len(), 2, "{floor:?}");
+    assert_eq!(floor.len(), 3, "{floor:?}");
     for t in floor {
         assert_eq!(t["ticks"].as_u64(), Some(1500), "{t}");
         assert_eq!(t["lateness"]["count"].as_u64(), Some(1500), "{t}");
@@ -72,14 +72,37 @@ fn quick_bench_writes_a_complete_report() {
         // A longer loop can only miss more.
         assert!(m[0]["misses"].as_u64() <= m[3]["misses"].as_u64(), "{t}");
     }
-    assert_eq!(floor[1]["cpu_latency_us"], Value::Null);
+    assert_eq!(floor[2]["cpu_latency_us"], Value::Null);
     assert_eq!(floor[0]["cpu_latency_us"].as_u64(), Some(0));
+    assert_eq!(floor[0]["overrun"], "rephase");
+    assert_eq!(floor[1]["overrun"], "catch_up");
+    // Catching up never restarts the grid, so it never lags.
+    assert_eq!(floor[1]["rephased_ticks"].as_u64(), Some(0), "{}", floor[1]);
+    assert_eq!(floor[1]["lag_ms"].as_f64(), Some(0.0), "{}", floor[1]);
+    // The simulator reports its policy's doing in every realtime run.
+    let names: Vec<&str> = r["realtime"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|run| {
+            let c = &run["processes"]["sim_robot"]["stats"]["counters"];
+            assert!(c["rephased_ticks"].as_u64().is_some(), "{run}");
+            if run["overrun"] == "catch_up" {
+                assert_eq!(c["rephased_ticks"].as_u64(), Some(0), "{run}");
+            }
+            run["name"].as_str().unwrap()
+        })
+        .collect();
+    assert!(
+        names.contains(&"realtime_sensors_pinned_catch_up"),
+        "{names:?}"
+    );
     assert!(r["memory"]["processes"]["sim_robot"]["rss_kb_after_warmup"]
         .as_u64()
         .is_some());
     let targets = r["targets"].as_array().unwrap();
-    // 4 realtime runs x 3 targets, 3 lockstep runs, the simulator, memory.
-    assert_eq!(targets.len(), 17, "{targets:?}");
+    // 6 realtime runs x 3 targets, 3 lockstep runs, the simulator, memory.
+    assert_eq!(targets.len(), 23, "{targets:?}");
     let md = std::fs::read_to_string(out.path().join("report.md")).unwrap();
     for want in [
         "# Real-time loop benchmark",
@@ -89,6 +112,8 @@ fn quick_bench_writes_a_complete_report() {
         "Lockstep throughput",
         "Timer floor",
         "realtime_sensors_pinned_halting",
+        "realtime_sensors_pinned_estimators_on_cpu1",
+        "grid restarts",
     ] {
         assert!(md.contains(want), "report.md lacks {want}");
     }

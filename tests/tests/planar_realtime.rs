@@ -104,3 +104,70 @@ fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
     );
     assert!(rows.iter().all(|r| r.contact == "flat"));
 }
+
+/// The simulator's realtime figures from its closing log line: (short-window misses,
+/// rephased ticks, lag [ms]).
+fn overrun_figures(log: &str) -> (u64, u64, f64) {
+    let line = log
+        .lines()
+        .find(|l| l.contains("realtime loop latency"))
+        .unwrap_or_else(|| panic!("no closing line:\n{log}"));
+    let before = |tail: &str| -> f64 {
+        let head = &line[..line.find(tail).unwrap_or_else(|| panic!("{tail}? {line}"))];
+        head.split_whitespace().last().unwrap().parse().unwrap()
+    };
+    (
+        before(" of them in a window") as u64,
+        before(" late ticks rephased") as u64,
+        before(" ms behind the wall clock"),
+    )
+}
+
+/// Stops the simulator's process for `stall` mid-run (as a host that deschedules it) and
+/// returns its log and the run's wall time from the handshake.
+fn stalled_run(overrun: &str, stall: Duration) -> (String, Duration) {
+    let mut params = REALTIME.to_vec();
+    params.push("sim_robot:duration:=3.0");
+    let g = Graph::start("config/ito2017_table1.yaml", &params);
+    let (mut sim, _) = g.spawn_sim_with(&[&format!("sim_robot:realtime_overrun:={overrun}")]);
+    let start = Instant::now();
+    while !g.log("sim_robot").contains("handshake took") {
+        assert!(start.elapsed() < Duration::from_secs(30), "{}", g.logs());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let running = Instant::now();
+    std::thread::sleep(Duration::from_millis(1500));
+    let pid = sim.id().to_string();
+    let stop = std::process::Command::new("kill")
+        .args(["-STOP", &pid])
+        .status();
+    std::thread::sleep(stall);
+    let cont = std::process::Command::new("kill")
+        .args(["-CONT", &pid])
+        .status();
+    assert!(stop.unwrap().success() && cont.unwrap().success());
+    let status = sim.wait().unwrap();
+    let wall = running.elapsed();
+    assert_eq!(status.code(), Some(0), "{}", g.logs());
+    (g.log("sim_robot"), wall)
+}
+
+#[test]
+fn a_stalled_simulator_rephases_or_catches_up_as_configured() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let stall = Duration::from_millis(60);
+    // rephase (the default): the world waits out the stall; no window is cut short, and
+    // the run takes the stall longer on the wall clock.
+    let (log, wall) = stalled_run("rephase", stall);
+    let (short, rephased, lag_ms) = overrun_figures(&log);
+    assert!(rephased >= 1, "{log}");
+    assert!(lag_ms >= 55.0, "lag {lag_ms} ms: {log}");
+    assert_eq!(short, 0, "{log}");
+    assert!(wall >= Duration::from_millis(3055), "{wall:?}");
+    // catch_up: the ~60 steps the stall skipped follow back to back, and their commands
+    // cannot be in: each is a miss in a window the simulator's own late tick cut short.
+    let (log, _) = stalled_run("catch_up", stall);
+    let (short, rephased, lag_ms) = overrun_figures(&log);
+    assert_eq!((rephased, lag_ms), (0, 0.0), "{log}");
+    assert!(short >= 40, "{short} short-window misses: {log}");
+}

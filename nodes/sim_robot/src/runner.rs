@@ -8,7 +8,7 @@ use balance_msgs::JointState;
 use dds_link::{wall_ns, Input, Poller, RosNode};
 use node_runtime::histogram::Histogram;
 use node_runtime::logging::Repeated;
-use node_runtime::tick::{sleep_until, tight_timer_slack};
+use node_runtime::tick::{tight_timer_slack, Overrun, Schedule};
 use node_runtime::{NodeStats, Shutdown};
 use std::time::{Duration, Instant};
 
@@ -129,6 +129,8 @@ impl<P: Plant> Runner<P> {
                     "steps",
                     "deadline_misses",
                     "deadline_misses_short_window",
+                    "rephased_ticks",
+                    "sim_lag_us",
                     "run_wall_us",
                 ],
             ),
@@ -291,20 +293,28 @@ impl<P: Plant> Runner<P> {
         let dt = Duration::from_nanos(self.dt_ns);
         tight_timer_slack();
         let spin = Duration::from_micros(self.p.realtime_spin_us as u64);
-        let start = Instant::now();
+        let overrun: Overrun = self
+            .p
+            .realtime_overrun
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("realtime_overrun: {e}"))?;
+        let mut schedule = Schedule::new(Instant::now(), dt, spin, overrun);
         let mut newest_stamp = 0u64;
         let mut late = Histogram::new();
         let mut previous_lateness = Duration::ZERO;
         for k in 0..=steps {
-            let deadline = start + dt * k as u32;
-            sleep_until(deadline, spin);
+            let tick = schedule.wait(k);
             // How late the tick itself is (timer and scheduling), for the report.
-            let lateness = deadline.elapsed();
+            let lateness = tick.lateness;
             late.record(lateness.as_nanos() as u64);
             // The loop's window for the previous step's command: a step, less what the
-            // previous tick was later than this one.
+            // previous tick was later than this one (a rephased tick is on its own grid).
             let window = (dt + lateness).saturating_sub(previous_lateness);
-            previous_lateness = lateness;
+            previous_lateness = if tick.rephased {
+                Duration::ZERO
+            } else {
+                lateness
+            };
             if self.shutdown.requested() {
                 return Ok(Outcome::Interrupted);
             }
@@ -327,19 +337,22 @@ impl<P: Plant> Runner<P> {
             self.publish()?;
             self.plant.log(self.last_latency * 1e6)?;
             if self.plant.fallen() {
-                self.report_realtime(k, &late);
+                self.report_realtime(k, &late, &schedule);
                 return Ok(Outcome::Fell(k as f64 * self.p.dt));
             }
         }
-        self.report_realtime(steps, &late);
+        self.report_realtime(steps, &late, &schedule);
         Ok(Outcome::Completed)
     }
 
-    fn report_realtime(&mut self, steps: u64, late: &Histogram) {
+    fn report_realtime(&mut self, steps: u64, late: &Histogram, schedule: &Schedule) {
         self.stats.add("steps", steps);
         self.stats.add("deadline_misses", self.misses);
         self.stats
             .add("deadline_misses_short_window", self.short_window_misses);
+        self.stats.add("rephased_ticks", schedule.rephased());
+        self.stats
+            .add("sim_lag_us", schedule.lag().as_micros() as u64);
         if let Some(h) = self.stats.hist("tick_lateness") {
             h.merge(late);
         }
@@ -349,10 +362,13 @@ impl<P: Plant> Runner<P> {
             .map(|h| h.summary_us())
             .unwrap_or_default();
         log::info!(
-            "realtime loop latency (sensor publish -> command received): {lat}; deadline misses {} of {steps} ({:.3} %), {} of them in a window the simulator's late tick cut below 90 % of a step",
+            "realtime loop latency (sensor publish -> command received): {lat}; deadline misses {} of {steps} ({:.3} %), {} of them in a window the simulator's late tick cut below 90 % of a step; {} late ticks rephased ({}), sim time {:.1} ms behind the wall clock",
             self.misses,
             100.0 * self.misses as f64 / steps.max(1) as f64,
-            self.short_window_misses
+            self.short_window_misses,
+            schedule.rephased(),
+            self.p.realtime_overrun,
+            schedule.lag().as_secs_f64() * 1e3
         );
     }
 }

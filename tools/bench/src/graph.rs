@@ -20,11 +20,16 @@ pub struct GraphRun {
     pub rt_priority: u8,
     /// Every node requests this idle wake-up latency limit (`--cpu-latency-us`); None: not.
     pub cpu_latency_us: Option<u32>,
-    /// Place the processes as experiment.sh does: simulator and controller on CPU 0, the
-    /// estimators with them (inputs: estimators) or on CPU 1 (inputs: sensors).
+    /// Place the processes as experiment.sh does: all on CPU 0, except the estimators on
+    /// `monitor_cpu` when they are off the loop's path (inputs: sensors; experiment.sh:
+    /// 0 in realtime, 1 in lockstep).
     pub pin: bool,
+    /// Where the estimators run when they are not on the loop's path (inputs: sensors).
+    pub monitor_cpu: usize,
     /// Also sample memory this long after the start (the warm-up reading) [s].
     pub warmup_s: f64,
+    /// The simulator's `realtime_overrun`: `rephase` (shipped) or `catch_up`.
+    pub overrun: &'static str,
 }
 
 const NODES: [&str; 3] = ["cop_estimator", "state_estimator", "balance_controller"];
@@ -93,6 +98,7 @@ pub fn run(
     p(format!("balance_controller:inputs:={}", run.inputs));
     if run.realtime {
         p("loop_qos:=sensor_data".into());
+        p(format!("sim_robot:realtime_overrun:={}", run.overrun));
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let place = |name: &str| -> Vec<String> {
@@ -100,10 +106,10 @@ pub fn run(
             return vec![];
         }
         let cpu = match name {
-            "cop_estimator" | "state_estimator" if run.inputs == "sensors" => "1",
-            _ => "0",
+            "cop_estimator" | "state_estimator" if run.inputs == "sensors" => run.monitor_cpu,
+            _ => 0,
         };
-        vec!["--cpus".into(), cpu.into()]
+        vec!["--cpus".into(), cpu.to_string()]
     };
     // The idle wake-up limit for the loop's CPU only (the processes placed there; each
     // limits its own CPUs): polling both vCPUs gets them preempted by the host more.
@@ -216,7 +222,7 @@ pub fn run(
     Ok(json!({
         "name": run.name, "mode": mode, "inputs": run.inputs, "duration_s": run.duration_s,
         "rt_priority": run.rt_priority, "pinned": run.pin, "handshake": handshake,
-        "cpu_latency_us": run.cpu_latency_us,
+        "cpu_latency_us": run.cpu_latency_us, "overrun": run.overrun,
         "steal_ms": steal_first.zip(steal_last).map(|(a, b)| 1e3 * (b - a)),
         "measured_wall_s": wall, "graph_cpu_percent_of_one_core": total_cpu,
         "processes": Value::Object(procs),

@@ -12,6 +12,7 @@ mod report;
 mod timer_floor;
 
 use clap::{Parser, Subcommand};
+use node_runtime::tick::Overrun;
 use serde_json::{json, Value};
 use std::path::PathBuf;
 
@@ -73,6 +74,42 @@ enum Cmd {
         /// Hold this idle wake-up latency limit while it runs [µs].
         #[arg(long)]
         cpu_latency_us: Option<u32>,
+        /// The late-tick policy: rephase (the simulator's default) or catch_up.
+        #[arg(long, default_value = "rephase")]
+        overrun: Overrun,
+    },
+    /// One graph run, as the report's (prints the loop's figures as JSON).
+    Graph {
+        #[arg(short = 'o', long, default_value = "out/bench/graph")]
+        output: PathBuf,
+        #[arg(long, default_value = "config/ito2017_table1.yaml")]
+        config: PathBuf,
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
+        /// The controller's inputs: sensors or estimators.
+        #[arg(long, default_value = "sensors")]
+        inputs: String,
+        /// The simulator's late-tick policy: rephase or catch_up.
+        #[arg(long, default_value = "rephase")]
+        overrun: String,
+        /// SCHED_FIFO priority (0: normal scheduler).
+        #[arg(long, default_value_t = 80)]
+        rt_priority: u8,
+        /// Idle wake-up latency limit for the processes on CPU 0 [µs] (none: no limit).
+        #[arg(long)]
+        cpu_latency_us: Option<u32>,
+        /// Leave the processes where the scheduler puts them.
+        #[arg(long)]
+        unpinned: bool,
+        /// Lockstep instead of realtime (`seconds` simulated; no SCHED_FIFO).
+        #[arg(long)]
+        lockstep: bool,
+        /// The estimators' CPU when the controller reads the sensors (default: 0 in
+        /// realtime, 1 in lockstep, as experiment.sh).
+        #[arg(long)]
+        monitor_cpu: Option<usize>,
+        #[arg(long, default_value_t = 230)]
+        domain: u16,
     },
     /// The echo side of the ping-pong (started by `run`).
     Echo {
@@ -172,18 +209,26 @@ fn run_all(
             if pin { "_pinned" } else { "_unpinned" }
         )
     };
-    // (inputs, pinned, SCHED_FIFO, idle wake-up limit): the design as shipped, then what
-    // it is measured against.
+    // (inputs, pinned, SCHED_FIFO, idle wake-up limit, overrun): the design as shipped,
+    // then what it is measured against.
     let mut runs = Vec::new();
-    for (inputs, pin, p, limit) in [
-        ("sensors", true, prio, Some(0)),
-        ("sensors", true, prio, None),
-        ("estimators", true, prio, Some(0)),
-        ("sensors", false, 0, None),
+    for (inputs, pin, monitor_cpu, p, limit, overrun) in [
+        ("sensors", true, 0, prio, Some(0), "rephase"),
+        ("sensors", true, 0, prio, Some(0), "catch_up"),
+        ("sensors", true, 0, prio, None, "rephase"),
+        ("sensors", true, 1, prio, Some(0), "rephase"),
+        ("estimators", true, 0, prio, Some(0), "rephase"),
+        ("sensors", false, 0, 0, None, "rephase"),
     ] {
         let mut name = named("realtime", inputs, pin);
         if limit.is_none() && pin {
             name.push_str("_halting");
+        }
+        if overrun == "catch_up" {
+            name.push_str("_catch_up");
+        }
+        if monitor_cpu != 0 && pin {
+            name.push_str("_estimators_on_cpu1");
         }
         runs.push(run(graph::GraphRun {
             name,
@@ -193,17 +238,20 @@ fn run_all(
             rt_priority: p,
             cpu_latency_us: limit,
             pin,
+            monitor_cpu,
             warmup_s: 0.0,
+            overrun,
         })?);
     }
-    step(&format!("timer floor, 2 x {:.0} s", rt_s / 2.0));
+    step(&format!("timer floor, 3 x {:.0} s", rt_s / 2.0));
     let cpu0 = (std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2).then_some(0);
     let ticks = (rt_s * 500.0) as usize;
     let spin = std::time::Duration::from_micros(30);
     let sim_prio = prio.saturating_add(5).min(99);
     let timer = vec![
-        timer_floor::run(ticks, cpu0, sim_prio, spin, Some(0)),
-        timer_floor::run(ticks, cpu0, sim_prio, spin, None),
+        timer_floor::run(ticks, cpu0, sim_prio, spin, Some(0), Overrun::Rephase),
+        timer_floor::run(ticks, cpu0, sim_prio, spin, Some(0), Overrun::CatchUp),
+        timer_floor::run(ticks, cpu0, sim_prio, spin, None, Overrun::Rephase),
     ];
     let mut lock = Vec::new();
     for (inputs, pin) in [
@@ -219,7 +267,9 @@ fn run_all(
             rt_priority: 0,
             cpu_latency_us: None,
             pin,
+            monitor_cpu: 1,
             warmup_s: 0.0,
+            overrun: "rephase",
         })?);
     }
     step("in-process loop and simulator alone");
@@ -241,7 +291,9 @@ fn run_all(
             rt_priority: prio,
             cpu_latency_us: Some(0),
             pin: true,
+            monitor_cpu: 0,
             warmup_s: (mem_min * 60.0 * 0.1).clamp(1.0, 60.0),
+            overrun: "rephase",
         })?)
     } else {
         None
@@ -258,6 +310,19 @@ fn run_all(
     std::fs::write(out.join("report.md"), &md)?;
     print!("{md}");
     eprintln!("bench: report in {}", out.join("report.md").display());
+    Ok(())
+}
+
+/// `bench graph`: one run, its loop figures printed as JSON.
+fn one_graph(
+    out: PathBuf,
+    config: PathBuf,
+    domain: u16,
+    run: graph::GraphRun,
+) -> anyhow::Result<()> {
+    let config = std::fs::canonicalize(&config)?;
+    let v = graph::run(&graph::bin_dir(), &config, domain, &out, &run)?;
+    println!("{}", serde_json::to_string(&report::loop_summary(&v))?);
     Ok(())
 }
 
@@ -294,6 +359,7 @@ fn main() -> std::process::ExitCode {
             seconds,
             rt_priority,
             cpu_latency_us,
+            overrun,
         } => {
             let cpu0 =
                 (std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2).then_some(0);
@@ -303,10 +369,44 @@ fn main() -> std::process::ExitCode {
                 rt_priority,
                 std::time::Duration::from_micros(30),
                 cpu_latency_us,
+                overrun,
             );
             println!("{v}");
             Ok(())
         }
+        Cmd::Graph {
+            output,
+            config,
+            seconds,
+            inputs,
+            overrun,
+            rt_priority,
+            cpu_latency_us,
+            unpinned,
+            lockstep,
+            monitor_cpu,
+            domain,
+        } => one_graph(
+            output,
+            config,
+            domain,
+            graph::GraphRun {
+                name: "graph".into(),
+                realtime: !lockstep,
+                inputs,
+                duration_s: seconds,
+                rt_priority: if lockstep { 0 } else { rt_priority },
+                cpu_latency_us,
+                pin: !unpinned,
+                monitor_cpu: monitor_cpu.unwrap_or(usize::from(lockstep)),
+                warmup_s: 0.0,
+                overrun: if overrun == "catch_up" {
+                    "catch_up"
+                } else {
+                    "rephase"
+                },
+            },
+        ),
         Cmd::Echo {
             domain,
             qos,

@@ -45,6 +45,17 @@ fn latency_limit(v: &Value) -> String {
     }
 }
 
+/// The simulator's late-tick policy of a run, and what it did.
+fn overrun(policy: &Value, rephased: &Value, lag_ms: f64) -> String {
+    match policy.as_str() {
+        Some("catch_up") => "late ticks caught up (the grid kept)".into(),
+        Some(p) => format!(
+            "late ticks {p}d: {rephased} grid restarts, sim time {lag_ms:.1} ms behind the wall clock"
+        ),
+        None => "overrun policy not reported".into(),
+    }
+}
+
 fn steal(v: &Value) -> String {
     v.as_f64()
         .map_or("not reported".into(), |ms| format!("{ms:.0} ms"))
@@ -70,9 +81,10 @@ fn timer_floor(v: &Value) -> String {
             })
             .unwrap_or_default();
         s.push_str(&format!(
-            "| SCHED_FIFO {}, {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.3} % | {} | {} |\n",
+            "| SCHED_FIFO {}, {}, {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.3} % | {} | {} |\n",
             if r["sched_fifo"] == true { "on" } else { "off" },
             latency_limit(&r["cpu_latency_us"]),
+            overrun(&r["overrun"], &r["rephased_ticks"], f(&r["lag_ms"])),
             r["ticks"],
             f(&h["p50_us"]),
             f(&h["p99_us"]),
@@ -83,8 +95,24 @@ fn timer_floor(v: &Value) -> String {
             steal(&r["steal_ms"]),
         ));
     }
-    s.push_str("\nA step is missed when the tick that publishes a step's sensors is so much later than the next tick that the command cannot arrive in between (`node_runtime::tick::implied_misses`): the misses implied here are what any loop on this tick would see at best.\n\n");
+    s.push_str("\nA step is missed when the tick that publishes a step's sensors is so much later than the next tick that the command cannot arrive in between (`node_runtime::tick::implied_misses`): the misses implied here are what any loop on this tick would see at best. A rephased tick starts a new grid, so the next tick is a whole step after it (`node_runtime::tick::Overrun`).\n\n");
     s
+}
+
+/// A realtime run's loop figures in one line of JSON (`bench graph`).
+pub fn loop_summary(run: &Value) -> Value {
+    let (mi, steps, short) = misses(run);
+    let sim = proc_stats(run, "sim_robot");
+    let lat = &sim["histograms"]["loop_latency"];
+    json!({
+        "misses": mi, "steps": steps, "short_window": short,
+        "percent": 100.0 * mi as f64 / steps.max(1) as f64,
+        "rephased_ticks": sim["counters"]["rephased_ticks"],
+        "sim_lag_ms": f(&sim["counters"]["sim_lag_us"]) * 1e-3,
+        "loop_p50_us": lat["p50_us"], "loop_p99_us": lat["p99_us"], "loop_p999_us": lat["p999_us"],
+        "graph_cpu": run["graph_cpu_percent_of_one_core"], "steal_ms": run["steal_ms"],
+        "lockstep_steps_per_s": (run["mode"] == "lockstep").then(|| lockstep_rate(run)),
+    })
 }
 
 /// The Markdown report and the target summary (JSON).
@@ -108,10 +136,15 @@ pub fn markdown(all: &Value) -> (String, Value) {
         let (mi, steps, short) = misses(run);
         let fifo = run["rt_priority"].as_u64().unwrap_or(0) > 0;
         s.push_str(&format!(
-            "## Realtime graph `{name}`: controller inputs {inputs}, {}, SCHED_FIFO {}, {} ({} s at 1 kHz)\n\n",
+            "## Realtime graph `{name}`: controller inputs {inputs}, {}, SCHED_FIFO {}, {}, simulator's {} ({} s at 1 kHz)\n\n",
             if run["pinned"] == true { "pinned" } else { "not pinned" },
             if fifo { format!("{} requested", run["rt_priority"]) } else { "off".into() },
             latency_limit(&run["cpu_latency_us"]),
+            overrun(
+                &run["overrun"],
+                &proc_stats(run, "sim_robot")["counters"]["rephased_ticks"],
+                f(&proc_stats(run, "sim_robot")["counters"]["sim_lag_us"]) * 1e-3
+            ),
             run["duration_s"]
         ));
         s.push_str(

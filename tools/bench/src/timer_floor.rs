@@ -5,7 +5,7 @@
 
 use crate::procstat;
 use node_runtime::histogram::Histogram;
-use node_runtime::tick::{implied_misses, sleep_until, tight_timer_slack};
+use node_runtime::tick::{implied_misses, tight_timer_slack, Overrun, Schedule};
 use serde_json::{json, Value};
 use std::time::{Duration, Instant};
 
@@ -14,13 +14,14 @@ const LATENCIES_US: [u64; 4] = [0, 100, 200, 500];
 
 /// Runs `ticks` ticks of 1 ms in a thread pinned to `cpu` at SCHED_FIFO `priority` (0:
 /// normal scheduler), spinning `spin` before each, with the CPU latency limit held when
-/// `cpu_latency_us` is given.
+/// `cpu_latency_us` is given, and the simulator's `overrun` policy.
 pub fn run(
     ticks: usize,
     cpu: Option<usize>,
     priority: u8,
     spin: Duration,
     cpu_latency_us: Option<u32>,
+    overrun: Overrun,
 ) -> Value {
     let handle = std::thread::spawn(move || {
         let cpus: Vec<usize> = cpu.into_iter().collect();
@@ -31,17 +32,19 @@ pub fn run(
         tight_timer_slack();
         let period = Duration::from_millis(1);
         let mut late = Vec::with_capacity(ticks);
+        let mut woke = Vec::with_capacity(ticks);
         let steal0 = procstat::steal_s();
         let start = Instant::now() + period;
+        let mut schedule = Schedule::new(start, period, spin, overrun);
         for k in 0..ticks {
-            let deadline = start + period * k as u32;
-            sleep_until(deadline, spin);
-            late.push(deadline.elapsed());
+            late.push(schedule.wait(k as u64).lateness);
+            woke.push(start.elapsed());
         }
         let steal_ms = procstat::steal_s().zip(steal0).map(|(b, a)| 1e3 * (b - a));
-        (late, pinned, fifo, limit.is_some(), steal_ms)
+        let rephase = (schedule.rephased(), schedule.lag());
+        (late, woke, rephase, pinned, fifo, limit.is_some(), steal_ms)
     });
-    let Ok((late, pinned, fifo, limited, steal_ms)) = handle.join() else {
+    let Ok((late, woke, (rephased, lag), pinned, fifo, limited, steal_ms)) = handle.join() else {
         return json!({"error": "the timer thread panicked"});
     };
     let mut h = Histogram::new();
@@ -56,7 +59,7 @@ pub fn run(
     let misses: Vec<Value> = LATENCIES_US
         .iter()
         .map(|&us| {
-            let m = implied_misses(&late, Duration::from_millis(1), Duration::from_micros(us));
+            let m = implied_misses(&woke, Duration::from_micros(us));
             json!({"loop_latency_us": us, "misses": m, "percent": 100.0 * m as f64 / n})
         })
         .collect();
@@ -64,6 +67,8 @@ pub fn run(
         "ticks": late.len(), "pinned": pinned, "sched_fifo": fifo,
         "cpu_latency_us": cpu_latency_us, "cpu_latency_held": limited,
         "spin_us": spin.as_micros() as u64,
+        "overrun": if overrun == Overrun::Rephase { "rephase" } else { "catch_up" },
+        "rephased_ticks": rephased, "lag_ms": lag.as_secs_f64() * 1e3,
         "lateness": serde_json::from_str::<Value>(&h.to_json()).unwrap_or(Value::Null),
         "late_over_1ms_percent": 100.0 * over_1ms as f64 / n,
         "implied_misses": misses,
