@@ -16,9 +16,11 @@
 #   <node>.log       each node's log
 #   outcome.txt      completed | fell | failed (exit status N)
 # CPU placement (PIN=0 turns it off; needs 2 CPUs): sim_robot and balance_controller on
-# CPU 0 — on this kind of VM a wake-up across CPUs costs more than the whole hop —, the
-# estimators with them when the controller reads them (inputs: estimators), else on
-# CPU 1 with the recorder (inputs: sensors: they are off the critical path).
+# CPU 0 — on this kind of VM a wake-up across CPUs costs more than the whole hop. In
+# realtime everything else joins them (a subscriber off the loop's path on CPU 1 still
+# costs the simulator's publish a cross-CPU wake-up; RECORDER_CPU=1 moves the recorder),
+# leaving CPU 1 to the user. In lockstep, where throughput counts, the estimators go to
+# CPU 1 with the recorder when the controller reads the sensors (inputs: sensors).
 # Set RECORD=0 to run without a bag; RT_PRIORITY=80 for the realtime set-up the bench
 # measures (below); NODE_ARGS (e.g. "--rt-priority 80 --mlockall", or
 # "--stats DIR/x.json" is not per node: use the bench) goes to every node before --ros-args.
@@ -108,11 +110,12 @@ rt_args() {  # rt_args ROLE_OFFSET ON_CPU0
 }
 CRIT=() EST=() AUX=()
 if [[ ${PIN:-1} != 0 && $(nproc) -ge 2 ]]; then
-  CRIT=(--cpus 0) AUX=(--cpus 1)
-  if grep -qE 'inputs:[[:space:]]*sensors' "$CONFIG" || [[ " ${EXTRA[*]} " == *"inputs:=sensors"* ]]; then
-    EST=(--cpus 1)
-  else
-    EST=(--cpus 0)
+  CRIT=(--cpus 0) EST=(--cpus 0) AUX=(--cpus "${RECORDER_CPU:-0}")
+  if [[ ${#MODE_ARGS[@]} -eq 0 ]]; then
+    AUX=(--cpus "${RECORDER_CPU:-1}")
+    if grep -qE 'inputs:[[:space:]]*sensors' "$CONFIG" || [[ " ${EXTRA[*]} " == *"inputs:=sensors"* ]]; then
+      EST=(--cpus 1)
+    fi
   fi
 fi
 SIM_ARGS=()
