@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The real-time loop benchmark (issue #7): builds the release binaries, then one run of
-# tools/bench measures the realtime graph (60 s at 1 kHz, two controller input modes),
+# tools/bench measures the realtime graph (60 s at 1 kHz: the shipped set-up and what it is
+# measured against),
 # lockstep throughput, the in-process floor, the simulator alone, a raw DDS ping-pong,
 # ddsperf when installed, and memory over a 10-minute realtime run; it writes
-# OUT_DIR/report.md and OUT_DIR/report.json (default out/bench). About 15 minutes.
+# OUT_DIR/report.md and OUT_DIR/report.json (default out/bench). About 20 minutes.
+# `target/release/bench graph --help`: one graph run alone, for paired comparisons.
 #   launch_scripts/bench.sh [OUT_DIR] [bench options, e.g. --quick, --memory-minutes 0]
 set -euo pipefail
 cd "$(dirname "$0")/.."
