@@ -50,8 +50,11 @@ balance_controller:
     law: full_body
     mode: lockstep
     torque_limit: 200.0
-    # Realtime safe mode: the joint hold from joint_states (per joint). Not exercised here:
-    # this humanoid's simulation runs slower than real time on these machines.
+    # Realtime safe mode: the joint hold from joint_states (per joint). It does NOT keep
+    # this humanoid standing (tests/tests/humanoid_realtime.rs, ignored): killing the
+    # state estimator 2.5 s of wall time into a run, it fell at t = 5.4 s at these gains;
+    # 2000/40 bounced on its feet; 3000/60 fell. Its simulation is also slower than real
+    # time here at times.
     safe: {kp: 400.0, kd: 10.0}
     full_body:
       mass: 94.5

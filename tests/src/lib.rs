@@ -1,6 +1,8 @@
 //! Spawns node graphs headlessly for the integration tests: each graph is real processes of
 //! the release binaries on its own ROS domain id, so tests can run in parallel.
 
+pub mod kill;
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicU16, Ordering};
@@ -387,6 +389,11 @@ impl Table {
 
     pub fn is_empty(&self) -> bool {
         self.rows.is_empty()
+    }
+
+    /// The column names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.head
     }
 
     /// The column `name` as text.

@@ -1,9 +1,10 @@
 //! The planar loop in realtime (1 kHz on the wall clock). These measure timing on two
 //! cores, so they run one at a time (a lock) and in their own test binary.
 
+use integration_tests::kill::{first_line_after, kill_mid_run, log_time};
 use integration_tests::Graph;
 use std::sync::Mutex;
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 
 static SERIAL: Mutex<()> = Mutex::new(());
 
@@ -41,36 +42,21 @@ fn table1_in_realtime_reaches_the_same_final_posture() {
     );
 }
 
-fn log_time(line: &str) -> Option<f64> {
-    line.split("] [").nth(1)?.parse().ok()
-}
-
 #[test]
 fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let mut params = REALTIME.to_vec();
     params.push("sim_robot:duration:=8.0");
-    let mut g = Graph::start("config/ito2017_table1.yaml", &params);
-    let (mut sim, csv) = g.spawn_sim();
-    // Wait for the run to be well under way (the handshake takes a few hundred ms).
-    let start = Instant::now();
-    while !g.log("sim_robot").contains("handshake took") {
-        assert!(
-            start.elapsed() < Duration::from_secs(30),
-            "no handshake: {}",
-            g.logs()
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    std::thread::sleep(Duration::from_secs(4));
-    let killed_at = SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .unwrap()
-        .as_secs_f64();
-    g.signal("cop_estimator", "KILL");
-    let status = sim.wait().unwrap();
+    // Well under way (the handshake takes a few hundred ms).
+    let run = kill_mid_run(
+        "config/ito2017_table1.yaml",
+        &params,
+        Duration::from_secs(4),
+        "cop_estimator",
+    );
+    let (g, csv) = (&run.graph, &run.csv);
     assert_eq!(
-        status.code(),
+        run.code,
         Some(0),
         "the robot must not fall in safe mode: {}",
         g.logs()
@@ -78,16 +64,13 @@ fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
     let ctl = g.log("balance_controller");
     // A latency spike beyond the deadline before the kill is a real (and reported) trip;
     // the one that counts here is the first after the kill.
-    let line = ctl
-        .lines()
-        .find(|l| l.contains("watchdog:") && log_time(l).is_some_and(|t| t > killed_at - 0.002))
+    let line = first_line_after(&ctl, "watchdog:", run.killed_at)
         .unwrap_or_else(|| panic!("no watchdog trip after the kill: {}", g.logs()));
     assert!(
         line.contains("cop older than 0.005 s") && line.contains("holding posture"),
         "{line}"
     );
-    let tripped_at = log_time(line).unwrap();
-    let delay = tripped_at - killed_at;
+    let delay = log_time(line).unwrap() - run.killed_at;
     // Deadline 5 ms after the last /cop (which is at most ~1 ms older than the kill), plus
     // the 1 ms poll and scheduling on two busy cores: 25 ms is a generous but firm bound.
     assert!(
@@ -95,7 +78,7 @@ fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
         "safe mode {delay:.4} s after the kill"
     );
     // The safe hold keeps the posture it entered with.
-    let rows = integration_tests::read_csv(&csv);
+    let rows = integration_tests::read_csv(csv);
     let end = rows.last().unwrap();
     assert!(
         (end.theta + 0.1).abs() < 0.01,
