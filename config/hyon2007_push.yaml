@@ -50,12 +50,13 @@ balance_controller:
     law: full_body
     mode: lockstep
     torque_limit: 200.0
-    # Realtime safe mode: the joint hold from joint_states (per joint). It does NOT keep
-    # this humanoid standing (tests/tests/humanoid_realtime.rs, ignored): killing the
-    # state estimator 2.5 s of wall time into a run, it fell at t = 5.4 s at these gains;
-    # 2000/40 bounced on its feet; 3000/60 fell. Its simulation is also slower than real
-    # time here at times.
-    safe: {kp: 400.0, kd: 10.0}
+    # Realtime safe mode: the joint hold from joint_states (per joint), exercised by
+    # tests/tests/humanoid_realtime.rs (the state estimator killed mid-run). Measured with
+    # the kill 2.5 s into a run: K_p 400 is too soft for a 94.5 kg statue (it fell at
+    # t = 5.4 s); K_d 40 bounced it (the lightest joints' damping at 1 kHz: the normal
+    # force 0 to 3 kN); 1500/10 and 2000/5 stood still through 4.5 s of hold (joints within
+    # 0.007 rad, normal force 919-938 N for its 927 N weight).
+    safe: {kp: 1500.0, kd: 10.0}
     full_body:
       mass: 94.5
       kp_horizontal: 100.0

@@ -12,9 +12,6 @@ use integration_tests::Table;
 use std::time::Duration;
 
 #[test]
-#[ignore = "fails: the hold does not keep this humanoid standing (killed 2.5 s of wall time \
-            after the start, it fell at t = 5.4 s at the shipped K_p 400, K_d 10; at 2000/40 it \
-            bounced, the normal force 0 to 3 kN; at 3000/60 it fell); run with --ignored"]
 fn killing_the_state_estimator_hands_the_humanoid_to_the_joint_hold() {
     // Past the push (at 1 s simulated, 0.2 s long) and its recovery.
     let run = kill_mid_run(
