@@ -20,16 +20,23 @@ pub enum Overrun {
     Rephase,
 }
 
+impl Overrun {
+    /// The policy's name, as parameters and reports spell it (`catch_up`, `rephase`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::CatchUp => "catch_up",
+            Self::Rephase => "rephase",
+        }
+    }
+}
+
 impl std::str::FromStr for Overrun {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "catch_up" => Ok(Self::CatchUp),
-            "rephase" => Ok(Self::Rephase),
-            other => Err(format!(
-                "overrun policy '{other}': expected 'catch_up' or 'rephase'"
-            )),
-        }
+        [Self::CatchUp, Self::Rephase]
+            .into_iter()
+            .find(|o| o.name() == s)
+            .ok_or_else(|| format!("overrun policy '{s}': expected 'catch_up' or 'rephase'"))
     }
 }
 
@@ -204,6 +211,9 @@ mod tests {
     fn overrun_policy_parses_and_names_the_choices() {
         assert_eq!("rephase".parse(), Ok(Overrun::Rephase));
         assert_eq!("catch_up".parse(), Ok(Overrun::CatchUp));
+        for o in [Overrun::CatchUp, Overrun::Rephase] {
+            assert_eq!(o.name().parse(), Ok(o));
+        }
         let e = "skip".parse::<Overrun>().unwrap_err();
         assert!(e.contains("'skip'") && e.contains("catch_up") && e.contains("rephase"));
     }

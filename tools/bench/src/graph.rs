@@ -4,6 +4,7 @@
 
 use crate::procstat::{self, ProcSample};
 use anyhow::Context;
+use node_runtime::tick::Overrun;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -28,8 +29,8 @@ pub struct GraphRun {
     pub monitor_cpu: usize,
     /// Also sample memory this long after the start (the warm-up reading) [s].
     pub warmup_s: f64,
-    /// The simulator's `realtime_overrun`: `rephase` (shipped) or `catch_up`.
-    pub overrun: &'static str,
+    /// The simulator's `realtime_overrun` (shipped: rephase).
+    pub overrun: Overrun,
 }
 
 const NODES: [&str; 3] = ["cop_estimator", "state_estimator", "balance_controller"];
@@ -98,7 +99,10 @@ pub fn run(
     p(format!("balance_controller:inputs:={}", run.inputs));
     if run.realtime {
         p("loop_qos:=sensor_data".into());
-        p(format!("sim_robot:realtime_overrun:={}", run.overrun));
+        p(format!(
+            "sim_robot:realtime_overrun:={}",
+            run.overrun.name()
+        ));
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let place = |name: &str| -> Vec<String> {
@@ -222,7 +226,7 @@ pub fn run(
     Ok(json!({
         "name": run.name, "mode": mode, "inputs": run.inputs, "duration_s": run.duration_s,
         "rt_priority": run.rt_priority, "pinned": run.pin, "handshake": handshake,
-        "cpu_latency_us": run.cpu_latency_us, "overrun": run.overrun,
+        "cpu_latency_us": run.cpu_latency_us, "overrun": run.overrun.name(),
         "steal_ms": steal_first.zip(steal_last).map(|(a, b)| 1e3 * (b - a)),
         "measured_wall_s": wall, "graph_cpu_percent_of_one_core": total_cpu,
         "processes": Value::Object(procs),

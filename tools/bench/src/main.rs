@@ -91,7 +91,7 @@ enum Cmd {
         inputs: String,
         /// The simulator's late-tick policy: rephase or catch_up.
         #[arg(long, default_value = "rephase")]
-        overrun: String,
+        overrun: Overrun,
         /// SCHED_FIFO priority (0: normal scheduler).
         #[arg(long, default_value_t = 80)]
         rt_priority: u8,
@@ -213,18 +213,18 @@ fn run_all(
     // then what it is measured against.
     let mut runs = Vec::new();
     for (inputs, pin, monitor_cpu, p, limit, overrun) in [
-        ("sensors", true, 0, prio, Some(0), "rephase"),
-        ("sensors", true, 0, prio, Some(0), "catch_up"),
-        ("sensors", true, 0, prio, None, "rephase"),
-        ("sensors", true, 1, prio, Some(0), "rephase"),
-        ("estimators", true, 0, prio, Some(0), "rephase"),
-        ("sensors", false, 0, 0, None, "rephase"),
+        ("sensors", true, 0, prio, Some(0), Overrun::Rephase),
+        ("sensors", true, 0, prio, Some(0), Overrun::CatchUp),
+        ("sensors", true, 0, prio, None, Overrun::Rephase),
+        ("sensors", true, 1, prio, Some(0), Overrun::Rephase),
+        ("estimators", true, 0, prio, Some(0), Overrun::Rephase),
+        ("sensors", false, 0, 0, None, Overrun::Rephase),
     ] {
         let mut name = named("realtime", inputs, pin);
         if limit.is_none() && pin {
             name.push_str("_halting");
         }
-        if overrun == "catch_up" {
+        if overrun == Overrun::CatchUp {
             name.push_str("_catch_up");
         }
         if monitor_cpu != 0 && pin {
@@ -269,7 +269,7 @@ fn run_all(
             pin,
             monitor_cpu: 1,
             warmup_s: 0.0,
-            overrun: "rephase",
+            overrun: Overrun::Rephase,
         })?);
     }
     step("in-process loop and simulator alone");
@@ -293,7 +293,7 @@ fn run_all(
             pin: true,
             monitor_cpu: 0,
             warmup_s: (mem_min * 60.0 * 0.1).clamp(1.0, 60.0),
-            overrun: "rephase",
+            overrun: Overrun::Rephase,
         })?)
     } else {
         None
@@ -400,11 +400,7 @@ fn main() -> std::process::ExitCode {
                 pin: !unpinned,
                 monitor_cpu: monitor_cpu.unwrap_or(usize::from(lockstep)),
                 warmup_s: 0.0,
-                overrun: if overrun == "catch_up" {
-                    "catch_up"
-                } else {
-                    "rephase"
-                },
+                overrun,
             },
         ),
         Cmd::Echo {

@@ -67,7 +67,7 @@ pub fn run(
         "ticks": late.len(), "pinned": pinned, "sched_fifo": fifo,
         "cpu_latency_us": cpu_latency_us, "cpu_latency_held": limited,
         "spin_us": spin.as_micros() as u64,
-        "overrun": if overrun == Overrun::Rephase { "rephase" } else { "catch_up" },
+        "overrun": overrun.name(),
         "rephased_ticks": rephased, "lag_ms": lag.as_secs_f64() * 1e3,
         "lateness": serde_json::from_str::<Value>(&h.to_json()).unwrap_or(Value::Null),
         "late_over_1ms_percent": 100.0 * over_1ms as f64 / n,
