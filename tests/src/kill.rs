@@ -3,7 +3,7 @@
 
 use crate::Graph;
 use std::path::PathBuf;
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// Wall-clock seconds since the epoch: the clock the nodes stamp their log lines with.
 pub fn wall_s() -> f64 {
@@ -42,15 +42,7 @@ pub struct KilledRun {
 pub fn kill_mid_run(config: &str, params: &[&str], after: Duration, node: &str) -> KilledRun {
     let mut graph = Graph::start(config, params);
     let (mut sim, csv) = graph.spawn_sim();
-    let start = Instant::now();
-    while !graph.log("sim_robot").contains("handshake took") {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no handshake: {}",
-            graph.logs()
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    graph.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(10));
     let started = wall_s();
     std::thread::sleep(after);
     let killed_at = wall_s();

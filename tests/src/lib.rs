@@ -153,6 +153,16 @@ impl Graph {
         self.children.retain(|(n, _)| n != name);
     }
 
+    /// Waits until sim_robot logs the end of its step-0 handshake, polling every `poll`;
+    /// panics with every log after `timeout`.
+    pub fn wait_for_handshake(&self, timeout: Duration, poll: Duration) {
+        let start = Instant::now();
+        while !self.log("sim_robot").contains("handshake took") {
+            assert!(start.elapsed() < timeout, "no handshake: {}", self.logs());
+            std::thread::sleep(poll);
+        }
+    }
+
     /// Starts sim_robot (not waited for).
     pub fn spawn_sim(&self) -> (Child, PathBuf) {
         self.spawn_sim_with(&[])

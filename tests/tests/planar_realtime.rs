@@ -113,11 +113,7 @@ fn stalled_run(overrun: &str, stall: Duration) -> (String, Duration) {
     params.push("sim_robot:duration:=3.0");
     let g = Graph::start("config/ito2017_table1.yaml", &params);
     let (mut sim, _) = g.spawn_sim_with(&[&format!("sim_robot:realtime_overrun:={overrun}")]);
-    let start = Instant::now();
-    while !g.log("sim_robot").contains("handshake took") {
-        assert!(start.elapsed() < Duration::from_secs(30), "{}", g.logs());
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    g.wait_for_handshake(Duration::from_secs(30), Duration::from_millis(5));
     let running = Instant::now();
     std::thread::sleep(Duration::from_millis(1500));
     let pid = sim.id().to_string();
