@@ -35,6 +35,26 @@ ros_message! {
     }
 }
 
+/// Whether a CoP sample (its stamp, its validity) should replace the one a consumer holds.
+/// Not when it is invalid and carries the stamp of a valid sample already held: that is the
+/// CoP estimator's stale notice (`stale_timeout`), stamped with the last load-cell sample to
+/// say nothing came after it. It does not retract that sample; letting it would make a
+/// lockstep step's input depend on how long a peer was descheduled.
+pub fn cop_replaces(stamp: u64, valid: bool, held: Option<(u64, bool)>) -> bool {
+    valid || held.is_none_or(|(s, v)| s != stamp || !v)
+}
+
+impl CenterOfPressure {
+    /// [`cop_replaces`] for a held message.
+    pub fn replaces(&self, held: Option<&CenterOfPressure>) -> bool {
+        cop_replaces(
+            self.header.stamp.nanos(),
+            self.valid,
+            held.map(|h| (h.header.stamp.nanos(), h.valid)),
+        )
+    }
+}
+
 ros_message! {
     /// Kinematic state: CoM, joint state, contact points and their Jacobians (Hyon 2007 eq. 28).
     pub struct KinematicState = "balance_msgs/msg/KinematicState", "../msg/KinematicState.msg", deps [Header, Point, Quaternion, Vector3] {
@@ -122,5 +142,23 @@ ros_message! {
         pub fell: bool,
         pub loop_latency: f64,
         pub deadline_misses: u64,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cop_replaces;
+
+    #[test]
+    fn a_stale_notice_does_not_retract_the_sample_it_follows() {
+        // Nothing held yet: anything is taken.
+        assert!(cop_replaces(5, false, None));
+        // An invalid CoP of the valid one's stamp (the stale notice): kept out.
+        assert!(!cop_replaces(5, false, Some((5, true))));
+        // A valid CoP always replaces; an invalid one of a new step does (a real fault).
+        assert!(cop_replaces(5, true, Some((5, false))));
+        assert!(cop_replaces(6, false, Some((5, true))));
+        // A second notice after a first: replaces it (the reason's elapsed time grows).
+        assert!(cop_replaces(5, false, Some((5, false))));
     }
 }

@@ -153,6 +153,28 @@ impl Graph {
         self.children.retain(|(n, _)| n != name);
     }
 
+    /// Stops node `name` (SIGSTOP) for `pause`, then lets it go on (SIGCONT): a peer that
+    /// the host deschedules for a while.
+    pub fn pause(&self, name: &str, pause: Duration) {
+        let (_, child) = self
+            .children
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("no node `{name}` in this graph"));
+        let pid = child.id().to_string();
+        assert!(Command::new("kill")
+            .args(["-STOP", &pid])
+            .status()
+            .unwrap()
+            .success());
+        std::thread::sleep(pause);
+        assert!(Command::new("kill")
+            .args(["-CONT", &pid])
+            .status()
+            .unwrap()
+            .success());
+    }
+
     /// Waits until sim_robot logs the end of its step-0 handshake, polling every `poll`;
     /// panics with every log after `timeout`.
     pub fn wait_for_handshake(&self, timeout: Duration, poll: Duration) {

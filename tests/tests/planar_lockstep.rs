@@ -6,6 +6,7 @@ use balance_core::ito_law::{ItoGains, ItoLaw};
 use balance_core::planar_loop;
 use balance_core::planar_model::{PlanarModel, PlanarParams, PlanarState};
 use integration_tests::{lockstep, Row};
+use std::time::Duration;
 
 fn last(rows: &[Row]) -> &Row {
     rows.last().expect("an empty trajectory")
@@ -95,6 +96,48 @@ fn the_same_lockstep_run_twice_is_bit_identical() {
     assert_eq!(a.len(), 3001);
     let first_diff = a.iter().zip(&b).position(|(x, y)| x.raw != y.raw);
     assert_eq!(first_diff, None, "runs differ from row {first_diff:?}");
+}
+
+/// Lockstep is defined by the stamps, not the wall clock: each of the three reactive nodes
+/// stopped (SIGSTOP) for 150 ms mid-run, long enough for the CoP estimator's wall-clock
+/// `stale_timeout` (50 ms) to send its notice, leaves the trajectory bit-identical to an
+/// undisturbed run's.
+#[test]
+fn stalled_peers_leave_a_lockstep_run_bit_identical() {
+    let params = ["sim_robot:duration:=8.0", "balance_controller:kf:=0.2"];
+    let (code, reference, _g) = lockstep(&params);
+    assert_eq!(code, 0);
+    let g = integration_tests::Graph::start("config/ito2017_table1.yaml", &params);
+    let (mut sim, csv) = g.spawn_sim();
+    g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(5));
+    for node in ["state_estimator", "balance_controller", "cop_estimator"] {
+        std::thread::sleep(Duration::from_millis(100));
+        g.pause(node, Duration::from_millis(150));
+    }
+    // Every stall fell inside the run: the simulator had not finished.
+    assert!(
+        sim.try_wait().unwrap().is_none(),
+        "the run ended before the stalls: make it longer"
+    );
+    let code = sim.wait().unwrap().code();
+    assert_eq!(code, Some(0), "{}", g.logs());
+    assert!(
+        g.log("cop_estimator").contains("no load_cells for"),
+        "the stale notice never fired: {}",
+        g.logs()
+    );
+    let rows = integration_tests::read_csv(&csv);
+    assert_eq!(rows.len(), reference.len());
+    let first_diff = reference
+        .iter()
+        .zip(&rows)
+        .position(|(x, y)| x.raw != y.raw);
+    assert_eq!(
+        first_diff,
+        None,
+        "the stalled run differs from row {first_diff:?}: {}",
+        g.logs()
+    );
 }
 
 #[test]

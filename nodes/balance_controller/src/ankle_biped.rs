@@ -287,11 +287,14 @@ pub fn run(
         loop {
             let mut any = false;
             if let Some(t) = cop.take() {
-                hold.feed(1);
-                b.cop = Some(t.msg);
                 any = true;
-                if !hold.active() {
-                    b.try_cycle()?;
+                // A stale notice for a step already measured is not an input.
+                if t.msg.replaces(b.cop.as_ref()) {
+                    hold.feed(1);
+                    b.cop = Some(t.msg);
+                    if !hold.active() {
+                        b.try_cycle()?;
+                    }
                 }
             }
             if let Some(t) = kin.take() {

@@ -125,6 +125,10 @@ impl Controller {
 
     /// A CoP input: `(cop, normal force)` or why it is invalid.
     fn set_cop(&mut self, stamp: u64, value: Result<(f64, f64), String>) {
+        let held = self.cop.as_ref().map(|c| (c.stamp, c.valid));
+        if !balance_msgs::cop_replaces(stamp, value.is_ok(), held) {
+            return; // a stale notice for a step already measured: not an input
+        }
         self.cop = Some(match value {
             Ok((x, normal_force)) => Cop {
                 stamp,

@@ -150,7 +150,10 @@ impl FloatingInputs {
             self.newest_imu = Some(t.msg);
         }
         while let Some(t) = self.cop.take() {
-            self.newest_cop = Some(t.msg);
+            // A stale notice for a step already measured does not replace its CoP.
+            if t.msg.replaces(self.newest_cop.as_ref()) {
+                self.newest_cop = Some(t.msg);
+            }
         }
         let (j, i, c) = (
             self.joints.as_ref()?,
