@@ -15,6 +15,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ControllerStatus.msg"
   "msg/GroundTruth.msg"
   "msg/RobotGroundTruth.msg"
+  "msg/LoopTiming.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

@@ -104,6 +104,7 @@ SUITE = {
     "/kinematic_state": "balance_msgs/msg/KinematicState",
     "/joint_commands": "sensor_msgs/msg/JointState",
     "/controller/status": "balance_msgs/msg/ControllerStatus",
+    "/loop_timing": "balance_msgs/msg/LoopTiming",
 }
 
 
@@ -228,6 +229,9 @@ def listen(domain, seconds):
                 elif n == "/controller/status":
                     g["law"] = s.law
                     g["watchdog_state"] = s.watchdog_state
+                    g["end_to_end_steps"] = s.end_to_end_steps
+                elif n == "/loop_timing":
+                    g["last_steps"] = s.steps
                 elif n == "/kinematic_state":
                     g["joint_names"] = list(s.joint_names)
                 elif n == "/load_cells":

@@ -13,9 +13,18 @@ bool safe_mode
 float64[] integrator_state
 # Commanded joint torques of this cycle [N m].
 float64[] effort
-# Latency from the sensor stamp to the command (this cycle) [s], and compute time [s].
+# This cycle: its input sample sent (DDS source timestamp: the sensor's with inputs:
+# sensors, the state estimator's otherwise) -> the command sent [s], and the law's compute
+# time [s]. The whole loop, to the command received, is end_to_end_latency below.
 float64 loop_latency
 float64 compute_time
 # Cycles run and inputs older than the deadline, since start.
 uint64 cycles
 uint64 deadline_misses
+# End to end, from the newest `loop_timing` report of where the commands arrive (sim_robot):
+# the sensor sample published -> the command received [s] (NaN with no report yet); the
+# steps taken there and, of them, the deadline misses (a step taken before the command
+# of the previous step arrived; 0 and 0 with no report).
+float64 end_to_end_latency
+uint64 end_to_end_deadline_misses
+uint64 end_to_end_steps

@@ -98,6 +98,21 @@ ros_message! {
         pub compute_time: f64,
         pub cycles: u64,
         pub deadline_misses: u64,
+        pub end_to_end_latency: f64,
+        pub end_to_end_deadline_misses: u64,
+        pub end_to_end_steps: u64,
+    }
+}
+
+ros_message! {
+    /// The loop's timing where the commands arrive (sim_robot's `loop_timing`): what the
+    /// controller status reports end to end.
+    pub struct LoopTiming = "balance_msgs/msg/LoopTiming", "../msg/LoopTiming.msg", deps [Header] {
+        pub header: Header,
+        pub loop_latency: f64,
+        pub loop_latency_max: f64,
+        pub steps: u64,
+        pub deadline_misses: u64,
     }
 }
 

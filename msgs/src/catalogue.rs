@@ -45,6 +45,7 @@ pub fn all() -> Vec<TypeInfo> {
         info::<ControllerStatus>(),
         info::<GroundTruth>(),
         info::<RobotGroundTruth>(),
+        info::<LoopTiming>(),
     ]
 }
 

@@ -62,6 +62,7 @@ fn our_types_match_rosbags() {
     golden::<ControllerStatus>();
     golden::<GroundTruth>();
     golden::<RobotGroundTruth>();
+    golden::<LoopTiming>();
 }
 
 #[test]

@@ -69,6 +69,7 @@ fn every_type_matches_its_msg_file() {
     check::<ControllerStatus>();
     check::<GroundTruth>();
     check::<RobotGroundTruth>();
+    check::<LoopTiming>();
 }
 
 #[test]

@@ -23,7 +23,7 @@ fn check<T: RosMessage>(want: &BTreeMap<String, String>) {
 #[test]
 fn hashes_match_rosbags() {
     let want = expected();
-    assert_eq!(want.len(), 13);
+    assert_eq!(want.len(), 14);
     check::<JointState>(&want);
     check::<WrenchStamped>(&want);
     check::<Imu>(&want);
@@ -37,4 +37,5 @@ fn hashes_match_rosbags() {
     check::<ControllerStatus>(&want);
     check::<GroundTruth>(&want);
     check::<RobotGroundTruth>(&want);
+    check::<LoopTiming>(&want);
 }

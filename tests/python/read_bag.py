@@ -54,9 +54,14 @@ def with_rosbags(bag):
     return {"topics": out, "duration": duration, "qos_profiles": qos}
 
 
+def nan_to_none(x):
+    return None if x != x else x
+
+
 def with_mcap(bag):
     out = {}
     last = {}
+    timing = []  # every /loop_timing report: [steps, deadline_misses, loop_latency]
     for path in sorted(bag.glob("*.mcap")):
         with path.open("rb") as f:
             reader = make_reader(f, decoder_factories=[DecoderFactory()])
@@ -70,10 +75,24 @@ def with_mcap(bag):
                 t = out.setdefault(channel.topic, {"type": schema.name, "count": 0})
                 t["count"] += 1
                 last[channel.topic] = decoded
-    extra = {}
+                if channel.topic == "/loop_timing":
+                    timing.append([decoded.steps, decoded.deadline_misses, nan_to_none(decoded.loop_latency)])
+    extra = {"loop_timing": timing}
     if "/sim/ground_truth" in last:
         g = last["/sim/ground_truth"]
         extra["last_theta"] = g.theta
+        extra["last_ground_truth_misses"] = g.deadline_misses
+    if "/sim/robot_state" in last:
+        extra["last_ground_truth_misses"] = last["/sim/robot_state"].deadline_misses
+    if "/controller/status" in last:
+        c = last["/controller/status"]
+        extra["last_status"] = {
+            "end_to_end_latency": nan_to_none(c.end_to_end_latency),
+            "end_to_end_deadline_misses": c.end_to_end_deadline_misses,
+            "end_to_end_steps": c.end_to_end_steps,
+            "loop_latency": nan_to_none(c.loop_latency),
+            "compute_time": nan_to_none(c.compute_time),
+        }
     return {"topics": out, **extra}
 
 

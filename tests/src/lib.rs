@@ -392,6 +392,46 @@ pub fn experiment(config: &str, extra: &[&str], record: bool) -> (i32, tempfile:
     (code, out)
 }
 
+/// In the bag `v` (read by [`read_bag`]) of a run of `steps` steps, the end-to-end figures: sim_robot's `loop_timing` reports (one per 100 steps, reliable:
+/// all of them in the bag), the last of which agrees with the last ground truth; and the
+/// controller's last status, which carries one of those reports (the newest it had, at
+/// most a report period old). Returns that status's (latency [s], misses).
+pub fn check_end_to_end(v: &serde_json::Value, steps: u64) -> (f64, u64) {
+    let reports = v["mcap"]["loop_timing"].as_array().unwrap();
+    let field = |r: &serde_json::Value, i: usize| r[i].as_u64().unwrap();
+    assert_eq!(
+        reports.len() as u64,
+        (steps - 1) / 100,
+        "loop_timing reports"
+    );
+    let last = reports.last().unwrap();
+    assert_eq!(field(last, 0), steps - 1);
+    assert_eq!(last[1], v["mcap"]["last_ground_truth_misses"]);
+    let status = &v["mcap"]["last_status"];
+    let seen = status["end_to_end_steps"].as_u64().unwrap();
+    assert!(
+        seen + 100 >= steps - 1,
+        "the status's report is stale: {status}"
+    );
+    let report = reports
+        .iter()
+        .find(|r| field(r, 0) == seen)
+        .unwrap_or_else(|| panic!("the status carries no report of the bag: {status}"));
+    assert_eq!(status["end_to_end_deadline_misses"], report[1], "{status}");
+    assert_eq!(status["end_to_end_latency"], report[2], "{status}");
+    // Every figure a latency, in seconds: the whole loop's, this cycle's input -> command,
+    // and the law's compute time.
+    for name in ["end_to_end_latency", "loop_latency", "compute_time"] {
+        let x = status[name]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{name}: {status}"));
+        assert!((0.0..0.1).contains(&x), "{name}: {status}");
+    }
+    let latency = status["end_to_end_latency"].as_f64().unwrap();
+    assert!(latency > 0.0, "{status}");
+    (latency, field(report, 1))
+}
+
 /// A CSV with a header line (sim_robot's `model: urdf` trajectory), read by column name.
 pub struct Table {
     head: Vec<String>,

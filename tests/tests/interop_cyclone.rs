@@ -43,6 +43,14 @@ fn cyclone_reads_every_topic_and_type_of_a_run() {
         .contains(&Value::from("ankle_pitch")));
     assert_eq!(v["/controller/status"]["law"], "ankle_grf");
     assert_eq!(v["/controller/status"]["watchdog_state"], "ok");
+    // The simulator's loop_timing reports (one per 100 steps) reach the controller's status.
+    for n in [
+        &v["/loop_timing"]["last_steps"],
+        &v["/controller/status"]["end_to_end_steps"],
+    ] {
+        let steps = n.as_u64().unwrap_or_else(|| panic!("{v}"));
+        assert!(steps > 0 && steps % 100 == 0 && steps <= 2000, "{v}");
+    }
     assert!(v["/joint_commands"]["last_effort"][0]
         .as_f64()
         .unwrap()

@@ -5,7 +5,7 @@
 //! The CoM is brought over the foot centre on the slope and again on the flat, and the
 //! ankle moves by the difference of the two standing postures of this model.
 
-use integration_tests::{experiment, node_log, report_summary, root, Table};
+use integration_tests::{experiment, node_log, read_bag, report_summary, root, Table};
 
 /// The lean both hip pitches give, between standing with the CoM over the centre of the
 /// soles on the 0.11 rad upward slope and on the flat, for urdf/gifu_biped.urdf: computed
@@ -99,7 +99,7 @@ fn sec_4_3_with_gravity_compensation_the_cop_settles_after_the_5_degree_slope() 
         let s = report_summary(out.path(), &["com", "cop", "contacts", "slope"]);
         (s, out)
     };
-    let ((with, _a), (without, _b)) = std::thread::scope(|sc| {
+    let ((with, with_out), (without, _b)) = std::thread::scope(|sc| {
         let w = sc.spawn(|| run("true"));
         let n = sc.spawn(|| run("false"));
         (w.join().unwrap(), n.join().unwrap())
@@ -115,6 +115,10 @@ fn sec_4_3_with_gravity_compensation_the_cop_settles_after_the_5_degree_slope() 
     );
     assert_eq!(with["fell"], false);
     assert_eq!(without["fell"], false);
+    // The biped law's status: its own latency and compute time, and the loop's end to end.
+    let (_, misses) =
+        integration_tests::check_end_to_end(&read_bag(&with_out.path().join("bag")), 20_001);
+    assert_eq!(misses, 0, "lockstep waits for every command");
     assert!(w_hi > 0.01, "the flattening did not move the CoP: {with}");
     assert!(
         w_end_lo.abs() < 2e-3 && w_end_hi.abs() < 2e-3,

@@ -3,7 +3,7 @@
 //! SIGKILL recovery with `bag_reindex`; bad input that must exit 2 before recording.
 
 use integration_tests::{
-    bin, domain_id, read_bag, read_csv, report_summary, wait_for_lines, Graph,
+    bin, check_end_to_end, domain_id, read_bag, read_csv, report_summary, wait_for_lines, Graph,
 };
 use serde_json::Value;
 use std::path::Path;
@@ -147,6 +147,9 @@ fn experiment_bag_holds_every_step_and_opens_in_independent_readers() {
     let v = read_bag(&out.path().join("bag"));
     let theta = v["mcap"]["last_theta"].as_f64().unwrap();
     assert!((theta + 0.1).abs() < 0.02, "theta(3 s) = {theta}");
+    // Lockstep waits for every command: no deadline miss end to end.
+    let (_, misses) = check_end_to_end(&v, 3001);
+    assert_eq!(misses, 0);
 
     // The report made from the bag agrees with the simulator's own trajectory file.
     let s = &report_summary(out.path(), &["theta", "cop", "forces", "torque"]);
@@ -170,11 +173,14 @@ fn experiment_bag_holds_every_step_and_opens_in_independent_readers() {
 
 #[test]
 fn realtime_minute_at_1khz_loses_nothing() {
-    // 60 s of the realtime graph at 1 kHz: 8 of the 10 suite topics carry messages
+    // 60 s of the realtime graph at 1 kHz: 9 of the 11 suite topics carry messages
     // (imu and sim/robot_state only with model: urdf), about 480 000 messages.
     let (code, out) = experiment(&["--realtime", "-p", "sim_robot:duration:=60.0"]);
     assert_eq!(code, 0, "experiment failed");
     check_complete_bag(out.path(), 60_001, true);
+    let v = read_bag(&out.path().join("bag"));
+    let (latency, misses) = check_end_to_end(&v, 60_001);
+    println!("controller status end to end: latency {latency} s, {misses} deadline misses");
 }
 
 fn recorder(domain: u16, args: &[&str], log: &Path) -> std::process::Child {
@@ -266,7 +272,7 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
     );
     assert!(wait_for_lines(
         &log,
-        "recording 10 topics",
+        "recording 11 topics",
         1,
         Duration::from_secs(20)
     ));
@@ -275,7 +281,7 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
         .status();
     assert_eq!(rec.wait().unwrap().code(), Some(0));
     let (total, topics) = metadata_counts(&bag);
-    assert_eq!((total, topics.len()), (0, 10));
+    assert_eq!((total, topics.len()), (0, 11));
 
     let run = |args: &[&str]| {
         let out = Command::new(bin("bag_recorder"))

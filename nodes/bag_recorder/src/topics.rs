@@ -51,6 +51,11 @@ pub fn suite() -> Vec<(&'static str, &'static str, QosProfile)> {
             "balance_msgs/msg/ControllerStatus",
             qos::default_qos(),
         ),
+        (
+            "loop_timing",
+            "balance_msgs/msg/LoopTiming",
+            qos::default_qos(),
+        ),
     ]
 }
 

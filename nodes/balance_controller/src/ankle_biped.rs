@@ -8,6 +8,7 @@
 //! One command per stamp that has both inputs (lockstep pairs them by stamp). In realtime
 //! a silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
 
+use crate::end_to_end::EndToEnd;
 use crate::joint_hold::{hold_status, JointHold};
 use crate::params::ControllerParams;
 use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
@@ -15,7 +16,7 @@ use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, Kinem
 use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
 use node_runtime::{NodeConfig, NodeStats, Shutdown};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// One plane: its joints (indices in kinematic_state), sign and law.
 struct Plane {
@@ -57,6 +58,8 @@ struct Biped {
     p: ControllerParams,
     planes: [Plane; 2],
     kin: Option<KinematicState>,
+    /// When `kin` was sent (its DDS source timestamp), for the status's loop latency.
+    kin_sent: Option<i64>,
     cop: Option<CenterOfPressure>,
     last_stamp: Option<u64>,
     cycles: u64,
@@ -64,6 +67,8 @@ struct Biped {
     last: Option<JointState>,
     cmd: Publisher<JointState>,
     status: Publisher<ControllerStatus>,
+    /// The end-to-end figures of the status, from `loop_timing`.
+    e2e: EndToEnd,
     bad: Repeated,
 }
 
@@ -143,11 +148,14 @@ impl Biped {
         }
         let (k, c) = (k.clone(), c.clone());
         self.last_stamp = Some(stamp);
+        let t0 = Instant::now();
         let header = Header {
             stamp: k.header.stamp.clone(),
             frame_id: String::new(),
         };
-        let (effort, reason) = match self.efforts(&k, &c) {
+        let result = self.efforts(&k, &c);
+        let compute = t0.elapsed();
+        let (effort, reason) = match result {
             Ok(e) => (e, String::new()),
             Err(why) => {
                 if let Some(n) = self.bad.hit() {
@@ -173,6 +181,7 @@ impl Biped {
             effort: effort.clone(),
         };
         dds_link::publish(&self.cmd, command.clone(), "joint_commands")?;
+        let loop_latency = dds_link::seconds_since(self.kin_sent);
         self.last = Some(command);
         self.cycles += 1;
         let status = ControllerStatus {
@@ -189,12 +198,13 @@ impl Biped {
             safe_mode: false,
             integrator_state: self.planes.iter().map(|p| p.law.tau_f).collect(),
             effort,
-            loop_latency: f64::NAN,
-            compute_time: 0.0,
+            loop_latency,
+            compute_time: compute.as_secs_f64(),
             cycles: self.cycles,
             deadline_misses: self.misses,
+            ..Default::default()
         };
-        dds_link::publish(&self.status, status, "controller/status")?;
+        self.e2e.publish(&self.status, status)?;
         Ok(())
     }
 }
@@ -213,7 +223,7 @@ impl Biped {
             self.misses,
         );
         dds_link::publish(&self.cmd, command, "joint_commands")?;
-        dds_link::publish(&self.status, status, "controller/status")?;
+        self.e2e.publish(&self.status, status)?;
         Ok(())
     }
 }
@@ -254,8 +264,10 @@ pub fn run(
     let mut b = Biped {
         cmd: node.publisher::<JointState>("joint_commands", lq.clone())?,
         status: node.publisher::<ControllerStatus>("controller/status", lq)?,
+        e2e: EndToEnd::new(&mut node)?,
         planes,
         kin: None,
+        kin_sent: None,
         cop: None,
         last_stamp: None,
         cycles: 0,
@@ -307,6 +319,7 @@ pub fn run(
                     }
                 }
                 b.kin = Some(t.msg);
+                b.kin_sent = t.sent_ns;
                 any = true;
                 if !hold.active() {
                     b.try_cycle()?;

@@ -1,5 +1,6 @@
 //! The controller's cycle: match inputs, run the law or the safe hold, publish.
 
+use crate::end_to_end::EndToEnd;
 use crate::params::ControllerParams;
 use crate::sensors;
 use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
@@ -50,6 +51,8 @@ struct Controller {
     misses: u64,
     cmd: Publisher<JointState>,
     status: Publisher<ControllerStatus>,
+    /// The end-to-end figures of the status, from `loop_timing`.
+    e2e: EndToEnd,
     lockstep: bool,
     stats: NodeStats,
     bad: Repeated,
@@ -265,8 +268,9 @@ impl Controller {
             compute_time: compute.as_secs_f64(),
             cycles: self.cycles,
             deadline_misses: self.misses,
+            ..Default::default()
         };
-        dds_link::publish(&self.status, status, "controller/status")?;
+        self.e2e.publish(&self.status, status)?;
         Ok(())
     }
 }
@@ -410,6 +414,7 @@ pub fn run(
         misses: 0,
         cmd,
         status,
+        e2e: EndToEnd::new(&mut node)?,
         lockstep: p.mode == "lockstep",
         stats: NodeStats::new(
             &["compute", "input_to_command", "kin_latency", "cop_latency"],

@@ -5,6 +5,7 @@
 //! holds the previous command and says why in the status. In realtime a silent
 //! `kinematic_state` hands the robot to the joint hold (joint_hold.rs).
 
+use crate::end_to_end::EndToEnd;
 use crate::joint_hold::{hold_status, JointHold};
 use crate::params::ControllerParams;
 use crate::reach::Reach;
@@ -44,6 +45,8 @@ struct FullBody {
     misses: u64,
     cmd: Publisher<JointState>,
     status: Publisher<ControllerStatus>,
+    /// The end-to-end figures of the status, from `loop_timing`.
+    e2e: EndToEnd,
     stats: NodeStats,
     bad: Repeated,
 }
@@ -238,10 +241,12 @@ impl FullBody {
         })
     }
 
-    fn cycle(&mut self, k: &KinematicState) -> anyhow::Result<()> {
+    /// One cycle for `k`, sent (its DDS source timestamp) at `sent_ns`.
+    fn cycle(&mut self, k: &KinematicState, sent_ns: Option<i64>) -> anyhow::Result<()> {
         let t0 = Instant::now();
         let result = self.law(k);
-        self.stats.record("compute", t0.elapsed().as_nanos() as u64);
+        let compute = t0.elapsed();
+        self.stats.record("compute", compute.as_nanos() as u64);
         let header = Header {
             stamp: k.header.stamp.clone(),
             frame_id: String::new(),
@@ -279,6 +284,7 @@ impl FullBody {
         self.cycles += 1;
         let effort = command.effort.clone();
         dds_link::publish(&self.cmd, command.clone(), "joint_commands")?;
+        let loop_latency = dds_link::seconds_since(sent_ns);
         if reason.is_empty() {
             self.last = Some(command);
         }
@@ -300,12 +306,13 @@ impl FullBody {
             safe_mode: false,
             integrator_state: state,
             effort,
-            loop_latency: f64::NAN,
-            compute_time: t0.elapsed().as_secs_f64(),
+            loop_latency,
+            compute_time: compute.as_secs_f64(),
             cycles: self.cycles,
             deadline_misses: self.misses,
+            ..Default::default()
         };
-        dds_link::publish(&self.status, status, "controller/status")?;
+        self.e2e.publish(&self.status, status)?;
         Ok(())
     }
 }
@@ -324,7 +331,7 @@ impl FullBody {
             self.misses,
         );
         dds_link::publish(&self.cmd, command, "joint_commands")?;
-        dds_link::publish(&self.status, status, "controller/status")?;
+        self.e2e.publish(&self.status, status)?;
         Ok(())
     }
 }
@@ -377,6 +384,7 @@ pub fn run(
     let mut c = FullBody {
         cmd: node.publisher::<JointState>("joint_commands", lq.clone())?,
         status: node.publisher::<ControllerStatus>("controller/status", lq)?,
+        e2e: EndToEnd::new(&mut node)?,
         target: None,
         swing: None,
         reach: None,
@@ -425,7 +433,7 @@ pub fn run(
             }
             c.last_stamp = Some(stamp);
             if !hold.active() {
-                c.cycle(&t.msg)?;
+                c.cycle(&t.msg, t.sent_ns)?;
             }
         }
         if let Some(command) = hold.poll(c.last.as_ref()) {

@@ -175,6 +175,7 @@ pub fn hold_status(
         compute_time: 0.0,
         cycles,
         deadline_misses: misses,
+        ..Default::default()
     }
 }
 

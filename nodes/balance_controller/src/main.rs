@@ -5,6 +5,7 @@
 
 mod ankle_biped;
 mod control;
+mod end_to_end;
 mod full_body;
 mod joint_hold;
 mod params;

@@ -78,3 +78,9 @@ pub fn wall_ns() -> i64 {
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos() as i64)
 }
+
+/// Wall seconds from `sent_ns` (a DDS source timestamp, [`wall_ns`] time) to now; NaN
+/// without one. What a node's status reports as the input sample -> output latency.
+pub fn seconds_since(sent_ns: Option<i64>) -> f64 {
+    sent_ns.map_or(f64::NAN, |s| (wall_ns() - s).max(0) as f64 * 1e-9)
+}

@@ -13,7 +13,7 @@ pub mod raw_reader;
 pub mod ros_node;
 
 pub use clock_follower::{ClockFollower, NodeClock};
-pub use input::{wall_ns, Input, Taken};
+pub use input::{seconds_since, wall_ns, Input, Taken};
 pub use node_main::{run_node, usage};
 pub use param_server::ParamServer;
 pub use poller::Poller;

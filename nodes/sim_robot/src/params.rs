@@ -63,6 +63,8 @@ node_runtime::parameters! {
         realtime_spin_us: i64 = 30, Range::int(0, 900), fixed;
         /// Realtime: a tick that wakes more than a tenth of a step late restarts the 1 kHz grid there (rephase: the world waits out the stall, sim time lags the wall clock) or keeps it (catch_up: the missed steps follow back to back, as a hardware clock).
         realtime_overrun: String = "rephase".to_string(), Range::OneOf(&["rephase", "catch_up"]), fixed;
+        /// Sim seconds between `loop_timing` reports (end-to-end latency and deadline misses, which the controller status carries); 0: none.
+        loop_timing_period: f64 = 0.1, Range::float(0.0, 3600.0), fixed;
         /// Lockstep: wall seconds to wait for a command before giving up on a silent peer.
         step_timeout: f64 = 5.0, Range::float(0.01, 3600.0), fixed;
         /// End the run when the robot falls (exit status 3).

@@ -4,8 +4,8 @@ use crate::multibody::MultibodyPlant;
 use crate::params::SimParams;
 use crate::planar::PlanarPlant;
 use crate::runner::{wait_for_subscribers, Outcome, Plant, Runner};
-use balance_msgs::JointState;
-use dds_link::{qos::loop_qos, Input, RosNode};
+use balance_msgs::{JointState, LoopTiming};
+use dds_link::{qos, qos::loop_qos, Input, RosNode};
 use node_runtime::{NodeConfig, Shutdown};
 use std::time::Duration;
 
@@ -21,13 +21,14 @@ fn drive<P: Plant>(
         node.subscription::<JointState>("joint_commands", loop_qos(&p.loop_qos))?,
         "joint_commands",
     );
+    let timing = node.publisher::<LoopTiming>("loop_timing", qos::default_qos())?;
     let params = dds_link::ParamServer::new(node, cfg.param_set.clone())?;
     let steps = (p.duration / p.dt).round() as u64;
     log::info!("{} mode, dt {} s, {} steps", p.mode, p.dt, steps);
     if !wait_for_subscribers(node, &p, &shutdown)? {
         return Ok(0);
     }
-    let mut runner = Runner::new(plant, p.clone(), cmd, params, shutdown)?;
+    let mut runner = Runner::new(plant, p.clone(), cmd, timing, params, shutdown)?;
     let outcome = runner.run(steps)?;
     runner
         .stats

@@ -1,10 +1,10 @@
 //! The simulation loop in its two modes, for any simulated robot (a [`Plant`]): the
 //! step-0 handshake, lockstep (step k+1 only after the command stamped t_k), realtime (a
 //! 1 kHz tick on the wall clock, holding the newest command), the end-to-end loop latency
-//! and deadline misses, and the parameter services.
+//! and deadline misses (reported on `loop_timing`), and the parameter services.
 
 use crate::params::SimParams;
-use balance_msgs::JointState;
+use balance_msgs::{Header, JointState, LoopTiming, Time};
 use dds_link::{wall_ns, Input, Poller, RosNode};
 use node_runtime::histogram::Histogram;
 use node_runtime::logging::Repeated;
@@ -86,6 +86,12 @@ pub struct Runner<P: Plant> {
     /// Of `misses`, those in a window the simulator's own late tick cut below 90 % of a
     /// step (the previous tick later than this one by more than a tenth of a step).
     short_window_misses: u64,
+    /// The `loop_timing` reports: every `timing_every` steps (0: none), with the largest
+    /// latency since the previous one (NaN: no command in between).
+    timing: dds_link::Publisher<LoopTiming>,
+    timing_every: u64,
+    timing_max: f64,
+    timing_sent: Option<u64>,
     pub stats: NodeStats,
     /// When step 0's command arrived (the run proper starts).
     pub run_started: Option<Instant>,
@@ -102,6 +108,7 @@ impl<P: Plant> Runner<P> {
         plant: P,
         p: SimParams,
         mut cmd: Input<JointState>,
+        timing: dds_link::Publisher<LoopTiming>,
         params: dds_link::ParamServer,
         shutdown: Shutdown,
     ) -> anyhow::Result<Self> {
@@ -110,6 +117,7 @@ impl<P: Plant> Runner<P> {
         Ok(Self {
             plant,
             dt_ns: (p.dt * 1e9).round() as u64,
+            timing_every: (p.loop_timing_period / p.dt).round() as u64,
             p,
             cmd,
             poller,
@@ -117,6 +125,9 @@ impl<P: Plant> Runner<P> {
             last_latency: f64::NAN,
             misses: 0,
             short_window_misses: 0,
+            timing,
+            timing_max: f64::NAN,
+            timing_sent: None,
             stats: NodeStats::new(
                 &[
                     "loop_latency",
@@ -155,8 +166,31 @@ impl<P: Plant> Runner<P> {
                 self.stats.add("steps", steps);
             }
         }
+        if self.timing_every > 0 {
+            self.publish_timing()?; // the final tallies
+        }
         self.plant.finish()?;
         Ok(outcome)
+    }
+
+    /// Reports the loop's timing on `loop_timing` for the current step, once per step.
+    fn publish_timing(&mut self) -> anyhow::Result<()> {
+        let step = self.plant.stamp_ns() / self.dt_ns;
+        if self.timing_sent == Some(step) {
+            return Ok(());
+        }
+        self.timing_sent = Some(step);
+        let msg = LoopTiming {
+            header: Header {
+                stamp: Time::from_nanos(self.plant.stamp_ns()),
+                frame_id: String::new(),
+            },
+            loop_latency: self.last_latency,
+            loop_latency_max: std::mem::replace(&mut self.timing_max, f64::NAN),
+            steps: step,
+            deadline_misses: self.misses,
+        };
+        dds_link::publish(&self.timing, msg, "loop_timing")
     }
 
     /// Publishes the plant's current step, noting when (for the loop latency).
@@ -165,6 +199,10 @@ impl<P: Plant> Runner<P> {
         self.sent_ns[(self.plant.stamp_ns() / self.dt_ns) as usize % RING] = t0;
         self.plant.publish(self.last_latency, self.misses)?;
         self.stats.record("publish", (wall_ns() - t0).max(0) as u64);
+        let step = self.plant.stamp_ns() / self.dt_ns;
+        if self.timing_every > 0 && step > 0 && step.is_multiple_of(self.timing_every) {
+            self.publish_timing()?;
+        }
         Ok(())
     }
 
@@ -189,6 +227,7 @@ impl<P: Plant> Runner<P> {
                         let l = (arrived - sent) as u64;
                         self.stats.record("loop_latency", l);
                         self.last_latency = l as f64 * 1e-9;
+                        self.timing_max = self.last_latency.max(self.timing_max);
                     }
                     if newest.as_ref().is_none_or(|(s, _)| stamp >= *s) {
                         newest = Some((stamp, e));
