@@ -70,6 +70,8 @@ struct Biped {
     /// The end-to-end figures of the status, from `loop_timing`.
     e2e: EndToEnd,
     bad: Repeated,
+    /// The law's compute time per cycle, and the counters, for `--stats`.
+    stats: NodeStats,
 }
 
 impl Biped {
@@ -155,6 +157,7 @@ impl Biped {
         };
         let result = self.efforts(&k, &c);
         let compute = t0.elapsed();
+        self.stats.record("compute", compute.as_nanos() as u64);
         let (effort, reason) = match result {
             Ok(e) => (e, String::new()),
             Err(why) => {
@@ -268,6 +271,7 @@ pub fn run(
         planes,
         kin: None,
         kin_sent: None,
+        stats: NodeStats::new(&["compute"], &["cycles", "decode_errors"]),
         cop: None,
         last_stamp: None,
         cycles: 0,
@@ -335,7 +339,7 @@ pub fn run(
         }
     }
     clock.log_exit();
-    let mut stats = NodeStats::new(&[], &["cycles", "decode_errors"]);
+    let mut stats = std::mem::replace(&mut b.stats, NodeStats::new(&[], &[]));
     stats.add("cycles", b.cycles);
     stats.add("decode_errors", kin.decode_errors() + cop.decode_errors());
     stats.finish_with_input(
