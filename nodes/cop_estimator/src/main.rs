@@ -1,7 +1,8 @@
 //! `cop_estimator`: subscribes to `load_cells`, publishes `cop` (balance_msgs/CenterOfPressure)
 //! with the same stamp. Invalid input (NaN/Inf, out-of-range, missing or unknown cells, no
-//! contact) gives `valid: false` and a reason, never a number; when `load_cells` stops, an
-//! invalid CoP saying so is published every `stale_timeout`.
+//! contact) gives `valid: false` and a reason, never a number; when `load_cells` stops for
+//! `stale_timeout`, one invalid CoP saying so is published, stamped with the last sample
+//! (consumers keep that sample's valid CoP: `balance_msgs::cop_replaces`).
 
 use balance_core::cop::{CellConfig, CopEstimator};
 use balance_msgs::{CenterOfPressure, Header, LoadCellArray, Point, Time};
@@ -32,7 +33,7 @@ node_runtime::parameters! {
         min_force: f64 = -50.0, Range::float(-1e6, 0.0), dynamic;
         /// Upper end of the plausible range [N].
         max_force: f64 = 2000.0, Range::float(0.0, 1e6), dynamic;
-        /// Publish an invalid CoP when no load_cells arrived for this long [s] (wall time).
+        /// Publish one invalid CoP when no load_cells arrived for this long [s] (wall time).
         stale_timeout: f64 = 0.05, Range::float(0.001, 60.0), dynamic;
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
         loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
@@ -138,7 +139,8 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     let mut stats = NodeStats::new(&["compute"], &["invalid", "decode_errors"]);
     let mut scratch = Vec::new();
     let mut last_rx: Option<Instant> = None;
-    let mut last_stale = Instant::now();
+    // The stamp of the last sample a stale notice was sent after.
+    let mut noticed: Option<Time> = None;
     let mut last_stamp = Time::default();
     let mut errors = Repeated::default();
     let mut stale = Duration::from_secs_f64(p.stale_timeout);
@@ -211,8 +213,10 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
             stats.record("compute", t0.elapsed().as_nanos() as u64);
         }
         if let Some(t) = last_rx {
-            if t.elapsed() > stale && last_stale.elapsed() > stale {
-                last_stale = Instant::now();
+            // One notice per silence: repeated ones would only crowd the reliable writer's
+            // keep-last history, where a stalled reader may still miss the valid sample.
+            if t.elapsed() > stale && noticed.as_ref() != Some(&last_stamp) {
+                noticed = Some(last_stamp.clone());
                 let reason = format!(
                     "no load_cells for {:.3} s (stale_timeout {} s)",
                     t.elapsed().as_secs_f64(),
