@@ -56,3 +56,24 @@ pub fn kill_mid_run(config: &str, params: &[&str], after: Duration, node: &str) 
         killed_at,
     }
 }
+
+impl KilledRun {
+    /// The first line of `node`'s log containing `needle` stamped after the kill, and how
+    /// long after the kill it was logged [s]. Panics, with the logs, when there is none or
+    /// when it came at or before the kill or `within` seconds or more after it.
+    pub fn first_after_kill(&self, node: &str, needle: &str, within: f64) -> (String, f64) {
+        let log = self.graph.log(node);
+        let line = first_line_after(&log, needle, self.killed_at).unwrap_or_else(|| {
+            panic!(
+                "no `{needle}` in {node}'s log after the kill (did the run end first?): {}",
+                self.graph.logs()
+            )
+        });
+        let delay = log_time(line).unwrap() - self.killed_at;
+        assert!(
+            delay > 0.0 && delay < within,
+            "`{needle}` {delay:.4} s after the kill (bound {within} s): {line}"
+        );
+        (line.to_string(), delay)
+    }
+}

@@ -3,7 +3,7 @@
 //! mid-run hands the robot to the joint hold from the raw encoders, within the watchdog
 //! deadline, and the robot keeps its posture to the end. A timing test: its own binary.
 
-use integration_tests::kill::{first_line_after, kill_mid_run, log_time};
+use integration_tests::kill::{kill_mid_run, log_time};
 use integration_tests::Table;
 use std::time::Duration;
 
@@ -22,23 +22,16 @@ fn killing_the_state_estimator_hands_the_biped_to_the_joint_hold() {
     );
     let g = &run.graph;
     assert_eq!(run.code, Some(0), "the robot fell: {}", g.logs());
-    let ctl = g.log("balance_controller");
-    let line = first_line_after(&ctl, "safe mode:", run.killed_at)
-        .unwrap_or_else(|| panic!("no safe mode after the kill:\n{ctl}"));
+    // As for the planar watchdog: 5 ms deadline, 1 ms poll, scheduling on two cores.
+    let (line, _) = run.first_after_kill("balance_controller", "safe mode:", 0.025);
     assert!(
         line.contains("kinematic_state older than 0.005 s"),
         "{line}"
     );
     assert!(line.contains("holding the posture of 4 joints"), "{line}");
-    let delay = log_time(line).unwrap() - run.killed_at;
-    // As for the planar watchdog: 5 ms deadline, 1 ms poll, scheduling on two cores.
-    assert!(
-        delay > 0.0 && delay < 0.025,
-        "safe mode {delay:.4} s after the kill"
-    );
     // From then on the joints stay where they were held (sim time ~ wall time since the
     // handshake), and the feet stay down.
-    let t_trip = log_time(line).unwrap() - run.started;
+    let t_trip = log_time(&line).unwrap() - run.started;
     let rows = Table::read(&run.csv);
     let t = rows.column("t");
     let k0 = t.iter().position(|&x| x >= t_trip + 0.05).unwrap();

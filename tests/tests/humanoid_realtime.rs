@@ -7,7 +7,7 @@
 //! is 50 ms of wall time instead of 5 (at 5 it trips on those steps and comes back).
 //! A timing test: its own binary.
 
-use integration_tests::kill::{first_line_after, kill_mid_run, log_time};
+use integration_tests::kill::kill_mid_run;
 use integration_tests::Table;
 use std::time::Duration;
 
@@ -27,17 +27,11 @@ fn killing_the_state_estimator_hands_the_humanoid_to_the_joint_hold() {
     );
     let g = &run.graph;
     assert_eq!(run.code, Some(0), "the robot fell: {}", g.logs());
-    let ctl = g.log("balance_controller");
-    let line = first_line_after(&ctl, "safe mode:", run.killed_at)
-        .unwrap_or_else(|| panic!("no safe mode after the kill (did the run end first?):\n{ctl}"));
+    // The 50 ms deadline, the 1 ms poll and scheduling on two busy cores.
+    let (line, _) = run.first_after_kill("balance_controller", "safe mode:", 0.1);
     assert!(line.contains("kinematic_state older than"), "{line}");
     assert!(line.contains("holding the posture of"), "{line}");
-    let delay = log_time(line).unwrap() - run.killed_at;
-    // The 50 ms deadline, the 1 ms poll and scheduling on two busy cores.
-    assert!(
-        delay > 0.0 && delay < 0.1,
-        "safe mode {delay:.4} s after the kill"
-    );
+    let ctl = g.log("balance_controller");
     assert_eq!(
         ctl.matches("safe mode:").count(),
         1,

@@ -1,7 +1,7 @@
 //! The planar loop in realtime (1 kHz on the wall clock). These measure timing on two
 //! cores, so they run one at a time (a lock) and in their own test binary.
 
-use integration_tests::kill::{first_line_after, kill_mid_run, log_time};
+use integration_tests::kill::kill_mid_run;
 use integration_tests::Graph;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -61,21 +61,14 @@ fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
         "the robot must not fall in safe mode: {}",
         g.logs()
     );
-    let ctl = g.log("balance_controller");
     // A latency spike beyond the deadline before the kill is a real (and reported) trip;
-    // the one that counts here is the first after the kill.
-    let line = first_line_after(&ctl, "watchdog:", run.killed_at)
-        .unwrap_or_else(|| panic!("no watchdog trip after the kill: {}", g.logs()));
+    // the one that counts here is the first after the kill. Deadline 5 ms after the last
+    // /cop (which is at most ~1 ms older than the kill), plus the 1 ms poll and scheduling
+    // on two busy cores: 25 ms is a generous but firm bound.
+    let (line, _) = run.first_after_kill("balance_controller", "watchdog:", 0.025);
     assert!(
         line.contains("cop older than 0.005 s") && line.contains("holding posture"),
         "{line}"
-    );
-    let delay = log_time(line).unwrap() - run.killed_at;
-    // Deadline 5 ms after the last /cop (which is at most ~1 ms older than the kill), plus
-    // the 1 ms poll and scheduling on two busy cores: 25 ms is a generous but firm bound.
-    assert!(
-        delay > 0.0 && delay < 0.025,
-        "safe mode {delay:.4} s after the kill"
     );
     // The safe hold keeps the posture it entered with.
     let rows = integration_tests::read_csv(csv);
