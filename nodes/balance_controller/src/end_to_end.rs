@@ -28,7 +28,7 @@ impl EndToEnd {
     }
 
     /// Takes the waiting reports; keeps the newest one that makes sense.
-    pub fn poll(&mut self) {
+    fn poll(&mut self) {
         while let Some(t) = self.input.take() {
             match check(&t.msg) {
                 Ok(()) => self.newest = Some(t.msg),
@@ -42,7 +42,7 @@ impl EndToEnd {
     }
 
     /// `status` with the newest report's figures.
-    pub fn fill(&self, status: &mut ControllerStatus) {
+    fn fill(&self, status: &mut ControllerStatus) {
         match &self.newest {
             Some(r) => {
                 status.end_to_end_latency = r.loop_latency;

@@ -196,10 +196,10 @@ impl<P: Plant> Runner<P> {
     /// Publishes the plant's current step, noting when (for the loop latency).
     fn publish(&mut self) -> anyhow::Result<()> {
         let t0 = wall_ns();
-        self.sent_ns[(self.plant.stamp_ns() / self.dt_ns) as usize % RING] = t0;
+        let step = self.plant.stamp_ns() / self.dt_ns;
+        self.sent_ns[step as usize % RING] = t0;
         self.plant.publish(self.last_latency, self.misses)?;
         self.stats.record("publish", (wall_ns() - t0).max(0) as u64);
-        let step = self.plant.stamp_ns() / self.dt_ns;
         if self.timing_every > 0 && step > 0 && step.is_multiple_of(self.timing_every) {
             self.publish_timing()?;
         }
