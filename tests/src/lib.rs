@@ -153,26 +153,14 @@ impl Graph {
         self.children.retain(|(n, _)| n != name);
     }
 
-    /// Stops node `name` (SIGSTOP) for `pause`, then lets it go on (SIGCONT): a peer that
-    /// the host deschedules for a while.
+    /// Stops node `name` for `pause` ([`pause_process`]).
     pub fn pause(&self, name: &str, pause: Duration) {
         let (_, child) = self
             .children
             .iter()
             .find(|(n, _)| n == name)
             .unwrap_or_else(|| panic!("no node `{name}` in this graph"));
-        let pid = child.id().to_string();
-        assert!(Command::new("kill")
-            .args(["-STOP", &pid])
-            .status()
-            .unwrap()
-            .success());
-        std::thread::sleep(pause);
-        assert!(Command::new("kill")
-            .args(["-CONT", &pid])
-            .status()
-            .unwrap()
-            .success());
+        pause_process(child, pause);
     }
 
     /// Waits until sim_robot logs the end of its step-0 handshake, polling every `poll`;
@@ -271,6 +259,22 @@ impl Drop for Graph {
             let _ = c.wait();
         }
     }
+}
+
+/// Stops `child` (SIGSTOP) for `pause`, then lets it go on (SIGCONT): a process that the
+/// host deschedules for a while.
+pub fn pause_process(child: &Child, pause: Duration) {
+    let pid = child.id().to_string();
+    let signal = |sig: &str| {
+        Command::new("kill")
+            .args([sig, &pid])
+            .status()
+            .unwrap()
+            .success()
+    };
+    assert!(signal("-STOP"), "SIGSTOP of {pid} failed");
+    std::thread::sleep(pause);
+    assert!(signal("-CONT"), "SIGCONT of {pid} failed");
 }
 
 /// Runs a whole lockstep graph with Table 1 and `params`; returns exit code and trajectory.

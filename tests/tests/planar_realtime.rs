@@ -109,15 +109,7 @@ fn stalled_run(overrun: &str, stall: Duration) -> (String, Duration) {
     g.wait_for_handshake(Duration::from_secs(30), Duration::from_millis(5));
     let running = Instant::now();
     std::thread::sleep(Duration::from_millis(1500));
-    let pid = sim.id().to_string();
-    let stop = std::process::Command::new("kill")
-        .args(["-STOP", &pid])
-        .status();
-    std::thread::sleep(stall);
-    let cont = std::process::Command::new("kill")
-        .args(["-CONT", &pid])
-        .status();
-    assert!(stop.unwrap().success() && cont.unwrap().success());
+    integration_tests::pause_process(&sim, stall);
     let status = sim.wait().unwrap();
     let wall = running.elapsed();
     assert_eq!(status.code(), Some(0), "{}", g.logs());
