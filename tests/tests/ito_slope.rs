@@ -21,9 +21,11 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
     assert_eq!(
         code,
         0,
-        "experiment failed:\n{}\n{}",
+        "experiment failed:\n{}\n{}\n{}\n{}",
         log("sim_robot"),
-        log("balance_controller")
+        log("balance_controller"),
+        log("state_estimator"),
+        log("cop_estimator")
     );
     let csv = Table::read(&out.path().join("trajectory.csv"));
     assert_eq!(csv.len(), 20_001);
