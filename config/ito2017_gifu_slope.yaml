@@ -55,15 +55,17 @@ balance_controller:
     kp: 20.0
     kf: 90.0
     gravity_compensation: true
-    # The body above the ankles as a pendulum: M L = 0.495 kg m (trunk 3.0 kg at the
-    # hips 0.15 m up, legs 0.6 kg at 0.075 m).
-    model: {body_mass: 3.6, com_distance: 0.1375, foot_half_length: 0.08}
+    # The body above the ankles as a pendulum (hips held straight): M L = 0.6075 kg m
+    # (trunk 3.0 kg with its CoM 0.1875 m above the ankles, legs 0.6 kg at 0.075 m).
+    model: {body_mass: 3.6, com_distance: 0.16875, foot_half_length: 0.08}
     torque_limit: 10.0
     # Realtime safe mode: the joint hold from joint_states, as stiff as the start-up hold.
     safe: {kp: 20.0, kd: 0.5}
     ankle_biped:
-      pitch_joints: [l_hip_pitch, r_hip_pitch]
-      pitch_sign: 1.0
+      # The ankle pitch leans the body toward the toes when negative; the hips (no
+      # plane's joints) are PD-held straight, as the paper's robot holds its leg swing.
+      pitch_joints: [l_ankle_pitch, r_ankle_pitch]
+      pitch_sign: -1.0
       roll_joints: [l_hip_roll, r_hip_roll]
       roll_sign: -1.0
       hold_time: 2.0

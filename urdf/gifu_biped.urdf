@@ -1,16 +1,19 @@
 <?xml version="1.0"?>
 <!-- A small biped like the Gifu robot of Ito et al. 2017, Sec. 4: 0.29 m tall, 4.12 kg,
      160 mm x 80 mm feet, ankle 65 mm above the sole. Per leg an ankle roll and an ankle
-     pitch joint and the hip lateral-sway (roll) and leg-swing (pitch) joints, coupled
-     with multiplier -1 so that the leg is a parallel linkage and the trunk stays parallel
-     to the feet. In this tree (root: the trunk) the hip angles are the variables and the
-     ankles are the <mimic> joints, because a mimic joint must come after the joint it
-     follows (Pinocchio requires it too); the coupling is the same either way. A frame at each of the 4
+     pitch joint (each actuated, as the paper's DoFs 1-4) and the hip lateral-sway (roll)
+     and leg-swing (pitch) joints. The leg swing is held straight in the experiments, so
+     the ankle pitches tilt trunk and legs as one body, the paper's pendulum (Fig. 2). The
+     lateral sway keeps the legs parallel: the ankle roll is a <mimic> of the hip roll with
+     multiplier -1, so that in the frontal plane the legs, trunk and ground form a
+     parallelogram. In this tree (root: the trunk) the hip roll is the variable and the
+     ankle roll the mimic, because a mimic joint must come after the joint it follows
+     (Pinocchio requires it too). A frame at each of the 4
      load cells at the sole corners of each foot. Masses and inertias: the trunk as a
      3.0 kg box 0.12 x 0.14 x 0.075 m; each leg a 0.30 kg rod of 0.15 m; each foot a 0.258 kg
      plate 0.16 x 0.08 x 0.01 m with its mass 3 cm below the ankle (plausible, documented
-     here; the paper gives only the total mass and height). Root: the trunk (fixed base
-     until the floating base exists). -->
+     here; the paper gives only the total mass and height). Root: the trunk, which is the
+     floating base in the simulator. -->
 <robot name="gifu_biped">
   <link name="trunk">
     <inertial><origin xyz="0 0 0.0375" rpy="0 0 0"/><mass value="3.0"/>
@@ -46,7 +49,6 @@
     <parent link="l_leg"/><child link="l_ankle_link"/>
     <origin xyz="0 0 -0.15" rpy="0 0 0"/><axis xyz="0 1 0"/>
     <limit lower="-0.8" upper="0.8" effort="5" velocity="5"/>
-    <mimic joint="l_hip_pitch" multiplier="-1" offset="0"/>
   </joint>
   <joint name="l_ankle_roll" type="revolute">
     <parent link="l_ankle_link"/><child link="l_foot"/>
@@ -104,7 +106,6 @@
     <parent link="r_leg"/><child link="r_ankle_link"/>
     <origin xyz="0 0 -0.15" rpy="0 0 0"/><axis xyz="0 1 0"/>
     <limit lower="-0.8" upper="0.8" effort="5" velocity="5"/>
-    <mimic joint="r_hip_pitch" multiplier="-1" offset="0"/>
   </joint>
   <joint name="r_ankle_roll" type="revolute">
     <parent link="r_ankle_link"/><child link="r_foot"/>

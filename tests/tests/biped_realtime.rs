@@ -28,14 +28,21 @@ fn killing_the_state_estimator_hands_the_biped_to_the_joint_hold() {
         line.contains("kinematic_state older than 0.005 s"),
         "{line}"
     );
-    assert!(line.contains("holding the posture of 4 joints"), "{line}");
+    assert!(line.contains("holding the posture of 6 joints"), "{line}");
     // From then on the joints stay where they were held (sim time ~ wall time since the
     // handshake), and the feet stay down.
     let t_trip = log_time(&line).unwrap() - run.started;
     let rows = Table::read(&run.csv);
     let t = rows.column("t");
     let k0 = t.iter().position(|&x| x >= t_trip + 0.05).unwrap();
-    for j in ["l_hip_pitch", "r_hip_pitch", "l_hip_roll", "r_hip_roll"] {
+    for j in [
+        "l_hip_pitch",
+        "r_hip_pitch",
+        "l_ankle_pitch",
+        "r_ankle_pitch",
+        "l_hip_roll",
+        "r_hip_roll",
+    ] {
         let q = rows.column(&format!("q_{j}"));
         let drift = q[k0..]
             .iter()

@@ -106,8 +106,7 @@ fn gifu_biped_base_com_and_load_cell_jacobians_equal_pinocchio() {
     assert_exact(&v);
 }
 
-/// The humanoid's pelvis turns relative to its feet (the biped's trunk stays parallel to
-/// its soles), so the IMU's orientation and gyro enter the odometry here.
+/// The humanoid's pelvis turns relative to its feet, so the IMU's orientation and gyro enter the odometry here.
 #[test]
 fn humanoid_with_a_turning_pelvis_equals_pinocchio() {
     let v = against_pinocchio(

@@ -7,12 +7,13 @@
 
 use integration_tests::{experiment, node_log, read_bag, report_summary, root, Table};
 
-/// The lean both hip pitches give, between standing with the CoM over the centre of the
-/// soles on the 0.11 rad upward slope and on the flat, for urdf/gifu_biped.urdf: computed
-/// from its kinematics by `standing_lean` in nodes/multibody_sim/tests/ito_biped.rs, which
-/// asserts the same closed loop run in one process against it. (The paper's 0.156 rad is
-/// its robot's geometry; this URDF's trunk stays parallel to the soles: see that file.)
-const STANDING_CHANGE: f64 = 0.1909;
+/// The lean both ankle pitches give (hips straight), between standing with the CoM over the
+/// centre of the soles on the 0.11 rad upward slope and on the flat, for
+/// urdf/gifu_biped.urdf: computed from its kinematics by `standing_lean` in
+/// nodes/multibody_sim/tests/ito_biped.rs, which asserts the same closed loop run in one
+/// process against it. The paper expected 0.156 rad (the slope corrected for the 65 mm
+/// ankle height) and measured 0.161.
+const STANDING_CHANGE: f64 = 0.1556;
 
 #[test]
 fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
@@ -35,10 +36,11 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
     );
     let (cx, lp, rp) = (
         csv.column("com_x"),
-        csv.column("q_l_hip_pitch"),
-        csv.column("q_r_hip_pitch"),
+        csv.column("q_l_ankle_pitch"),
+        csv.column("q_r_ankle_pitch"),
     );
-    let lean = |k: usize| 0.5 * (lp[k] + rp[k]);
+    // The lean toward the toes is minus the ankle pitch.
+    let lean = |k: usize| -0.5 * (lp[k] + rp[k]);
     // The feet stand at the board's pivot, x = 0.3 m, on the slope and on the flat.
     let off = |k: usize| cx[k] - 0.3;
     println!(
@@ -57,6 +59,10 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
     assert!(
         (change - STANDING_CHANGE).abs() < 0.03 * STANDING_CHANGE,
         "ankle change {change} rad vs {STANDING_CHANGE}"
+    );
+    assert!(
+        (change - 0.156).abs() < 5e-3,
+        "ankle change {change} rad vs the paper's 0.156"
     );
     // The report from the bag: its figures, a summary that agrees with the CSV, and the
     // measured CoP inside the 160 mm soles throughout, forward of the centre once the
@@ -180,7 +186,8 @@ fn sec_4_4_five_flattening_speeds_realigned_mean_and_band() {
             "--threshold",
             "0.05",
         ])
-        .args(["--lean-joints", "l_hip_pitch,r_hip_pitch"])
+        .args(["--lean-joints", "l_ankle_pitch,r_ankle_pitch"])
+        .args(["--lean-sign", "-1"])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -204,7 +211,7 @@ fn sec_4_4_five_flattening_speeds_realigned_mean_and_band() {
         .map(|(o, &t)| {
             let csv = Table::read(&o.path().join("trajectory.csv"));
             let k = csv.column("t").iter().position(|&x| x >= t - 1e-9).unwrap();
-            0.5 * (csv.column("q_l_hip_pitch")[k] + csv.column("q_r_hip_pitch")[k])
+            -0.5 * (csv.column("q_l_ankle_pitch")[k] + csv.column("q_r_ankle_pitch")[k])
         })
         .collect();
     let mean = lean.iter().sum::<f64>() / 5.0;

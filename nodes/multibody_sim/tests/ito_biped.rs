@@ -5,11 +5,11 @@
 //! 4.2.1); the board flattens at 10 s (9.5 s in Sec. 4.4).
 //!
 //! The ankle moves by the difference of the two postures whose CoM stands over the foot
-//! centre. That difference is the model's: this URDF's parallel linkage keeps the trunk
-//! parallel to the soles (its CoM 37.5 mm above the hips), which gives 0.19 rad on the
-//! 0.11 rad slope; the paper's 0.156 rad (0.161 measured) is the slope corrected for its
-//! robot's 65 mm ankle height, a correction that depends on where the mass sits above the
-//! ankle (0.156 implies about 0.155 m there; the paper gives only mass and height).
+//! centre: the slope's 0.11 rad and the lean that brings the CoM over the sole centre,
+//! which the 65 mm ankle height puts 65 sin α mm ahead of the ankle. On this URDF (hips
+//! held straight, so the body above the ankles tilts as one, as the paper's robot with its
+//! coupled hip joints does) that is 0.156 rad, the paper's expected displacement (it
+//! measured 0.161).
 //!
 //! K_d of 0.001 (Sec. 4.2) leaves the damping to the joints' own friction, which the paper
 //! identified on its robot (Sec. 4.3): the simulated joints have 0.3 N m s/rad of viscous
@@ -24,28 +24,6 @@ use std::path::Path;
 
 /// Half the sole's length, ankle to toe [m] (the load cells sit at ±0.08 m).
 const HALF_FOOT: f64 = 0.08;
-
-/// Law (20) with the CoP fed back, or (2) with F_H − F_T (K_f = 0.18 there is K_f = 90
-/// of the CoP form: F_H − F_T = −P N / l, N / l ≈ 500 N/m on this robot).
-fn gains(kd: f64, kp: f64, kf: f64, feedback: Feedback, gravity_compensation: bool) -> ItoGains {
-    ItoGains {
-        kd,
-        kp,
-        kf,
-        theta_d: 0.0,
-        feedback,
-        desired_cop: 0.0,
-        desired_force_difference: 0.0,
-        gravity_compensation,
-        gravity_compensation_offset: 0.0,
-        // The body above the ankles as a pendulum: trunk 3.0 kg at the hips 0.15 m up,
-        // legs 0.6 kg at 0.075 m (M L = 0.495 kg m; the trunk stays parallel to the feet).
-        body_mass: 3.6,
-        com_distance: 0.1375,
-        gravity: 9.81,
-        torque_limit: 10.0,
-    }
-}
 
 /// One experiment.
 struct Experiment {
@@ -87,23 +65,27 @@ impl Biped {
         Self { model, cells }
     }
 
-    /// The lean θ (both hip pitches) at which the CoM stands vertically over the centre
-    /// of the soles on a board at `pitch`, by bisection on the model's kinematics.
+    /// The lean θ (both ankle pitches, hips straight) at which the CoM stands vertically
+    /// over the centre of the soles on a board at `pitch`, by bisection on the model's
+    /// kinematics.
     fn standing_lean(&self, pitch: f64) -> f64 {
         let m = &self.model;
-        let (lp, rp) = (
-            m.joint_index("l_hip_pitch").unwrap(),
-            m.joint_index("r_hip_pitch").unwrap(),
+        let (la, ra) = (
+            m.joint_index("l_ankle_pitch").unwrap(),
+            m.joint_index("r_ankle_pitch").unwrap(),
         );
+        let foot = m.frame_index("l_foot").unwrap();
         let mut data = robot_model::Data::new(m);
         let board = UnitQuaternion::from_euler_angles(0.0, pitch, 0.0);
         let mut offset = |th: f64| {
             let mut q = vec![0.0; m.nq()];
-            q[lp] = th;
-            q[rp] = th;
-            // The trunk parallel to the soles, which lie on the board.
+            q[la] = -th;
+            q[ra] = -th;
+            // The trunk turned so that the soles lie on the board.
+            m.forward_floating(&Isometry3::identity(), &q, &mut data);
+            let to_foot = m.frame_placement(&data, foot).rotation.inverse();
             m.forward_floating(
-                &Isometry3::from_parts(Translation3::identity(), board),
+                &Isometry3::from_parts(Translation3::identity(), board * to_foot),
                 &q,
                 &mut data,
             );
@@ -127,6 +109,71 @@ impl Biped {
         0.5 * (lo + hi)
     }
 
+    /// The body above the ankles (trunk, hips, legs) as the paper's pendulum (Fig. 2),
+    /// from the URDF with every joint at zero: its mass M, the height L of its CoM above
+    /// the ankle axis and its inertia I about that axis.
+    fn pendulum(&self) -> (f64, f64, f64) {
+        let m = &self.model;
+        let mut data = robot_model::Data::new(m);
+        m.forward(&vec![0.0; m.nq()], &mut data);
+        let is_ankle = |i: usize| m.bodies[i].joint_name.contains("ankle");
+        let ankle = (0..m.bodies.len())
+            .find(|&i| m.bodies[i].joint_name == "l_ankle_pitch")
+            .unwrap();
+        let za = data.joint_origins[ankle].z;
+        let (mut mass, mut moment, mut inertia) = (0.0, 0.0, 0.0);
+        for (i, body) in m.bodies.iter().enumerate() {
+            // A body at or below an ankle joint belongs to a foot.
+            let mut j = Some(i);
+            while let Some(k) = j {
+                if is_ankle(k) {
+                    break;
+                }
+                j = m.bodies[k].parent;
+            }
+            if j.is_some() {
+                continue;
+            }
+            let pose = data.placements[i];
+            let c = pose * nalgebra::Point3::from(body.com);
+            let r = pose.rotation.to_rotation_matrix();
+            let iyy = (r.matrix() * body.inertia * r.matrix().transpose())[(1, 1)];
+            mass += body.mass;
+            moment += body.mass * (c.z - za);
+            inertia += iyy + body.mass * (c.x * c.x + (c.z - za) * (c.z - za));
+        }
+        (mass, moment / mass, inertia)
+    }
+
+    /// Law (20) with the CoP fed back, or (2) with F_H − F_T (K_f = 0.18 there is K_f = 90
+    /// of the CoP form: F_H − F_T = −P N / l, N / l ≈ 500 N/m on this robot); the gravity
+    /// compensation's M L from [`Biped::pendulum`].
+    fn gains(
+        &self,
+        kd: f64,
+        kp: f64,
+        kf: f64,
+        feedback: Feedback,
+        gravity_compensation: bool,
+    ) -> ItoGains {
+        let (body_mass, com_distance, _) = self.pendulum();
+        ItoGains {
+            kd,
+            kp,
+            kf,
+            theta_d: 0.0,
+            feedback,
+            desired_cop: 0.0,
+            desired_force_difference: 0.0,
+            gravity_compensation,
+            gravity_compensation_offset: 0.0,
+            body_mass,
+            com_distance,
+            gravity: 9.81,
+            torque_limit: 10.0,
+        }
+    }
+
     /// Runs `e` and returns one sample per 1 ms step.
     fn run(&self, e: &Experiment) -> Vec<Sample> {
         let m = &self.model;
@@ -142,12 +189,15 @@ impl Biped {
         };
         let (cell_x, cell_y): (Vec<f64>, Vec<f64>) = self.cells.iter().map(|&c| cell(c)).unzip();
         let idx = |n: &str| m.joint_index(n).unwrap();
-        let (lp, rp, lr, rr) = (
+        let (la, ra, lh, rh, lr, rr) = (
+            idx("l_ankle_pitch"),
+            idx("r_ankle_pitch"),
             idx("l_hip_pitch"),
             idx("r_hip_pitch"),
             idx("l_hip_roll"),
             idx("r_hip_roll"),
         );
+        let n_joints = m.nq();
         // Upward: the ground rises toward +x (negative pitch).
         let ground = Ground {
             pivot: Vector3::new(0.3, 0.0, 0.0),
@@ -172,7 +222,7 @@ impl Biped {
             mu: 1.0,
         };
         let mut data = robot_model::Data::new(m);
-        m.forward(&[0.0; 4], &mut data);
+        m.forward(&vec![0.0; n_joints], &mut data);
         let low = self
             .cells
             .iter()
@@ -195,10 +245,10 @@ impl Biped {
             ground,
             config,
             base,
-            vec![0.0; 4],
+            vec![0.0; n_joints],
         )
         .unwrap();
-        sim.step(&[0.0; 4], 0.0).unwrap(); // the contact forces of the start
+        sim.step(&vec![0.0; n_joints], 0.0).unwrap(); // the contact forces of the start
         let (mut sagittal, mut frontal) = (ItoLaw::new(e.gains), ItoLaw::new(e.gains));
         let start_height = sim.momentum().0.z;
         let mut out = Vec::new();
@@ -216,8 +266,9 @@ impl Biped {
             };
             let fell = sim.momentum().0.z < 0.5 * start_height || n <= 1.0;
             let (q, v) = sim.encoders();
-            // Lean toward the toes (+x) is +q of the hip pitch; toward +y is −q of the roll.
-            let (th, thd) = (0.5 * (q[lp] + q[rp]), 0.5 * (v[lp] + v[rp]));
+            // Lean toward the toes (+x) is −q of the ankle pitch; toward +y is −q of the
+            // hip roll (the ankle roll follows it, −1).
+            let (th, thd) = (-0.5 * (q[la] + q[ra]), -0.5 * (v[la] + v[ra]));
             let (ph, phd) = (-0.5 * (q[lr] + q[rr]), -0.5 * (v[lr] + v[rr]));
             out.push(Sample {
                 theta: th,
@@ -251,9 +302,12 @@ impl Biped {
                     frontal.step(&input(ph, phd, cop_y), 1e-3),
                 )
             };
-            let mut tau = vec![0.0; 4];
-            tau[lp] = 0.5 * ts;
-            tau[rp] = 0.5 * ts;
+            // The hips held straight by the same PD (the node's "joints of no plane").
+            let mut tau = vec![0.0; n_joints];
+            tau[la] = -0.5 * ts;
+            tau[ra] = -0.5 * ts;
+            tau[lh] = hold(q[lh], v[lh]);
+            tau[rh] = hold(q[rh], v[rh]);
             tau[lr] = -0.5 * tf;
             tau[rr] = -0.5 * tf;
             sim.step(&tau, 1e-3).unwrap();
@@ -273,7 +327,7 @@ fn sec_4_2_on_a_slope_that_flattens_the_cop_returns_to_the_foot_centre() {
         slope: 0.11,
         flatten_at: 10.0,
         flatten_in: 1.0,
-        gains: gains(0.001, 20.0, 90.0, Feedback::Cop, true),
+        gains: b.gains(0.001, 20.0, 90.0, Feedback::Cop, true),
         seconds: 20.0,
         friction: 0.3,
     });
@@ -319,6 +373,12 @@ fn sec_4_2_on_a_slope_that_flattens_the_cop_returns_to_the_foot_centre() {
         (change - expected).abs() < 0.03 * expected,
         "ankle change {change} vs {expected}"
     );
+    // The paper's figure: about 0.156 rad expected, 0.161 measured; within their 5 mrad
+    // spread of the expected one.
+    assert!(
+        (change - 0.156).abs() < 5e-3,
+        "ankle change {change} vs the paper's 0.156"
+    );
 }
 
 /// The CoP's swing after the slope flattens: the largest |CoP| from `from` s on, and the
@@ -336,7 +396,7 @@ fn swing(run: &[Sample], from: f64) -> (f64, f64) {
 /// near the foot edge (Fig. 13); this model does not (printed, not asserted): with the
 /// joint friction fixed for every experiment here (0.3 N m s/rad) the loop without
 /// gravity compensation is still well damped, and with less friction both versions swing
-/// (0.05 N m s/rad: 32 mm left with, the foot's edge without). The paper's linear model
+/// (0.1 N m s/rad: 20 mm left in the last second with, 40 mm without; at 0.05 both fall). The paper's linear model
 /// (eq. 25) of this robot does not predict the difference either (checked below), so the
 /// paper's oscillation came from something outside it (its robot's friction, which it
 /// identified and this model does not have, or backlash).
@@ -348,7 +408,7 @@ fn sec_4_3_with_gravity_compensation_the_cop_settles_on_the_5_degree_slope() {
             slope: 5f64.to_radians(),
             flatten_at: 10.0,
             flatten_in: 1.0,
-            gains: gains(0.2, 28.2, 0.18, Feedback::ForceDifference, gc),
+            gains: b.gains(0.2, 28.2, 0.18, Feedback::ForceDifference, gc),
             seconds: 20.0,
             friction: 0.3,
         })
@@ -369,22 +429,23 @@ fn sec_4_3_with_gravity_compensation_the_cop_settles_on_the_5_degree_slope() {
         w_end < 2e-3,
         "with gravity compensation the CoP still moves {w_end} m"
     );
-    // The paper's own linearisation (eq. 25) of this robot as its pendulum (M L 0.495 kg m,
-    // I 0.072 kg m² about the ankles: the trunk translates with the hips; K_d plus the two
-    // hips' friction) does not predict Fig. 13 either: the oscillatory mode is damped alike
-    // with and without gravity compensation (ζ 0.215 and 0.234).
+    // The paper's own linearisation (eq. 25) of this robot as its pendulum (M, L and I of
+    // the body above the ankles from the URDF; K_d plus the two ankles' friction) does not
+    // predict Fig. 13 either: the oscillatory mode is damped alike with and without
+    // gravity compensation.
+    let (mass, l, inertia) = b.pendulum();
     let zeta = |rho: f64| {
         let r = balance_core::stability::analyse(&balance_core::stability::StabilityInput {
-            body_mass: 3.6,
-            com_distance: 0.1375,
-            body_inertia: 0.072,
+            body_mass: mass,
+            com_distance: l,
+            body_inertia: inertia,
             foot_half_length: HALF_FOOT,
             gravity: 9.81,
             kd: 0.2 + 2.0 * 0.3,
             kp: 28.2,
             kf: 0.18,
             theta_d: 0.0,
-            fx: -3.6 * 9.81 * 5f64.to_radians().sin(),
+            fx: -mass * 9.81 * 5f64.to_radians().sin(),
             fy: 0.0,
             rho,
         });
@@ -398,7 +459,7 @@ fn sec_4_3_with_gravity_compensation_the_cop_settles_on_the_5_degree_slope() {
         -re / re.hypot(im)
     };
     let (z_with, z_without) = (zeta(1.0), zeta(0.0));
-    println!("eq. 25 for this robot: damping ratio {z_with:.3} with gravity compensation, {z_without:.3} without");
+    println!("eq. 25 for this robot (M {mass:.3} kg, L {l:.4} m, I {inertia:.4} kg m²): damping ratio {z_with:.3} with gravity compensation, {z_without:.3} without");
     assert!((z_with - z_without).abs() < 0.05, "{z_with} vs {z_without}");
 }
 
@@ -417,7 +478,7 @@ fn sec_4_4_five_flattening_speeds_on_the_9_degree_slope_all_converge() {
                 slope: 9f64.to_radians(),
                 flatten_at: 9.5,
                 flatten_in: d,
-                gains: gains(0.2, 28.2, 0.18, Feedback::ForceDifference, true),
+                gains: b.gains(0.2, 28.2, 0.18, Feedback::ForceDifference, true),
                 seconds: 20.0,
                 friction: 0.3,
             })

@@ -245,15 +245,16 @@ fn the_gifu_biped_stands_on_its_load_cells() {
         .collect();
     assert_eq!(cells.len(), 8);
     // Soles on the ground: the base as high as the cells are below it, less the sag.
+    let n = m.nq();
     let mut data = robot_model::Data::new(&m);
-    m.forward(&[0.0; 4], &mut data);
+    m.forward(&vec![0.0; n], &mut data);
     let low = cells
         .iter()
         .map(|&c| m.frame_placement(&data, c).translation.z)
         .fold(f64::INFINITY, f64::min);
     let sag = m.total_mass * 9.81 / (8.0 * CONTACT.k_normal);
     let base = Isometry3::translation(0.0, 0.0, -low - sag);
-    let mut sim = Simulator::new(m, cells, Ground::flat(), config(10), base, vec![0.0; 4]).unwrap();
+    let mut sim = Simulator::new(m, cells, Ground::flat(), config(10), base, vec![0.0; n]).unwrap();
     let (kp, kd) = (20.0, 0.5);
     for _ in 0..2000 {
         let (q, v) = sim.encoders();

@@ -387,7 +387,8 @@ mod tests {
         for _ in 0..3 {
             let k = e.estimate_floating(&j, &i, &c, "world").unwrap();
             assert!((k.base_position.z - 0.15).abs() < 1e-15);
-            assert_eq!(k.jacobian_columns, 10);
+            // The base's 6 and one per joint (the Gifu biped's 6).
+            assert_eq!(k.jacobian_columns, 12);
             assert_eq!(k.contact_active, vec![true]);
         }
     }
