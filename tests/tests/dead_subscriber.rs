@@ -1,0 +1,50 @@
+//! A subscriber that dies without a goodbye (SIGKILL, a crash, a pulled cable) stays matched
+//! to our writers until its participant's lease runs out (50 s for rustdds, 10 s for
+//! Cyclone). It never acknowledges another sample, and a reliable writer must not wait for
+//! it: our topics are keep-last, so the live readers go on as before. Before the fix
+//! (vendor/rustdds/PATCHED.md) each writer stopped after 8 192 unacknowledged samples, the
+//! loop stalled at step 8 192 and the simulator gave up.
+
+use integration_tests::{bin, read_csv, wait_for_lines, Graph};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+#[test]
+fn a_killed_subscriber_does_not_stall_the_loop_after_8192_steps() {
+    // 10 s of lockstep: past the 8 192 samples a dead reader used to hold up.
+    let params = ["sim_robot:duration:=10.0"];
+    let g = Graph::start("config/ito2017_table1.yaml", &params);
+    // The recorder subscribes (reliable) to every topic of the loop, then dies.
+    let log = g.dir.path().join("bag_recorder.log");
+    let mut recorder = Command::new(bin("bag_recorder"))
+        .arg("-o")
+        .arg(g.dir.path().join("bag"))
+        .args(&g.args)
+        .current_dir(integration_tests::root())
+        .env("ROS_DOMAIN_ID", g.domain.to_string())
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    // It has matched the three reactive nodes' publishers (kinematic_state, cop, commands,
+    // status) before the simulator starts, and the simulator's once it has.
+    assert!(
+        wait_for_lines(&log, "publisher found on", 4, Duration::from_secs(30)),
+        "the recorder found no publishers: {}",
+        std::fs::read_to_string(&log).unwrap_or_default()
+    );
+    let (mut sim, csv) = g.spawn_sim();
+    g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(5));
+    assert!(
+        wait_for_lines(&log, "publisher found on", 8, Duration::from_secs(30)),
+        "the recorder did not find the simulator's publishers: {}",
+        std::fs::read_to_string(&log).unwrap_or_default()
+    );
+    recorder.kill().unwrap();
+    recorder.wait().unwrap();
+    let code = sim.wait().unwrap().code();
+    assert_eq!(code, Some(0), "{}", g.logs());
+    let rows = read_csv(&csv);
+    assert_eq!(rows.len(), 10_001, "{}", g.logs());
+    assert!((rows[rows.len() - 1].t - 10.0).abs() < 1e-9);
+}
