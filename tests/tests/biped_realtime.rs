@@ -3,7 +3,7 @@
 //! mid-run hands the robot to the joint hold from the raw encoders, within the watchdog
 //! deadline, and the robot keeps its posture to the end. A timing test: its own binary.
 
-use integration_tests::kill::{kill_mid_run, log_time};
+use integration_tests::kill::{first_line_after, kill_mid_run, log_time};
 use integration_tests::Table;
 use std::time::Duration;
 
@@ -24,9 +24,19 @@ fn killing_the_state_estimator_hands_the_biped_to_the_joint_hold() {
     assert_eq!(run.code, Some(0), "the robot fell: {}", g.logs());
     // As for the planar watchdog: 5 ms deadline, 1 ms poll, scheduling on two cores.
     let (line, _) = run.first_after_kill("balance_controller", "safe mode:", 0.025);
+    // The dead estimator trips it. A cop delayed past 5 ms by the kill itself (the kernel
+    // tearing a process down on a loaded machine; seen once in CI) may trip it a moment
+    // earlier; then the cop comes back and only the kinematic_state deadline keeps the
+    // hold: it is never left after the kill.
     assert!(
-        line.contains("kinematic_state older than 0.005 s"),
+        line.contains("kinematic_state older than 0.005 s")
+            || line.contains("cop older than 0.005 s"),
         "{line}"
+    );
+    let ctl = g.log("balance_controller");
+    assert!(
+        first_line_after(&ctl, "inputs back", run.killed_at).is_none(),
+        "the hold was left after the kill:\n{ctl}"
     );
     assert!(line.contains("holding the posture of 6 joints"), "{line}");
     // From then on the joints stay where they were held (sim time ~ wall time since the
