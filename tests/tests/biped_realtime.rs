@@ -26,14 +26,17 @@ fn killing_the_state_estimator_hands_the_biped_to_the_joint_hold() {
     let (line, _) = run.first_after_kill("balance_controller", "safe mode:", 0.025);
     // The dead estimator trips it. A cop delayed past 5 ms by the kill itself (the kernel
     // tearing a process down on a loaded machine; seen once in CI) may trip it a moment
-    // earlier; then the cop comes back and only the kinematic_state deadline keeps the
-    // hold: it is never left after the kill.
-    assert!(
-        line.contains("kinematic_state older than 0.005 s")
-            || line.contains("cop older than 0.005 s"),
-        "{line}"
-    );
+    // earlier; then, once the cop is back, the watchdog names kinematic_state and the hold
+    // goes on. Either way the hold is never left after the kill.
     let ctl = g.log("balance_controller");
+    if !line.contains("kinematic_state older than 0.005 s") {
+        assert!(line.contains("cop older than 0.005 s"), "{line}");
+        let next = first_line_after(&ctl, "safe mode continues", log_time(&line).unwrap());
+        assert!(
+            next.is_some_and(|l| l.contains("kinematic_state older than 0.005 s")),
+            "the hold does not name the dead input:\n{ctl}"
+        );
+    }
     assert!(
         first_line_after(&ctl, "inputs back", run.killed_at).is_none(),
         "the hold was left after the kill:\n{ctl}"

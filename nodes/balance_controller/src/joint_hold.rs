@@ -10,7 +10,13 @@
 use balance_core::watchdog::{Watchdog, WatchdogState};
 use balance_msgs::{ControllerStatus, JointState};
 use dds_link::{Input, Poller, RosNode};
+use node_runtime::logging::Repeated;
 use std::time::Instant;
+
+/// The input a watchdog reason names (its first word: "kinematic_state older than …").
+fn input_of(reason: &str) -> &str {
+    reason.split_whitespace().next().unwrap_or("")
+}
 
 /// The posture and torques held.
 struct Hold {
@@ -27,6 +33,8 @@ pub struct JointHold {
     newest: Option<JointState>,
     hold: Option<Hold>,
     reason: String,
+    /// How often the late input changed while the hold was on (logged sparingly).
+    switches: Repeated,
     pub kp: f64,
     pub kd: f64,
 }
@@ -59,6 +67,7 @@ impl JointHold {
             newest: None,
             hold: None,
             reason: String::new(),
+            switches: Repeated::default(),
             kp,
             kd,
         })
@@ -132,6 +141,14 @@ impl JointHold {
                     );
                     self.hold = Some(Hold { names, q, tau });
                     fresh = true;
+                } else if input_of(&why) != input_of(&self.reason) {
+                    // Another input is now the late one (e.g. a cop delayed for a moment
+                    // tripped it, and the input that is really gone keeps it on).
+                    if let Some(n) = self.switches.hit() {
+                        log::warn!(
+                            "watchdog: {why}; safe mode continues (the late input changed {n} times)"
+                        );
+                    }
                 }
                 self.reason = why;
                 let (hold, js) = (self.hold.as_ref()?, self.newest.as_ref()?);
@@ -229,5 +246,18 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(torques(&hold, &missing, 10.0, 2.0), vec![1.0, 2.0]);
+    }
+
+    #[test]
+    fn a_reason_names_its_input_by_its_first_word() {
+        assert_eq!(
+            input_of("kinematic_state older than 0.005 s (last 0.2 s ago)"),
+            "kinematic_state"
+        );
+        assert_ne!(
+            input_of("cop older than 0.005 s"),
+            input_of("kinematic_state older than 0.005 s")
+        );
+        assert_eq!(input_of(""), "");
     }
 }
