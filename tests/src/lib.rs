@@ -24,11 +24,41 @@ pub fn bin(name: &str) -> PathBuf {
     p
 }
 
-/// A domain id no other graph of this test process uses (101..=220).
+/// The domain ids the graphs take turns on.
+const DOMAINS: std::ops::RangeInclusive<u16> = 101..=220;
+
+/// A domain id for one graph (101..=220), the next of a counter that every test process on
+/// this machine shares (a file in the temporary directory, locked while it is read and
+/// written): a graph gets a domain that the 119 graphs started before it did not have. A
+/// node killed without a goodbye stays matched for its participant's lease (50 s), so a
+/// later graph on its domain — in the next test binary, say — would see its readers.
+/// Without the file (unwritable temp dir) the id falls back to this process's own turns.
 pub fn domain_id() -> u16 {
-    static NEXT: AtomicU16 = AtomicU16::new(0);
-    let base = (std::process::id() % 12) as u16 * 10;
-    101 + (base + NEXT.fetch_add(1, Ordering::Relaxed)) % 120
+    let count = DOMAINS.end() - DOMAINS.start() + 1;
+    let turn = shared_turn(count).unwrap_or_else(|_| {
+        static NEXT: AtomicU16 = AtomicU16::new(0);
+        (std::process::id() % 12) as u16 * 10 + NEXT.fetch_add(1, Ordering::Relaxed)
+    });
+    DOMAINS.start() + turn % count
+}
+
+/// Takes the next of `count` turns from the counter file shared by the test processes.
+fn shared_turn(count: u16) -> std::io::Result<u16> {
+    use std::io::{Read, Seek, Write};
+    let mut f = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(std::env::temp_dir().join("balance_stack_test_domains"))?;
+    f.lock()?;
+    let mut text = String::new();
+    f.read_to_string(&mut text)?;
+    let turn = text.trim().parse::<u16>().unwrap_or(0) % count;
+    f.set_len(0)?;
+    f.rewind()?;
+    write!(f, "{}", (turn + 1) % count)?;
+    Ok(turn)
 }
 
 /// One row of sim_robot's trajectory CSV.

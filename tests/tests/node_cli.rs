@@ -1,15 +1,20 @@
 //! Smoke tests of real node binaries: a parameter file and what the node reports, --help,
 //! and bad input that must exit 2 with a message naming the problem.
 
-use integration_tests::{bin, root};
+use integration_tests::{bin, domain_id, root};
 use std::io::Write;
 use std::process::Command;
 
 fn run(name: &str, args: &[&str]) -> (i32, String, String) {
+    run_on(domain_id(), name, args)
+}
+
+/// `name` with `args` on ROS domain `domain`: exit code, stdout, stderr.
+fn run_on(domain: u16, name: &str, args: &[&str]) -> (i32, String, String) {
     let out = Command::new(bin(name))
         .args(args)
         .current_dir(root())
-        .env("ROS_DOMAIN_ID", "199")
+        .env("ROS_DOMAIN_ID", domain.to_string())
         .output()
         .unwrap();
     (
@@ -48,7 +53,9 @@ fn sim_with_a_parameter_file_reports_what_it_loaded() {
     // from the file (and the -p override), then gives up the handshake with a clear error.
     let f = yaml("sim_robot:\n  ros__parameters:\n    duration: 2.5\n    disturbance: {kind: slope, angle: 0.2}\n");
     let path = f.path().display().to_string();
-    let (code, _, err) = run(
+    let domain = domain_id();
+    let (code, _, err) = run_on(
+        domain,
         "sim_robot",
         &[
             "--ros-args",
@@ -63,7 +70,7 @@ fn sim_with_a_parameter_file_reports_what_it_loaded() {
         "{err}"
     );
     assert!(err.contains("Slope { angle: 0.2 }"), "{err}");
-    assert!(err.contains("on domain 199"), "{err}");
+    assert!(err.contains(&format!("on domain {domain}")), "{err}");
     assert_eq!(code, 1, "no controller answered: {err}");
     assert!(err.contains("handshake_timeout = 0.3 s"), "{err}");
 }
@@ -171,7 +178,7 @@ fn bad_files_and_arrays_exit_2() {
 fn sigterm_stops_a_node_cleanly() {
     let mut child = Command::new(bin("cop_estimator"))
         .current_dir(root())
-        .env("ROS_DOMAIN_ID", "198")
+        .env("ROS_DOMAIN_ID", domain_id().to_string())
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
