@@ -108,6 +108,19 @@ impl JointHold {
             fresh = true;
         }
         let now = self.epoch.elapsed().as_nanos() as u64;
+        self.decide(now, fresh, last_command)
+    }
+
+    /// The hold's state machine for a watchdog check at `now` [ns since `epoch`]: enter
+    /// (with `last_command`'s torques), go on (saying so when another input is the late
+    /// one), or leave. `fresh`: an encoder sample came since the last check. Returns the
+    /// hold's command, as [`JointHold::poll`].
+    fn decide(
+        &mut self,
+        now: u64,
+        mut fresh: bool,
+        last_command: Option<&JointState>,
+    ) -> Option<JointState> {
         match self.watchdog.check(now).clone() {
             WatchdogState::Ok => {
                 if self.hold.take().is_some() {
@@ -246,6 +259,83 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(torques(&hold, &missing, 10.0, 2.0), vec![1.0, 2.0]);
+    }
+
+    /// A hold over inputs `kinematic_state` and `cop` (5 ms deadline) with an encoder
+    /// sample of joints `a`, `b` at rest at (0.1, −0.2).
+    fn hold_over_two_inputs() -> JointHold {
+        JointHold {
+            watchdog: Watchdog::new(5_000_000, &["kinematic_state", "cop"]),
+            epoch: Instant::now(),
+            joints: None,
+            newest: Some(JointState {
+                name: vec!["a".into(), "b".into()],
+                position: vec![0.1, -0.2],
+                velocity: vec![0.0, 0.0],
+                ..Default::default()
+            }),
+            hold: None,
+            reason: String::new(),
+            switches: Repeated::default(),
+            kp: 10.0,
+            kd: 1.0,
+        }
+    }
+
+    #[test]
+    fn the_hold_enters_names_the_late_input_as_it_changes_and_leaves() {
+        let ms = 1_000_000;
+        let mut h = hold_over_two_inputs();
+        let law = JointState {
+            name: vec!["b".into(), "a".into()],
+            effort: vec![2.0, 1.0],
+            ..Default::default()
+        };
+        h.watchdog.feed(0, 0);
+        h.watchdog.feed(1, 0);
+        assert_eq!(
+            h.decide(ms, true, Some(&law)),
+            None,
+            "fresh inputs: the law"
+        );
+        assert!(!h.active());
+        // A cop 6 ms late trips it: the hold starts on the law's last torques.
+        h.watchdog.feed(0, 5 * ms);
+        let c = h
+            .decide(6 * ms, true, Some(&law))
+            .expect("the hold's command");
+        assert!(
+            h.active() && h.reason().starts_with("cop older"),
+            "{}",
+            h.reason()
+        );
+        assert_eq!(c.name, vec!["a".to_string(), "b".to_string()]);
+        assert_eq!(c.effort, vec![1.0, 2.0]);
+        // The cop is back, kinematic_state is now the late one: the hold goes on, and the
+        // change is counted (and logged).
+        h.watchdog.feed(1, 7 * ms);
+        assert!(h.decide(12 * ms, true, Some(&law)).is_some());
+        assert!(h.active());
+        assert!(
+            h.reason().starts_with("kinematic_state older"),
+            "{}",
+            h.reason()
+        );
+        assert_eq!(h.switches.count(), 1);
+        // Still kinematic_state, later: no new change.
+        h.watchdog.feed(1, 12 * ms);
+        h.decide(14 * ms, false, Some(&law));
+        assert_eq!(h.switches.count(), 1);
+        assert_eq!(
+            h.decide(14 * ms, false, Some(&law)),
+            None,
+            "no new encoder sample"
+        );
+        // Both fresh again: the law resumes.
+        h.watchdog.feed(0, 15 * ms);
+        h.watchdog.feed(1, 15 * ms);
+        assert_eq!(h.decide(16 * ms, true, Some(&law)), None);
+        assert!(!h.active() && h.reason().is_empty());
     }
 
     #[test]
