@@ -371,6 +371,18 @@ pub fn spawn_node(name: &str, domain: u16, extra: &[&str], stderr: Stdio) -> Chi
         .unwrap()
 }
 
+/// Starts `bag_recorder` with `args` on `domain`, its log (stderr) in `log` and its stdout
+/// beside it (`.out`).
+pub fn spawn_recorder(domain: u16, args: &[&str], log: &Path) -> Child {
+    Command::new(bin("bag_recorder"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdout(std::fs::File::create(log.with_extension("out")).unwrap())
+        .stderr(std::fs::File::create(log).unwrap())
+        .spawn()
+        .unwrap()
+}
+
 /// Stops `child` with SIGINT (a clean node shutdown) and returns its exit code.
 pub fn interrupt(child: &mut Child) -> Option<i32> {
     let _ = Command::new("kill")

@@ -5,8 +5,7 @@
 //! (vendor/rustdds/PATCHED.md) each writer stopped after 8 192 unacknowledged samples, the
 //! loop stalled at step 8 192 and the simulator gave up.
 
-use integration_tests::{bin, read_csv, wait_for_lines, Graph};
-use std::process::{Command, Stdio};
+use integration_tests::{read_csv, spawn_recorder, wait_for_lines, Graph};
 use std::time::Duration;
 
 #[test]
@@ -16,16 +15,8 @@ fn a_killed_subscriber_does_not_stall_the_loop_after_8192_steps() {
     let g = Graph::start("config/ito2017_table1.yaml", &params);
     // The recorder subscribes (reliable) to every topic of the loop, then dies.
     let log = g.dir.path().join("bag_recorder.log");
-    let mut recorder = Command::new(bin("bag_recorder"))
-        .arg("-o")
-        .arg(g.dir.path().join("bag"))
-        .args(&g.args)
-        .current_dir(integration_tests::root())
-        .env("ROS_DOMAIN_ID", g.domain.to_string())
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(&log).unwrap())
-        .spawn()
-        .unwrap();
+    let bag = g.dir.path().join("bag");
+    let mut recorder = spawn_recorder(g.domain, &["-o", bag.to_str().unwrap()], &log);
     // It has matched the three reactive nodes' publishers (kinematic_state, cop, commands,
     // status) before the simulator starts, and the simulator's once it has.
     assert!(

@@ -3,7 +3,8 @@
 //! SIGKILL recovery with `bag_reindex`; bad input that must exit 2 before recording.
 
 use integration_tests::{
-    bin, check_end_to_end, domain_id, read_bag, read_csv, report_summary, wait_for_lines, Graph,
+    bin, check_end_to_end, domain_id, read_bag, read_csv, report_summary, spawn_recorder,
+    wait_for_lines, Graph,
 };
 use serde_json::Value;
 use std::path::Path;
@@ -183,22 +184,12 @@ fn realtime_minute_at_1khz_loses_nothing() {
     println!("controller status end to end: latency {latency} s, {misses} deadline misses");
 }
 
-fn recorder(domain: u16, args: &[&str], log: &Path) -> std::process::Child {
-    Command::new(bin("bag_recorder"))
-        .args(args)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stdout(std::fs::File::create(log.with_extension("out")).unwrap())
-        .stderr(std::fs::File::create(log).unwrap())
-        .spawn()
-        .unwrap()
-}
-
 #[test]
 fn killed_recorder_leaves_a_bag_that_reindex_makes_whole() {
     let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=30.0"]);
     let bag = g.dir.path().join("bag");
     let log = g.dir.path().join("bag_recorder.log");
-    let mut rec = recorder(g.domain, &["-o", bag.to_str().unwrap()], &log);
+    let mut rec = spawn_recorder(g.domain, &["-o", bag.to_str().unwrap()], &log);
     assert!(
         wait_for_lines(&log, "publisher found on", 4, Duration::from_secs(30)),
         "{}",
@@ -265,7 +256,7 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
     let dir = tempfile::tempdir().unwrap();
     let bag = dir.path().join("idle");
     let log = dir.path().join("idle.log");
-    let mut rec = recorder(
+    let mut rec = spawn_recorder(
         domain_id(),
         &["-o", bag.to_str().unwrap(), "--compression", "zstd"],
         &log,
@@ -335,7 +326,7 @@ fn use_sim_time_log_times_follow_the_clock() {
     let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]);
     let bag = g.dir.path().join("bag");
     let log = g.dir.path().join("bag_recorder.log");
-    let mut rec = recorder(
+    let mut rec = spawn_recorder(
         g.domain,
         &["-o", bag.to_str().unwrap(), "--use-sim-time"],
         &log,
