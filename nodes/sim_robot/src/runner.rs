@@ -167,15 +167,15 @@ impl<P: Plant> Runner<P> {
             }
         }
         if self.timing_every > 0 {
-            self.publish_timing()?; // the final tallies
+            self.publish_timing(self.plant.stamp_ns() / self.dt_ns)?; // the final tallies
         }
         self.plant.finish()?;
         Ok(outcome)
     }
 
-    /// Reports the loop's timing on `loop_timing` for the current step, once per step.
-    fn publish_timing(&mut self) -> anyhow::Result<()> {
-        let step = self.plant.stamp_ns() / self.dt_ns;
+    /// Reports the loop's timing on `loop_timing` for `step` (the current one), once per
+    /// step.
+    fn publish_timing(&mut self, step: u64) -> anyhow::Result<()> {
         if self.timing_sent == Some(step) {
             return Ok(());
         }
@@ -201,7 +201,7 @@ impl<P: Plant> Runner<P> {
         self.plant.publish(self.last_latency, self.misses)?;
         self.stats.record("publish", (wall_ns() - t0).max(0) as u64);
         if self.timing_every > 0 && step > 0 && step.is_multiple_of(self.timing_every) {
-            self.publish_timing()?;
+            self.publish_timing(step)?;
         }
         Ok(())
     }
