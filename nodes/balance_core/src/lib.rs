@@ -7,6 +7,7 @@
 //!   ramp and piecewise profiles in time.
 //! - [`cop`]: centre of pressure from any number of load cells (eq. 16 and its N-cell form).
 //! - [`ito_law`]: the ankle laws (1), (2), (20), (22).
+//! - [`gain_design`]: the optimal (LQR) gains of the ankle law, the design of Sec. 4.3.
 //! - [`stability`]: stationary posture, characteristic polynomial, Routh-Hurwitz and gain
 //!   margin (eqs. 11-15, 23-30).
 //! - [`watchdog`]: input deadlines and the safe behaviour.
@@ -14,6 +15,7 @@
 
 pub mod cop;
 pub mod disturbance;
+pub mod gain_design;
 pub mod hyon;
 pub mod ito_law;
 pub mod planar_loop;

@@ -521,3 +521,111 @@ fn sec_4_4_five_flattening_speeds_on_the_9_degree_slope_all_converge() {
         println!("Sec. 4.4 realigned +{dt:.1} s: theta {th:.4} ± {th_band:.4} rad, CoP {cop:.4} ± {cop_band:.4} m");
     }
 }
+
+/// The CoP's forward peak after the slope flattens (at 10 s) and how far it then swings
+/// past the centre toward the heels, both [m].
+fn overshoot_after_flattening(run: &[Sample]) -> (f64, f64) {
+    let after = &run[10_000.min(run.len())..];
+    let (k, peak) =
+        after.iter().enumerate().fold(
+            (0, 0.0),
+            |a, (i, s)| if s.cop_x > a.1 { (i, s.cop_x) } else { a },
+        );
+    let past = after[k..].iter().map(|s| -s.cop_x).fold(0.0, f64::max);
+    (peak, past)
+}
+
+/// Sec. 4.3 by the paper's method rather than its numbers: its gains came from "the
+/// optimal control design with the weights P = diag[1000, 1, 1] and Q = 30 after the
+/// identification of the joint friction" — an LQR of its own robot. The same design
+/// (`balance_core::gain_design`) for this robot, its pendulum from the URDF and the two
+/// ankles' simulated friction, gives K_f = √(1/30) = 0.18 as the paper's (that gain does
+/// not depend on the plant), but K_p 11.6 and K_d 1.78 where the paper's robot got 28.2
+/// and 0.2. With these gains the paper's claim holds: without gravity compensation the
+/// loop is much less damped (eq. 25) and the CoP swings past the centre after the slope
+/// flattens; with it, it does not. The bounds follow from eq. 25's damping ratios: a pole
+/// pair with ζ > 0.9 overshoots by less than 0.2 % of the step, one with ζ < 0.6 by more
+/// than 9 %; the sim must show < 1 % and > 5 %.
+#[test]
+fn sec_4_3_with_gains_designed_for_this_robot_the_cop_swings_past_the_centre_only_without_gravity_compensation(
+) {
+    use balance_core::gain_design::{design, DesignPlant, DesignWeights};
+    use balance_core::stability::{analyse, StabilityInput};
+    const FRICTION: f64 = 0.3;
+    let b = Biped::new();
+    let (mass, l, inertia) = b.pendulum();
+    let d = design(
+        &DesignPlant {
+            body_mass: mass,
+            com_distance: l,
+            body_inertia: inertia,
+            foot_half_length: HALF_FOOT,
+            friction: 2.0 * FRICTION,
+            gravity: 9.81,
+        },
+        &DesignWeights::ITO_2017,
+    )
+    .unwrap();
+    assert!((d.kf - 0.18).abs() < 0.005, "{d:?}");
+    let zeta = |rho: f64| {
+        let r = analyse(&StabilityInput {
+            body_mass: mass,
+            com_distance: l,
+            body_inertia: inertia,
+            foot_half_length: HALF_FOOT,
+            gravity: 9.81,
+            // The foot carries the net joint torque: K_d and the friction in both rows.
+            kd: d.kd + 2.0 * FRICTION,
+            kp: d.kp,
+            kf: d.kf,
+            theta_d: 0.0,
+            fx: 0.0,
+            fy: 0.0,
+            rho,
+        });
+        assert!(r.routh_hurwitz_stable, "{r:?}");
+        r.eigenvalues
+            .iter()
+            .filter(|e| e.1 > 0.0)
+            .map(|e| -e.0 / e.0.hypot(e.1))
+            .fold(1.0, f64::min)
+    };
+    let (z_with, z_without) = (zeta(1.0), zeta(0.0));
+    // A pole pair's overshoot of a step: exp(−π ζ / √(1 − ζ²)).
+    let pair = |z: f64| 100.0 * (-std::f64::consts::PI * z / (1.0 - z * z).sqrt()).exp();
+    let run = |gc| {
+        b.run(&Experiment {
+            slope: 5f64.to_radians(),
+            flatten_at: 10.0,
+            flatten_in: 1.0,
+            gains: b.gains(d.kd, d.kp, d.kf, Feedback::ForceDifference, gc),
+            seconds: 20.0,
+            friction: FRICTION,
+        })
+    };
+    let (with, without) = (run(true), run(false));
+    let (w_peak, w_past) = overshoot_after_flattening(&with);
+    let (n_peak, n_past) = overshoot_after_flattening(&without);
+    println!(
+        "Sec. 4.3 with the LQR gains for this robot (K_d {:.3}, K_p {:.2}, K_f {:.4}): eq. 25 damping ratio {z_with:.3} with gravity compensation, {z_without:.3} without; after the flattening the CoP peaks at {w_peak:.4} m and swings {w_past:.5} m past the centre with, {n_peak:.4} m and {n_past:.5} m without ({:.1} % and {:.1} %; a pole pair of those ζ: {:.1} % and {:.1} %)",
+        d.kd,
+        d.kp,
+        d.kf,
+        100.0 * w_past / w_peak,
+        100.0 * n_past / n_peak,
+        pair(z_with),
+        pair(z_without)
+    );
+    assert!(z_with > 0.9 && z_without < 0.6, "{z_with} {z_without}");
+    assert!(with.iter().chain(&without).all(|s| !s.fell));
+    assert!(w_peak > 0.01 && n_peak > 0.01, "{w_peak} {n_peak}");
+    assert!(w_past < 0.01 * w_peak, "with: {w_past} past the centre");
+    assert!(
+        n_past > 0.05 * n_peak,
+        "without: only {n_past} past the centre"
+    );
+    for r in [&with, &without] {
+        let (_, end) = swing(r, 2.0);
+        assert!(end < 2e-3, "the CoP still moves {end} m in the last second");
+    }
+}
