@@ -13,11 +13,6 @@ use dds_link::{Input, Poller, RosNode};
 use node_runtime::logging::Repeated;
 use std::time::Instant;
 
-/// The input a watchdog reason names (its first word: "kinematic_state older than …").
-fn input_of(reason: &str) -> &str {
-    reason.split_whitespace().next().unwrap_or("")
-}
-
 /// The posture and torques held.
 struct Hold {
     names: Vec<String>,
@@ -33,6 +28,8 @@ pub struct JointHold {
     newest: Option<JointState>,
     hold: Option<Hold>,
     reason: String,
+    /// The input the hold is about now (`Watchdog::late_input`).
+    late: Option<String>,
     /// How often the late input changed while the hold was on (logged sparingly).
     switches: Repeated,
     pub kp: f64,
@@ -67,6 +64,7 @@ impl JointHold {
             newest: None,
             hold: None,
             reason: String::new(),
+            late: None,
             switches: Repeated::default(),
             kp,
             kd,
@@ -126,6 +124,7 @@ impl JointHold {
                 if self.hold.take().is_some() {
                     log::info!("inputs back: leaving safe mode, resuming the law");
                     self.reason.clear();
+                    self.late = None;
                 }
                 None
             }
@@ -154,7 +153,7 @@ impl JointHold {
                     );
                     self.hold = Some(Hold { names, q, tau });
                     fresh = true;
-                } else if input_of(&why) != input_of(&self.reason) {
+                } else if self.watchdog.late_input() != self.late.as_deref() {
                     // Another input is now the late one (e.g. a cop delayed for a moment
                     // tripped it, and the input that is really gone keeps it on).
                     if let Some(n) = self.switches.hit() {
@@ -164,6 +163,7 @@ impl JointHold {
                     }
                 }
                 self.reason = why;
+                self.late = self.watchdog.late_input().map(str::to_string);
                 let (hold, js) = (self.hold.as_ref()?, self.newest.as_ref()?);
                 if !fresh {
                     return None;
@@ -276,6 +276,7 @@ mod tests {
             }),
             hold: None,
             reason: String::new(),
+            late: None,
             switches: Repeated::default(),
             kp: 10.0,
             kd: 1.0,
@@ -336,18 +337,5 @@ mod tests {
         h.watchdog.feed(1, 15 * ms);
         assert_eq!(h.decide(16 * ms, true, Some(&law)), None);
         assert!(!h.active() && h.reason().is_empty());
-    }
-
-    #[test]
-    fn a_reason_names_its_input_by_its_first_word() {
-        assert_eq!(
-            input_of("kinematic_state older than 0.005 s (last 0.2 s ago)"),
-            "kinematic_state"
-        );
-        assert_ne!(
-            input_of("cop older than 0.005 s"),
-            input_of("kinematic_state older than 0.005 s")
-        );
-        assert_eq!(input_of(""), "");
     }
 }

@@ -15,6 +15,8 @@ pub struct Watchdog {
     pub deadline_ns: u64,
     inputs: Vec<(String, Option<u64>)>,
     state: WatchdogState,
+    /// The input the trip names (index into `inputs`).
+    late: Option<usize>,
     /// How many times it tripped.
     pub trips: u64,
 }
@@ -25,6 +27,7 @@ impl Watchdog {
             deadline_ns,
             inputs: inputs.iter().map(|n| (n.to_string(), None)).collect(),
             state: WatchdogState::Ok,
+            late: None,
             trips: 0,
         }
     }
@@ -44,14 +47,23 @@ impl Watchdog {
     /// The state at `now`. Before an input first arrives it does not count as late (the
     /// controller does not run without it anyway).
     pub fn check(&mut self, now: u64) -> &WatchdogState {
-        let late = self.inputs.iter().find_map(|(name, t)| match t {
-            Some(t) if now.saturating_sub(*t) > self.deadline_ns => Some(format!(
-                "{name} older than {:.3} s (last {:.3} s ago)",
-                self.deadline_ns as f64 * 1e-9,
-                (now - t) as f64 * 1e-9
-            )),
-            _ => None,
-        });
+        let late = self
+            .inputs
+            .iter()
+            .enumerate()
+            .find_map(|(i, (name, t))| match t {
+                Some(t) if now.saturating_sub(*t) > self.deadline_ns => Some((
+                    i,
+                    format!(
+                        "{name} older than {:.3} s (last {:.3} s ago)",
+                        self.deadline_ns as f64 * 1e-9,
+                        (now - t) as f64 * 1e-9
+                    ),
+                )),
+                _ => None,
+            });
+        self.late = late.as_ref().map(|(i, _)| *i);
+        let late = late.map(|(_, reason)| reason);
         match (late, &self.state) {
             (Some(reason), WatchdogState::Ok) => {
                 self.trips += 1;
@@ -67,6 +79,13 @@ impl Watchdog {
 
     pub fn state(&self) -> &WatchdogState {
         &self.state
+    }
+
+    /// The name of the input the last `check` found late (the first late one in the order
+    /// given to [`Watchdog::new`]), if any: which input a trip is about, without parsing
+    /// its reason.
+    pub fn late_input(&self) -> Option<&str> {
+        self.late.map(|i| self.inputs[i].0.as_str())
     }
 }
 
@@ -103,8 +122,15 @@ mod tests {
             s => panic!("{s:?}"),
         }
         assert_eq!(w.trips, 1);
-        w.feed(0, 6_500_000);
-        assert_eq!(w.check(7_000_000), &WatchdogState::Ok);
+        assert_eq!(w.late_input(), Some("/cop"));
+        // The cop comes back, kinematic_state is late now: still tripped, naming it.
+        w.feed(0, 10_000_000);
+        assert!(matches!(w.check(10_000_000), WatchdogState::Tripped(_)));
+        assert_eq!(w.late_input(), Some("/kinematic_state"));
+        assert_eq!(w.trips, 1);
+        w.feed(1, 10_500_000);
+        assert_eq!(w.check(11_000_000), &WatchdogState::Ok);
+        assert_eq!(w.late_input(), None);
     }
 
     #[test]
