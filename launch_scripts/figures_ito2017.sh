@@ -2,11 +2,12 @@
 # Remakes the Ito 2017 Sec. 4 figures in docs/figures from fresh runs of the DDS graph:
 #   ito2017_gifu_slope.png   Sec. 4.2, report figures' overview
 #   ito2017_sec43_cop.png    Sec. 4.3, the CoP with and without gravity compensation
+#   ito2017_sec43_designed_cop.png   the same with the gains the paper's design gives this robot
 #   ito2017_sec44_band.png   Sec. 4.4, report band over the five flattening speeds
 #
 #   launch_scripts/figures_ito2017.sh [WORK_DIR]    (default: a temporary directory)
 #
-# Eight lockstep experiments, two at a time (about 2 minutes on two cores), then the
+# Ten lockstep experiments, two at a time (about 2.5 minutes on two cores), then the
 # report tool; the runs stay in WORK_DIR. Needs `cargo build --release --bins`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,8 +16,11 @@ mkdir -p "$work"
 export PIN="${PIN:-0}" BALANCE_BIN_DIR="${BALANCE_BIN_DIR:-target/release}"
 run() { launch_scripts/experiment.sh config/ito2017_gifu_slope.yaml "$work/$1" "${@:2}" >/dev/null 2>&1; }
 sec43=(--params-file config/ito2017_sec43_5deg.yaml -p)
+designed=(--params-file config/ito2017_sec43_5deg.yaml --params-file config/ito2017_sec43_designed.yaml -p)
 sec44=(--params-file config/ito2017_sec44_9deg.yaml -p)
 run sec42 & run sec43_with "${sec43[@]}" balance_controller:gravity_compensation:=true & wait
+run sec43_designed_with "${designed[@]}" balance_controller:gravity_compensation:=true &
+run sec43_designed_without "${designed[@]}" balance_controller:gravity_compensation:=false & wait
 run sec43_without "${sec43[@]}" balance_controller:gravity_compensation:=false &
 speeds=(1.0 0.7 0.5 0.35 0.25)
 for i in "${!speeds[@]}"; do
@@ -32,9 +36,12 @@ report="$BALANCE_BIN_DIR/report"
 "$report" figures "$work/sec42" --labels "Sec. 4.2" -o "$work/fig42" >/dev/null
 "$report" figures "$work/sec43_with" "$work/sec43_without" \
   --labels "with gravity compensation,without" -o "$work/fig43" >/dev/null
+"$report" figures "$work/sec43_designed_with" "$work/sec43_designed_without" \
+  --labels "designed gains with gravity compensation,without" -o "$work/fig43d" >/dev/null
 "$report" band "${speeds[@]/#/$work/sec44_}" -o "$work/fig44" --after 9.5 --threshold 0.05 \
   --lean-joints l_ankle_pitch,r_ankle_pitch --lean-sign -1
 cp "$work/fig42/overview.png" docs/figures/ito2017_gifu_slope.png
 cp "$work/fig43/cop.png" docs/figures/ito2017_sec43_cop.png
+cp "$work/fig43d/cop.png" docs/figures/ito2017_sec43_designed_cop.png
 cp "$work/fig44/band.png" docs/figures/ito2017_sec44_band.png
-echo "docs/figures: the three Ito 2017 figures from the runs in $work"
+echo "docs/figures: the four Ito 2017 figures from the runs in $work"

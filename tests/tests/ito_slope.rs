@@ -83,35 +83,58 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
     assert!(hi > 0.01, "the CoP never ran forward: {lo}..{hi}");
 }
 
+/// Sec. 4.3's pair of runs on the Sec. 4.2 set-up with the parameter files `layers`
+/// (paths from the repository root), gravity compensation on and off, side by side on two
+/// cores: for each, the report summary, the run's directory and the controller's log.
+fn with_and_without_gravity_compensation(
+    layers: &[&str],
+) -> [(serde_json::Value, tempfile::TempDir, String); 2] {
+    let run = |on: &str| {
+        let gc = format!("balance_controller:gravity_compensation:={on}");
+        let mut args: Vec<String> = layers
+            .iter()
+            .flat_map(|l| {
+                [
+                    "--params-file".to_string(),
+                    root().join(l).display().to_string(),
+                ]
+            })
+            .collect();
+        args.extend(["-p".to_string(), gc.clone()]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, out) = experiment("config/ito2017_gifu_slope.yaml", &args, true);
+        assert_eq!(code, 0, "{gc}: {}", node_log(out.path(), "sim_robot"));
+        let ctl = node_log(out.path(), "balance_controller");
+        assert!(
+            ctl.contains(&format!("gravity compensation {on}")),
+            "{gc} did not reach the controller:\n{ctl}"
+        );
+        let s = report_summary(out.path(), &["com", "cop", "contacts", "slope"]);
+        (s, out, ctl)
+    };
+    std::thread::scope(|sc| {
+        let w = sc.spawn(|| run("true"));
+        let n = sc.spawn(|| run("false"));
+        [w.join().unwrap(), n.join().unwrap()]
+    })
+}
+
 /// Sec. 4.3 (Figs. 12–13) over DDS, config/ito2017_sec43_5deg.yaml on the Sec. 4.2 set-up:
 /// the 5° slope flattened at 10 s, K_d 0.2, K_p 28.2, K_f 0.18 (eq. 2). With gravity
 /// compensation the flattening moves the CoP forward and it settles at the foot centre
 /// (as in one process, multibody_sim/tests/ito_biped.rs). Without it the paper's robot
 /// oscillated near the foot edge; this model does not (its joint friction is fixed at
 /// 0.3 N m s/rad for every run, not identified): that run is printed and must only stay
-/// up.
+/// up. (With the gains the paper's design gives this robot, it swings past the centre:
+/// the next test.)
 #[test]
 fn sec_4_3_with_gravity_compensation_the_cop_settles_after_the_5_degree_slope() {
-    let run = |on: &str| {
-        let gc = format!("balance_controller:gravity_compensation:={on}");
-        let layer = root().join("config/ito2017_sec43_5deg.yaml");
-        let args = ["--params-file", layer.to_str().unwrap(), "-p", &gc];
-        let (code, out) = experiment("config/ito2017_gifu_slope.yaml", &args, true);
-        assert_eq!(code, 0, "{gc}: {}", node_log(out.path(), "sim_robot"));
-        let ctl = node_log(out.path(), "balance_controller");
-        assert!(
-            ctl.contains("K_d 0.2 K_p 28.2 K_f 0.18 (force_difference)")
-                && ctl.contains(&format!("gravity compensation {on}")),
-            "the layered parameters did not reach the controller:\n{ctl}"
-        );
-        let s = report_summary(out.path(), &["com", "cop", "contacts", "slope"]);
-        (s, out)
-    };
-    let ((with, with_out), (without, _b)) = std::thread::scope(|sc| {
-        let w = sc.spawn(|| run("true"));
-        let n = sc.spawn(|| run("false"));
-        (w.join().unwrap(), n.join().unwrap())
-    });
+    let [(with, with_out, ctl), (without, _b, _)] =
+        with_and_without_gravity_compensation(&["config/ito2017_sec43_5deg.yaml"]);
+    assert!(
+        ctl.contains("K_d 0.2 K_p 28.2 K_f 0.18 (force_difference)"),
+        "the layered parameters did not reach the controller:\n{ctl}"
+    );
     let range =
         |s: &serde_json::Value, k: &str| (s[k][0].as_f64().unwrap(), s[k][1].as_f64().unwrap());
     let (w_lo, w_hi) = range(&with, "cop_x_range");
@@ -131,6 +154,51 @@ fn sec_4_3_with_gravity_compensation_the_cop_settles_after_the_5_degree_slope() 
     assert!(
         w_end_lo.abs() < 2e-3 && w_end_hi.abs() < 2e-3,
         "with gravity compensation the CoP has not settled at the centre: {with}"
+    );
+}
+
+/// Sec. 4.3 by the paper's method over DDS: config/ito2017_sec43_designed.yaml on the 5°
+/// slope has the controller design its gains at start-up (`gain_design.method: lqr`, the
+/// paper's weights, the URDF's pendulum and the ankles' simulated friction), as
+/// multibody_sim/tests/ito_biped.rs does in one process. With gravity compensation the
+/// CoP comes back from the flattening without passing the centre (eq. 25: ζ 0.98);
+/// without it, it swings past (ζ 0.48: a pole pair overshoots by 18 %). The bounds are
+/// those of the in-process test.
+#[test]
+fn sec_4_3_with_gains_designed_for_this_robot_the_cop_swings_past_the_centre_only_without_gravity_compensation(
+) {
+    let [(with, _a, ctl), (without, _b, _)] = with_and_without_gravity_compensation(&[
+        "config/ito2017_sec43_5deg.yaml",
+        "config/ito2017_sec43_designed.yaml",
+    ]);
+    let design = ctl
+        .lines()
+        .find_map(|l| l.split_once("gain design (LQR").map(|(_, d)| d.to_string()))
+        .unwrap_or_else(|| panic!("no gain design in the log:\n{ctl}"));
+    assert!(design.contains("K_f 0.1826 (force_difference)"), "{design}");
+    let after = |s: &serde_json::Value| {
+        let r = &s["cop_x_after_slope_settled"];
+        (-r[0].as_f64().unwrap(), r[1].as_f64().unwrap())
+    };
+    let ((w_past, w_peak), (n_past, n_peak)) = (after(&with), after(&without));
+    println!(
+        "Sec. 4.3 with designed gains over DDS ({design}): after the flattening the CoP peaks at {w_peak:.4} m and swings {w_past:.5} m past the centre with gravity compensation, {n_peak:.4} m and {n_past:.5} m without"
+    );
+    let settled = with["slope_settled_at"].as_f64().unwrap_or(f64::NAN);
+    assert!((11.0..11.01).contains(&settled), "{with}");
+    for s in [&with, &without] {
+        assert_eq!(s["fell"], false, "{s}");
+        let end = &s["cop_x_last_second"];
+        assert!(
+            end[0].as_f64().unwrap().abs() < 2e-3 && end[1].as_f64().unwrap().abs() < 2e-3,
+            "the CoP has not settled: {s}"
+        );
+    }
+    assert!(w_peak > 0.01 && n_peak > 0.01, "{w_peak} {n_peak}");
+    assert!(w_past < 0.01 * w_peak, "with: {w_past} m past the centre");
+    assert!(
+        n_past > 0.05 * n_peak,
+        "without: only {n_past} m past the centre"
     );
 }
 

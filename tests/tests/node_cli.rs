@@ -95,6 +95,34 @@ fn bad_parameters_exit_2_naming_the_problem() {
             "expected bool",
         ),
         (vec!["--bogus".into()], "unknown ROS argument `--bogus`"),
+        (
+            [
+                "-p",
+                "gain_design.method:=lqr",
+                "-p",
+                "gain_design.state_weights:=[1.0,2.0]",
+            ]
+            .map(String::from)
+            .to_vec(),
+            "gain_design.state_weights has 2 values: expected 3",
+        ),
+        (
+            ["-p", "gain_design.method:=lqr", "-p", "law:=full_body"]
+                .map(String::from)
+                .to_vec(),
+            "law full_body has none",
+        ),
+        (
+            [
+                "-p",
+                "gain_design.method:=lqr",
+                "-p",
+                "model.com_distance:=0.0",
+            ]
+            .map(String::from)
+            .to_vec(),
+            "gain design: com_distance = 0, expected a finite value > 0",
+        ),
     ];
     for (extra, want) in cases {
         let mut args = vec!["--ros-args".to_string()];

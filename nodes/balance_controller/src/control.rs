@@ -329,10 +329,11 @@ fn log_stability(p: &ControllerParams) {
 }
 
 pub fn run(
-    cfg: NodeConfig<ControllerParams>,
+    mut cfg: NodeConfig<ControllerParams>,
     mut node: RosNode,
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
+    crate::gain_design::apply(&mut cfg)?;
     match cfg.params.law.as_str() {
         "full_body" => return crate::full_body::run(cfg, node, shutdown),
         "ankle_biped" => return crate::ankle_biped::run(cfg, node, shutdown),

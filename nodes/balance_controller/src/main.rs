@@ -7,6 +7,7 @@ mod ankle_biped;
 mod control;
 mod end_to_end;
 mod full_body;
+mod gain_design;
 mod joint_hold;
 mod params;
 mod reach;

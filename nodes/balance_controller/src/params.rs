@@ -27,6 +27,14 @@ node_runtime::parameters! {
         kp: f64 = 6.0, Range::float(0.0, 1e5), dynamic;
         /// Integral gain K_f on F_H - F_T [m/s] (eq. 2) or on the CoP error [N/s] (eq. 20).
         kf: f64 = 0.075, Range::float(0.0, 1e5), dynamic;
+        /// How K_d, K_p and K_f are chosen: given (the kd, kp, kf parameters) or lqr (the optimal design of Ito 2017 Sec. 4.3 for the model.* pendulum with gain_design.friction and the weights; at start-up it replaces kd, kp and kf, which then read back as designed).
+        gain_design__method: String = "given".to_string(), Range::OneOf(&["given", "lqr"]), fixed;
+        /// gain_design: the viscous friction of the ankle joints together, as identified on the robot [N m s/rad].
+        gain_design__friction: f64 = 0.0, Range::float(0.0, 1e4), fixed;
+        /// gain_design: P, the weights on theta, theta_dot and tau_f (Sec. 4.3: 1000, 1, 1).
+        gain_design__state_weights: Vec<f64> = vec![1000.0, 1.0, 1.0], Range::float(0.0, 1e12), fixed;
+        /// gain_design: Q, the weight on the joint torque (Sec. 4.3: 30).
+        gain_design__input_weight: f64 = 30.0, Range::float(1e-12, 1e12), fixed;
         /// theta_d of the position term [rad].
         theta_d: f64 = 0.0, Range::float(-1.5, 1.5), dynamic;
         /// Desired CoP P_d [m] (eq. 20).

@@ -278,6 +278,12 @@ pub struct RobotSummary {
     pub cop_y_range: Option<[f64; 2]>,
     /// The CoP x range over the run's last second [m]: how far it still moves at the end.
     pub cop_x_last_second: Option<[f64; 2]>,
+    /// When the ground reached its final slope, if it changed during the run [s] (Ito 2017
+    /// Sec. 4: the board flattened).
+    pub slope_settled_at: Option<f64>,
+    /// The CoP x range from then to the end [m]: its max is (about) the forward peak the
+    /// flattening caused, a negative min how far the CoP then swung past the centre.
+    pub cop_x_after_slope_settled: Option<[f64; 2]>,
     pub fell: bool,
     pub fell_at: Option<f64>,
     /// The reach task, when the run has one.
@@ -307,6 +313,14 @@ pub fn summarise(run: &RobotRun) -> RobotSummary {
     };
     let range = |f: &dyn Fn(&(f64, f64, f64)) -> f64| range_from(f64::NEG_INFINITY, f);
     let fell_at = run.truth.iter().find(|s| s.fell).map(|s| s.t);
+    let settled =
+        |s: &RobotSample| s.slope_pitch == last.slope_pitch && s.slope_roll == last.slope_roll;
+    let slope_settled_at = run
+        .truth
+        .iter()
+        .rposition(|s| !settled(s))
+        .and_then(|i| run.truth.get(i + 1))
+        .map(|s| s.t);
     RobotSummary {
         label: run.label.clone(),
         duration: last.t - first.t,
@@ -323,6 +337,8 @@ pub fn summarise(run: &RobotRun) -> RobotSummary {
         cop_x_range: range(&|c| c.1),
         cop_y_range: range(&|c| c.2),
         cop_x_last_second: range_from(last.t - 1.0, &|c| c.1),
+        slope_settled_at,
+        cop_x_after_slope_settled: slope_settled_at.and_then(|t| range_from(t, &|c| c.1)),
         fell: fell_at.is_some(),
         fell_at,
         task: run.task.summary(),
@@ -398,7 +414,42 @@ mod tests {
         assert_eq!(s.cop_x_range, Some([0.01, 0.09]));
         assert_eq!(s.cop_y_range, Some([-0.02, 0.0]));
         assert_eq!(s.cop_x_last_second, Some([0.09, 0.09]));
+        assert_eq!(
+            (s.slope_settled_at, s.cop_x_after_slope_settled),
+            (None, None)
+        );
         assert!((s.final_com_offset[0] + 0.05).abs() < 1e-12);
         assert_eq!(run.disturbance_intervals(), vec![(1.1, 2.0)]);
+    }
+
+    #[test]
+    fn the_cop_after_the_slope_settles() {
+        let tilted = |t: f64, pitch: f64| RobotSample {
+            slope_pitch: pitch,
+            ..sample(t, 0.1, 0.0, 8, 20.0)
+        };
+        let run = RobotRun {
+            label: "r".into(),
+            truth: vec![
+                tilted(0.0, -0.1),
+                tilted(1.0, -0.05),
+                tilted(2.0, 0.0),
+                tilted(3.0, 0.0),
+            ],
+            cop: vec![
+                (0.5, -0.03, 0.0),
+                (1.5, 0.02, 0.0),
+                (2.0, 0.025, 0.0),
+                (2.5, -0.004, 0.0),
+                (3.0, 0.0, 0.0),
+            ],
+            desired_cop: vec![],
+            joint_names: vec![],
+            joints: vec![],
+            task: TaskSeries::default(),
+        };
+        let s = summarise(&run);
+        assert_eq!(s.slope_settled_at, Some(2.0));
+        assert_eq!(s.cop_x_after_slope_settled, Some([-0.004, 0.025]));
     }
 }

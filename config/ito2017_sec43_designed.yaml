@@ -1,0 +1,20 @@
+# Ito et al. 2017 Sec. 4.3 by the paper's method: the gains designed for this robot by
+# the paper's optimal design (LQR, P = diag[1000, 1, 1], Q = 30) instead of the numbers
+# it designed for its own. Layered on the Sec. 4.2 set-up and the 5 deg slope:
+#
+#   launch_scripts/experiment.sh config/ito2017_gifu_slope.yaml OUT \
+#       --params-file config/ito2017_sec43_5deg.yaml \
+#       --params-file config/ito2017_sec43_designed.yaml
+#
+# Without gravity compensation: add -p balance_controller:gravity_compensation:=false.
+balance_controller:
+  ros__parameters:
+    gain_design:
+      method: lqr
+      # The two ankle pitch joints' viscous friction (sim_robot joint_damping 0.3 each):
+      # the "identified" friction, which the simulator knows exactly.
+      friction: 0.6
+    # The pendulum above the ankles (hips straight) from urdf/gifu_biped.urdf; the test
+    # sec_4_3_with_gains_designed_for_this_robot (multibody_sim/tests/ito_biped.rs) checks
+    # these against the URDF.
+    model: {body_mass: 3.602, com_distance: 0.1687, body_inertia: 0.1150, foot_half_length: 0.08}
