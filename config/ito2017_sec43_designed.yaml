@@ -14,7 +14,8 @@ balance_controller:
       # The two ankle pitch joints' viscous friction (sim_robot joint_damping 0.3 each):
       # the "identified" friction, which the simulator knows exactly.
       friction: 0.6
-    # The pendulum above the ankles (hips straight) from urdf/gifu_biped.urdf; the test
-    # sec_4_3_with_gains_designed_for_this_robot (multibody_sim/tests/ito_biped.rs) checks
-    # these against the URDF.
+    # The pendulum above the ankles (hips straight) from urdf/gifu_biped.urdf:
+    #   target/release/robot_probe urdf/gifu_biped.urdf --pendulum l_ankle_pitch,r_ankle_pitch
+    # (the test sec_4_3_with_gains_designed_for_this_robot in
+    # multibody_sim/tests/ito_biped.rs checks these against it).
     model: {body_mass: 3.602, com_distance: 0.1687, body_inertia: 0.1150, foot_half_length: 0.08}

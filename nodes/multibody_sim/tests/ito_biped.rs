@@ -110,39 +110,17 @@ impl Biped {
     }
 
     /// The body above the ankles (trunk, hips, legs) as the paper's pendulum (Fig. 2),
-    /// from the URDF with every joint at zero: its mass M, the height L of its CoM above
-    /// the ankle axis and its inertia I about that axis.
+    /// from the URDF with every joint at zero (`Model::pendulum`, checked against
+    /// Pinocchio): its mass M, the height L of its CoM above the ankle axis and its inertia
+    /// I about that axis.
     fn pendulum(&self) -> (f64, f64, f64) {
         let m = &self.model;
         let mut data = robot_model::Data::new(m);
         m.forward(&vec![0.0; m.nq()], &mut data);
-        let is_ankle = |i: usize| m.bodies[i].joint_name.contains("ankle");
-        let ankle = (0..m.bodies.len())
-            .find(|&i| m.bodies[i].joint_name == "l_ankle_pitch")
+        let p = m
+            .pendulum(&data, &["l_ankle_pitch", "r_ankle_pitch"])
             .unwrap();
-        let za = data.joint_origins[ankle].z;
-        let (mut mass, mut moment, mut inertia) = (0.0, 0.0, 0.0);
-        for (i, body) in m.bodies.iter().enumerate() {
-            // A body at or below an ankle joint belongs to a foot.
-            let mut j = Some(i);
-            while let Some(k) = j {
-                if is_ankle(k) {
-                    break;
-                }
-                j = m.bodies[k].parent;
-            }
-            if j.is_some() {
-                continue;
-            }
-            let pose = data.placements[i];
-            let c = pose * nalgebra::Point3::from(body.com);
-            let r = pose.rotation.to_rotation_matrix();
-            let iyy = (r.matrix() * body.inertia * r.matrix().transpose())[(1, 1)];
-            mass += body.mass;
-            moment += body.mass * (c.z - za);
-            inertia += iyy + body.mass * (c.x * c.x + (c.z - za) * (c.z - za));
-        }
-        (mass, moment / mass, inertia)
+        (p.mass, p.com_distance, p.inertia)
     }
 
     /// Law (20) with the CoP fed back, or (2) with F_H − F_T (K_f = 0.18 there is K_f = 90

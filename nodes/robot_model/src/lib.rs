@@ -14,6 +14,7 @@ pub mod gravity;
 pub mod kinematics;
 pub mod mass_matrix;
 pub mod model;
+pub mod pendulum;
 
 pub use dynamics::Dynamics;
 pub use kinematics::Data;

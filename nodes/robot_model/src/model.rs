@@ -51,6 +51,8 @@ pub enum ModelError {
     UnknownJoint(String),
     #[error("floating-base pose {0}")]
     BasePose(String),
+    #[error("pendulum pivot `{joint}`: {why}")]
+    Pivot { joint: String, why: String },
 }
 
 /// How a link moves relative to its parent.

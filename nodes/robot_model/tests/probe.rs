@@ -21,6 +21,18 @@ fn probe(args: &[&str]) -> (Option<i32>, String, String) {
     )
 }
 
+/// The probe's JSON for `urdf` (under the repository's urdf/) at `case`'s joint values,
+/// with `extra` arguments; it must exit 0.
+fn probe_at(urdf: &str, case: &Value, extra: &[&str]) -> Value {
+    let urdf = root().join("../../urdf").join(urdf);
+    let q = q_arg(case);
+    let mut args = vec![urdf.to_str().unwrap(), "--q", &q];
+    args.extend(extra);
+    let (code, out, err) = probe(&args);
+    assert_eq!(code, Some(0), "{args:?}: {err}");
+    serde_json::from_str(&out).unwrap()
+}
+
 /// Case `i` of the Pinocchio fixture `fixtures/<name>.json`.
 fn fixture_case(name: &str, i: usize) -> Value {
     let fx: Value = serde_json::from_str(
@@ -54,16 +66,7 @@ fn names<'a>(v: &'a Value, key: &str) -> Vec<&'a str> {
 #[test]
 fn probe_prints_what_pinocchio_computes() {
     let case = &fixture_case("test_chain", 3);
-    let urdf = root().join("../../urdf/test_chain.urdf");
-    let (code, out, err) = probe(&[
-        urdf.to_str().unwrap(),
-        "--q",
-        &q_arg(case),
-        "--frames",
-        "tool,sensor",
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-    let v: Value = serde_json::from_str(&out).unwrap();
+    let v = probe_at("test_chain.urdf", case, &["--frames", "tool,sensor"]);
     let order = names(&v, "joint_order");
     let close = |a: &Value, b: &Value| (a.as_f64().unwrap() - b.as_f64().unwrap()).abs() < 1e-9;
     for k in 0..3 {
@@ -88,6 +91,29 @@ fn probe_prints_what_pinocchio_computes() {
                 &case["frames"]["sensor"]["jacobian"][name][k]
             ));
         }
+    }
+}
+
+/// `--pendulum`: the Gifu biped above its ankle pitches, as Pinocchio computes it (the
+/// fixture's swung-legs case), which is what the controller's `model.*` take.
+#[test]
+fn probe_prints_the_pendulum_above_the_ankles() {
+    let f: Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/gifu_biped_pendulum.json")).unwrap(),
+    )
+    .unwrap();
+    let case = &f["cases"][1];
+    let v = probe_at(
+        "gifu_biped.urdf",
+        case,
+        &["--pendulum", "l_ankle_pitch,r_ankle_pitch"],
+    );
+    for key in ["mass", "com_distance", "inertia"] {
+        let (a, b) = (
+            v["pendulum"][key].as_f64().unwrap(),
+            case[key].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-9, "{key}: {a} vs Pinocchio {b}");
     }
 }
 
@@ -183,6 +209,10 @@ fn probe_refuses_bad_input_with_exit_2() {
         (vec![u, "--q", "j_knee=0.1"], "j_knee"),
         (vec![u, "--q", "j_z=abc"], "not a finite number"),
         (vec![u, "--frames", "hand"], "hand"),
+        (
+            vec![u, "--pendulum", "j_nope"],
+            "--pendulum: unknown joint `j_nope`",
+        ),
         (
             vec![u, "--base", "0", "0", "1", "0", "0", "0", "2"],
             "unit quaternion",

@@ -1,12 +1,13 @@
 //! `robot_probe`: what the robot-model library computes for a URDF at a configuration,
 //! as JSON, for users and tests.
 //!
-//!   robot_probe URDF [--q joint=value ...] [--frames a,b,...] [--gravity 9.81]
+//!   robot_probe URDF [--q joint=value ...] [--frames a,b,...] [--pendulum j1,j2] [--gravity 9.81]
 //!                    [--base x y z qx qy qz qw]
 //!
 //! Prints the joint order, total mass, CoM, CoM Jacobian (3 x nv, rows), the generalised
 //! gravity g(q), the mass matrix M(q), and for each frame asked its world position,
-//! rotation (rows) and translational Jacobian (LOCAL_WORLD_ALIGNED). Joints not given are
+//! rotation (rows) and translational Jacobian (LOCAL_WORLD_ALIGNED), and with
+//! `--pendulum` the body above those pivot joints as one pendulum. Joints not given are
 //! 0. With `--base` the root link floats (Pinocchio's free flyer) at that pose: the
 //! velocity order (`velocity_order`) then starts with the six base coordinates
 //! `base_vx .. base_wz` (root-frame linear and angular velocity) and every Jacobian,
@@ -39,6 +40,12 @@ struct Cli {
     /// Gravitational acceleration along −z [m/s²].
     #[arg(long, default_value_t = 9.81)]
     gravity: f64,
+    /// Pivot joints: print the body above them (outside their subtrees) as one pendulum
+    /// about the first one's axis — its mass, CoM, the CoM's distance from the axis and the
+    /// inertia about it (`Model::pendulum`; Ito 2017's M, L and I, the controller's
+    /// `model.*`).
+    #[arg(long, value_delimiter = ',')]
+    pendulum: Vec<String>,
     /// Floating-base pose `x y z qx qy qz qw` [m, unit quaternion]: the root link floats.
     #[arg(long, num_args = 7, allow_hyphen_values = true)]
     base: Vec<f64>,
@@ -141,6 +148,15 @@ fn probe(cli: &Cli) -> Result<Value, String> {
             }),
         );
     }
+    let pendulum = if cli.pendulum.is_empty() {
+        Value::Null
+    } else {
+        let pivots: Vec<&str> = cli.pendulum.iter().map(String::as_str).collect();
+        let p = model
+            .pendulum(&data, &pivots)
+            .map_err(|e| format!("--pendulum: {e}"))?;
+        json!({"pivots": pivots, "mass": p.mass, "com": [p.com.x, p.com.y, p.com.z], "com_distance": p.com_distance, "inertia": p.inertia})
+    };
     let velocity_order: Vec<&str> = BASE_NAMES[..offset]
         .iter()
         .copied()
@@ -164,6 +180,7 @@ fn probe(cli: &Cli) -> Result<Value, String> {
         "gravity_torques": g,
         "mass_matrix": rows(&mm),
         "frames": frames,
+        "pendulum": pendulum,
     }))
 }
 
