@@ -282,6 +282,26 @@ mod tests {
         );
     }
 
+    /// With no weight on τ_f its integrator (eigenvalue 0) is invisible to the cost: the
+    /// optimal law leaves it on the imaginary axis, so there is no stabilising solution,
+    /// and the design says so rather than return gains that do not integrate.
+    #[test]
+    fn an_unweighted_integral_has_no_stabilising_design() {
+        let (p, _) = plant(&fixture()[1]);
+        let e = design(
+            &p,
+            &DesignWeights {
+                state: [1000.0, 1.0, 0.0],
+                input: 30.0,
+            },
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, GainDesignError::NoStabilisingSolution { .. }),
+            "{e}"
+        );
+    }
+
     #[test]
     fn bad_plants_are_named() {
         let (p, w) = plant(&fixture()[0]);
