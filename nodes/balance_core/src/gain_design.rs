@@ -226,6 +226,12 @@ mod tests {
         )
     }
 
+    /// The design for the Gifu biped's pendulum (fixture case 1) with other weights.
+    fn gifu_with(state: [f64; 3], input: f64) -> Result<DesignedGains, GainDesignError> {
+        let (p, _) = plant(&fixture()[1]);
+        design(&p, &DesignWeights { state, input })
+    }
+
     #[test]
     fn agrees_with_scipy() {
         for c in fixture() {
@@ -287,15 +293,7 @@ mod tests {
     /// and the design says so rather than return gains that do not integrate.
     #[test]
     fn an_unweighted_integral_has_no_stabilising_design() {
-        let (p, _) = plant(&fixture()[1]);
-        let e = design(
-            &p,
-            &DesignWeights {
-                state: [1000.0, 1.0, 0.0],
-                input: 30.0,
-            },
-        )
-        .unwrap_err();
+        let e = gifu_with([1000.0, 1.0, 0.0], 30.0).unwrap_err();
         assert!(
             matches!(e, GainDesignError::NoStabilisingSolution { .. }),
             "{e}"
@@ -331,15 +329,7 @@ mod tests {
     /// stabilising solution must still be found (it mirrors the unstable pole).
     #[test]
     fn unweighted_angle_is_still_stabilised() {
-        let (p, _) = plant(&fixture()[1]);
-        let d = design(
-            &p,
-            &DesignWeights {
-                state: [0.0, 0.0, 1.0],
-                input: 1.0,
-            },
-        )
-        .unwrap();
+        let d = gifu_with([0.0, 0.0, 1.0], 1.0).unwrap();
         assert!(d.closed_loop.iter().all(|e| e.0 < 0.0), "{d:?}");
     }
 }
