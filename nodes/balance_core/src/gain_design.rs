@@ -17,6 +17,10 @@
 //! `K_p = k_θ − M g L`, `K_d = k_θ̇`, `K_f = −k_τf`. For law (20), which feeds the CoP
 //! back, `K_f` of the CoP form is `K_f N / ℓ` (`F_H − F_T = −P N / ℓ`, eq. 18).
 //!
+//! τ_f feeds nothing back (A's third column is zero), so the (3,3) entry of the Riccati
+//! equation is `P₃₃ − (Bᵀ S)₃² / Q = 0`: `K_f = √(P₃₃ / Q)` whatever the robot — with the
+//! paper's weights √(1/30) = 0.183, its 0.18. K_p and K_d depend on the robot.
+//!
 //! The Riccati equation is solved by the matrix sign function of the Hamiltonian (Roberts
 //! 1971, with Byers' determinant scaling), which needs no stabilising start.
 
