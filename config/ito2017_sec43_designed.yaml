@@ -14,8 +14,10 @@ balance_controller:
       # The two ankle pitch joints' viscous friction (sim_robot joint_damping 0.3 each):
       # the "identified" friction, which the simulator knows exactly.
       friction: 0.6
-    # The pendulum above the ankles (hips straight) from urdf/gifu_biped.urdf:
+    # The pendulum above the ankles (hips straight) from the URDF at start-up, as
     #   target/release/robot_probe urdf/gifu_biped.urdf --pendulum l_ankle_pitch,r_ankle_pitch
-    # (the test sec_4_3_with_gains_designed_for_this_robot in
-    # multibody_sim/tests/ito_biped.rs checks these against it).
-    model: {body_mass: 3.602, com_distance: 0.1687, body_inertia: 0.1150, foot_half_length: 0.08}
+    # prints it (M 3.602 kg, L 0.1687 m, I 0.1150 kg m^2).
+    model:
+      urdf: urdf/gifu_biped.urdf
+      pivots: [l_ankle_pitch, r_ankle_pitch]
+      foot_half_length: 0.08

@@ -176,6 +176,10 @@ fn sec_4_3_with_gains_designed_for_this_robot_the_cop_swings_past_the_centre_onl
         .find_map(|l| l.split_once("gain design (LQR").map(|(_, d)| d.to_string()))
         .unwrap_or_else(|| panic!("no gain design in the log:\n{ctl}"));
     assert!(design.contains("K_f 0.1826 (force_difference)"), "{design}");
+    assert!(
+        ctl.contains("model from urdf/gifu_biped.urdf: the body above [\"l_ankle_pitch\", \"r_ankle_pitch\"] weighs 3.6020 kg, its CoM 0.16874 m from their axis, I 0.11502 kg m^2"),
+        "the controller did not take its pendulum from the URDF:\n{ctl}"
+    );
     let after = |s: &serde_json::Value| {
         let r = &s["cop_x_after_slope_settled"];
         (-r[0].as_f64().unwrap(), r[1].as_f64().unwrap())

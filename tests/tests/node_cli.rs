@@ -123,6 +123,34 @@ fn bad_parameters_exit_2_naming_the_problem() {
             .to_vec(),
             "gain design: com_distance = 0, expected a finite value > 0",
         ),
+        (
+            [
+                "-p",
+                "model.urdf:=/nonexistent.urdf",
+                "-p",
+                "model.pivots:=[a]",
+            ]
+            .map(String::from)
+            .to_vec(),
+            "model.urdf: /nonexistent.urdf",
+        ),
+        (
+            ["-p", "model.urdf:=urdf/gifu_biped.urdf"]
+                .map(String::from)
+                .to_vec(),
+            "model.pivots is empty",
+        ),
+        (
+            [
+                "-p",
+                "model.urdf:=urdf/gifu_biped.urdf",
+                "-p",
+                "model.pivots:=[l_ankle_pitch,l_hip_roll]",
+            ]
+            .map(String::from)
+            .to_vec(),
+            "pendulum pivot `l_hip_roll`",
+        ),
     ];
     for (extra, want) in cases {
         let mut args = vec!["--ros-args".to_string()];

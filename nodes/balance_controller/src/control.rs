@@ -333,6 +333,7 @@ pub fn run(
     mut node: RosNode,
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
+    crate::model_from_urdf::apply(&mut cfg)?;
     crate::gain_design::apply(&mut cfg)?;
     match cfg.params.law.as_str() {
         "full_body" => return crate::full_body::run(cfg, node, shutdown),

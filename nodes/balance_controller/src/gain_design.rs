@@ -55,7 +55,7 @@ pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
     }
     cfg.params = ControllerParams::from_set(&cfg.param_set).map_err(|e| usage(e.to_string()))?;
     log::info!(
-        "gain design (LQR, Ito 2017 Sec. 4.3; P = diag{:?}, Q = {}; pendulum M {} kg, L {} m, I {} kg m^2, l {} m, friction {} N m s/rad): K_d {:.4}, K_p {:.4}, K_f {:.4} ({}); closed-loop eigenvalues {:?}",
+        "gain design (LQR, Ito 2017 Sec. 4.3; P = diag{:?}, Q = {}; pendulum M {:.4} kg, L {:.5} m, I {:.5} kg m^2, l {} m, friction {} N m s/rad): K_d {:.4}, K_p {:.4}, K_f {:.4} ({}); closed-loop eigenvalues {:?}",
         weights.state,
         weights.input,
         plant.body_mass,

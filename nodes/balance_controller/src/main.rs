@@ -9,6 +9,7 @@ mod end_to_end;
 mod full_body;
 mod gain_design;
 mod joint_hold;
+mod model_from_urdf;
 mod params;
 mod reach;
 mod sensors;

@@ -53,6 +53,10 @@ node_runtime::parameters! {
         model__body_inertia: f64 = 0.09, Range::float(1e-9, 1e4), dynamic;
         /// Foot half-length l [m]: F_H - F_T = -P_cop N / l (eq. 16).
         model__foot_half_length: f64 = 0.06, Range::float(1e-4, 1.0), dynamic;
+        /// A URDF to take model.body_mass, model.com_distance and model.body_inertia from at start-up (the body above model.pivots, as robot_probe --pendulum prints it); empty: the numbers as given.
+        model__urdf: String = String::new(), Range::Any, fixed;
+        /// model.urdf: the pivot joints (a biped's ankle pitches), all on one axis at q = 0.
+        model__pivots: Vec<String> = vec![], Range::Any, fixed;
         /// Gravitational acceleration [m/s^2].
         gravity: f64 = 9.81, Range::float(0.0, 100.0), dynamic;
         /// |tau| limit [N m].

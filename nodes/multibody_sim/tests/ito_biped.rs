@@ -545,28 +545,23 @@ fn sec_4_3_with_gains_designed_for_this_robot_the_cop_swings_past_the_centre_onl
     )
     .unwrap();
     assert!((d.kf - 0.18).abs() < 0.005, "{d:?}");
-    // The DDS graph designs from config/ito2017_sec43_designed.yaml: its pendulum and
-    // friction must be this robot's.
+    // The DDS graph designs from config/ito2017_sec43_designed.yaml: its pendulum (taken
+    // from the URDF by the controller) and friction must be this one's.
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/ito2017_sec43_designed.yaml");
     let cfg: serde_yaml::Value =
         serde_yaml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let ctl = &cfg["balance_controller"]["ros__parameters"];
-    let value = |v: &serde_yaml::Value| v.as_f64().unwrap();
-    for (key, want) in [
-        ("body_mass", mass),
-        ("com_distance", l),
-        ("body_inertia", inertia),
-        ("foot_half_length", HALF_FOOT),
-    ] {
-        let got = value(&ctl["model"][key]);
-        assert!(
-            (got - want).abs() < 1e-3 * want,
-            "{}: model.{key} {got}, the URDF's {want}",
-            path.display()
-        );
-    }
-    assert_eq!(value(&ctl["gain_design"]["friction"]), 2.0 * FRICTION);
+    assert_eq!(ctl["model"]["urdf"].as_str(), Some("urdf/gifu_biped.urdf"));
+    assert_eq!(
+        ctl["model"]["pivots"],
+        serde_yaml::to_value(["l_ankle_pitch", "r_ankle_pitch"]).unwrap()
+    );
+    assert_eq!(ctl["model"]["foot_half_length"].as_f64(), Some(HALF_FOOT));
+    assert_eq!(
+        ctl["gain_design"]["friction"].as_f64(),
+        Some(2.0 * FRICTION)
+    );
     let zeta = |rho: f64| {
         let r = analyse(&StabilityInput {
             body_mass: mass,

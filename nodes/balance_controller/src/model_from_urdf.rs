@@ -1,0 +1,51 @@
+//! `model.urdf`: the controller's pendulum (`model.body_mass`, `model.com_distance`,
+//! `model.body_inertia`) from the robot's URDF at start-up — the body above `model.pivots`
+//! at q = 0 as one rigid body about their axis (`robot_model::Model::pendulum`, what
+//! `robot_probe --pendulum` prints) — instead of numbers carried by hand. The values are
+//! written into the parameters, so the gravity compensation, the gain design and the
+//! stability analysis use them and `ros2 param get` reads them back.
+
+use crate::params::ControllerParams;
+use dds_link::usage;
+use node_runtime::{NodeConfig, NodeParameters, ParamValue};
+use robot_model::{Data, Model};
+use std::path::Path;
+
+/// Takes the pendulum from `model.urdf` when one is named (else leaves `cfg` as it is).
+pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
+    let p = cfg.params.clone();
+    if p.model__urdf.is_empty() {
+        return Ok(());
+    }
+    if p.model__pivots.is_empty() {
+        return Err(usage(
+            "model.urdf is set but model.pivots is empty: expected the pivot joints (a biped's ankle pitches)",
+        ));
+    }
+    let model = Model::from_file(Path::new(&p.model__urdf))
+        .map_err(|e| usage(format!("model.urdf: {e}")))?;
+    let mut data = Data::new(&model);
+    model.forward(&vec![0.0; model.nq()], &mut data);
+    let pivots: Vec<&str> = p.model__pivots.iter().map(String::as_str).collect();
+    let pendulum = model
+        .pendulum(&data, &pivots)
+        .map_err(|e| usage(format!("model.pivots in {}: {e}", p.model__urdf)))?;
+    for (name, v) in [
+        ("model.body_mass", pendulum.mass),
+        ("model.com_distance", pendulum.com_distance),
+        ("model.body_inertia", pendulum.inertia),
+    ] {
+        cfg.param_set
+            .set(name, ParamValue::Double(v), "model.urdf")
+            .map_err(|e| usage(format!("{name} from {}: {e}", p.model__urdf)))?;
+    }
+    cfg.params = ControllerParams::from_set(&cfg.param_set).map_err(|e| usage(e.to_string()))?;
+    log::info!(
+        "model from {}: the body above {pivots:?} weighs {:.4} kg, its CoM {:.5} m from their axis, I {:.5} kg m^2 about it",
+        p.model__urdf,
+        pendulum.mass,
+        pendulum.com_distance,
+        pendulum.inertia
+    );
+    Ok(())
+}
