@@ -8,7 +8,7 @@
 use crate::params::ControllerParams;
 use balance_core::gain_design::{design, DesignPlant, DesignWeights};
 use dds_link::usage;
-use node_runtime::{NodeConfig, NodeParameters, ParamValue};
+use node_runtime::{NodeConfig, ParamValue};
 
 /// Designs the gains when asked to (else leaves `cfg` as it is) and logs them.
 pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
@@ -41,19 +41,16 @@ pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
         input: p.gain_design__input_weight,
     };
     let d = design(&plant, &weights).map_err(|e| usage(e.to_string()))?;
-    // Law (20) integrates the CoP error: K_f N / l with N = M g, as the start-up stability
-    // analysis maps it back (eq. 17).
+    // Law (20) integrates the CoP error, the stability analysis maps it back the same way.
     let kf = if p.feedback == "cop" {
-        d.kf * plant.body_mass * plant.gravity / plant.foot_half_length
+        d.kf * p.cop_kf_per_force_kf()
     } else {
         d.kf
     };
-    for (name, v) in [("kd", d.kd), ("kp", d.kp), ("kf", kf)] {
-        cfg.param_set
-            .set(name, ParamValue::Double(v), "gain_design")
-            .map_err(|e| usage(format!("the designed {name}: {e}")))?;
-    }
-    cfg.params = ControllerParams::from_set(&cfg.param_set).map_err(|e| usage(e.to_string()))?;
+    let designed =
+        [("kd", d.kd), ("kp", d.kp), ("kf", kf)].map(|(n, v)| (n, ParamValue::Double(v)));
+    cfg.set_derived(&designed, "the gain design")
+        .map_err(|e| usage(e.to_string()))?;
     log::info!(
         "gain design (LQR, Ito 2017 Sec. 4.3; P = diag{:?}, Q = {}; pendulum M {:.4} kg, L {:.5} m, I {:.5} kg m^2, l {} m, friction {} N m s/rad): K_d {:.4}, K_p {:.4}, K_f {:.4} ({}); closed-loop eigenvalues {:?}",
         weights.state,

@@ -7,7 +7,7 @@
 
 use crate::params::ControllerParams;
 use dds_link::usage;
-use node_runtime::{NodeConfig, NodeParameters, ParamValue};
+use node_runtime::{NodeConfig, ParamValue};
 use robot_model::{Data, Model};
 use std::path::Path;
 
@@ -30,16 +30,14 @@ pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
     let pendulum = model
         .pendulum(&data, &pivots)
         .map_err(|e| usage(format!("model.pivots in {}: {e}", p.model__urdf)))?;
-    for (name, v) in [
+    let derived = [
         ("model.body_mass", pendulum.mass),
         ("model.com_distance", pendulum.com_distance),
         ("model.body_inertia", pendulum.inertia),
-    ] {
-        cfg.param_set
-            .set(name, ParamValue::Double(v), "model.urdf")
-            .map_err(|e| usage(format!("{name} from {}: {e}", p.model__urdf)))?;
-    }
-    cfg.params = ControllerParams::from_set(&cfg.param_set).map_err(|e| usage(e.to_string()))?;
+    ]
+    .map(|(n, v)| (n, ParamValue::Double(v)));
+    cfg.set_derived(&derived, &format!("model.urdf {}", p.model__urdf))
+        .map_err(|e| usage(e.to_string()))?;
     log::info!(
         "model from {}: the body above {pivots:?} weighs {:.4} kg, its CoM {:.5} m from their axis, I {:.5} kg m^2 about it",
         p.model__urdf,

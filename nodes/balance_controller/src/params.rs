@@ -185,6 +185,12 @@ impl ControllerParams {
         }
     }
 
+    /// `N / l` with `N = M g`: the K_f of law (20), which integrates the CoP error, that
+    /// equals a K_f of law (2), which integrates F_H - F_T (eq. 17: `K_w = l / N`).
+    pub fn cop_kf_per_force_kf(&self) -> f64 {
+        self.model__body_mass * self.gravity / self.model__foot_half_length
+    }
+
     /// The analysis of eqs. 11-15, 23-30 for these gains on the configured slope. With the
     /// CoP feedback (eq. 20) `K_f` is mapped back through `K_w = l / (M g)` (eq. 17).
     pub fn stability_input(&self) -> StabilityInput {
@@ -194,7 +200,7 @@ impl ControllerParams {
             self.gravity,
         );
         let kf = if self.feedback == "cop" {
-            self.kf * self.model__foot_half_length / ((self.model__body_mass) * self.gravity)
+            self.kf / self.cop_kf_per_force_kf()
         } else {
             self.kf
         };

@@ -67,6 +67,27 @@ pub struct NodeConfig<P> {
     pub common: CommonArgs,
 }
 
+impl<P: NodeParameters> NodeConfig<P> {
+    /// Sets parameters the node derives at start-up from its other parameters (gains it
+    /// designs, a model it reads from a file), so that the typed parameters, the parameter
+    /// services (`ros2 param get`) and later run-time changes all see the derived values.
+    /// Each is validated against its declared type and range, with `origin` naming where
+    /// it came from in the error; nothing is set unless all of them are.
+    pub fn set_derived(
+        &mut self,
+        values: &[(&str, ParamValue)],
+        origin: &str,
+    ) -> Result<(), ParamError> {
+        let mut set = self.param_set.clone();
+        for (name, value) in values {
+            set.set(name, value.clone(), origin)?;
+        }
+        self.params = P::from_set(&set)?;
+        self.param_set = set;
+        Ok(())
+    }
+}
+
 impl<P> NodeConfig<P> {
     /// A topic name after namespace expansion and remapping.
     pub fn topic(&self, name: &str) -> Result<String, NameError> {

@@ -206,6 +206,41 @@ fn own_options_before_ros_args_and_help_lists_parameters() {
     assert!(e.to_string().contains("--nope"), "{e}");
 }
 
+/// Values a node derives at start-up land in both the typed parameters and the set the
+/// parameter services answer from; one out of range sets none of them and names its origin.
+#[test]
+fn derived_values_are_validated_and_set_together() {
+    let (_, mut cfg) = parse::<Cli, TestParams>("ctl", &argv("x"), |c| &c.common)
+        .unwrap()
+        .unwrap();
+    cfg.set_derived(
+        &[
+            ("kd", ParamValue::Double(3.5)),
+            ("model.body_mass", ParamValue::Double(3.6)),
+        ],
+        "the design",
+    )
+    .unwrap();
+    assert_eq!((cfg.params.kd, cfg.params.model__body_mass), (3.5, 3.6));
+    assert_eq!(cfg.param_set.get("kd"), Some(&ParamValue::Double(3.5)));
+    let e = cfg
+        .set_derived(
+            &[
+                ("kd", ParamValue::Double(7.0)),
+                ("model.body_mass", ParamValue::Double(-1.0)),
+            ],
+            "the design",
+        )
+        .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("parameter `model.body_mass` (from the design): value -1"),
+        "{e}"
+    );
+    assert_eq!(cfg.params.kd, 3.5);
+    assert_eq!(cfg.param_set.get("kd"), Some(&ParamValue::Double(3.5)));
+}
+
 #[test]
 fn domain_id_from_env_and_option() {
     use node_runtime::node_config::domain_id;
