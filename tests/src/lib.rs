@@ -245,6 +245,26 @@ impl Graph {
         (code, read_csv(&csv))
     }
 
+    /// Starts `bag_recorder` on the graph's domain into `<dir>/bag` (with `extra`
+    /// arguments), its log in `<dir>/bag_recorder.log`, and waits (30 s) until it has
+    /// found the four publishers of the reactive nodes (kinematic_state, cop, commands,
+    /// status); panics with its log and the graph's otherwise. Returns the recorder, the
+    /// bag and the log.
+    pub fn record(&self, extra: &[&str]) -> (Child, PathBuf, PathBuf) {
+        let bag = self.dir.path().join("bag");
+        let log = self.dir.path().join("bag_recorder.log");
+        let mut args = vec!["-o", bag.to_str().unwrap()];
+        args.extend(extra);
+        let rec = spawn_recorder(self.domain, &args, &log);
+        assert!(
+            wait_for_lines(&log, "publisher found on", 4, Duration::from_secs(30)),
+            "the recorder found no publishers:\n{}\n{}",
+            std::fs::read_to_string(&log).unwrap_or_default(),
+            self.logs()
+        );
+        (rec, bag, log)
+    }
+
     /// All logs, for failure messages.
     pub fn logs(&self) -> String {
         let mut s = String::new();

@@ -5,7 +5,7 @@
 //! (vendor/rustdds/PATCHED.md) each writer stopped after 8 192 unacknowledged samples, the
 //! loop stalled at step 8 192 and the simulator gave up.
 
-use integration_tests::{read_csv, spawn_recorder, wait_for_lines, Graph};
+use integration_tests::{read_csv, wait_for_lines, Graph};
 use std::time::Duration;
 
 #[test]
@@ -14,16 +14,9 @@ fn a_killed_subscriber_does_not_stall_the_loop_after_8192_steps() {
     let params = ["sim_robot:duration:=10.0"];
     let g = Graph::start("config/ito2017_table1.yaml", &params);
     // The recorder subscribes (reliable) to every topic of the loop, then dies.
-    let log = g.dir.path().join("bag_recorder.log");
-    let bag = g.dir.path().join("bag");
-    let mut recorder = spawn_recorder(g.domain, &["-o", bag.to_str().unwrap()], &log);
     // It has matched the three reactive nodes' publishers (kinematic_state, cop, commands,
     // status) before the simulator starts, and the simulator's once it has.
-    assert!(
-        wait_for_lines(&log, "publisher found on", 4, Duration::from_secs(30)),
-        "the recorder found no publishers: {}",
-        std::fs::read_to_string(&log).unwrap_or_default()
-    );
+    let (mut recorder, _bag, log) = g.record(&[]);
     let (mut sim, csv) = g.spawn_sim();
     g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(5));
     assert!(

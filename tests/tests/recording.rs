@@ -187,14 +187,7 @@ fn realtime_minute_at_1khz_loses_nothing() {
 #[test]
 fn killed_recorder_leaves_a_bag_that_reindex_makes_whole() {
     let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=30.0"]);
-    let bag = g.dir.path().join("bag");
-    let log = g.dir.path().join("bag_recorder.log");
-    let mut rec = spawn_recorder(g.domain, &["-o", bag.to_str().unwrap()], &log);
-    assert!(
-        wait_for_lines(&log, "publisher found on", 4, Duration::from_secs(30)),
-        "{}",
-        g.logs()
-    );
+    let (mut rec, bag, _log) = g.record(&[]);
     let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
     // Let it record a few seconds (several flushes), then kill it without warning.
     let start = Instant::now();
@@ -324,18 +317,7 @@ fn use_sim_time_log_times_follow_the_clock() {
     // `--use-sim-time`, as `ros2 bag record --use-sim-time`: a message's log time is the
     // newest /clock the recorder had taken, not the wall time it arrived.
     let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]);
-    let bag = g.dir.path().join("bag");
-    let log = g.dir.path().join("bag_recorder.log");
-    let mut rec = spawn_recorder(
-        g.domain,
-        &["-o", bag.to_str().unwrap(), "--use-sim-time"],
-        &log,
-    );
-    assert!(
-        wait_for_lines(&log, "publisher found on", 4, Duration::from_secs(30)),
-        "{}",
-        g.logs()
-    );
+    let (mut rec, bag, _log) = g.record(&["--use-sim-time"]);
     let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
     let status = sim.wait().unwrap();
     assert!(status.success(), "{}", g.logs());
