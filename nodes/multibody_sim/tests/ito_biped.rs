@@ -123,6 +123,36 @@ impl Biped {
         (p.mass, p.com_distance, p.inertia)
     }
 
+    /// Eq. 25 for this robot as its pendulum ([`Biped::pendulum`]) with the gains `kd`
+    /// (the law's plus the joints' friction: the foot carries the net joint torque, so
+    /// both rows of eq. 24 have it), `kp`, `kf` (force-difference form), the horizontal
+    /// force `fx` and `rho` (1: with gravity compensation): the damping ratio of its least
+    /// damped oscillatory mode. The loop must be stable and have one.
+    fn damping_ratio(&self, kd: f64, kp: f64, kf: f64, fx: f64, rho: f64) -> f64 {
+        let (body_mass, com_distance, body_inertia) = self.pendulum();
+        let r = balance_core::stability::analyse(&balance_core::stability::StabilityInput {
+            body_mass,
+            com_distance,
+            body_inertia,
+            foot_half_length: HALF_FOOT,
+            gravity: 9.81,
+            kd,
+            kp,
+            kf,
+            theta_d: 0.0,
+            fx,
+            fy: 0.0,
+            rho,
+        });
+        assert!(r.routh_hurwitz_stable, "{r:?}");
+        r.eigenvalues
+            .iter()
+            .filter(|e| e.1 > 0.0)
+            .map(|e| -e.0 / e.0.hypot(e.1))
+            .reduce(f64::min)
+            .expect("an oscillatory mode")
+    }
+
     /// Law (20) with the CoP fed back, or (2) with F_H − F_T (K_f = 0.18 there is K_f = 90
     /// of the CoP form: F_H − F_T = −P N / l, N / l ≈ 500 N/m on this robot); the gravity
     /// compensation's M L from [`Biped::pendulum`].
@@ -412,30 +442,8 @@ fn sec_4_3_with_gravity_compensation_the_cop_settles_on_the_5_degree_slope() {
     // predict Fig. 13 either: the oscillatory mode is damped alike with and without
     // gravity compensation.
     let (mass, l, inertia) = b.pendulum();
-    let zeta = |rho: f64| {
-        let r = balance_core::stability::analyse(&balance_core::stability::StabilityInput {
-            body_mass: mass,
-            com_distance: l,
-            body_inertia: inertia,
-            foot_half_length: HALF_FOOT,
-            gravity: 9.81,
-            kd: 0.2 + 2.0 * 0.3,
-            kp: 28.2,
-            kf: 0.18,
-            theta_d: 0.0,
-            fx: -mass * 9.81 * 5f64.to_radians().sin(),
-            fy: 0.0,
-            rho,
-        });
-        assert!(r.routh_hurwitz_stable, "{r:?}");
-        let (re, im) = r
-            .eigenvalues
-            .iter()
-            .copied()
-            .find(|e| e.1 > 0.0)
-            .expect("an oscillatory mode");
-        -re / re.hypot(im)
-    };
+    let fx = -mass * 9.81 * 5f64.to_radians().sin();
+    let zeta = |rho: f64| b.damping_ratio(0.2 + 2.0 * 0.3, 28.2, 0.18, fx, rho);
     let (z_with, z_without) = (zeta(1.0), zeta(0.0));
     println!("eq. 25 for this robot (M {mass:.3} kg, L {l:.4} m, I {inertia:.4} kg m²): damping ratio {z_with:.3} with gravity compensation, {z_without:.3} without");
     assert!((z_with - z_without).abs() < 0.05, "{z_with} vs {z_without}");
@@ -528,7 +536,6 @@ fn overshoot_after_flattening(run: &[Sample]) -> (f64, f64) {
 fn sec_4_3_with_gains_designed_for_this_robot_the_cop_swings_past_the_centre_only_without_gravity_compensation(
 ) {
     use balance_core::gain_design::{design, DesignPlant, DesignWeights};
-    use balance_core::stability::{analyse, StabilityInput};
     const FRICTION: f64 = 0.3;
     let b = Biped::new();
     let (mass, l, inertia) = b.pendulum();
@@ -562,29 +569,8 @@ fn sec_4_3_with_gains_designed_for_this_robot_the_cop_swings_past_the_centre_onl
         ctl["gain_design"]["friction"].as_f64(),
         Some(2.0 * FRICTION)
     );
-    let zeta = |rho: f64| {
-        let r = analyse(&StabilityInput {
-            body_mass: mass,
-            com_distance: l,
-            body_inertia: inertia,
-            foot_half_length: HALF_FOOT,
-            gravity: 9.81,
-            // The foot carries the net joint torque: K_d and the friction in both rows.
-            kd: d.kd + 2.0 * FRICTION,
-            kp: d.kp,
-            kf: d.kf,
-            theta_d: 0.0,
-            fx: 0.0,
-            fy: 0.0,
-            rho,
-        });
-        assert!(r.routh_hurwitz_stable, "{r:?}");
-        r.eigenvalues
-            .iter()
-            .filter(|e| e.1 > 0.0)
-            .map(|e| -e.0 / e.0.hypot(e.1))
-            .fold(1.0, f64::min)
-    };
+    // The foot carries the net joint torque: K_d and the friction in both rows.
+    let zeta = |rho: f64| b.damping_ratio(d.kd + 2.0 * FRICTION, d.kp, d.kf, 0.0, rho);
     let (z_with, z_without) = (zeta(1.0), zeta(0.0));
     // A pole pair's overshoot of a step: exp(−π ζ / √(1 − ζ²)).
     let pair = |z: f64| 100.0 * (-std::f64::consts::PI * z / (1.0 - z * z).sqrt()).exp();
