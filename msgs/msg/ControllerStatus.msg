@@ -21,6 +21,11 @@ float64 compute_time
 # Cycles run and inputs older than the deadline, since start.
 uint64 cycles
 uint64 deadline_misses
+# Realtime watchdog, since start: how often it tripped (an input older than
+# watchdog.deadline) and how often it recovered (every input fresh again for
+# watchdog.recover_time).
+uint64 watchdog_trips
+uint64 watchdog_recoveries
 # End to end, from the newest `loop_timing` report of where the commands arrive (sim_robot):
 # the sensor sample published -> the command received [s] (NaN with no report yet); the
 # steps taken there and, of them, the deadline misses (a step taken before the command

@@ -98,6 +98,8 @@ ros_message! {
         pub compute_time: f64,
         pub cycles: u64,
         pub deadline_misses: u64,
+        pub watchdog_trips: u64,
+        pub watchdog_recoveries: u64,
         pub end_to_end_latency: f64,
         pub end_to_end_deadline_misses: u64,
         pub end_to_end_steps: u64,

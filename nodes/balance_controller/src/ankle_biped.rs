@@ -64,6 +64,8 @@ struct Biped {
     last_stamp: Option<u64>,
     cycles: u64,
     misses: u64,
+    /// The joint hold's watchdog trips and recoveries, for the status.
+    watchdog_counts: (u64, u64),
     last: Option<JointState>,
     cmd: Publisher<JointState>,
     status: Publisher<ControllerStatus>,
@@ -205,6 +207,8 @@ impl Biped {
             compute_time: compute.as_secs_f64(),
             cycles: self.cycles,
             deadline_misses: self.misses,
+            watchdog_trips: self.watchdog_counts.0,
+            watchdog_recoveries: self.watchdog_counts.1,
             ..Default::default()
         };
         self.e2e.publish(&self.status, status)?;
@@ -214,13 +218,14 @@ impl Biped {
 
 impl Biped {
     /// Publishes the joint hold's command and a status that says so.
-    fn publish_hold(&mut self, command: JointState, reason: &str) -> anyhow::Result<()> {
+    fn publish_hold(&mut self, command: JointState, hold: &JointHold) -> anyhow::Result<()> {
         self.cycles += 1;
+        self.watchdog_counts = hold.counts();
         let status = hold_status(
             &command,
             &self.p.mode,
             "ankle_biped",
-            reason,
+            hold,
             self.planes.iter().map(|p| p.law.tau_f).collect(),
             self.cycles,
             self.misses,
@@ -271,11 +276,20 @@ pub fn run(
         planes,
         kin: None,
         kin_sent: None,
-        stats: NodeStats::new(&["compute"], &["cycles", "decode_errors"]),
+        stats: NodeStats::new(
+            &["compute"],
+            &[
+                "cycles",
+                "watchdog_trips",
+                "watchdog_recoveries",
+                "decode_errors",
+            ],
+        ),
         cop: None,
         last_stamp: None,
         cycles: 0,
         misses: 0,
+        watchdog_counts: (0, 0),
         last: None,
         bad: Repeated::default(),
         p,
@@ -284,6 +298,7 @@ pub fn run(
         &mut node,
         &["kinematic_state", "cop"],
         b.p.watchdog__deadline,
+        b.p.watchdog__recover_time,
         b.p.mode == "realtime",
         loop_qos(&b.p.loop_qos),
         b.p.safe__kp,
@@ -335,12 +350,22 @@ pub fn run(
         }
         if let Some(command) = hold.poll(b.last.as_ref()) {
             b.misses += 1;
-            b.publish_hold(command, hold.reason())?;
+            b.publish_hold(command, &hold)?;
         }
+        b.watchdog_counts = hold.counts();
     }
     clock.log_exit();
     let mut stats = std::mem::replace(&mut b.stats, NodeStats::new(&[], &[]));
     stats.add("cycles", b.cycles);
+    stats.add("watchdog_trips", b.watchdog_counts.0);
+    stats.add("watchdog_recoveries", b.watchdog_counts.1);
+    log::info!(
+        "stopping after {} cycles, {} in safe mode, {} watchdog trips, {} recoveries",
+        b.cycles,
+        b.misses,
+        b.watchdog_counts.0,
+        b.watchdog_counts.1
+    );
     stats.add("decode_errors", kin.decode_errors() + cop.decode_errors());
     stats.finish_with_input(
         "balance_controller",

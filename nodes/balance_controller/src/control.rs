@@ -3,9 +3,10 @@
 use crate::end_to_end::EndToEnd;
 use crate::params::ControllerParams;
 use crate::sensors;
+use crate::trip_log::TripLog;
 use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use balance_core::stability::analyse;
-use balance_core::watchdog::{SafeHold, Watchdog, WatchdogState};
+use balance_core::watchdog::{SafeHold, Transition, Watchdog, WatchdogState};
 use balance_msgs::{
     CenterOfPressure, ControllerStatus, Header, JointState, KinematicState, LoadCellArray,
 };
@@ -58,6 +59,8 @@ struct Controller {
     bad: Repeated,
     /// The newest kinematic sample repeats the last answered stamp: answer it again.
     answer_again: bool,
+    /// The realtime watchdog's trips and recoveries in the log.
+    trip_log: TripLog,
 }
 
 impl Controller {
@@ -70,6 +73,7 @@ impl Controller {
                 self.law.set_kf(p.kf);
                 self.law.gains = p.gains();
                 self.watchdog.deadline_ns = (p.watchdog__deadline * 1e9) as u64;
+                self.watchdog.recover_ns = (p.watchdog__recover_time * 1e9) as u64;
                 self.p = p;
                 log::info!("parameters changed at run time: {}", names.join(", "));
                 log_stability(&self.p);
@@ -171,9 +175,13 @@ impl Controller {
         if self.last_stamp.is_some_and(|s| kin.stamp <= s) {
             return Ok(());
         }
+        let mut change = Transition::None;
         if !self.lockstep {
             let now = self.now_ns();
-            self.watchdog.check(now);
+            change = self.watchdog.check(now);
+            self.trip_log.note(change, &self.watchdog, || {
+                "holding posture with damping".into()
+            });
         }
         let waited = kin.at.elapsed();
         // The CoP to run the law with, or why the safe hold runs instead.
@@ -201,7 +209,9 @@ impl Controller {
         let t0 = Instant::now();
         let tau = match &verdict {
             Ok((cop, normal_force)) => {
-                if self.safe.take().is_some() {
+                // A watchdog recovery is logged by the trip log.
+                let recovered = matches!(change, Transition::Recovered { .. });
+                if self.safe.take().is_some() && !recovered {
                     log::info!("inputs back: leaving safe mode, resuming the law");
                 }
                 let dfh =
@@ -216,7 +226,11 @@ impl Controller {
             }
             Err(r) => {
                 let hold = *self.safe.get_or_insert_with(|| {
-                    log::warn!("watchdog: {r}; holding posture with damping");
+                    // A realtime trip is logged by the trip log; an invalid cop or a
+                    // lockstep input that did not come here.
+                    if !matches!(self.watchdog.state(), WatchdogState::Tripped(_)) {
+                        log::warn!("watchdog: {r}; holding posture with damping");
+                    }
                     SafeHold {
                         theta_hold: kin.theta,
                         tau_hold: self.last_tau,
@@ -268,6 +282,8 @@ impl Controller {
             compute_time: compute.as_secs_f64(),
             cycles: self.cycles,
             deadline_misses: self.misses,
+            watchdog_trips: self.watchdog.trips,
+            watchdog_recoveries: self.watchdog.recoveries,
             ..Default::default()
         };
         self.e2e.publish(&self.status, status)?;
@@ -400,6 +416,7 @@ pub fn run(
         law: ItoLaw::new(p.gains()),
         watchdog: Watchdog::new(
             deadline_ns,
+            (p.watchdog__recover_time * 1e9) as u64,
             if sensors_in {
                 &["joint_states", "load_cells"]
             } else {
@@ -420,10 +437,17 @@ pub fn run(
         lockstep: p.mode == "lockstep",
         stats: NodeStats::new(
             &["compute", "input_to_command", "kin_latency", "cop_latency"],
-            &["cycles", "safe_cycles", "watchdog_trips", "decode_errors"],
+            &[
+                "cycles",
+                "safe_cycles",
+                "watchdog_trips",
+                "watchdog_recoveries",
+                "decode_errors",
+            ],
         ),
         bad: Repeated::default(),
         answer_again: false,
+        trip_log: TripLog::default(),
         p,
     };
     let (heel, toe) = (
@@ -477,14 +501,16 @@ pub fn run(
     }
     clock.log_exit();
     log::info!(
-        "stopping after {} cycles, {} in safe mode, {} watchdog trips",
+        "stopping after {} cycles, {} in safe mode, {} watchdog trips, {} recoveries",
         c.cycles,
         c.misses,
-        c.watchdog.trips
+        c.watchdog.trips,
+        c.watchdog.recoveries
     );
     c.stats.add("cycles", c.cycles);
     c.stats.add("safe_cycles", c.misses);
     c.stats.add("watchdog_trips", c.watchdog.trips);
+    c.stats.add("watchdog_recoveries", c.watchdog.recoveries);
     let (kin_in, cop_in, decode_errors) = match &inputs {
         Inputs::Sensors { joints, cells } => (
             &joints.latency,

@@ -43,6 +43,8 @@ struct FullBody {
     last_stamp: Option<u64>,
     cycles: u64,
     misses: u64,
+    /// The joint hold's watchdog trips and recoveries, for the status.
+    watchdog_counts: (u64, u64),
     cmd: Publisher<JointState>,
     status: Publisher<ControllerStatus>,
     /// The end-to-end figures of the status, from `loop_timing`.
@@ -310,6 +312,8 @@ impl FullBody {
             compute_time: compute.as_secs_f64(),
             cycles: self.cycles,
             deadline_misses: self.misses,
+            watchdog_trips: self.watchdog_counts.0,
+            watchdog_recoveries: self.watchdog_counts.1,
             ..Default::default()
         };
         self.e2e.publish(&self.status, status)?;
@@ -319,13 +323,14 @@ impl FullBody {
 
 impl FullBody {
     /// Publishes the joint hold's command and a status that says so.
-    fn publish_hold(&mut self, command: JointState, reason: &str) -> anyhow::Result<()> {
+    fn publish_hold(&mut self, command: JointState, hold: &JointHold) -> anyhow::Result<()> {
         self.cycles += 1;
+        self.watchdog_counts = hold.counts();
         let status = hold_status(
             &command,
             &self.p.mode,
             "full_body",
-            reason,
+            hold,
             vec![],
             self.cycles,
             self.misses,
@@ -392,7 +397,16 @@ pub fn run(
         last_stamp: None,
         cycles: 0,
         misses: 0,
-        stats: NodeStats::new(&["compute"], &["cycles", "decode_errors"]),
+        watchdog_counts: (0, 0),
+        stats: NodeStats::new(
+            &["compute"],
+            &[
+                "cycles",
+                "watchdog_trips",
+                "watchdog_recoveries",
+                "decode_errors",
+            ],
+        ),
         bad: Repeated::default(),
         p,
     };
@@ -400,6 +414,7 @@ pub fn run(
         &mut node,
         &["kinematic_state"],
         c.p.watchdog__deadline,
+        c.p.watchdog__recover_time,
         c.p.mode == "realtime",
         loop_qos(&c.p.loop_qos),
         c.p.safe__kp,
@@ -438,12 +453,22 @@ pub fn run(
         }
         if let Some(command) = hold.poll(c.last.as_ref()) {
             c.misses += 1;
-            c.publish_hold(command, hold.reason())?;
+            c.publish_hold(command, &hold)?;
         }
+        c.watchdog_counts = hold.counts();
     }
     clock.log_exit();
     let mut stats = std::mem::replace(&mut c.stats, NodeStats::new(&[], &[]));
     stats.add("cycles", c.cycles);
+    stats.add("watchdog_trips", c.watchdog_counts.0);
+    stats.add("watchdog_recoveries", c.watchdog_counts.1);
+    log::info!(
+        "stopping after {} cycles, {} in safe mode, {} watchdog trips, {} recoveries",
+        c.cycles,
+        c.misses,
+        c.watchdog_counts.0,
+        c.watchdog_counts.1
+    );
     stats.add("decode_errors", kin.decode_errors());
     stats.finish_with_input(
         "balance_controller",

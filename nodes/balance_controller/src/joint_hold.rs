@@ -7,7 +7,8 @@
 //! robot back to the law when every input is fresh again. In lockstep the simulator waits
 //! for each command, so there is no silent input to guard against.
 
-use balance_core::watchdog::{Watchdog, WatchdogState};
+use crate::trip_log::TripLog;
+use balance_core::watchdog::{Transition, Watchdog, WatchdogState};
 use balance_msgs::{ControllerStatus, JointState};
 use dds_link::{Input, Poller, RosNode};
 use node_runtime::logging::Repeated;
@@ -32,18 +33,22 @@ pub struct JointHold {
     late: Option<String>,
     /// How often the late input changed while the hold was on (logged sparingly).
     switches: Repeated,
+    /// Trips and recoveries in the log.
+    trip_log: TripLog,
     pub kp: f64,
     pub kd: f64,
 }
 
 impl JointHold {
     /// Guards `inputs` (watchdog input names, fed by index with [`JointHold::feed`]) with
-    /// `deadline_s`; `realtime`: subscribes to `joint_states` for the hold (otherwise the
-    /// guard is off).
+    /// `deadline_s` and, after a trip, `recover_s` of fresh inputs before the law resumes;
+    /// `realtime`: subscribes to `joint_states` for the hold (otherwise the guard is off).
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         node: &mut RosNode,
         inputs: &[&str],
         deadline_s: f64,
+        recover_s: f64,
         realtime: bool,
         qos: dds_link::QosProfile,
         kp: f64,
@@ -58,7 +63,7 @@ impl JointHold {
             None
         };
         Ok(Self {
-            watchdog: Watchdog::new((deadline_s * 1e9) as u64, inputs),
+            watchdog: Watchdog::new((deadline_s * 1e9) as u64, (recover_s * 1e9) as u64, inputs),
             epoch: Instant::now(),
             joints,
             newest: None,
@@ -66,6 +71,7 @@ impl JointHold {
             reason: String::new(),
             late: None,
             switches: Repeated::default(),
+            trip_log: TripLog::default(),
             kp,
             kd,
         })
@@ -95,6 +101,11 @@ impl JointHold {
         &self.reason
     }
 
+    /// The watchdog's trips and recoveries so far.
+    pub fn counts(&self) -> (u64, u64) {
+        (self.watchdog.trips, self.watchdog.recoveries)
+    }
+
     /// Checks the deadlines and takes the encoder samples. Entering the hold keeps
     /// `last_command` (the law's newest) as the torque held; leaving it logs. Returns the
     /// hold's command for the newest encoder sample when the hold is on and one came.
@@ -119,10 +130,11 @@ impl JointHold {
         mut fresh: bool,
         last_command: Option<&JointState>,
     ) -> Option<JointState> {
-        match self.watchdog.check(now).clone() {
+        let change = self.watchdog.check(now);
+        match self.watchdog.state().clone() {
             WatchdogState::Ok => {
                 if self.hold.take().is_some() {
-                    log::info!("inputs back: leaving safe mode, resuming the law");
+                    self.trip_log.note(change, &self.watchdog, String::new);
                     self.reason.clear();
                     self.late = None;
                 }
@@ -145,15 +157,17 @@ impl JointHold {
                                 .unwrap_or(0.0)
                         })
                         .collect();
-                    log::warn!(
-                        "watchdog: {why}; safe mode: holding the posture of {} joints from joint_states (K_p {}, K_d {}) on the last command",
-                        names.len(),
-                        self.kp,
-                        self.kd
-                    );
+                    // Logged here, not at the trip: with no encoder sample yet there is
+                    // no hold to enter, and the trip is noted once the hold starts.
+                    let (kp, kd, count) = (self.kp, self.kd, names.len());
+                    self.trip_log.note(Transition::Tripped, &self.watchdog, || {
+                        format!("holding the posture of {count} joints from joint_states (K_p {kp}, K_d {kd}) on the last command")
+                    });
                     self.hold = Some(Hold { names, q, tau });
                     fresh = true;
-                } else if self.watchdog.late_input() != self.late.as_deref() {
+                } else if self.watchdog.late_input().is_some()
+                    && self.watchdog.late_input() != self.late.as_deref()
+                {
                     // Another input is now the late one (e.g. a cop delayed for a moment
                     // tripped it, and the input that is really gone keeps it on).
                     if let Some(n) = self.switches.hit() {
@@ -163,7 +177,9 @@ impl JointHold {
                     }
                 }
                 self.reason = why;
-                self.late = self.watchdog.late_input().map(str::to_string);
+                if let Some(late) = self.watchdog.late_input() {
+                    self.late = Some(late.to_string());
+                }
                 let (hold, js) = (self.hold.as_ref()?, self.newest.as_ref()?);
                 if !fresh {
                     return None;
@@ -180,13 +196,13 @@ impl JointHold {
     }
 }
 
-/// The status of a cycle the hold commanded (`command`): watchdog tripped with `reason`,
-/// safe mode, feedback `safe_hold`.
+/// The status of a cycle the hold commanded (`command`): watchdog tripped with the hold's
+/// reason and counts, safe mode, feedback `safe_hold`.
 pub fn hold_status(
     command: &JointState,
     mode: &str,
     law: &str,
-    reason: &str,
+    hold: &JointHold,
     integrator_state: Vec<f64>,
     cycles: u64,
     misses: u64,
@@ -197,7 +213,7 @@ pub fn hold_status(
         law: law.to_string(),
         feedback: "safe_hold".into(),
         watchdog_state: "tripped".into(),
-        watchdog_reason: reason.to_string(),
+        watchdog_reason: hold.reason().to_string(),
         safe_mode: true,
         integrator_state,
         effort: command.effort.clone(),
@@ -205,6 +221,8 @@ pub fn hold_status(
         compute_time: 0.0,
         cycles,
         deadline_misses: misses,
+        watchdog_trips: hold.watchdog.trips,
+        watchdog_recoveries: hold.watchdog.recoveries,
         ..Default::default()
     }
 }
@@ -265,7 +283,7 @@ mod tests {
     /// sample of joints `a`, `b` at rest at (0.1, −0.2).
     fn hold_over_two_inputs() -> JointHold {
         JointHold {
-            watchdog: Watchdog::new(5_000_000, &["kinematic_state", "cop"]),
+            watchdog: Watchdog::new(5_000_000, 0, &["kinematic_state", "cop"]),
             epoch: Instant::now(),
             joints: None,
             newest: Some(JointState {
@@ -278,6 +296,7 @@ mod tests {
             reason: String::new(),
             late: None,
             switches: Repeated::default(),
+            trip_log: TripLog::default(),
             kp: 10.0,
             kd: 1.0,
         }

@@ -13,6 +13,7 @@ mod model_from_urdf;
 mod params;
 mod reach;
 mod sensors;
+mod trip_log;
 
 use clap::Parser;
 use node_runtime::CommonArgs;
