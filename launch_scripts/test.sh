@@ -8,7 +8,10 @@
 #    SciPy's Riccati solver for the gain-design fixtures,
 #  - a TrueType font for the report figures (Debian's fonts-dejavu-core when none is found),
 #  - the release binaries the integration tests spawn,
-#  - cargo test (unit, golden, integration; realtime tests serialised in their own binary).
+#  - cargo test (unit, golden, integration; realtime tests serialised in their own binary),
+#    every binary even when one fails (--no-fail-fast), then the realtime tests again with
+#    a CPU hog beside them (BALANCE_STRESS=1),
+#  - a closing summary: what failed, and the tests passed and failed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV=${BALANCE_VENV:-.venv}
@@ -16,16 +19,51 @@ if [[ ! -x $VENV/bin/python ]]; then
   python3 -m venv "$VENV"
 fi
 "$VENV/bin/pip" install --quiet --disable-pip-version-check rosbags==0.11.9 numpy mcap==1.6.0 mcap-ros2-support==0.6.0 cyclonedds==11.0.1 catkin_pkg==1.1.1 pin==4.1.0 mujoco==4.0.1 scipy==1.17.1
-# The committed CDR fixtures must be what the independent implementation writes today,
-# the kinematics fixtures what Pinocchio computes, the dynamics ones what MuJoCo does,
-# the LQR ones what SciPy does.
-"$VENV/bin/python" msgs/fixtures/make_fixtures.py --check
-"$VENV/bin/python" nodes/robot_model/fixtures/make_fixtures.py --check
-"$VENV/bin/python" nodes/multibody_sim/fixtures/make_mujoco_fixtures.py --check
-"$VENV/bin/python" nodes/balance_core/fixtures/make_lqr_fixtures.py --check
+LOG_DIR=$(mktemp -d)
+trap 'rm -rf "$LOG_DIR"' EXIT
+failed=()
+# Runs one step of the suite: a failure is noted and the suite goes on.
+step() {
+  local name=$1
+  shift
+  if ! "$@"; then
+    failed+=("$name")
+  fi
+}
+# A cargo test run: every binary runs (--no-fail-fast); its output also goes to a file
+# for the summary (the names of the failing tests).
+cargo_step() {
+  local name=$1
+  shift
+  if ! cargo test --release --no-fail-fast "$@" 2>&1 | tee "$LOG_DIR/$name.log"; then
+    failed+=("$name:$(grep -E '^test .* \.\.\. FAILED$' "$LOG_DIR/$name.log" | sed -E 's/^test (.*) \.\.\. FAILED$/ \1/' | tr -d '\n' || true)")
+  fi
+}
+# The committed CDR fixtures must be what the independent implementation writes today
+# (bytes), the kinematics fixtures what Pinocchio computes, the dynamics ones what MuJoCo
+# does, the LQR ones what SciPy does (numbers, within each script's stated tolerance: the
+# references' last digits differ from CPU to CPU).
+step "fixtures msgs" "$VENV/bin/python" msgs/fixtures/make_fixtures.py --check
+step "fixtures robot_model" "$VENV/bin/python" nodes/robot_model/fixtures/make_fixtures.py --check
+step "fixtures multibody_sim" "$VENV/bin/python" nodes/multibody_sim/fixtures/make_mujoco_fixtures.py --check
+step "fixtures balance_core" "$VENV/bin/python" nodes/balance_core/fixtures/make_lqr_fixtures.py --check
+step "fixture comparison tests" "$VENV/bin/python" -m unittest discover -s tools/fixtures -p 'test_*.py'
 if [[ -z ${BALANCE_FONT:-} && ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ]]; then
   SUDO=$([[ $(id -u) == 0 ]] || echo sudo)
   $SUDO apt-get install -y -q fonts-dejavu-core >/dev/null || { $SUDO apt-get update -q >/dev/null && $SUDO apt-get install -y -q fonts-dejavu-core >/dev/null; }
 fi
 cargo build --release --workspace --bins
-cargo test --release --workspace
+cargo_step "cargo test" --workspace
+# The realtime tests once more with other work beside them (BALANCE_STRESS=1: a thread
+# that keeps one of the two CPUs busy and sweeps the caches, tests/src/lib.rs), as on a
+# user's machine with a build or a pip install running.
+BALANCE_STRESS=1 cargo_step "realtime under load" -p integration_tests \
+  --test planar_realtime --test biped_realtime --test humanoid_realtime
+BALANCE_STRESS=1 cargo_step "recording under load" -p integration_tests --test recording -- realtime_minute
+read -r passed nfailed < <(cat "$LOG_DIR"/*.log | awk '/^test result: /{p += $4; f += $6} END {print p+0, f+0}')
+if ((${#failed[@]})); then
+  printf 'test.sh: FAILED: %s\n' "$(IFS=';'; echo "${failed[*]}")"
+  echo "test.sh: $passed passed, $((nfailed > 0 ? nfailed : ${#failed[@]})) failed"
+  exit 1
+fi
+echo "test.sh: $passed passed, 0 failed"

@@ -1,7 +1,10 @@
-//! Killing a node of a realtime graph mid-run, and reading what the others logged about it
-//! (the safe-mode tests of the planar loop, the Gifu biped and the humanoid).
+//! Killing a node of a realtime graph mid-run, and reading what the controller did about it
+//! (the safe-mode tests of the planar loop, the Gifu biped and the humanoid): its
+//! `controller/status` recorded by the real `bag_recorder`, each sample with the wall time
+//! the controller sent it (the DDS source timestamp, the bag's publish time).
 
-use crate::Graph;
+use crate::{interrupt, Graph};
+use balance_msgs::ControllerStatus;
 use std::path::PathBuf;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
@@ -13,16 +16,10 @@ pub fn wall_s() -> f64 {
         .as_secs_f64()
 }
 
-/// The stamp of a ROS-format log line (`[LEVEL] [stamp] [node]: …`).
-pub fn log_time(line: &str) -> Option<f64> {
-    line.split("] [").nth(1)?.parse().ok()
-}
-
-/// The first line of `log` containing `needle` stamped after `t` (2 ms of slack for the
-/// clocks of two processes).
-pub fn first_line_after<'a>(log: &'a str, needle: &str, t: f64) -> Option<&'a str> {
-    log.lines()
-        .find(|l| l.contains(needle) && log_time(l).is_some_and(|s| s > t - 0.002))
+/// One recorded `controller/status`: when the controller sent it [wall s] and what it said.
+pub struct Status {
+    pub sent: f64,
+    pub msg: ControllerStatus,
 }
 
 /// A run in which a node was killed.
@@ -35,12 +32,16 @@ pub struct KilledRun {
     /// When the simulator's handshake ended and when the node was killed [wall s].
     pub started: f64,
     pub killed_at: f64,
+    /// The controller's status over the run, in the order sent.
+    pub statuses: Vec<Status>,
 }
 
-/// Starts the graph of `config` with `params`, then the simulator; `after` past the end of
-/// its handshake SIGKILLs `node`, and waits for the simulator to end.
+/// Starts the graph of `config` with `params`, a recorder of `controller/status`, then the
+/// simulator; `after` past the end of its handshake SIGKILLs `node`, waits for the
+/// simulator to end and reads the statuses back from the bag.
 pub fn kill_mid_run(config: &str, params: &[&str], after: Duration, node: &str) -> KilledRun {
     let mut graph = Graph::start(config, params);
+    let (mut rec, bag, _) = graph.record_topics(&["/controller/status"]);
     let (mut sim, csv) = graph.spawn_sim();
     graph.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(10));
     let started = wall_s();
@@ -48,32 +49,102 @@ pub fn kill_mid_run(config: &str, params: &[&str], after: Duration, node: &str) 
     let killed_at = wall_s();
     graph.signal(node, "KILL");
     let code = sim.wait().unwrap().code();
+    assert_eq!(interrupt(&mut rec), Some(0), "the recorder failed");
+    let mut statuses = Vec::new();
+    rosbag::for_each_message(&bag, |m| -> Result<(), rosbag::BagError> {
+        let msg = balance_msgs::cdr::decode::<ControllerStatus>(m.data)
+            .unwrap_or_else(|e| panic!("controller/status in {}: {e}", bag.display()));
+        statuses.push(Status {
+            sent: m.publish_time as f64 * 1e-9,
+            msg,
+        });
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{}: {e}", bag.display()));
+    statuses.sort_by(|a, b| a.sent.total_cmp(&b.sent));
     KilledRun {
         graph,
         code,
         csv,
         started,
         killed_at,
+        statuses,
     }
 }
 
+/// What the recorded statuses say about the safe mode the kill caused.
+#[derive(Debug)]
+pub struct SafeModeEntry {
+    /// The first status in safe mode at or after the kill (the hold may have been on
+    /// already, from a late input just before it): wall seconds after the kill, and its
+    /// sim stamp [s].
+    pub delay: f64,
+    pub stamp: f64,
+    /// The watchdog's trips and recoveries at the end of the run, and the trips before
+    /// the kill.
+    pub trips: u64,
+    pub recoveries: u64,
+    pub trips_before_kill: u64,
+    /// The last status's reason.
+    pub reason: String,
+}
+
 impl KilledRun {
-    /// The first line of `node`'s log containing `needle` stamped after the kill, and how
-    /// long after the kill it was logged [s]. Panics, with the logs, when there is none or
-    /// when it came at or before the kill or `within` seconds or more after it.
-    pub fn first_after_kill(&self, node: &str, needle: &str, within: f64) -> (String, f64) {
-        let log = self.graph.log(node);
-        let line = first_line_after(&log, needle, self.killed_at).unwrap_or_else(|| {
-            panic!(
-                "no `{needle}` in {node}'s log after the kill (did the run end first?): {}",
-                self.graph.logs()
-            )
-        });
-        let delay = log_time(line).unwrap() - self.killed_at;
+    /// The safe mode the kill caused, from the recorded statuses: panics, with the logs,
+    /// unless the controller was in safe mode within `within` seconds of the kill and never
+    /// left it to the end of the run (every later status in safe mode, no recovery
+    /// counted after it), its last reason containing `reason`.
+    pub fn safe_mode_after_kill(&self, within: f64, reason: &str) -> SafeModeEntry {
+        let s = &self.statuses;
+        let logs = || self.graph.logs();
+        let after = s.partition_point(|x| x.sent < self.killed_at);
+        let before = after.checked_sub(1).map(|i| &s[i].msg);
+        let entry = s[after..]
+            .iter()
+            .position(|x| x.msg.safe_mode)
+            .map(|i| after + i)
+            .unwrap_or_else(|| {
+                panic!(
+                    "no status in safe mode after the kill ({} statuses, {} after it): {}",
+                    s.len(),
+                    s.len() - after,
+                    logs()
+                )
+            });
+        let first = &s[entry];
+        let delay = (first.sent - self.killed_at).max(0.0);
         assert!(
-            delay > 0.0 && delay < within,
-            "`{needle}` {delay:.4} s after the kill (bound {within} s): {line}"
+            delay < within,
+            "safe mode {delay:.4} s after the kill (bound {within} s): {}",
+            logs()
         );
-        (line.to_string(), delay)
+        let left: Vec<&Status> = s[entry..].iter().filter(|x| !x.msg.safe_mode).collect();
+        assert!(
+            left.is_empty(),
+            "the hold was left after the kill: {} of {} statuses after its entry not in safe mode, the first at {:.3} s (sim), reason {:?}: {}",
+            left.len(),
+            s.len() - entry,
+            left[0].msg.header.stamp.nanos() as f64 * 1e-9,
+            left[0].msg.watchdog_reason,
+            logs()
+        );
+        let last = &s[s.len() - 1].msg;
+        assert_eq!(
+            last.watchdog_recoveries, first.msg.watchdog_recoveries,
+            "a recovery after the kill"
+        );
+        assert!(
+            last.watchdog_reason.contains(reason),
+            "the last reason {:?} does not name {reason:?}",
+            last.watchdog_reason
+        );
+        SafeModeEntry {
+            delay,
+            stamp: first.msg.header.stamp.nanos() as f64 * 1e-9,
+            trips: last.watchdog_trips,
+            recoveries: last.watchdog_recoveries,
+            trips_before_kill: before.map_or(0, |b| b.watchdog_trips),
+            reason: last.watchdog_reason.clone(),
+        }
     }
 }

@@ -8,6 +8,41 @@ use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicU16, Ordering};
 use std::time::{Duration, Instant};
 
+/// The environment variable of the stress mode: `BALANCE_STRESS=N` runs N busy threads
+/// beside every graph of the test process ([`stress_if_asked`]).
+pub const STRESS_VAR: &str = "BALANCE_STRESS";
+
+/// Other work beside the tests, as a user's machine has it (a `pip install`, a build):
+/// with `BALANCE_STRESS=N` (N >= 1), the first call starts N threads that each keep a CPU
+/// busy until the test process ends, sweeping a 16 MiB buffer so that they also take
+/// the caches and the memory bus. Without it, nothing. Returns N.
+pub fn stress_if_asked() -> usize {
+    static HOGS: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *HOGS.get_or_init(|| {
+        let n = std::env::var(STRESS_VAR)
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+            .unwrap_or(0);
+        for _ in 0..n {
+            std::thread::spawn(|| {
+                let mut buf = vec![1u64; 2 << 20];
+                let mut x = 0x9e37_79b9_7f4a_7c15u64;
+                loop {
+                    for v in buf.iter_mut() {
+                        x = x.rotate_left(7) ^ *v;
+                        *v = x.wrapping_mul(3);
+                    }
+                    std::hint::black_box(&buf);
+                }
+            });
+        }
+        if n > 0 {
+            eprintln!("{STRESS_VAR}={n}: {n} busy threads beside the graphs");
+        }
+        n
+    })
+}
+
 /// The repository root.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -129,6 +164,7 @@ impl Graph {
     /// Like [`Graph::start`] with only the reactive nodes `nodes` (an independent peer
     /// stands in for the others).
     pub fn start_nodes(config: &str, params: &[&str], nodes: &[&str]) -> Self {
+        stress_if_asked();
         let dir = tempfile::tempdir().unwrap();
         let mut args = vec![
             "--ros-args".to_string(),
@@ -251,13 +287,32 @@ impl Graph {
     /// status); panics with its log and the graph's otherwise. Returns the recorder, the
     /// bag and the log.
     pub fn record(&self, extra: &[&str]) -> (Child, PathBuf, PathBuf) {
+        self.record_with(extra, 4)
+    }
+
+    /// Starts `bag_recorder` on the graph's domain recording only `topics` into
+    /// `<dir>/bag`, and waits (30 s) until it has found a publisher of each; as
+    /// [`Graph::record`].
+    pub fn record_topics(&self, topics: &[&str]) -> (Child, PathBuf, PathBuf) {
+        let mut args = vec!["--topics"];
+        args.extend(topics);
+        self.record_with(&args, topics.len())
+    }
+
+    /// The recorder with `extra` arguments, once it has found `publishers` publishers.
+    fn record_with(&self, extra: &[&str], publishers: usize) -> (Child, PathBuf, PathBuf) {
         let bag = self.dir.path().join("bag");
         let log = self.dir.path().join("bag_recorder.log");
         let mut args = vec!["-o", bag.to_str().unwrap()];
         args.extend(extra);
         let rec = spawn_recorder(self.domain, &args, &log);
         assert!(
-            wait_for_lines(&log, "publisher found on", 4, Duration::from_secs(30)),
+            wait_for_lines(
+                &log,
+                "publisher found on",
+                publishers,
+                Duration::from_secs(30)
+            ),
             "the recorder found no publishers:\n{}\n{}",
             std::fs::read_to_string(&log).unwrap_or_default(),
             self.logs()
@@ -443,6 +498,7 @@ pub fn peer_result(child: Child) -> serde_json::Value {
 /// to CPUs (`PIN=0`): other tests run beside it, and pinning four processes to CPU 0
 /// while they do would starve the loop. `record`: with the bag recorder.
 pub fn experiment(config: &str, extra: &[&str], record: bool) -> (i32, tempfile::TempDir) {
+    stress_if_asked();
     let out = tempfile::tempdir().unwrap();
     let mut c = Command::new(root().join("launch_scripts/experiment.sh"));
     c.arg(root().join(config))

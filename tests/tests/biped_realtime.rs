@@ -3,7 +3,7 @@
 //! mid-run hands the robot to the joint hold from the raw encoders, within the watchdog
 //! deadline, and the robot keeps its posture to the end. A timing test: its own binary.
 
-use integration_tests::kill::{first_line_after, kill_mid_run, log_time};
+use integration_tests::kill::kill_mid_run;
 use integration_tests::Table;
 use std::time::Duration;
 
@@ -22,29 +22,17 @@ fn killing_the_state_estimator_hands_the_biped_to_the_joint_hold() {
     );
     let g = &run.graph;
     assert_eq!(run.code, Some(0), "the robot fell: {}", g.logs());
-    // As for the planar watchdog: 5 ms deadline, 1 ms poll, scheduling on two cores.
-    let (line, _) = run.first_after_kill("balance_controller", "safe mode:", 0.025);
-    // The dead estimator trips it. A cop delayed past 5 ms by the kill itself (the kernel
-    // tearing a process down on a loaded machine; seen once in CI) may trip it a moment
-    // earlier; then, once the cop is back, the watchdog names kinematic_state and the hold
-    // goes on. Either way the hold is never left after the kill.
+    // From the recorded controller/status: safe mode within 25 ms of the kill (5 ms
+    // deadline, 1 ms poll, scheduling on two cores), never left to the end, and at the
+    // end it names the dead input. A cop delayed past 5 ms by the kill itself (the kernel
+    // tearing a process down on a loaded machine) may trip it a moment earlier; then,
+    // once the cop is back, the watchdog names kinematic_state and the hold goes on.
+    let entry = run.safe_mode_after_kill(0.025, "kinematic_state older than 0.005 s");
+    println!("biped safe mode after the kill: {entry:?}");
     let ctl = g.log("balance_controller");
-    if !line.contains("kinematic_state older than 0.005 s") {
-        assert!(line.contains("cop older than 0.005 s"), "{line}");
-        let next = first_line_after(&ctl, "safe mode continues", log_time(&line).unwrap());
-        assert!(
-            next.is_some_and(|l| l.contains("kinematic_state older than 0.005 s")),
-            "the hold does not name the dead input:\n{ctl}"
-        );
-    }
-    assert!(
-        first_line_after(&ctl, "inputs back", run.killed_at).is_none(),
-        "the hold was left after the kill:\n{ctl}"
-    );
-    assert!(line.contains("holding the posture of 6 joints"), "{line}");
-    // From then on the joints stay where they were held (sim time ~ wall time since the
-    // handshake), and the feet stay down.
-    let t_trip = log_time(&line).unwrap() - run.started;
+    assert!(ctl.contains("holding the posture of 6 joints"), "{ctl}");
+    // From then on the joints stay where they were held, and the feet stay down.
+    let t_trip = entry.stamp;
     let rows = Table::read(&run.csv);
     let t = rows.column("t");
     let k0 = t.iter().position(|&x| x >= t_trip + 0.05).unwrap();

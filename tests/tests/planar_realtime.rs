@@ -61,14 +61,17 @@ fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
         "the robot must not fall in safe mode: {}",
         g.logs()
     );
-    // A latency spike beyond the deadline before the kill is a real (and reported) trip;
-    // the one that counts here is the first after the kill. Deadline 5 ms after the last
-    // /cop (which is at most ~1 ms older than the kill), plus the 1 ms poll and scheduling
-    // on two busy cores: 25 ms is a generous but firm bound.
-    let (line, _) = run.first_after_kill("balance_controller", "watchdog:", 0.025);
+    // A latency spike beyond the deadline before the kill is a real (and counted) trip;
+    // the one that counts here is the safe mode after the kill, from the recorded
+    // controller/status. Deadline 5 ms after the last /cop (which is at most ~1 ms older
+    // than the kill), plus the 1 ms poll and scheduling on two busy cores: 25 ms is a
+    // generous but firm bound.
+    let entry = run.safe_mode_after_kill(0.025, "cop older than 0.005 s");
+    println!("planar safe mode after the kill: {entry:?}");
     assert!(
-        line.contains("cop older than 0.005 s") && line.contains("holding posture"),
-        "{line}"
+        g.log("balance_controller").contains("holding posture"),
+        "{}",
+        g.logs()
     );
     // The safe hold keeps the posture it entered with.
     let rows = integration_tests::read_csv(csv);
