@@ -178,9 +178,22 @@ pub fn describe(set: &ParamSet, req: &DescribeParametersRequest) -> DescribePara
     }
 }
 
-/// Checks one requested parameter as the loader would, plus read-only: the value to store.
+/// Checks one requested parameter as the loader would, plus read-only and the exact type:
+/// the value to store. A request's value carries its type, and rclcpp refuses a value of
+/// another type for a declared parameter (`ros2 param set kf 1` sends an INTEGER, which a
+/// double parameter does not take); rcl's int-to-double inference is for YAML text only.
 fn check(set: &ParamSet, p: &Parameter) -> Result<ParamValue, ParamError> {
     let value = from_msg(&p.name, &p.value)?;
+    if let Some(spec) = set.spec(&p.name) {
+        if value.param_type() != spec.ty {
+            return Err(ParamError::WrongType {
+                name: p.name.clone(),
+                value: format!("{value} ({})", value.param_type().name()),
+                origin: SERVICE_ORIGIN.to_string(),
+                expected: spec.ty.name().to_string(),
+            });
+        }
+    }
     let value = set.validate(&p.name, value, SERVICE_ORIGIN)?;
     match set.spec(&p.name) {
         Some(s) if !s.dynamic => Err(ParamError::ReadOnly {

@@ -176,7 +176,7 @@ fn set_validates_like_the_loader_and_refuses_with_a_reason() {
             param("model.body_mass", ParamValue::Double(-1.0)),
             param("mode", ParamValue::String("realtime".into())),
             param("kff", ParamValue::Double(1.0)),
-            param("model.body_mass", ParamValue::Integer(5)), // rcl's int -> double
+            param("model.body_mass", ParamValue::Integer(5)), // rclcpp: no type change
             param("count", ParamValue::Double(f64::NAN)),
             Parameter {
                 name: "kf".into(),
@@ -186,7 +186,7 @@ fn set_validates_like_the_loader_and_refuses_with_a_reason() {
     };
     let (r, changed) = svc::set_each(&mut s, &req);
     let ok: Vec<bool> = r.results.iter().map(|r| r.successful).collect();
-    assert_eq!(ok, [true, false, false, false, false, true, false, false]);
+    assert_eq!(ok, [true, false, false, false, false, false, false, false]);
     let reasons: Vec<&str> = r.results.iter().map(|r| r.reason.as_str()).collect();
     assert!(
         reasons[1].contains("`kf`") && reasons[1].contains("wrong type: expected double"),
@@ -209,21 +209,24 @@ fn set_validates_like_the_loader_and_refuses_with_a_reason() {
         reasons[4]
     );
     assert!(
+        reasons[5].contains("`model.body_mass`")
+            && reasons[5].contains("5 (integer)")
+            && reasons[5].contains("wrong type: expected double"),
+        "{}",
+        reasons[5]
+    );
+    assert!(
         reasons[6].contains("`count`") && reasons[6].contains("expected integer"),
         "{}",
         reasons[6]
     );
     assert!(reasons[7].contains("PARAMETER_NOT_SET"), "{}", reasons[7]);
     assert_eq!(s.get("kf"), Some(&ParamValue::Double(0.2)));
-    assert_eq!(s.get("model.body_mass"), Some(&ParamValue::Double(5.0)));
+    assert_eq!(s.get("model.body_mass"), Some(&ParamValue::Double(4.0)));
     assert_eq!(s.get("mode"), Some(&ParamValue::String("lockstep".into())));
     let names: Vec<&str> = changed.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["kf", "model.body_mass"]);
-    assert_eq!(
-        changed[1].value.type_,
-        pt::DOUBLE,
-        "the event carries the stored (coerced) value"
-    );
+    assert_eq!(names, ["kf"]);
+    assert_eq!(changed[0].value.type_, pt::DOUBLE);
 }
 
 #[test]
