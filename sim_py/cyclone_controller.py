@@ -2,7 +2,7 @@
 """A controller on Cyclone DDS standing in for balance_controller beside `sim_robot` in
 lockstep: it answers every `/joint_states` sample with a `/joint_commands` effort stamped
 with that sample's stamp (the protocol sim_robot waits for). Its law is not Ito's but a
-plain one written here, gravity compensation plus PD on the ankle,
+plain one (planar_model.standin_law), gravity compensation plus PD on the ankle,
 
     tau = -M g L sin(theta) - KP theta - KD theta',
 
@@ -13,7 +13,6 @@ equations) and prints that prediction beside what it answered.
   cyclone_controller.py DOMAIN STEPS SLOPE_RAD [DT]   prints a JSON summary at the end
 """
 import json
-import math
 import sys
 import time
 
@@ -26,22 +25,7 @@ from cyclonedds.sub import DataReader
 from cyclonedds.util import duration
 
 JOINT = "ankle_pitch"
-KP, KD = 6.0, 1.25
 SILENCE_S = 3.0  # the simulator is done when no new step came for this long
-
-
-def law(theta, theta_dot, p):
-    return -p.body_mass * p.gravity * p.com_distance * math.sin(theta) - KP * theta - KD * theta_dot
-
-
-def predict(steps, slope, dt, p):
-    """The same law on the Python model from rest: (theta, theta', tau) after `steps` steps."""
-    f = pm.slope_force(slope, p)
-    theta, theta_dot, tau = 0.0, 0.0, 0.0
-    for _ in range(steps):
-        tau = law(theta, theta_dot, p)
-        theta, theta_dot = pm.step(theta, theta_dot, tau, f, p, dt)
-    return theta, theta_dot, tau
 
 
 def main():
@@ -68,7 +52,7 @@ def main():
                 continue
             i = s.name.index(JOINT)
             theta, theta_dot = s.position[i], s.velocity[i]
-            tau = law(theta, theta_dot, p)
+            tau = pm.standin_law(theta, theta_dot, p)
             # A re-sent step (the handshake) is answered again, with the same effort.
             commands.write(JointState(header=s.header, name=[JOINT], position=[], velocity=[], effort=[tau]))
             answered += 1
@@ -80,7 +64,7 @@ def main():
                     newest = (ns, theta, theta_dot, tau)
         ws.wait(duration(milliseconds=5))
     k = round(newest[0] * 1e-9 / dt)
-    theta, theta_dot, tau = predict(k, slope, dt, p)
+    theta, theta_dot, tau = pm.standin_predict(k, slope, dt, p)
     print(json.dumps({"answered": answered, "steps_seen": len(stamps), "last_step": k,
                       "last_theta": newest[1], "last_theta_dot": newest[2],
                       "predicted_theta": theta, "predicted_theta_dot": theta_dot,

@@ -53,3 +53,24 @@ def step(theta, theta_dot, tau, f, p, dt):
     k4 = d(theta + dt * k3[0], theta_dot + dt * k3[1])
     return (theta + dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
             theta_dot + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]))
+
+
+# The stand-in controllers' law (cyclone_controller.py, rclpy_controller.py): not Ito's but
+# a plain one, gravity compensation plus PD on the ankle, so that a simulator runs on
+# torques that none of our Rust code computed.
+STANDIN_KP, STANDIN_KD = 6.0, 1.25
+
+
+def standin_law(theta, theta_dot, p):
+    """tau = -M g L sin(theta) - KP theta - KD theta'."""
+    return -p.body_mass * p.gravity * p.com_distance * math.sin(theta) - STANDIN_KP * theta - STANDIN_KD * theta_dot
+
+
+def standin_predict(steps, slope, dt, p):
+    """The stand-in law on this model from rest: (theta, theta', tau) after `steps` steps."""
+    f = slope_force(slope, p)
+    theta, theta_dot, tau = 0.0, 0.0, 0.0
+    for _ in range(steps):
+        tau = standin_law(theta, theta_dot, p)
+        theta, theta_dot = step(theta, theta_dot, tau, f, p, dt)
+    return theta, theta_dot, tau

@@ -2,15 +2,16 @@
 """The planar simulator of sim_py/cyclone_sim.py as an rclpy node, for users with ROS 2
 (Jazzy) and this repository's balance_msgs built in their colcon workspace. Same topics,
 types, QoS and lockstep protocol as `sim_robot`, so our estimators and controller run
-beside it unchanged:
+beside it unchanged (docs/interop.md, "Our nodes beside an rclpy simulator"):
 
-  ros2 run balance_msgs ... (see README: "Our nodes beside an rclpy simulator")
-  python3 sim_py/rclpy_sim.py --duration 15 --slope 0.1
+  python3 sim_py/rclpy_sim.py --duration 15 --slope 0.1 [--csv trajectory.csv] [--ros-args ...]
 
-It cannot run where ROS 2 is not installed (our CI); there it is byte-compiled, and the
-Cyclone version, which shares planar_model.py and the protocol, runs in the tests.
+The test command runs it with real rclpy on rmw_fastrtps_cpp (tests/rclpy/).
+--csv writes one row per step: t, theta, theta_dot, tau (repr of each float, so it can be
+compared bit for bit). At the end it prints a JSON summary on stdout.
 """
 import argparse
+import json
 import math
 import os
 import sys
@@ -20,7 +21,8 @@ import planar_model as pm  # noqa: E402
 
 import rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402
-from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy, qos_profile_clock  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy  # noqa: E402
+from rclpy.utilities import remove_ros_args  # noqa: E402
 from builtin_interfaces.msg import Time  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
@@ -30,21 +32,27 @@ from balance_msgs.msg import GroundTruth, LoadCell, LoadCellArray  # noqa: E402
 JOINT = "ankle_pitch"
 RELIABLE = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE,
                       history=HistoryPolicy.KEEP_LAST, depth=10)
+# rclcpp's ClockQoS (best effort, keep last 1), what sim_robot offers on /clock; rclpy has
+# no preset of that name.
+CLOCK = QoSProfile(reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE,
+                   history=HistoryPolicy.KEEP_LAST, depth=1)
 
 
 class PlanarSim(Node):
-    def __init__(self, duration, slope, dt):
+    def __init__(self, duration, slope, dt, csv=None):
         super().__init__("sim_robot")
+        self.csv = csv
         self.p, self.dt, self.slope = pm.Params(), dt, slope
         self.f = pm.slope_force(slope, self.p)
         self.steps = int(round(duration / dt))
         self.joints = self.create_publisher(JointState, "joint_states", RELIABLE)
         self.cells = self.create_publisher(LoadCellArray, "load_cells", RELIABLE)
         self.truth = self.create_publisher(GroundTruth, "sim/ground_truth", RELIABLE)
-        self.clock = self.create_publisher(Clock, "/clock", qos_profile_clock)
+        self.clock = self.create_publisher(Clock, "/clock", CLOCK)
         self.create_subscription(JointState, "joint_commands", self.on_command, RELIABLE)
         self.k, self.theta, self.theta_dot, self.tau = 0, 0.0, 0.0, 0.0
-        self.done = False
+        self.rows = 0  # steps written to the CSV (the handshake re-publishes step 0)
+        self.done, self.tipped_at = False, None
         self.publish_step()
         self.handshake = self.create_timer(0.2, self.publish_step)  # until step 0 is answered
 
@@ -54,6 +62,9 @@ class PlanarSim(Node):
 
     def publish_step(self):
         fh, ft = pm.forces(self.theta, self.theta_dot, self.tau, self.f, self.p)
+        if self.csv is not None and self.k == self.rows:
+            self.csv.write(f"{self.k * self.dt!r},{self.theta!r},{self.theta_dot!r},{self.tau!r}\n")
+            self.rows += 1
         h = Header(stamp=self.stamp(self.k), frame_id="foot")
         self.cells.publish(LoadCellArray(header=h, cells=[LoadCell(name="heel", force=fh), LoadCell(name="toe", force=ft)]))
         self.joints.publish(JointState(header=h, name=[JOINT], position=[self.theta], velocity=[self.theta_dot], effort=[self.tau]))
@@ -65,18 +76,19 @@ class PlanarSim(Node):
         self.clock.publish(Clock(clock=h.stamp))
         if min(fh, ft) < 0:
             self.get_logger().warn(f"the foot tips at t = {self.k * self.dt:.3f} s")
-            self.done = True
+            self.done, self.tipped_at = True, self.k * self.dt
 
     def on_command(self, msg):
         if self.done or (msg.header.stamp.sec, msg.header.stamp.nanosec) != (self.stamp(self.k).sec, self.stamp(self.k).nanosec):
             return
-        if JOINT not in msg.name or not math.isfinite(msg.effort[msg.name.index(JOINT)]):
+        i = msg.name.index(JOINT) if JOINT in msg.name else None
+        if i is None or i >= len(msg.effort) or not math.isfinite(msg.effort[i]):
             self.get_logger().error("rejected command: no finite effort for " + JOINT)
             return
         if self.handshake is not None:
             self.destroy_timer(self.handshake)
             self.handshake = None
-        self.tau = msg.effort[msg.name.index(JOINT)]
+        self.tau = msg.effort[i]
         self.theta, self.theta_dot = pm.step(self.theta, self.theta_dot, self.tau, self.f, self.p, self.dt)
         self.k += 1
         self.publish_step()
@@ -90,13 +102,25 @@ def main():
     ap.add_argument("--duration", type=float, default=15.0)
     ap.add_argument("--slope", type=float, default=0.1)
     ap.add_argument("--dt", type=float, default=0.001)
-    a = ap.parse_args()
-    rclpy.init()
-    node = PlanarSim(a.duration, a.slope, a.dt)
-    while rclpy.ok() and not node.done:
-        rclpy.spin_once(node, timeout_sec=0.1)
+    ap.add_argument("--csv", help="write t, theta, theta_dot, tau of every step here")
+    a = ap.parse_args(remove_ros_args(sys.argv)[1:])
+    rclpy.init(args=sys.argv)
+    csv = open(a.csv, "w") if a.csv else None
+    if csv:
+        csv.write("t,theta,theta_dot,tau\n")
+    node = PlanarSim(a.duration, a.slope, a.dt, csv)
+    try:
+        while rclpy.ok() and not node.done:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except KeyboardInterrupt:
+        pass
+    summary = {"steps": node.k, "final_t": node.k * node.dt, "final_theta": node.theta,
+               "final_tau": node.tau, "tipped_at": node.tipped_at}
+    if csv:
+        csv.close()
     node.destroy_node()
-    rclpy.shutdown()
+    rclpy.try_shutdown()
+    print(json.dumps(summary))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,111 @@
+"""Real ROS 2 beside our nodes: pytest with rclpy on rmw_fastrtps_cpp (Jazzy, from pip:
+launch_scripts/ros_setup.sh), run by launch_scripts/test.sh after the cargo tests as
+`. target/ros_ws/env.sh; python -m pytest tests/rclpy`.
+
+Our nodes are the release binaries (target/release), each test on its own ROS domain.
+"""
+import os
+import pathlib
+import signal
+import subprocess
+import time
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BIN = ROOT / "target" / "release"
+TABLE1 = ROOT / "config" / "ito2017_table1.yaml"
+# Domains of their own: the cargo tests take 101..220.
+_next_domain = [int(os.environ.get("BALANCE_RCLPY_DOMAIN_BASE", "221"))]
+
+
+def new_domain():
+    d = _next_domain[0]
+    _next_domain[0] = 221 + (d - 221 + 1) % 11
+    return d
+
+
+class Graph:
+    """Our nodes as processes on one domain, their logs in `dir`; stopped with SIGINT."""
+
+    def __init__(self, domain, directory):
+        self.domain, self.dir, self.procs = domain, pathlib.Path(directory), {}
+
+    def env(self):
+        e = dict(os.environ, ROS_DOMAIN_ID=str(self.domain))
+        return e
+
+    def spawn(self, name, *ros_args, config=TABLE1):
+        exe = BIN / name
+        assert exe.exists(), f"{exe} is missing: cargo build --release --bins first"
+        log = open(self.dir / f"{name}.log", "w")
+        args = [str(exe), "--ros-args", "--params-file", str(config), *ros_args]
+        p = subprocess.Popen(args, cwd=ROOT, env=self.env(), stdout=subprocess.DEVNULL, stderr=log)
+        self.procs[name] = p
+        return p
+
+    def log(self, name):
+        path = self.dir / f"{name}.log"
+        return path.read_text() if path.exists() else ""
+
+    def logs(self):
+        return "\n".join(f"--- {n}\n" + "\n".join(self.log(n).splitlines()[-15:]) for n in self.procs)
+
+    def stop(self, name, timeout=10.0):
+        p = self.procs[name]
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+            try:
+                p.wait(timeout)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        return p.returncode
+
+    def stop_all(self):
+        for n in list(self.procs):
+            self.stop(n)
+
+
+@pytest.fixture
+def graph(tmp_path):
+    g = Graph(new_domain(), tmp_path)
+    yield g
+    g.stop_all()
+
+
+@pytest.fixture
+def ros_node(graph):
+    """An rclpy node on the graph's domain (its own context)."""
+    import rclpy
+    from rclpy.context import Context
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=graph.domain)
+    node = rclpy.create_node("pytest_peer", context=ctx)
+    yield node
+    node.destroy_node()
+    rclpy.shutdown(context=ctx)
+
+
+def spin_until(node, predicate, timeout):
+    """Spins `node` until `predicate()` holds or `timeout` s pass; returns whether it held."""
+    from rclpy.executors import SingleThreadedExecutor
+    ex = SingleThreadedExecutor(context=node.context)
+    ex.add_node(node)
+    end = time.monotonic() + timeout
+    try:
+        while time.monotonic() < end:
+            if predicate():
+                return True
+            ex.spin_once(timeout_sec=0.02)
+        return predicate()
+    finally:
+        ex.remove_node(node)
+
+
+def call(node, client, request, timeout):
+    """Calls `client` with `request`; returns (response or None, seconds taken)."""
+    t0 = time.monotonic()
+    future = client.call_async(request)
+    spin_until(node, future.done, timeout)
+    return (future.result() if future.done() else None), time.monotonic() - t0
