@@ -4,10 +4,12 @@ launch_scripts/ros_setup.sh), run by launch_scripts/test.sh after the cargo test
 
 Our nodes are the release binaries (target/release), each test on its own ROS domain.
 """
+import fcntl
 import os
 import pathlib
 import signal
 import subprocess
+import tempfile
 import time
 
 import pytest
@@ -15,14 +17,23 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = ROOT / "target" / "release"
 TABLE1 = ROOT / "config" / "ito2017_table1.yaml"
-# Domains of their own: the cargo tests take 101..220.
-_next_domain = [int(os.environ.get("BALANCE_RCLPY_DOMAIN_BASE", "221"))]
+# Domains of their own (the cargo tests take 101..220), 221..232 in turns that every pytest
+# process on this machine shares through a locked counter file, as the cargo tests do: a
+# run right after another does not start on the domain the last one just left.
+DOMAINS = range(221, 233)
 
 
 def new_domain():
-    d = _next_domain[0]
-    _next_domain[0] = 221 + (d - 221 + 1) % 11
-    return d
+    path = pathlib.Path(tempfile.gettempdir()) / "balance_stack_rclpy_domains"
+    with open(path, "a+") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        f.seek(0)
+        text = f.read().strip()
+        turn = int(text) % len(DOMAINS) if text.isdigit() else 0
+        f.seek(0)
+        f.truncate()
+        f.write(str((turn + 1) % len(DOMAINS)))
+    return DOMAINS[turn]
 
 
 class Graph:
@@ -36,12 +47,17 @@ class Graph:
         return e
 
     def spawn(self, name, *ros_args, config=TABLE1):
+        """Starts node binary `name`; a second one of the same binary is `name#2`, ..."""
         exe = BIN / name
         assert exe.exists(), f"{exe} is missing: cargo build --release --bins first"
-        log = open(self.dir / f"{name}.log", "w")
+        key, n = name, 1
+        while key in self.procs:
+            n += 1
+            key = f"{name}#{n}"
+        log = open(self.dir / f"{key}.log", "w")
         args = [str(exe), "--ros-args", "--params-file", str(config), *ros_args]
         p = subprocess.Popen(args, cwd=ROOT, env=self.env(), stdout=subprocess.DEVNULL, stderr=log)
-        self.procs[name] = p
+        self.procs[key] = p
         return p
 
     def log(self, name):

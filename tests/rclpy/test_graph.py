@@ -23,3 +23,41 @@ def test_a_stopped_node_leaves_the_graph_with_its_endpoints(graph, ros_node):
         str(ros_node.get_publishers_info_by_topic("/cop"))
     assert took < 1.0, f"its endpoints left {took:.2f} s after it stopped"
     assert ("cop_estimator", "/") not in ros_node.get_node_names_and_namespaces()
+
+
+def test_namespace_remap_services_and_rosout_as_rclpy_sees_them(graph, ros_node):
+    from rcl_interfaces.msg import Log
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    records = []
+    rosout_qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    ros_node.create_subscription(Log, "/rosout", records.append, rosout_qos)
+    graph.spawn("cop_estimator", "-r", "__ns:=/robot1", "-r", "cop:=/cop_filtered")
+    where = ("cop_estimator", "/robot1")
+    assert spin_until(ros_node, lambda: where in ros_node.get_node_names_and_namespaces(), 20.0), \
+        ros_node.get_node_names_and_namespaces()
+    # Topics: the remap is absolute, the input relative to the namespace.
+    assert spin_until(ros_node, lambda: ros_node.get_publishers_info_by_topic("/cop_filtered")
+                      and ros_node.get_subscriptions_info_by_topic("/robot1/load_cells"), 10.0), \
+        ros_node.get_topic_names_and_types()
+    pubs = ros_node.get_publisher_names_and_types_by_node(*where)
+    assert ("/cop_filtered", ["balance_msgs/msg/CenterOfPressure"]) in pubs, pubs
+    # The six parameter services under the node's name.
+    wanted = {f"/robot1/cop_estimator/{s}" for s in
+              ["describe_parameters", "get_parameter_types", "get_parameters", "list_parameters",
+               "set_parameters", "set_parameters_atomically"]}
+
+    def services():
+        return {n for n, _ in ros_node.get_service_names_and_types_by_node(*where)}
+    assert spin_until(ros_node, lambda: wanted <= services(), 10.0), services()
+    # Its log records on /rosout, named as rcl names them (namespace dots, no leading one).
+    assert spin_until(ros_node, lambda: any("started as /robot1/cop_estimator" in r.msg for r in records), 10.0), \
+        [(r.name, r.msg) for r in records]
+    started = next(r for r in records if "started as" in r.msg)
+    assert started.name == "robot1.cop_estimator" and started.level == Log.INFO, (started.name, started.level)
+    # Stopped: the node, its topics and its services leave.
+    assert graph.stop("cop_estimator") == 0, graph.logs()
+    assert spin_until(ros_node, lambda: where not in ros_node.get_node_names_and_namespaces()
+                      and not ros_node.get_publishers_info_by_topic("/cop_filtered")
+                      and not any(n.startswith("/robot1/cop_estimator/") for n, _ in ros_node.get_service_names_and_types()),
+                      2.0), (ros_node.get_node_names_and_namespaces(), ros_node.get_service_names_and_types())

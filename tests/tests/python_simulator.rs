@@ -59,10 +59,10 @@ fn our_nodes_balance_the_cyclone_simulator_like_sim_robot() {
     assert!((v["final_tau"].as_f64().unwrap() - last.tau).abs() < 1e-9);
 }
 
+/// The rclpy scripts run with real rclpy in tests/rclpy; these need only the test venv.
 #[test]
-fn the_rclpy_simulator_and_the_python_peers_compile() {
+fn the_python_peers_compile() {
     for f in [
-        "sim_py/rclpy_sim.py",
         "sim_py/cyclone_sim.py",
         "sim_py/cyclone_controller.py",
         "sim_py/planar_model.py",

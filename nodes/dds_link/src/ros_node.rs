@@ -52,9 +52,9 @@ impl RosNode {
                 message: format!("{e:?}"),
             })?;
         // Our log records go to /rosout as rcl_interfaces/msg/Log, named like rcl's
-        // loggers (the node name) and stamped with the wall clock.
+        // loggers (`robot1.cop_estimator`) and stamped with the wall clock.
         let handle = node.logging_handle();
-        let logger_name = cfg.identity.name.clone();
+        let logger_name = cfg.identity.logger_name();
         node_runtime::logging::set_sink(Box::new(move |level, msg, file, line| {
             use ros2_client::RosoutRaw;
             let lvl = match level {

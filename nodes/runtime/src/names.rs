@@ -70,6 +70,13 @@ impl NodeIdentity {
         }
     }
 
+    /// The node's logger name as rcl makes it, which `/rosout` records carry: the fully
+    /// qualified name without its leading `/` and with `.` for `/` (`/robot1/cop_estimator`
+    /// logs as `robot1.cop_estimator`; `/cop_estimator` as `cop_estimator`).
+    pub fn logger_name(&self) -> String {
+        self.fqn().trim_start_matches('/').replace('/', ".")
+    }
+
     /// Expands a topic name: absolute stays, `~` or `~/x` is the private namespace,
     /// relative joins the namespace.
     pub fn expand(&self, topic: &str) -> Result<String, NameError> {
@@ -126,8 +133,10 @@ mod tests {
         )
         .unwrap();
         assert_eq!(id.fqn(), "/robot1/c2");
+        assert_eq!(id.logger_name(), "robot1.c2");
         let id = NodeIdentity::resolve("ctl", &[remap(Some("other"), "__node", "x")]).unwrap();
         assert_eq!(id.fqn(), "/ctl");
+        assert_eq!(id.logger_name(), "ctl");
         assert!(NodeIdentity::resolve("ctl", &[remap(None, "__ns", "robot")]).is_err());
         assert!(NodeIdentity::resolve("ctl", &[remap(None, "__node", "9x")]).is_err());
     }
