@@ -4,7 +4,12 @@
 types, QoS and lockstep protocol as `sim_robot`, so our estimators and controller run
 beside it unchanged (docs/interop.md, "Our nodes beside an rclpy simulator"):
 
-  python3 sim_py/rclpy_sim.py --duration 15 --slope 0.1 [--csv trajectory.csv] [--ros-args ...]
+  python3 sim_py/rclpy_sim.py --duration 15 --slope 0.1 [--csv trajectory.csv] [--realtime] [--ros-args ...]
+
+--realtime steps on the wall clock (period dt) after the step-0 handshake, as sim_robot's
+realtime mode: each step applies the newest command and counts a miss when the command for
+the previous step had not come; a tick that wakes more than a tenth of a period late
+restarts the grid there (sim_robot's `rephase`). The summary gives the rate reached.
 
 The test command runs it with real rclpy on rmw_fastrtps_cpp (tests/rclpy/).
 --csv writes one row per step: t, theta, theta_dot, tau (repr of each float, so it can be
@@ -15,6 +20,7 @@ import json
 import math
 import os
 import sys
+import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import planar_model as pm  # noqa: E402
@@ -39,9 +45,11 @@ CLOCK = QoSProfile(reliability=ReliabilityPolicy.BEST_EFFORT, durability=Durabil
 
 
 class PlanarSim(Node):
-    def __init__(self, duration, slope, dt, csv=None):
+    def __init__(self, duration, slope, dt, csv=None, realtime=False):
         super().__init__("sim_robot")
-        self.csv = csv
+        self.csv, self.realtime = csv, realtime
+        self.answered = -1  # the newest step whose command came (realtime)
+        self.misses = 0
         self.p, self.dt, self.slope = pm.Params(), dt, slope
         self.f = pm.slope_force(slope, self.p)
         self.steps = int(round(duration / dt))
@@ -79,7 +87,14 @@ class PlanarSim(Node):
             self.done, self.tipped_at = True, self.k * self.dt
 
     def on_command(self, msg):
-        if self.done or (msg.header.stamp.sec, msg.header.stamp.nanosec) != (self.stamp(self.k).sec, self.stamp(self.k).nanosec):
+        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        step_ns = round(self.dt * 1e9)
+        if self.done or stamp_ns % step_ns != 0:
+            return
+        k = stamp_ns // step_ns
+        # Lockstep: only the command for the current step; realtime: the newest one.
+        wanted = (self.answered < k <= self.k) if self.realtime else (k == self.k)
+        if not wanted:
             return
         i = msg.name.index(JOINT) if JOINT in msg.name else None
         if i is None or i >= len(msg.effort) or not math.isfinite(msg.effort[i]):
@@ -89,12 +104,25 @@ class PlanarSim(Node):
             self.destroy_timer(self.handshake)
             self.handshake = None
         self.tau = msg.effort[i]
+        if self.realtime:
+            self.answered = k
+            return
+        self.advance()
+
+    def advance(self):
+        """Integrates one step with the torque held and publishes the next."""
         self.theta, self.theta_dot = pm.step(self.theta, self.theta_dot, self.tau, self.f, self.p, self.dt)
         self.k += 1
         self.publish_step()
         if self.k >= self.steps:
             self.get_logger().info(f"run completed: theta = {self.theta:.6f} rad at t = {self.k * self.dt:.3f} s")
             self.done = True
+
+    def tick(self):
+        """A realtime step: the command for the step just published should be in."""
+        if self.answered < self.k:
+            self.misses += 1
+        self.advance()
 
 
 def main():
@@ -103,19 +131,36 @@ def main():
     ap.add_argument("--slope", type=float, default=0.1)
     ap.add_argument("--dt", type=float, default=0.001)
     ap.add_argument("--csv", help="write t, theta, theta_dot, tau of every step here")
+    ap.add_argument("--realtime", action="store_true", help="step on the wall clock (see above)")
     a = ap.parse_args(remove_ros_args(sys.argv)[1:])
     rclpy.init(args=sys.argv)
     csv = open(a.csv, "w") if a.csv else None
     if csv:
         csv.write("t,theta,theta_dot,tau\n")
-    node = PlanarSim(a.duration, a.slope, a.dt, csv)
+    node = PlanarSim(a.duration, a.slope, a.dt, csv, a.realtime)
+    started = rephased = None
     try:
         while rclpy.ok() and not node.done:
-            rclpy.spin_once(node, timeout_sec=0.1)
+            if not a.realtime or node.handshake is not None:
+                rclpy.spin_once(node, timeout_sec=0.1)
+                continue
+            now = time.monotonic()
+            if started is None:
+                started, next_tick, rephased = now, now + a.dt, 0
+            if now >= next_tick:
+                node.tick()
+                next_tick += a.dt
+                if now - next_tick > 0.1 * a.dt:  # late: restart the grid here
+                    next_tick, rephased = now + a.dt, rephased + 1
+            rclpy.spin_once(node, timeout_sec=max(0.0, next_tick - time.monotonic()))
     except KeyboardInterrupt:
         pass
     summary = {"steps": node.k, "final_t": node.k * node.dt, "final_theta": node.theta,
                "final_tau": node.tau, "tipped_at": node.tipped_at}
+    if a.realtime and started is not None:
+        wall = time.monotonic() - started
+        summary["realtime"] = {"wall_s": wall, "steps_per_s": node.k / wall, "misses": node.misses,
+                               "rephased": rephased}
     if csv:
         csv.close()
     node.destroy_node()

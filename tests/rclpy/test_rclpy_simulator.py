@@ -74,3 +74,21 @@ def test_an_rclpy_controller_drives_sim_robot(graph, tmp_path):
     assert abs(last[1] - v["predicted_theta"]) < 1e-9, (last, v)
     assert v["last_theta"] == last[1]
     assert v["predicted_theta"] > 0.05, v  # not the ankle law's answer
+
+
+def test_rclpy_simulator_in_realtime_beside_our_realtime_nodes(graph):
+    """rclpy_sim.py on the wall clock at 1 kHz beside our nodes in realtime: it balances,
+    and reports the rate rclpy reaches and the steps whose command was late."""
+    for n in ["cop_estimator", "state_estimator", "balance_controller"]:
+        graph.spawn(n, "-p", "balance_controller:mode:=realtime")
+    py = subprocess.run(
+        [sys.executable, str(ROOT / "sim_py" / "rclpy_sim.py"), "--duration", "5.0", "--slope", "0.1", "--realtime"],
+        cwd=ROOT, env=graph.env(), capture_output=True, text=True, timeout=120)
+    assert py.returncode == 0, py.stderr[-3000:] + graph.logs()
+    v = json.loads(py.stdout.strip().splitlines()[-1])
+    rt = v["realtime"]
+    print(f"rclpy_sim realtime: {rt['steps_per_s']:.0f} steps/s, {rt['misses']} of {v['steps']} steps "
+          f"without their command, {rt['rephased']} late ticks rephased")
+    assert v["tipped_at"] is None and v["steps"] == 5000, v
+    # Table 1 settles to -alpha within 3 s; late commands only delay the loop.
+    assert abs(v["final_theta"] + 0.1) < 0.01, v

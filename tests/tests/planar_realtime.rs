@@ -64,9 +64,10 @@ fn killing_the_cop_estimator_trips_the_watchdog_within_the_deadline() {
     // A latency spike beyond the deadline before the kill is a real (and counted) trip;
     // the one that counts here is the safe mode after the kill, from the recorded
     // controller/status. Deadline 5 ms after the last /cop (which is at most ~1 ms older
-    // than the kill), plus the 1 ms poll and scheduling on two busy cores: 25 ms is a
-    // generous but firm bound.
-    let entry = run.safe_mode_after_kill(0.025, "cop older than 0.005 s");
+    // than the kill), plus the 1 ms poll and scheduling on two busy cores. Measured on this
+    // 2-core VM: 5-15 ms beside a CPU hog (10 runs), once 29.8 ms in a full suite on a
+    // noisy host (the lockstep loop ran 5x slower then): 50 ms.
+    let entry = run.safe_mode_after_kill(0.05, "cop older than 0.005 s");
     println!("planar safe mode after the kill: {entry:?}");
     assert!(
         g.log("balance_controller").contains("holding posture"),

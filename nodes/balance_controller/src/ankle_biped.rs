@@ -276,15 +276,7 @@ pub fn run(
         planes,
         kin: None,
         kin_sent: None,
-        stats: NodeStats::new(
-            &["compute"],
-            &[
-                "cycles",
-                "watchdog_trips",
-                "watchdog_recoveries",
-                "decode_errors",
-            ],
-        ),
+        stats: NodeStats::new(&["compute"], &JointHold::COUNTERS),
         cop: None,
         last_stamp: None,
         cycles: 0,
@@ -356,16 +348,7 @@ pub fn run(
     }
     clock.log_exit();
     let mut stats = std::mem::replace(&mut b.stats, NodeStats::new(&[], &[]));
-    stats.add("cycles", b.cycles);
-    stats.add("watchdog_trips", b.watchdog_counts.0);
-    stats.add("watchdog_recoveries", b.watchdog_counts.1);
-    log::info!(
-        "stopping after {} cycles, {} in safe mode, {} watchdog trips, {} recoveries",
-        b.cycles,
-        b.misses,
-        b.watchdog_counts.0,
-        b.watchdog_counts.1
-    );
+    hold.report(&mut stats, b.cycles, b.misses);
     stats.add("decode_errors", kin.decode_errors() + cop.decode_errors());
     stats.finish_with_input(
         "balance_controller",

@@ -398,15 +398,7 @@ pub fn run(
         cycles: 0,
         misses: 0,
         watchdog_counts: (0, 0),
-        stats: NodeStats::new(
-            &["compute"],
-            &[
-                "cycles",
-                "watchdog_trips",
-                "watchdog_recoveries",
-                "decode_errors",
-            ],
-        ),
+        stats: NodeStats::new(&["compute"], &JointHold::COUNTERS),
         bad: Repeated::default(),
         p,
     };
@@ -459,16 +451,7 @@ pub fn run(
     }
     clock.log_exit();
     let mut stats = std::mem::replace(&mut c.stats, NodeStats::new(&[], &[]));
-    stats.add("cycles", c.cycles);
-    stats.add("watchdog_trips", c.watchdog_counts.0);
-    stats.add("watchdog_recoveries", c.watchdog_counts.1);
-    log::info!(
-        "stopping after {} cycles, {} in safe mode, {} watchdog trips, {} recoveries",
-        c.cycles,
-        c.misses,
-        c.watchdog_counts.0,
-        c.watchdog_counts.1
-    );
+    hold.report(&mut stats, c.cycles, c.misses);
     stats.add("decode_errors", kin.decode_errors());
     stats.finish_with_input(
         "balance_controller",

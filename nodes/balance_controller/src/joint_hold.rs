@@ -12,6 +12,7 @@ use balance_core::watchdog::{Transition, Watchdog, WatchdogState};
 use balance_msgs::{ControllerStatus, JointState};
 use dds_link::{Input, Poller, RosNode};
 use node_runtime::logging::Repeated;
+use node_runtime::NodeStats;
 use std::time::Instant;
 
 /// The posture and torques held.
@@ -104,6 +105,26 @@ impl JointHold {
     /// The watchdog's trips and recoveries so far.
     pub fn counts(&self) -> (u64, u64) {
         (self.watchdog.trips, self.watchdog.recoveries)
+    }
+
+    /// The counters of a law guarded by the hold, for its `NodeStats`.
+    pub const COUNTERS: [&'static str; 4] = [
+        "cycles",
+        "watchdog_trips",
+        "watchdog_recoveries",
+        "decode_errors",
+    ];
+
+    /// At exit: the law's `cycles` (of them `held` by the hold) and the watchdog's trips
+    /// and recoveries into `stats` and the closing log line.
+    pub fn report(&self, stats: &mut NodeStats, cycles: u64, held: u64) {
+        let (trips, recoveries) = self.counts();
+        stats.add("cycles", cycles);
+        stats.add("watchdog_trips", trips);
+        stats.add("watchdog_recoveries", recoveries);
+        log::info!(
+            "stopping after {cycles} cycles, {held} in safe mode, {trips} watchdog trips, {recoveries} recoveries"
+        );
     }
 
     /// Checks the deadlines and takes the encoder samples. Entering the hold keeps
