@@ -27,8 +27,7 @@ VENV=$(cd "$VENV" && pwd)
   ros-jazzy-domain-coordinator==0.12.0 \
   colcon-common-extensions==0.3.0 pytest==9.2.0 numpy
 if ! command -v cmake >/dev/null; then
-  SUDO=$([[ $(id -u) == 0 ]] || echo sudo)
-  $SUDO apt-get install -y -q cmake >/dev/null || { $SUDO apt-get update -q >/dev/null && $SUDO apt-get install -y -q cmake >/dev/null; }
+  launch_scripts/apt_install.sh cmake
 fi
 # The wheels' CMake exports name the include directories of the machine that built them
 # (/opt/python/cp311-cp311/...): point them at this venv's Python and NumPy.

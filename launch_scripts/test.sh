@@ -49,8 +49,7 @@ step "fixtures multibody_sim" "$VENV/bin/python" nodes/multibody_sim/fixtures/ma
 step "fixtures balance_core" "$VENV/bin/python" nodes/balance_core/fixtures/make_lqr_fixtures.py --check
 step "fixture comparison tests" "$VENV/bin/python" -m unittest discover -s tools/fixtures -p 'test_*.py'
 if [[ -z ${BALANCE_FONT:-} && ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ]]; then
-  SUDO=$([[ $(id -u) == 0 ]] || echo sudo)
-  $SUDO apt-get install -y -q fonts-dejavu-core >/dev/null || { $SUDO apt-get update -q >/dev/null && $SUDO apt-get install -y -q fonts-dejavu-core >/dev/null; }
+  launch_scripts/apt_install.sh fonts-dejavu-core
 fi
 cargo build --release --workspace --bins
 cargo_step "cargo test" --workspace

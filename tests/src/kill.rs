@@ -29,8 +29,7 @@ pub struct KilledRun {
     pub code: Option<i32>,
     /// Its trajectory CSV.
     pub csv: PathBuf,
-    /// When the simulator's handshake ended and when the node was killed [wall s].
-    pub started: f64,
+    /// When the node was killed [wall s].
     pub killed_at: f64,
     /// The controller's status over the run, in the order sent.
     pub statuses: Vec<Status>,
@@ -44,7 +43,6 @@ pub fn kill_mid_run(config: &str, params: &[&str], after: Duration, node: &str) 
     let (mut rec, bag, _) = graph.record_topics(&["/controller/status"]);
     let (mut sim, csv) = graph.spawn_sim();
     graph.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(10));
-    let started = wall_s();
     std::thread::sleep(after);
     let killed_at = wall_s();
     graph.signal(node, "KILL");
@@ -66,7 +64,6 @@ pub fn kill_mid_run(config: &str, params: &[&str], after: Duration, node: &str) 
         graph,
         code,
         csv,
-        started,
         killed_at,
         statuses,
     }

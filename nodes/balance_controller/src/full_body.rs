@@ -325,7 +325,6 @@ impl FullBody {
     /// Publishes the joint hold's command and a status that says so.
     fn publish_hold(&mut self, command: JointState, hold: &JointHold) -> anyhow::Result<()> {
         self.cycles += 1;
-        self.watchdog_counts = hold.counts();
         let status = hold_status(
             &command,
             &self.p.mode,
