@@ -48,9 +48,14 @@ fn messages(v: &Value, reader: &str, topic: &str) -> u64 {
     }
 }
 
-/// The recorder's closing line: (received, written).
+/// The recorder's closing line: (received, written), from its log or, for a recorder a
+/// [`Graph`] started, the standard output beside it.
 fn recorder_counts(log: &Path) -> (u64, u64) {
-    let text = std::fs::read_to_string(log).unwrap();
+    let text = [log.to_path_buf(), log.with_extension("out")]
+        .iter()
+        .filter_map(|p| std::fs::read_to_string(p).ok())
+        .collect::<Vec<_>>()
+        .join("\n");
     let line = text
         .lines()
         .find(|l| l.contains("bag_recorder: received"))
@@ -182,6 +187,35 @@ fn realtime_minute_at_1khz_loses_nothing() {
     let v = read_bag(&out.path().join("bag"));
     let (latency, misses) = check_end_to_end(&v, 60_001);
     println!("controller status end to end: latency {latency} s, {misses} deadline misses");
+}
+
+/// A recorder the host deschedules again and again (here: stopped 50 ms in every 250 ms,
+/// a fifth of the time, all through a 10 s lockstep run) still records every step: what
+/// overflowed its socket while it was stopped is resent from the writers' history (a
+/// second of the loop, `LOOP_WRITER_DEPTH`), and the simulator waits for the last step's
+/// acknowledgments before it goes. With rclcpp's writer depth of 10 and a 100 ms pause at
+/// the end instead, this run lost its last steps (9999 of 10001), and one stalled 80 ms in
+/// every 180 ms recorded half of them.
+#[test]
+fn a_recorder_stalled_again_and_again_loses_no_step_in_lockstep() {
+    let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=10.0"]);
+    let (mut rec, _bag, _log) = g.record(&[]);
+    let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
+    g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(10));
+    let mut stalls = 0;
+    let code = loop {
+        if let Some(s) = sim.try_wait().unwrap() {
+            break s.code();
+        }
+        integration_tests::pause_process(&rec, Duration::from_millis(50));
+        stalls += 1;
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    assert_eq!(code, Some(0), "{}", g.logs());
+    assert_eq!(integration_tests::interrupt(&mut rec), Some(0));
+    println!("recorder stalled {stalls} times for 50 ms");
+    assert!(stalls >= 20, "only {stalls} stalls");
+    check_complete_bag(g.dir.path(), 10_001, false);
 }
 
 #[test]

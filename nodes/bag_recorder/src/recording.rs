@@ -107,7 +107,14 @@ fn options(cli: &Cli) -> anyhow::Result<WriterOptions> {
     })
 }
 
-/// Records until SIGINT/SIGTERM; returns the exit code.
+/// After SIGINT/SIGTERM the recorder keeps taking samples until none has come for this
+/// long: the publishers stopped just before it (experiment.sh stops the recorder last), and
+/// their last samples may still be in flight or being repaired.
+const DRAIN_QUIET: Duration = Duration::from_millis(200);
+/// The longest the drain lasts, also when a publisher goes on publishing.
+const DRAIN_MAX: Duration = Duration::from_secs(2);
+
+/// Records until SIGINT/SIGTERM (then drains, see [`DRAIN_QUIET`]); returns the exit code.
 pub fn run(
     cli: Cli,
     use_sim_time: bool,
@@ -166,6 +173,8 @@ pub fn run(
     let mut last_flush = Instant::now();
     let mut failure: Option<String> = None;
     let mut last_discovery: Option<Instant> = None;
+    let mut stop_asked: Option<Instant> = None;
+    let mut last_sample = Instant::now();
     loop {
         // Subscribe to each topic once its publishers show up, with their QoS.
         if last_discovery.is_none_or(|t| t.elapsed() >= Duration::from_millis(20))
@@ -198,8 +207,11 @@ pub fn run(
                 r.reader = Some(reader);
             }
         }
-        let stopping = shutdown.requested();
+        if shutdown.requested() && stop_asked.is_none() {
+            stop_asked = Some(Instant::now());
+        }
         poller.wait(Duration::from_millis(5))?;
+        let mut got_any = false;
         'topics: for r in &mut recorded {
             let Some(reader) = &r.reader else { continue };
             loop {
@@ -212,6 +224,7 @@ pub fn run(
                     }
                 };
                 r.received += 1;
+                got_any = true;
                 clock.observe(&r.name, got.receive_ns, &got.sample.data);
                 let log_time = clock.log_time(got.receive_ns);
                 if let Err(e) = writer.write(r.id, log_time, got.source_ns, &got.sample.data) {
@@ -220,8 +233,18 @@ pub fn run(
                 }
             }
         }
-        if failure.is_some() || stopping {
+        if got_any {
+            last_sample = Instant::now();
+        }
+        if failure.is_some() {
             break;
+        }
+        // Asked to stop: what is still on its way (in the socket, or being resent to us
+        // after a loss) is taken until the topics are quiet, within a bound.
+        if let Some(asked) = stop_asked {
+            if last_sample.elapsed() >= DRAIN_QUIET || asked.elapsed() >= DRAIN_MAX {
+                break;
+            }
         }
         if last_flush.elapsed() >= flush_every {
             last_flush = Instant::now();

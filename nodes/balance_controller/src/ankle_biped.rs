@@ -13,7 +13,10 @@ use crate::joint_hold::{hold_status, JointHold};
 use crate::params::ControllerParams;
 use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
-use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
+use dds_link::{
+    qos::{loop_publisher, loop_qos},
+    usage, Input, ParamServer, Poller, Publisher, RosNode,
+};
 use node_runtime::logging::Repeated;
 use node_runtime::{NodeConfig, NodeStats, Shutdown};
 use std::time::{Duration, Instant};
@@ -269,8 +272,9 @@ pub fn run(
         "cop",
     );
     let mut b = Biped {
-        cmd: node.publisher::<JointState>("joint_commands", lq.clone())?,
-        status: node.publisher::<ControllerStatus>("controller/status", lq)?,
+        cmd: node.publisher::<JointState>("joint_commands", loop_publisher(&p.loop_qos))?,
+        status: node
+            .publisher::<ControllerStatus>("controller/status", loop_publisher(&p.loop_qos))?,
         e2e: EndToEnd::new(&mut node)?,
         planes,
         kin: None,

@@ -66,6 +66,27 @@ pub fn loop_qos(name: &str) -> QosProfile {
     }
 }
 
+/// How many samples a reliable writer of the loop keeps for repair: a second of the
+/// 1 kHz loop. A subscriber that falls behind (a recorder descheduled on a busy machine,
+/// its socket buffer overflowing) asks for what it missed, and the writer can resend only
+/// what it still holds: with rclcpp's depth 10 a 10 ms stall of the recorder lost samples
+/// for good (a lockstep run stalled 80 ms at a time recorded half its steps). The depth is
+/// a writer's own resource (history is not a requested-offered policy), so readers of
+/// any depth still match.
+pub const LOOP_WRITER_DEPTH: usize = 1000;
+
+/// The QoS of a loop topic's writer: [`loop_qos`], with [`LOOP_WRITER_DEPTH`] samples kept
+/// when reliable (best-effort writers resend nothing: their depth stays).
+pub fn loop_publisher(name: &str) -> QosProfile {
+    let mut q = loop_qos(name);
+    if matches!(q.reliability, Reliability::Reliable { .. }) {
+        q.history = History::KeepLast {
+            depth: LOOP_WRITER_DEPTH,
+        };
+    }
+    q
+}
+
 /// A named preset, for parameters that choose one (`default`, `sensor_data`).
 pub fn by_name(name: &str) -> Option<QosProfile> {
     match name {

@@ -12,10 +12,11 @@ use balance_msgs::{
     Clock, Imu, JointState, LoadCell, LoadCellArray, Point, Quaternion, RobotGroundTruth, Time,
     Vector3 as V3,
 };
-use dds_link::{qos, qos::loop_qos, Publisher, RosNode};
+use dds_link::{qos, qos::loop_publisher, Publisher, RosNode};
 use multibody_sim::{Gaussian, SensorNoise, Simulator};
 use nalgebra::{Isometry3, Vector3};
 use std::io::Write;
+use std::time::Instant;
 
 pub struct MultibodyPlant {
     p: SimParams,
@@ -61,7 +62,6 @@ impl MultibodyPlant {
             writeln!(f, "t,base_x,base_y,base_z,qx,qy,qz,qw,com_x,com_y,com_z,com_vx,com_vy,com_vz,slope_pitch,slope_roll,normal_force,fell,command_latency_us{joints}")?;
             Some(f)
         };
-        let lq = loop_qos(&p.loop_qos);
         Ok(Self {
             noise: SensorNoise {
                 joint_position: p.noise__joint_position,
@@ -78,10 +78,10 @@ impl MultibodyPlant {
             fall_height,
             imu_in_root,
             cell_names,
-            joints: node.publisher("joint_states", lq.clone())?,
-            imu: node.publisher("imu", lq.clone())?,
-            cells: node.publisher("load_cells", lq.clone())?,
-            truth: node.publisher("sim/robot_state", lq)?,
+            joints: node.publisher("joint_states", loop_publisher(&p.loop_qos))?,
+            imu: node.publisher("imu", loop_publisher(&p.loop_qos))?,
+            cells: node.publisher("load_cells", loop_publisher(&p.loop_qos))?,
+            truth: node.publisher("sim/robot_state", loop_publisher(&p.loop_qos))?,
             clock: node.publisher("/clock", qos::clock())?,
             csv,
             sim,
@@ -287,10 +287,10 @@ impl Plant for MultibodyPlant {
         Ok(())
     }
 
-    fn await_acknowledgments(&self) {
-        await_acknowledgment("joint_states", &self.joints);
-        await_acknowledgment("imu", &self.imu);
-        await_acknowledgment("load_cells", &self.cells);
-        await_acknowledgment("sim/robot_state", &self.truth);
+    fn await_acknowledgments(&self, what: &str, until: Instant) {
+        await_acknowledgment("joint_states", &self.joints, what, until);
+        await_acknowledgment("imu", &self.imu, what, until);
+        await_acknowledgment("load_cells", &self.cells, what, until);
+        await_acknowledgment("sim/robot_state", &self.truth, what, until);
     }
 }

@@ -8,7 +8,8 @@ use anyhow::Context;
 use balance_core::disturbance::Disturbance;
 use balance_core::planar_model::{Contact, PlanarModel, PlanarState};
 use balance_msgs::{Clock, GroundTruth, JointState, LoadCellArray};
-use dds_link::{qos, qos::loop_qos, usage, Publisher, RosNode};
+use dds_link::{qos, qos::loop_publisher, usage, Publisher, RosNode};
+use std::time::Instant;
 
 pub struct PlanarPlant {
     p: SimParams,
@@ -41,9 +42,9 @@ impl PlanarPlant {
             dist,
             s,
             clock: node.publisher("/clock", qos::clock())?,
-            joints: node.publisher("joint_states", loop_qos(&p.loop_qos))?,
-            cells: node.publisher("load_cells", loop_qos(&p.loop_qos))?,
-            truth: node.publisher("sim/ground_truth", loop_qos(&p.loop_qos))?,
+            joints: node.publisher("joint_states", loop_publisher(&p.loop_qos))?,
+            cells: node.publisher("load_cells", loop_publisher(&p.loop_qos))?,
+            truth: node.publisher("sim/ground_truth", loop_publisher(&p.loop_qos))?,
             csv,
             p: p.clone(),
         })
@@ -127,9 +128,9 @@ impl Plant for PlanarPlant {
         Ok(())
     }
 
-    fn await_acknowledgments(&self) {
-        await_acknowledgment("joint_states", &self.joints);
-        await_acknowledgment("load_cells", &self.cells);
-        await_acknowledgment("sim/ground_truth", &self.truth);
+    fn await_acknowledgments(&self, what: &str, until: Instant) {
+        await_acknowledgment("joint_states", &self.joints, what, until);
+        await_acknowledgment("load_cells", &self.cells, what, until);
+        await_acknowledgment("sim/ground_truth", &self.truth, what, until);
     }
 }

@@ -7,7 +7,6 @@ use crate::runner::{wait_for_subscribers, Outcome, Plant, Runner};
 use balance_msgs::{JointState, LoopTiming};
 use dds_link::{qos, qos::loop_qos, Input, RosNode};
 use node_runtime::{NodeConfig, Shutdown};
-use std::time::Duration;
 
 /// Runs `plant` to the end and returns the exit status.
 fn drive<P: Plant>(
@@ -33,8 +32,6 @@ fn drive<P: Plant>(
     runner
         .stats
         .finish("sim_robot", cfg.common.stats.as_deref());
-    // Give reliable writers a moment to deliver the last samples before the participant goes.
-    std::thread::sleep(Duration::from_millis(100));
     drop(runner);
     Ok(match outcome {
         Outcome::Completed => {

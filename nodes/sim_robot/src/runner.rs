@@ -35,23 +35,31 @@ pub trait Plant {
     fn log(&mut self, latency_us: f64) -> anyhow::Result<()>;
     fn finish(&mut self) -> anyhow::Result<()>;
     /// Waits (boundedly) until the reliable subscribers of the sensor topics have
-    /// acknowledged what was published: then they have matched us and miss no step.
-    fn await_acknowledgments(&self);
+    /// acknowledged what was published (`what`: step 0, to know they have matched us and
+    /// miss no step; the last step, so that a recorder behind us is repaired before the
+    /// writers go).
+    fn await_acknowledgments(&self, what: &str, until: Instant);
 }
 
-/// How long the handshake waits for the sensor topics' subscribers to acknowledge step 0.
+/// How long the handshake waits for the sensor topics' subscribers to acknowledge step 0,
+/// and the end of a run for them to acknowledge the last step.
 const ACK_WAIT: Duration = Duration::from_secs(2);
 
-/// Waits (at most [`ACK_WAIT`]) until the reliable subscribers of `topic` have
+/// Waits (until `until`) until the reliable subscribers of `topic` have
 /// acknowledged what `writer` published, and warns when they have not: the controller's
 /// answer proves only the loop's path; a recorder the writers discovered may not have
 /// matched them yet (discovery is asymmetric) and would miss the first steps. A reader
 /// acknowledges only a writer it has matched; best-effort writers answer at once.
-pub fn await_acknowledgment<M: serde::Serialize>(topic: &str, writer: &dds_link::Publisher<M>) {
-    match writer.wait_for_acknowledgments(ACK_WAIT) {
+pub fn await_acknowledgment<M: serde::Serialize>(
+    topic: &str,
+    writer: &dds_link::Publisher<M>,
+    what: &str,
+    until: Instant,
+) {
+    match writer.wait_for_acknowledgments(until.saturating_duration_since(Instant::now())) {
         Ok(true) => {}
         Ok(false) => log::warn!(
-            "a subscriber of {topic} has not acknowledged step 0 within {} s: it may miss the first steps",
+            "a subscriber of {topic} has not acknowledged {what} within {} s: it may miss steps",
             ACK_WAIT.as_secs_f64()
         ),
         Err(e) => log::warn!("{topic}: waiting for acknowledgments failed: {e:?}"),
@@ -170,6 +178,11 @@ impl<P: Plant> Runner<P> {
             self.publish_timing(self.plant.stamp_ns() / self.dt_ns)?; // the final tallies
         }
         self.plant.finish()?;
+        // The last samples reach every reliable subscriber before the writers go: a
+        // recorder that fell behind is repaired from the writers' history meanwhile.
+        let until = Instant::now() + ACK_WAIT;
+        self.plant.await_acknowledgments("the last step", until);
+        await_acknowledgment("loop_timing", &self.timing, "the last report", until);
         Ok(outcome)
     }
 
@@ -282,7 +295,8 @@ impl<P: Plant> Runner<P> {
         let started = Instant::now();
         match self.await_command(0, self.p.handshake_timeout, true)? {
             Wait::Got(e) => {
-                self.plant.await_acknowledgments();
+                self.plant
+                    .await_acknowledgments("step 0", Instant::now() + ACK_WAIT);
                 self.run_started = Some(Instant::now());
                 log::info!("all peers answer: handshake took {:.3} s", started.elapsed().as_secs_f64());
                 Ok(Some(e))

@@ -261,7 +261,10 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     } else {
         None
     };
-    let publ = node.publisher::<balance_msgs::KinematicState>("kinematic_state", lq)?;
+    let publ = node.publisher::<balance_msgs::KinematicState>(
+        "kinematic_state",
+        dds_link::qos::loop_publisher(&cfg.params.loop_qos),
+    )?;
     let mut errors = Repeated::default();
     let mut stalls = Repeated::default();
     let mut stats = NodeStats::new(&["compute"], &["rejected", "decode_errors"]);
