@@ -56,7 +56,17 @@ balance_controller:
     # t = 5.4 s); K_d 40 bounced it (the lightest joints' damping at 1 kHz: the normal
     # force 0 to 3 kN); 1500/10 and 2000/5 stood still through 4.5 s of hold (joints within
     # 0.007 rad, normal force 919-938 N for its 927 N weight).
-    safe: {kp: 1500.0, kd: 10.0}
+    # The shoulder yaws turn an arm about its own axis (inertia 0.0054 kg m^2, Pinocchio's
+    # CRBA diagonal): at K_d 10 a held command removes 1.9 of its velocity per 1 ms sample
+    # (unstable at 2), and a controller stalled 4 ms in every 12 ms shook that arm through
+    # 2.7 rad. Theirs stay stable with a command up to 10 ms old: K_d T/I <= 0.5 and
+    # K_p T^2/I <= 0.25 at T = 10 ms (no gravity load about a vertical axis to hold).
+    safe:
+      kp: 1500.0
+      kd: 10.0
+      joints: [l_shoulder_yaw, r_shoulder_yaw]
+      kp_values: [12.0, 12.0]
+      kd_values: [0.25, 0.25]
     full_body:
       mass: 94.5
       kp_horizontal: 100.0

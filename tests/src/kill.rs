@@ -3,7 +3,7 @@
 //! `controller/status` recorded by the real `bag_recorder`, each sample with the wall time
 //! the controller sent it (the DDS source timestamp, the bag's publish time).
 
-use crate::{interrupt, Graph};
+use crate::{interrupt, Graph, Staller};
 use balance_msgs::ControllerStatus;
 use std::path::PathBuf;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
@@ -39,14 +39,34 @@ pub struct KilledRun {
 /// simulator; `after` past the end of its handshake SIGKILLs `node`, waits for the
 /// simulator to end and reads the statuses back from the bag.
 pub fn kill_mid_run(config: &str, params: &[&str], after: Duration, node: &str) -> KilledRun {
+    kill_mid_run_stalled(config, params, after, node, None)
+}
+
+/// [`kill_mid_run`], with node `stalled.0` stopped for `stalled.1` in every `stalled.2`
+/// from the handshake to the end of the run ([`Staller`]).
+pub fn kill_mid_run_stalled(
+    config: &str,
+    params: &[&str],
+    after: Duration,
+    node: &str,
+    stalled: Option<(&str, Duration, Duration)>,
+) -> KilledRun {
     let mut graph = Graph::start(config, params);
     let (mut rec, bag, _) = graph.record_topics(&["/controller/status"]);
     let (mut sim, csv) = graph.spawn_sim();
     graph.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(10));
+    let staller = stalled.map(|(n, stall, period)| Staller::start(graph.pid(n), stall, period));
     std::thread::sleep(after);
     let killed_at = wall_s();
     graph.signal(node, "KILL");
     let code = sim.wait().unwrap().code();
+    if let Some(s) = staller {
+        println!(
+            "{} stalled {} times",
+            stalled.map_or("", |s| s.0),
+            s.finish()
+        );
+    }
     assert_eq!(interrupt(&mut rec), Some(0), "the recorder failed");
     let mut statuses = Vec::new();
     rosbag::for_each_message(&bag, |m| -> Result<(), rosbag::BagError> {

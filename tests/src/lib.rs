@@ -219,6 +219,16 @@ impl Graph {
         self.children.retain(|(n, _)| n != name);
     }
 
+    /// The process id of node `name`.
+    pub fn pid(&self, name: &str) -> u32 {
+        self.children
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("no node `{name}` in this graph"))
+            .1
+            .id()
+    }
+
     /// Stops node `name` for `pause` ([`pause_process`]).
     pub fn pause(&self, name: &str, pause: Duration) {
         let (_, child) = self
@@ -380,6 +390,42 @@ pub fn pause_process(child: &Child, pause: Duration) {
     assert!(signal("-STOP"), "SIGSTOP of {pid} failed");
     std::thread::sleep(pause);
     assert!(signal("-CONT"), "SIGCONT of {pid} failed");
+}
+
+/// A process the host deschedules over and over: a thread stops it (SIGSTOP) for `stall`
+/// in every `period`, as a busy or oversubscribed machine does, until [`Staller::finish`].
+pub struct Staller {
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    thread: std::thread::JoinHandle<u64>,
+}
+
+impl Staller {
+    pub fn start(pid: u32, stall: Duration, period: Duration) -> Self {
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = stop.clone();
+        let thread = std::thread::spawn(move || {
+            let pid = pid.to_string();
+            let signal = |sig: &str| Command::new("kill").args([sig, &pid]).status();
+            let mut stalls = 0;
+            while !flag.load(Ordering::Relaxed) {
+                if !signal("-STOP").is_ok_and(|s| s.success()) {
+                    break; // the process is gone
+                }
+                std::thread::sleep(stall);
+                let _ = signal("-CONT");
+                stalls += 1;
+                std::thread::sleep(period.saturating_sub(stall));
+            }
+            stalls
+        });
+        Self { stop, thread }
+    }
+
+    /// Stops stalling (the process runs on) and returns how many stalls there were.
+    pub fn finish(self) -> u64 {
+        self.stop.store(true, Ordering::Relaxed);
+        self.thread.join().unwrap()
+    }
 }
 
 /// Runs a whole lockstep graph with Table 1 and `params`; returns exit code and trajectory.

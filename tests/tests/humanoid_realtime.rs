@@ -5,16 +5,20 @@
 //! time here at times (a step of its 10 substeps can take several ms), so the simulator's
 //! realtime tick rephases then (`realtime_overrun: rephase`), and the watchdog's deadline
 //! is 50 ms of wall time instead of 5 (at 5 it trips on those steps and comes back).
+//! The controller is stopped for 3 ms in every 15 ms all through the run, as a busy host
+//! deschedules it: the hold's commands are then held up to several steps, which shook the
+//! lightest joint (a shoulder yaw) through 0.5-2.7 rad with the legs' gains, here and on
+//! the CI machine, until its gains became its own (`safe.joints`).
 //! A timing test: its own binary.
 
-use integration_tests::kill::kill_mid_run;
+use integration_tests::kill::kill_mid_run_stalled;
 use integration_tests::Table;
 use std::time::Duration;
 
 #[test]
 fn killing_the_state_estimator_hands_the_humanoid_to_the_joint_hold() {
     // Past the push (at 1 s simulated, 0.2 s long) and its recovery.
-    let run = kill_mid_run(
+    let run = kill_mid_run_stalled(
         "config/hyon2007_push.yaml",
         &[
             "sim_robot:mode:=realtime",
@@ -24,6 +28,11 @@ fn killing_the_state_estimator_hands_the_humanoid_to_the_joint_hold() {
         ],
         Duration::from_millis(2500),
         "state_estimator",
+        Some((
+            "balance_controller",
+            Duration::from_millis(3),
+            Duration::from_millis(15),
+        )),
     );
     let g = &run.graph;
     assert_eq!(run.code, Some(0), "the robot fell: {}", g.logs());
@@ -65,15 +74,13 @@ fn killing_the_state_estimator_hands_the_humanoid_to_the_joint_hold() {
         .copied()
         .fold((0.0, &joints[0]), |a, b| if b.0 > a.0 { b } else { a });
     println!("humanoid hold: largest joint motion over the last 0.5 s {worst:.5} rad ({at})");
-    // Measured on this 2-core VM: 0.0045 rad idle (4 runs); beside a CPU hog
-    // (BALANCE_STRESS=1) 0.0058-0.0104 (9 runs): the hold's PD (K_p 1500) acts on encoder
-    // samples that come late, and the simulator rephases. The bound is 0.01 idle and twice
-    // the worst loaded figure under load.
-    let bound = if integration_tests::stress_if_asked() > 0 {
-        0.02
-    } else {
-        0.01
-    };
+    // Measured on this 2-core VM with the controller stalled 3 ms in every 15 ms:
+    // 0.0074-0.0091 rad (3 runs), beside a CPU hog (BALANCE_STRESS=1) 0.0115-0.0129 (3
+    // runs), the ankles creeping as the hold's PD (K_p 1500) acts on late encoder samples.
+    // The shoulder yaws with the legs' K_d 10 instead: 1.1 and 7.1 rad (the arm spinning).
+    // The bound, 0.03 rad, is over twice the worst loaded figure and far below a joint
+    // that is not held.
+    let bound = 0.03;
     assert!(
         worst < bound,
         "{at} moved {worst} rad in the last 0.5 s of the hold (bound {bound})"

@@ -9,7 +9,7 @@
 //! a silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
 
 use crate::end_to_end::EndToEnd;
-use crate::joint_hold::{hold_status, JointHold};
+use crate::joint_hold::{hold_status, HoldGains, JointHold};
 use crate::params::ControllerParams;
 use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
@@ -296,8 +296,7 @@ pub fn run(
         b.p.watchdog__recover_time,
         b.p.mode == "realtime",
         loop_qos(&b.p.loop_qos),
-        b.p.safe__kp,
-        b.p.safe__kd,
+        HoldGains::from_params(&b.p).map_err(usage)?,
     )?;
     let mut poller = Poller::new()?;
     poller.register(&mut kin.sub, 0)?;

@@ -6,7 +6,7 @@
 //! `kinematic_state` hands the robot to the joint hold (joint_hold.rs).
 
 use crate::end_to_end::EndToEnd;
-use crate::joint_hold::{hold_status, JointHold};
+use crate::joint_hold::{hold_status, HoldGains, JointHold};
 use crate::params::ControllerParams;
 use crate::reach::Reach;
 use balance_core::hyon::balancer::{balance, BalanceGains, CoMState, CopRegion};
@@ -412,8 +412,7 @@ pub fn run(
         c.p.watchdog__recover_time,
         c.p.mode == "realtime",
         loop_qos(&c.p.loop_qos),
-        c.p.safe__kp,
-        c.p.safe__kd,
+        HoldGains::from_params(&c.p).map_err(usage)?,
     )?;
     let mut poller = Poller::new()?;
     poller.register(&mut kin.sub, 0)?;
@@ -427,7 +426,10 @@ pub fn run(
         if !params.poll_due().is_empty() {
             match ControllerParams::from_set(params.params()) {
                 Ok(p) => {
-                    (hold.kp, hold.kd) = (p.safe__kp, p.safe__kd);
+                    match HoldGains::from_params(&p) {
+                        Ok(g) => hold.gains = g,
+                        Err(e) => log::error!("safe mode keeps its gains: {e}"),
+                    }
                     c.p = p;
                 }
                 Err(e) => log::error!("parameters set at run time cannot be used: {e}"),

@@ -2,7 +2,9 @@
 //! estimator's output is older than `watchdog.deadline`, the controller stops its law and
 //! holds the posture where it tripped from the raw encoders (`joint_states`, which need no
 //! estimator): per joint `tau = tau_hold + K_p (q_hold - q) - K_d q'`, `tau_hold` the
-//! last command the law gave, so entering the hold causes no jump. It says so in the log
+//! last command the law gave, so entering the hold causes no jump. The gains are per joint
+//! ([`HoldGains`]): a joint of small inertia needs small ones, because the hold's command
+//! is held between samples and reaches the robot late (see `HoldGains`). It says so in the log
 //! and in `controller/status` (watchdog tripped, the reason, safe_mode), and gives the
 //! robot back to the law when every input is fresh again. In lockstep the simulator waits
 //! for each command, so there is no silent input to guard against.
@@ -14,6 +16,78 @@ use dds_link::{Input, Poller, RosNode};
 use node_runtime::logging::Repeated;
 use node_runtime::NodeStats;
 use std::time::Instant;
+
+/// The hold's gains: `safe.kp` and `safe.kd` for every joint, except the joints named in
+/// `safe.joints`, which take theirs from `safe.kp_values` and `safe.kd_values`.
+///
+/// Why per joint: a PD command is held until the next one, and arrives late when the
+/// controller is descheduled. For a joint of inertia `I` whose command is refreshed every
+/// `T` seconds, the damping term removes `K_d T / I` of the velocity per refresh: at 2 the
+/// loop is unstable (the velocity overshoots and grows), and `K_p T^2 / I` similarly bounds
+/// the stiffness. The CB humanoid's shoulder yaw (the arm about its own axis) has
+/// `I = 0.0054 kg m^2`; with the legs' `K_d = 10` that is 1.9 at `T = 1 ms`, already at
+/// the edge: a controller stalled 4 ms in every 12 ms shook that arm through 2.7 rad while
+/// the legs held (the CI machine showed the same, 0.54 rad).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HoldGains {
+    pub kp: f64,
+    pub kd: f64,
+    joints: Vec<String>,
+    kp_values: Vec<f64>,
+    kd_values: Vec<f64>,
+}
+
+impl HoldGains {
+    /// The default gains `kp`, `kd`, and one pair per joint named in `joints`; an error
+    /// naming the parameters when the lists' lengths differ.
+    pub fn new(
+        kp: f64,
+        kd: f64,
+        joints: Vec<String>,
+        kp_values: Vec<f64>,
+        kd_values: Vec<f64>,
+    ) -> Result<Self, String> {
+        if joints.len() != kp_values.len() || joints.len() != kd_values.len() {
+            return Err(format!(
+                "safe.joints has {} names, safe.kp_values {} and safe.kd_values {} values: expected one value of each per name",
+                joints.len(),
+                kp_values.len(),
+                kd_values.len()
+            ));
+        }
+        Ok(Self {
+            kp,
+            kd,
+            joints,
+            kp_values,
+            kd_values,
+        })
+    }
+
+    /// The gains of the controller's `safe.*` parameters.
+    pub fn from_params(p: &crate::params::ControllerParams) -> Result<Self, String> {
+        Self::new(
+            p.safe__kp,
+            p.safe__kd,
+            p.safe__joints.clone(),
+            p.safe__kp_values.clone(),
+            p.safe__kd_values.clone(),
+        )
+    }
+
+    /// (K_p, K_d) of `joint`.
+    pub fn of(&self, joint: &str) -> (f64, f64) {
+        match self.joints.iter().position(|j| j == joint) {
+            Some(i) => (self.kp_values[i], self.kd_values[i]),
+            None => (self.kp, self.kd),
+        }
+    }
+
+    /// How many joints have gains of their own.
+    pub fn own(&self) -> usize {
+        self.joints.len()
+    }
+}
 
 /// The posture and torques held.
 struct Hold {
@@ -36,8 +110,7 @@ pub struct JointHold {
     switches: Repeated,
     /// Trips and recoveries in the log.
     trip_log: TripLog,
-    pub kp: f64,
-    pub kd: f64,
+    pub gains: HoldGains,
 }
 
 impl JointHold {
@@ -52,8 +125,7 @@ impl JointHold {
         recover_s: f64,
         realtime: bool,
         qos: dds_link::QosProfile,
-        kp: f64,
-        kd: f64,
+        gains: HoldGains,
     ) -> Result<Self, dds_link::LinkError> {
         let joints = if realtime {
             Some(Input::new(
@@ -73,8 +145,7 @@ impl JointHold {
             late: None,
             switches: Repeated::default(),
             trip_log: TripLog::default(),
-            kp,
-            kd,
+            gains,
         })
     }
 
@@ -180,9 +251,10 @@ impl JointHold {
                         .collect();
                     // Logged here, not at the trip: with no encoder sample yet there is
                     // no hold to enter, and the trip is noted once the hold starts.
-                    let (kp, kd, count) = (self.kp, self.kd, names.len());
+                    let (kp, kd, own) = (self.gains.kp, self.gains.kd, self.gains.own());
+                    let count = names.len();
                     self.trip_log.note(Transition::Tripped, &self.watchdog, || {
-                        format!("holding the posture of {count} joints from joint_states (K_p {kp}, K_d {kd}) on the last command")
+                        format!("holding the posture of {count} joints from joint_states (K_p {kp}, K_d {kd}; {own} joints with gains of their own) on the last command")
                     });
                     self.hold = Some(Hold { names, q, tau });
                     fresh = true;
@@ -210,7 +282,7 @@ impl JointHold {
                     name: hold.names.clone(),
                     position: vec![],
                     velocity: vec![],
-                    effort: torques(hold, js, self.kp, self.kd),
+                    effort: torques(hold, js, &self.gains),
                 })
             }
         }
@@ -250,7 +322,7 @@ pub fn hold_status(
 
 /// The hold's torques for the encoder sample `js`; a joint missing from it, or with a
 /// non-finite reading, gets the held torque alone.
-fn torques(hold: &Hold, js: &JointState, kp: f64, kd: f64) -> Vec<f64> {
+fn torques(hold: &Hold, js: &JointState, gains: &HoldGains) -> Vec<f64> {
     hold.names
         .iter()
         .enumerate()
@@ -260,6 +332,7 @@ fn torques(hold: &Hold, js: &JointState, kp: f64, kd: f64) -> Vec<f64> {
             let v = j.and_then(|j| js.velocity.get(j)).copied().unwrap_or(0.0);
             match q {
                 Some(q) if q.is_finite() && v.is_finite() => {
+                    let (kp, kd) = gains.of(n);
                     hold.tau[i] + kp * (hold.q[i] - q) - kd * v
                 }
                 _ => hold.tau[i],
@@ -285,7 +358,8 @@ mod tests {
             velocity: vec![0.5, 0.0],
             ..Default::default()
         };
-        let t = torques(&hold, &js, 10.0, 2.0);
+        let gains = HoldGains::new(10.0, 2.0, vec![], vec![], vec![]).unwrap();
+        let t = torques(&hold, &js, &gains);
         assert!(
             (t[0] - 1.0).abs() < 1e-12,
             "at its posture, at rest: the held torque"
@@ -297,7 +371,21 @@ mod tests {
             velocity: vec![0.0],
             ..Default::default()
         };
-        assert_eq!(torques(&hold, &missing, 10.0, 2.0), vec![1.0, 2.0]);
+        assert_eq!(torques(&hold, &missing, &gains), vec![1.0, 2.0]);
+        // Joint b with gains of its own, a with the defaults.
+        let own = HoldGains::new(10.0, 2.0, vec!["b".into()], vec![3.0], vec![0.25]).unwrap();
+        let t = torques(&hold, &js, &own);
+        assert!((t[0] - 1.0).abs() < 1e-12);
+        assert!((t[1] - (2.0 + 3.0 * -0.1 - 0.25 * 0.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gain_lists_of_other_lengths_are_refused_naming_the_parameters() {
+        let e = HoldGains::new(1.0, 1.0, vec!["a".into()], vec![1.0, 2.0], vec![1.0]).unwrap_err();
+        assert!(
+            e.contains("safe.joints has 1 names, safe.kp_values 2"),
+            "{e}"
+        );
     }
 
     /// A hold over inputs `kinematic_state` and `cop` (5 ms deadline) with an encoder
@@ -318,8 +406,7 @@ mod tests {
             late: None,
             switches: Repeated::default(),
             trip_log: TripLog::default(),
-            kp: 10.0,
-            kd: 1.0,
+            gains: HoldGains::new(10.0, 1.0, vec![], vec![], vec![]).unwrap(),
         }
     }
 

@@ -75,6 +75,12 @@ node_runtime::parameters! {
         safe__kp: f64 = 6.0, Range::float(0.0, 1e5), dynamic;
         /// Safe mode: damping [N m s/rad] (per joint, as safe.kp).
         safe__kd: f64 = 1.25, Range::float(0.0, 1e5), dynamic;
+        /// Safe mode of ankle_biped and full_body: joints with gains of their own (a light joint needs small ones: the hold's command is held between samples and comes late when the controller is descheduled).
+        safe__joints: Vec<String> = vec![], Range::Any, dynamic;
+        /// Safe mode: K_p of each joint in safe.joints [N m/rad].
+        safe__kp_values: Vec<f64> = vec![], Range::float(0.0, 1e5), dynamic;
+        /// Safe mode: K_d of each joint in safe.joints [N m s/rad].
+        safe__kd_values: Vec<f64> = vec![], Range::float(0.0, 1e5), dynamic;
         /// Slope the start-up stability analysis assumes [rad] (eq. 21).
         analysis_slope: f64 = 0.1, Range::float(-1.0, 1.0), fixed;
         /// ankle_biped: the joints of the sagittal plane (their mean times pitch_sign is the lean toward +x).
