@@ -16,6 +16,7 @@ pub mod msg_file;
 pub mod rcl_interfaces;
 pub mod standard;
 pub mod type_hash;
+pub mod validate;
 
 pub use balance::*;
 pub use message::{FieldSpec, RosMessage};

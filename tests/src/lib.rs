@@ -1,6 +1,7 @@
 //! Spawns node graphs headlessly for the integration tests: each graph is real processes of
 //! the release binaries on its own ROS domain id, so tests can run in parallel.
 
+pub mod hostile;
 pub mod kill;
 
 use std::path::{Path, PathBuf};
@@ -217,6 +218,17 @@ impl Graph {
             }
         }
         self.children.retain(|(n, _)| n != name);
+    }
+
+    /// Stops every node with SIGINT and returns each one's exit code (`None`: killed by a
+    /// signal); a node that had already exited (a crash) reports how it ended then.
+    pub fn stop_all(&mut self) -> Vec<(String, Option<i32>)> {
+        let mut out = Vec::new();
+        for (n, c) in &mut self.children {
+            out.push((n.clone(), interrupt(c)));
+        }
+        self.children.clear();
+        out
     }
 
     /// The process id of node `name`.

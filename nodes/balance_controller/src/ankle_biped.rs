@@ -352,6 +352,7 @@ pub fn run(
     let mut stats = std::mem::replace(&mut b.stats, NodeStats::new(&[], &[]));
     hold.report(&mut stats, b.cycles, b.misses);
     stats.add("decode_errors", kin.decode_errors() + cop.decode_errors());
+    stats.add("refused", kin.refused() + cop.refused());
     stats.finish_with_input(
         "balance_controller",
         &kin.latency,

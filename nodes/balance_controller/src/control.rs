@@ -447,6 +447,7 @@ pub fn run(
                 "watchdog_trips",
                 "watchdog_recoveries",
                 "decode_errors",
+                "refused",
             ],
         ),
         bad: Repeated::default(),
@@ -515,18 +516,21 @@ pub fn run(
     c.stats.add("safe_cycles", c.misses);
     c.stats.add("watchdog_trips", c.watchdog.trips);
     c.stats.add("watchdog_recoveries", c.watchdog.recoveries);
-    let (kin_in, cop_in, decode_errors) = match &inputs {
+    let (kin_in, cop_in, decode_errors, refused) = match &inputs {
         Inputs::Sensors { joints, cells } => (
             &joints.latency,
             &cells.latency,
             joints.decode_errors() + cells.decode_errors(),
+            joints.refused() + cells.refused(),
         ),
         Inputs::Estimators { kin, cop } => (
             &kin.latency,
             &cop.latency,
             kin.decode_errors() + cop.decode_errors(),
+            kin.refused() + cop.refused(),
         ),
     };
+    c.stats.add("refused", refused);
     if let Some(h) = c.stats.hist("kin_latency") {
         h.merge(kin_in);
     }

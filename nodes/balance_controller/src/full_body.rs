@@ -458,6 +458,7 @@ pub fn run(
     let mut stats = std::mem::replace(&mut c.stats, NodeStats::new(&[], &[]));
     hold.report(&mut stats, c.cycles, c.misses);
     stats.add("decode_errors", kin.decode_errors());
+    stats.add("refused", kin.refused());
     stats.finish_with_input(
         "balance_controller",
         &kin.latency,

@@ -179,11 +179,12 @@ impl JointHold {
     }
 
     /// The counters of a law guarded by the hold, for its `NodeStats`.
-    pub const COUNTERS: [&'static str; 4] = [
+    pub const COUNTERS: [&'static str; 5] = [
         "cycles",
         "watchdog_trips",
         "watchdog_recoveries",
         "decode_errors",
+        "refused",
     ];
 
     /// At exit: the law's `cycles` (of them `held` by the hold) and the watchdog's trips

@@ -139,7 +139,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     poller.register(&mut sub.sub, 0)?;
     let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
     clock.register(&mut poller, 1)?;
-    let mut stats = NodeStats::new(&["compute"], &["invalid", "decode_errors"]);
+    let mut stats = NodeStats::new(&["compute"], &["invalid", "decode_errors", "refused"]);
     let mut scratch = Vec::new();
     let mut last_rx: Option<Instant> = None;
     // The stamp of the last sample a stale notice was sent after.
@@ -236,6 +236,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
     }
     clock.log_exit();
     stats.add("decode_errors", sub.decode_errors());
+    stats.add("refused", sub.refused());
     stats.finish_with_input(
         "cop_estimator",
         &sub.latency,

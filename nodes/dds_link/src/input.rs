@@ -2,17 +2,48 @@
 //! source timestamp to the moment this node takes it, both wall clock) into a fixed-size
 //! histogram, and logs samples it cannot decode instead of dropping them silently.
 
+use balance_msgs::validate::{Invalid, Validate};
 use node_runtime::histogram::Histogram;
 use node_runtime::logging::Repeated;
 use ros2_client::Subscription;
 use serde::de::DeserializeOwned;
+use std::collections::BTreeMap;
 
-/// A subscription with its latency histogram.
+/// A sample stamped more than this after the newest one taken is refused (a clock does
+/// not jump ahead by a second between two samples of a 1 kHz loop)...
+pub const MAX_STAMP_JUMP_NS: i64 = 1_000_000_000;
+/// ...unless this many samples refused for their stamps alone (going backwards or jumping
+/// ahead) make a timeline of their own, each after the one before by at most
+/// [`MAX_STAMP_JUMP_NS`] (other refused samples may come between): then the publisher's
+/// timeline has really changed (a new run, a bag replayed from its start, or the first
+/// sample taken was a broken peer's) and is followed, saying so. Refused stamps that do
+/// not line up (a broken peer's zeros, or far-future and past stamps in turn) never make
+/// the reader follow them.
+pub const RESYNC_AFTER: u32 = 100;
+
+/// A subscription with its latency histogram and its checks of what peers send.
 pub struct Input<T: 'static> {
     pub sub: Subscription<T>,
     pub topic: String,
     pub latency: Histogram,
     decode_errors: Repeated,
+    /// Refused samples by kind (`Invalid::kind`, `backwards`, `ahead`).
+    refused: BTreeMap<&'static str, Repeated>,
+    stamps: StampGuard,
+}
+
+/// The check of a topic's stamps against the newest taken ([`MAX_STAMP_JUMP_NS`],
+/// [`RESYNC_AFTER`]).
+#[derive(Debug, Default)]
+pub struct StampGuard {
+    /// The stamp of the newest sample taken [ns].
+    newest_ns: Option<i64>,
+    /// The candidate new timeline among the samples refused for their stamps: how many
+    /// lined up (each after the one before by at most the jump), the newest of them, and
+    /// how many refused samples since did not line up with it.
+    run_len: u32,
+    run_ns: i64,
+    run_misses: u32,
 }
 
 /// A taken sample with its times [ns since the epoch, wall clock]: sent by the publisher
@@ -24,23 +55,92 @@ pub struct Taken<T> {
     pub taken_ns: i64,
 }
 
-impl<T: DeserializeOwned + 'static> Input<T> {
+/// Why a sample was not handed to the node.
+enum Refusal {
+    Invalid(Invalid),
+    /// Its stamp is older than the newest taken (a stale or replayed sample).
+    Backwards {
+        stamp_ns: i64,
+        newest_ns: i64,
+    },
+    /// Its stamp is more than [`MAX_STAMP_JUMP_NS`] after the newest taken.
+    Ahead {
+        stamp_ns: i64,
+        newest_ns: i64,
+    },
+}
+
+impl Refusal {
+    fn kind(&self) -> &'static str {
+        match self {
+            Refusal::Invalid(e) => e.kind(),
+            Refusal::Backwards { .. } => "backwards",
+            Refusal::Ahead { .. } => "ahead",
+        }
+    }
+}
+
+impl std::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = |ns: i64| ns as f64 * 1e-9;
+        match self {
+            Refusal::Invalid(e) => write!(f, "{e}"),
+            Refusal::Backwards {
+                stamp_ns,
+                newest_ns,
+            } => write!(
+                f,
+                "stamp {:.9} s is older than the newest taken, {:.9} s",
+                s(*stamp_ns),
+                s(*newest_ns)
+            ),
+            Refusal::Ahead {
+                stamp_ns,
+                newest_ns,
+            } => write!(
+                f,
+                "stamp {:.9} s is more than {} s after the newest taken, {:.9} s",
+                s(*stamp_ns),
+                s(MAX_STAMP_JUMP_NS),
+                s(*newest_ns)
+            ),
+        }
+    }
+}
+
+impl<T: DeserializeOwned + Validate + 'static> Input<T> {
     pub fn new(sub: Subscription<T>, topic: &str) -> Self {
         Self {
             sub,
             topic: topic.to_string(),
             latency: Histogram::new(),
             decode_errors: Repeated::default(),
+            refused: BTreeMap::new(),
+            stamps: StampGuard::default(),
         }
     }
 
-    /// The next sample, if any. An undecodable sample is counted and logged (at powers
-    /// of two) and skipped.
+    /// The next usable sample, if any. A sample that cannot be decoded, fails its type's
+    /// checks ([`Validate`]) or whose stamp goes backwards or jumps ahead is counted, logged
+    /// (at powers of two per kind, naming what is wrong) and skipped: the node never sees
+    /// it.
     pub fn take(&mut self) -> Option<Taken<T>> {
-        // Bounded, in case a failing sample were not consumed by the failed take.
-        for _ in 0..64 {
+        // Bounded, in case a failing sample were not consumed by the failed take; refused
+        // samples were taken, so they do not count against the bound.
+        let mut failures = 0;
+        while failures < 64 {
             match self.sub.take() {
                 Ok(Some((msg, info))) => {
+                    if let Err(why) = self.check(&msg) {
+                        let kind = why.kind();
+                        if let Some(n) = self.refused.entry(kind).or_default().hit() {
+                            log::warn!(
+                                "refused a {} sample ({kind}, {n} so far): {why}",
+                                self.topic
+                            );
+                        }
+                        continue;
+                    }
                     let taken_ns = wall_ns();
                     let sent_ns = info.source_timestamp().map(|t| t.to_nanos());
                     let received_ns = info.received_timestamp().map(|t| t.to_nanos());
@@ -57,6 +157,7 @@ impl<T: DeserializeOwned + 'static> Input<T> {
                 }
                 Ok(None) => return None,
                 Err(e) => {
+                    failures += 1;
                     if let Some(n) = self.decode_errors.hit() {
                         log::warn!("cannot decode a {} sample ({n} so far): {e:?}", self.topic);
                     }
@@ -66,9 +167,71 @@ impl<T: DeserializeOwned + 'static> Input<T> {
         None
     }
 
+    /// The type's checks, then the stamp's against the newest taken; a usable sample's
+    /// stamp becomes the newest.
+    fn check(&mut self, msg: &T) -> Result<(), Refusal> {
+        msg.validate().map_err(Refusal::Invalid)?;
+        let Some(stamp) = msg.stamp() else {
+            return Ok(());
+        };
+        let stamp_ns = stamp.sec as i64 * 1_000_000_000 + stamp.nanosec as i64;
+        self.stamps.admit(stamp_ns, &self.topic)
+    }
+
     /// Samples that could not be decoded.
     pub fn decode_errors(&self) -> u64 {
         self.decode_errors.count()
+    }
+
+    /// Samples decoded but refused (their contents or their stamps).
+    pub fn refused(&self) -> u64 {
+        self.refused.values().map(Repeated::count).sum()
+    }
+}
+
+impl StampGuard {
+    /// Whether a sample stamped `stamp_ns` may be taken; if so it is the newest.
+    fn admit(&mut self, stamp_ns: i64, topic: &str) -> Result<(), Refusal> {
+        let refusal = match self.newest_ns {
+            Some(newest_ns) if stamp_ns < newest_ns => Some(Refusal::Backwards {
+                stamp_ns,
+                newest_ns,
+            }),
+            Some(newest_ns) if stamp_ns > newest_ns.saturating_add(MAX_STAMP_JUMP_NS) => {
+                Some(Refusal::Ahead {
+                    stamp_ns,
+                    newest_ns,
+                })
+            }
+            _ => None,
+        };
+        if let Some(r) = refusal {
+            let follows = self.run_len > 0
+                && stamp_ns > self.run_ns
+                && stamp_ns <= self.run_ns.saturating_add(MAX_STAMP_JUMP_NS);
+            if follows {
+                self.run_len += 1;
+                self.run_ns = stamp_ns;
+                self.run_misses = 0;
+            } else {
+                // Other refused stamps between (a broken peer's) do not end the candidate;
+                // a candidate nothing has followed for a while gives way to this stamp.
+                self.run_misses += 1;
+                if self.run_len == 0 || self.run_misses > RESYNC_AFTER {
+                    (self.run_len, self.run_ns, self.run_misses) = (1, stamp_ns, 0);
+                }
+            }
+            if self.run_len < RESYNC_AFTER {
+                return Err(r);
+            }
+            log::warn!(
+                "{}: {RESYNC_AFTER} samples in a row refused for their stamps (the last: {r}): following the publisher's new timeline",
+                topic
+            );
+        }
+        (self.run_len, self.run_misses) = (0, 0);
+        self.newest_ns = Some(stamp_ns);
+        Ok(())
     }
 }
 
@@ -83,4 +246,63 @@ pub fn wall_ns() -> i64 {
 /// without one. What a node's status reports as the input sample -> output latency.
 pub fn seconds_since(sent_ns: Option<i64>) -> f64 {
     sent_ns.map_or(f64::NAN, |s| (wall_ns() - s).max(0) as f64 * 1e-9)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MS: i64 = 1_000_000;
+
+    #[test]
+    fn stamps_going_backwards_or_jumping_ahead_are_refused() {
+        let mut g = StampGuard::default();
+        assert!(g.admit(5 * MS, "t").is_ok());
+        assert!(
+            g.admit(5 * MS, "t").is_ok(),
+            "the same stamp again (a re-sent sample)"
+        );
+        assert!(matches!(
+            g.admit(4 * MS, "t"),
+            Err(Refusal::Backwards { .. })
+        ));
+        assert!(matches!(
+            g.admit(5 * MS + MAX_STAMP_JUMP_NS + 1, "t"),
+            Err(Refusal::Ahead { .. })
+        ));
+        assert!(g.admit(6 * MS, "t").is_ok());
+    }
+
+    #[test]
+    fn a_new_timeline_is_followed_after_resync_after_samples_and_a_broken_one_never() {
+        let mut g = StampGuard::default();
+        assert!(g.admit(10_000 * MS, "t").is_ok());
+        // A broken peer: zeros and far-future stamps in turn, for ever.
+        for k in 0..10 * RESYNC_AFTER {
+            let s = if k % 2 == 0 { 0 } else { i64::MAX / 2 };
+            assert!(g.admit(s, "t").is_err(), "sample {k}");
+        }
+        // A publisher restarted from 0, the broken peer still sending between: refused
+        // until enough of its samples line up (the candidate may first be the broken
+        // peer's, and gives way after RESYNC_AFTER misses).
+        let mut followed = None;
+        for k in 0..10 * RESYNC_AFTER as i64 {
+            assert!(g.admit(i64::MAX / 2, "t").is_err());
+            assert!(g.admit(0, "t").is_err());
+            if g.admit((k + 1) * MS, "t").is_ok() {
+                followed = Some(k + 1);
+                break;
+            }
+        }
+        let k = followed.expect("the restarted publisher was never followed");
+        assert!(
+            (RESYNC_AFTER as i64..=3 * RESYNC_AFTER as i64).contains(&k),
+            "followed after {k} samples"
+        );
+        assert!(g.admit((k + 1) * MS, "t").is_ok());
+        // Repeated zeros do not line up either.
+        for _ in 0..2 * RESYNC_AFTER {
+            assert!(g.admit(0, "t").is_err());
+        }
+    }
 }

@@ -151,6 +151,9 @@ impl<P: Plant> Runner<P> {
                     "rephased_ticks",
                     "sim_lag_us",
                     "run_wall_us",
+                    "commands_rejected",
+                    "commands_refused",
+                    "commands_undecodable",
                 ],
             ),
             run_started: None,
@@ -177,6 +180,10 @@ impl<P: Plant> Runner<P> {
         if self.timing_every > 0 {
             self.publish_timing(self.plant.stamp_ns() / self.dt_ns)?; // the final tallies
         }
+        self.stats.add("commands_rejected", self.rejected.count());
+        self.stats.add("commands_refused", self.cmd.refused());
+        self.stats
+            .add("commands_undecodable", self.cmd.decode_errors());
         self.plant.finish()?;
         // The last samples reach every reliable subscriber before the writers go: a
         // recorder that fell behind is repaired from the writers' history meanwhile.

@@ -267,7 +267,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     )?;
     let mut errors = Repeated::default();
     let mut stalls = Repeated::default();
-    let mut stats = NodeStats::new(&["compute"], &["rejected", "decode_errors"]);
+    let mut stats = NodeStats::new(&["compute"], &["rejected", "decode_errors", "refused"]);
     // Every parameter of this node is fixed once it runs: the services answer get, list
     // and describe, and refuse sets as read-only.
     let mut params = dds_link::ParamServer::new(&mut node, cfg.param_set.clone())?;
@@ -314,11 +314,13 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         }
     }
     clock.log_exit();
-    let mut decode_errors = sub.decode_errors();
+    let (mut decode_errors, mut refused) = (sub.decode_errors(), sub.refused());
     if let Some(f) = &fin {
         decode_errors += f.imu.decode_errors() + f.cop.decode_errors();
+        refused += f.imu.refused() + f.cop.refused();
     }
     stats.add("decode_errors", decode_errors);
+    stats.add("refused", refused);
     stats.finish_with_input(
         "state_estimator",
         &sub.latency,
