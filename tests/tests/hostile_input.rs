@@ -70,3 +70,41 @@ fn the_planar_graph_survives_a_hostile_peer_and_reaches_table1_posture() {
         );
     }
 }
+
+#[test]
+fn the_gifu_biped_graph_survives_a_hostile_peer_and_stands() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // The IMU, the floating-base state estimator and the ankle_biped law; 5 s (the
+    // posture hold ends at 2 s, then the law balances).
+    let (rows, g) = attacked_run("config/ito2017_gifu_slope.yaml", 5.0, &[]);
+    assert!(
+        rows.text("fell").iter().all(|f| *f == "false"),
+        "{}",
+        g.logs()
+    );
+    let z = rows.column("base_z");
+    assert!(
+        z[z.len() - 1] > 0.9 * z[0],
+        "base {} m from {} m: {}",
+        z[z.len() - 1],
+        z[0],
+        g.logs()
+    );
+    for node in [
+        "cop_estimator",
+        "state_estimator",
+        "balance_controller",
+        "sim_robot",
+    ] {
+        let log = g.log(node);
+        assert!(
+            log.contains("refused") || log.contains("cannot decode"),
+            "{node} says nothing of what it refused:\n{log}"
+        );
+    }
+    assert!(
+        g.log("state_estimator").contains("refused a imu sample"),
+        "{}",
+        g.log("state_estimator")
+    );
+}

@@ -2,7 +2,7 @@
 //! cores, so they run one at a time (a lock) and in their own test binary.
 
 use integration_tests::kill::kill_mid_run;
-use integration_tests::Graph;
+use integration_tests::{Graph, Table};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -138,4 +138,75 @@ fn a_stalled_simulator_rephases_or_catches_up_as_configured() {
     let (short, rephased, lag_ms) = overrun_figures(&log);
     assert_eq!((rephased, lag_ms), (0, 0.0), "{log}");
     assert!(short >= 40, "{short} short-window misses: {log}");
+}
+
+/// The robot side times out (sim_robot's `command_timeout`, default 20 ms of simulated
+/// time since the step the newest command answered): with the controller killed, the
+/// simulator stops applying its last torque within the timeout and one period, and damps
+/// the ankle instead (tau = -D theta', D = `command_timeout_damping`), saying so in its log
+/// and trajectory.csv, to the end of the run (with no ankle torque the body may fall).
+#[test]
+fn killing_the_controller_times_the_command_out_on_the_robot_side() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let mut params = REALTIME.to_vec();
+    params.push("sim_robot:duration:=5.0");
+    let mut g = Graph::start("config/ito2017_table1.yaml", &params);
+    let (mut sim, csv) = g.spawn_sim();
+    g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(10));
+    std::thread::sleep(Duration::from_secs(2));
+    g.signal("balance_controller", "KILL");
+    let code = sim.wait().unwrap().code();
+    assert!(
+        matches!(code, Some(0) | Some(3)),
+        "{:?}: {}",
+        code,
+        g.logs()
+    );
+    let log = g.log("sim_robot");
+    let line = log
+        .lines()
+        .find(|l| l.contains("command timeout at t = "))
+        .unwrap_or_else(|| panic!("no command timeout: {log}"));
+    let number_after = |tag: &str| -> f64 {
+        let rest = &line[line.find(tag).unwrap() + tag.len()..];
+        rest.split_whitespace().next().unwrap().parse().unwrap()
+    };
+    let (at, answered) = (
+        number_after("command timeout at t = "),
+        number_after("answered t = "),
+    );
+    println!("command timeout at t = {at} s, the newest command answered t = {answered} s");
+    assert!(
+        at - answered <= 0.020 + 0.001 + 1e-9,
+        "timed out {} s after the newest command's step",
+        at - answered
+    );
+    assert!(!log.contains("commands again"), "{log}");
+    let rows = Table::read(&csv);
+    let (t, tau, rate) = (
+        rows.column("t"),
+        rows.column("tau"),
+        rows.column("theta_dot"),
+    );
+    let flags = rows.text("command_timed_out");
+    let k0 = t.iter().position(|&x| x >= at - 1e-9).unwrap();
+    assert!(k0 > 0 && flags[k0 - 1] == "false", "timed out before {at}");
+    for k in k0..t.len() {
+        assert_eq!(flags[k], "true", "t = {}", t[k]);
+        // The step to k applied -D theta' of step k-1.
+        let expected = -1.0 * rate[k - 1];
+        assert!(
+            (tau[k] - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+            "t = {}: tau {} instead of {expected}",
+            t[k],
+            tau[k]
+        );
+    }
+    // The last command (2 s into Table 1's transient: about -0.07 N m) was not kept.
+    assert!(
+        (tau[k0] - tau[k0 - 1]).abs() > 1e-3,
+        "the last torque {} went on: {}",
+        tau[k0 - 1],
+        tau[k0]
+    );
 }

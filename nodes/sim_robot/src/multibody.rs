@@ -59,7 +59,7 @@ impl MultibodyPlant {
                 .iter()
                 .map(|j| format!(",q_{j}"))
                 .collect();
-            writeln!(f, "t,base_x,base_y,base_z,qx,qy,qz,qw,com_x,com_y,com_z,com_vx,com_vy,com_vz,slope_pitch,slope_roll,normal_force,fell,command_latency_us{joints}")?;
+            writeln!(f, "t,base_x,base_y,base_z,qx,qy,qz,qw,com_x,com_y,com_z,com_vx,com_vy,com_vz,slope_pitch,slope_roll,normal_force,fell,command_latency_us{joints},command_timed_out")?;
             Some(f)
         };
         Ok(Self {
@@ -255,7 +255,19 @@ impl Plant for MultibodyPlant {
         self.sim.ground.height(&c, self.sim.t) < self.fall_height
     }
 
-    fn log(&mut self, latency_us: f64) -> anyhow::Result<()> {
+    /// Every joint damped: tau_j = -D q'_j (the joint rates: the last nq entries of the
+    /// generalised velocity, after the free flyer's six).
+    fn timeout_command(&self, damping: f64) -> Vec<f64> {
+        let nq = self.sim.q.len();
+        let rates = self.sim.v.get(self.sim.v.len().saturating_sub(nq)..);
+        rates
+            .unwrap_or_default()
+            .iter()
+            .map(|v| -damping * v)
+            .collect()
+    }
+
+    fn log(&mut self, latency_us: f64, timed_out: bool) -> anyhow::Result<()> {
         if self.csv.is_none() {
             return Ok(());
         }
@@ -275,7 +287,7 @@ impl Plant for MultibodyPlant {
             for q in &s.q {
                 write!(f, ",{q:e}")?;
             }
-            writeln!(f)?;
+            writeln!(f, ",{timed_out}")?;
         }
         Ok(())
     }

@@ -33,6 +33,10 @@ node_runtime::parameters! {
         planar__fall_angle: f64 = 0.5, Range::float(0.01, 1.5), fixed;
         /// Initial ankle angle theta_0 [rad] (Table 1).
         initial_theta: f64 = 0.0, Range::float(-1.0, 1.0), fixed;
+        /// Realtime: a command older than this [s of simulated time, since the step it answered] is not applied any more: the robot side times out as a hardware interface does, applying zero torque plus joint damping (command_timeout_damping) until a command comes (0: never; lockstep waits for every command instead).
+        command_timeout: f64 = 0.02, Range::float(0.0, 60.0), fixed;
+        /// The joint damping applied while the command has timed out [N m s/rad], per joint: tau = -D q' (a motor driver's damped stop; no torque is held).
+        command_timeout_damping: f64 = 1.0, Range::float(0.0, 1e4), fixed;
         /// Disturbance: none, slope (eq. 21) or force (constant force on the body CoM).
         disturbance__kind: String = "none".to_string(), Range::OneOf(&["none", "slope", "force"]), fixed;
         /// Slope angle alpha [rad] (eq. 21).

@@ -117,10 +117,19 @@ impl Plant for PlanarPlant {
         self.s.state.contact == Contact::Fallen
     }
 
-    fn log(&mut self, latency_us: f64) -> anyhow::Result<()> {
-        self.csv
-            .row(&self.s, self.model.p.foot_half_length, latency_us)?;
+    fn log(&mut self, latency_us: f64, timed_out: bool) -> anyhow::Result<()> {
+        self.csv.row(
+            &self.s,
+            self.model.p.foot_half_length,
+            latency_us,
+            timed_out,
+        )?;
         Ok(())
+    }
+
+    /// The ankle damped: tau = -D theta' (theta' the joint velocity joint_states reports).
+    fn timeout_command(&self, damping: f64) -> f64 {
+        -damping * self.s.state.theta_dot
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {

@@ -20,7 +20,7 @@ const RING: usize = 1024;
 /// messages it publishes for it, and one step forward under a command.
 pub trait Plant {
     /// A usable joint command (the planar model: one effort; a URDF robot: one per joint).
-    type Command;
+    type Command: Clone;
     /// The command in a `joint_commands` sample, or why it cannot be used.
     fn command(&self, msg: &JointState) -> Result<Self::Command, String>;
     /// The current step's stamp [ns].
@@ -31,8 +31,12 @@ pub trait Plant {
     /// Advances one step to `stamp_ns` with `cmd` held.
     fn step(&mut self, cmd: &Self::Command, stamp_ns: u64) -> anyhow::Result<()>;
     fn fallen(&self) -> bool;
-    /// Logs the current step (CSV); `latency_us` is NaN in lockstep.
-    fn log(&mut self, latency_us: f64) -> anyhow::Result<()>;
+    /// Logs the current step (CSV); `latency_us` is NaN in lockstep; `timed_out`: the
+    /// step was taken under [`Plant::timeout_command`].
+    fn log(&mut self, latency_us: f64, timed_out: bool) -> anyhow::Result<()>;
+    /// What the robot side applies when the command has timed out: zero torque plus
+    /// joint damping `damping` on the current joint velocities.
+    fn timeout_command(&self, damping: f64) -> Self::Command;
     fn finish(&mut self) -> anyhow::Result<()>;
     /// Waits (boundedly) until the reliable subscribers of the sensor topics have
     /// acknowledged what was published (`what`: step 0, to know they have matched us and
@@ -154,6 +158,7 @@ impl<P: Plant> Runner<P> {
                     "commands_rejected",
                     "commands_refused",
                     "commands_undecodable",
+                    "command_timeouts",
                 ],
             ),
             run_started: None,
@@ -320,11 +325,11 @@ impl<P: Plant> Runner<P> {
         let Some(mut cmd) = self.handshake()? else {
             return Ok(Outcome::Interrupted);
         };
-        self.plant.log(f64::NAN)?;
+        self.plant.log(f64::NAN, false)?;
         for k in 0..steps {
             self.plant.step(&cmd, (k + 1) * self.dt_ns)?;
             self.publish()?;
-            self.plant.log(f64::NAN)?;
+            self.plant.log(f64::NAN, false)?;
             if self.plant.fallen() {
                 return Ok(Outcome::Fell((k + 1) as f64 * self.p.dt));
             }
@@ -360,6 +365,9 @@ impl<P: Plant> Runner<P> {
             .map_err(|e: String| anyhow::anyhow!("realtime_overrun: {e}"))?;
         let mut schedule = Schedule::new(Instant::now(), dt, spin, overrun);
         let mut newest_stamp = 0u64;
+        let timeout_ns = (self.p.command_timeout * 1e9).round() as u64;
+        let mut timed_out = false;
+        let mut timeouts = 0u64;
         let mut late = Histogram::new();
         let mut previous_lateness = Duration::ZERO;
         for k in 0..=steps {
@@ -390,17 +398,42 @@ impl<P: Plant> Runner<P> {
                         self.short_window_misses += 1;
                     }
                 }
+                // The command answered the sensors of step newest_stamp; past the timeout
+                // the robot side stops applying it.
+                let age = (k - 1) * self.dt_ns - newest_stamp.min((k - 1) * self.dt_ns);
+                let expired = timeout_ns > 0 && age >= timeout_ns;
+                if expired != timed_out {
+                    timed_out = expired;
+                    let (t, answered) = (k as f64 * self.p.dt, newest_stamp as f64 * 1e-9);
+                    if expired {
+                        timeouts += 1;
+                        log::warn!(
+                            "command timeout at t = {t:.3} s: the newest joint_commands answered t = {answered:.3} s (command_timeout {} s); zero torque with joint damping {} N m s/rad until a command comes",
+                            self.p.command_timeout,
+                            self.p.command_timeout_damping
+                        );
+                    } else {
+                        log::info!("commands again at t = {t:.3} s (answering t = {answered:.3} s): applying them");
+                    }
+                }
+                let applied = if timed_out {
+                    self.plant.timeout_command(self.p.command_timeout_damping)
+                } else {
+                    cmd.clone()
+                };
                 let t0 = Instant::now();
-                self.plant.step(&cmd, k * self.dt_ns)?;
+                self.plant.step(&applied, k * self.dt_ns)?;
                 self.stats.record("step", t0.elapsed().as_nanos() as u64);
             }
             self.publish()?;
-            self.plant.log(self.last_latency * 1e6)?;
+            self.plant.log(self.last_latency * 1e6, timed_out)?;
             if self.plant.fallen() {
+                self.stats.add("command_timeouts", timeouts);
                 self.report_realtime(k, &late, &schedule);
                 return Ok(Outcome::Fell(k as f64 * self.p.dt));
             }
         }
+        self.stats.add("command_timeouts", timeouts);
         self.report_realtime(steps, &late, &schedule);
         Ok(Outcome::Completed)
     }

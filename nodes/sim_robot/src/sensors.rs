@@ -85,7 +85,7 @@ pub struct CsvLog {
     out: Option<std::io::BufWriter<std::fs::File>>,
 }
 
-pub const CSV_HEADER: &str = "t,theta,theta_dot,foot_angle,tau,heel_force,toe_force,cop,slope,fx,fy,contact,fell,command_latency_us";
+pub const CSV_HEADER: &str = "t,theta,theta_dot,foot_angle,tau,heel_force,toe_force,cop,slope,fx,fy,contact,fell,command_latency_us,command_timed_out";
 
 impl CsvLog {
     pub fn open(path: &str) -> std::io::Result<Self> {
@@ -98,11 +98,17 @@ impl CsvLog {
     }
 
     /// Writes step `s`; `latency_us` is the command latency measured in realtime (NaN in lockstep).
-    pub fn row(&mut self, s: &StepData, half_length: f64, latency_us: f64) -> std::io::Result<()> {
+    pub fn row(
+        &mut self,
+        s: &StepData,
+        half_length: f64,
+        latency_us: f64,
+        timed_out: bool,
+    ) -> std::io::Result<()> {
         if let Some(f) = &mut self.out {
             writeln!(
                 f,
-                "{:.9},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{}",
+                "{:.9},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{},{}",
                 s.stamp_ns as f64 * 1e-9,
                 s.state.theta,
                 s.state.theta_dot,
@@ -116,7 +122,8 @@ impl CsvLog {
                 s.disturbance.fy,
                 s.state.contact.name(),
                 s.state.contact == Contact::Fallen,
-                latency_us
+                latency_us,
+                timed_out
             )?;
         }
         Ok(())
