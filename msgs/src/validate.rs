@@ -97,6 +97,27 @@ pub trait Validate {
     fn stamp(&self) -> Option<&Time>;
 }
 
+/// Why bytes from a peer cannot be used: they are not CDR of the type, or the message
+/// fails its type's checks.
+#[derive(Debug, Error)]
+pub enum Unusable {
+    #[error(transparent)]
+    Decode(#[from] crate::cdr::CdrError),
+    #[error(transparent)]
+    Invalid(#[from] Invalid),
+}
+
+/// Decodes a sample's bytes (encapsulation header, then little-endian CDR, as on the wire)
+/// and checks it: the path of every sample a node takes (rustdds decodes with the same
+/// `cdr-encoding`, then `dds_link::Input` validates). The fuzz targets (`fuzz/`) drive this.
+pub fn decode_checked<T: serde::de::DeserializeOwned + Validate>(
+    bytes: &[u8],
+) -> Result<T, Unusable> {
+    let msg: T = crate::cdr::decode(bytes)?;
+    msg.validate()?;
+    Ok(msg)
+}
+
 fn stamp(t: &Time) -> Result<(), Invalid> {
     if t.sec < 0 || t.nanosec >= 1_000_000_000 {
         return Err(Invalid::Stamp {

@@ -2,10 +2,16 @@
 //! of every topic the nodes read (tests/src/hostile.rs: arrays of disagreeing lengths, empty
 //! arrays, names duplicated, unknown or missing, NaN/±Inf/subnormal/huge values, stamps
 //! backwards, far ahead, zero or malformed, foreign frames, 10 MB arrays, and bytes that are
-//! not CDR) all through a realtime run. No node may crash or act on them: every node is
-//! still running at the end and exits cleanly, the robot reaches the posture it reaches
-//! without the peer, and each node says in its log what it refused.
-//! A timing test: its own binary, one graph at a time.
+//! not CDR) all through a run. No node may crash or act on them:
+//! - in lockstep the attacked run is bit-identical to the same run without the peer (any
+//!   broken sample a node acted on would change some step);
+//! - in realtime every node is still running at the end, and the robot reaches the
+//!   posture it reaches without the peer;
+//! - each node's log names what it refused, and every node exits 0 on SIGINT.
+//!
+//! The peer's rate is kept below what loads the machine: this is not the flooding test
+//! (docs/robustness.md: at 8 000 broken samples a second the realtime loop misses most
+//! deadlines). A timing test: its own binary, one graph at a time.
 
 use integration_tests::hostile::Hostile;
 use integration_tests::{Graph, Table};
@@ -14,42 +20,94 @@ use std::time::Duration;
 
 static SERIAL: Mutex<()> = Mutex::new(());
 
-/// Runs `config` in realtime for `duration` s with the hostile peer sending a broken and a
-/// garbage sample on each topic every 5 ms; returns the graph's trajectory and logs.
-fn attacked_run(config: &str, duration: f64, extra: &[&str]) -> (Table, Graph) {
-    let mut params = vec![
-        "sim_robot:mode:=realtime".to_string(),
-        "balance_controller:mode:=realtime".to_string(),
-        format!("sim_robot:duration:={duration}"),
-    ];
-    params.extend(extra.iter().map(|s| s.to_string()));
-    let p: Vec<&str> = params.iter().map(String::as_str).collect();
-    let mut g = Graph::start(config, &p);
-    let peer = Hostile::start(g.domain, Duration::from_millis(5));
+/// Runs `config` with `params` and, if `attack`, the hostile peer sending a broken and a
+/// garbage sample on each of the eight topics every `period`; returns the trajectory CSV's
+/// text and the graph, every node stopped.
+fn run(config: &str, params: &[&str], attack: Option<Duration>) -> (String, Graph) {
+    let mut g = Graph::start(config, params);
+    let peer = attack.map(|period| Hostile::start(g.domain, period));
     let (mut sim, csv) = g.spawn_sim();
     let code = sim.wait().unwrap().code();
-    let sent = peer.finish();
-    println!("hostile peer sent (broken, garbage, 10 MB): {sent:?}");
+    if let Some(peer) = peer {
+        let sent = peer.finish();
+        println!("hostile peer sent (broken, garbage, 10 MB): {sent:?}");
+        for (topic, (broken, garbage, _)) in &sent {
+            if topic != "/imu" || config.contains("gifu") {
+                assert!(
+                    *broken > 50 && *garbage > 50,
+                    "the peer hardly attacked {topic}: {sent:?}"
+                );
+            }
+        }
+    }
     let logs = g.logs();
     assert_eq!(code, Some(0), "sim_robot: {logs}");
     for (name, code) in g.stop_all() {
         assert_eq!(code, Some(0), "{name} did not stop cleanly: {logs}");
     }
-    for (topic, (broken, garbage, _)) in &sent {
-        if topic != "/imu" || config.contains("gifu") {
+    (std::fs::read_to_string(csv).unwrap(), g)
+}
+
+/// Every node of `g` says in its log what it refused.
+fn says_what_it_refused(g: &Graph, nodes: &[&str]) {
+    for node in nodes {
+        let log = g.log(node);
+        assert!(
+            log.contains("refused a ") || log.contains("cannot decode"),
+            "{node} says nothing of what it refused:\n{log}"
+        );
+    }
+}
+
+const NODES: [&str; 4] = ["cop_estimator", "state_estimator", "balance_controller", "sim_robot"];
+
+#[test]
+fn a_lockstep_run_under_attack_is_bit_identical_to_one_without() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    for (config, params) in [
+        ("config/ito2017_table1.yaml", vec!["sim_robot:duration:=3.0"]),
+        ("config/ito2017_gifu_slope.yaml", vec!["sim_robot:duration:=3.0"]),
+    ] {
+        let (clean, _) = run(config, &params, None);
+        let (attacked, g) = run(config, &params, Some(Duration::from_millis(2)));
+        assert!(clean.lines().count() == 3002, "{config}: {} rows", clean.lines().count());
+        assert!(
+            clean == attacked,
+            "{config}: the attacked run differs from the clean one (first at row {:?}): {}",
+            clean
+                .lines()
+                .zip(attacked.lines())
+                .position(|(a, b)| a != b),
+            g.logs()
+        );
+        says_what_it_refused(&g, &NODES);
+        if config.contains("gifu") {
             assert!(
-                *broken > 100 && *garbage > 100,
-                "the peer hardly attacked {topic}: {sent:?}"
+                g.log("state_estimator").contains("refused a imu sample"),
+                "{}",
+                g.log("state_estimator")
             );
         }
     }
-    (Table::read(&csv), g)
 }
 
 #[test]
-fn the_planar_graph_survives_a_hostile_peer_and_reaches_table1_posture() {
+fn the_realtime_planar_graph_under_attack_reaches_table1_posture() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let (rows, g) = attacked_run("config/ito2017_table1.yaml", 8.0, &[]);
+    let params = [
+        "sim_robot:mode:=realtime",
+        "balance_controller:mode:=realtime",
+        "sim_robot:duration:=8.0",
+    ];
+    let (csv, g) = run(
+        "config/ito2017_table1.yaml",
+        &params,
+        Some(Duration::from_millis(20)),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.csv");
+    std::fs::write(&path, csv).unwrap();
+    let rows = Table::read(&path);
     let theta = rows.column("theta");
     let last = theta[theta.len() - 1];
     println!("theta at 8 s under attack: {last}");
@@ -57,54 +115,5 @@ fn the_planar_graph_survives_a_hostile_peer_and_reaches_table1_posture() {
     // (planar_realtime.rs); at 8 s it is within 0.02 (recording.rs, lockstep, 3 s).
     assert!((last + 0.1).abs() < 0.02, "theta {last}: {}", g.logs());
     assert!(rows.column("tau").iter().all(|t| t.is_finite()));
-    for node in [
-        "cop_estimator",
-        "state_estimator",
-        "balance_controller",
-        "sim_robot",
-    ] {
-        let log = g.log(node);
-        assert!(
-            log.contains("refused") || log.contains("cannot decode"),
-            "{node} says nothing of what it refused:\n{log}"
-        );
-    }
-}
-
-#[test]
-fn the_gifu_biped_graph_survives_a_hostile_peer_and_stands() {
-    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    // The IMU, the floating-base state estimator and the ankle_biped law; 5 s (the
-    // posture hold ends at 2 s, then the law balances).
-    let (rows, g) = attacked_run("config/ito2017_gifu_slope.yaml", 5.0, &[]);
-    assert!(
-        rows.text("fell").iter().all(|f| *f == "false"),
-        "{}",
-        g.logs()
-    );
-    let z = rows.column("base_z");
-    assert!(
-        z[z.len() - 1] > 0.9 * z[0],
-        "base {} m from {} m: {}",
-        z[z.len() - 1],
-        z[0],
-        g.logs()
-    );
-    for node in [
-        "cop_estimator",
-        "state_estimator",
-        "balance_controller",
-        "sim_robot",
-    ] {
-        let log = g.log(node);
-        assert!(
-            log.contains("refused") || log.contains("cannot decode"),
-            "{node} says nothing of what it refused:\n{log}"
-        );
-    }
-    assert!(
-        g.log("state_estimator").contains("refused a imu sample"),
-        "{}",
-        g.log("state_estimator")
-    );
+    says_what_it_refused(&g, &NODES);
 }

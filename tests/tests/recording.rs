@@ -79,6 +79,11 @@ fn experiment(extra: &[&str]) -> (i32, tempfile::TempDir) {
 /// an input: then at least 99 % of the steps on the simulator's topics (sim → recorder)
 /// and 98 % on the estimators' and controller's. What the recorder received it wrote.
 fn check_complete_bag(out: &Path, steps: u64, lossy: bool) {
+    check_bag(out, steps, lossy, 900)
+}
+
+/// [`check_complete_bag`] with at least `clock_permille` of the steps on `/clock`.
+fn check_bag(out: &Path, steps: u64, lossy: bool, clock_permille: u64) {
     let enough_for = |n: u64, permille: u64| {
         if lossy {
             n * 1000 >= steps * permille && n <= steps
@@ -120,7 +125,7 @@ fn check_complete_bag(out: &Path, steps: u64, lossy: bool) {
     }
     let clock = count(&v, "rosbags", "/clock", "distinct_stamps");
     assert!(
-        clock <= steps && clock * 10 >= steps * 9,
+        clock <= steps && clock * 1000 >= steps * clock_permille,
         "/clock: {clock} of {steps}"
     );
     for t in LOOP_TOPICS {
@@ -190,7 +195,8 @@ fn realtime_minute_at_1khz_loses_nothing() {
 }
 
 /// A recorder the host deschedules again and again (here: stopped 50 ms in every 250 ms,
-/// a fifth of the time, all through a 10 s lockstep run) still records every step: what
+/// a fifth of the time, all through a 10 s lockstep run) still records every step of the
+/// reliable topics (all but the best-effort /clock): what
 /// overflowed its socket while it was stopped is resent from the writers' history (a
 /// second of the loop, `LOOP_WRITER_DEPTH`), and the simulator waits for the last step's
 /// acknowledgments before it goes. With rclcpp's writer depth of 10 and a 100 ms pause at
@@ -215,7 +221,9 @@ fn a_recorder_stalled_again_and_again_loses_no_step_in_lockstep() {
     assert_eq!(integration_tests::interrupt(&mut rec), Some(0));
     println!("recorder stalled {stalls} times for 50 ms");
     assert!(stalls >= 20, "only {stalls} stalls");
-    check_complete_bag(g.dir.path(), 10_001, false);
+    // /clock is best-effort (rclcpp's ClockQoS): what overflowed the stopped recorder's
+    // socket is gone, and nobody resends it (measured: 84 % of the steps recorded).
+    check_bag(g.dir.path(), 10_001, false, 0);
 }
 
 #[test]

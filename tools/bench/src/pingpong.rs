@@ -86,11 +86,12 @@ pub fn ping(domain: u16, qos_name: &str, samples: u64) -> anyhow::Result<Value> 
     let ping = n.publisher::<JointState>("bench/ping", profile(qos_name))?;
     let mut poller = Poller::new()?;
     poller.register(&mut pong.sub, 0)?;
-    // Until the echo is matched both ways (discovery), ping every 50 ms.
+    // Until the echo is matched both ways (discovery), ping every 50 ms, stamped 0: the
+    // timed pings follow it in time (Input refuses stamps going backwards).
     let t = Instant::now();
     let mut ready = false;
     while t.elapsed() < Duration::from_secs(30) && !ready {
-        dds_link::publish(&ping, msg(u64::MAX), "bench/ping")?;
+        dds_link::publish(&ping, msg(0), "bench/ping")?;
         poller.wait(Duration::from_millis(50))?;
         while pong.take().is_some() {
             ready = true;
@@ -106,12 +107,12 @@ pub fn ping(domain: u16, qos_name: &str, samples: u64) -> anyhow::Result<Value> 
                 std::hint::spin_loop();
             }
             let sent = Instant::now();
-            dds_link::publish(&ping, msg(k), "bench/ping")?;
+            dds_link::publish(&ping, msg(k + 1), "bench/ping")?;
             let mut got = false;
             while !got && sent.elapsed() < Duration::from_millis(100) {
                 poller.wait(Duration::from_millis(1))?;
                 while let Some(t) = pong.take() {
-                    if t.msg.header.stamp.nanos() == k {
+                    if t.msg.header.stamp.nanos() == k + 1 {
                         rtt.record(sent.elapsed().as_nanos() as u64);
                         got = true;
                     }
