@@ -121,10 +121,7 @@ fn seeds() -> Vec<(&'static str, Vec<Vec<u8>>)> {
         deadline_misses: 3,
     };
     let clock = Clock {
-        clock: Time {
-            sec: 7,
-            nanosec: 5,
-        },
+        clock: Time { sec: 7, nanosec: 5 },
     };
     vec![
         ("joint_state", vec![enc(&joints), enc(&command)]),

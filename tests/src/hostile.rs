@@ -419,7 +419,7 @@ struct Target<T: Breakable + Serialize + DeserializeOwned> {
 trait Attack: Send {
     fn topic(&self) -> &str;
     /// Learns a template if none yet; then sends one broken sample and one of garbage.
-    fn round(&mut self, k: u64, rng: &mut u64);
+    fn round(&mut self, k: u64, rng: &mut u64, huge: bool);
     fn sent(&self) -> (u64, u64, u64);
 }
 
@@ -434,7 +434,7 @@ impl<T: Breakable + Serialize + DeserializeOwned> Attack for Target<T> {
     fn topic(&self) -> &str {
         &self.topic
     }
-    fn round(&mut self, k: u64, rng: &mut u64) {
+    fn round(&mut self, k: u64, rng: &mut u64, huge: bool) {
         if self.template.is_none() {
             if let Ok(Some(s)) = self.reader.take_next_sample() {
                 let m = s.value().clone();
@@ -459,7 +459,7 @@ impl<T: Breakable + Serialize + DeserializeOwned> Attack for Target<T> {
             self.sent.1 += 1;
         }
         // One 10 MB sample per topic, early on.
-        if self.sent.2 == 0 && self.next == 20 {
+        if huge && self.sent.2 == 0 && self.next == 20 {
             if let Some(t) = &self.template {
                 if self.writer.write(T::huge(t), None).is_ok() {
                     self.sent.2 += 1;
@@ -507,8 +507,9 @@ fn target<T: Breakable + Serialize + DeserializeOwned>(
 }
 
 impl Hostile {
-    /// Starts the peer on `domain`, attacking every topic the nodes read, every `period`.
-    pub fn start(domain: u16, period: Duration) -> Self {
+    /// Starts the peer on `domain`, attacking every topic the nodes read, every `period`;
+    /// with `huge`, also one 10 MB sample per topic.
+    pub fn start(domain: u16, period: Duration, huge: bool) -> Self {
         let stop = Arc::new(AtomicBool::new(false));
         let flag = stop.clone();
         let thread = std::thread::spawn(move || {
@@ -523,12 +524,17 @@ impl Hostile {
                 target::<LoopTiming>(&dp, "/loop_timing"),
                 target::<Clock>(&dp, "/clock"),
             ];
+            // HOSTILE_TOPICS=/cop,/imu: attack only those (to find which one a node acts on).
+            if let Ok(only) = std::env::var("HOSTILE_TOPICS") {
+                let only: Vec<&str> = only.split(',').collect();
+                targets.retain(|t| only.contains(&t.topic()));
+            }
             let mut rng = 0x9e37_79b9_7f4a_7c15u64;
             let mut k = 0;
             let mut next = Instant::now();
             while !flag.load(Ordering::Relaxed) {
                 for t in &mut targets {
-                    t.round(k, &mut rng);
+                    t.round(k, &mut rng, huge);
                 }
                 k += 1;
                 next += period;

@@ -9,9 +9,11 @@
 //!   posture it reaches without the peer;
 //! - each node's log names what it refused, and every node exits 0 on SIGINT.
 //!
-//! The peer's rate is kept below what loads the machine: this is not the flooding test
-//! (docs/robustness.md: at 8 000 broken samples a second the realtime loop misses most
-//! deadlines). A timing test: its own binary, one graph at a time.
+//! In realtime the peer's rate is kept below what loads the machine, and it sends no 10 MB
+//! samples (the lockstep runs have them): this is not the flooding test
+//! (docs/robustness.md: the resends of eight 10 MB samples, or 8 000 broken samples a
+//! second, make the realtime loop miss most deadlines). A timing test: its own binary, one
+//! graph at a time.
 
 use integration_tests::hostile::Hostile;
 use integration_tests::{Graph, Table};
@@ -21,11 +23,12 @@ use std::time::Duration;
 static SERIAL: Mutex<()> = Mutex::new(());
 
 /// Runs `config` with `params` and, if `attack`, the hostile peer sending a broken and a
-/// garbage sample on each of the eight topics every `period`; returns the trajectory CSV's
+/// garbage sample on each of the eight topics every `period` (and with `huge` one 10 MB
+/// sample on each); returns the trajectory CSV's
 /// text and the graph, every node stopped.
-fn run(config: &str, params: &[&str], attack: Option<Duration>) -> (String, Graph) {
+fn run(config: &str, params: &[&str], attack: Option<(Duration, bool)>) -> (String, Graph) {
     let mut g = Graph::start(config, params);
-    let peer = attack.map(|period| Hostile::start(g.domain, period));
+    let peer = attack.map(|(period, huge)| Hostile::start(g.domain, period, huge));
     let (mut sim, csv) = g.spawn_sim();
     let code = sim.wait().unwrap().code();
     if let Some(peer) = peer {
@@ -59,25 +62,37 @@ fn says_what_it_refused(g: &Graph, nodes: &[&str]) {
     }
 }
 
-const NODES: [&str; 4] = ["cop_estimator", "state_estimator", "balance_controller", "sim_robot"];
+const NODES: [&str; 4] = [
+    "cop_estimator",
+    "state_estimator",
+    "balance_controller",
+    "sim_robot",
+];
 
 #[test]
 fn a_lockstep_run_under_attack_is_bit_identical_to_one_without() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     for (config, params) in [
-        ("config/ito2017_table1.yaml", vec!["sim_robot:duration:=3.0"]),
-        ("config/ito2017_gifu_slope.yaml", vec!["sim_robot:duration:=3.0"]),
+        (
+            "config/ito2017_table1.yaml",
+            vec!["sim_robot:duration:=3.0"],
+        ),
+        (
+            "config/ito2017_gifu_slope.yaml",
+            vec!["sim_robot:duration:=3.0"],
+        ),
     ] {
         let (clean, _) = run(config, &params, None);
-        let (attacked, g) = run(config, &params, Some(Duration::from_millis(2)));
-        assert!(clean.lines().count() == 3002, "{config}: {} rows", clean.lines().count());
+        let (attacked, g) = run(config, &params, Some((Duration::from_millis(2), true)));
+        assert!(
+            clean.lines().count() == 3002,
+            "{config}: {} rows",
+            clean.lines().count()
+        );
+        let first = clean.lines().zip(attacked.lines()).find(|(a, b)| a != b);
         assert!(
             clean == attacked,
-            "{config}: the attacked run differs from the clean one (first at row {:?}): {}",
-            clean
-                .lines()
-                .zip(attacked.lines())
-                .position(|(a, b)| a != b),
+            "{config}: the attacked run differs from the clean one, first\n  {first:?}\n{}",
             g.logs()
         );
         says_what_it_refused(&g, &NODES);
@@ -102,7 +117,7 @@ fn the_realtime_planar_graph_under_attack_reaches_table1_posture() {
     let (csv, g) = run(
         "config/ito2017_table1.yaml",
         &params,
-        Some(Duration::from_millis(20)),
+        Some((Duration::from_millis(20), false)),
     );
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.csv");

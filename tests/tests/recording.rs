@@ -198,7 +198,7 @@ fn realtime_minute_at_1khz_loses_nothing() {
 /// a fifth of the time, all through a 10 s lockstep run) still records every step of the
 /// reliable topics (all but the best-effort /clock): what
 /// overflowed its socket while it was stopped is resent from the writers' history (a
-/// second of the loop, `LOOP_WRITER_DEPTH`), and the simulator waits for the last step's
+/// second of the loop, `LOOP_DEPTH`), and the simulator waits for the last step's
 /// acknowledgments before it goes. With rclcpp's writer depth of 10 and a 100 ms pause at
 /// the end instead, this run lost its last steps (9999 of 10001), and one stalled 80 ms in
 /// every 180 ms recorded half of them.

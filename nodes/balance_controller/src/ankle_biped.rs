@@ -13,10 +13,7 @@ use crate::joint_hold::{hold_status, HoldGains, JointHold};
 use crate::params::ControllerParams;
 use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
-use dds_link::{
-    qos::{loop_publisher, loop_qos},
-    usage, Input, ParamServer, Poller, Publisher, RosNode,
-};
+use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
 use node_runtime::{NodeConfig, NodeStats, Shutdown};
 use std::time::{Duration, Instant};
@@ -272,9 +269,8 @@ pub fn run(
         "cop",
     );
     let mut b = Biped {
-        cmd: node.publisher::<JointState>("joint_commands", loop_publisher(&p.loop_qos))?,
-        status: node
-            .publisher::<ControllerStatus>("controller/status", loop_publisher(&p.loop_qos))?,
+        cmd: node.publisher::<JointState>("joint_commands", loop_qos(&p.loop_qos))?,
+        status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
         e2e: EndToEnd::new(&mut node)?,
         planes,
         kin: None,

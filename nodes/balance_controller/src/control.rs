@@ -10,10 +10,7 @@ use balance_core::watchdog::{SafeHold, Transition, Watchdog, WatchdogState};
 use balance_msgs::{
     CenterOfPressure, ControllerStatus, Header, JointState, KinematicState, LoadCellArray,
 };
-use dds_link::{
-    qos::{loop_publisher, loop_qos},
-    usage, wall_ns, Input, ParamServer, Poller, Publisher, RosNode,
-};
+use dds_link::{qos::loop_qos, usage, wall_ns, Input, ParamServer, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
 use node_runtime::{NodeConfig, NodeParameters, NodeStats, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
@@ -397,9 +394,8 @@ pub fn run(
             ),
         }
     };
-    let cmd = node.publisher::<JointState>("joint_commands", loop_publisher(&p.loop_qos))?;
-    let status =
-        node.publisher::<ControllerStatus>("controller/status", loop_publisher(&p.loop_qos))?;
+    let cmd = node.publisher::<JointState>("joint_commands", loop_qos(&p.loop_qos))?;
+    let status = node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?;
     let mut poller = Poller::new()?;
     match &mut inputs {
         Inputs::Sensors { joints, cells } => {

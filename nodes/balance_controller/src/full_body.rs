@@ -15,10 +15,7 @@ use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
 use balance_core::hyon::reaching::add_task_torques;
 use balance_core::hyon::{horizontal, relative, torques, Kinematics};
 use balance_msgs::{ControllerStatus, Header, JointState, KinematicState};
-use dds_link::{
-    qos::{loop_publisher, loop_qos},
-    usage, Input, ParamServer, Poller, Publisher, RosNode,
-};
+use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
 use nalgebra::{UnitQuaternion, Vector3};
 use node_runtime::logging::Repeated;
 use node_runtime::{NodeConfig, NodeParameters, NodeStats, Shutdown};
@@ -389,9 +386,8 @@ pub fn run(
         "kinematic_state",
     );
     let mut c = FullBody {
-        cmd: node.publisher::<JointState>("joint_commands", loop_publisher(&p.loop_qos))?,
-        status: node
-            .publisher::<ControllerStatus>("controller/status", loop_publisher(&p.loop_qos))?,
+        cmd: node.publisher::<JointState>("joint_commands", loop_qos(&p.loop_qos))?,
+        status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
         e2e: EndToEnd::new(&mut node)?,
         target: None,
         swing: None,

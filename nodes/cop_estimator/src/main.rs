@@ -7,10 +7,7 @@
 use balance_core::cop::{CellConfig, CopEstimator};
 use balance_msgs::{CenterOfPressure, Header, LoadCellArray, Point, Time};
 use clap::Parser;
-use dds_link::{
-    qos::{loop_publisher, loop_qos},
-    usage, Input, Poller, RosNode,
-};
+use dds_link::{qos::loop_qos, usage, Input, Poller, RosNode};
 use node_runtime::logging::Repeated;
 use node_runtime::{CommonArgs, NodeConfig, NodeParameters, NodeStats, Range, Shutdown};
 use std::time::{Duration, Instant};
@@ -134,7 +131,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
         node.subscription::<LoadCellArray>("load_cells", lq.clone())?,
         "load_cells",
     );
-    let publ = node.publisher::<CenterOfPressure>("cop", loop_publisher(&p.loop_qos))?;
+    let publ = node.publisher::<CenterOfPressure>("cop", loop_qos(&p.loop_qos))?;
     let mut poller = Poller::new()?;
     poller.register(&mut sub.sub, 0)?;
     let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;

@@ -54,38 +54,34 @@ pub fn parameters() -> QosProfile {
 }
 
 /// The QoS of the loop's 1 kHz topics, by the `loop_qos` parameter every node has:
-/// `reliable` (rclcpp's default; lockstep needs it: a lost sample stalls the loop) or
-/// `sensor_data` (rclcpp's SensorDataQoS, best-effort: what ROS uses for high-rate sensors;
-/// in realtime a late sample is worthless and best-effort halves the packets, no
-/// heartbeats or acknacks).
+/// `reliable` (rclcpp's default reliability; lockstep needs it: a lost sample stalls the
+/// loop), with [`LOOP_DEPTH`] samples of history on both sides, or `sensor_data`
+/// (rclcpp's SensorDataQoS, best-effort, depth 5: what ROS uses for high-rate sensors; in
+/// realtime a late sample is worthless and best-effort halves the packets, no heartbeats
+/// or acknacks).
 /// Any other name (the parameter's range forbids it) gives the reliable profile.
 pub fn loop_qos(name: &str) -> QosProfile {
     match name {
         "sensor_data" => sensor_data(),
-        _ => default_qos(),
+        _ => {
+            let mut q = default_qos();
+            q.history = History::KeepLast { depth: LOOP_DEPTH };
+            q
+        }
     }
 }
 
-/// How many samples a reliable writer of the loop keeps for repair: a second of the
-/// 1 kHz loop. A subscriber that falls behind (a recorder descheduled on a busy machine,
-/// its socket buffer overflowing) asks for what it missed, and the writer can resend only
-/// what it still holds: with rclcpp's depth 10 a 10 ms stall of the recorder lost samples
-/// for good (a lockstep run stalled 80 ms at a time recorded half its steps). The depth is
-/// a writer's own resource (history is not a requested-offered policy), so readers of
-/// any depth still match.
-pub const LOOP_WRITER_DEPTH: usize = 1000;
-
-/// The QoS of a loop topic's writer: [`loop_qos`], with [`LOOP_WRITER_DEPTH`] samples kept
-/// when reliable (best-effort writers resend nothing: their depth stays).
-pub fn loop_publisher(name: &str) -> QosProfile {
-    let mut q = loop_qos(name);
-    if matches!(q.reliability, Reliability::Reliable { .. }) {
-        q.history = History::KeepLast {
-            depth: LOOP_WRITER_DEPTH,
-        };
-    }
-    q
-}
+/// The history depth of the loop's reliable topics, a second of the 1 kHz loop, on both
+/// sides (rclcpp's default is 10; depth is not a requested-offered policy, so peers of any
+/// depth still match):
+/// - a writer can resend only what it still holds: a subscriber that falls behind (a
+///   recorder descheduled on a busy machine, its socket buffer overflowing) asks for what
+///   it missed. With 10, a recorder stalled 80 ms at a time in a lockstep run recorded
+///   half its steps;
+/// - a reader's history is shared by every writer of the topic: with 10, a peer publishing
+///   on the topic (a broken one, 500 samples a second) pushed a real sample out of the
+///   state estimator's history before it was taken, and the lockstep loop stalled.
+pub const LOOP_DEPTH: usize = 1000;
 
 /// A named preset, for parameters that choose one (`default`, `sensor_data`).
 pub fn by_name(name: &str) -> Option<QosProfile> {

@@ -12,7 +12,7 @@ use balance_msgs::{
     Clock, Imu, JointState, LoadCell, LoadCellArray, Point, Quaternion, RobotGroundTruth, Time,
     Vector3 as V3,
 };
-use dds_link::{qos, qos::loop_publisher, Publisher, RosNode};
+use dds_link::{qos, qos::loop_qos, Publisher, RosNode};
 use multibody_sim::{Gaussian, SensorNoise, Simulator};
 use nalgebra::{Isometry3, Vector3};
 use std::io::Write;
@@ -78,10 +78,10 @@ impl MultibodyPlant {
             fall_height,
             imu_in_root,
             cell_names,
-            joints: node.publisher("joint_states", loop_publisher(&p.loop_qos))?,
-            imu: node.publisher("imu", loop_publisher(&p.loop_qos))?,
-            cells: node.publisher("load_cells", loop_publisher(&p.loop_qos))?,
-            truth: node.publisher("sim/robot_state", loop_publisher(&p.loop_qos))?,
+            joints: node.publisher("joint_states", loop_qos(&p.loop_qos))?,
+            imu: node.publisher("imu", loop_qos(&p.loop_qos))?,
+            cells: node.publisher("load_cells", loop_qos(&p.loop_qos))?,
+            truth: node.publisher("sim/robot_state", loop_qos(&p.loop_qos))?,
             clock: node.publisher("/clock", qos::clock())?,
             csv,
             sim,

@@ -8,7 +8,7 @@ use anyhow::Context;
 use balance_core::disturbance::Disturbance;
 use balance_core::planar_model::{Contact, PlanarModel, PlanarState};
 use balance_msgs::{Clock, GroundTruth, JointState, LoadCellArray};
-use dds_link::{qos, qos::loop_publisher, usage, Publisher, RosNode};
+use dds_link::{qos, qos::loop_qos, usage, Publisher, RosNode};
 use std::time::Instant;
 
 pub struct PlanarPlant {
@@ -42,9 +42,9 @@ impl PlanarPlant {
             dist,
             s,
             clock: node.publisher("/clock", qos::clock())?,
-            joints: node.publisher("joint_states", loop_publisher(&p.loop_qos))?,
-            cells: node.publisher("load_cells", loop_publisher(&p.loop_qos))?,
-            truth: node.publisher("sim/ground_truth", loop_publisher(&p.loop_qos))?,
+            joints: node.publisher("joint_states", loop_qos(&p.loop_qos))?,
+            cells: node.publisher("load_cells", loop_qos(&p.loop_qos))?,
+            truth: node.publisher("sim/ground_truth", loop_qos(&p.loop_qos))?,
             csv,
             p: p.clone(),
         })

@@ -263,7 +263,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     };
     let publ = node.publisher::<balance_msgs::KinematicState>(
         "kinematic_state",
-        dds_link::qos::loop_publisher(&cfg.params.loop_qos),
+        dds_link::qos::loop_qos(&cfg.params.loop_qos),
     )?;
     let mut errors = Repeated::default();
     let mut stalls = Repeated::default();
