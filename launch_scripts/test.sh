@@ -11,6 +11,7 @@
 #  - cargo test (unit, golden, integration; realtime tests serialised in their own binary),
 #    every binary even when one fails (--no-fail-fast), then the realtime tests again with
 #    a CPU hog beside them (BALANCE_STRESS=1),
+#  - the fuzz targets of fuzz/, 15 s each (launch_scripts/fuzz.sh; nightly, cargo-fuzz),
 #  - a closing summary: what failed, and the tests passed and failed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -53,6 +54,9 @@ if [[ -z ${BALANCE_FONT:-} && ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.t
 fi
 cargo build --release --workspace --bins
 cargo_step "cargo test" --workspace
+# Every message decode + validate path fuzzed for 15 s (libFuzzer on nightly; without
+# nightly it says so and skips: the corpus and past crashes replay in cargo test).
+step "fuzzing" launch_scripts/fuzz.sh 15
 # The realtime tests once more with other work beside them (BALANCE_STRESS=1: a thread
 # that keeps one of the two CPUs busy and sweeps the caches, tests/src/lib.rs), as on a
 # user's machine with a build or a pip install running.
