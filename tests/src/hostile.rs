@@ -452,7 +452,7 @@ impl<T: Breakable + Serialize + DeserializeOwned> Attack for Target<T> {
         // Garbage: 0 to 200 random bytes, sometimes a huge claimed sequence length.
         let n = (xorshift(rng) % 200) as usize;
         let mut bytes: Vec<u8> = (0..n).map(|_| xorshift(rng) as u8).collect();
-        if k % 7 == 0 && bytes.len() >= 12 {
+        if k.is_multiple_of(7) && bytes.len() >= 12 {
             bytes[8..12].copy_from_slice(&u32::MAX.to_le_bytes());
         }
         if self.raw.write(RawBytes(bytes), None).is_ok() {

@@ -193,8 +193,9 @@ fn killing_the_controller_times_the_command_out_on_the_robot_side() {
     assert!(k0 > 0 && flags[k0 - 1] == "false", "timed out before {at}");
     for k in k0..t.len() {
         assert_eq!(flags[k], "true", "t = {}", t[k]);
-        // The step to k applied -D theta' of step k-1.
-        let expected = -1.0 * rate[k - 1];
+        // The step to k applied -D theta' of step k-1 (D = 1 N m s/rad, the default).
+        let damping = 1.0;
+        let expected = -damping * rate[k - 1];
         assert!(
             (tau[k] - expected).abs() <= 1e-12 * expected.abs().max(1.0),
             "t = {}: tau {} instead of {expected}",
