@@ -401,6 +401,7 @@ pub type Sent = BTreeMap<String, (u64, u64, u64)>;
 /// The hostile peer, running in its own thread until [`Hostile::finish`].
 pub struct Hostile {
     stop: Arc<AtomicBool>,
+    go: Arc<AtomicBool>,
     thread: std::thread::JoinHandle<Sent>,
 }
 
@@ -419,7 +420,7 @@ struct Target<T: Breakable + Serialize + DeserializeOwned> {
 trait Attack: Send {
     fn topic(&self) -> &str;
     /// Learns a template if none yet; then sends one broken sample and one of garbage.
-    fn round(&mut self, k: u64, rng: &mut u64, huge: bool);
+    fn round(&mut self, k: u64, rng: &mut u64, huge: bool, go: bool);
     fn sent(&self) -> (u64, u64, u64);
 }
 
@@ -434,13 +435,16 @@ impl<T: Breakable + Serialize + DeserializeOwned> Attack for Target<T> {
     fn topic(&self) -> &str {
         &self.topic
     }
-    fn round(&mut self, k: u64, rng: &mut u64, huge: bool) {
+    fn round(&mut self, k: u64, rng: &mut u64, huge: bool, go: bool) {
         if self.template.is_none() {
             if let Ok(Some(s)) = self.reader.take_next_sample() {
                 let m = s.value().clone();
                 self.variants = T::broken(&m);
                 self.template = Some(m);
             }
+            return;
+        }
+        if !go {
             return;
         }
         if let Some(v) = self.variants.get(self.next % self.variants.len().max(1)) {
@@ -509,9 +513,11 @@ fn target<T: Breakable + Serialize + DeserializeOwned>(
 impl Hostile {
     /// Starts the peer on `domain`, attacking every topic the nodes read, every `period`;
     /// with `huge`, also one 10 MB sample per topic.
+    /// It only listens (learning the topics' samples) until [`Hostile::attack`].
     pub fn start(domain: u16, period: Duration, huge: bool) -> Self {
         let stop = Arc::new(AtomicBool::new(false));
-        let flag = stop.clone();
+        let go = Arc::new(AtomicBool::new(false));
+        let (flag, attacking) = (stop.clone(), go.clone());
         let thread = std::thread::spawn(move || {
             let dp = DomainParticipant::new(domain).unwrap();
             let mut targets: Vec<Box<dyn Attack>> = vec![
@@ -533,8 +539,9 @@ impl Hostile {
             let mut k = 0;
             let mut next = Instant::now();
             while !flag.load(Ordering::Relaxed) {
+                let go = attacking.load(Ordering::Relaxed);
                 for t in &mut targets {
-                    t.round(k, &mut rng, huge);
+                    t.round(k, &mut rng, huge, go);
                 }
                 k += 1;
                 next += period;
@@ -545,7 +552,13 @@ impl Hostile {
                 .map(|t| (t.topic().to_string(), t.sent()))
                 .collect()
         });
-        Self { stop, thread }
+        Self { stop, go, thread }
+    }
+
+    /// From now on the peer publishes its broken samples (on the topics it has learned, and
+    /// on the others once it has).
+    pub fn attack(&self) {
+        self.go.store(true, Ordering::Relaxed);
     }
 
     /// Stops the peer; what it sent, by topic.

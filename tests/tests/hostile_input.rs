@@ -30,6 +30,14 @@ fn run(config: &str, params: &[&str], attack: Option<(Duration, bool)>) -> (Stri
     let mut g = Graph::start(config, params);
     let peer = attack.map(|(period, huge)| Hostile::start(g.domain, period, huge));
     let (mut sim, csv) = g.spawn_sim();
+    if let Some(peer) = &peer {
+        // The peer discovers the graph and learns every topic's samples (loop_timing comes
+        // every 100 steps) while the machine is quiet: under the attack's load rustdds's
+        // discovery was seen to miss the controller's and the estimator's publishers.
+        g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(5));
+        std::thread::sleep(Duration::from_millis(300));
+        peer.attack();
+    }
     let code = sim.wait().unwrap().code();
     if let Some(peer) = peer {
         let sent = peer.finish();
@@ -83,7 +91,7 @@ fn a_lockstep_run_under_attack_is_bit_identical_to_one_without() {
         ),
     ] {
         let (clean, _) = run(config, &params, None);
-        let (attacked, g) = run(config, &params, Some((Duration::from_millis(2), true)));
+        let (attacked, g) = run(config, &params, Some((Duration::from_millis(5), true)));
         assert!(
             clean.lines().count() == 3002,
             "{config}: {} rows",

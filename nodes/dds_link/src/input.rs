@@ -21,6 +21,10 @@ pub const MAX_STAMP_JUMP_NS: i64 = 1_000_000_000;
 /// the reader follow them.
 pub const RESYNC_AFTER: u32 = 100;
 
+/// More undecodable samples than a reader's history holds (the loop's topics keep
+/// `qos::LOOP_DEPTH`) cannot be queued ahead of a usable one.
+const MAX_DECODE_FAILURES_PER_TAKE: usize = 100_000;
+
 /// A subscription with its latency histogram and its checks of what peers send.
 pub struct Input<T: 'static> {
     pub sub: Subscription<T>,
@@ -125,10 +129,14 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
     /// (at powers of two per kind, naming what is wrong) and skipped: the node never sees
     /// it.
     pub fn take(&mut self) -> Option<Taken<T>> {
-        // Bounded, in case a failing sample were not consumed by the failed take; refused
-        // samples were taken, so they do not count against the bound.
+        // A sample that fails to decode is consumed all the same (rustdds advances its read
+        // pointer, error or not), so this ends when the reader is empty. It was bounded at
+        // 64 failures per call: with a broken peer's garbage queued ahead of a real sample
+        // the node went back to waiting with the real sample still queued, until newer
+        // garbage pushed it out of the history. The bound left guards against a reader
+        // that would hand out the same failing sample for ever.
         let mut failures = 0;
-        while failures < 64 {
+        while failures < MAX_DECODE_FAILURES_PER_TAKE {
             match self.sub.take() {
                 Ok(Some((msg, info))) => {
                     if let Err(why) = self.check(&msg) {
