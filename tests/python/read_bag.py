@@ -74,10 +74,14 @@ def with_mcap(bag):
                 assert "offered_qos_profiles" in channel.metadata
                 t = out.setdefault(channel.topic, {"type": schema.name, "count": 0})
                 t["count"] += 1
-                last[channel.topic] = decoded
+                # The newest by stamp: a sample resent after a loss is written when it
+                # arrives, after newer ones (the bag is in receive order, as rosbag2's).
+                prev = last.get(channel.topic)
+                if prev is None or (stamp_ns(decoded) or 0) >= (stamp_ns(prev) or 0):
+                    last[channel.topic] = decoded
                 if channel.topic == "/loop_timing":
                     timing.append([decoded.steps, decoded.deadline_misses, nan_to_none(decoded.loop_latency)])
-    extra = {"loop_timing": timing}
+    extra = {"loop_timing": sorted(timing, key=lambda r: r[0])}
     if "/sim/ground_truth" in last:
         g = last["/sim/ground_truth"]
         extra["last_theta"] = g.theta

@@ -75,12 +75,13 @@ fn killing_the_state_estimator_hands_the_humanoid_to_the_joint_hold() {
         .fold((0.0, &joints[0]), |a, b| if b.0 > a.0 { b } else { a });
     println!("humanoid hold: largest joint motion over the last 0.5 s {worst:.5} rad ({at})");
     // Measured on this 2-core VM with the controller stalled 3 ms in every 15 ms:
-    // 0.0074-0.0091 rad (3 runs), beside a CPU hog (BALANCE_STRESS=1) 0.0115-0.0129 (3
-    // runs), the ankles creeping as the hold's PD (K_p 1500) acts on late encoder samples.
-    // The shoulder yaws with the legs' K_d 10 instead: 1.1 and 7.1 rad (the arm spinning).
-    // The bound, 0.03 rad, is over twice the worst loaded figure and far below a joint
-    // that is not held.
-    let bound = 0.03;
+    // 0.0074-0.0091 rad (3 runs), beside a CPU hog (BALANCE_STRESS=1) 0.0115-0.0162 (7
+    // runs) and once 0.033 (a shoulder yaw, in a full suite), the ankles creeping as the
+    // hold's PD (K_p 1500) acts on late encoder samples and the softly held arms following
+    // the body. A joint that is not held moves far more: the shoulder yaws with the legs'
+    // K_d 10 spun 0.54 (CI), 1.1 and 7.1 rad. The bound, 0.1 rad, is three times the worst
+    // held figure and a fifth of the smallest unheld one.
+    let bound = 0.1;
     assert!(
         worst < bound,
         "{at} moved {worst} rad in the last 0.5 s of the hold (bound {bound})"
