@@ -20,7 +20,10 @@ if ! rustup run nightly rustc --version >/dev/null 2>&1; then
   exit 0
 fi
 if ! cargo fuzz --version >/dev/null 2>&1; then
-  cargo install cargo-fuzz --locked --quiet
+  if ! cargo install cargo-fuzz --locked --quiet; then
+    echo "fuzz.sh: cargo-fuzz could not be installed (crates.io unreachable?): fuzzing skipped; the corpus is replayed by cargo test"
+    exit 0
+  fi
 fi
 cd "$ROOT/fuzz"
 TARGETS=("$@")
