@@ -20,6 +20,7 @@ use crate::{
     CenterOfPressure, Clock, Header, Imu, JointState, KinematicState, LoadCellArray, LoopTiming,
     Quaternion, Time,
 };
+use std::collections::HashSet;
 use thiserror::Error;
 
 /// The longest array a sample may carry (a humanoid's contact Jacobians are 3 × 28 × 8 =
@@ -160,10 +161,18 @@ fn numbers<'a>(field: &'static str, v: impl IntoIterator<Item = &'a f64>) -> Res
         .try_for_each(|(i, x)| number(field, i, *x))
 }
 
-/// Names: bounded in number and length, none empty, none twice.
-fn names(field: &'static str, v: &[String]) -> Result<(), Invalid> {
+/// Names: bounded in number and length, none empty, none twice. Repeats are looked for
+/// by scanning the names before each one while they are few (no allocation on the 1 kHz
+/// path: a robot has tens of joints), and with a hash set beyond [`SCAN_NAMES`]: scanning
+/// [`MAX_ELEMENTS`] names would be two billion comparisons, seconds of a node's time
+/// spent on one broken sample.
+fn names<'a, I>(field: &'static str, v: I) -> Result<(), Invalid>
+where
+    I: ExactSizeIterator<Item = &'a str> + Clone,
+{
     len(field, v.len())?;
-    for (i, n) in v.iter().enumerate() {
+    let mut seen = (v.len() > SCAN_NAMES).then(|| HashSet::with_capacity(v.len()));
+    for (i, n) in v.clone().enumerate() {
         if n.is_empty() {
             return Err(Invalid::EmptyName { field, index: i });
         }
@@ -174,15 +183,22 @@ fn names(field: &'static str, v: &[String]) -> Result<(), Invalid> {
                 len: n.len(),
             });
         }
-        if v.get(..i).is_some_and(|before| before.contains(n)) {
+        let repeated = match &mut seen {
+            Some(set) => !set.insert(n),
+            None => v.clone().take(i).any(|m| m == n),
+        };
+        if repeated {
             return Err(Invalid::Duplicate {
                 field,
-                name: n.clone(),
+                name: n.to_string(),
             });
         }
     }
     Ok(())
 }
+
+/// Up to this many names are checked for repeats by scanning.
+const SCAN_NAMES: usize = 64;
 
 /// `other` has exactly `n` elements (`n` being `field`'s count).
 fn same(
@@ -234,7 +250,7 @@ fn unit(field: &'static str, q: &Quaternion) -> Result<(), Invalid> {
 impl Validate for JointState {
     fn validate(&self) -> Result<(), Invalid> {
         header(&self.header)?;
-        names("name", &self.name)?;
+        names("name", self.name.iter().map(String::as_str))?;
         let n = self.name.len();
         empty_or_same("name", n, "position", self.position.len())?;
         empty_or_same("name", n, "velocity", self.velocity.len())?;
@@ -279,8 +295,7 @@ impl Validate for LoadCellArray {
     fn validate(&self) -> Result<(), Invalid> {
         header(&self.header)?;
         len("cells", self.cells.len())?;
-        let cell_names: Vec<String> = self.cells.iter().map(|c| c.name.clone()).collect();
-        names("cells.name", &cell_names)?;
+        names("cells.name", self.cells.iter().map(|c| c.name.as_str()))?;
         numbers("cells.force", self.cells.iter().map(|c| &c.force))
     }
     fn stamp(&self) -> Option<&Time> {
@@ -294,7 +309,7 @@ impl Validate for CenterOfPressure {
     /// contact).
     fn validate(&self) -> Result<(), Invalid> {
         header(&self.header)?;
-        names("foot_names", &self.foot_names)?;
+        names("foot_names", self.foot_names.iter().map(String::as_str))?;
         let n = self.foot_names.len();
         same("foot_names", n, "foot_cop", self.foot_cop.len())?;
         same(
@@ -338,7 +353,7 @@ impl Validate for KinematicState {
     /// a position, a velocity and (when any) a Jacobian; the base orientation a rotation.
     fn validate(&self) -> Result<(), Invalid> {
         header(&self.header)?;
-        names("joint_names", &self.joint_names)?;
+        names("joint_names", self.joint_names.iter().map(String::as_str))?;
         let n = self.joint_names.len();
         same(
             "joint_names",
@@ -368,7 +383,10 @@ impl Validate for KinematicState {
             Ok(())
         };
         jac("com_jacobian", 1, self.com_jacobian.len())?;
-        names("contact_names", &self.contact_names)?;
+        names(
+            "contact_names",
+            self.contact_names.iter().map(String::as_str),
+        )?;
         let c = self.contact_names.len();
         same(
             "contact_names",
@@ -383,7 +401,7 @@ impl Validate for KinematicState {
             self.contact_positions.len(),
         )?;
         jac("contact_jacobians", c, self.contact_jacobians.len())?;
-        names("task_names", &self.task_names)?;
+        names("task_names", self.task_names.iter().map(String::as_str))?;
         let t = self.task_names.len();
         same("task_names", t, "task_positions", self.task_positions.len())?;
         same(
@@ -535,6 +553,19 @@ mod tests {
             },
         };
         assert_eq!(c.validate().unwrap_err().kind(), "stamp");
+    }
+
+    #[test]
+    fn repeats_among_many_names_are_found_as_among_few() {
+        for n in [SCAN_NAMES, SCAN_NAMES + 1, MAX_ELEMENTS] {
+            let mut m = JointState {
+                name: (0..n).map(|i| format!("j{i}")).collect(),
+                ..Default::default()
+            };
+            assert_eq!(m.validate(), Ok(()), "{n} names");
+            m.name[n - 1] = "j0".into();
+            assert_eq!(m.validate().unwrap_err().kind(), "duplicate", "{n} names");
+        }
     }
 
     #[test]
