@@ -20,7 +20,7 @@ const RING: usize = 1024;
 /// messages it publishes for it, and one step forward under a command.
 pub trait Plant {
     /// A usable joint command (the planar model: one effort; a URDF robot: one per joint).
-    type Command: Clone;
+    type Command;
     /// The command in a `joint_commands` sample, or why it cannot be used.
     fn command(&self, msg: &JointState) -> Result<Self::Command, String>;
     /// The current step's stamp [ns].
@@ -416,30 +416,37 @@ impl<P: Plant> Runner<P> {
                         log::info!("commands again at t = {t:.3} s (answering t = {answered:.3} s): applying them");
                     }
                 }
+                let damped;
                 let applied = if timed_out {
-                    self.plant.timeout_command(self.p.command_timeout_damping)
+                    damped = self.plant.timeout_command(self.p.command_timeout_damping);
+                    &damped
                 } else {
-                    cmd.clone()
+                    &cmd
                 };
                 let t0 = Instant::now();
-                self.plant.step(&applied, k * self.dt_ns)?;
+                self.plant.step(applied, k * self.dt_ns)?;
                 self.stats.record("step", t0.elapsed().as_nanos() as u64);
             }
             self.publish()?;
             self.plant.log(self.last_latency * 1e6, timed_out)?;
             if self.plant.fallen() {
-                self.stats.add("command_timeouts", timeouts);
-                self.report_realtime(k, &late, &schedule);
+                self.report_realtime(k, timeouts, &late, &schedule);
                 return Ok(Outcome::Fell(k as f64 * self.p.dt));
             }
         }
-        self.stats.add("command_timeouts", timeouts);
-        self.report_realtime(steps, &late, &schedule);
+        self.report_realtime(steps, timeouts, &late, &schedule);
         Ok(Outcome::Completed)
     }
 
-    fn report_realtime(&mut self, steps: u64, late: &Histogram, schedule: &Schedule) {
+    fn report_realtime(
+        &mut self,
+        steps: u64,
+        timeouts: u64,
+        late: &Histogram,
+        schedule: &Schedule,
+    ) {
         self.stats.add("steps", steps);
+        self.stats.add("command_timeouts", timeouts);
         self.stats.add("deadline_misses", self.misses);
         self.stats
             .add("deadline_misses_short_window", self.short_window_misses);
