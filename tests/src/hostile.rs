@@ -8,7 +8,7 @@
 
 use balance_msgs::{
     CenterOfPressure, Clock, Header, Imu, JointState, KinematicState, LoadCellArray, LoopTiming,
-    RosMessage,
+    RosMessage, Time,
 };
 use rustdds::no_key::{DataReader, DataWriter, SerializerAdapter};
 use rustdds::serialization::{CDRDeserializerAdapter, CDRSerializerAdapter};
@@ -60,11 +60,7 @@ stamped!(
 /// The stamp and frame breakages of `m`.
 fn stamps<T: Stamped + Clone>(m: &T) -> Vec<T> {
     let mut out = Vec::new();
-    let mut push = |f: &dyn Fn(&mut Header)| {
-        let mut x = m.clone();
-        f(x.header_mut());
-        out.push(x);
-    };
+    let mut push = |f: &dyn Fn(&mut Header)| out.push(edited(m, |x| f(x.header_mut())));
     push(&|h| h.stamp.sec -= 100); // backwards (negative early in a run)
     push(&|h| h.stamp.sec = i32::MAX); // far in the future
     push(&|h| {
@@ -88,14 +84,17 @@ pub trait Breakable: RosMessage + Clone + Send + 'static {
     fn huge(m: &Self) -> Self;
 }
 
+/// A copy of `m` changed by `f`.
+fn edited<T: Clone>(m: &T, f: impl FnOnce(&mut T)) -> T {
+    let mut x = m.clone();
+    f(&mut x);
+    x
+}
+
 fn float_variants<T: Clone>(m: &T, set: &dyn Fn(&mut T, f64)) -> Vec<T> {
     BAD_FLOATS
         .iter()
-        .map(|&v| {
-            let mut x = m.clone();
-            set(&mut x, v);
-            x
-        })
+        .map(|&v| edited(m, |x| set(x, v)))
         .collect()
 }
 
@@ -110,11 +109,7 @@ const TEN_MB_F64: usize = 10 * 1024 * 1024 / 8;
 impl Breakable for JointState {
     fn broken(m: &Self) -> Vec<Self> {
         let mut out = stamps(m);
-        let mut with = |f: &dyn Fn(&mut Self)| {
-            let mut x = m.clone();
-            f(&mut x);
-            out.push(x);
-        };
+        let mut with = |f: &dyn Fn(&mut Self)| out.push(edited(m, f));
         with(&|x| {
             x.position.pop();
         });
@@ -161,9 +156,7 @@ impl Breakable for JointState {
         out
     }
     fn huge(m: &Self) -> Self {
-        let mut x = m.clone();
-        x.position = vec![0.0; TEN_MB_F64];
-        x
+        edited(m, |x| x.position = vec![0.0; TEN_MB_F64])
     }
 }
 
@@ -174,30 +167,20 @@ impl Breakable for Imu {
         out.extend(float_variants(m, &|x, v| x.angular_velocity.x = v));
         out.extend(float_variants(m, &|x, v| x.linear_acceleration.z = v));
         out.extend(float_variants(m, &|x, v| x.orientation_covariance[0] = v));
-        let mut x = m.clone();
-        x.orientation.w = 2.0; // not a unit quaternion
-        out.push(x);
-        let mut x = m.clone();
-        x.orientation = Default::default(); // all zero
-        out.push(x);
+        out.push(edited(m, |x| x.orientation.w = 2.0)); // not a unit quaternion
+        out.push(edited(m, |x| x.orientation = Default::default())); // all zero
         out
     }
     fn huge(m: &Self) -> Self {
         // No arrays: the biggest an Imu gets is a long frame id.
-        let mut x = m.clone();
-        x.header.frame_id = "f".repeat(10 * 1024 * 1024);
-        x
+        edited(m, |x| x.header.frame_id = "f".repeat(10 * 1024 * 1024))
     }
 }
 
 impl Breakable for LoadCellArray {
     fn broken(m: &Self) -> Vec<Self> {
         let mut out = stamps(m);
-        let mut with = |f: &dyn Fn(&mut Self)| {
-            let mut x = m.clone();
-            f(&mut x);
-            out.push(x);
-        };
+        let mut with = |f: &dyn Fn(&mut Self)| out.push(edited(m, f));
         with(&|x| x.cells.clear());
         with(&|x| {
             x.cells.pop();
@@ -225,21 +208,15 @@ impl Breakable for LoadCellArray {
         out
     }
     fn huge(m: &Self) -> Self {
-        let mut x = m.clone();
-        let cell = x.cells.first().cloned().unwrap_or_default();
-        x.cells = vec![cell; 10 * 1024 * 1024 / 16];
-        x
+        let cell = m.cells.first().cloned().unwrap_or_default();
+        edited(m, |x| x.cells = vec![cell; 10 * 1024 * 1024 / 16])
     }
 }
 
 impl Breakable for CenterOfPressure {
     fn broken(m: &Self) -> Vec<Self> {
         let mut out = stamps(m);
-        let mut with = |f: &dyn Fn(&mut Self)| {
-            let mut x = m.clone();
-            f(&mut x);
-            out.push(x);
-        };
+        let mut with = |f: &dyn Fn(&mut Self)| out.push(edited(m, f));
         with(&|x| {
             x.foot_cop.pop();
         });
@@ -280,20 +257,14 @@ impl Breakable for CenterOfPressure {
         out
     }
     fn huge(m: &Self) -> Self {
-        let mut x = m.clone();
-        x.foot_normal_force = vec![0.0; TEN_MB_F64];
-        x
+        edited(m, |x| x.foot_normal_force = vec![0.0; TEN_MB_F64])
     }
 }
 
 impl Breakable for KinematicState {
     fn broken(m: &Self) -> Vec<Self> {
         let mut out = stamps(m);
-        let mut with = |f: &dyn Fn(&mut Self)| {
-            let mut x = m.clone();
-            f(&mut x);
-            out.push(x);
-        };
+        let mut with = |f: &dyn Fn(&mut Self)| out.push(edited(m, f));
         with(&|x| {
             x.joint_positions.pop();
         });
@@ -347,9 +318,7 @@ impl Breakable for KinematicState {
         out
     }
     fn huge(m: &Self) -> Self {
-        let mut x = m.clone();
-        x.com_jacobian = vec![0.0; TEN_MB_F64];
-        x
+        edited(m, |x| x.com_jacobian = vec![0.0; TEN_MB_F64])
     }
 }
 
@@ -358,18 +327,12 @@ impl Breakable for LoopTiming {
         let mut out = stamps(m);
         out.extend(float_variants(m, &|x, v| x.loop_latency = v));
         out.extend(float_variants(m, &|x, v| x.loop_latency_max = v));
-        let mut x = m.clone();
-        x.steps = u64::MAX;
-        out.push(x);
-        let mut x = m.clone();
-        x.deadline_misses = u64::MAX;
-        out.push(x);
+        out.push(edited(m, |x| x.steps = u64::MAX));
+        out.push(edited(m, |x| x.deadline_misses = u64::MAX));
         out
     }
     fn huge(m: &Self) -> Self {
-        let mut x = m.clone();
-        x.header.frame_id = "f".repeat(10 * 1024 * 1024);
-        x
+        edited(m, |x| x.header.frame_id = "f".repeat(10 * 1024 * 1024))
     }
 }
 
@@ -383,10 +346,7 @@ impl Breakable for Clock {
             (m.clock.sec, 2_000_000_000),
             (-1, 0),
         ] {
-            let mut x = m.clone();
-            x.clock.sec = sec;
-            x.clock.nanosec = nanosec;
-            out.push(x);
+            out.push(edited(m, |x| x.clock = Time { sec, nanosec }));
         }
         out
     }

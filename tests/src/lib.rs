@@ -211,9 +211,7 @@ impl Graph {
     pub fn signal(&mut self, name: &str, signal: &str) {
         for (n, c) in &mut self.children {
             if n == name {
-                let _ = Command::new("kill")
-                    .args([&format!("-{signal}"), &c.id().to_string()])
-                    .status();
+                send_signal(c.id(), signal);
                 let _ = c.wait();
             }
         }
@@ -370,9 +368,7 @@ impl Graph {
 impl Drop for Graph {
     fn drop(&mut self) {
         for (_, c) in &mut self.children {
-            let _ = Command::new("kill")
-                .args(["-INT", &c.id().to_string()])
-                .status();
+            send_signal(c.id(), "INT");
         }
         for (_, c) in &mut self.children {
             let start = Instant::now();
@@ -391,17 +387,19 @@ impl Drop for Graph {
 /// Stops `child` (SIGSTOP) for `pause`, then lets it go on (SIGCONT): a process that the
 /// host deschedules for a while.
 pub fn pause_process(child: &Child, pause: Duration) {
-    let pid = child.id().to_string();
-    let signal = |sig: &str| {
-        Command::new("kill")
-            .args([sig, &pid])
-            .status()
-            .unwrap()
-            .success()
-    };
-    assert!(signal("-STOP"), "SIGSTOP of {pid} failed");
+    let pid = child.id();
+    assert!(send_signal(pid, "STOP"), "SIGSTOP of {pid} failed");
     std::thread::sleep(pause);
-    assert!(signal("-CONT"), "SIGCONT of {pid} failed");
+    assert!(send_signal(pid, "CONT"), "SIGCONT of {pid} failed");
+}
+
+/// Sends SIG`signal` (a name: INT, KILL, STOP, CONT) to process `pid`; whether it was
+/// delivered (false: the process is gone).
+pub fn send_signal(pid: u32, signal: &str) -> bool {
+    Command::new("kill")
+        .args([format!("-{signal}"), pid.to_string()])
+        .status()
+        .is_ok_and(|s| s.success())
 }
 
 /// A process the host deschedules over and over: a thread stops it (SIGSTOP) for `stall`
@@ -416,15 +414,13 @@ impl Staller {
         let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let flag = stop.clone();
         let thread = std::thread::spawn(move || {
-            let pid = pid.to_string();
-            let signal = |sig: &str| Command::new("kill").args([sig, &pid]).status();
             let mut stalls = 0;
             while !flag.load(Ordering::Relaxed) {
-                if !signal("-STOP").is_ok_and(|s| s.success()) {
+                if !send_signal(pid, "STOP") {
                     break; // the process is gone
                 }
                 std::thread::sleep(stall);
-                let _ = signal("-CONT");
+                send_signal(pid, "CONT");
                 stalls += 1;
                 std::thread::sleep(period.saturating_sub(stall));
             }
@@ -518,9 +514,7 @@ pub fn spawn_recorder(domain: u16, args: &[&str], log: &Path) -> Child {
 
 /// Stops `child` with SIGINT (a clean node shutdown) and returns its exit code.
 pub fn interrupt(child: &mut Child) -> Option<i32> {
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
+    send_signal(child.id(), "INT");
     child.wait().ok().and_then(|s| s.code())
 }
 
