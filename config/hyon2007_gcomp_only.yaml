@@ -10,6 +10,7 @@
 # the balancing law brings it back instead.
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     duration: 1.2
     pushes:
       frames: [chest]

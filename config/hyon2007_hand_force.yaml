@@ -11,6 +11,7 @@
 # push (K_PC 100 N/m: 30 N is 0.3 m of CoM error) and the robot topples.
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     duration: 3.5
     pushes:
       frames: [l_hand]

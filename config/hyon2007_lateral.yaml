@@ -10,6 +10,7 @@
 # support foot's edge, the far foot is asked to pull and lifts off, and comes down again.
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     pushes:
       frames: [pelvis]
       forces: [0.0, 150.0, 0.0]

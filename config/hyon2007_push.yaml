@@ -3,6 +3,7 @@
 # 60 N forward for 0.2 s at t = 1 s. Gains of Sec. III-D. Every node reads this file.
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     model: urdf
     mode: lockstep
     dt: 0.001

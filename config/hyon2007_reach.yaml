@@ -10,6 +10,7 @@
 # forces the hand exerts on something: config/hyon2007_hand_force.yaml).
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     duration: 6.0
     pushes: {frames: [], forces: [], start: [], duration: []}
 state_estimator:

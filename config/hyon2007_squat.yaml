@@ -8,6 +8,7 @@
 # of the full-body law (no compensation (42), as in Fig. 5). Gains of Sec. III-D.
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     duration: 5.0
     pushes: {frames: [], forces: [], start: [], duration: []}
 balance_controller:

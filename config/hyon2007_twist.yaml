@@ -10,6 +10,7 @@
 # turned (add -p balance_controller:full_body.yaw_kp:=0.0 -p ...yaw_kd:=0.0).
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     duration: 7.0
     pushes:
       frames: [chest, chest]

@@ -4,6 +4,7 @@
 # K_p = 20, K_f = 90, with gravity compensation. Every node reads this file.
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     model: urdf
     mode: lockstep
     dt: 0.001

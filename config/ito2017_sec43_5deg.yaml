@@ -9,6 +9,7 @@
 # compensation (Fig. 12). Without it (Fig. 13): add -p balance_controller:gravity_compensation:=false.
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     ground:
       pitch: [-0.0872664626, 0.0]   # -5 deg: the ground rises toward +x
 balance_controller:

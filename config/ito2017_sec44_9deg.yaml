@@ -10,6 +10,7 @@
 # with gravity compensation.
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     ground:
       times: [9.5, 10.5]
       pitch: [-0.1570796327, 0.0]   # -9 deg

@@ -2,6 +2,7 @@
 # law (2) with gravity compensation. Every node of the graph reads this one file.
 sim_robot:
   ros__parameters:
+    commander: balance_controller   # the one controller obeyed (docs/safety.md)
     model: planar
     mode: lockstep            # lockstep | realtime
     dt: 0.001

@@ -16,6 +16,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/GroundTruth.msg"
   "msg/RobotGroundTruth.msg"
   "msg/LoopTiming.msg"
+  "msg/Commander.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

@@ -33,3 +33,10 @@ uint64 watchdog_recoveries
 float64 end_to_end_latency
 uint64 end_to_end_deadline_misses
 uint64 end_to_end_steps
+# One commander per robot (docs/safety.md): sole (no other writer on joint_commands),
+# confirmed (other writers, but the robot side's `commander` names this controller),
+# refused (others, not named, exclusive: this controller sends no command), shared
+# (others, not named, not exclusive: it sends, the robot side arbitrates); and the other
+# writers, by node name (or writer GUID while a node is not known).
+string command_state
+string[] other_commanders

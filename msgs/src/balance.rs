@@ -103,7 +103,45 @@ ros_message! {
         pub end_to_end_latency: f64,
         pub end_to_end_deadline_misses: u64,
         pub end_to_end_steps: u64,
+        pub command_state: String,
+        pub other_commanders: Vec<String>,
     }
+}
+
+ros_message! {
+    /// The robot side's commander: the node and writer of `joint_commands` it obeys.
+    pub struct Commander = "balance_msgs/msg/Commander", "../msg/Commander.msg", deps [Header] {
+        pub header: Header,
+        pub node: String,
+        pub writer_guid: String,
+        pub handovers: u64,
+        pub intruders: u64,
+        pub refused_samples: u64,
+    }
+}
+
+impl Commander {
+    /// The writer obeyed, parsed from `writer_guid` (`None` when empty or malformed).
+    pub fn writer(&self) -> Option<[u8; 16]> {
+        parse_guid(&self.writer_guid)
+    }
+}
+
+/// A DDS GUID as rustdds prints it (`{prefix:24 hex}|{entity id:8 hex}`) back to its bytes.
+pub fn parse_guid(s: &str) -> Option<[u8; 16]> {
+    let (prefix, entity) = s.split_once('|')?;
+    if prefix.len() != 24 || entity.len() != 8 {
+        return None;
+    }
+    let mut out = [0u8; 16];
+    let digits = prefix
+        .as_bytes()
+        .chunks(2)
+        .chain(entity.as_bytes().chunks(2));
+    for (o, pair) in out.iter_mut().zip(digits) {
+        *o = u8::from_str_radix(std::str::from_utf8(pair).ok()?, 16).ok()?;
+    }
+    Some(out)
 }
 
 ros_message! {

@@ -46,6 +46,7 @@ pub fn all() -> Vec<TypeInfo> {
         info::<GroundTruth>(),
         info::<RobotGroundTruth>(),
         info::<LoopTiming>(),
+        info::<Commander>(),
     ]
 }
 

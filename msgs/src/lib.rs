@@ -10,6 +10,7 @@
 pub mod balance;
 pub mod catalogue;
 pub mod cdr;
+pub mod discovery;
 pub mod geometry;
 pub mod message;
 pub mod msg_file;

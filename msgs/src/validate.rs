@@ -17,8 +17,8 @@
 //! about zero).
 
 use crate::{
-    CenterOfPressure, Clock, Header, Imu, JointState, KinematicState, LoadCellArray, LoopTiming,
-    Quaternion, Time,
+    discovery, CenterOfPressure, Clock, Commander, Header, Imu, JointState, KinematicState,
+    LoadCellArray, LoopTiming, Quaternion, Time,
 };
 use std::collections::HashSet;
 use thiserror::Error;
@@ -71,6 +71,12 @@ pub enum Invalid {
     FrameId(usize),
     #[error("{field} has norm {norm}: expected a unit quaternion")]
     Quaternion { field: &'static str, norm: f64 },
+    #[error(
+        "{field} is `{value}`: expected a DDS GUID (24 hex digits, |, 8 hex digits) or nothing"
+    )]
+    Guid { field: &'static str, value: String },
+    #[error("{field} is `{value}`: expected a ROS name (at most {MAX_NAME} bytes, not empty)")]
+    RosName { field: &'static str, value: String },
 }
 
 impl Invalid {
@@ -85,6 +91,8 @@ impl Invalid {
             Invalid::Stamp { .. } => "stamp",
             Invalid::FrameId(_) => "frame_id",
             Invalid::Quaternion { .. } => "quaternion",
+            Invalid::Guid { .. } => "guid",
+            Invalid::RosName { .. } => "ros_name",
         }
     }
 }
@@ -468,6 +476,54 @@ impl Validate for LoopTiming {
     }
     fn stamp(&self) -> Option<&Time> {
         Some(&self.header.stamp)
+    }
+}
+
+/// A node name as the sample carries it: bounded, and (`allow_empty` aside) not empty.
+fn ros_name(field: &'static str, value: &str, allow_empty: bool) -> Result<(), Invalid> {
+    if value.len() > MAX_NAME || (value.is_empty() && !allow_empty) {
+        return Err(Invalid::RosName {
+            field,
+            value: value.chars().take(80).collect(),
+        });
+    }
+    Ok(())
+}
+
+impl Validate for Commander {
+    /// A bounded node name (empty: none named) and a writer GUID that parses, or none.
+    fn validate(&self) -> Result<(), Invalid> {
+        header(&self.header)?;
+        ros_name("node", &self.node, true)?;
+        if !self.writer_guid.is_empty() && self.writer().is_none() {
+            return Err(Invalid::Guid {
+                field: "writer_guid",
+                value: self.writer_guid.chars().take(80).collect(),
+            });
+        }
+        Ok(())
+    }
+    /// Not a timeline: announcements come when the commander changes (seconds apart, or
+    /// from a restarted robot side at 0 again); the newest sample is what holds.
+    fn stamp(&self) -> Option<&Time> {
+        None
+    }
+}
+
+impl Validate for discovery::ParticipantEntitiesInfo {
+    /// Every node named within bounds, every list bounded.
+    fn validate(&self) -> Result<(), Invalid> {
+        len("node_entities_info_seq", self.node_entities_info_seq.len())?;
+        for n in &self.node_entities_info_seq {
+            ros_name("node_name", &n.node_name, false)?;
+            ros_name("node_namespace", &n.node_namespace, false)?;
+            len("reader_gid_seq", n.reader_gid_seq.len())?;
+            len("writer_gid_seq", n.writer_gid_seq.len())?;
+        }
+        Ok(())
+    }
+    fn stamp(&self) -> Option<&Time> {
+        None
     }
 }
 

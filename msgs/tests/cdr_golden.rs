@@ -63,6 +63,7 @@ fn our_types_match_rosbags() {
     golden::<GroundTruth>();
     golden::<RobotGroundTruth>();
     golden::<LoopTiming>();
+    golden::<Commander>();
 }
 
 #[test]

@@ -70,6 +70,7 @@ fn every_type_matches_its_msg_file() {
     check::<GroundTruth>();
     check::<RobotGroundTruth>();
     check::<LoopTiming>();
+    check::<Commander>();
 }
 
 #[test]

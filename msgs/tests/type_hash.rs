@@ -23,7 +23,7 @@ fn check<T: RosMessage>(want: &BTreeMap<String, String>) {
 #[test]
 fn hashes_match_rosbags() {
     let want = expected();
-    assert_eq!(want.len(), 14);
+    assert_eq!(want.len(), 15);
     check::<JointState>(&want);
     check::<WrenchStamped>(&want);
     check::<Imu>(&want);
@@ -38,4 +38,5 @@ fn hashes_match_rosbags() {
     check::<GroundTruth>(&want);
     check::<RobotGroundTruth>(&want);
     check::<LoopTiming>(&want);
+    check::<Commander>(&want);
 }

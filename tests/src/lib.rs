@@ -3,6 +3,7 @@
 
 pub mod hostile;
 pub mod kill;
+pub mod param_client;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -191,9 +192,16 @@ impl Graph {
 
     /// Node `name` with the graph's arguments, domain and log file `<dir>/<name>.log`.
     fn command(&self, name: &str) -> Command {
-        let log = std::fs::File::create(self.dir.path().join(format!("{name}.log"))).unwrap();
-        let mut c = Command::new(bin(name));
-        c.args(&self.args)
+        self.command_as(name, name, &[])
+    }
+
+    /// Binary `bin_name` with `before` (node options such as `--stats FILE`), the graph's
+    /// arguments, domain and log file `<dir>/<label>.log`.
+    fn command_as(&self, bin_name: &str, label: &str, before: &[&str]) -> Command {
+        let log = std::fs::File::create(self.dir.path().join(format!("{label}.log"))).unwrap();
+        let mut c = Command::new(bin(bin_name));
+        c.args(before)
+            .args(&self.args)
             .current_dir(root())
             .env("ROS_DOMAIN_ID", self.domain.to_string())
             .stdout(Stdio::null())
@@ -205,6 +213,22 @@ impl Graph {
     pub fn spawn(&mut self, name: &str) {
         let child = self.command(name).spawn().unwrap();
         self.children.push((name.to_string(), child));
+    }
+
+    /// Starts another instance of binary `bin_name` as `label` (its log `<label>.log`),
+    /// writing its statistics to `<dir>/<label>.stats.json`, with the graph's arguments
+    /// followed by `extra` (more `--ros-args` items: `-r __node:=...`, `-p ...`).
+    pub fn spawn_as(&mut self, bin_name: &str, label: &str, extra: &[&str]) {
+        let stats = self.stats_path(label);
+        let stats = stats.display().to_string();
+        let mut c = self.command_as(bin_name, label, &["--stats", &stats]);
+        c.args(extra);
+        self.children.push((label.to_string(), c.spawn().unwrap()));
+    }
+
+    /// Where [`Graph::spawn_as`] has `label` write its statistics.
+    pub fn stats_path(&self, label: &str) -> PathBuf {
+        self.dir.path().join(format!("{label}.stats.json"))
     }
 
     /// Sends `signal` to node `name`.
@@ -267,7 +291,8 @@ impl Graph {
     /// Starts sim_robot with extra `-p` overrides (not waited for).
     pub fn spawn_sim_with(&self, params: &[&str]) -> (Child, PathBuf) {
         let csv = self.dir.path().join("trajectory.csv");
-        let mut c = self.command("sim_robot");
+        let stats = self.stats_path("sim_robot").display().to_string();
+        let mut c = self.command_as("sim_robot", "sim_robot", &["--stats", &stats]);
         c.args(["-p", &format!("sim_robot:output_csv:={}", csv.display())]);
         for p in params {
             c.args(["-p", p]);

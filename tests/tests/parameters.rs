@@ -181,47 +181,16 @@ fn cyclone_client_gets_sets_lists_and_describes_and_kf_changes_bumplessly() {
 mod enhanced {
     use balance_msgs::rcl_interfaces::*;
     use integration_tests::{domain_id, interrupt, spawn_node};
-    use ros2_client::{
-        Context, ContextOptions, Name, NodeName, NodeOptions, ServiceMapping, ServiceTypeName,
-    };
+    use ros2_client::{Context, ContextOptions, NodeName, NodeOptions};
     use serde::{Deserialize, Serialize};
     use std::process::Stdio;
-    use std::time::{Duration, Instant};
-
-    /// ros2-client wants its own `Message` trait; a newtype serialises as its content.
-    #[derive(Serialize, Deserialize, Clone, Debug)]
-    struct Msg<T>(T);
-    impl<T: Serialize + for<'de> Deserialize<'de>> ros2_client::Message for Msg<T> {}
 
     fn call<Q, P>(node: &mut ros2_client::Node, service: &str, srv: &str, request: Q) -> P
     where
         Q: Serialize + for<'de> Deserialize<'de> + Clone + 'static,
         P: Serialize + for<'de> Deserialize<'de> + 'static,
     {
-        let qos = dds_link::qos::parameters();
-        let client = node
-            .create_client::<Msg<Q>, Msg<P>>(
-                ServiceMapping::Enhanced,
-                &Name::new("/balance_controller", service).unwrap(),
-                &ServiceTypeName::new("rcl_interfaces", srv),
-                qos.clone(),
-                qos,
-            )
-            .unwrap();
-        let start = Instant::now();
-        while start.elapsed() < Duration::from_secs(30) {
-            let id = client.send_request(Msg(request.clone())).unwrap();
-            let resend = Instant::now();
-            while resend.elapsed() < Duration::from_millis(500) {
-                if let Ok(Some((rid, Msg(resp)))) = client.receive_response() {
-                    if rid == id {
-                        return resp;
-                    }
-                }
-                std::thread::sleep(Duration::from_millis(5));
-            }
-        }
-        panic!("no reply from /balance_controller/{service}");
+        integration_tests::param_client::call(node, "/balance_controller", service, srv, request)
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //! One command per stamp that has both inputs (lockstep pairs them by stamp). In realtime
 //! a silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
 
+use crate::command_gate::CommandGate;
 use crate::end_to_end::EndToEnd;
 use crate::joint_hold::{hold_status, HoldGains, JointHold};
 use crate::params::ControllerParams;
@@ -67,7 +68,7 @@ struct Biped {
     /// The joint hold's watchdog trips and recoveries, for the status.
     watchdog_counts: (u64, u64),
     last: Option<JointState>,
-    cmd: Publisher<JointState>,
+    cmd: CommandGate,
     status: Publisher<ControllerStatus>,
     /// The end-to-end figures of the status, from `loop_timing`.
     e2e: EndToEnd,
@@ -185,7 +186,7 @@ impl Biped {
             velocity: vec![],
             effort: effort.clone(),
         };
-        dds_link::publish(&self.cmd, command.clone(), "joint_commands")?;
+        self.cmd.send(command.clone())?;
         let loop_latency = dds_link::seconds_since(self.kin_sent);
         self.last = Some(command);
         self.cycles += 1;
@@ -211,7 +212,7 @@ impl Biped {
             watchdog_recoveries: self.watchdog_counts.1,
             ..Default::default()
         };
-        self.e2e.publish(&self.status, status)?;
+        self.e2e.publish(&self.status, self.cmd.stamped(status))?;
         Ok(())
     }
 }
@@ -229,8 +230,8 @@ impl Biped {
             self.cycles,
             self.misses,
         );
-        dds_link::publish(&self.cmd, command, "joint_commands")?;
-        self.e2e.publish(&self.status, status)?;
+        self.cmd.send(command)?;
+        self.e2e.publish(&self.status, self.cmd.stamped(status))?;
         Ok(())
     }
 }
@@ -269,7 +270,7 @@ pub fn run(
         "cop",
     );
     let mut b = Biped {
-        cmd: node.publisher::<JointState>("joint_commands", loop_qos(&p.loop_qos))?,
+        cmd: CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?,
         status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
         e2e: EndToEnd::new(&mut node)?,
         planes,
@@ -304,6 +305,7 @@ pub fn run(
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(1))?;
         clock.drain();
+        b.cmd.poll()?;
         params.poll_due();
         loop {
             let mut any = false;
@@ -324,7 +326,7 @@ pub fn run(
                 if b.last_stamp == Some(stamp) {
                     // A re-sent sample (the simulator's step-0 handshake): answer again.
                     if let Some(last) = &b.last {
-                        dds_link::publish(&b.cmd, last.clone(), "joint_commands")?;
+                        b.cmd.send(last.clone())?;
                     }
                 }
                 b.kin = Some(t.msg);
@@ -347,6 +349,7 @@ pub fn run(
     clock.log_exit();
     let mut stats = std::mem::replace(&mut b.stats, NodeStats::new(&[], &[]));
     hold.report(&mut stats, b.cycles, b.misses);
+    b.cmd.report(&mut stats);
     stats.add("decode_errors", kin.decode_errors() + cop.decode_errors());
     stats.add("refused", kin.refused() + cop.refused());
     stats.finish_with_input(

@@ -1,5 +1,6 @@
 //! The controller's cycle: match inputs, run the law or the safe hold, publish.
 
+use crate::command_gate::CommandGate;
 use crate::end_to_end::EndToEnd;
 use crate::params::ControllerParams;
 use crate::sensors;
@@ -50,7 +51,7 @@ struct Controller {
     last_tau: f64,
     cycles: u64,
     misses: u64,
-    cmd: Publisher<JointState>,
+    cmd: CommandGate,
     status: Publisher<ControllerStatus>,
     /// The end-to-end figures of the status, from `loop_timing`.
     e2e: EndToEnd,
@@ -286,29 +287,24 @@ impl Controller {
             watchdog_recoveries: self.watchdog.recoveries,
             ..Default::default()
         };
-        self.e2e.publish(&self.status, status)?;
+        self.e2e.publish(&self.status, self.cmd.stamped(status))?;
         Ok(())
     }
 }
 
 impl Controller {
     /// Publishes the torque `tau` for the step stamped `stamp` on `joint_commands`.
-    fn publish_command(&self, stamp: u64, tau: f64) -> anyhow::Result<()> {
-        dds_link::publish(
-            &self.cmd,
-            JointState {
-                header: Header {
-                    stamp: balance_msgs::Time::from_nanos(stamp),
-                    frame_id: String::new(),
-                },
-                name: vec![self.p.joint_name.clone()],
-                position: vec![],
-                velocity: vec![],
-                effort: vec![tau],
+    fn publish_command(&mut self, stamp: u64, tau: f64) -> anyhow::Result<()> {
+        self.cmd.send(JointState {
+            header: Header {
+                stamp: balance_msgs::Time::from_nanos(stamp),
+                frame_id: String::new(),
             },
-            "joint_commands",
-        )?;
-        Ok(())
+            name: vec![self.p.joint_name.clone()],
+            position: vec![],
+            velocity: vec![],
+            effort: vec![tau],
+        })
     }
 }
 
@@ -394,7 +390,7 @@ pub fn run(
             ),
         }
     };
-    let cmd = node.publisher::<JointState>("joint_commands", loop_qos(&p.loop_qos))?;
+    let cmd = CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?;
     let status = node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?;
     let mut poller = Poller::new()?;
     match &mut inputs {
@@ -444,6 +440,8 @@ pub fn run(
                 "watchdog_recoveries",
                 "decode_errors",
                 "refused",
+                "commands_withheld",
+                "other_writers_seen",
             ],
         ),
         bad: Repeated::default(),
@@ -494,6 +492,7 @@ pub fn run(
             }
         }
         c.try_cycle()?;
+        c.cmd.poll()?;
         clock.drain();
         let changed = params.poll_due();
         if !changed.is_empty() {
@@ -534,6 +533,7 @@ pub fn run(
         h.merge(cop_in);
     }
     c.stats.add("decode_errors", decode_errors);
+    c.cmd.report(&mut c.stats);
     c.stats
         .finish("balance_controller", cfg.common.stats.as_deref());
     log::info!("{} parameter requests answered", params.served);

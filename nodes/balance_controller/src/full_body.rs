@@ -5,6 +5,7 @@
 //! holds the previous command and says why in the status. In realtime a silent
 //! `kinematic_state` hands the robot to the joint hold (joint_hold.rs).
 
+use crate::command_gate::CommandGate;
 use crate::end_to_end::EndToEnd;
 use crate::joint_hold::{hold_status, HoldGains, JointHold};
 use crate::params::ControllerParams;
@@ -45,7 +46,7 @@ struct FullBody {
     misses: u64,
     /// The joint hold's watchdog trips and recoveries, for the status.
     watchdog_counts: (u64, u64),
-    cmd: Publisher<JointState>,
+    cmd: CommandGate,
     status: Publisher<ControllerStatus>,
     /// The end-to-end figures of the status, from `loop_timing`.
     e2e: EndToEnd,
@@ -285,7 +286,7 @@ impl FullBody {
         };
         self.cycles += 1;
         let effort = command.effort.clone();
-        dds_link::publish(&self.cmd, command.clone(), "joint_commands")?;
+        self.cmd.send(command.clone())?;
         let loop_latency = dds_link::seconds_since(sent_ns);
         if reason.is_empty() {
             self.last = Some(command);
@@ -316,7 +317,7 @@ impl FullBody {
             watchdog_recoveries: self.watchdog_counts.1,
             ..Default::default()
         };
-        self.e2e.publish(&self.status, status)?;
+        self.e2e.publish(&self.status, self.cmd.stamped(status))?;
         Ok(())
     }
 }
@@ -334,8 +335,8 @@ impl FullBody {
             self.cycles,
             self.misses,
         );
-        dds_link::publish(&self.cmd, command, "joint_commands")?;
-        self.e2e.publish(&self.status, status)?;
+        self.cmd.send(command)?;
+        self.e2e.publish(&self.status, self.cmd.stamped(status))?;
         Ok(())
     }
 }
@@ -386,7 +387,7 @@ pub fn run(
         "kinematic_state",
     );
     let mut c = FullBody {
-        cmd: node.publisher::<JointState>("joint_commands", loop_qos(&p.loop_qos))?,
+        cmd: CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?,
         status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
         e2e: EndToEnd::new(&mut node)?,
         target: None,
@@ -419,6 +420,7 @@ pub fn run(
     while !shutdown.requested() {
         poller.wait(Duration::from_millis(1))?;
         clock.drain();
+        c.cmd.poll()?;
         if !params.poll_due().is_empty() {
             match ControllerParams::from_set(params.params()) {
                 Ok(p) => {
@@ -453,6 +455,7 @@ pub fn run(
     clock.log_exit();
     let mut stats = std::mem::replace(&mut c.stats, NodeStats::new(&[], &[]));
     hold.report(&mut stats, c.cycles, c.misses);
+    c.cmd.report(&mut stats);
     stats.add("decode_errors", kin.decode_errors());
     stats.add("refused", kin.refused());
     stats.finish_with_input(

@@ -179,12 +179,14 @@ impl JointHold {
     }
 
     /// The counters of a law guarded by the hold, for its `NodeStats`.
-    pub const COUNTERS: [&'static str; 5] = [
+    pub const COUNTERS: [&'static str; 7] = [
         "cycles",
         "watchdog_trips",
         "watchdog_recoveries",
         "decode_errors",
         "refused",
+        "commands_withheld",
+        "other_writers_seen",
     ];
 
     /// At exit: the law's `cycles` (of them `held` by the hold) and the watchdog's trips

@@ -4,6 +4,7 @@
 //! when an input is late or invalid, says why in the status, and recovers when inputs return.
 
 mod ankle_biped;
+mod command_gate;
 mod control;
 mod end_to_end;
 mod full_body;

@@ -21,6 +21,8 @@ node_runtime::parameters! {
         contact_threshold: f64 = 1.0, Range::float(0.0, 1e5), dynamic;
         /// lockstep (compute on matching stamps) or realtime (react to the newest data).
         mode: String = "lockstep".to_string(), Range::OneOf(&["lockstep", "realtime"]), fixed;
+        /// One commander per robot (docs/safety.md): with another writer on joint_commands, send only while the robot side's `commander` names this controller; false: send anyway (the robot side still obeys one).
+        exclusive: bool = true, Range::Any, fixed;
         /// Derivative gain K_d [N m s/rad].
         kd: f64 = 1.25, Range::float(0.0, 1e4), dynamic;
         /// Proportional gain K_p [N m/rad].

@@ -3,6 +3,7 @@
 //! histogram, and logs samples it cannot decode instead of dropping them silently.
 
 use balance_msgs::validate::{Invalid, Validate};
+use node_runtime::commander::WriterId;
 use node_runtime::histogram::Histogram;
 use node_runtime::logging::Repeated;
 use ros2_client::Subscription;
@@ -54,6 +55,8 @@ pub struct StampGuard {
 /// (DDS source timestamp), received by this process's DDS reader, taken by the node.
 pub struct Taken<T> {
     pub msg: T,
+    /// The DDS writer that sent it (its GUID: what `ros_discovery_info` lists).
+    pub writer: WriterId,
     pub sent_ns: Option<i64>,
     pub received_ns: Option<i64>,
     pub taken_ns: i64,
@@ -129,6 +132,17 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
     /// (at powers of two per kind, naming what is wrong) and skipped: the node never sees
     /// it.
     pub fn take(&mut self) -> Option<Taken<T>> {
+        self.take_admitted(|_, _| true)
+    }
+
+    /// [`Input::take`], where a valid sample is also asked `admit(sample, writer)` before
+    /// its stamp is looked at: a refused one (not from the robot's commander) is skipped
+    /// without touching the stamp check, so another writer's stamps cannot make the
+    /// admitted writer's samples look stale.
+    pub fn take_admitted(
+        &mut self,
+        mut admit: impl FnMut(&T, &WriterId) -> bool,
+    ) -> Option<Taken<T>> {
         // A sample that fails to decode is consumed all the same (rustdds advances its read
         // pointer, error or not), so this ends when the reader is empty. It was bounded at
         // 64 failures per call: with a broken peer's garbage queued ahead of a real sample
@@ -139,7 +153,12 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
         while failures < MAX_DECODE_FAILURES_PER_TAKE {
             match self.sub.take() {
                 Ok(Some((msg, info))) => {
-                    if let Err(why) = self.check(&msg) {
+                    let writer = info.publisher_gid().to_bytes16();
+                    let valid = msg.validate().map_err(Refusal::Invalid);
+                    if valid.is_ok() && !admit(&msg, &writer) {
+                        continue;
+                    }
+                    if let Err(why) = valid.and_then(|()| self.check_stamp(&msg)) {
                         let kind = why.kind();
                         if let Some(n) = self.refused.entry(kind).or_default().hit() {
                             log::warn!(
@@ -158,6 +177,7 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
                     }
                     return Some(Taken {
                         msg,
+                        writer,
                         sent_ns,
                         received_ns,
                         taken_ns,
@@ -175,10 +195,9 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
         None
     }
 
-    /// The type's checks, then the stamp's against the newest taken; a usable sample's
-    /// stamp becomes the newest.
-    fn check(&mut self, msg: &T) -> Result<(), Refusal> {
-        msg.validate().map_err(Refusal::Invalid)?;
+    /// The stamp's check against the newest taken; a usable sample's stamp becomes the
+    /// newest.
+    fn check_stamp(&mut self, msg: &T) -> Result<(), Refusal> {
         let Some(stamp) = msg.stamp() else {
             return Ok(());
         };

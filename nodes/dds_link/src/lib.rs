@@ -4,6 +4,7 @@
 //! uses `builtin_interfaces/Time`, which does not match a standard publisher).
 
 pub mod clock_follower;
+pub mod graph;
 pub mod input;
 pub mod node_main;
 pub mod param_server;
@@ -13,6 +14,7 @@ pub mod raw_reader;
 pub mod ros_node;
 
 pub use clock_follower::{ClockFollower, NodeClock};
+pub use graph::{writer_id, NodeDirectory, TopicWriters};
 pub use input::{seconds_since, wall_ns, Input, Taken};
 pub use node_main::{run_node, usage};
 pub use param_server::ParamServer;

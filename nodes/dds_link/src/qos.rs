@@ -42,6 +42,16 @@ pub fn clock() -> QosProfile {
     profile(Reliability::BestEffort, 1)
 }
 
+/// rclcpp's `QoS(1).transient_local()` (what `robot_state_publisher` gives
+/// `/robot_description`): reliable, transient local, keep-last 1; a subscriber that comes
+/// later gets the newest sample.
+pub fn latched() -> QosProfile {
+    let mut q = default_qos();
+    q.durability = Durability::TransientLocal;
+    q.history = History::KeepLast { depth: 1 };
+    q
+}
+
 /// `rmw_qos_profile_parameters` and `rmw_qos_profile_parameter_events`: reliable,
 /// volatile, keep-last 1000.
 pub fn parameters() -> QosProfile {

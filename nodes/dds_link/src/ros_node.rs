@@ -87,6 +87,11 @@ impl RosNode {
         &self.fqn
     }
 
+    /// The node's name and namespace.
+    pub fn identity(&self) -> &node_runtime::NodeIdentity {
+        &self.identity
+    }
+
     /// The topic name after namespace expansion and remapping.
     pub fn resolve(&self, topic: &str) -> Result<String, LinkError> {
         self.identity

@@ -5,6 +5,7 @@
 //! shutdown.
 
 pub mod clock;
+pub mod commander;
 pub mod cpu_latency;
 pub mod histogram;
 pub mod logging;

@@ -4,6 +4,7 @@
 //! arrives (bit-reproducible); realtime: steps on the wall clock, holding the last command.
 //! Exit status: 0 run completed, 3 the robot fell, 2 bad parameters, 1 a peer went silent.
 
+mod commander;
 mod multibody;
 mod multibody_setup;
 mod params;

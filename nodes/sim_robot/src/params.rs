@@ -59,6 +59,8 @@ node_runtime::parameters! {
         cell_names: Vec<String> = vec!["heel".to_string(), "toe".to_string()], Range::Any, fixed;
         /// frame_id of the load cell and joint state messages.
         frame_id: String = "foot".to_string(), Range::Any, fixed;
+        /// The one controller the robot obeys (docs/safety.md): a node name (relative names are in this node's namespace); joint_commands from any other node's writer are dropped, counted and logged. Empty: the first node to send a valid command is the commander from then on. Set at run time, it is the handover: from the next sample on only the named node is obeyed.
+        commander: String = String::new(), Range::Any, dynamic;
         /// Lockstep: wall seconds to wait for the first command (peers discovering each other).
         handshake_timeout: f64 = 30.0, Range::float(0.1, 3600.0), fixed;
         /// Before step 0, wait (up to handshake_timeout) until joint_states and load_cells have this many subscribers (2 with a recorder).

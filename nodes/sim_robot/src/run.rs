@@ -22,12 +22,13 @@ fn drive<P: Plant>(
     );
     let timing = node.publisher::<LoopTiming>("loop_timing", qos::default_qos())?;
     let params = dds_link::ParamServer::new(node, cfg.param_set.clone())?;
+    let arbitration = crate::commander::Arbitration::new(node, &p.commander)?;
     let steps = (p.duration / p.dt).round() as u64;
     log::info!("{} mode, dt {} s, {} steps", p.mode, p.dt, steps);
     if !wait_for_subscribers(node, &p, &shutdown)? {
         return Ok(0);
     }
-    let mut runner = Runner::new(plant, p.clone(), cmd, timing, params, shutdown)?;
+    let mut runner = Runner::new(plant, p.clone(), cmd, timing, params, arbitration, shutdown)?;
     let outcome = runner.run(steps)?;
     runner
         .stats

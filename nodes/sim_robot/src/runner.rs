@@ -3,6 +3,7 @@
 //! 1 kHz tick on the wall clock, holding the newest command), the end-to-end loop latency
 //! and deadline misses (reported on `loop_timing`), and the parameter services.
 
+use crate::commander::Arbitration;
 use crate::params::SimParams;
 use balance_msgs::{Header, JointState, LoopTiming, Time};
 use dds_link::{wall_ns, Input, Poller, RosNode};
@@ -110,9 +111,11 @@ pub struct Runner<P: Plant> {
     dt_ns: u64,
     shutdown: Shutdown,
     rejected: Repeated,
-    /// The parameter services (every sim parameter is fixed once it runs: sets are refused
-    /// as read-only), looked at whenever commands are.
+    /// The parameter services (every sim parameter but `commander` is fixed once it runs:
+    /// sets are refused as read-only), looked at whenever commands are.
     params: dds_link::ParamServer,
+    /// Which writer of `joint_commands` is obeyed.
+    arbitration: Arbitration,
 }
 
 impl<P: Plant> Runner<P> {
@@ -122,6 +125,7 @@ impl<P: Plant> Runner<P> {
         mut cmd: Input<JointState>,
         timing: dds_link::Publisher<LoopTiming>,
         params: dds_link::ParamServer,
+        arbitration: Arbitration,
         shutdown: Shutdown,
     ) -> anyhow::Result<Self> {
         let mut poller = Poller::new()?;
@@ -159,17 +163,25 @@ impl<P: Plant> Runner<P> {
                     "commands_refused",
                     "commands_undecodable",
                     "command_timeouts",
+                    "commands_from_other_writers",
+                    "commands_unidentified",
+                    "other_writers",
+                    "handovers",
+                    "handover_step",
                 ],
             ),
             run_started: None,
             shutdown,
             rejected: Repeated::default(),
             params,
+            arbitration,
         })
     }
 
     /// Runs `steps` steps in the configured mode.
     pub fn run(&mut self, steps: u64) -> anyhow::Result<Outcome> {
+        // Controllers learn whom the robot obeys before they answer step 0.
+        self.arbitration.announce(self.plant.stamp_ns())?;
         let outcome = if self.p.mode == "realtime" {
             self.realtime(steps)?
         } else {
@@ -189,6 +201,7 @@ impl<P: Plant> Runner<P> {
         self.stats.add("commands_refused", self.cmd.refused());
         self.stats
             .add("commands_undecodable", self.cmd.decode_errors());
+        self.arbitration.report(&mut self.stats, self.dt_ns);
         self.plant.finish()?;
         // The last samples reach every reliable subscriber before the writers go: a
         // recorder that fell behind is repaired from the writers' history meanwhile.
@@ -235,9 +248,15 @@ impl<P: Plant> Runner<P> {
     /// Each command's end-to-end latency (its step's sensors published -> the command
     /// received by this process's DDS reader) goes into the `loop_latency` histogram.
     fn drain_commands(&mut self) -> anyhow::Result<Option<(u64, P::Command)>> {
-        self.params.poll_due();
+        let changed = self.params.poll_due();
+        if changed.iter().any(|n| n == "commander") {
+            let value = self.params.params().get("commander");
+            self.arbitration.on_param(value, self.plant.stamp_ns())?;
+        }
+        self.arbitration.announce(self.plant.stamp_ns())?;
         let mut newest: Option<(u64, P::Command)> = None;
-        while let Some(t) = self.cmd.take() {
+        let arbitration = &mut self.arbitration;
+        while let Some(t) = self.cmd.take_admitted(|_, w| arbitration.admit(w)) {
             match self.plant.command(&t.msg) {
                 Ok(e) => {
                     let stamp = t.msg.header.stamp.nanos();

@@ -1,0 +1,289 @@
+//! One commander per robot (docs/safety.md): the robot side obeys the writer of the node its
+//! `commander` parameter names, refuses every other writer of `joint_commands` (counted,
+//! logged by node name), hands over only when the parameter is set, and a controller that
+//! finds another writer on its topic sends only while the robot side names it.
+//!
+//! Runs are compared bit for bit: the trajectory CSV prints every number with all its
+//! digits (`{:e}`, shortest round trip), so equal text is equal bits, and one step where a
+//! rogue's torque was applied would change every later row. One graph at a time (lockstep
+//! graphs of five and six processes).
+
+use integration_tests::param_client;
+use integration_tests::{root, Graph};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+static SERIAL: Mutex<()> = Mutex::new(());
+
+const TABLE1: &str = "config/ito2017_table1.yaml";
+/// Four seconds of Table 1: the run the issue saw fall at 1.2 s with a rogue present.
+const DURATION: &str = "sim_robot:duration:=4.0";
+const STEPS: u64 = 4000;
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The counters of a node's statistics file.
+fn counters(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["counters"].clone()
+}
+
+fn counter(path: &Path, name: &str) -> u64 {
+    counters(path)[name]
+        .as_u64()
+        .unwrap_or_else(|| panic!("no counter {name} in {}", path.display()))
+}
+
+/// Runs sim_robot of `g` (with `params`) to the end, `during` called once its handshake
+/// is done; returns the trajectory's text.
+fn run_sim(g: &Graph, params: &[&str], during: impl FnOnce(&Graph)) -> String {
+    let (mut sim, csv) = g.spawn_sim_with(params);
+    g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(2));
+    during(g);
+    let start = Instant::now();
+    let code = loop {
+        if let Some(s) = sim.try_wait().unwrap() {
+            break s.code();
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "sim_robot did not finish: {}",
+            g.logs()
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    assert_eq!(code, Some(0), "sim_robot: {}", g.logs());
+    std::fs::read_to_string(csv).unwrap()
+}
+
+/// The undisturbed run: the Table 1 graph, one controller.
+fn undisturbed() -> String {
+    let g = Graph::start(TABLE1, &[DURATION]);
+    let csv = run_sim(&g, &[], |_| {});
+    let sim = g.stats_path("sim_robot");
+    assert_eq!(counter(&sim, "commands_from_other_writers"), 0);
+    assert_eq!(counter(&sim, "handovers"), 0);
+    csv
+}
+
+/// The data rows of a trajectory.
+fn rows(csv: &str) -> Vec<&str> {
+    csv.lines().skip(1).collect()
+}
+
+#[test]
+fn a_rogue_controller_moves_nothing_and_is_named_in_the_logs() {
+    let _s = serial();
+    let clean = undisturbed();
+    let mut g = Graph::start_nodes(TABLE1, &[DURATION], &["cop_estimator", "state_estimator"]);
+    // The issue's rogue, left running from another launch, with exclusive off (an older or
+    // misconfigured controller that sends regardless): the robot side must refuse it...
+    g.spawn_as(
+        "balance_controller",
+        "rogue_controller",
+        &[
+            "-r",
+            "__node:=rogue_controller",
+            "-p",
+            "kf:=0.3",
+            "-p",
+            "kd:=0.5",
+            "-p",
+            "exclusive:=false",
+        ],
+    );
+    // ...and a stray one with the default exclusive: true must not send at all.
+    g.spawn_as(
+        "balance_controller",
+        "stray_controller",
+        &["-r", "__node:=stray_controller"],
+    );
+    std::thread::sleep(Duration::from_secs(1));
+    g.spawn_as("balance_controller", "balance_controller", &[]);
+    let attacked = run_sim(&g, &[], |_| {});
+    let logs = g.logs();
+    for (name, code) in g.stop_all() {
+        assert_eq!(code, Some(0), "{name} did not stop cleanly: {logs}");
+    }
+    assert_eq!(rows(&attacked).len(), STEPS as usize + 1);
+    assert!(
+        rows(&attacked) == rows(&clean),
+        "the trajectory with rogue controllers differs from the undisturbed one; {logs}"
+    );
+
+    let sim = g.stats_path("sim_robot");
+    let refused = counter(&sim, "commands_from_other_writers");
+    assert!(
+        refused >= STEPS / 2,
+        "the rogue answered every step, yet only {refused} samples were refused: {}",
+        counters(&sim)
+    );
+    assert!(counter(&sim, "other_writers") >= 1, "{}", counters(&sim));
+    let sim_log = g.log("sim_robot");
+    assert!(
+        sim_log.contains("refused joint_commands from /rogue_controller (writer "),
+        "the sim does not name the intruder: {sim_log}"
+    );
+    assert!(
+        sim_log.contains("commander: /balance_controller (writer "),
+        "{sim_log}"
+    );
+
+    // The stray controller computed every step and sent none of them.
+    let stray = g.stats_path("stray_controller");
+    assert!(
+        counter(&stray, "commands_withheld") > STEPS / 2,
+        "{}",
+        counters(&stray)
+    );
+    let stray_log = g.log("stray_controller");
+    assert!(
+        stray_log.contains("not sending joint_commands"),
+        "{stray_log}"
+    );
+    // The commander names the others, and goes on sending: the robot names it.
+    let ctl_log = g.log("balance_controller");
+    for other in ["/rogue_controller", "/stray_controller"] {
+        assert!(
+            ctl_log.contains(&format!(
+                "another writer on joint_commands: {other} (writer "
+            )),
+            "the controller does not name {other}: {ctl_log}"
+        );
+    }
+    let ctl = g.stats_path("balance_controller");
+    assert!(
+        counter(&ctl, "other_writers_seen") >= 2,
+        "{}",
+        counters(&ctl)
+    );
+}
+
+/// Table 1 with a second instance of the controller, `standby_controller`, given the same
+/// parameters as `balance_controller` except `kf` (a new parameters file in `dir`).
+fn config_with_standby(dir: &Path, kf: f64) -> PathBuf {
+    let text = std::fs::read_to_string(root().join(TABLE1)).unwrap();
+    let at = text
+        .find("\nbalance_controller:\n")
+        .expect("Table 1 has a balance_controller section");
+    let block = &text[at + 1..];
+    assert!(
+        block
+            .lines()
+            .skip(1)
+            .all(|l| l.is_empty() || l.starts_with(' ') || l.starts_with('#')),
+        "balance_controller is not the last section of {TABLE1}"
+    );
+    let standby = block
+        .replacen("balance_controller:", "standby_controller:", 1)
+        .replace("kf: 0.075", &format!("kf: {kf}"));
+    assert!(standby.contains(&format!("kf: {kf}")), "{standby}");
+    let path = dir.join("table1_with_standby.yaml");
+    std::fs::write(&path, format!("{text}\n{standby}")).unwrap();
+    path
+}
+
+/// Table 1 with a standby controller (`kf`), handed over to it mid-run through the sim's
+/// `commander` parameter. Returns the trajectory, the step of the handover and the graph.
+fn handover_run(kf: f64) -> (String, u64, Graph) {
+    let dir = tempfile::tempdir().unwrap();
+    let config = config_with_standby(dir.path(), kf);
+    let mut g = Graph::start(config.to_str().unwrap(), &[DURATION]);
+    g.spawn_as(
+        "balance_controller",
+        "standby_controller",
+        &["-r", "__node:=standby_controller"],
+    );
+    let csv = run_sim(&g, &[], |g| {
+        std::thread::sleep(Duration::from_millis(300));
+        let ctx = ros2_client::Context::with_options(
+            ros2_client::ContextOptions::new().domain_id(g.domain),
+        )
+        .unwrap();
+        let mut node = ctx
+            .new_node(
+                ros2_client::NodeName::new("/", "operator").unwrap(),
+                ros2_client::NodeOptions::new(),
+            )
+            .unwrap();
+        let (ok, why) =
+            param_client::set_string(&mut node, "/sim_robot", "commander", "standby_controller");
+        assert!(ok, "the handover was refused: {why}");
+    });
+    let sim = g.stats_path("sim_robot");
+    assert_eq!(counter(&sim, "handovers"), 1, "{}", counters(&sim));
+    let step = counter(&sim, "handover_step");
+    assert!(
+        (1..STEPS - 10).contains(&step),
+        "the handover came at step {step}: not mid-run (the run is too fast for the test?)"
+    );
+    let log = g.log("sim_robot");
+    assert!(
+        log.contains("handover: the robot obeyed /balance_controller"),
+        "{log}"
+    );
+    assert!(
+        log.contains("commander: /standby_controller (writer "),
+        "{log}"
+    );
+    drop(dir);
+    (csv, step, g)
+}
+
+#[test]
+fn a_handover_to_an_identical_controller_is_bumpless() {
+    let _s = serial();
+    let clean = undisturbed();
+    let (csv, step, g) = handover_run(0.075);
+    println!("handover at step {step}");
+    // The standby ran the same law on the same samples all along: if its first command was
+    // the one for the step after the switch, no step was lost, doubled or held.
+    assert!(
+        rows(&csv) == rows(&clean),
+        "a handover between identical controllers changed the trajectory; {}",
+        g.logs()
+    );
+    // The old commander stopped sending after the switch; the new one was confirmed.
+    let old = g.log("balance_controller");
+    assert!(old.contains("not sending joint_commands"), "{old}");
+    let new = g.log("standby_controller");
+    assert!(new.contains("joint_commands: confirmed"), "{new}");
+    let sim = g.stats_path("sim_robot");
+    assert!(
+        counter(&sim, "commands_from_other_writers") > 0,
+        "before the switch the standby was refused: {}",
+        counters(&sim)
+    );
+}
+
+#[test]
+fn after_a_handover_the_robot_follows_the_new_controller_from_the_next_step() {
+    let _s = serial();
+    let clean = undisturbed();
+    // K_f doubled: the standby's integrator has its own value, so its commands differ
+    // from the first one it sends.
+    let (csv, step, g) = handover_run(0.15);
+    let (a, b) = (rows(&csv), rows(&clean));
+    assert_eq!(a.len(), b.len());
+    let first_difference = a
+        .iter()
+        .zip(&b)
+        .position(|(x, y)| x != y)
+        .unwrap_or_else(|| {
+            panic!(
+                "the new controller's commands were never applied; {}",
+                g.logs()
+            )
+        });
+    println!("handover at step {step}, first difference at row {first_difference}");
+    // Row k is the state at step k; the command for step k moves step k+1. The first
+    // command taken from the new controller answers a step at or after the handover.
+    assert!(
+        first_difference as u64 > step && first_difference as u64 <= step + 2,
+        "handover at step {step}, but the trajectory departs at row {first_difference}"
+    );
+}
