@@ -721,4 +721,48 @@ mod tests {
         m.cells[1] = cell("");
         assert_eq!(m.validate().unwrap_err().kind(), "name");
     }
+
+    #[test]
+    fn a_commander_announcement_needs_a_bounded_name_and_a_guid_that_parses() {
+        let mut m = Commander {
+            node: "/balance_controller".into(),
+            writer_guid: "010f9a3c5e000000010000a1|00001203".into(),
+            ..Default::default()
+        };
+        assert_eq!(m.validate(), Ok(()));
+        let w = m.writer().unwrap();
+        assert_eq!((w[0], w[11], w[15]), (0x01, 0xa1, 0x03));
+        m.writer_guid.clear();
+        assert_eq!(m.validate(), Ok(()), "no writer bound yet");
+        for bad in [
+            "0123",
+            "010f9a3c5e000000010000a1|0000120g",
+            "010f9a3c5e000000010000a1:00001203",
+        ] {
+            m.writer_guid = bad.into();
+            assert_eq!(m.validate().unwrap_err().kind(), "guid", "{bad}");
+        }
+        m.writer_guid.clear();
+        m.node = "x".repeat(MAX_NAME + 1);
+        assert_eq!(m.validate().unwrap_err().kind(), "ros_name");
+    }
+
+    #[test]
+    fn a_participant_list_with_an_empty_or_huge_node_name_is_refused() {
+        use crate::discovery::{NodeEntitiesInfo, ParticipantEntitiesInfo};
+        let node = NodeEntitiesInfo {
+            node_namespace: "/".into(),
+            node_name: "ctl".into(),
+            ..Default::default()
+        };
+        let mut p = ParticipantEntitiesInfo {
+            node_entities_info_seq: vec![node],
+            ..Default::default()
+        };
+        assert_eq!(p.validate(), Ok(()));
+        p.node_entities_info_seq[0].node_name.clear();
+        assert_eq!(p.validate().unwrap_err().kind(), "ros_name");
+        p.node_entities_info_seq[0].node_name = "n".repeat(300);
+        assert_eq!(p.validate().unwrap_err().kind(), "ros_name");
+    }
 }

@@ -123,7 +123,27 @@ fn seeds() -> Vec<(&'static str, Vec<Vec<u8>>)> {
     let clock = Clock {
         clock: Time { sec: 7, nanosec: 5 },
     };
+    let commander = Commander {
+        header: header(8),
+        node: "/balance_controller".into(),
+        writer_guid: "010f9a3c5e000000010000a1|00001203".into(),
+        handovers: 1,
+        intruders: 2,
+        refused_samples: 300,
+    };
+    let gid = |b: u8| discovery::Gid { data: [b; 16] };
+    let participant = discovery::ParticipantEntitiesInfo {
+        gid: gid(1),
+        node_entities_info_seq: vec![discovery::NodeEntitiesInfo {
+            node_namespace: "/".into(),
+            node_name: "balance_controller".into(),
+            reader_gid_seq: vec![gid(2), gid(3)],
+            writer_gid_seq: vec![gid(4)],
+        }],
+    };
     vec![
+        ("commander", vec![enc(&commander)]),
+        ("participant_entities_info", vec![enc(&participant)]),
         ("joint_state", vec![enc(&joints), enc(&command)]),
         ("imu", vec![enc(&imu)]),
         ("load_cell_array", vec![enc(&cells)]),
@@ -147,6 +167,8 @@ fn check(target: &str, bytes: &[u8]) -> bool {
         "kinematic_state" => one::<KinematicState>(bytes),
         "loop_timing" => one::<LoopTiming>(bytes),
         "clock" => one::<Clock>(bytes),
+        "commander" => one::<Commander>(bytes),
+        "participant_entities_info" => one::<discovery::ParticipantEntitiesInfo>(bytes),
         other => panic!("no fuzz target {other}"),
     }
 }

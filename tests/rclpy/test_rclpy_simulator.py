@@ -62,7 +62,9 @@ def test_an_rclpy_controller_drives_sim_robot(graph, tmp_path):
     out_csv = tmp_path / "sim_robot.csv"
     sim = subprocess.run(
         [str(BIN / "sim_robot"), "--ros-args", "--params-file", str(TABLE1),
-         "-p", "sim_robot:duration:=2.0", "-p", f"sim_robot:output_csv:={out_csv}"],
+         "-p", "sim_robot:duration:=2.0", "-p", f"sim_robot:output_csv:={out_csv}",
+         # The one controller the robot obeys, named from rclpy's own ros_discovery_info.
+         "-p", "sim_robot:commander:=rclpy_controller"],
         cwd=ROOT, env=graph.env(), capture_output=True, text=True, timeout=120)
     out, err = peer.communicate(timeout=60)
     assert sim.returncode == 0, sim.stderr[-3000:] + err[-2000:]

@@ -163,6 +163,32 @@ fn a_rogue_controller_moves_nothing_and_is_named_in_the_logs() {
     );
 }
 
+/// Waits (30 s) until discovery, seen from a participant of its own on `domain`, knows
+/// `readers` readers of each DDS topic in `topics`.
+fn wait_until_read_by(domain: u16, topics: &[&str], readers: usize) {
+    let ctx =
+        ros2_client::Context::with_options(ros2_client::ContextOptions::new().domain_id(domain))
+            .unwrap();
+    let start = Instant::now();
+    loop {
+        let found = ctx.domain_participant().discovered_readers();
+        let count = |t: &str| {
+            found
+                .iter()
+                .filter(|r| *r.subscription_topic_data.topic_name() == t)
+                .count()
+        };
+        if topics.iter().all(|t| count(t) >= readers) {
+            return;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "fewer than {readers} readers of {topics:?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 /// Table 1 with a second instance of the controller, `standby_controller`, given the same
 /// parameters as `balance_controller` except `kf` (a new parameters file in `dir`).
 fn config_with_standby(dir: &Path, kf: f64) -> PathBuf {
@@ -198,6 +224,21 @@ fn handover_run(kf: f64) -> (String, u64, Graph) {
         "standby_controller",
         &["-r", "__node:=standby_controller"],
     );
+    // The standby must see every sample from step 0 on (the estimators' writers are
+    // volatile: a reader that matches late misses the first steps, and its integrator
+    // would differ from the commander's for reasons of its own).
+    wait_until_read_by(g.domain, &["rt/kinematic_state", "rt/cop"], 2);
+    let standby_log = || g.log("standby_controller");
+    let start = Instant::now();
+    while !standby_log().contains("another writer on joint_commands: /balance_controller") {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the standby never saw the commander: {}",
+            standby_log()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(300));
     let csv = run_sim(&g, &[], |g| {
         std::thread::sleep(Duration::from_millis(300));
         let ctx = ros2_client::Context::with_options(
@@ -226,6 +267,15 @@ fn handover_run(kf: f64) -> (String, u64, Graph) {
         log.contains("handover: the robot obeyed /balance_controller"),
         "{log}"
     );
+    for (name, code) in g.stop_all() {
+        assert_eq!(code, Some(0), "{name} did not stop cleanly: {}", g.logs());
+    }
+    let standby = g.stats_path("standby_controller");
+    assert!(
+        counter(&standby, "cycles") > STEPS,
+        "the standby did not run its law on every step, so the comparison says nothing: {}",
+        counters(&standby)
+    );
     assert!(
         log.contains("commander: /standby_controller (writer "),
         "{log}"
@@ -252,11 +302,19 @@ fn a_handover_to_an_identical_controller_is_bumpless() {
     assert!(old.contains("not sending joint_commands"), "{old}");
     let new = g.log("standby_controller");
     assert!(new.contains("joint_commands: confirmed"), "{new}");
+    // The old commander's command for the step of the switch (if it came after) was
+    // refused, and the standby sent nothing before it: no more than a step's worth.
     let sim = g.stats_path("sim_robot");
     assert!(
-        counter(&sim, "commands_from_other_writers") > 0,
-        "before the switch the standby was refused: {}",
+        counter(&sim, "commands_from_other_writers") <= 2,
+        "{}",
         counters(&sim)
+    );
+    let standby = g.stats_path("standby_controller");
+    assert!(
+        counter(&standby, "commands_withheld") >= step,
+        "the standby held its commands until the switch: {}",
+        counters(&standby)
     );
 }
 
@@ -286,4 +344,59 @@ fn after_a_handover_the_robot_follows_the_new_controller_from_the_next_step() {
         first_difference as u64 > step && first_difference as u64 <= step + 2,
         "handover at step {step}, but the trajectory departs at row {first_difference}"
     );
+}
+
+/// Realtime: the commander killed, a standby that sends regardless (`exclusive: false`)
+/// present. The robot side times out to joint damping as it would alone, and the standby
+/// does not take over: no command is applied after the timeout.
+#[test]
+fn a_dead_commander_times_out_and_a_standby_does_not_take_over() {
+    let _s = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let config = config_with_standby(dir.path(), 0.075);
+    let mut g = Graph::start(
+        config.to_str().unwrap(),
+        &[
+            "sim_robot:mode:=realtime",
+            "balance_controller:mode:=realtime",
+            "standby_controller:mode:=realtime",
+            "standby_controller:exclusive:=false",
+            "sim_robot:duration:=4.0",
+        ],
+    );
+    g.spawn_as(
+        "balance_controller",
+        "standby_controller",
+        &["-r", "__node:=standby_controller"],
+    );
+    let (mut sim, csv) = g.spawn_sim();
+    g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(10));
+    std::thread::sleep(Duration::from_millis(1500));
+    g.signal("balance_controller", "KILL");
+    let code = sim.wait().unwrap().code();
+    // With no ankle torque on the slope the body may fall (exit 3).
+    assert!(matches!(code, Some(0) | Some(3)), "{code:?}: {}", g.logs());
+    let log = g.log("sim_robot");
+    assert!(
+        log.contains("command timeout at t = "),
+        "no command timeout: {log}"
+    );
+    assert!(
+        !log.contains("commands again"),
+        "a command was applied after the commander died: {log}"
+    );
+    let rows = integration_tests::Table::read(&csv);
+    let flags = rows.text("command_timed_out");
+    assert_eq!(flags.last(), Some(&"true"), "the run did not end timed out");
+    let sim = g.stats_path("sim_robot");
+    assert!(
+        counter(&sim, "commands_from_other_writers") > 1000,
+        "the standby sent through the run and was refused: {}",
+        counters(&sim)
+    );
+    assert!(
+        log.contains("refused joint_commands from /standby_controller (writer "),
+        "{log}"
+    );
+    drop(dir);
 }

@@ -298,7 +298,7 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
     );
     assert!(wait_for_lines(
         &log,
-        "recording 11 topics",
+        "recording 12 topics",
         1,
         Duration::from_secs(20)
     ));
@@ -307,7 +307,7 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
         .status();
     assert_eq!(rec.wait().unwrap().code(), Some(0));
     let (total, topics) = metadata_counts(&bag);
-    assert_eq!((total, topics.len()), (0, 11));
+    assert_eq!((total, topics.len()), (0, 12));
 
     let run = |args: &[&str]| {
         let out = Command::new(bin("bag_recorder"))

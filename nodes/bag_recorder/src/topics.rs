@@ -56,6 +56,8 @@ pub fn suite() -> Vec<(&'static str, &'static str, QosProfile)> {
             "balance_msgs/msg/LoopTiming",
             qos::default_qos(),
         ),
+        // Latched: the recorder gets the robot's commander even when it starts later.
+        ("commander", "balance_msgs/msg/Commander", qos::latched()),
     ]
 }
 

@@ -36,8 +36,8 @@ pub enum Verdict {
     Claimed,
     /// From another writer: dropped.
     Refused,
-    /// From a writer whose node is not yet known (its `ros_discovery_info` has not
-    /// arrived), while the commander must be a named node: dropped until it is known.
+    /// From a writer whose node is not known (its `ros_discovery_info` has not arrived, or
+    /// it publishes none), while the commander must be a named node: dropped until known.
     Unidentified,
 }
 
@@ -115,7 +115,15 @@ impl Arbiter {
                 self.wanted = Some(n.to_string());
                 self.bind(w, n)
             }
-            (_, None) => {
+            (None, None) => {
+                // A DDS peer that is no ROS node (it publishes no ros_discovery_info) can
+                // only be named by its writer: that writer is the commander, and no node
+                // name can take over from it.
+                let label = format!("guid:{}", guid_hex(&w));
+                self.wanted = Some(label.clone());
+                self.bind(w, &label)
+            }
+            (Some(_), None) => {
                 if let Some(k) = self.unidentified.hit() {
                     log::warn!(
                         "joint_commands from writer {} whose node is not in ros_discovery_info yet: not applied until it is known ({k} such samples so far)",
@@ -358,6 +366,16 @@ mod tests {
         assert_eq!(a.judge(C, Some("/one"), |_| false), Verdict::Claimed);
         assert_eq!(a.commander(), Some((&C, "/one")));
         assert_eq!(a.judge(A, Some("/one"), |_| true), Verdict::Refused);
+    }
+
+    #[test]
+    fn the_first_to_send_may_be_a_plain_dds_writer_and_then_nothing_else_is_obeyed() {
+        let mut a = Arbiter::new("");
+        assert_eq!(a.judge(A, None, |_| true), Verdict::Claimed);
+        assert_eq!(a.judge(A, None, |_| true), Verdict::Accept);
+        assert_eq!(a.judge(B, Some("/two"), |_| false), Verdict::Refused);
+        assert_eq!(a.judge(C, None, |_| false), Verdict::Refused);
+        assert!(a.wanted().is_some_and(|w| w.starts_with("guid:")));
     }
 
     #[test]

@@ -1,0 +1,42 @@
+"""One commander per robot (docs/safety.md) with real rclpy: an rclpy node publishing
+/joint_commands beside our controller is refused by sim_robot, which names it from rclpy's
+own ros_discovery_info (rmw_fastrtps, 16-byte gids), and our controller names it as another
+writer on its topic. The rogue answers every step with a torque that would tip the robot
+over within a second; the Table 1 run completes upright all the same."""
+import re
+import subprocess
+
+from sensor_msgs.msg import JointState
+from rclpy.qos import QoSProfile
+
+from conftest import BIN, ROOT, TABLE1, spin_until
+
+DURATION = "3.0"
+
+
+def test_an_rclpy_publisher_of_joint_commands_is_refused_and_named(graph, ros_node, tmp_path):
+    for n in ["cop_estimator", "state_estimator", "balance_controller"]:
+        graph.spawn(n)
+    rogue = ros_node.create_publisher(JointState, "/joint_commands", QoSProfile(depth=10))
+    answered = [0]
+
+    def answer(msg):
+        # The same stamp as the step: without arbitration the first command for a step wins.
+        rogue.publish(JointState(header=msg.header, name=["ankle_pitch"], effort=[3.0]))
+        answered[0] += 1
+    ros_node.create_subscription(JointState, "/joint_states", answer, QoSProfile(depth=10))
+    stats = tmp_path / "sim_robot.stats.json"
+    sim = subprocess.Popen(
+        [str(BIN / "sim_robot"), "--stats", str(stats), "--ros-args", "--params-file", str(TABLE1),
+         "-p", f"sim_robot:duration:={DURATION}"],
+        cwd=ROOT, env=graph.env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    spin_until(ros_node, lambda: sim.poll() is not None, 120.0)
+    sim_log = sim.stderr.read()
+    assert sim.returncode == 0, sim_log[-3000:] + graph.logs()
+    assert answered[0] > 1000, f"the rogue answered only {answered[0]} steps"
+    assert "refused joint_commands from /pytest_peer (writer " in sim_log, sim_log[-3000:]
+    refused = re.search(r'"commands_from_other_writers": (\d+)', stats.read_text())
+    assert refused and int(refused.group(1)) > 1000, stats.read_text()
+    graph.stop("balance_controller")
+    ctl = graph.log("balance_controller")
+    assert "another writer on joint_commands: /pytest_peer (writer " in ctl, ctl[-3000:]
