@@ -22,7 +22,10 @@ from rclpy.utilities import remove_ros_args  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
 JOINT = "ankle_pitch"
-SILENCE_S = 3.0  # the simulator is done when no new step came for this long
+# The simulator is done when no new step came for this long. Longer than the handshake can
+# take: sim_robot obeys this node only once its ros_discovery_info has come, which a Fast
+# DDS participant sends a reader that joined later with its next heartbeat (every 3 s).
+SILENCE_S = 10.0
 RELIABLE = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE,
                       history=HistoryPolicy.KEEP_LAST, depth=10)
 

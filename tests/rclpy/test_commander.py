@@ -11,7 +11,11 @@ from rclpy.qos import QoSProfile
 
 from conftest import BIN, ROOT, TABLE1, spin_until
 
-DURATION = "3.0"
+# Long enough for Fast DDS's ros_discovery_info to reach sim_robot: a Fast DDS writer
+# sends its transient-local history to a reader that joins later with its next
+# heartbeat (every 3 s by default); until then the rogue's samples are refused as a
+# writer of an unknown node, after it by name.
+DURATION = "6.0"
 
 
 def test_an_rclpy_publisher_of_joint_commands_is_refused_and_named(graph, ros_node, tmp_path):

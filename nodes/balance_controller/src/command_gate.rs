@@ -90,6 +90,13 @@ impl CommandGate {
                 self.most_others = self.most_others.max(self.others.len());
                 changed = true;
             }
+            // A writer whose node is not known yet is named once its ros_discovery_info
+            // comes (from a Fast DDS participant, with its next heartbeat: up to 3 s).
+            let directory = &self.directory;
+            changed |= self
+                .others
+                .iter()
+                .any(|w| directory.known_node_of(w).is_none());
         }
         if changed {
             self.judge();

@@ -79,6 +79,14 @@ impl NodeDirectory {
             match balance_msgs::cdr::decode::<ParticipantEntitiesInfo>(&sample.data) {
                 Ok(info) => match info.validate() {
                     Ok(()) => {
+                        log::debug!(
+                            "ros_discovery_info from participant {}: {:?}",
+                            node_runtime::commander::guid_hex(&info.gid.data),
+                            info.node_entities_info_seq
+                                .iter()
+                                .map(|n| (n.fully_qualified_name(), n.writer_gid_seq.len()))
+                                .collect::<Vec<_>>()
+                        );
                         self.participants.insert(info.gid.data, info);
                         changed = true;
                     }
