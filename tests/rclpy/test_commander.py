@@ -6,6 +6,7 @@ over within a second; the Table 1 run completes upright all the same."""
 import re
 import subprocess
 
+from balance_msgs.msg import LoadCellArray
 from sensor_msgs.msg import JointState
 from rclpy.qos import QoSProfile
 
@@ -29,10 +30,15 @@ def test_an_rclpy_publisher_of_joint_commands_is_refused_and_named(graph, ros_no
         rogue.publish(JointState(header=msg.header, name=["ankle_pitch"], effort=[3.0]))
         answered[0] += 1
     ros_node.create_subscription(JointState, "/joint_states", answer, QoSProfile(depth=10))
+    # The rogue reads load_cells too (and ignores them), so that the simulator can wait for
+    # two readers of each of its sensor topics (handshake_min_subscribers counts both):
+    # Fast DDS announces the rogue's subscriptions with its next heartbeat, up to 3 s, and
+    # a lockstep run that started before would be over (once in CI: it answered 0 steps).
+    ros_node.create_subscription(LoadCellArray, "/load_cells", lambda _msg: None, QoSProfile(depth=10))
     stats = tmp_path / "sim_robot.stats.json"
     sim = subprocess.Popen(
         [str(BIN / "sim_robot"), "--stats", str(stats), "--ros-args", "--params-file", str(TABLE1),
-         "-p", f"sim_robot:duration:={DURATION}"],
+         "-p", f"sim_robot:duration:={DURATION}", "-p", "sim_robot:handshake_min_subscribers:=2"],
         cwd=ROOT, env=graph.env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     spin_until(ros_node, lambda: sim.poll() is not None, 120.0)
     sim_log = sim.stderr.read()

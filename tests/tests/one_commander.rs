@@ -238,7 +238,12 @@ fn handover_run(kf: f64) -> (String, u64, Graph) {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(Duration::from_millis(300));
+    // A third participant's discovery is not the estimators' writers' matching: on a
+    // loaded machine a lost SEDP sample is repaired at the next fast heartbeat (100 ms,
+    // rustdds) or later, and a writer that matches the standby late sends it no step 0
+    // (twice in a CI run with a build beside it, 300 ms after: the standby missed 1 and
+    // 5 steps and the check below failed). Ten heartbeat periods.
+    std::thread::sleep(Duration::from_millis(1000));
     let csv = run_sim(&g, &[], |g| {
         std::thread::sleep(Duration::from_millis(300));
         let ctx = ros2_client::Context::with_options(
@@ -267,6 +272,9 @@ fn handover_run(kf: f64) -> (String, u64, Graph) {
         log.contains("handover: the robot obeyed /balance_controller"),
         "{log}"
     );
+    // The simulator does not wait for the answer to its last step: let the controllers
+    // take what is still arriving before they are stopped.
+    std::thread::sleep(Duration::from_millis(500));
     for (name, code) in g.stop_all() {
         assert_eq!(code, Some(0), "{name} did not stop cleanly: {}", g.logs());
     }

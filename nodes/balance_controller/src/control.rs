@@ -46,6 +46,14 @@ struct Controller {
     epoch: Instant,
     kin: Option<Kin>,
     cop: Option<Cop>,
+    /// Lockstep: the kinematic samples not yet answered, oldest first, and the CoPs by
+    /// stamp. A controller the simulator does not wait for (a standby beside the
+    /// commander) falls behind under load, and its two inputs then arrive in batches
+    /// that need not interleave; keeping only the newest of each made it skip steps
+    /// (its integrator then differed from the commander's, and a handover was not
+    /// bumpless). Each bounded by [`dds_link::qos::LOOP_DEPTH`].
+    pending: std::collections::VecDeque<Kin>,
+    cops: std::collections::BTreeMap<u64, Cop>,
     last_stamp: Option<u64>,
     safe: Option<SafeHold>,
     last_tau: f64,
@@ -58,6 +66,8 @@ struct Controller {
     lockstep: bool,
     stats: NodeStats,
     bad: Repeated,
+    /// Lockstep kinematic samples dropped from a full `pending`.
+    behind: Repeated,
     /// The newest kinematic sample repeats the last answered stamp: answer it again.
     answer_again: bool,
     /// The realtime watchdog's trips and recoveries in the log.
@@ -98,13 +108,33 @@ impl Controller {
                 if self.last_stamp == Some(stamp) {
                     self.answer_again = true;
                 }
-                self.kin = Some(Kin {
+                let kin = Kin {
                     stamp,
                     theta,
                     theta_dot,
                     at: Instant::now(),
                     sent_ns,
-                });
+                };
+                if self.lockstep {
+                    let newer = self
+                        .pending
+                        .back()
+                        .map_or(self.last_stamp, |k| Some(k.stamp));
+                    if newer.is_none_or(|s| stamp > s) || self.last_stamp == Some(stamp) {
+                        if self.pending.len() == dds_link::qos::LOOP_DEPTH {
+                            if let Some(n) = self.behind.hit() {
+                                log::error!(
+                                    "{n} kinematic samples dropped: more than {} steps behind",
+                                    dds_link::qos::LOOP_DEPTH
+                                );
+                            }
+                            self.pending.pop_front();
+                        }
+                        self.pending.push_back(kin);
+                    }
+                } else {
+                    self.kin = Some(kin);
+                }
                 let now = self.now_ns();
                 self.watchdog.feed(KIN, now);
             }
@@ -133,11 +163,18 @@ impl Controller {
 
     /// A CoP input: `(cop, normal force)` or why it is invalid.
     fn set_cop(&mut self, stamp: u64, value: Result<(f64, f64), String>) {
-        let held = self.cop.as_ref().map(|c| (c.stamp, c.valid));
+        let held = if self.lockstep {
+            if self.last_stamp.is_some_and(|s| stamp <= s) {
+                return; // a step already answered
+            }
+            self.cops.get(&stamp).map(|c| (c.stamp, c.valid))
+        } else {
+            self.cop.as_ref().map(|c| (c.stamp, c.valid))
+        };
         if !balance_msgs::cop_replaces(stamp, value.is_ok(), held) {
             return; // a stale notice for a step already measured: not an input
         }
-        self.cop = Some(match value {
+        let cop = match value {
             Ok((x, normal_force)) => Cop {
                 stamp,
                 valid: true,
@@ -152,7 +189,15 @@ impl Controller {
                 x: f64::NAN,
                 normal_force: f64::NAN,
             },
-        });
+        };
+        if self.lockstep {
+            if self.cops.len() == dds_link::qos::LOOP_DEPTH {
+                self.cops.pop_first();
+            }
+            self.cops.insert(stamp, cop);
+        } else {
+            self.cop = Some(cop);
+        }
         let now = self.now_ns();
         self.watchdog.feed(COP, now);
     }
@@ -167,8 +212,40 @@ impl Controller {
         self.set_cop(msg.header.stamp.nanos(), value);
     }
 
-    /// Runs a cycle if the inputs allow one.
+    /// Runs the cycles the inputs allow: in lockstep every pending step in order, each
+    /// with the CoP of its own stamp; in realtime one, on the newest samples.
     fn try_cycle(&mut self) -> anyhow::Result<()> {
+        if !self.lockstep {
+            return self.cycle();
+        }
+        while let Some(kin) = self.pending.front().copied() {
+            if self.last_stamp.is_some_and(|s| kin.stamp < s) {
+                self.pending.pop_front(); // answered meanwhile
+                continue;
+            }
+            self.kin = Some(kin);
+            if let Some(c) = self.cops.get(&kin.stamp) {
+                self.cop = Some(c.clone());
+            }
+            self.cycle()?;
+            if self.last_stamp != Some(kin.stamp) {
+                return Ok(()); // its CoP may still come
+            }
+            self.pending.pop_front();
+            // CoPs of answered steps are no input any more.
+            while self
+                .cops
+                .first_key_value()
+                .is_some_and(|(s, _)| *s <= kin.stamp)
+            {
+                self.cops.pop_first();
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs a cycle on `kin` and `cop` if they allow one.
+    fn cycle(&mut self) -> anyhow::Result<()> {
         let Some(kin) = self.kin else { return Ok(()) };
         if std::mem::take(&mut self.answer_again) && self.last_stamp == Some(kin.stamp) {
             return self.publish_command(kin.stamp, self.last_tau);
@@ -422,6 +499,8 @@ pub fn run(
         epoch: Instant::now(),
         kin: None,
         cop: None,
+        pending: Default::default(),
+        cops: Default::default(),
         last_stamp: None,
         safe: None,
         last_tau: 0.0,
@@ -445,6 +524,7 @@ pub fn run(
             ],
         ),
         bad: Repeated::default(),
+        behind: Repeated::default(),
         answer_again: false,
         trip_log: TripLog::default(),
         p,
