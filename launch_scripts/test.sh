@@ -53,6 +53,11 @@ if [[ -z ${BALANCE_FONT:-} && ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.t
   launch_scripts/apt_install.sh fonts-dejavu-core
 fi
 cargo build --release --workspace --bins
+# The two-host tests (network namespaces) need root: as root a refusal is a failure,
+# otherwise they skip and say so.
+if [[ $(id -u) == 0 ]]; then
+  export BALANCE_REQUIRE_NETNS=1
+fi
 cargo_step "cargo test" --workspace
 # Every message decode + validate path fuzzed for 15 s (libFuzzer on nightly; without
 # nightly it says so and skips: the corpus and past crashes replay in cargo test).

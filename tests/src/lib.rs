@@ -4,6 +4,7 @@
 pub mod hostile;
 pub mod kill;
 pub mod param_client;
+pub mod two_hosts;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -150,6 +151,9 @@ pub struct Graph {
     pub config: PathBuf,
     pub args: Vec<String>,
     children: Vec<(String, Child)>,
+    /// The namespaces of two hosts (robot, controller) when the graph runs on two
+    /// ([`Graph::start_on_two_hosts`]): sim_robot and the recorder on the robot's.
+    hosts: Option<(String, String)>,
 }
 
 impl Graph {
@@ -166,6 +170,26 @@ impl Graph {
     /// Like [`Graph::start`] with only the reactive nodes `nodes` (an independent peer
     /// stands in for the others).
     pub fn start_nodes(config: &str, params: &[&str], nodes: &[&str]) -> Self {
+        Self::start_placed(config, params, nodes, None)
+    }
+
+    /// Like [`Graph::start`] on two hosts: the reactive nodes in `hosts.control`, and
+    /// sim_robot and the recorder, when started, in `hosts.robot`.
+    pub fn start_on_two_hosts(config: &str, params: &[&str], hosts: &two_hosts::TwoHosts) -> Self {
+        Self::start_placed(
+            config,
+            params,
+            &["cop_estimator", "state_estimator", "balance_controller"],
+            Some((hosts.robot.clone(), hosts.control.clone())),
+        )
+    }
+
+    fn start_placed(
+        config: &str,
+        params: &[&str],
+        nodes: &[&str],
+        hosts: Option<(String, String)>,
+    ) -> Self {
         stress_if_asked();
         let dir = tempfile::tempdir().unwrap();
         let mut args = vec![
@@ -183,6 +207,7 @@ impl Graph {
             config: root().join(config),
             args,
             children: Vec::new(),
+            hosts,
         };
         for n in nodes {
             g.spawn(n);
@@ -199,7 +224,7 @@ impl Graph {
     /// arguments, domain and log file `<dir>/<label>.log`.
     fn command_as(&self, bin_name: &str, label: &str, before: &[&str]) -> Command {
         let log = std::fs::File::create(self.dir.path().join(format!("{label}.log"))).unwrap();
-        let mut c = Command::new(bin(bin_name));
+        let mut c = self.program(bin_name);
         c.args(before)
             .args(&self.args)
             .current_dir(root())
@@ -207,6 +232,20 @@ impl Graph {
             .stdout(Stdio::null())
             .stderr(log);
         c
+    }
+
+    /// Binary `bin_name`, in its host's namespace when the graph runs on two hosts.
+    fn program(&self, bin_name: &str) -> Command {
+        match &self.hosts {
+            Some((robot, control)) => {
+                let ns = match bin_name {
+                    "sim_robot" | "bag_recorder" => robot,
+                    _ => control,
+                };
+                two_hosts::TwoHosts::command_in(ns, &bin(bin_name))
+            }
+            None => Command::new(bin(bin_name)),
+        }
     }
 
     /// Starts (or restarts) node `name`.
@@ -350,7 +389,7 @@ impl Graph {
         let log = self.dir.path().join("bag_recorder.log");
         let mut args = vec!["-o", bag.to_str().unwrap()];
         args.extend(extra);
-        let rec = spawn_recorder(self.domain, &args, &log);
+        let rec = recorder_command(self.program("bag_recorder"), self.domain, &args, &log);
         assert!(
             wait_for_lines(
                 &log,
@@ -497,6 +536,25 @@ pub fn read_bag(dir: &Path) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
+/// The recorder's closing line: (received, written), from its log or, for a recorder a
+/// [`Graph`] started, the standard output beside it.
+pub fn recorder_counts(log: &Path) -> (u64, u64) {
+    let text = [log.to_path_buf(), log.with_extension("out")]
+        .iter()
+        .filter_map(|p| std::fs::read_to_string(p).ok())
+        .collect::<Vec<_>>()
+        .join("\n");
+    let line = text
+        .lines()
+        .find(|l| l.contains("bag_recorder: received"))
+        .unwrap_or_else(|| panic!("no closing line in {}:\n{text}", log.display()));
+    let nums: Vec<u64> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    (nums[0], nums[1])
+}
+
 /// Waits up to `timeout` until the file at `path` has `count` lines containing `needle`.
 pub fn wait_for_lines(path: &Path, needle: &str, count: usize, timeout: Duration) -> bool {
     let start = Instant::now();
@@ -528,7 +586,12 @@ pub fn spawn_node(name: &str, domain: u16, extra: &[&str], stderr: Stdio) -> Chi
 /// Starts `bag_recorder` with `args` on `domain`, its log (stderr) in `log` and its stdout
 /// beside it (`.out`).
 pub fn spawn_recorder(domain: u16, args: &[&str], log: &Path) -> Child {
-    Command::new(bin("bag_recorder"))
+    recorder_command(Command::new(bin("bag_recorder")), domain, args, log)
+}
+
+/// Starts `program` (bag_recorder, perhaps in a namespace) as [`spawn_recorder`].
+fn recorder_command(mut program: Command, domain: u16, args: &[&str], log: &Path) -> Child {
+    program
         .args(args)
         .env("ROS_DOMAIN_ID", domain.to_string())
         .stdout(std::fs::File::create(log.with_extension("out")).unwrap())

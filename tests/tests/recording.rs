@@ -3,8 +3,8 @@
 //! SIGKILL recovery with `bag_reindex`; bad input that must exit 2 before recording.
 
 use integration_tests::{
-    bin, check_end_to_end, domain_id, read_bag, read_csv, report_summary, spawn_recorder,
-    wait_for_lines, Graph,
+    bin, check_end_to_end, domain_id, read_bag, read_csv, recorder_counts, report_summary,
+    spawn_recorder, wait_for_lines, Graph,
 };
 use serde_json::Value;
 use std::path::Path;
@@ -46,25 +46,6 @@ fn messages(v: &Value, reader: &str, topic: &str) -> u64 {
     } else {
         count(v, reader, topic, "count")
     }
-}
-
-/// The recorder's closing line: (received, written), from its log or, for a recorder a
-/// [`Graph`] started, the standard output beside it.
-fn recorder_counts(log: &Path) -> (u64, u64) {
-    let text = [log.to_path_buf(), log.with_extension("out")]
-        .iter()
-        .filter_map(|p| std::fs::read_to_string(p).ok())
-        .collect::<Vec<_>>()
-        .join("\n");
-    let line = text
-        .lines()
-        .find(|l| l.contains("bag_recorder: received"))
-        .unwrap_or_else(|| panic!("no closing line in {}:\n{text}", log.display()));
-    let nums: Vec<u64> = line
-        .split(|c: char| !c.is_ascii_digit())
-        .filter_map(|w| w.parse().ok())
-        .collect();
-    (nums[0], nums[1])
 }
 
 /// Runs launch_scripts/experiment.sh on Table 1's config, recording a bag.

@@ -424,15 +424,18 @@ impl<P: Plant> Runner<P> {
                 if expired != timed_out {
                     timed_out = expired;
                     let (t, answered) = (k as f64 * self.p.dt, newest_stamp as f64 * 1e-9);
+                    // The wall clock too, to set the timeout beside events outside the
+                    // simulation (a network partition's start, say).
+                    let wall = wall_ns() as f64 * 1e-9;
                     if expired {
                         timeouts += 1;
                         log::warn!(
-                            "command timeout at t = {t:.3} s: the newest joint_commands answered t = {answered:.3} s (command_timeout {} s); zero torque with joint damping {} N m s/rad until a command comes",
+                            "command timeout at t = {t:.3} s (wall {wall:.6} s): the newest joint_commands answered t = {answered:.3} s (command_timeout {} s); zero torque with joint damping {} N m s/rad until a command comes",
                             self.p.command_timeout,
                             self.p.command_timeout_damping
                         );
                     } else {
-                        log::info!("commands again at t = {t:.3} s (answering t = {answered:.3} s): applying them");
+                        log::info!("commands again at t = {t:.3} s (wall {wall:.6} s, answering t = {answered:.3} s): applying them");
                     }
                 }
                 let damped;
