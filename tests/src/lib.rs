@@ -3,6 +3,7 @@
 
 pub mod hostile;
 pub mod kill;
+pub mod noisy;
 pub mod param_client;
 pub mod two_hosts;
 

@@ -187,6 +187,9 @@ pub struct Case {
     pub seconds: f64,
     /// All nodes on one host (loopback), no link: the reference for the others.
     pub one_host: bool,
+    /// A peer beside the graph from the handshake to the end (this process's thread, so
+    /// one host only).
+    pub noise: Option<crate::noisy::Noise>,
 }
 
 impl Case {
@@ -197,6 +200,7 @@ impl Case {
             partitions: Vec::new(),
             seconds,
             one_host: false,
+            noise: None,
         }
     }
 }
@@ -233,6 +237,8 @@ pub struct Outcome {
     pub link: serde_json::Value,
     /// sim_robot's log, for failure messages.
     pub sim_log: String,
+    /// The noisy peer's participants joined or samples sent.
+    pub noise_count: Option<u64>,
     /// Every node's log but the simulator's.
     pub logs: String,
 }
@@ -313,6 +319,7 @@ pub fn run_case(case: &Case) -> Result<Outcome, CaseError> {
     let (mut rec, bag, rec_log) = g.record(&[]);
     let (mut sim, csv) = g.spawn_sim();
     g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(10));
+    let noisy = case.noise.map(|n| crate::noisy::Noisy::start(g.domain, n));
     let mut windows = Vec::new();
     // (One host has no partitions: checked above.)
     if let Some(h) = hosts.as_mut() {
@@ -341,6 +348,7 @@ pub fn run_case(case: &Case) -> Result<Outcome, CaseError> {
         }
         std::thread::sleep(Duration::from_millis(20));
     };
+    let noise_count = noisy.map(crate::noisy::Noisy::finish);
     let link = hosts
         .as_mut()
         .map_or(serde_json::Value::Null, TwoHosts::stats);
@@ -398,6 +406,7 @@ pub fn run_case(case: &Case) -> Result<Outcome, CaseError> {
         joint_states_steps_recorded,
         link,
         sim_log,
+        noise_count,
         logs: [
             "cop_estimator",
             "state_estimator",

@@ -7,6 +7,7 @@
 //! `fault_table [SECONDS] [CASE...]`: each run's length (default 10 s) and the cases to
 //! run by name (default all).
 
+use integration_tests::noisy::Noise;
 use integration_tests::two_hosts::{run_case, Case, Outcome};
 use std::time::Duration;
 
@@ -17,6 +18,18 @@ fn cases(seconds: f64) -> Vec<Case> {
     short.partitions = vec![(Duration::from_secs(3), Duration::from_millis(100))];
     let mut one_host = Case::new("one host (loopback, no link)", &[], seconds);
     one_host.one_host = true;
+    let mut churn = Case::new("one host, a participant joining every 100 ms", &[], seconds);
+    churn.one_host = true;
+    churn.noise = Some(Noise::Churn {
+        period: Duration::from_millis(100),
+    });
+    let mut flood = Case::new(
+        "one host, 100 kHz of joint_commands from a stranger",
+        &[],
+        seconds,
+    );
+    flood.one_host = true;
+    flood.noise = Some(Noise::Flood { rate: 100_000 });
     vec![
         one_host,
         Case::new("no fault", &[], seconds),
@@ -35,6 +48,8 @@ fn cases(seconds: f64) -> Vec<Case> {
         ),
         short,
         partition,
+        churn,
+        flood,
     ]
 }
 
@@ -90,6 +105,11 @@ fn main() -> std::process::ExitCode {
             Ok(o) => {
                 if std::env::var_os("FAULT_TABLE_LOGS").is_some() {
                     eprintln!("{}\n{}", o.sim_log, o.logs);
+                }
+                if let Some(n) = o.noise_count {
+                    eprintln!(
+                        "fault_table: the noisy peer: {n} (participants joined or samples sent)"
+                    );
                 }
                 for l in o
                     .sim_log
