@@ -1,6 +1,6 @@
 """One commander per robot (docs/safety.md) with real rclpy: an rclpy node publishing
 /joint_commands beside our controller is refused by sim_robot, which names it from rclpy's
-own ros_discovery_info (rmw_fastrtps, 16-byte gids), and our controller names it as another
+own ros_discovery_info (rmw_fastrtps, 16-byte gids), and our controller reports it as another
 writer on its topic. The rogue answers every step with a torque that would tip the robot
 over within a second; the Table 1 run completes upright all the same."""
 import re
@@ -12,11 +12,13 @@ from rclpy.qos import QoSProfile
 
 from conftest import BIN, ROOT, TABLE1, spin_until
 
-# Long enough for Fast DDS's ros_discovery_info to reach sim_robot: a Fast DDS writer
-# sends its transient-local history to a reader that joins later with its next
-# heartbeat (every 3 s by default); until then the rogue's samples are refused as a
-# writer of an unknown node, after it by name.
-DURATION = "6.0"
+# Long enough for Fast DDS's discovery to reach our nodes: a Fast DDS writer sends its
+# history (its subscriptions, its ros_discovery_info) to a reader that joins later with
+# its next heartbeat, every 3 s by default; until then the rogue gets no joint_states
+# (CI: a 6 s lockstep run, about 2 s of wall time, was over before it got one) and its
+# samples are refused as a writer of an unknown node, after it by name. 20 s of
+# lockstep take about 6 s here.
+DURATION = "20.0"
 
 
 def test_an_rclpy_publisher_of_joint_commands_is_refused_and_named(graph, ros_node, tmp_path):
@@ -47,6 +49,10 @@ def test_an_rclpy_publisher_of_joint_commands_is_refused_and_named(graph, ros_no
     assert "refused joint_commands from /pytest_peer (writer " in sim_log, sim_log[-3000:]
     refused = re.search(r'"commands_from_other_writers": (\d+)', stats.read_text())
     assert refused and int(refused.group(1)) > 1000, stats.read_text()
+    # The controller reports the rogue as another writer on its topic. By name only if
+    # the rogue's ros_discovery_info reached it while it still ran cycles (Fast DDS sends
+    # it with its next heartbeat, up to 3 s after matching; the controller's gate looks
+    # again only when it has a command to send): before, by its GUID.
     graph.stop("balance_controller")
     ctl = graph.log("balance_controller")
-    assert "another writer on joint_commands: /pytest_peer (writer " in ctl, ctl[-3000:]
+    assert re.search(r"another writer on joint_commands: (/pytest_peer|a node not in ros_discovery_info yet) \(writer ", ctl), ctl[-3000:]
