@@ -9,7 +9,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
-from conftest import spin_until
+from conftest import spin_until, xfail_unless_fast_dds_discovered
 
 PROFILES = {
     "default": QoSProfile(depth=10),
@@ -28,8 +28,6 @@ EXPECTED = {
 @pytest.mark.parametrize("loop_qos", ["reliable", "sensor_data"])
 def test_rclpy_profiles_match_our_endpoints_as_documented(graph, ros_node, loop_qos):
     qos = ["-p", f"loop_qos:={loop_qos}"]
-    for n in ["cop_estimator", "state_estimator", "balance_controller", "sim_robot"]:
-        graph.spawn(n, *REALTIME, *qos)
     got = {}
     for topic, kind in [("/joint_states", JointState), ("/cop", CenterOfPressure), ("/clock", Clock)]:
         for name, profile in PROFILES.items():
@@ -41,8 +39,6 @@ def test_rclpy_profiles_match_our_endpoints_as_documented(graph, ros_node, loop_
     # Our subscriptions: a second cop_estimator reading what rclpy publishes, in each profile.
     pubs = {}
     for name, profile in PROFILES.items():
-        graph.spawn("cop_estimator", *qos, "-r", f"__node:=qos_{name}", "-r", f"load_cells:=/qos_cells_{name}",
-                    "-r", f"cop:=/qos_cop_{name}")
         pubs[name] = ros_node.create_publisher(LoadCellArray, f"/qos_cells_{name}", profile)
         got[("ours", name)] = 0
 
@@ -58,6 +54,16 @@ def test_rclpy_profiles_match_our_endpoints_as_documented(graph, ros_node, loop_
         for p in pubs.values():
             p.publish(LoadCellArray(header=h, cells=[LoadCell(name="heel", force=20.0), LoadCell(name="toe", force=21.0)]))
     ros_node.create_timer(0.01, publish_cells)
+    # Our graph starts after rclpy's endpoints exist. Fast DDS 2.14 (Jazzy) can miss a
+    # remote writer whose SEDP announcement it processes while it creates a local reader
+    # of the same topic (captured: the writer's DATA(w) acknowledged, then no ACKNACK and
+    # no sample for 30 s, in 1 of 4 runs when both fell within a millisecond; never with
+    # the reader created first), and this test is about QoS, not about that race.
+    for name in PROFILES:
+        graph.spawn("cop_estimator", *qos, "-r", f"__node:=qos_{name}", "-r", f"load_cells:=/qos_cells_{name}",
+                    "-r", f"cop:=/qos_cop_{name}")
+    for n in ["cop_estimator", "state_estimator", "balance_controller", "sim_robot"]:
+        graph.spawn(n, *REALTIME, *qos)
     # The measurement window starts once the graph is known to run (a sensor_data reader,
     # which matches every writer, has 100 joint_states, and a cop_estimator answered), and
     # lasts 2 s more: a publisher that is not yet up is not a QoS mismatch.
@@ -65,8 +71,18 @@ def test_rclpy_profiles_match_our_endpoints_as_documented(graph, ros_node, loop_
                          and got[("ours", "transient_local")] > 0, 30.0)
     for n in graph.procs:
         print(f"--- {n}\n{graph.log(n)}")
+    # Our writers of the measured topics, and our readers of what rclpy publishes, as
+    # Fast DDS's graph lists them (one cop_estimator per /qos_cells_* topic).
+    ours_in_fast_dds = {
+        "publishers": [("/joint_states", 1), ("/cop", 1), ("/clock", 1)]
+        + [(f"/qos_cop_{name}", 1) for name in PROFILES],
+        "subscribers": [(f"/qos_cells_{name}", 1) for name in PROFILES],
+    }
+    if not running:
+        xfail_unless_fast_dds_discovered(ros_node, **ours_in_fast_dds)
     assert running, ("the graph did not run within 30 s", got)
     spin_until(ros_node, lambda: False, 2.0)
+    xfail_unless_fast_dds_discovered(ros_node, **ours_in_fast_dds)
     ours, clock, subs = EXPECTED[loop_qos]
     seen = {key for key, n in got.items() if n > 0}
     print(got)
