@@ -46,9 +46,15 @@ pub trait Plant {
     fn await_acknowledgments(&self, what: &str, until: Instant);
 }
 
-/// How long the handshake waits for the sensor topics' subscribers to acknowledge step 0,
-/// and the end of a run for them to acknowledge the last step.
+/// How long the handshake waits for the sensor topics' subscribers to acknowledge step 0.
 const ACK_WAIT: Duration = Duration::from_secs(2);
+
+/// How long the end of a run waits for them to acknowledge the last step: a recorder that
+/// fell behind (stalled, or starved of CPU beside other work) is repaired only while the
+/// writers exist. 2 s was too short once in CI (a recorder stopped 59 times for 50 ms, on
+/// a loaded machine, lost its last 470 steps); the wait ends as soon as all have
+/// acknowledged, and a reader that never will (its process killed) costs this long.
+const END_ACK_WAIT: Duration = Duration::from_secs(10);
 
 /// Waits (until `until`) until the reliable subscribers of `topic` have
 /// acknowledged what `writer` published, and warns when they have not: the controller's
@@ -61,11 +67,17 @@ pub fn await_acknowledgment<M: serde::Serialize>(
     what: &str,
     until: Instant,
 ) {
-    match writer.wait_for_acknowledgments(until.saturating_duration_since(Instant::now())) {
+    let started = Instant::now();
+    match writer.wait_for_acknowledgments(until.saturating_duration_since(started)) {
+        // A slow acknowledgment is worth knowing (how far behind a recorder was).
+        Ok(true) if started.elapsed() > Duration::from_millis(500) => log::info!(
+            "the subscribers of {topic} acknowledged {what} after {:.2} s",
+            started.elapsed().as_secs_f64()
+        ),
         Ok(true) => {}
         Ok(false) => log::warn!(
-            "a subscriber of {topic} has not acknowledged {what} within {} s: it may miss steps",
-            ACK_WAIT.as_secs_f64()
+            "a subscriber of {topic} has not acknowledged {what} within {:.1} s: it may miss steps",
+            started.elapsed().as_secs_f64()
         ),
         Err(e) => log::warn!("{topic}: waiting for acknowledgments failed: {e:?}"),
     }
@@ -205,7 +217,7 @@ impl<P: Plant> Runner<P> {
         self.plant.finish()?;
         // The last samples reach every reliable subscriber before the writers go: a
         // recorder that fell behind is repaired from the writers' history meanwhile.
-        let until = Instant::now() + ACK_WAIT;
+        let until = Instant::now() + END_ACK_WAIT;
         self.plant.await_acknowledgments("the last step", until);
         await_acknowledgment("loop_timing", &self.timing, "the last report", until);
         Ok(outcome)
