@@ -33,14 +33,13 @@ pub fn encode<T: Serialize>(msg: &T) -> Result<Vec<u8>, CdrError> {
 
 /// Decodes bytes written by [`encode`] (or any little-endian CDR writer).
 pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CdrError> {
-    if bytes.len() < 4 {
+    let Some((&header, body)) = bytes.split_first_chunk::<4>() else {
         return Err(CdrError::TooShort { len: bytes.len() });
-    }
-    let header = [bytes[0], bytes[1], bytes[2], bytes[3]];
-    if header[0..2] != CDR_LE_HEADER[0..2] {
+    };
+    if header[..2] != CDR_LE_HEADER[..2] {
         return Err(CdrError::Encapsulation { header });
     }
-    let (value, _consumed) = cdr_encoding::from_bytes::<T, LittleEndian>(&bytes[4..])
+    let (value, _consumed) = cdr_encoding::from_bytes::<T, LittleEndian>(body)
         .map_err(|e| CdrError::Decode(e.to_string()))?;
     Ok(value)
 }

@@ -6,6 +6,9 @@
 //! knows its ROS type name, its field list and its complete definition text in rosbag2's
 //! `ros2msg` form, so bags can carry self-describing schemas. The `.msg` files are the
 //! source of truth: `tests/msg_files.rs` fails when a Rust type disagrees with its file.
+// Outside data (samples, files, command lines) is never indexed unchecked (#20): clippy's
+// indexing_slicing is an error in this crate's code; its tests may index.
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 pub mod balance;
 pub mod catalogue;

@@ -124,6 +124,9 @@ macro_rules! ros_message {
 /// One half of a `.srv` text: the request (before the `---` line) or the response (after
 /// it), as rosidl splits a service into two message types. `const`, so a service half
 /// can be a message's [`RosMessage::MSG_TEXT`].
+// A `const fn` over the program's own `.srv` text, where slice methods that check are not
+// const: the loop's bound checks each index.
+#[allow(clippy::indexing_slicing)]
 pub const fn srv_half(srv: &'static str, response: bool) -> &'static str {
     let b = srv.as_bytes();
     let mut i = 0;

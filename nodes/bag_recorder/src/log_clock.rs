@@ -70,10 +70,10 @@ impl LogClock {
         if self.clock_topic.is_none() {
             return receive_ns;
         }
-        match self.recent.partition_point(|&(r, _)| r <= receive_ns) {
-            0 => 0,
-            i => self.recent[i - 1].1,
-        }
+        let i = self.recent.partition_point(|&(r, _)| r <= receive_ns);
+        i.checked_sub(1)
+            .and_then(|last| self.recent.get(last))
+            .map_or(0, |&(_, stamp)| stamp)
     }
 }
 

@@ -7,6 +7,9 @@
 //! Killed: every chunk flushed before the kill (at most `--flush-interval` old) stays
 //! readable and `bag_reindex` rebuilds the metadata. Bad options, an existing or
 //! unwritable output directory, or a topic of unknown type: exit 2 before recording.
+// Outside data (samples, files, command lines) is never indexed unchecked (#20): clippy's
+// indexing_slicing is an error in this crate's code; its tests may index.
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 mod log_clock;
 mod recording;

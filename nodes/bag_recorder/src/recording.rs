@@ -160,7 +160,9 @@ pub fn run(
         // The clock is taken first in every round, so that it is known when the samples
         // it dates are written.
         if let Some(i) = recorded.iter().position(|r| r.name == topic) {
-            recorded[..=i].rotate_right(1);
+            if let Some(first) = recorded.get_mut(..=i) {
+                first.rotate_right(1);
+            }
         }
         log::info!("use_sim_time: log times follow {topic}");
     }

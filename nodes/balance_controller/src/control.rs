@@ -1,4 +1,6 @@
 //! The controller's cycle: match inputs, run the law or the safe hold, publish.
+// Outside data (samples, parameters) is never indexed unchecked here (#20).
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 use crate::command_gate::CommandGate;
 use crate::end_to_end::EndToEnd;
@@ -530,7 +532,7 @@ pub fn run(
         p,
     };
     let (heel, toe) = (
-        c.p.cell_names[0].clone(),
+        c.p.cell_names.first().cloned().unwrap_or_default(),
         c.p.cell_names.get(1).cloned().unwrap_or_default(),
     );
     while !shutdown.requested() {

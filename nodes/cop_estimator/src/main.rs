@@ -3,6 +3,9 @@
 //! contact) gives `valid: false` and a reason, never a number; when `load_cells` stops for
 //! `stale_timeout`, one invalid CoP saying so is published, stamped with the last sample
 //! (consumers keep that sample's valid CoP: `balance_msgs::cop_replaces`).
+// Outside data (samples, files, command lines) is never indexed unchecked (#20): clippy's
+// indexing_slicing is an error in this crate's code; its tests may index.
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 use balance_core::cop::{CellConfig, CopEstimator};
 use balance_msgs::{CenterOfPressure, Header, LoadCellArray, Point, Time};
@@ -79,12 +82,17 @@ fn estimator(p: &CopParams) -> anyhow::Result<CopEstimator> {
             "cells.names is empty: expected at least one load cell",
         ));
     }
-    let cells = (0..n)
-        .map(|i| CellConfig {
-            name: p.cells__names[i].clone(),
-            foot: p.cells__feet[i].clone(),
-            x: p.cells__x[i],
-            y: p.cells__y[i],
+    let cells = p
+        .cells__names
+        .iter()
+        .zip(&p.cells__feet)
+        .zip(p.cells__x.iter().zip(&p.cells__y))
+        .enumerate()
+        .map(|(i, ((name, foot), (&x, &y)))| CellConfig {
+            name: name.clone(),
+            foot: foot.clone(),
+            x,
+            y,
             offset: p.cells__offsets.get(i).copied().unwrap_or(0.0),
             gain: p.cells__gains.get(i).copied().unwrap_or(1.0),
         })

@@ -2,6 +2,9 @@
 //! configured domain, rclcpp-equal QoS presets, typed endpoints on remapped topics, and a
 //! `/clock` follower of the standard `rosgraph_msgs/msg/Clock` type (ros2-client's own
 //! uses `builtin_interfaces/Time`, which does not match a standard publisher).
+// Outside data (samples, files, command lines) is never indexed unchecked (#20): clippy's
+// indexing_slicing is an error in this crate's code; its tests may index.
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 pub mod clock_follower;
 pub mod graph;

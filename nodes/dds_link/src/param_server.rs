@@ -172,7 +172,8 @@ fn answer<Q: RosMessage + DeserializeOwned, P: RosMessage>(
                     cdr::encode(&f(request)).map_err(|e| format!("{}: {e}", P::TYPE_NAME))?;
                 let mut out = Vec::with_capacity(header.len() + reply.len());
                 out.extend_from_slice(header);
-                out.extend_from_slice(&reply[4..]);
+                // Our own encoding: its 4-byte header is replaced by the request's.
+                out.extend_from_slice(reply.get(4..).unwrap_or_default());
                 return Ok((out, framing));
             }
             Err(e) => last = format!("{:?} framing: {e}", framing),
@@ -283,9 +284,10 @@ impl ParamServer {
     pub fn poll(&mut self) -> Vec<String> {
         let mut changed: Vec<Parameter> = Vec::new();
         for i in 0..self.endpoints.len() {
-            self.endpoints[i].reader.drain_read_notifications();
-            loop {
-                let ep = &self.endpoints[i];
+            if let Some(ep) = self.endpoints.get(i) {
+                ep.reader.drain_read_notifications();
+            }
+            while let Some(ep) = self.endpoints.get(i) {
                 let dcc = match ep.reader.try_take_one() {
                     Ok(Some(d)) => d,
                     Ok(None) => break,
@@ -335,7 +337,9 @@ impl ParamServer {
                         self.answered.push_back((service, h, reply.clone()));
                     }
                 }
-                let ep = &self.endpoints[i];
+                let Some(ep) = self.endpoints.get(i) else {
+                    break;
+                };
                 let written = r.and_then(|(reply, framing)| {
                     let w = match framing {
                         Framing::Plain => {
@@ -382,13 +386,16 @@ fn handle(
     set: &mut ParamSet,
     changed: &mut Vec<Parameter>,
 ) -> Result<(Vec<u8>, Framing), String> {
-    if data.len() < 4 || data[0..2] != cdr::CDR_LE_HEADER[0..2] {
-        return Err(format!(
-            "request payload {:02x?}…: expected little-endian CDR",
-            &data[..data.len().min(4)]
-        ));
-    }
-    let (body, id) = (&data[4..], has_identity);
+    let body = match data.split_first_chunk::<4>() {
+        Some((header, body)) if header[..2] == cdr::CDR_LE_HEADER[..2] => body,
+        _ => {
+            return Err(format!(
+                "request payload {:02x?}…: expected little-endian CDR",
+                data.get(..4).unwrap_or(data)
+            ))
+        }
+    };
+    let id = has_identity;
     match service {
         Service::GetParameters => answer(body, id, |q| svc::get(set, &q)),
         Service::GetParameterTypes => answer(body, id, |q| svc::get_types(set, &q)),

@@ -64,7 +64,10 @@ impl Histogram {
 
     /// Records one duration [ns].
     pub fn record(&mut self, ns: u64) {
-        self.counts[bucket(ns)] += 1;
+        // `bucket` clamps to the last bucket, so the index is always in range.
+        if let Some(c) = self.counts.get_mut(bucket(ns)) {
+            *c += 1;
+        }
         self.total += 1;
         self.sum_ns += u128::from(ns);
         self.max_ns = self.max_ns.max(ns);

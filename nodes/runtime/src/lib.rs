@@ -3,6 +3,9 @@
 //! typed parameters from ROS 2 YAML files with rcl's inference ([`param_file`],
 //! [`param_set`], [`parameters!`]), start-up ([`node_config`]), logging, clocks and
 //! shutdown.
+// Outside data (samples, files, command lines) is never indexed unchecked (#20): clippy's
+// indexing_slicing is an error in this crate's code; its tests may index.
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 pub mod clock;
 pub mod commander;

@@ -106,9 +106,9 @@ pub fn node_matches(pattern: &str, fqn: &str) -> bool {
     fn m(p: &[&str], n: &[&str]) -> bool {
         match p.split_first() {
             None => n.is_empty(),
-            Some((&"**", rest)) => (0..=n.len()).any(|k| m(rest, &n[k..])),
-            Some((&"*", rest)) => !n.is_empty() && m(rest, &n[1..]),
-            Some((tok, rest)) => n.first() == Some(tok) && m(rest, &n[1..]),
+            Some((&"**", rest)) => (0..=n.len()).any(|k| n.get(k..).is_some_and(|t| m(rest, t))),
+            Some((&"*", rest)) => n.split_first().is_some_and(|(_, t)| m(rest, t)),
+            Some((tok, rest)) => n.split_first().is_some_and(|(h, t)| h == tok && m(rest, t)),
         }
     }
     m(&p, &n)
@@ -175,7 +175,9 @@ fn infer_array(items: &[Value]) -> Result<ParamValue, String> {
         return Ok(ParamValue::StringArray(vec![]));
     }
     let vals: Vec<ParamValue> = items.iter().map(infer).collect::<Result<_, _>>()?;
-    let first = vals[0].param_type();
+    let Some(first) = vals.first().map(ParamValue::param_type) else {
+        return Ok(ParamValue::StringArray(vec![]));
+    };
     if vals.iter().any(|v| v.param_type() != first) {
         return Err("array elements must all have one type (rcl does not mix bool, integer, double, string)".into());
     }

@@ -78,8 +78,7 @@ pub fn split(argv: &[String]) -> Result<SplitArgs, RosArgsError> {
     let mut out = SplitArgs::default();
     let mut i = 0;
     let mut in_ros = false;
-    while i < argv.len() {
-        let a = &argv[i];
+    while let Some(a) = argv.get(i) {
         if !in_ros {
             if a == "--ros-args" {
                 in_ros = true;
@@ -93,7 +92,7 @@ pub fn split(argv: &[String]) -> Result<SplitArgs, RosArgsError> {
             argv.get(i + 1)
                 .cloned()
                 .ok_or_else(|| RosArgsError::MissingValue {
-                    flag: argv[i].clone(),
+                    flag: argv.get(i).cloned().unwrap_or_default(),
                     expected,
                 })
         };
@@ -101,7 +100,7 @@ pub fn split(argv: &[String]) -> Result<SplitArgs, RosArgsError> {
         let rule = |i: usize, expected: &'static str| {
             let v = value(i, expected)?;
             split_rule(&v).ok_or_else(|| RosArgsError::Malformed {
-                flag: argv[i].clone(),
+                flag: argv.get(i).cloned().unwrap_or_default(),
                 value: v.clone(),
                 expected,
             })

@@ -146,7 +146,9 @@ pub fn sleep_until(deadline: Instant, spin: Duration) {
 /// `woke[k] + latency > woke[k+1]`. This is the floor the timer alone sets for any loop
 /// with that latency on it.
 pub fn implied_misses(woke: &[Duration], latency: Duration) -> usize {
-    woke.windows(2).filter(|w| w[0] + latency > w[1]).count()
+    woke.windows(2)
+        .filter(|w| matches!(w, [a, b] if *a + latency > *b))
+        .count()
 }
 
 #[cfg(test)]

@@ -1,4 +1,6 @@
 //! Parameters of `sim_robot` (the contract of config/ito2017_table1.yaml).
+// Outside data (samples, parameters) is never indexed unchecked here (#20).
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::planar_model::PlanarParams;
@@ -180,7 +182,7 @@ impl SimParams {
                 v.len()
             ));
         }
-        if t.windows(2).any(|w| w[1] < w[0]) {
+        if t.windows(2).any(|w| matches!(w, [a, b] if b < a)) {
             return Err("disturbance.profile_times must not decrease".into());
         }
         let profile = if t.is_empty() {

@@ -2,6 +2,8 @@
 //! step-0 handshake, lockstep (step k+1 only after the command stamped t_k), realtime (a
 //! 1 kHz tick on the wall clock, holding the newest command), the end-to-end loop latency
 //! and deadline misses (reported on `loop_timing`), and the parameter services.
+// Outside data (samples, parameters) is never indexed unchecked here (#20).
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 use crate::commander::Arbitration;
 use crate::params::SimParams;
@@ -247,7 +249,9 @@ impl<P: Plant> Runner<P> {
     fn publish(&mut self) -> anyhow::Result<()> {
         let t0 = wall_ns();
         let step = self.plant.stamp_ns() / self.dt_ns;
-        self.sent_ns[step as usize % RING] = t0;
+        if let Some(sent) = self.sent_ns.get_mut(step as usize % RING) {
+            *sent = t0;
+        }
         self.plant.publish(self.last_latency, self.misses)?;
         self.stats.record("publish", (wall_ns() - t0).max(0) as u64);
         if self.timing_every > 0 && step > 0 && step.is_multiple_of(self.timing_every) {
@@ -273,7 +277,7 @@ impl<P: Plant> Runner<P> {
                 Ok(e) => {
                     let stamp = t.msg.header.stamp.nanos();
                     let step = stamp / self.dt_ns;
-                    let sent = self.sent_ns[step as usize % RING];
+                    let sent = self.sent_ns.get(step as usize % RING).copied().unwrap_or(0);
                     let arrived = t.received_ns.unwrap_or(t.taken_ns);
                     if let Some(sent) = t.sent_ns {
                         self.stats

@@ -1,4 +1,6 @@
 //! The messages the simulator publishes at one step, and the CSV record of the run.
+// Outside data (samples, parameters) is never indexed unchecked here (#20).
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 use balance_core::disturbance::DisturbanceValue;
 use balance_core::planar_model::{Contact, ContactForces, PlanarState};
@@ -39,16 +41,19 @@ pub fn joint_state(s: &StepData, joint: &str, frame: &str) -> JointState {
     }
 }
 
+/// The heel's and the toe's cells, named by the first two of `names` (the parameters'
+/// `cell_names`, which the planar model checks hold two; an empty name otherwise).
 pub fn load_cells(s: &StepData, names: &[String], frame: &str) -> LoadCellArray {
+    let name = |i: usize| names.get(i).cloned().unwrap_or_default();
     LoadCellArray {
         header: header(s.stamp_ns, frame),
         cells: vec![
             LoadCell {
-                name: names[0].clone(),
+                name: name(0),
                 force: s.forces.heel,
             },
             LoadCell {
-                name: names[1].clone(),
+                name: name(1),
                 force: s.forces.toe,
             },
         ],
@@ -152,7 +157,9 @@ pub fn command_effort(cmd: &JointState, joint: &str) -> Result<f64, String> {
             cmd.effort.len()
         ));
     }
-    let e = cmd.effort[i];
+    let Some(&e) = cmd.effort.get(i) else {
+        return Err(format!("/joint_commands has no effort for `{joint}`"));
+    };
     if !e.is_finite() {
         return Err(format!(
             "/joint_commands effort for `{joint}` is {e}: expected a finite torque"

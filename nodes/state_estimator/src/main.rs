@@ -64,8 +64,9 @@ struct Cli {
 }
 
 /// The floating-base set-up from the parameters, each name checked against the model.
+#[cfg_attr(not(test), deny(clippy::indexing_slicing))]
 fn floating_setup(model: &Model, p: &StateParams) -> Result<FloatingSetup, String> {
-    let root = &model.frames[0].name;
+    let root = &model.frames.first().ok_or("the model has no frames")?.name;
     let imu_frame = if p.imu_frame.is_empty() {
         root
     } else {
@@ -74,7 +75,11 @@ fn floating_setup(model: &Model, p: &StateParams) -> Result<FloatingSetup, Strin
     let imu = model
         .frame_index(imu_frame)
         .map_err(|e| format!("imu_frame: {e}"))?;
-    if model.frames[imu].body != 0 {
+    let imu_frame_data = model
+        .frames
+        .get(imu)
+        .ok_or_else(|| format!("imu_frame: no frame {imu}"))?;
+    if imu_frame_data.body != 0 {
         return Err(format!(
             "imu_frame `{imu_frame}` is not rigidly attached to the root link `{root}`: the base orientation is the IMU's"
         ));
@@ -121,7 +126,7 @@ fn floating_setup(model: &Model, p: &StateParams) -> Result<FloatingSetup, Strin
         ));
     };
     Ok(FloatingSetup {
-        imu_in_root: model.frames[imu].placement,
+        imu_in_root: imu_frame_data.placement,
         foot_names: p.feet__names.clone(),
         odometry: LegOdometry::new(feet, Vector3::new(x, y, z)),
         contact_foot,
