@@ -8,7 +8,7 @@ pub mod param_client;
 pub mod two_hosts;
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::atomic::{AtomicU16, Ordering};
 use std::time::{Duration, Instant};
 
@@ -155,6 +155,24 @@ pub struct Graph {
     /// The namespaces of two hosts (robot, controller) when the graph runs on two
     /// ([`Graph::start_on_two_hosts`]): sim_robot and the recorder on the robot's.
     hosts: Option<(String, String)>,
+}
+
+/// Waits for `child` (a node run to its end) to exit, looking every 10 ms; after
+/// `timeout` kills it and says so.
+pub fn wait_for_exit(child: &mut Child, timeout: Duration) -> Result<ExitStatus, String> {
+    let start = Instant::now();
+    loop {
+        match child.try_wait() {
+            Ok(Some(status)) => return Ok(status),
+            Ok(None) if start.elapsed() > timeout => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!("did not finish within {timeout:?}"));
+            }
+            Ok(None) => std::thread::sleep(Duration::from_millis(10)),
+            Err(e) => return Err(format!("cannot be waited for: {e}")),
+        }
+    }
 }
 
 impl Graph {
@@ -343,20 +361,8 @@ impl Graph {
     /// Runs sim_robot to the end; returns its exit code and trajectory.
     pub fn run_sim(&self, timeout: Duration) -> (i32, Vec<Row>) {
         let (mut child, csv) = self.spawn_sim();
-        let start = Instant::now();
-        let status = loop {
-            if let Some(s) = child.try_wait().unwrap() {
-                break s;
-            }
-            if start.elapsed() > timeout {
-                let _ = child.kill();
-                panic!(
-                    "sim_robot did not finish within {timeout:?}; logs:\n{}",
-                    self.logs()
-                );
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        };
+        let status = wait_for_exit(&mut child, timeout)
+            .unwrap_or_else(|e| panic!("sim_robot {e}; logs:\n{}", self.logs()));
         let code = status.code().unwrap_or(-1);
         assert!(
             csv.exists(),

@@ -331,23 +331,9 @@ pub fn run_case(case: &Case) -> Result<Outcome, CaseError> {
             windows.push((down, up));
         }
     }
-    let limit = std::time::Instant::now() + Duration::from_secs_f64(case.seconds + 60.0);
-    let code = loop {
-        if let Some(s) = sim
-            .try_wait()
-            .map_err(|e| CaseError::Failed(e.to_string()))?
-        {
-            break s.code();
-        }
-        if std::time::Instant::now() > limit {
-            let _ = sim.kill();
-            return Err(CaseError::Failed(format!(
-                "sim_robot did not finish: {}",
-                g.logs()
-            )));
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let code = crate::wait_for_exit(&mut sim, Duration::from_secs_f64(case.seconds + 60.0))
+        .map_err(|e| CaseError::Failed(format!("sim_robot {e}: {}", g.logs())))?
+        .code();
     let noise_count = noisy.map(crate::noisy::Noisy::finish);
     let link = hosts
         .as_mut()

@@ -44,18 +44,9 @@ fn run_sim(g: &Graph, params: &[&str], during: impl FnOnce(&Graph)) -> String {
     let (mut sim, csv) = g.spawn_sim_with(params);
     g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(2));
     during(g);
-    let start = Instant::now();
-    let code = loop {
-        if let Some(s) = sim.try_wait().unwrap() {
-            break s.code();
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(180),
-            "sim_robot did not finish: {}",
-            g.logs()
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    };
+    let code = integration_tests::wait_for_exit(&mut sim, Duration::from_secs(180))
+        .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()))
+        .code();
     assert_eq!(code, Some(0), "sim_robot: {}", g.logs());
     std::fs::read_to_string(csv).unwrap()
 }

@@ -25,10 +25,8 @@ fn readers_matrix(loop_qos: &str, realtime: bool) -> Value {
     );
     let readers = cyclone_peer(&["qos-readers", &g.domain.to_string(), "9"]);
     let (mut sim, _) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
-    let t = std::time::Instant::now();
-    while sim.try_wait().unwrap().is_none() {
-        assert!(t.elapsed() < Duration::from_secs(60), "{}", g.logs());
-        std::thread::sleep(Duration::from_millis(50));
+    if let Err(e) = integration_tests::wait_for_exit(&mut sim, Duration::from_secs(60)) {
+        panic!("sim_robot {e}: {}", g.logs());
     }
     peer_result(readers)
 }
