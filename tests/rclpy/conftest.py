@@ -130,8 +130,8 @@ def call(node, client, request, timeout):
 def xfail_unless_fast_dds_discovered(node, publishers=(), subscribers=(), counted=None):
     """Marks the test xfail, naming them, when Fast DDS's own graph (what rclpy's rmw knows
     from its discovery) lacks one of our endpoints: `publishers`/`subscribers` are
-    (topic, expected count) pairs, counted now or, for a subscriber topic in `counted`,
-    the most that was seen while the graph ran.
+    (topic, expected count) pairs, counted now or, for a ("publisher" or "subscriber",
+    topic) key in `counted`, the most that was seen while the graph ran.
 
     A known interop defect, open (docs/interop.md, "Known defect: Fast DDS misses some of
     our endpoints"): in 1 of 5 to 10 runs Fast DDS acknowledges a participant's SEDP
@@ -139,12 +139,13 @@ def xfail_unless_fast_dds_discovered(node, publishers=(), subscribers=(), counte
     What such a run cannot measure it does not claim; every other failure still fails."""
     import pytest
     counted = counted or {}
-    missing = [f"publisher of {t} ({node.count_publishers(t)} of {n})" for t, n in publishers
-               if node.count_publishers(t) < n]
-    for t, n in subscribers:
-        have = counted.get(t, node.count_subscribers(t))
-        if have < n:
-            missing.append(f"subscriber of {t} ({have} of {n})")
+    missing = []
+    for kind, pairs, count in [("publisher", publishers, node.count_publishers),
+                               ("subscriber", subscribers, node.count_subscribers)]:
+        for t, n in pairs:
+            have = counted.get((kind, t), count(t))
+            if have < n:
+                missing.append(f"{kind} of {t} ({have} of {n})")
     if missing:
         pytest.xfail("Fast DDS did not discover our " + ", ".join(missing) +
                      " (known interop defect, docs/interop.md)")

@@ -42,19 +42,23 @@ def test_an_rclpy_publisher_of_joint_commands_is_refused_and_named(graph, ros_no
         [str(BIN / "sim_robot"), "--stats", str(stats), "--ros-args", "--params-file", str(TABLE1),
          "-p", f"sim_robot:duration:={DURATION}", "-p", "sim_robot:handshake_min_subscribers:=2"],
         cwd=ROOT, env=graph.env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    # The most readers of /joint_commands (sim_robot's) Fast DDS's graph listed during the run.
-    readers = [0]
+    # The most of sim_robot's endpoints the rogue needs that Fast DDS's graph listed
+    # during the run: its /joint_states writer and its /joint_commands reader.
+    seen = {("publisher", "/joint_states"): 0, ("subscriber", "/joint_commands"): 0}
 
     def done():
-        readers[0] = max(readers[0], ros_node.count_subscribers("/joint_commands"))
+        for kind, topic in seen:
+            count = ros_node.count_publishers if kind == "publisher" else ros_node.count_subscribers
+            seen[(kind, topic)] = max(seen[(kind, topic)], count(topic))
         return sim.poll() is not None
     spin_until(ros_node, done, 120.0)
     sim_log = sim.stderr.read()
     assert sim.returncode == 0, sim_log[-3000:] + graph.logs()
+    if answered[0] <= 1000:
+        xfail_unless_fast_dds_discovered(ros_node, publishers=[("/joint_states", 1)], counted=seen)
     assert answered[0] > 1000, f"the rogue answered only {answered[0]} steps"
     if "refused joint_commands from" not in sim_log:
-        xfail_unless_fast_dds_discovered(ros_node, subscribers=[("/joint_commands", 1)],
-                                         counted={"/joint_commands": readers[0]})
+        xfail_unless_fast_dds_discovered(ros_node, subscribers=[("/joint_commands", 1)], counted=seen)
     assert "refused joint_commands from /pytest_peer (writer " in sim_log, sim_log[-3000:]
     refused = re.search(r'"commands_from_other_writers": (\d+)', stats.read_text())
     assert refused and int(refused.group(1)) > 1000, stats.read_text()

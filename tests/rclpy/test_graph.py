@@ -40,8 +40,11 @@ def test_namespace_remap_services_and_rosout_as_rclpy_sees_them(graph, ros_node)
     assert spin_until(ros_node, lambda: ros_node.get_publishers_info_by_topic("/cop_filtered")
                       and ros_node.get_subscriptions_info_by_topic("/robot1/load_cells"), 10.0), \
         ros_node.get_topic_names_and_types()
-    pubs = ros_node.get_publisher_names_and_types_by_node(*where)
-    assert ("/cop_filtered", ["balance_msgs/msg/CenterOfPressure"]) in pubs, pubs
+    # By node: from the node's ros_discovery_info, which may come after its endpoints'
+    # SEDP announcements (rclpy's graph is eventually consistent; seen here 1 in 4).
+    cop = ("/cop_filtered", ["balance_msgs/msg/CenterOfPressure"])
+    assert spin_until(ros_node, lambda: cop in ros_node.get_publisher_names_and_types_by_node(*where), 10.0), \
+        ros_node.get_publisher_names_and_types_by_node(*where)
     # The six parameter services under the node's name.
     wanted = {f"/robot1/cop_estimator/{s}" for s in
               ["describe_parameters", "get_parameter_types", "get_parameters", "list_parameters",
