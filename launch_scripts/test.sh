@@ -86,6 +86,6 @@ if ((${#failed[@]})); then
   exit 1
 fi
 # A run of an rclpy test that hit a known, documented defect ends XFAIL with the reason
-# (pytest -rx prints it above); it is counted here so that it is seen, not passed.
+# (pytest's -r summary prints it above); it is counted here so that it is seen, not passed.
 xfailed=$(tail -n 1 "$LOG_DIR/rclpy.pytest" 2>/dev/null | grep -oE '[0-9]+ xfailed' | cut -d' ' -f1 || true)
 echo "test.sh: $passed passed, 0 failed${xfailed:+, $xfailed expected failures of a known defect (XFAIL above)}"

@@ -127,6 +127,12 @@ def call(node, client, request, timeout):
     return (future.result() if future.done() else None), time.monotonic() - t0
 
 
+def fast_dds_count(node, kind, topic):
+    """How many endpoints of `kind` ("publisher" or "subscriber") on `topic` Fast DDS's own
+    graph lists now."""
+    return {"publisher": node.count_publishers, "subscriber": node.count_subscribers}[kind](topic)
+
+
 def xfail_unless_fast_dds_discovered(node, publishers=(), subscribers=(), counted=None):
     """Marks the test xfail, naming them, when Fast DDS's own graph (what rclpy's rmw knows
     from its discovery) lacks one of our endpoints: `publishers`/`subscribers` are
@@ -134,16 +140,15 @@ def xfail_unless_fast_dds_discovered(node, publishers=(), subscribers=(), counte
     topic) key in `counted`, the most that was seen while the graph ran.
 
     A known interop defect, open (docs/interop.md, "Known defect: Fast DDS misses some of
-    our endpoints"): in 1 of 5 to 10 runs Fast DDS acknowledges a participant's SEDP
+    our endpoints"): in some runs (test_qos: 1 in 5 to 10) Fast DDS acknowledges a participant's SEDP
     announcements and then never lists its endpoints, so no sample flows to or from them.
     What such a run cannot measure it does not claim; every other failure still fails."""
     import pytest
     counted = counted or {}
     missing = []
-    for kind, pairs, count in [("publisher", publishers, node.count_publishers),
-                               ("subscriber", subscribers, node.count_subscribers)]:
+    for kind, pairs in [("publisher", publishers), ("subscriber", subscribers)]:
         for t, n in pairs:
-            have = counted.get((kind, t), count(t))
+            have = counted.get((kind, t), fast_dds_count(node, kind, t))
             if have < n:
                 missing.append(f"{kind} of {t} ({have} of {n})")
     if missing:

@@ -10,7 +10,7 @@ from balance_msgs.msg import LoadCellArray
 from sensor_msgs.msg import JointState
 from rclpy.qos import QoSProfile
 
-from conftest import BIN, ROOT, TABLE1, spin_until, xfail_unless_fast_dds_discovered
+from conftest import BIN, ROOT, TABLE1, fast_dds_count, spin_until, xfail_unless_fast_dds_discovered
 
 # Long enough for Fast DDS's discovery to reach our nodes: a Fast DDS writer sends its
 # history (its subscriptions, its ros_discovery_info) to a reader that joins later with
@@ -48,8 +48,7 @@ def test_an_rclpy_publisher_of_joint_commands_is_refused_and_named(graph, ros_no
 
     def done():
         for kind, topic in seen:
-            count = ros_node.count_publishers if kind == "publisher" else ros_node.count_subscribers
-            seen[(kind, topic)] = max(seen[(kind, topic)], count(topic))
+            seen[(kind, topic)] = max(seen[(kind, topic)], fast_dds_count(ros_node, kind, topic))
         return sim.poll() is not None
     spin_until(ros_node, done, 120.0)
     sim_log = sim.stderr.read()

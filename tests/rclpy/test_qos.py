@@ -54,11 +54,10 @@ def test_rclpy_profiles_match_our_endpoints_as_documented(graph, ros_node, loop_
         for p in pubs.values():
             p.publish(LoadCellArray(header=h, cells=[LoadCell(name="heel", force=20.0), LoadCell(name="toe", force=21.0)]))
     ros_node.create_timer(0.01, publish_cells)
-    # Our graph starts after rclpy's endpoints exist. Fast DDS 2.14 (Jazzy) can miss a
-    # remote writer whose SEDP announcement it processes while it creates a local reader
-    # of the same topic (captured: the writer's DATA(w) acknowledged, then no ACKNACK and
-    # no sample for 30 s, in 1 of 4 runs when both fell within a millisecond; never with
-    # the reader created first), and this test is about QoS, not about that race.
+    # Our graph starts after rclpy's endpoints exist, so that every writer of ours is
+    # discovered by a reader already there. Started the other way round, Fast DDS missed
+    # one of our writers in about 1 in 4 runs, this way in about 1 in 10: the known
+    # defect of docs/interop.md, which the checks below name.
     for name in PROFILES:
         graph.spawn("cop_estimator", *qos, "-r", f"__node:=qos_{name}", "-r", f"load_cells:=/qos_cells_{name}",
                     "-r", f"cop:=/qos_cop_{name}")
