@@ -133,17 +133,16 @@ def fast_dds_count(node, kind, topic):
     return {"publisher": node.count_publishers, "subscriber": node.count_subscribers}[kind](topic)
 
 
-def xfail_unless_fast_dds_discovered(node, publishers=(), subscribers=(), counted=None):
-    """Marks the test xfail, naming them, when Fast DDS's own graph (what rclpy's rmw knows
-    from its discovery) lacks one of our endpoints: `publishers`/`subscribers` are
-    (topic, expected count) pairs, counted now or, for a ("publisher" or "subscriber",
-    topic) key in `counted`, the most that was seen while the graph ran.
+def assert_fast_dds_discovered(node, publishers=(), subscribers=(), counted=None):
+    """Fails, naming them, when Fast DDS's own graph (what rclpy's rmw knows from its
+    discovery) lacks one of our endpoints: `publishers`/`subscribers` are (topic, expected
+    count) pairs, counted now or, for a ("publisher" or "subscriber", topic) key in
+    `counted`, the most that was seen while the graph ran.
 
-    A known interop defect, open (docs/interop.md, "Known defect: Fast DDS misses some of
-    our endpoints"): in some runs (test_qos: 1 in 5 to 10) Fast DDS acknowledges a participant's SEDP
-    announcements and then never lists its endpoints, so no sample flows to or from them.
-    What such a run cannot measure it does not claim; every other failure still fails."""
-    import pytest
+    Checked before what the test measures, so that a discovery failure is reported as one:
+    until rustdds patch 0006 (every sample carries a source timestamp) Fast DDS acknowledged
+    some of our SEDP announcements and never listed their endpoints, in 1 run in 4 to 10
+    (docs/interop.md, "Fast DDS missed some of our endpoints")."""
     counted = counted or {}
     missing = []
     for kind, pairs in [("publisher", publishers), ("subscriber", subscribers)]:
@@ -151,6 +150,4 @@ def xfail_unless_fast_dds_discovered(node, publishers=(), subscribers=(), counte
             have = counted.get((kind, t), fast_dds_count(node, kind, t))
             if have < n:
                 missing.append(f"{kind} of {t} ({have} of {n})")
-    if missing:
-        pytest.xfail("Fast DDS did not discover our " + ", ".join(missing) +
-                     " (known interop defect, docs/interop.md)")
+    assert not missing, "Fast DDS did not discover our " + ", ".join(missing) + " (docs/interop.md)"

@@ -10,7 +10,7 @@ from balance_msgs.msg import LoadCellArray
 from sensor_msgs.msg import JointState
 from rclpy.qos import QoSProfile
 
-from conftest import BIN, ROOT, TABLE1, fast_dds_count, spin_until, xfail_unless_fast_dds_discovered
+from conftest import BIN, ROOT, TABLE1, fast_dds_count, spin_until, assert_fast_dds_discovered
 
 # Long enough for Fast DDS's discovery to reach our nodes: a Fast DDS writer sends its
 # history (its subscriptions, its ros_discovery_info) to a reader that joins later with
@@ -54,10 +54,10 @@ def test_an_rclpy_publisher_of_joint_commands_is_refused_and_named(graph, ros_no
     sim_log = sim.stderr.read()
     assert sim.returncode == 0, sim_log[-3000:] + graph.logs()
     if answered[0] <= 1000:
-        xfail_unless_fast_dds_discovered(ros_node, publishers=[("/joint_states", 1)], counted=seen)
+        assert_fast_dds_discovered(ros_node, publishers=[("/joint_states", 1)], counted=seen)
     assert answered[0] > 1000, f"the rogue answered only {answered[0]} steps"
     if "refused joint_commands from" not in sim_log:
-        xfail_unless_fast_dds_discovered(ros_node, subscribers=[("/joint_commands", 1)], counted=seen)
+        assert_fast_dds_discovered(ros_node, subscribers=[("/joint_commands", 1)], counted=seen)
     assert "refused joint_commands from /pytest_peer (writer " in sim_log, sim_log[-3000:]
     refused = re.search(r'"commands_from_other_writers": (\d+)', stats.read_text())
     assert refused and int(refused.group(1)) > 1000, stats.read_text()

@@ -9,7 +9,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
-from conftest import spin_until, xfail_unless_fast_dds_discovered
+from conftest import spin_until, assert_fast_dds_discovered
 
 PROFILES = {
     "default": QoSProfile(depth=10),
@@ -55,9 +55,9 @@ def test_rclpy_profiles_match_our_endpoints_as_documented(graph, ros_node, loop_
             p.publish(LoadCellArray(header=h, cells=[LoadCell(name="heel", force=20.0), LoadCell(name="toe", force=21.0)]))
     ros_node.create_timer(0.01, publish_cells)
     # Our graph starts after rclpy's endpoints exist, so that every writer of ours is
-    # discovered by a reader already there. Started the other way round, Fast DDS missed
-    # one of our writers in about 1 in 4 runs, this way in about 1 in 10: the known
-    # defect of docs/interop.md, which the checks below name.
+    # discovered by a reader already there. (Before rustdds patch 0006 the other order
+    # met Fast DDS's missed announcements in about 1 run in 4, this one in 1 in 10; with
+    # it, neither in 60 and 30 runs: docs/interop.md.)
     for name in PROFILES:
         graph.spawn("cop_estimator", *qos, "-r", f"__node:=qos_{name}", "-r", f"load_cells:=/qos_cells_{name}",
                     "-r", f"cop:=/qos_cop_{name}")
@@ -78,10 +78,10 @@ def test_rclpy_profiles_match_our_endpoints_as_documented(graph, ros_node, loop_
         "subscribers": [(f"/qos_cells_{name}", 1) for name in PROFILES],
     }
     if not running:
-        xfail_unless_fast_dds_discovered(ros_node, **ours_in_fast_dds)
+        assert_fast_dds_discovered(ros_node, **ours_in_fast_dds)
     assert running, ("the graph did not run within 30 s", got)
     spin_until(ros_node, lambda: False, 2.0)
-    xfail_unless_fast_dds_discovered(ros_node, **ours_in_fast_dds)
+    assert_fast_dds_discovered(ros_node, **ours_in_fast_dds)
     ours, clock, subs = EXPECTED[loop_qos]
     seen = {key for key, n in got.items() if n > 0}
     print(got)
