@@ -556,13 +556,13 @@ fn sec_4_3_with_gains_designed_for_this_robot_the_cop_swings_past_the_centre_onl
     // from the URDF by the controller) and friction must be this one's.
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/ito2017_sec43_designed.yaml");
-    let cfg: serde_yaml::Value =
-        serde_yaml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let cfg: serde_yaml_ng::Value =
+        serde_yaml_ng::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let ctl = &cfg["balance_controller"]["ros__parameters"];
     assert_eq!(ctl["model"]["urdf"].as_str(), Some("urdf/gifu_biped.urdf"));
     assert_eq!(
         ctl["model"]["pivots"],
-        serde_yaml::to_value(["l_ankle_pitch", "r_ankle_pitch"]).unwrap()
+        serde_yaml_ng::to_value(["l_ankle_pitch", "r_ankle_pitch"]).unwrap()
     );
     assert_eq!(ctl["model"]["foot_half_length"].as_f64(), Some(HALF_FOOT));
     assert_eq!(

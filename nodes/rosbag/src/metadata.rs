@@ -81,7 +81,7 @@ struct Document {
 impl BagInfo {
     /// The YAML text of the metadata file.
     pub fn to_yaml(&self) -> String {
-        serde_yaml::to_string(&Document {
+        serde_yaml_ng::to_string(&Document {
             rosbag2_bagfile_information: self.clone(),
         })
         .unwrap_or_default()
@@ -100,7 +100,7 @@ impl BagInfo {
     pub fn read(dir: &Path) -> Result<Self, BagError> {
         let path = dir.join(FILE_NAME);
         let text = std::fs::read_to_string(&path).map_err(|e| BagError::io(&path, e))?;
-        let doc: Document = serde_yaml::from_str(&text).map_err(|e| BagError::Metadata {
+        let doc: Document = serde_yaml_ng::from_str(&text).map_err(|e| BagError::Metadata {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;

@@ -105,12 +105,12 @@ impl OfferedQos {
 /// The YAML text of a profile list, as stored in an MCAP channel's metadata.
 pub fn to_yaml(profiles: &[OfferedQos]) -> String {
     // Serialising plain structs of enums and integers cannot fail.
-    serde_yaml::to_string(profiles).unwrap_or_default()
+    serde_yaml_ng::to_string(profiles).unwrap_or_default()
 }
 
 /// Parses the YAML text of a profile list (the inverse of [`to_yaml`]).
-pub fn from_yaml(text: &str) -> Result<Vec<OfferedQos>, serde_yaml::Error> {
-    serde_yaml::from_str(text)
+pub fn from_yaml(text: &str) -> Result<Vec<OfferedQos>, serde_yaml_ng::Error> {
+    serde_yaml_ng::from_str(text)
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 
 use crate::param_error::ParamError;
 use crate::param_value::ParamValue;
-use serde_yaml::Value;
+use serde_yaml_ng::Value;
 use std::path::Path;
 
 /// Parameters of one node found in one file, in file order, with the value's YAML origin.
@@ -24,7 +24,7 @@ pub fn load_for_node(file: &Path, fqn: &str) -> Result<FoundParams, ParamError> 
 
 /// As [`load_for_node`], from text; `fname` names the source in errors.
 pub fn parse_for_node(text: &str, fname: &str, fqn: &str) -> Result<FoundParams, ParamError> {
-    let doc: Value = serde_yaml::from_str(text).map_err(|e| {
+    let doc: Value = serde_yaml_ng::from_str(text).map_err(|e| {
         let (line, column) = e
             .location()
             .map(|l| (l.line(), l.column()))
@@ -207,7 +207,7 @@ fn infer_array(items: &[Value]) -> Result<ParamValue, String> {
 /// Parses the value of `-p name:=value` as a YAML scalar or flow sequence.
 pub fn parse_override_value(text: &str) -> Result<ParamValue, String> {
     let v: Value =
-        serde_yaml::from_str(text).map_err(|e| format!("`{text}` is not a YAML value: {e}"))?;
+        serde_yaml_ng::from_str(text).map_err(|e| format!("`{text}` is not a YAML value: {e}"))?;
     if let Value::Mapping(_) = v {
         return Err(format!("`{text}` is a mapping, not a parameter value"));
     }
