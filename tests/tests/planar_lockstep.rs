@@ -1,6 +1,7 @@
 //! The claims of Ito et al. 2017 Sec. 3 on the distributed planar loop: four real processes
 //! over real DDS in lockstep, each test on its own ROS domain id.
 
+use balance_core::controller::{PlanarIto, SafeHoldGains};
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::ito_law::{ItoGains, ItoLaw};
 use balance_core::planar_loop;
@@ -39,7 +40,11 @@ fn table1_converges_to_minus_alpha_with_equal_forces_and_zero_torque() {
 
     // The same model and law in one process (no DDS) agree with the distributed run.
     let model = PlanarModel::new(PlanarParams::default());
-    let mut law = ItoLaw::new(ItoGains::default());
+    let mut controller = PlanarIto::new(
+        ItoLaw::new(ItoGains::default()),
+        model.p.foot_half_length,
+        SafeHoldGains::default(),
+    );
     let d = Disturbance {
         kind: DisturbanceKind::Slope { angle: 0.1 },
         profile: Profile::Onset {
@@ -49,22 +54,27 @@ fn table1_converges_to_minus_alpha_with_equal_forces_and_zero_torque() {
     };
     let lib = planar_loop::run(
         &model,
-        &mut law,
+        &mut controller,
         &d,
         PlanarState::upright(0.0),
         1e-3,
         rows.len(),
     );
     assert_eq!(lib.len(), rows.len());
-    let worst = lib
-        .iter()
-        .zip(&rows)
-        .map(|(a, b)| (a.theta - b.theta).abs().max((a.tau - b.tau).abs()))
-        .fold(0.0, f64::max);
-    // Same code and arithmetic on both sides; 1e-9 leaves room only for float rounding.
-    assert!(
-        worst < 1e-9,
-        "library and distributed runs differ by {worst}"
+    // The node and the library loop run the same `Controller::update` (and the same
+    // model, estimator and CoP code), and trajectory.csv writes every float so that it
+    // reads back exactly: the two runs are equal bit for bit, every step.
+    let first_difference = lib.iter().zip(&rows).position(|(a, b)| {
+        a.theta.to_bits() != b.theta.to_bits()
+            || a.theta_dot.to_bits() != b.theta_dot.to_bits()
+            || a.tau.to_bits() != b.tau.to_bits()
+    });
+    assert_eq!(
+        first_difference,
+        None,
+        "library and distributed runs differ from step {first_difference:?}: {:?} vs {:?}",
+        first_difference.and_then(|i| lib.get(i)),
+        first_difference.and_then(|i| rows.get(i)),
     );
 }
 

@@ -7,9 +7,12 @@ use crate::end_to_end::EndToEnd;
 use crate::params::ControllerParams;
 use crate::sensors;
 use crate::trip_log::TripLog;
-use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
+use balance_core::controller::{
+    Controller as _, CopReading, PlanarInput, PlanarIto, SafeHoldGains, Status,
+};
+use balance_core::ito_law::ItoLaw;
 use balance_core::stability::analyse;
-use balance_core::watchdog::{SafeHold, Transition, Watchdog, WatchdogState};
+use balance_core::watchdog::{Transition, Watchdog, WatchdogState};
 use balance_msgs::{
     CenterOfPressure, ControllerStatus, Header, JointState, KinematicState, LoadCellArray,
 };
@@ -43,7 +46,8 @@ struct Cop {
 
 struct Controller {
     p: ControllerParams,
-    law: ItoLaw,
+    /// The law with its safe hold: the same `update` as the library loop's.
+    ctl: PlanarIto,
     watchdog: Watchdog,
     epoch: Instant,
     kin: Option<Kin>,
@@ -57,8 +61,6 @@ struct Controller {
     pending: std::collections::VecDeque<Kin>,
     cops: std::collections::BTreeMap<u64, Cop>,
     last_stamp: Option<u64>,
-    safe: Option<SafeHold>,
-    last_tau: f64,
     cycles: u64,
     misses: u64,
     cmd: CommandGate,
@@ -83,8 +85,10 @@ impl Controller {
         match ControllerParams::from_set(set) {
             Ok(p) => {
                 // set_kf rescales tau_f; the other gains replace the old ones as they are.
-                self.law.set_kf(p.kf);
-                self.law.gains = p.gains();
+                self.ctl.law.set_kf(p.kf);
+                self.ctl.law.gains = p.gains();
+                self.ctl.foot_half_length = p.model__foot_half_length;
+                self.ctl.safe_gains = safe_gains(&p);
                 self.watchdog.deadline_ns = (p.watchdog__deadline * 1e9) as u64;
                 self.watchdog.recover_ns = (p.watchdog__recover_time * 1e9) as u64;
                 self.p = p;
@@ -250,7 +254,7 @@ impl Controller {
     fn cycle(&mut self) -> anyhow::Result<()> {
         let Some(kin) = self.kin else { return Ok(()) };
         if std::mem::take(&mut self.answer_again) && self.last_stamp == Some(kin.stamp) {
-            return self.publish_command(kin.stamp, self.last_tau);
+            return self.publish_command(kin.stamp, self.ctl.last_command());
         }
         if self.last_stamp.is_some_and(|s| kin.stamp <= s) {
             return Ok(());
@@ -286,46 +290,47 @@ impl Controller {
                 (WatchdogState::Ok, Some(c)) => Ok((c.x, c.normal_force)),
             }
         };
+        let input = PlanarInput {
+            theta: kin.theta,
+            theta_dot: kin.theta_dot,
+            cop: verdict
+                .clone()
+                .map(|(x, normal_force)| CopReading { x, normal_force }),
+        };
         let t0 = Instant::now();
-        let tau = match &verdict {
-            Ok((cop, normal_force)) => {
+        let mut tau = self.ctl.last_command();
+        let status = self.ctl.update(
+            kin.stamp as f64 * 1e-9,
+            self.p.control_period,
+            &input,
+            &mut tau,
+        );
+        let compute = t0.elapsed();
+        match status {
+            Ok(Status::Law { resumed }) => {
                 // A watchdog recovery is logged by the trip log.
-                let recovered = matches!(change, Transition::Recovered { .. });
-                if self.safe.take().is_some() && !recovered {
+                if resumed && !matches!(change, Transition::Recovered { .. }) {
                     log::info!("inputs back: leaving safe mode, resuming the law");
                 }
-                let dfh =
-                    force_difference_from_cop(*cop, *normal_force, self.p.model__foot_half_length);
-                let input = ItoInput {
-                    theta: kin.theta,
-                    theta_dot: kin.theta_dot,
-                    force_difference: dfh,
-                    cop: *cop,
-                };
-                self.law.step(&input, self.p.control_period)
             }
-            Err(r) => {
-                let hold = *self.safe.get_or_insert_with(|| {
-                    // A realtime trip is logged by the trip log; an invalid cop or a
-                    // lockstep input that did not come here.
-                    if !matches!(self.watchdog.state(), WatchdogState::Tripped(_)) {
-                        log::warn!("watchdog: {r}; holding posture with damping");
-                    }
-                    SafeHold {
-                        theta_hold: kin.theta,
-                        tau_hold: self.last_tau,
-                        kp: self.p.safe__kp,
-                        kd: self.p.safe__kd,
-                    }
-                });
+            Ok(Status::SafeHold { reason, entered }) => {
+                // A realtime trip is logged by the trip log; an invalid cop or a lockstep
+                // input that did not come here.
+                if entered && !matches!(self.watchdog.state(), WatchdogState::Tripped(_)) {
+                    log::warn!("watchdog: {reason}; holding posture with damping");
+                }
                 self.misses += 1;
-                hold.torque(kin.theta, kin.theta_dot)
-                    .clamp(-self.p.torque_limit, self.p.torque_limit)
             }
-        };
-        let compute = t0.elapsed();
+            // set_kin takes only finite angles and rates, so this is not expected; the
+            // step goes unanswered rather than answered by a made-up torque.
+            Err(e) => {
+                if let Some(n) = self.bad.hit() {
+                    log::error!("rejected kinematic input ({n} so far): {e}");
+                }
+                return Ok(());
+            }
+        }
         self.stats.record("compute", compute.as_nanos() as u64);
-        self.last_tau = tau;
         self.last_stamp = Some(kin.stamp);
         self.cycles += 1;
         let stamp = balance_msgs::Time::from_nanos(kin.stamp);
@@ -355,8 +360,8 @@ impl Controller {
                 "ok".into()
             },
             watchdog_reason: verdict.err().unwrap_or_default(),
-            safe_mode: self.safe.is_some(),
-            integrator_state: vec![self.law.tau_f],
+            safe_mode: self.ctl.in_safe_hold(),
+            integrator_state: vec![self.ctl.law.tau_f],
             effort: vec![tau],
             loop_latency: sensor_to_command,
             compute_time: compute.as_secs_f64(),
@@ -397,6 +402,14 @@ enum Inputs {
         joints: Input<JointState>,
         cells: Input<LoadCellArray>,
     },
+}
+
+/// The safe hold's gains from the parameters (`safe.kp`, `safe.kd`).
+fn safe_gains(p: &ControllerParams) -> SafeHoldGains {
+    SafeHoldGains {
+        kp: p.safe__kp,
+        kd: p.safe__kd,
+    }
 }
 
 fn log_stability(p: &ControllerParams) {
@@ -488,7 +501,11 @@ pub fn run(
     let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
     let deadline_ns = (p.watchdog__deadline * 1e9) as u64;
     let mut c = Controller {
-        law: ItoLaw::new(p.gains()),
+        ctl: PlanarIto::new(
+            ItoLaw::new(p.gains()),
+            p.model__foot_half_length,
+            safe_gains(&p),
+        ),
         watchdog: Watchdog::new(
             deadline_ns,
             (p.watchdog__recover_time * 1e9) as u64,
@@ -504,8 +521,6 @@ pub fn run(
         pending: Default::default(),
         cops: Default::default(),
         last_stamp: None,
-        safe: None,
-        last_tau: 0.0,
         cycles: 0,
         misses: 0,
         cmd,

@@ -1,4 +1,5 @@
 //! Prints the outcome of the paper's planar scenarios through the library loop.
+use balance_core::controller::{PlanarIto, SafeHoldGains};
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::ito_law::{ItoGains, ItoLaw};
 use balance_core::planar_loop::run;
@@ -6,12 +7,16 @@ use balance_core::planar_model::{Contact, PlanarModel, PlanarParams, PlanarState
 
 fn report(name: &str, gains: ItoGains, angle: f64, start: f64, ramp: f64) {
     let m = PlanarModel::new(PlanarParams::default());
-    let mut law = ItoLaw::new(gains);
+    let mut c = PlanarIto::new(
+        ItoLaw::new(gains),
+        m.p.foot_half_length,
+        SafeHoldGains::default(),
+    );
     let d = Disturbance {
         kind: DisturbanceKind::Slope { angle },
         profile: Profile::Onset { start, ramp },
     };
-    let s = run(&m, &mut law, &d, PlanarState::upright(0.0), 1e-3, 15000);
+    let s = run(&m, &mut c, &d, PlanarState::upright(0.0), 1e-3, 15000);
     let last = s.last().unwrap();
     let min_heel = s
         .iter()

@@ -13,6 +13,7 @@
 //! - [`watchdog`]: input deadlines and the safe behaviour.
 //! - [`planar_loop`]: the whole loop in one process, the reference for the distributed one.
 
+pub mod controller;
 pub mod cop;
 pub mod disturbance;
 pub mod gain_design;

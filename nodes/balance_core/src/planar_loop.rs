@@ -1,11 +1,12 @@
 //! The planar loop in one process, through the same library code the nodes use and with
 //! the same timing as the distributed lockstep run: at step k the sensors show the state
 //! at `t_k` and the contact forces under the torque still applied (`tau_{k-1}`); the
-//! controller computes `tau_k`; the simulator integrates to `t_{k+1}` with it.
+//! controller computes `tau_k` with the same [`Controller::update`] as the controller
+//! node; the simulator integrates to `t_{k+1}` with it.
 
+use crate::controller::{Controller, CopReading, PlanarInput, PlanarIto};
 use crate::cop::{CellConfig, CopEstimator};
 use crate::disturbance::Disturbance;
-use crate::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use crate::planar_model::{Contact, ContactForces, PlanarModel, PlanarState};
 
 /// One recorded step.
@@ -38,11 +39,12 @@ pub fn planar_cells(half_length: f64) -> CopEstimator {
     )
 }
 
-/// Runs `steps` control cycles of `dt` from `state`; the controller knows the foot
-/// half-length `l` for eq. 16.
+/// Runs `steps` control cycles of `dt` from `state` with `controller` (which knows the
+/// foot half-length for eq. 16). An unusable CoP (no contact) runs its safe hold, as in
+/// the node; a state that is no longer finite ends the run.
 pub fn run(
     model: &PlanarModel,
-    law: &mut ItoLaw,
+    controller: &mut PlanarIto,
     disturbance: &Disturbance,
     mut state: PlanarState,
     dt: f64,
@@ -56,31 +58,30 @@ pub fn run(
         let t = k as f64 * dt;
         let d = disturbance.at(t, model.p.body_mass, model.p.gravity);
         let forces = model.forces(&state, tau_prev, &d);
-        let (cop, dfh) =
-            match est.estimate(&[("heel", forces.heel), ("toe", forces.toe)], &mut scratch) {
-                Ok(c) => (
-                    c.x,
-                    force_difference_from_cop(c.x, c.normal_force, model.p.foot_half_length),
-                ),
-                Err(_) => (f64::NAN, f64::NAN),
-            };
-        let input = ItoInput {
+        let cop = est
+            .estimate(&[("heel", forces.heel), ("toe", forces.toe)], &mut scratch)
+            .map(|c| CopReading {
+                x: c.x,
+                normal_force: c.normal_force,
+            })
+            .map_err(|e| e.to_string());
+        let input = PlanarInput {
             theta: state.theta,
             theta_dot: state.theta_dot,
-            force_difference: dfh,
             cop,
         };
-        let tau = law.step(&input, dt);
+        let mut tau = tau_prev;
+        let usable = controller.update(t, dt, &input, &mut tau).is_ok();
         out.push(Sample {
             t,
             theta: state.theta,
             theta_dot: state.theta_dot,
             forces,
             tau: tau_prev,
-            cop,
+            cop: input.cop.as_ref().map_or(f64::NAN, |c| c.x),
             contact: state.contact,
         });
-        if state.contact == Contact::Fallen {
+        if state.contact == Contact::Fallen || !usable {
             break;
         }
         model.step(&mut state, tau, &d, dt);
@@ -92,8 +93,9 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::controller::SafeHoldGains;
     use crate::disturbance::{DisturbanceKind, Profile};
-    use crate::ito_law::ItoGains;
+    use crate::ito_law::{ItoGains, ItoLaw};
     use crate::planar_model::PlanarParams;
 
     fn slope(angle: f64, start: f64, ramp: f64) -> Disturbance {
@@ -106,10 +108,14 @@ mod tests {
     #[test]
     fn table1_converges_to_minus_alpha() {
         let m = PlanarModel::new(PlanarParams::default());
-        let mut law = ItoLaw::new(ItoGains::default());
+        let mut c = PlanarIto::new(
+            ItoLaw::new(ItoGains::default()),
+            m.p.foot_half_length,
+            SafeHoldGains::default(),
+        );
         let s = run(
             &m,
-            &mut law,
+            &mut c,
             &slope(0.1, 0.0, 0.0),
             PlanarState::upright(0.0),
             1e-3,

@@ -1,6 +1,7 @@
 //! The floors without DDS: the planar simulator alone and the whole loop in one process
 //! through the same library code the nodes use.
 
+use balance_core::controller::{PlanarIto, SafeHoldGains};
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::ito_law::{ItoGains, ItoLaw};
 use balance_core::planar_loop;
@@ -45,9 +46,13 @@ pub fn in_process(steps: usize, repeats: usize) -> Value {
     let mut best = f64::INFINITY;
     let mut theta = f64::NAN;
     for _ in 0..repeats {
-        let mut law = ItoLaw::new(ItoGains::default());
+        let mut c = PlanarIto::new(
+            ItoLaw::new(ItoGains::default()),
+            m.p.foot_half_length,
+            SafeHoldGains::default(),
+        );
         let t = Instant::now();
-        let out = planar_loop::run(&m, &mut law, &d, PlanarState::upright(0.0), 1e-3, steps);
+        let out = planar_loop::run(&m, &mut c, &d, PlanarState::upright(0.0), 1e-3, steps);
         best = best.min(t.elapsed().as_secs_f64());
         theta = out.last().map_or(f64::NAN, |s| s.theta);
     }
