@@ -293,9 +293,7 @@ impl Controller {
         let input = PlanarInput {
             theta: kin.theta,
             theta_dot: kin.theta_dot,
-            cop: verdict
-                .clone()
-                .map(|(x, normal_force)| CopReading { x, normal_force }),
+            cop: verdict.map(|(x, normal_force)| CopReading { x, normal_force }),
         };
         let t0 = Instant::now();
         let mut tau = self.ctl.last_command();
@@ -306,12 +304,14 @@ impl Controller {
             &mut tau,
         );
         let compute = t0.elapsed();
-        match status {
+        // Why the safe hold made this command, for the status; None: the law made it.
+        let hold_reason = match status {
             Ok(Status::Law { resumed }) => {
                 // A watchdog recovery is logged by the trip log.
                 if resumed && !matches!(change, Transition::Recovered { .. }) {
                     log::info!("inputs back: leaving safe mode, resuming the law");
                 }
+                None
             }
             Ok(Status::SafeHold { reason, entered }) => {
                 // A realtime trip is logged by the trip log; an invalid cop or a lockstep
@@ -320,6 +320,7 @@ impl Controller {
                     log::warn!("watchdog: {reason}; holding posture with damping");
                 }
                 self.misses += 1;
+                Some(reason)
             }
             // set_kin takes only finite angles and rates, so this is not expected; the
             // step goes unanswered rather than answered by a made-up torque.
@@ -329,7 +330,7 @@ impl Controller {
                 }
                 return Ok(());
             }
-        }
+        };
         self.stats.record("compute", compute.as_nanos() as u64);
         self.last_stamp = Some(kin.stamp);
         self.cycles += 1;
@@ -354,12 +355,12 @@ impl Controller {
             mode: self.p.mode.clone(),
             law: self.p.law.clone(),
             feedback: self.p.feedback.clone(),
-            watchdog_state: if verdict.is_err() {
+            watchdog_state: if hold_reason.is_some() {
                 "tripped".into()
             } else {
                 "ok".into()
             },
-            watchdog_reason: verdict.err().unwrap_or_default(),
+            watchdog_reason: hold_reason.unwrap_or_default(),
             safe_mode: self.ctl.in_safe_hold(),
             integrator_state: vec![self.ctl.law.tau_f],
             effort: vec![tau],

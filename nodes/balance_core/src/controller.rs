@@ -173,6 +173,15 @@ mod tests {
     use super::*;
     use crate::ito_law::ItoGains;
 
+    /// Table 1's law on a 0.06 m half-foot, with the node's default safe hold.
+    fn table1() -> PlanarIto {
+        PlanarIto::new(
+            ItoLaw::new(ItoGains::default()),
+            0.06,
+            SafeHoldGains::default(),
+        )
+    }
+
     fn input(theta: f64, cop: Result<CopReading, String>) -> PlanarInput {
         PlanarInput {
             theta,
@@ -183,11 +192,7 @@ mod tests {
 
     #[test]
     fn the_law_runs_on_a_usable_cop_as_itolaw_does() {
-        let mut c = PlanarIto::new(
-            ItoLaw::new(ItoGains::default()),
-            0.06,
-            SafeHoldGains::default(),
-        );
+        let mut c = table1();
         let mut law = ItoLaw::new(ItoGains::default());
         let cop = CopReading {
             x: 0.01,
@@ -260,11 +265,7 @@ mod tests {
 
     #[test]
     fn a_non_finite_state_is_rejected_and_writes_nothing() {
-        let mut c = PlanarIto::new(
-            ItoLaw::new(ItoGains::default()),
-            0.06,
-            SafeHoldGains::default(),
-        );
+        let mut c = table1();
         let mut tau = 7.0;
         let s = c.update(0.0, 1e-3, &input(f64::NAN, Err("x".into())), &mut tau);
         assert!(matches!(s, Err(Rejection::NonFinite { what: "theta", .. })));
