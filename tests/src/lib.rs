@@ -5,7 +5,10 @@ pub mod hostile;
 pub mod kill;
 pub mod noisy;
 pub mod param_client;
+pub mod tables;
 pub mod two_hosts;
+
+pub use tables::{check_reference, read_csv, Row, Table};
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -98,51 +101,6 @@ fn shared_turn(count: u16) -> std::io::Result<u16> {
     f.rewind()?;
     write!(f, "{}", (turn + 1) % count)?;
     Ok(turn)
-}
-
-/// One row of sim_robot's trajectory CSV.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Row {
-    pub t: f64,
-    pub theta: f64,
-    pub theta_dot: f64,
-    pub foot_angle: f64,
-    pub tau: f64,
-    pub heel: f64,
-    pub toe: f64,
-    pub cop: f64,
-    pub slope: f64,
-    pub contact: String,
-    pub fell: bool,
-    pub latency_us: f64,
-    /// The row exactly as written, for bit-for-bit comparisons.
-    pub raw: String,
-}
-
-pub fn read_csv(path: &Path) -> Vec<Row> {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    text.lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            let n = |i: usize| f[i].parse::<f64>().unwrap_or(f64::NAN);
-            Row {
-                t: n(0),
-                theta: n(1),
-                theta_dot: n(2),
-                foot_angle: n(3),
-                tau: n(4),
-                heel: n(5),
-                toe: n(6),
-                cop: n(7),
-                slope: n(8),
-                contact: f[11].to_string(),
-                fell: f[12] == "true",
-                latency_us: n(13),
-                raw: l.to_string(),
-            }
-        })
-        .collect()
 }
 
 /// A running graph: the three reactive nodes; the simulator is run by [`Graph::run_sim`].
@@ -699,64 +657,6 @@ pub fn check_end_to_end(v: &serde_json::Value, steps: u64) -> (f64, u64) {
     let latency = status["end_to_end_latency"].as_f64().unwrap();
     assert!(latency > 0.0, "{status}");
     (latency, field(report, 1))
-}
-
-/// A CSV with a header line (sim_robot's `model: urdf` trajectory), read by column name.
-pub struct Table {
-    head: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-impl Table {
-    pub fn read(path: &Path) -> Self {
-        let text =
-            std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let mut lines = text.lines();
-        let head = lines
-            .next()
-            .unwrap_or_default()
-            .split(',')
-            .map(String::from)
-            .collect();
-        let rows = lines
-            .map(|l| l.split(',').map(String::from).collect())
-            .collect();
-        Self { head, rows }
-    }
-
-    pub fn len(&self) -> usize {
-        self.rows.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
-    }
-
-    /// The column names, in order.
-    pub fn names(&self) -> &[String] {
-        &self.head
-    }
-
-    /// The column `name` as text.
-    pub fn text(&self, name: &str) -> Vec<&str> {
-        let c = self
-            .head
-            .iter()
-            .position(|h| h == name)
-            .unwrap_or_else(|| panic!("no column {name}: {:?}", self.head));
-        self.rows.iter().map(|r| r[c].as_str()).collect()
-    }
-
-    /// The column `name` as numbers.
-    pub fn column(&self, name: &str) -> Vec<f64> {
-        self.text(name)
-            .iter()
-            .map(|v| {
-                v.parse()
-                    .unwrap_or_else(|_| panic!("{name}: `{v}` is not a number"))
-            })
-            .collect()
-    }
 }
 
 /// The log a node of an experiment wrote into `out` (empty when there is none).

@@ -5,7 +5,7 @@
 //! chest with 60 N for 0.2 s at t = 1 s, the robot keeps its feet down and brings its CoM
 //! back (Figs. 10, 14).
 
-use integration_tests::{experiment, node_log, read_bag, report_summary, Table};
+use integration_tests::{check_reference, experiment, node_log, read_bag, report_summary, Table};
 
 #[test]
 fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
@@ -20,6 +20,14 @@ fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
     );
     let csv = Table::read(&out.path().join("trajectory.csv"));
     assert_eq!(csv.len(), 8001, "one row per step");
+    // The run equals the one recorded before the laws moved behind `Controller::update`
+    // (issue #23): bit for bit on the recording machine, within the stated tolerance on any.
+    check_reference(
+        &out.path().join("trajectory.csv"),
+        "hyon2007_push",
+        50,
+        &["command_latency_us"],
+    );
     let (t, x, normal) = (
         csv.column("t"),
         csv.column("com_x"),

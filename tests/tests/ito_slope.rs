@@ -5,7 +5,9 @@
 //! The CoM is brought over the foot centre on the slope and again on the flat, and the
 //! ankle moves by the difference of the two standing postures of this model.
 
-use integration_tests::{experiment, node_log, read_bag, report_summary, root, Table};
+use integration_tests::{
+    check_reference, experiment, node_log, read_bag, report_summary, root, Table,
+};
 
 /// The lean both ankle pitches give (hips straight), between standing with the CoM over the
 /// centre of the soles on the 0.11 rad upward slope and on the flat, for
@@ -30,6 +32,14 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
     );
     let csv = Table::read(&out.path().join("trajectory.csv"));
     assert_eq!(csv.len(), 20_001);
+    // The run equals the one recorded before the laws moved behind `Controller::update`
+    // (issue #23): bit for bit on the recording machine, within the stated tolerance on any.
+    check_reference(
+        &out.path().join("trajectory.csv"),
+        "ito2017_gifu_slope",
+        100,
+        &["command_latency_us"],
+    );
     assert!(
         csv.text("fell").iter().all(|f| *f == "false"),
         "the robot fell"

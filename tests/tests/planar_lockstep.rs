@@ -6,7 +6,7 @@ use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::ito_law::{ItoGains, ItoLaw};
 use balance_core::planar_loop;
 use balance_core::planar_model::{PlanarModel, PlanarParams, PlanarState};
-use integration_tests::{lockstep, Row};
+use integration_tests::{check_reference, lockstep, Row};
 use std::time::Duration;
 
 fn last(rows: &[Row]) -> &Row {
@@ -75,6 +75,14 @@ fn table1_converges_to_minus_alpha_with_equal_forces_and_zero_torque() {
         "library and distributed runs differ from step {first_difference:?}: {:?} vs {:?}",
         first_difference.and_then(|i| lib.get(i)),
         first_difference.and_then(|i| rows.get(i)),
+    );
+    // And the run equals the one recorded before the controller moved behind
+    // `Controller::update` (issue #23).
+    check_reference(
+        &g.dir.path().join("trajectory.csv"),
+        "ito2017_table1",
+        100,
+        &["command_latency_us"],
     );
 }
 
