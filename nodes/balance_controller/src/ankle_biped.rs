@@ -1,63 +1,74 @@
-//! `law: ankle_biped`: Ito 2017's ankle law on a multi-DoF biped (Sec. 2.4 and 4),
-//! independently in the sagittal and the frontal plane: each plane's lean and rate from
-//! the joints named for it in `kinematic_state` (their mean, times a sign), its CoP from
-//! `cop`, one `ItoLaw` (eq. 20, or 2 with `feedback: force_difference`) per plane, the
-//! torque shared equally by the plane's joints. For the first `ankle_biped.hold_time`
-//! seconds (stamp time) the posture is held by joint PD, then the law takes over with θ_d
-//! set so that the torque is continuous (Sec. 4.2.1). Joints of no plane are PD-held.
-//! One command per stamp that has both inputs (lockstep pairs them by stamp). In realtime
-//! a silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
+//! `law: ankle_biped`: Ito 2017's ankle law on a multi-DoF biped (Sec. 2.4 and 4), the
+//! library's [`BipedIto`] wired to topics: its input from `kinematic_state` (every joint)
+//! and `cop` (both feet's CoP and normal force), converted in one place
+//! ([`biped_input`]); its command on `joint_commands` (through the command gate) with the
+//! controller status. One command per stamp that has both inputs (lockstep pairs them by
+//! stamp); an input the law rejects holds the previous command and says why. In realtime a
+//! silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
 
 use crate::command_gate::CommandGate;
 use crate::end_to_end::EndToEnd;
 use crate::joint_hold::{hold_status, HoldGains, JointHold};
 use crate::params::ControllerParams;
-use balance_core::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
+use balance_core::controller::{
+    BipedInput, BipedIto, BipedItoConfig, Controller, JointPd, PlaneCop, PlaneJoints,
+};
 use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
 use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
-use node_runtime::{NodeConfig, NodeStats, Shutdown};
+use node_runtime::{NodeConfig, NodeParameters, NodeStats, Shutdown};
 use std::time::{Duration, Instant};
 
-/// One plane: its joints (indices in kinematic_state), sign and law.
-struct Plane {
-    joints: Vec<String>,
-    sign: f64,
-    law: ItoLaw,
-    started: bool,
+/// The law's configuration from the node's parameters.
+fn law_config(p: &ControllerParams) -> BipedItoConfig {
+    let plane = |joints: &[String], sign: f64| PlaneJoints {
+        joints: joints.to_vec(),
+        sign,
+    };
+    BipedItoConfig {
+        planes: [
+            plane(&p.ankle_biped__pitch_joints, p.ankle_biped__pitch_sign),
+            plane(&p.ankle_biped__roll_joints, p.ankle_biped__roll_sign),
+        ],
+        law: balance_core::ito_law::ItoLaw::new(p.gains()),
+        hold: hold_pd(p),
+        hold_time: p.ankle_biped__hold_time,
+        foot_half_length: p.model__foot_half_length,
+        torque_limit: p.torque_limit,
+    }
 }
 
-impl Plane {
-    /// (lean, rate) from `k`, or the joint that is missing.
-    fn state(&self, k: &KinematicState) -> Result<(f64, f64), String> {
-        let (mut q, mut v) = (0.0, 0.0);
-        for j in &self.joints {
-            let i = k.joint_names.iter().position(|n| n == j).ok_or_else(|| {
-                format!(
-                    "kinematic_state has no joint `{j}` (joints: {:?})",
-                    k.joint_names
-                )
-            })?;
-            match (k.joint_positions.get(i), k.joint_velocities.get(i)) {
-                (Some(a), Some(b)) if a.is_finite() && b.is_finite() => {
-                    q += a;
-                    v += b;
-                }
-                _ => {
-                    return Err(format!(
-                        "kinematic_state joint `{j}`: expected a finite position and velocity"
-                    ))
-                }
-            }
-        }
-        let n = self.joints.len() as f64;
-        Ok((self.sign * q / n, self.sign * v / n))
+fn hold_pd(p: &ControllerParams) -> JointPd {
+    JointPd {
+        kp: p.ankle_biped__hold_kp,
+        kd: p.ankle_biped__hold_kd,
     }
+}
+
+/// The one conversion of the two messages into the law's input (validated messages:
+/// kinematic_state's arrays are as long as its joint names). Reuses `input`'s buffers.
+fn biped_input(k: &KinematicState, c: &CenterOfPressure, input: &mut BipedInput) {
+    input.positions.clear();
+    input.positions.extend_from_slice(&k.joint_positions);
+    input.velocities.clear();
+    input.velocities.extend_from_slice(&k.joint_velocities);
+    input.cop = Some(if c.valid {
+        Ok(PlaneCop {
+            x: c.cop.x,
+            y: c.cop.y,
+            normal_force: c.normal_force,
+        })
+    } else {
+        Err(c.reason.clone())
+    });
 }
 
 struct Biped {
     p: ControllerParams,
-    planes: [Plane; 2],
+    /// The law, bound to the joints of the first kinematic_state (rebound when they change).
+    law: Option<BipedIto>,
+    input: BipedInput,
+    effort: Vec<f64>,
     kin: Option<KinematicState>,
     /// When `kin` was sent (its DDS source timestamp), for the status's loop latency.
     kin_sent: Option<i64>,
@@ -78,69 +89,48 @@ struct Biped {
 }
 
 impl Biped {
-    fn hold(&self, x: f64, xd: f64) -> f64 {
-        -self.p.ankle_biped__hold_kp * x - self.p.ankle_biped__hold_kd * xd
+    /// Each plane's integral, for the status (zeros before the first cycle).
+    fn integrators(&self) -> Vec<f64> {
+        self.law
+            .as_ref()
+            .map_or([0.0; 2], BipedIto::integrators)
+            .to_vec()
     }
 
-    /// The efforts for `k` and `c` (every joint of `k`), or why not.
-    fn efforts(&mut self, k: &KinematicState, c: &CenterOfPressure) -> Result<Vec<f64>, String> {
-        if !c.valid {
-            return Err(format!("cop invalid: {}", c.reason));
-        }
+    /// The law's efforts for `k` and `c` into `self.effort` (every joint of `k`), or why
+    /// not.
+    fn efforts(&mut self, k: &KinematicState, c: &CenterOfPressure) -> Result<(), String> {
+        let law = match &mut self.law {
+            Some(law) if law.joint_names() == k.joint_names.as_slice() => law,
+            Some(law) => {
+                law.bind(&k.joint_names).map_err(|e| e.to_string())?;
+                law
+            }
+            None => self.law.insert(
+                BipedIto::new(law_config(&self.p), &k.joint_names).map_err(|e| e.to_string())?,
+            ),
+        };
+        biped_input(k, c, &mut self.input);
         let t = k.header.stamp.nanos() as f64 * 1e-9;
-        let holding = t < self.p.ankle_biped__hold_time;
-        let l = self.p.model__foot_half_length;
-        let cops = [c.cop.x, c.cop.y];
-        let mut tau = vec![0.0; k.joint_names.len()];
-        let mut owned = vec![false; tau.len()];
-        for (plane, cop) in [0usize, 1].into_iter().zip(cops) {
-            let (x, xd) = self.planes[plane].state(k)?;
-            let input = ItoInput {
-                theta: x,
-                theta_dot: xd,
-                force_difference: force_difference_from_cop(cop, c.normal_force, l),
-                cop,
-            };
-            let hold = self.hold(x, xd);
-            let pl = &mut self.planes[plane];
-            let torque = if holding {
-                hold
-            } else {
-                if !pl.started {
-                    pl.started = true;
-                    pl.law.gains.theta_d = 0.0;
-                    let at_zero = pl.law.torque(&ItoInput {
-                        cop: 0.0,
-                        force_difference: 0.0,
-                        ..input
-                    });
-                    if pl.law.gains.kp > 0.0 {
-                        pl.law.gains.theta_d = (hold - at_zero) / pl.law.gains.kp;
-                    }
-                    log::info!(
-                        "plane {plane}: the law takes over at {t:.3} s with theta_d {:.4}",
-                        pl.law.gains.theta_d
-                    );
-                }
-                pl.law.step(&input, self.p.control_period)
-            };
-            let share = pl.sign * torque / pl.joints.len() as f64;
-            for j in &pl.joints {
-                if let Some(i) = k.joint_names.iter().position(|n| n == j) {
-                    tau[i] = share;
-                    owned[i] = true;
-                }
-            }
+        law.update(t, self.p.control_period, &self.input, &mut self.effort)
+            .map_err(|e| e.to_string())?;
+        for takeover in law.take_takeovers() {
+            log::info!(
+                "plane {}: the law takes over at {:.3} s with theta_d {:.4}",
+                takeover.plane,
+                takeover.time,
+                takeover.theta_d
+            );
         }
-        for (i, t) in tau.iter_mut().enumerate() {
-            if !owned[i] {
-                *t = self.hold(
-                    k.joint_positions[i],
-                    k.joint_velocities.get(i).copied().unwrap_or(0.0),
-                );
-            }
+        Ok(())
+    }
+
+    /// Takes parameters set at run time into use from the next cycle.
+    fn apply_params(&mut self, p: ControllerParams) {
+        if let Some(law) = &mut self.law {
+            law.retune(p.gains(), hold_pd(&p));
         }
-        Ok(tau)
+        self.p = p;
     }
 
     fn try_cycle(&mut self) -> anyhow::Result<()> {
@@ -162,7 +152,7 @@ impl Biped {
         let compute = t0.elapsed();
         self.stats.record("compute", compute.as_nanos() as u64);
         let (effort, reason) = match result {
-            Ok(e) => (e, String::new()),
+            Ok(()) => (self.effort.clone(), String::new()),
             Err(why) => {
                 if let Some(n) = self.bad.hit() {
                     log::error!("unusable input ({n} so far): {why}; holding the previous command");
@@ -177,8 +167,6 @@ impl Biped {
                 )
             }
         };
-        let limit = self.p.torque_limit;
-        let effort: Vec<f64> = effort.iter().map(|t| t.clamp(-limit, limit)).collect();
         let command = JointState {
             header: header.clone(),
             name: k.joint_names.clone(),
@@ -202,7 +190,7 @@ impl Biped {
             },
             watchdog_reason: reason,
             safe_mode: false,
-            integrator_state: self.planes.iter().map(|p| p.law.tau_f).collect(),
+            integrator_state: self.integrators(),
             effort,
             loop_latency,
             compute_time: compute.as_secs_f64(),
@@ -226,7 +214,7 @@ impl Biped {
             &self.p.mode,
             "ankle_biped",
             hold,
-            self.planes.iter().map(|p| p.law.tau_f).collect(),
+            self.integrators(),
             self.cycles,
             self.misses,
         );
@@ -246,16 +234,6 @@ pub fn run(
     if p.ankle_biped__pitch_joints.is_empty() || p.ankle_biped__roll_joints.is_empty() {
         return Err(usage("ankle_biped.pitch_joints and ankle_biped.roll_joints: expected the joints of each plane"));
     }
-    let plane = |joints: &[String], sign: f64| Plane {
-        joints: joints.to_vec(),
-        sign,
-        law: ItoLaw::new(p.gains()),
-        started: false,
-    };
-    let planes = [
-        plane(&p.ankle_biped__pitch_joints, p.ankle_biped__pitch_sign),
-        plane(&p.ankle_biped__roll_joints, p.ankle_biped__roll_sign),
-    ];
     log::info!(
         "biped ankle law (Ito 2017 Sec. 2.4): sagittal {:?}, frontal {:?}, K_d {} K_p {} K_f {} ({}), gravity compensation {}, hold until {} s",
         p.ankle_biped__pitch_joints, p.ankle_biped__roll_joints, p.kd, p.kp, p.kf, p.feedback, p.gravity_compensation, p.ankle_biped__hold_time
@@ -273,7 +251,9 @@ pub fn run(
         cmd: CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?,
         status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
         e2e: EndToEnd::new(&mut node)?,
-        planes,
+        law: None,
+        input: BipedInput::default(),
+        effort: Vec::new(),
         kin: None,
         kin_sent: None,
         stats: NodeStats::new(&["compute"], &JointHold::COUNTERS),
@@ -306,7 +286,18 @@ pub fn run(
         poller.wait(Duration::from_millis(1))?;
         clock.drain();
         b.cmd.poll()?;
-        params.poll_due();
+        if !params.poll_due().is_empty() {
+            match ControllerParams::from_set(params.params()) {
+                Ok(p) => {
+                    match HoldGains::from_params(&p) {
+                        Ok(g) => hold.gains = g,
+                        Err(e) => log::error!("safe mode keeps its gains: {e}"),
+                    }
+                    b.apply_params(p);
+                }
+                Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
+            }
+        }
         loop {
             let mut any = false;
             if let Some(t) = cop.take() {

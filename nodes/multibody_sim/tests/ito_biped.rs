@@ -16,7 +16,10 @@
 //! friction; with none the loop of Sec. 4.2 oscillates and the robot falls 3 s after the
 //! law starts.
 
-use balance_core::ito_law::{force_difference_from_cop, Feedback, ItoGains, ItoInput, ItoLaw};
+use balance_core::controller::{
+    BipedInput, BipedIto, BipedItoConfig, Controller, JointPd, PlaneCop, PlaneJoints,
+};
+use balance_core::ito_law::{Feedback, ItoGains, ItoLaw};
 use multibody_sim::{ContactParams, Ground, SimConfig, Simulator, SlopeKey};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use robot_model::Model;
@@ -196,15 +199,6 @@ impl Biped {
             (x, side + if f.ends_with("left") { 0.04 } else { -0.04 })
         };
         let (cell_x, cell_y): (Vec<f64>, Vec<f64>) = self.cells.iter().map(|&c| cell(c)).unzip();
-        let idx = |n: &str| m.joint_index(n).unwrap();
-        let (la, ra, lh, rh, lr, rr) = (
-            idx("l_ankle_pitch"),
-            idx("r_ankle_pitch"),
-            idx("l_hip_pitch"),
-            idx("r_hip_pitch"),
-            idx("l_hip_roll"),
-            idx("r_hip_roll"),
-        );
         let n_joints = m.nq();
         // Upward: the ground rises toward +x (negative pitch).
         let ground = Ground {
@@ -257,7 +251,37 @@ impl Biped {
         )
         .unwrap();
         sim.step(&vec![0.0; n_joints], 0.0).unwrap(); // the contact forces of the start
-        let (mut sagittal, mut frontal) = (ItoLaw::new(e.gains), ItoLaw::new(e.gains));
+                                                      // The controller node's law (`law: ankle_biped`) as config/ito2017_gifu_slope.yaml
+                                                      // sets it up: the ankle pitches lean the body toward the toes (+x) when negative,
+                                                      // the hip rolls toward +y when negative (the ankle rolls mimic them, -1); the hips'
+                                                      // pitch, of no plane, PD-held straight by the start-up hold's gains.
+        let names = |n: [&str; 2]| n.map(String::from).to_vec();
+        let mut law = BipedIto::new(
+            BipedItoConfig {
+                planes: [
+                    PlaneJoints {
+                        joints: names(["l_ankle_pitch", "r_ankle_pitch"]),
+                        sign: -1.0,
+                    },
+                    PlaneJoints {
+                        joints: names(["l_hip_roll", "r_hip_roll"]),
+                        sign: -1.0,
+                    },
+                ],
+                law: ItoLaw::new(e.gains),
+                hold: JointPd { kp: 20.0, kd: 0.5 },
+                hold_time: 2.0,
+                foot_half_length: HALF_FOOT,
+                torque_limit: e.gains.torque_limit,
+            },
+            &m.joint_names,
+        )
+        .unwrap();
+        let (la, ra) = (
+            m.joint_index("l_ankle_pitch").unwrap(),
+            m.joint_index("r_ankle_pitch").unwrap(),
+        );
+        let mut tau = Vec::new();
         let start_height = sim.momentum().0.z;
         let mut out = Vec::new();
         let steps = (e.seconds * 1000.0).round() as usize;
@@ -274,12 +298,9 @@ impl Biped {
             };
             let fell = sim.momentum().0.z < 0.5 * start_height || n <= 1.0;
             let (q, v) = sim.encoders();
-            // Lean toward the toes (+x) is −q of the ankle pitch; toward +y is −q of the
-            // hip roll (the ankle roll follows it, −1).
-            let (th, thd) = (-0.5 * (q[la] + q[ra]), -0.5 * (v[la] + v[ra]));
-            let (ph, phd) = (-0.5 * (q[lr] + q[rr]), -0.5 * (v[lr] + v[rr]));
             out.push(Sample {
-                theta: th,
+                // The lean toward the toes: minus the ankle pitches' mean.
+                theta: -0.5 * (q[la] + q[ra]),
                 cop_x,
                 cop_y,
                 fell,
@@ -287,37 +308,16 @@ impl Biped {
             if fell {
                 break;
             }
-            let hold = |x: f64, xd: f64| -20.0 * x - 0.5 * xd;
-            let input = |theta, theta_dot, cop| ItoInput {
-                theta,
-                theta_dot,
-                force_difference: force_difference_from_cop(cop, n, HALF_FOOT),
-                cop,
+            let input = BipedInput {
+                positions: q.to_vec(),
+                velocities: v.to_vec(),
+                cop: Some(Ok(PlaneCop {
+                    x: cop_x,
+                    y: cop_y,
+                    normal_force: n,
+                })),
             };
-            let (ts, tf) = if k < 2000 {
-                (hold(th, thd), hold(ph, phd))
-            } else {
-                if k == 2000 {
-                    // θ_d so that the law's torque equals the holding torque (Sec. 4.2.1).
-                    for (law, x, xd) in [(&mut sagittal, th, thd), (&mut frontal, ph, phd)] {
-                        law.gains.theta_d = 0.0;
-                        let at_zero = law.torque(&input(x, xd, 0.0));
-                        law.gains.theta_d = (hold(x, xd) - at_zero) / law.gains.kp;
-                    }
-                }
-                (
-                    sagittal.step(&input(th, thd, cop_x), 1e-3),
-                    frontal.step(&input(ph, phd, cop_y), 1e-3),
-                )
-            };
-            // The hips held straight by the same PD (the node's "joints of no plane").
-            let mut tau = vec![0.0; n_joints];
-            tau[la] = -0.5 * ts;
-            tau[ra] = -0.5 * ts;
-            tau[lh] = hold(q[lh], v[lh]);
-            tau[rh] = hold(q[rh], v[rh]);
-            tau[lr] = -0.5 * tf;
-            tau[rr] = -0.5 * tf;
+            law.update(k as f64 * 1e-3, 1e-3, &input, &mut tau).unwrap();
             sim.step(&tau, 1e-3).unwrap();
         }
         out

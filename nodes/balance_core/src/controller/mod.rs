@@ -6,6 +6,13 @@
 //! (`tests/tests/planar_lockstep.rs`), by construction rather than by keeping two copies
 //! in step.
 
+mod biped;
+
+pub use biped::{
+    BipedConfigError, BipedInput, BipedIto, BipedItoConfig, JointPd, PlaneCop, PlaneJoints,
+    Takeover,
+};
+
 use crate::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use crate::watchdog::SafeHold;
 
@@ -23,7 +30,15 @@ pub enum Status {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Rejection {
     #[error("{what} is {value}: expected a finite number")]
-    NonFinite { what: &'static str, value: f64 },
+    NonFinite { what: String, value: f64 },
+    #[error("{what}: {got} values, expected {expected}")]
+    Shape {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("{what} unusable: {reason}")]
+    Unusable { what: &'static str, reason: String },
 }
 
 /// A balance law with its safe behaviour, stepped once per control period.
@@ -125,7 +140,10 @@ impl Controller for PlanarIto {
     ) -> Result<Status, Rejection> {
         for (what, value) in [("theta", input.theta), ("theta_dot", input.theta_dot)] {
             if !value.is_finite() {
-                return Err(Rejection::NonFinite { what, value });
+                return Err(Rejection::NonFinite {
+                    what: what.to_string(),
+                    value,
+                });
             }
         }
         let status = match &input.cop {
@@ -268,7 +286,7 @@ mod tests {
         let mut c = table1();
         let mut tau = 7.0;
         let s = c.update(0.0, 1e-3, &input(f64::NAN, Err("x".into())), &mut tau);
-        assert!(matches!(s, Err(Rejection::NonFinite { what: "theta", .. })));
+        assert!(matches!(s, Err(Rejection::NonFinite { what, .. }) if what == "theta"));
         assert_eq!(tau, 7.0);
         assert_eq!(c.law.tau_f, 0.0);
     }
