@@ -1,20 +1,20 @@
-//! `law: full_body`: Hyon 2007's full-body law (balance_core::hyon) on every joint of a
-//! multi-DoF robot, from `kinematic_state` (CoM, CoM Jacobian, the preset contact points
-//! and their Jacobians) alone: one command per kinematic sample, stamped with it. An
-//! unusable sample (wrong lengths, non-finite values, contact points that span no plane)
-//! holds the previous command and says why in the status. In realtime a silent
-//! `kinematic_state` hands the robot to the joint hold (joint_hold.rs).
+//! `law: full_body`: Hyon 2007's full-body law, the library's [`HyonFullBody`] wired to
+//! topics, on every joint of a multi-DoF robot from `kinematic_state` (CoM, CoM Jacobian,
+//! the preset contact points and their Jacobians) alone: its input converted in one place
+//! ([`hyon_input`]), its references (the CoM target with the squat, the reach task) from
+//! the parameters, one command per kinematic sample, stamped with it. An input the law
+//! rejects (wrong lengths, non-finite values, contact points that span no plane) holds the
+//! previous command and says why in the status. In realtime a silent `kinematic_state`
+//! hands the robot to the joint hold (joint_hold.rs).
 
 use crate::command_gate::CommandGate;
 use crate::end_to_end::EndToEnd;
 use crate::joint_hold::{hold_status, HoldGains, JointHold};
 use crate::params::ControllerParams;
 use crate::reach::Reach;
-use balance_core::hyon::balancer::{balance, BalanceGains, CoMState, CopRegion};
-use balance_core::hyon::distribution::distribute;
+use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput};
+use balance_core::hyon::balancer::{BalanceGains, CopRegion};
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
-use balance_core::hyon::reaching::add_task_torques;
-use balance_core::hyon::{horizontal, relative, torques, Kinematics};
 use balance_msgs::{ControllerStatus, Header, JointState, KinematicState};
 use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -35,8 +35,12 @@ struct Outcome {
 struct FullBody {
     p: ControllerParams,
     target: Option<Vector3<f64>>,
-    /// The torso swing, set up at the first sample (its joints' starting angles).
-    swing: Option<PostureSwing>,
+    /// The law, set up at the first sample (the torso swing about its joints' angles
+    /// there), for the joints `joints`.
+    law: Option<HyonFullBody>,
+    joints: Vec<String>,
+    input: HyonInput,
+    effort: Vec<f64>,
     /// The reach task (`full_body.reach.*`), anchored at the first sample (outer None:
     /// not set up yet).
     reach: Option<Option<Reach>>,
@@ -58,36 +62,81 @@ fn v3(p: &balance_msgs::Point) -> Vector3<f64> {
     Vector3::new(p.x, p.y, p.z)
 }
 
+/// The law's configuration from the node's parameters, for a robot whose joints are
+/// `joints`: damping per joint by name (`full_body.damping_*`), modes parsed once.
+fn hyon_config(p: &ControllerParams, joints: &[String], swing: Option<PostureSwing>) -> HyonConfig {
+    let damping = joints
+        .iter()
+        .map(|j| {
+            p.full_body__damping_joints
+                .iter()
+                .position(|d| d == j)
+                .and_then(|i| p.full_body__damping_values.get(i).copied())
+                .unwrap_or(p.full_body__damping_default)
+        })
+        .collect();
+    let (yaw_kp, yaw_kd) = (p.full_body__yaw_kp, p.full_body__yaw_kd);
+    HyonConfig {
+        gains: BalanceGains {
+            kp_horizontal: p.full_body__kp_horizontal,
+            kd_horizontal: p.full_body__kd_horizontal,
+            kp_vertical: p.full_body__kp_vertical,
+            kd_vertical: p.full_body__kd_vertical,
+            min_normal_force: p.full_body__min_normal_force,
+            cop_region: if p.full_body__cop_region == "unilateral" {
+                CopRegion::Unilateral
+            } else {
+                CopRegion::Hull
+            },
+        },
+        mass: p.full_body__mass,
+        gravity: p.gravity,
+        contact_weights: p.full_body__contact_weights.clone(),
+        gravity_compensation_only: p.full_body__gravity_compensation_only,
+        yaw_gains: (yaw_kp > 0.0 || yaw_kd > 0.0).then_some((yaw_kp, yaw_kd)),
+        damping,
+        swing,
+        torque_limit: p.torque_limit,
+    }
+}
+
+/// The one conversion of `kinematic_state` (validated: its arrays as long as its names
+/// say) into the law's measured input, reusing `input`'s buffers; the references are the
+/// caller's.
+fn hyon_input(k: &KinematicState, input: &mut HyonInput) {
+    input.columns = k.jacobian_columns as usize;
+    input.joint_positions.clear();
+    input.joint_positions.extend_from_slice(&k.joint_positions);
+    input.joint_velocities.clear();
+    input
+        .joint_velocities
+        .extend_from_slice(&k.joint_velocities);
+    input.com = v3(&k.com);
+    input.com_velocity = Vector3::new(k.com_velocity.x, k.com_velocity.y, k.com_velocity.z);
+    input.com_jacobian.clear();
+    input.com_jacobian.extend_from_slice(&k.com_jacobian);
+    input.contacts.clear();
+    input.contacts.extend(k.contact_positions.iter().map(v3));
+    input.contact_jacobians.clear();
+    input
+        .contact_jacobians
+        .extend_from_slice(&k.contact_jacobians);
+    // Eq. 40: yaw of the base from its orientation, rate about the world vertical.
+    let o = &k.base_orientation;
+    let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z));
+    input.base_yaw = q.euler_angles().2;
+    input.base_yaw_rate = k.base_angular_velocity.z;
+}
+
 impl FullBody {
-    /// The joint torques for `k`, with the desired GAF and CoP (relative to the CoM).
+    /// The joint torques for `k`, with the desired GAF and CoP (world frame): the node's
+    /// references (the CoM target with the squat of Figs. 5-6, the reach task) and the
+    /// library's law.
     fn law(&mut self, k: &KinematicState) -> Result<Outcome, String> {
-        let n = k.joint_names.len();
-        let cols = k.jacobian_columns as usize;
-        let c = k.contact_positions.len();
-        if k.joint_velocities.len() != n
-            || cols < n
-            || k.com_jacobian.len() != 3 * cols
-            || k.contact_jacobians.len() != 3 * cols * c
-        {
-            return Err(format!(
-                "kinematic_state: {n} joints, {} velocities, {cols} Jacobian columns, CoM Jacobian of {}, {c} contacts with {} Jacobian entries: expected 3 x columns per Jacobian",
-                k.joint_velocities.len(),
-                k.com_jacobian.len(),
-                k.contact_jacobians.len()
-            ));
-        }
-        let finite = k
-            .joint_velocities
-            .iter()
-            .chain(&k.com_jacobian)
-            .chain(&k.contact_jacobians)
-            .all(|x| x.is_finite());
         let com = v3(&k.com);
-        let com_velocity = Vector3::new(k.com_velocity.x, k.com_velocity.y, k.com_velocity.z);
-        if !finite || !com.iter().chain(com_velocity.iter()).all(|x| x.is_finite()) {
-            return Err("kinematic_state has non-finite values".into());
+        if !com.iter().all(|x| x.is_finite()) {
+            return Err(format!("kinematic_state: CoM {com:?} is not finite"));
         }
-        let contacts: Vec<Vector3<f64>> = k.contact_positions.iter().map(v3).collect();
         let target = *self
             .target
             .get_or_insert(match self.p.full_body__com_target[..] {
@@ -106,105 +155,57 @@ impl FullBody {
         if self.reach.is_none() {
             self.reach = Some(Reach::of(&self.p, k, &target)?);
         }
-        let target = target - Vector3::new(0.0, 0.0, depth * s);
-        let target_velocity = Vector3::new(0.0, 0.0, -depth * ds);
-        if self.swing.is_none() && !self.p.full_body__swing__joints.is_empty() {
-            self.swing = Some(self.swing_of(k)?);
-        }
-        let mass = self.p.full_body__mass;
-        let gains = BalanceGains {
-            kp_horizontal: self.p.full_body__kp_horizontal,
-            kd_horizontal: self.p.full_body__kd_horizontal,
-            kp_vertical: self.p.full_body__kp_vertical,
-            kd_vertical: self.p.full_body__kd_vertical,
-            min_normal_force: self.p.full_body__min_normal_force,
-            cop_region: if self.p.full_body__cop_region == "unilateral" {
-                CopRegion::Unilateral
-            } else {
-                CopRegion::Hull
-            },
+        let law = match &mut self.law {
+            Some(law) => {
+                if self.joints != k.joint_names {
+                    let swing = law.config.swing.take();
+                    law.config = hyon_config(&self.p, &k.joint_names, swing);
+                    self.joints.clone_from(&k.joint_names);
+                }
+                law
+            }
+            None => {
+                let swing = if self.p.full_body__swing__joints.is_empty() {
+                    None
+                } else {
+                    Some(self.swing_of(k)?)
+                };
+                self.joints.clone_from(&k.joint_names);
+                self.law.insert(HyonFullBody::new(hyon_config(
+                    &self.p,
+                    &k.joint_names,
+                    swing,
+                )))
+            }
         };
-        // Eqs. 33 and 35: the task point's force, and what the GAF is relieved of.
-        let reach = match self.reach.as_ref().and_then(Option::as_ref) {
-            Some(r) => Some((r.jacobian(k)?, r.cycle(k, t, &com, &com_velocity)?)),
+        hyon_input(k, &mut self.input);
+        self.input.target = target - Vector3::new(0.0, 0.0, depth * s);
+        self.input.target_velocity = Vector3::new(0.0, 0.0, -depth * ds);
+        self.input.task = match self.reach.as_ref().and_then(Option::as_ref) {
+            Some(r) => Some(r.task(k, t)?),
             None => None,
         };
-        let state = CoMState {
-            com,
-            com_velocity,
-            target,
-            target_velocity,
-            mass,
-            gravity: self.p.gravity,
-            task_force: reach.map_or(Vector3::zeros(), |(_, c)| c.relieved),
-        };
-        let b = balance(
-            &state,
-            &gains,
-            &contacts,
-            &self.p.full_body__contact_weights,
-            self.p.full_body__gravity_compensation_only,
-        );
-        let kin = Kinematics {
-            columns: cols,
-            joints: n,
-            com,
-            com_jacobian: &k.com_jacobian,
-            contacts: &contacts,
-            contact_jacobians: &k.contact_jacobians,
-            joint_velocities: &k.joint_velocities,
-        };
-        // Eq. 40: yaw of the base from its orientation, rate about the world vertical.
-        let yaw = (self.p.full_body__yaw_kp > 0.0 || self.p.full_body__yaw_kd > 0.0).then(|| {
-            let o = &k.base_orientation;
-            let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z));
-            let (_, _, e3) = q.euler_angles();
-            // The printed eq. 40 has the opposite convention's sign, as eq. 29: T_z is the
-            // moment of the forces the robot applies to the ground (eq. 36), so the moment
-            // on the robot is −T_z (multibody_sim/tests/hyon_balance.rs: the printed sign
-            // diverges).
-            self.p.full_body__yaw_kp * e3 + self.p.full_body__yaw_kd * k.base_angular_velocity.z
-        });
-        let forces = distribute(
-            &relative(&kin),
-            &self.p.full_body__contact_weights,
-            &horizontal(&b.cop),
-            &b.f_p,
-            yaw,
-        )
-        .map_err(|e| e.to_string())?;
-        let damping: Vec<f64> = k
-            .joint_names
-            .iter()
-            .map(|j| {
-                self.p
-                    .full_body__damping_joints
-                    .iter()
-                    .position(|d| d == j)
-                    .and_then(|i| self.p.full_body__damping_values.get(i).copied())
-                    .unwrap_or(self.p.full_body__damping_default)
-            })
-            .collect();
-        let mut tau = vec![0.0; n];
-        torques(&kin, &forces, &damping, &mut tau);
-        if let Some((rows, c)) = &reach {
-            add_task_torques(&kin, rows, &c.force, &mut tau);
-        }
-        if let Some(sw) = &self.swing {
-            sw.add(t, &k.joint_positions, &k.joint_velocities, &mut tau);
-        }
-        let limit = self.p.torque_limit;
-        for t in &mut tau {
-            *t = t.clamp(-limit, limit);
-        }
+        law.update(t, self.p.control_period, &self.input, &mut self.effort)
+            .map_err(|e| format!("kinematic_state: {e}"))?;
+        let o = law.outcome();
         Ok(Outcome {
-            tau,
-            f_p: b.f_p,
+            tau: self.effort.clone(),
+            f_p: o.f_p,
             // The balancer's CoP is relative to the CoM; the status reports it in the
             // world frame, where the measured CoP is.
-            cop: com + b.cop,
-            reach_target: reach.map(|(_, c)| c.target),
+            cop: com + o.cop,
+            reach_target: self.input.task.as_ref().map(|task| com + task.target),
         })
+    }
+
+    /// Takes parameters set at run time into use from the next cycle (the swing keeps the
+    /// posture it was set up about).
+    fn apply_params(&mut self, p: ControllerParams) {
+        if let Some(law) = &mut self.law {
+            let swing = law.config.swing.take();
+            law.config = hyon_config(&p, &self.joints, swing);
+        }
+        self.p = p;
     }
 
     /// The swing of `full_body.swing.*` about the angles of its joints in `k`.
@@ -391,7 +392,10 @@ pub fn run(
         status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
         e2e: EndToEnd::new(&mut node)?,
         target: None,
-        swing: None,
+        law: None,
+        joints: Vec::new(),
+        input: HyonInput::default(),
+        effort: Vec::new(),
         reach: None,
         last: None,
         last_stamp: None,
@@ -428,7 +432,7 @@ pub fn run(
                         Ok(g) => hold.gains = g,
                         Err(e) => log::error!("safe mode keeps its gains: {e}"),
                     }
-                    c.p = p;
+                    c.apply_params(p);
                 }
                 Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
             }

@@ -7,8 +7,8 @@
 //! CoP is placed (eq. 35), when `compensate` is on.
 
 use crate::params::ControllerParams;
+use balance_core::controller::TaskInput;
 use balance_core::hyon::motion::RaisedCosine;
-use balance_core::hyon::reaching::{task_force, TaskPoint};
 use balance_msgs::KinematicState;
 use nalgebra::Vector3;
 
@@ -26,16 +26,6 @@ pub struct Reach {
     force: Vector3<f64>,
     force_window: (f64, f64),
     compensate: bool,
-}
-
-/// One cycle of the task: the force the point applies (eq. 33 plus the known force), the
-/// part of it the GAF is relieved of (eq. 35) and the point's target in the world.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReachCycle {
-    pub force: Vector3<f64>,
-    pub relieved: Vector3<f64>,
-    pub target: Vector3<f64>,
-    pub position: Vector3<f64>,
 }
 
 fn xyz(v: &[f64], what: &str) -> Result<Vector3<f64>, String> {
@@ -120,18 +110,18 @@ impl Reach {
         }
     }
 
-    /// Eq. 33 at stamp time `t` for the point in `k` (checked by [`Self::jacobian`] first).
-    pub fn cycle(
-        &self,
-        k: &KinematicState,
-        t: f64,
-        com: &Vector3<f64>,
-        com_velocity: &Vector3<f64>,
-    ) -> Result<ReachCycle, String> {
-        let (p, v) = (
-            &k.task_positions[self.index],
-            &k.task_velocities[self.index],
-        );
+    /// The task of the cycle at stamp time `t` for the point in `k`, checked: where the
+    /// point is, its Jacobian rows, its target relative to the CoM, and the known force
+    /// while its window lasts. The law turns it into eq. 33's force.
+    pub fn task(&self, k: &KinematicState, t: f64) -> Result<TaskInput, String> {
+        let jacobian = self.jacobian(k)?.to_vec();
+        let (p, v) = match (
+            k.task_positions.get(self.index),
+            k.task_velocities.get(self.index),
+        ) {
+            (Some(p), Some(v)) => (p, v),
+            _ => return Err("kinematic_state: the task point has no position or velocity".into()),
+        };
         let position = Vector3::new(p.x, p.y, p.z);
         let velocity = Vector3::new(v.x, v.y, v.z);
         if !position
@@ -142,27 +132,21 @@ impl Reach {
             return Err("kinematic_state has a non-finite task point".into());
         }
         let (s, ds) = self.shape.at(t);
-        let point = TaskPoint {
-            position,
-            velocity,
-            jacobian: &[],
-            target: self.start + self.offset * s,
-            target_velocity: self.offset * ds,
-        };
-        let known = if (self.force_window.0..self.force_window.1).contains(&t) {
+        let known_force = if (self.force_window.0..self.force_window.1).contains(&t) {
             self.force
         } else {
             Vector3::zeros()
         };
-        Ok(ReachCycle {
-            force: task_force(&point, com, com_velocity, self.kp, self.kd) + known,
-            relieved: if self.compensate {
-                known
-            } else {
-                Vector3::zeros()
-            },
-            target: com + point.target,
+        Ok(TaskInput {
             position,
+            velocity,
+            jacobian,
+            target: self.start + self.offset * s,
+            target_velocity: self.offset * ds,
+            kp: self.kp,
+            kd: self.kd,
+            known_force,
+            compensate: self.compensate,
         })
     }
 }
@@ -219,37 +203,23 @@ mod tests {
     }
 
     #[test]
-    fn the_known_force_acts_and_relieves_the_gaf_only_in_its_window() {
+    fn the_known_force_acts_only_in_its_window_and_the_target_starts_at_the_point() {
         let com = Vector3::new(0.0, 0.0, 1.0);
         let r = Reach::of(&params(), &state(0.3), &com).unwrap().unwrap();
-        // Held where it started: no PD force; the known force only from 1 s to 3 s.
-        let before = r.cycle(&state(0.3), 0.5, &com, &Vector3::zeros()).unwrap();
-        assert_eq!(before.force, Vector3::zeros());
-        assert_eq!(before.relieved, Vector3::zeros());
-        let during = r.cycle(&state(0.3), 2.0, &com, &Vector3::zeros()).unwrap();
-        assert_eq!(during.force, Vector3::new(30.0, 0.0, 0.0));
-        assert_eq!(during.relieved, Vector3::new(30.0, 0.0, 0.0));
-        // 1 cm behind its target: the PD adds K_PF x 0.01, never relieved (internal).
-        let moved = r.cycle(&state(0.29), 2.0, &com, &Vector3::zeros()).unwrap();
-        assert!(
-            (moved.force.x - (30.0 + 2000.0 * 0.01)).abs() < 1e-9,
-            "{moved:?}"
+        // Held where it started (offset zero); the known force only from 1 s to 3 s.
+        let before = r.task(&state(0.3), 0.5).unwrap();
+        assert_eq!(before.known_force, Vector3::zeros());
+        assert!((before.target - Vector3::new(0.3, 0.2, 0.1)).norm() < 1e-12);
+        assert!(before.compensate);
+        let during = r.task(&state(0.29), 2.0).unwrap();
+        assert_eq!(during.known_force, Vector3::new(30.0, 0.0, 0.0));
+        assert_eq!(during.target, before.target);
+        assert_eq!(during.position.x, 0.29);
+        assert_eq!(during.jacobian, vec![0.1, 0.0, 0.0]);
+        assert_eq!(
+            r.task(&state(0.3), 3.0).unwrap().known_force,
+            Vector3::zeros()
         );
-        assert_eq!(moved.relieved, Vector3::new(30.0, 0.0, 0.0));
-        let off = Reach::of(
-            &ControllerParams {
-                full_body__reach__compensate: false,
-                ..params()
-            },
-            &state(0.3),
-            &com,
-        )
-        .unwrap()
-        .unwrap();
-        let c = off
-            .cycle(&state(0.3), 2.0, &com, &Vector3::zeros())
-            .unwrap();
-        assert_eq!((c.force.x, c.relieved), (30.0, Vector3::zeros()));
     }
 
     #[test]

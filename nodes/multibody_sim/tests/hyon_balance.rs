@@ -1,13 +1,13 @@
 //! Hyon 2007's full-body law (balance_core::hyon) closing the loop on the simulated
 //! humanoid, in one process at 1 kHz: the simulator's state → CoM, contact points and
-//! Jacobians (robot_model) → balancer, distribution, τ = J_Sᵀ f̄_S − D q̇ → simulator.
+//! Jacobians (robot_model) → the controller node's law, `HyonFullBody::update`
+//! (balancer, distribution, τ = J_Sᵀ f̄_S − D q̇) → simulator.
 
-use balance_core::hyon::balancer::{balance, BalanceGains, CoMState, CopRegion};
-use balance_core::hyon::distribution::distribute;
+use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput, TaskInput};
+use balance_core::hyon::balancer::{BalanceGains, CopRegion};
 use balance_core::hyon::hull::Hull;
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
-use balance_core::hyon::reaching::{add_task_torques, task_force, TaskPoint};
-use balance_core::hyon::{horizontal, relative, torques, Kinematics};
+use balance_core::hyon::{horizontal, Kinematics};
 use multibody_sim::{ContactParams, Ground, Push, SimConfig, Simulator};
 use nalgebra::{DMatrix, Isometry3, Vector2, Vector3};
 use robot_model::floating::BASE_DOF;
@@ -183,21 +183,27 @@ impl Robot {
         (self.data.com, com_velocity)
     }
 
-    /// One 1 ms cycle of the law (`gcomp_only`: f_u = 0) and the simulator.
+    /// One 1 ms cycle of the law (`gcomp_only`: f_u = 0) and the simulator. The law is
+    /// the controller node's (`law: full_body`), `HyonFullBody::update`, fed the true
+    /// state; it keeps no state between cycles, so it is set up from the harness's fields
+    /// each cycle. No torque limit: the simulated joints have none.
     fn cycle(&mut self, gcomp_only: bool) -> Cycle {
-        let (mass, target, target_velocity, damping) = (
-            self.sim.model.total_mass,
-            self.target,
-            self.target_velocity,
-            self.damping.clone(),
-        );
+        let mut law = HyonFullBody::new(HyonConfig {
+            gains: self.gains,
+            mass: self.sim.model.total_mass,
+            gravity: 9.81,
+            contact_weights: vec![],
+            gravity_compensation_only: gcomp_only,
+            yaw_gains: self.yaw,
+            damping: self.damping.clone(),
+            swing: self.swing.clone(),
+            torque_limit: f64::INFINITY,
+        });
         // Eq. 40: the base heading e_3 and its rate about the world vertical (the root's
         // angular velocity is in its own frame).
-        let yaw_moment = self.yaw.map(|(kp, kd)| {
-            let r = self.sim.base.rotation;
-            let rate = (r * Vector3::new(self.sim.v[3], self.sim.v[4], self.sim.v[5])).z;
-            kp * r.euler_angles().2 + kd * rate
-        });
+        let r = self.sim.base.rotation;
+        let base_yaw = r.euler_angles().2;
+        let base_yaw_rate = (r * Vector3::new(self.sim.v[3], self.sim.v[4], self.sim.v[5])).z;
         // The feet down (left: corners 0-3, right: 4-7), as the CoP estimator flags them.
         let foot_down =
             |f: &[multibody_sim::ContactForce]| f.iter().map(|c| c.normal).sum::<f64>() > 5.0;
@@ -205,103 +211,78 @@ impl Robot {
             foot_down(&self.sim.forces[..4]),
             foot_down(&self.sim.forces[4..]),
         ];
-        let (tactile, gains) = (self.tactile, self.gains);
+        let tactile = self.tactile;
         // The task point's position, velocity and Jacobian (at the state the law sees).
-        let task = self.task.as_ref().map(|t| {
+        let t = self.sim.t;
+        let task = self.task.as_ref().map(|task| {
             let m = &self.sim.model;
             m.forward_floating(&self.sim.base, &self.sim.q, &mut self.data);
             let mut jac = DMatrix::zeros(3, m.nq() + BASE_DOF);
-            let p = m.frame_jacobian_floating(&self.data, t.frame, &mut jac);
+            let p = m.frame_jacobian_floating(&self.data, task.frame, &mut jac);
             let v = &jac * nalgebra::DVector::from_column_slice(&self.sim.v);
-            let rows: Vec<f64> = jac.transpose().iter().copied().collect();
-            let (target, rate) = (t.target)(self.sim.t);
-            (
-                p,
-                Vector3::new(v[0], v[1], v[2]),
-                rows,
+            let (target, rate) = (task.target)(t);
+            TaskInput {
+                position: p,
+                velocity: Vector3::new(v[0], v[1], v[2]),
+                jacobian: jac.transpose().iter().copied().collect(),
                 target,
-                rate,
-                (t.kp, t.kd, (t.feed_forward)(self.sim.t), t.compensate),
-            )
+                target_velocity: rate,
+                kp: task.kp,
+                kd: task.kd,
+                known_force: (task.feed_forward)(t),
+                compensate: task.compensate,
+            }
         });
-        let mut task_last = None;
-        let mut tau = vec![0.0; self.sim.model.nq()];
-        let (mut inside, mut unilateral, mut max_pull) = (true, true, 0.0f64);
+        let (target, target_velocity) = (self.target, self.target_velocity);
+        let q = self.sim.q.clone();
+        let mut input = None;
         let (com, com_velocity) = self.kinematics(|k, com_velocity| {
             let keep: Vec<usize> = (0..k.contacts.len())
                 .filter(|&i| !tactile || down[i / 4] || !(down[0] || down[1]))
                 .collect();
             let per = 3 * k.columns;
-            let contacts: Vec<Vector3<f64>> = keep.iter().map(|&i| k.contacts[i]).collect();
-            let jacobians: Vec<f64> = keep
-                .iter()
-                .flat_map(|&i| k.contact_jacobians[i * per..(i + 1) * per].iter().copied())
-                .collect();
-            let k = &Kinematics {
-                contacts: &contacts,
-                contact_jacobians: &jacobians,
-                ..*k
-            };
-            let mut task_f = None;
-            if let Some((p, v, rows, target, rate, (kp, kd, ff, _))) = &task {
-                let tp = TaskPoint {
-                    position: *p,
-                    velocity: *v,
-                    jacobian: rows,
-                    target: *target,
-                    target_velocity: *rate,
-                };
-                task_f = Some(task_force(&tp, &k.com, &com_velocity, *kp, *kd) + ff);
-                task_last = Some((*p, k.com + target));
-            }
-            // Eq. 35, when asked: the GAF relieved of the interaction force the hand exerts
-            // (the feed-forward command; the PD part of eq. 33 only moves the arm and is
-            // internal, so relieving the GAF of it would push the CoM away).
-            let relieved = match &task {
-                Some((.., (_, _, ff, true))) => *ff,
-                _ => Vector3::zeros(),
-            };
-            let state = CoMState {
+            input = Some(HyonInput {
+                columns: k.columns,
+                joint_positions: q,
+                joint_velocities: k.joint_velocities.to_vec(),
                 com: k.com,
                 com_velocity,
+                com_jacobian: k.com_jacobian.to_vec(),
+                contacts: keep.iter().map(|&i| k.contacts[i]).collect(),
+                contact_jacobians: keep
+                    .iter()
+                    .flat_map(|&i| k.contact_jacobians[i * per..(i + 1) * per].iter().copied())
+                    .collect(),
+                base_yaw,
+                base_yaw_rate,
                 target,
                 target_velocity,
-                mass,
-                gravity: 9.81,
-                task_force: relieved,
-            };
-            let b = balance(&state, &gains, k.contacts, &[], gcomp_only);
-            let points = relative(k);
-            let hull = Hull::of(
-                &points
-                    .iter()
-                    .map(|p| Vector2::new(p.x, p.y))
-                    .collect::<Vec<_>>(),
-            );
-            inside = hull.contains(&horizontal(&b.cop));
-            let f = distribute(&points, &[], &horizontal(&b.cop), &b.f_p, yaw_moment).unwrap();
-            // A CoP on the unilateral region's edge leaves one force at zero, to rounding.
-            unilateral = f.iter().all(|f| f.z <= 1e-6);
-            max_pull = f.iter().map(|f| f.z).fold(0.0, f64::max);
-            torques(k, &f, &damping, &mut tau);
-            if let (Some((_, _, rows, ..)), Some(tf)) = (&task, task_f) {
-                add_task_torques(k, rows, &tf, &mut tau);
-            }
+                task,
+            });
         });
-        if let (Some(t), Some(l)) = (self.task.as_mut(), task_last) {
-            t.last = l;
+        let input = input.unwrap();
+        let mut tau = Vec::new();
+        law.update(t, 1e-3, &input, &mut tau).unwrap();
+        let o = law.outcome();
+        let hull = Hull::of(
+            &o.points
+                .iter()
+                .map(|p| Vector2::new(p.x, p.y))
+                .collect::<Vec<_>>(),
+        );
+        if let (Some(task), Some(ti)) = (self.task.as_mut(), &input.task) {
+            task.last = (ti.position, com + ti.target);
         }
-        if let Some(s) = &self.swing {
-            s.add(self.sim.t, &self.sim.q, &self.sim.v[BASE_DOF..], &mut tau);
-        }
-        self.sim.step(&tau, 1e-3).unwrap();
-        Cycle {
+        let cycle = Cycle {
             com,
             com_velocity,
-            cop_inside: inside,
-            unilateral,
-            max_pull,
-        }
+            cop_inside: hull.contains(&horizontal(&o.cop)),
+            // A CoP on the unilateral region's edge leaves one force at zero, to rounding.
+            unilateral: o.forces.iter().all(|f| f.z <= 1e-6),
+            max_pull: o.forces.iter().map(|f| f.z).fold(0.0, f64::max),
+        };
+        self.sim.step(&tau, 1e-3).unwrap();
+        cycle
     }
 
     fn corners_in_contact(&self) -> usize {

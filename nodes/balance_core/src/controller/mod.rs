@@ -7,11 +7,13 @@
 //! in step.
 
 mod biped;
+mod full_body;
 
 pub use biped::{
     BipedConfigError, BipedInput, BipedIto, BipedItoConfig, JointPd, PlaneCop, PlaneJoints,
     Takeover,
 };
+pub use full_body::{HyonConfig, HyonFullBody, HyonInput, HyonOutcome, TaskInput};
 
 use crate::ito_law::{force_difference_from_cop, ItoInput, ItoLaw};
 use crate::watchdog::SafeHold;
