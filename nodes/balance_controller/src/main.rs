@@ -1,11 +1,14 @@
-//! `balance_controller`: the ankle law of Ito 2017 as a ROS 2 node. Reads `kinematic_state`
-//! and `cop`, publishes the effort on `joint_commands` (sensor_msgs/JointState, stamped with
+//! `balance_controller`: the balance laws of Ito 2017 and Hyon 2007 as a ROS 2 node, one
+//! law per process (`law`): the planar ankle law (`ankle_planar.rs`), the biped ankle law
+//! (`ankle_biped.rs`) or the full-body law (`full_body.rs`), each the library's
+//! `balance_core::controller` implementation wired to topics. Reads `kinematic_state` (and
+//! `cop`), publishes the efforts on `joint_commands` (sensor_msgs/JointState, stamped with
 //! the sensor stamp it answers) and `controller/status`. A watchdog switches to a safe hold
 //! when an input is late or invalid, says why in the status, and recovers when inputs return.
 
 mod ankle_biped;
+mod ankle_planar;
 mod command_gate;
-mod control;
 mod end_to_end;
 mod full_body;
 mod gain_design;
@@ -17,7 +20,8 @@ mod sensors;
 mod trip_log;
 
 use clap::Parser;
-use node_runtime::CommonArgs;
+use dds_link::RosNode;
+use node_runtime::{CommonArgs, NodeConfig, Shutdown};
 use params::ControllerParams;
 
 /// Balance controller (Ito et al. 2017 ankle laws).
@@ -32,6 +36,26 @@ fn main() -> std::process::ExitCode {
     dds_link::run_node::<Cli, ControllerParams>(
         "balance_controller",
         |c| &c.common,
-        |_c, cfg, node, sd| control::run(cfg, node, sd),
+        |_c, cfg, node, sd| run(cfg, node, sd),
     )
+}
+
+/// The parameters completed (the pendulum from the URDF, the designed gains), then the
+/// configured law until shutdown. `law` is one of the three (its range is checked when the
+/// parameters are read).
+fn run(
+    mut cfg: NodeConfig<ControllerParams>,
+    node: RosNode,
+    shutdown: Shutdown,
+) -> anyhow::Result<u8> {
+    model_from_urdf::apply(&mut cfg)?;
+    gain_design::apply(&mut cfg)?;
+    match cfg.params.law.as_str() {
+        "full_body" => full_body::run(cfg, node, shutdown),
+        "ankle_biped" => ankle_biped::run(cfg, node, shutdown),
+        "ankle_grf" => ankle_planar::run(cfg, node, shutdown),
+        other => Err(dds_link::usage(format!(
+            "law `{other}`: expected ankle_grf, ankle_biped or full_body"
+        ))),
+    }
 }

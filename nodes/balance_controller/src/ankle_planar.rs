@@ -1,4 +1,6 @@
-//! The controller's cycle: match inputs, run the law or the safe hold, publish.
+//! `law: ankle_grf`: Ito 2017's ankle law on the planar model (Sec. 2), the library's
+//! `PlanarIto` wired to topics: match the inputs (`kinematic_state` and `cop`, or the
+//! sensors directly), run the law or its safe hold, publish the command and the status.
 // Outside data (samples, parameters) is never indexed unchecked here (#20).
 #![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
@@ -433,18 +435,12 @@ fn log_stability(p: &ControllerParams) {
     }
 }
 
+/// Runs the planar ankle law until shutdown.
 pub fn run(
-    mut cfg: NodeConfig<ControllerParams>,
+    cfg: NodeConfig<ControllerParams>,
     mut node: RosNode,
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
-    crate::model_from_urdf::apply(&mut cfg)?;
-    crate::gain_design::apply(&mut cfg)?;
-    match cfg.params.law.as_str() {
-        "full_body" => return crate::full_body::run(cfg, node, shutdown),
-        "ankle_biped" => return crate::ankle_biped::run(cfg, node, shutdown),
-        _ => {}
-    }
     let p = cfg.params.clone();
     if p.joint_name.is_empty() {
         return Err(usage(
