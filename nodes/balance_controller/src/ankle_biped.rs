@@ -14,9 +14,9 @@ use balance_core::controller::{
     BipedInput, BipedIto, BipedItoConfig, Controller, JointPd, PlaneCop, PlaneJoints,
 };
 use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
-use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
+use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
-use node_runtime::{NodeConfig, NodeParameters, NodeStats, Shutdown};
+use node_runtime::{NodeConfig, NodeParameters, NodeStats, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
 /// The law's configuration from the node's parameters.
@@ -224,6 +224,78 @@ impl Biped {
     }
 }
 
+/// The law between the driver's wake-ups: the inputs, the cycle, the realtime hold.
+struct BipedTask {
+    b: Biped,
+    kin: Input<KinematicState>,
+    cop: Input<CenterOfPressure>,
+    hold: JointHold,
+}
+
+impl NodeTask for BipedTask {
+    fn register(&mut self, poller: &mut Poller) -> std::io::Result<()> {
+        poller.register(&mut self.kin.sub, 0)?;
+        poller.register(&mut self.cop.sub, 1)?;
+        self.hold.register(poller, 2)
+    }
+
+    fn parameters(&mut self, set: &ParamSet, _changed: &[String]) {
+        match ControllerParams::from_set(set) {
+            Ok(p) => {
+                match HoldGains::from_params(&p) {
+                    Ok(g) => self.hold.gains = g,
+                    Err(e) => log::error!("safe mode keeps its gains: {e}"),
+                }
+                self.b.apply_params(p);
+            }
+            Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
+        }
+    }
+
+    fn wake(&mut self) -> anyhow::Result<()> {
+        self.b.cmd.poll()?;
+        loop {
+            let mut any = false;
+            if let Some(t) = self.cop.take() {
+                any = true;
+                // A stale notice for a step already measured is not an input.
+                if t.msg.replaces(self.b.cop.as_ref()) {
+                    self.hold.feed(1);
+                    self.b.cop = Some(t.msg);
+                    if !self.hold.active() {
+                        self.b.try_cycle()?;
+                    }
+                }
+            }
+            if let Some(t) = self.kin.take() {
+                self.hold.feed(0);
+                let stamp = t.msg.header.stamp.nanos();
+                if self.b.last_stamp == Some(stamp) {
+                    // A re-sent sample (the simulator's step-0 handshake): answer again.
+                    if let Some(last) = &self.b.last {
+                        self.b.cmd.send(last.clone())?;
+                    }
+                }
+                self.b.kin = Some(t.msg);
+                self.b.kin_sent = t.sent_ns;
+                any = true;
+                if !self.hold.active() {
+                    self.b.try_cycle()?;
+                }
+            }
+            if !any {
+                break;
+            }
+        }
+        if let Some(command) = self.hold.poll(self.b.last.as_ref()) {
+            self.b.misses += 1;
+            self.b.publish_hold(command, &self.hold)?;
+        }
+        self.b.watchdog_counts = self.hold.counts();
+        Ok(())
+    }
+}
+
 /// Runs the biped ankle law until shutdown.
 pub fn run(
     cfg: NodeConfig<ControllerParams>,
@@ -239,15 +311,15 @@ pub fn run(
         p.ankle_biped__pitch_joints, p.ankle_biped__roll_joints, p.kd, p.kp, p.kf, p.feedback, p.gravity_compensation, p.ankle_biped__hold_time
     );
     let lq = loop_qos(&p.loop_qos);
-    let mut kin = Input::new(
+    let kin = Input::new(
         node.subscription::<KinematicState>("kinematic_state", lq.clone())?,
         "kinematic_state",
     );
-    let mut cop = Input::new(
+    let cop = Input::new(
         node.subscription::<CenterOfPressure>("cop", lq.clone())?,
         "cop",
     );
-    let mut b = Biped {
+    let b = Biped {
         cmd: CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?,
         status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
         e2e: EndToEnd::new(&mut node)?,
@@ -266,7 +338,7 @@ pub fn run(
         bad: Repeated::default(),
         p,
     };
-    let mut hold = JointHold::new(
+    let hold = JointHold::new(
         &mut node,
         &["kinematic_state", "cop"],
         b.p.watchdog__deadline,
@@ -275,69 +347,20 @@ pub fn run(
         loop_qos(&b.p.loop_qos),
         HoldGains::from_params(&b.p).map_err(usage)?,
     )?;
-    let mut poller = Poller::new()?;
-    poller.register(&mut kin.sub, 0)?;
-    poller.register(&mut cop.sub, 1)?;
-    hold.register(&mut poller, 2)?;
-    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
-    clock.register(&mut poller, 3)?;
-    let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
-    while !shutdown.requested() {
-        poller.wait(Duration::from_millis(1))?;
-        clock.drain();
-        b.cmd.poll()?;
-        if !params.poll_due().is_empty() {
-            match ControllerParams::from_set(params.params()) {
-                Ok(p) => {
-                    match HoldGains::from_params(&p) {
-                        Ok(g) => hold.gains = g,
-                        Err(e) => log::error!("safe mode keeps its gains: {e}"),
-                    }
-                    b.apply_params(p);
-                }
-                Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
-            }
-        }
-        loop {
-            let mut any = false;
-            if let Some(t) = cop.take() {
-                any = true;
-                // A stale notice for a step already measured is not an input.
-                if t.msg.replaces(b.cop.as_ref()) {
-                    hold.feed(1);
-                    b.cop = Some(t.msg);
-                    if !hold.active() {
-                        b.try_cycle()?;
-                    }
-                }
-            }
-            if let Some(t) = kin.take() {
-                hold.feed(0);
-                let stamp = t.msg.header.stamp.nanos();
-                if b.last_stamp == Some(stamp) {
-                    // A re-sent sample (the simulator's step-0 handshake): answer again.
-                    if let Some(last) = &b.last {
-                        b.cmd.send(last.clone())?;
-                    }
-                }
-                b.kin = Some(t.msg);
-                b.kin_sent = t.sent_ns;
-                any = true;
-                if !hold.active() {
-                    b.try_cycle()?;
-                }
-            }
-            if !any {
-                break;
-            }
-        }
-        if let Some(command) = hold.poll(b.last.as_ref()) {
-            b.misses += 1;
-            b.publish_hold(command, &hold)?;
-        }
-        b.watchdog_counts = hold.counts();
-    }
-    clock.log_exit();
+    let mut task = BipedTask { b, kin, cop, hold };
+    dds_link::spin(
+        &mut node,
+        &cfg,
+        &shutdown,
+        Duration::from_millis(1),
+        &mut task,
+    )?;
+    let BipedTask {
+        mut b,
+        kin,
+        cop,
+        hold,
+    } = task;
     let mut stats = std::mem::replace(&mut b.stats, NodeStats::new(&[], &[]));
     hold.report(&mut stats, b.cycles, b.misses);
     b.cmd.report(&mut stats);
@@ -349,7 +372,7 @@ pub fn run(
         "kin_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((kin, cop, b, hold, clock, params));
+    drop((kin, cop, b, hold));
     drop(node);
     Ok(0)
 }

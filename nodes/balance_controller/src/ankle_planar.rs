@@ -18,7 +18,7 @@ use balance_core::watchdog::{Transition, Watchdog, WatchdogState};
 use balance_msgs::{
     CenterOfPressure, ControllerStatus, Header, JointState, KinematicState, LoadCellArray,
 };
-use dds_link::{qos::loop_qos, usage, wall_ns, Input, ParamServer, Poller, Publisher, RosNode};
+use dds_link::{qos::loop_qos, usage, wall_ns, Input, NodeTask, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
 use node_runtime::{NodeConfig, NodeParameters, NodeStats, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
@@ -435,6 +435,82 @@ fn log_stability(p: &ControllerParams) {
     }
 }
 
+/// The law between the driver's wake-ups: the inputs, paired, and the cycle.
+struct PlanarTask {
+    c: Controller,
+    inputs: Inputs,
+    /// The heel and toe cells, with `inputs: sensors`.
+    heel: String,
+    toe: String,
+}
+
+impl NodeTask for PlanarTask {
+    fn register(&mut self, poller: &mut Poller) -> std::io::Result<()> {
+        match &mut self.inputs {
+            Inputs::Sensors { joints, cells } => {
+                poller.register(&mut joints.sub, 0)?;
+                poller.register(&mut cells.sub, 1)
+            }
+            Inputs::Estimators { kin, cop } => {
+                poller.register(&mut kin.sub, 0)?;
+                poller.register(&mut cop.sub, 1)
+            }
+        }
+    }
+
+    fn parameters(&mut self, set: &ParamSet, changed: &[String]) {
+        self.c.apply_params(set, changed);
+    }
+
+    fn wake(&mut self) -> anyhow::Result<()> {
+        // One CoP and one kinematic sample at a time, so a backlog keeps them paired.
+        loop {
+            let mut any = false;
+            match &mut self.inputs {
+                Inputs::Sensors { joints, cells } => {
+                    if let Some(t) = cells.take() {
+                        let l = self.c.p.model__foot_half_length;
+                        let v = sensors::cop(
+                            &t.msg,
+                            &self.heel,
+                            &self.toe,
+                            l,
+                            self.c.p.contact_threshold,
+                        );
+                        self.c.set_cop(t.msg.header.stamp.nanos(), v);
+                        any = true;
+                        self.c.try_cycle()?;
+                    }
+                    if let Some(t) = joints.take() {
+                        let v = sensors::joint(&t.msg, &self.c.p.joint_name);
+                        self.c.set_kin(t.msg.header.stamp.nanos(), v, t.sent_ns);
+                        any = true;
+                        self.c.try_cycle()?;
+                    }
+                }
+                Inputs::Estimators { kin, cop } => {
+                    if let Some(t) = cop.take() {
+                        self.c.on_cop(&t.msg);
+                        any = true;
+                        self.c.try_cycle()?;
+                    }
+                    if let Some(t) = kin.take() {
+                        self.c.on_kin(&t.msg, t.sent_ns);
+                        any = true;
+                        self.c.try_cycle()?;
+                    }
+                }
+            }
+            if !any {
+                break;
+            }
+        }
+        self.c.try_cycle()?;
+        self.c.cmd.poll()?;
+        Ok(())
+    }
+}
+
 /// Runs the planar ankle law until shutdown.
 pub fn run(
     cfg: NodeConfig<ControllerParams>,
@@ -456,7 +532,7 @@ pub fn run(
             p.cell_names.len()
         )));
     }
-    let mut inputs = if sensors_in {
+    let inputs = if sensors_in {
         Inputs::Sensors {
             joints: Input::new(
                 node.subscription::<JointState>("joint_states", lq.clone())?,
@@ -481,23 +557,8 @@ pub fn run(
     };
     let cmd = CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?;
     let status = node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?;
-    let mut poller = Poller::new()?;
-    match &mut inputs {
-        Inputs::Sensors { joints, cells } => {
-            poller.register(&mut joints.sub, 0)?;
-            poller.register(&mut cells.sub, 1)?;
-        }
-        Inputs::Estimators { kin, cop } => {
-            poller.register(&mut kin.sub, 0)?;
-            poller.register(&mut cop.sub, 1)?;
-        }
-    }
-    // With use_sim_time the node follows /clock (rosgraph_msgs/Clock), as rclcpp does.
-    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
-    clock.register(&mut poller, 2)?;
-    let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
     let deadline_ns = (p.watchdog__deadline * 1e9) as u64;
-    let mut c = Controller {
+    let c = Controller {
         ctl: PlanarIto::new(
             ItoLaw::new(p.gains()),
             p.model__foot_half_length,
@@ -547,53 +608,20 @@ pub fn run(
         c.p.cell_names.first().cloned().unwrap_or_default(),
         c.p.cell_names.get(1).cloned().unwrap_or_default(),
     );
-    while !shutdown.requested() {
-        poller.wait(Duration::from_millis(1))?;
-        // One CoP and one kinematic sample at a time, so a backlog keeps them paired.
-        loop {
-            let mut any = false;
-            match &mut inputs {
-                Inputs::Sensors { joints, cells } => {
-                    if let Some(t) = cells.take() {
-                        let l = c.p.model__foot_half_length;
-                        let v = sensors::cop(&t.msg, &heel, &toe, l, c.p.contact_threshold);
-                        c.set_cop(t.msg.header.stamp.nanos(), v);
-                        any = true;
-                        c.try_cycle()?;
-                    }
-                    if let Some(t) = joints.take() {
-                        let v = sensors::joint(&t.msg, &c.p.joint_name);
-                        c.set_kin(t.msg.header.stamp.nanos(), v, t.sent_ns);
-                        any = true;
-                        c.try_cycle()?;
-                    }
-                }
-                Inputs::Estimators { kin, cop } => {
-                    if let Some(t) = cop.take() {
-                        c.on_cop(&t.msg);
-                        any = true;
-                        c.try_cycle()?;
-                    }
-                    if let Some(t) = kin.take() {
-                        c.on_kin(&t.msg, t.sent_ns);
-                        any = true;
-                        c.try_cycle()?;
-                    }
-                }
-            }
-            if !any {
-                break;
-            }
-        }
-        c.try_cycle()?;
-        c.cmd.poll()?;
-        clock.drain();
-        let changed = params.poll_due();
-        if !changed.is_empty() {
-            c.apply_params(params.params(), &changed);
-        }
-    }
-    clock.log_exit();
+    let mut task = PlanarTask {
+        c,
+        inputs,
+        heel,
+        toe,
+    };
+    let spun = dds_link::spin(
+        &mut node,
+        &cfg,
+        &shutdown,
+        Duration::from_millis(1),
+        &mut task,
+    )?;
+    let PlanarTask { mut c, inputs, .. } = task;
     log::info!(
         "stopping after {} cycles, {} in safe mode, {} watchdog trips, {} recoveries",
         c.cycles,
@@ -630,8 +658,8 @@ pub fn run(
     c.cmd.report(&mut c.stats);
     c.stats
         .finish("balance_controller", cfg.common.stats.as_deref());
-    log::info!("{} parameter requests answered", params.served);
-    drop((c, inputs, clock, params));
+    log::info!("{} parameter requests answered", spun.parameter_requests);
+    drop((c, inputs));
     drop(node);
     Ok(0)
 }

@@ -16,10 +16,10 @@ use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput};
 use balance_core::hyon::balancer::{BalanceGains, CopRegion};
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
 use balance_msgs::{ControllerStatus, Header, JointState, KinematicState};
-use dds_link::{qos::loop_qos, usage, Input, ParamServer, Poller, Publisher, RosNode};
+use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
 use nalgebra::{UnitQuaternion, Vector3};
 use node_runtime::logging::Repeated;
-use node_runtime::{NodeConfig, NodeParameters, NodeStats, Shutdown};
+use node_runtime::{NodeConfig, NodeParameters, NodeStats, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
 /// One cycle's torques, desired GAF and desired CoP (relative to the CoM).
@@ -342,6 +342,56 @@ impl FullBody {
     }
 }
 
+/// The law between the driver's wake-ups: the input, the cycle, the realtime hold.
+struct FullBodyTask {
+    c: FullBody,
+    kin: Input<KinematicState>,
+    hold: JointHold,
+}
+
+impl NodeTask for FullBodyTask {
+    fn register(&mut self, poller: &mut Poller) -> std::io::Result<()> {
+        poller.register(&mut self.kin.sub, 0)?;
+        self.hold.register(poller, 1)
+    }
+
+    fn parameters(&mut self, set: &ParamSet, _changed: &[String]) {
+        match ControllerParams::from_set(set) {
+            Ok(p) => {
+                match HoldGains::from_params(&p) {
+                    Ok(g) => self.hold.gains = g,
+                    Err(e) => log::error!("safe mode keeps its gains: {e}"),
+                }
+                self.c.apply_params(p);
+            }
+            Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
+        }
+    }
+
+    fn wake(&mut self) -> anyhow::Result<()> {
+        self.c.cmd.poll()?;
+        while let Some(t) = self.kin.take() {
+            self.hold.feed(0);
+            // One answer per stamp; the same stamp again is a re-sent sample (a
+            // simulator's step-0 handshake) and is answered again.
+            let stamp = t.msg.header.stamp.nanos();
+            if self.c.last_stamp.is_some_and(|s| stamp < s) {
+                continue;
+            }
+            self.c.last_stamp = Some(stamp);
+            if !self.hold.active() {
+                self.c.cycle(&t.msg, t.sent_ns)?;
+            }
+        }
+        if let Some(command) = self.hold.poll(self.c.last.as_ref()) {
+            self.c.misses += 1;
+            self.c.publish_hold(command, &self.hold)?;
+        }
+        self.c.watchdog_counts = self.hold.counts();
+        Ok(())
+    }
+}
+
 /// Runs the full-body law until shutdown.
 pub fn run(
     cfg: NodeConfig<ControllerParams>,
@@ -383,11 +433,11 @@ pub fn run(
         }
     );
     let lq = loop_qos(&p.loop_qos);
-    let mut kin = Input::new(
+    let kin = Input::new(
         node.subscription::<KinematicState>("kinematic_state", lq.clone())?,
         "kinematic_state",
     );
-    let mut c = FullBody {
+    let c = FullBody {
         cmd: CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?,
         status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
         e2e: EndToEnd::new(&mut node)?,
@@ -406,7 +456,7 @@ pub fn run(
         bad: Repeated::default(),
         p,
     };
-    let mut hold = JointHold::new(
+    let hold = JointHold::new(
         &mut node,
         &["kinematic_state"],
         c.p.watchdog__deadline,
@@ -415,48 +465,15 @@ pub fn run(
         loop_qos(&c.p.loop_qos),
         HoldGains::from_params(&c.p).map_err(usage)?,
     )?;
-    let mut poller = Poller::new()?;
-    poller.register(&mut kin.sub, 0)?;
-    hold.register(&mut poller, 1)?;
-    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
-    clock.register(&mut poller, 2)?;
-    let mut params = ParamServer::new(&mut node, cfg.param_set.clone())?;
-    while !shutdown.requested() {
-        poller.wait(Duration::from_millis(1))?;
-        clock.drain();
-        c.cmd.poll()?;
-        if !params.poll_due().is_empty() {
-            match ControllerParams::from_set(params.params()) {
-                Ok(p) => {
-                    match HoldGains::from_params(&p) {
-                        Ok(g) => hold.gains = g,
-                        Err(e) => log::error!("safe mode keeps its gains: {e}"),
-                    }
-                    c.apply_params(p);
-                }
-                Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
-            }
-        }
-        while let Some(t) = kin.take() {
-            hold.feed(0);
-            // One answer per stamp; the same stamp again is a re-sent sample (a
-            // simulator's step-0 handshake) and is answered again.
-            let stamp = t.msg.header.stamp.nanos();
-            if c.last_stamp.is_some_and(|s| stamp < s) {
-                continue;
-            }
-            c.last_stamp = Some(stamp);
-            if !hold.active() {
-                c.cycle(&t.msg, t.sent_ns)?;
-            }
-        }
-        if let Some(command) = hold.poll(c.last.as_ref()) {
-            c.misses += 1;
-            c.publish_hold(command, &hold)?;
-        }
-        c.watchdog_counts = hold.counts();
-    }
-    clock.log_exit();
+    let mut task = FullBodyTask { c, kin, hold };
+    dds_link::spin(
+        &mut node,
+        &cfg,
+        &shutdown,
+        Duration::from_millis(1),
+        &mut task,
+    )?;
+    let FullBodyTask { mut c, kin, hold } = task;
     let mut stats = std::mem::replace(&mut c.stats, NodeStats::new(&[], &[]));
     hold.report(&mut stats, c.cycles, c.misses);
     c.cmd.report(&mut stats);
@@ -468,7 +485,7 @@ pub fn run(
         "kin_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((kin, c, hold, clock, params));
+    drop((kin, c, hold));
     drop(node);
     Ok(0)
 }

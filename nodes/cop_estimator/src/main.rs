@@ -10,9 +10,9 @@
 use balance_core::cop::{CellConfig, CopEstimator};
 use balance_msgs::{CenterOfPressure, Header, LoadCellArray, Point, Time};
 use clap::Parser;
-use dds_link::{qos::loop_qos, usage, Input, Poller, RosNode};
+use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
-use node_runtime::{CommonArgs, NodeConfig, NodeParameters, NodeStats, Range, Shutdown};
+use node_runtime::{CommonArgs, NodeConfig, NodeParameters, NodeStats, ParamSet, Range, Shutdown};
 use std::time::{Duration, Instant};
 
 node_runtime::parameters! {
@@ -130,62 +130,59 @@ fn invalid(header: Header, reason: String, feet: &[String]) -> CenterOfPressure 
     }
 }
 
-fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
-    let mut p = cfg.params.clone();
-    let mut est = estimator(&p)?;
-    let mut params = dds_link::ParamServer::new(&mut node, cfg.param_set.clone())?;
-    let lq = loop_qos(&p.loop_qos);
-    let mut sub = Input::new(
-        node.subscription::<LoadCellArray>("load_cells", lq.clone())?,
-        "load_cells",
-    );
-    let publ = node.publisher::<CenterOfPressure>("cop", loop_qos(&p.loop_qos))?;
-    let mut poller = Poller::new()?;
-    poller.register(&mut sub.sub, 0)?;
-    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
-    clock.register(&mut poller, 1)?;
-    let mut stats = NodeStats::new(&["compute"], &["invalid", "decode_errors", "refused"]);
-    let mut scratch = Vec::new();
-    let mut last_rx: Option<Instant> = None;
-    // The stamp of the last sample a stale notice was sent after.
-    let mut noticed: Option<Time> = None;
-    let mut last_stamp = Time::default();
-    let mut errors = Repeated::default();
-    let mut stale = Duration::from_secs_f64(p.stale_timeout);
-    log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
-    while !shutdown.requested() {
-        poller.wait(Duration::from_millis(2))?;
-        clock.drain();
-        let changed = params.poll_due();
-        if !changed.is_empty() {
-            // Thresholds and the stale timeout set at run time apply from the next message.
-            match CopParams::from_set(params.params())
-                .map_err(anyhow::Error::from)
-                .and_then(|n| Ok((estimator(&n)?, n)))
-            {
-                Ok((e, n)) => {
-                    (est, p) = (e, n);
-                    stale = Duration::from_secs_f64(p.stale_timeout);
-                    log::info!("parameters changed at run time: {}", changed.join(", "));
-                }
-                Err(e) => log::error!("parameters set at run time cannot be used: {e:#}"),
+/// The estimator between the driver's wake-ups: one CoP per load_cells sample, and one
+/// stale notice per silence.
+struct CopTask {
+    p: CopParams,
+    est: CopEstimator,
+    sub: Input<LoadCellArray>,
+    publ: Publisher<CenterOfPressure>,
+    stats: NodeStats,
+    scratch: Vec<Option<f64>>,
+    last_rx: Option<Instant>,
+    /// The stamp of the last sample a stale notice was sent after.
+    noticed: Option<Time>,
+    last_stamp: Time,
+    errors: Repeated,
+    stale: Duration,
+}
+
+impl NodeTask for CopTask {
+    fn register(&mut self, poller: &mut Poller) -> std::io::Result<()> {
+        poller.register(&mut self.sub.sub, 0)
+    }
+
+    /// Thresholds and the stale timeout set at run time apply from the next message.
+    fn parameters(&mut self, set: &ParamSet, changed: &[String]) {
+        match CopParams::from_set(set)
+            .map_err(anyhow::Error::from)
+            .and_then(|n| Ok((estimator(&n)?, n)))
+        {
+            Ok((e, n)) => {
+                (self.est, self.p) = (e, n);
+                self.stale = Duration::from_secs_f64(self.p.stale_timeout);
+                log::info!("parameters changed at run time: {}", changed.join(", "));
             }
+            Err(e) => log::error!("parameters set at run time cannot be used: {e:#}"),
         }
-        while let Some(t) = sub.take() {
+    }
+
+    fn wake(&mut self) -> anyhow::Result<()> {
+        while let Some(t) = self.sub.take() {
             let t0 = Instant::now();
             let msg = t.msg;
-            last_rx = Some(Instant::now());
-            last_stamp = msg.header.stamp.clone();
+            self.last_rx = Some(Instant::now());
+            self.last_stamp = msg.header.stamp.clone();
             let header = Header {
                 stamp: msg.header.stamp.clone(),
-                frame_id: p.frame_id.clone(),
+                frame_id: self.p.frame_id.clone(),
             };
             let readings: Vec<(&str, f64)> = msg
                 .cells
                 .iter()
                 .map(|c| (c.name.as_str(), c.force))
                 .collect();
-            let out = match est.estimate(&readings, &mut scratch) {
+            let out = match self.est.estimate(&readings, &mut self.scratch) {
                 Ok(c) => CenterOfPressure {
                     header,
                     valid: true,
@@ -210,36 +207,70 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
                     foot_contact: c.feet.iter().map(|f| f.contact).collect(),
                 },
                 Err(e) => {
-                    if let Some(n) = errors.hit() {
+                    if let Some(n) = self.errors.hit() {
                         log::warn!("invalid CoP ({n} so far): {e}");
                     }
-                    stats.add("invalid", 1);
-                    invalid(header, e.to_string(), &est.feet)
+                    self.stats.add("invalid", 1);
+                    invalid(header, e.to_string(), &self.est.feet)
                 }
             };
-            dds_link::publish(&publ, out, "cop")?;
-            stats.record("compute", t0.elapsed().as_nanos() as u64);
+            dds_link::publish(&self.publ, out, "cop")?;
+            self.stats.record("compute", t0.elapsed().as_nanos() as u64);
         }
-        if let Some(t) = last_rx {
+        if let Some(t) = self.last_rx {
             // One notice per silence: repeated ones would only crowd the reliable writer's
             // keep-last history, where a stalled reader may still miss the valid sample.
-            if t.elapsed() > stale && noticed.as_ref() != Some(&last_stamp) {
-                noticed = Some(last_stamp.clone());
+            if t.elapsed() > self.stale && self.noticed.as_ref() != Some(&self.last_stamp) {
+                self.noticed = Some(self.last_stamp.clone());
                 let reason = format!(
                     "no load_cells for {:.3} s (stale_timeout {} s)",
                     t.elapsed().as_secs_f64(),
-                    p.stale_timeout
+                    self.p.stale_timeout
                 );
                 log::warn!("{reason}");
                 let header = Header {
-                    stamp: last_stamp.clone(),
-                    frame_id: p.frame_id.clone(),
+                    stamp: self.last_stamp.clone(),
+                    frame_id: self.p.frame_id.clone(),
                 };
-                dds_link::publish(&publ, invalid(header, reason, &est.feet), "cop")?;
+                let notice = invalid(header, reason, &self.est.feet);
+                dds_link::publish(&self.publ, notice, "cop")?;
             }
         }
+        Ok(())
     }
-    clock.log_exit();
+}
+
+fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
+    let p = cfg.params.clone();
+    let est = estimator(&p)?;
+    let lq = loop_qos(&p.loop_qos);
+    let sub = Input::new(
+        node.subscription::<LoadCellArray>("load_cells", lq.clone())?,
+        "load_cells",
+    );
+    let publ = node.publisher::<CenterOfPressure>("cop", loop_qos(&p.loop_qos))?;
+    log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
+    let mut task = CopTask {
+        stale: Duration::from_secs_f64(p.stale_timeout),
+        p,
+        est,
+        sub,
+        publ,
+        stats: NodeStats::new(&["compute"], &["invalid", "decode_errors", "refused"]),
+        scratch: Vec::new(),
+        last_rx: None,
+        noticed: None,
+        last_stamp: Time::default(),
+        errors: Repeated::default(),
+    };
+    dds_link::spin(
+        &mut node,
+        &cfg,
+        &shutdown,
+        Duration::from_millis(2),
+        &mut task,
+    )?;
+    let CopTask { mut stats, sub, .. } = task;
     stats.add("decode_errors", sub.decode_errors());
     stats.add("refused", sub.refused());
     stats.finish_with_input(
@@ -248,7 +279,7 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
         "load_cells_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((sub, publ, params, clock));
+    drop(sub);
     drop(node);
     Ok(0)
 }

@@ -7,6 +7,7 @@
 #![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 pub mod clock_follower;
+pub mod driver;
 pub mod graph;
 pub mod input;
 pub mod node_main;
@@ -17,6 +18,7 @@ pub mod raw_reader;
 pub mod ros_node;
 
 pub use clock_follower::{ClockFollower, NodeClock};
+pub use driver::{spin, NodeTask, Spun, DRIVER_TOKENS};
 pub use graph::{writer_id, NodeDirectory, TopicWriters};
 pub use input::{seconds_since, wall_ns, Input, Taken};
 pub use node_main::{run_node, usage};

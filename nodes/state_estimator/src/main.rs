@@ -9,7 +9,7 @@
 
 use balance_msgs::{CenterOfPressure, Imu, JointState};
 use clap::Parser;
-use dds_link::{qos::loop_qos, usage, Input, Poller, RosNode};
+use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
 use nalgebra::Vector3;
 use node_runtime::logging::Repeated;
 use node_runtime::{CommonArgs, NodeConfig, NodeStats, Range, Shutdown};
@@ -204,6 +204,70 @@ impl FloatingInputs {
     }
 }
 
+/// The estimator between the driver's wake-ups: one kinematic_state per joint_states
+/// sample (with a floating base, per matched joint_states, imu and cop).
+struct EstimatorTask {
+    est: Estimator,
+    sub: Input<JointState>,
+    fin: Option<FloatingInputs>,
+    publ: Publisher<balance_msgs::KinematicState>,
+    frame_id: String,
+    /// Match the floating base's inputs by stamp (lockstep), else take the newest.
+    exact: bool,
+    errors: Repeated,
+    stalls: Repeated,
+    stats: NodeStats,
+}
+
+impl NodeTask for EstimatorTask {
+    fn register(&mut self, poller: &mut Poller) -> std::io::Result<()> {
+        poller.register(&mut self.sub.sub, 0)?;
+        if let Some(f) = &mut self.fin {
+            poller.register(&mut f.imu.sub, 1)?;
+            poller.register(&mut f.cop.sub, 2)?;
+        }
+        Ok(())
+    }
+
+    fn wake(&mut self) -> anyhow::Result<()> {
+        loop {
+            let t0 = Instant::now();
+            let result = match &mut self.fin {
+                None => {
+                    let Some(t) = self.sub.take() else { break };
+                    self.est.estimate(&t.msg, &self.frame_id)
+                }
+                Some(f) => {
+                    while let Some(t) = self.sub.take() {
+                        f.joints = Some(t.msg);
+                        f.new_joints = true;
+                    }
+                    let Some((j, i, c)) = f.ready(self.exact) else {
+                        if let Some(why) = f.stalled() {
+                            if let Some(n) = self.stalls.hit() {
+                                log::warn!("{why} ({n} so far)");
+                            }
+                        }
+                        break;
+                    };
+                    self.est.estimate_floating(&j, &i, &c, &self.frame_id)
+                }
+            };
+            match result {
+                Ok(k) => dds_link::publish(&self.publ, k, "kinematic_state")?,
+                Err(why) => {
+                    self.stats.add("rejected", 1);
+                    if let Some(n) = self.errors.hit() {
+                        log::error!("rejected joint_states ({n} so far): {why}");
+                    }
+                }
+            }
+            self.stats.record("compute", t0.elapsed().as_nanos() as u64);
+        }
+        Ok(())
+    }
+}
+
 fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     let p = cfg.params.clone();
     let model = Model::from_file(std::path::Path::new(&p.urdf_file))
@@ -229,7 +293,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     );
     let filter = (p.velocity_source == "differentiate")
         .then(|| VelocityFilter::new(p.velocity_filter_cutoff, n));
-    let mut est = Estimator::new(
+    let est = Estimator::new(
         model,
         contacts,
         p.contact_frames.clone(),
@@ -239,20 +303,16 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     )
     .with_tasks(tasks, p.task_frames.clone());
     let lq = loop_qos(&cfg.params.loop_qos);
-    let mut sub = Input::new(
+    let sub = Input::new(
         node.subscription::<JointState>("joint_states", lq.clone())?,
         "joint_states",
     );
-    let mut poller = Poller::new()?;
-    poller.register(&mut sub.sub, 0)?;
-    let mut fin = if est.is_floating() {
-        let mut imu = Input::new(node.subscription::<Imu>("imu", lq.clone())?, "imu");
-        let mut cop = Input::new(
+    let fin = if est.is_floating() {
+        let imu = Input::new(node.subscription::<Imu>("imu", lq.clone())?, "imu");
+        let cop = Input::new(
             node.subscription::<CenterOfPressure>("cop", lq.clone())?,
             "cop",
         );
-        poller.register(&mut imu.sub, 1)?;
-        poller.register(&mut cop.sub, 2)?;
         Some(FloatingInputs {
             imu,
             cop,
@@ -270,55 +330,32 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         "kinematic_state",
         dds_link::qos::loop_qos(&cfg.params.loop_qos),
     )?;
-    let mut errors = Repeated::default();
-    let mut stalls = Repeated::default();
-    let mut stats = NodeStats::new(&["compute"], &["rejected", "decode_errors", "refused"]);
     // Every parameter of this node is fixed once it runs: the services answer get, list
-    // and describe, and refuse sets as read-only.
-    let mut params = dds_link::ParamServer::new(&mut node, cfg.param_set.clone())?;
-    let mut clock = dds_link::NodeClock::new(&mut node, cfg.use_sim_time)?;
-    clock.register(&mut poller, 3)?;
-    let exact = p.sync == "stamp";
-    while !shutdown.requested() {
-        poller.wait(Duration::from_millis(5))?;
-        clock.drain();
-        params.poll_due();
-        loop {
-            let t0 = Instant::now();
-            let result = match &mut fin {
-                None => {
-                    let Some(t) = sub.take() else { break };
-                    est.estimate(&t.msg, &p.frame_id)
-                }
-                Some(f) => {
-                    while let Some(t) = sub.take() {
-                        f.joints = Some(t.msg);
-                        f.new_joints = true;
-                    }
-                    let Some((j, i, c)) = f.ready(exact) else {
-                        if let Some(why) = f.stalled() {
-                            if let Some(n) = stalls.hit() {
-                                log::warn!("{why} ({n} so far)");
-                            }
-                        }
-                        break;
-                    };
-                    est.estimate_floating(&j, &i, &c, &p.frame_id)
-                }
-            };
-            match result {
-                Ok(k) => dds_link::publish(&publ, k, "kinematic_state")?,
-                Err(why) => {
-                    stats.add("rejected", 1);
-                    if let Some(n) = errors.hit() {
-                        log::error!("rejected joint_states ({n} so far): {why}");
-                    }
-                }
-            }
-            stats.record("compute", t0.elapsed().as_nanos() as u64);
-        }
-    }
-    clock.log_exit();
+    // and describe, and refuse sets as read-only (the task's default `parameters`).
+    let mut task = EstimatorTask {
+        exact: p.sync == "stamp",
+        frame_id: p.frame_id.clone(),
+        est,
+        sub,
+        fin,
+        publ,
+        errors: Repeated::default(),
+        stalls: Repeated::default(),
+        stats: NodeStats::new(&["compute"], &["rejected", "decode_errors", "refused"]),
+    };
+    dds_link::spin(
+        &mut node,
+        &cfg,
+        &shutdown,
+        Duration::from_millis(5),
+        &mut task,
+    )?;
+    let EstimatorTask {
+        sub,
+        fin,
+        mut stats,
+        ..
+    } = task;
     let (mut decode_errors, mut refused) = (sub.decode_errors(), sub.refused());
     if let Some(f) = &fin {
         decode_errors += f.imu.decode_errors() + f.cop.decode_errors();
@@ -332,7 +369,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         "joint_states_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((sub, fin, publ, params, clock));
+    drop((sub, fin));
     drop(node);
     Ok(0)
 }

@@ -1,0 +1,68 @@
+//! The one node driver (issue #23): the loop every reactive node runs, written once. It
+//! owns the poller, the `/clock` follower, the parameter services and the shutdown check,
+//! and calls the node's [`NodeTask`] handlers: its sources registered once, `wake` after
+//! every wake-up, `parameters` when a peer sets some. What a node does with its samples
+//! stays the node's; how it waits for them, follows time and answers parameter requests
+//! is the same for all, and the one place a realtime policy or a replay driver plugs in.
+
+use crate::{NodeClock, ParamServer, Poller, RosNode};
+use node_runtime::{NodeConfig, ParamSet, Shutdown};
+use std::time::Duration;
+
+/// What a node does between the driver's wake-ups.
+pub trait NodeTask {
+    /// Registers the task's own event sources (its subscriptions) on tokens below
+    /// [`DRIVER_TOKENS`].
+    fn register(&mut self, poller: &mut Poller) -> std::io::Result<()>;
+
+    /// After each wake-up (a sample arrived, or the wait passed with none): take what
+    /// arrived and act on it.
+    fn wake(&mut self) -> anyhow::Result<()>;
+
+    /// Parameters set at run time: the names in `changed`, with every value in `set`
+    /// (already checked against their declared types and ranges). Default: nothing to do
+    /// (the node's parameters are all read-only once it runs).
+    fn parameters(&mut self, set: &ParamSet, changed: &[String]) {
+        let _ = (set, changed);
+    }
+}
+
+/// The poll tokens the driver keeps for itself (the `/clock` subscription) start here.
+pub const DRIVER_TOKENS: usize = 1 << 20;
+
+/// What the driver did, for the node's exit report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Spun {
+    /// Parameter requests answered.
+    pub parameter_requests: u64,
+}
+
+/// Runs `task` on `node` until shutdown: waits at most `wait` for a sample, follows
+/// `/clock` when `use_sim_time` is set (as rclcpp does), answers the parameter services of
+/// `cfg`'s parameters, and calls the task. A task's error ends the loop and is returned.
+pub fn spin<P>(
+    node: &mut RosNode,
+    cfg: &NodeConfig<P>,
+    shutdown: &Shutdown,
+    wait: Duration,
+    task: &mut impl NodeTask,
+) -> anyhow::Result<Spun> {
+    let mut poller = Poller::new()?;
+    task.register(&mut poller)?;
+    let mut clock = NodeClock::new(node, cfg.use_sim_time)?;
+    clock.register(&mut poller, DRIVER_TOKENS)?;
+    let mut params = ParamServer::new(node, cfg.param_set.clone())?;
+    while !shutdown.requested() {
+        poller.wait(wait)?;
+        clock.drain();
+        let changed = params.poll_due();
+        if !changed.is_empty() {
+            task.parameters(params.params(), &changed);
+        }
+        task.wake()?;
+    }
+    clock.log_exit();
+    Ok(Spun {
+        parameter_requests: params.served,
+    })
+}
