@@ -6,17 +6,15 @@
 //! stamp); an input the law rejects holds the previous command and says why. In realtime a
 //! silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
 
-use crate::command_gate::CommandGate;
-use crate::end_to_end::EndToEnd;
-use crate::joint_hold::{hold_status, HoldGains, JointHold};
+use crate::joint_hold::{HoldGains, JointHold};
+use crate::joint_output::{CycleReport, JointOutput};
 use crate::params::ControllerParams;
 use balance_core::controller::{
     BipedInput, BipedIto, BipedItoConfig, Controller, JointPd, PlaneCop, PlaneJoints,
 };
-use balance_msgs::{CenterOfPressure, ControllerStatus, Header, JointState, KinematicState};
-use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
-use node_runtime::logging::Repeated;
-use node_runtime::{NodeConfig, NodeParameters, NodeStats, ParamSet, Shutdown};
+use balance_msgs::{CenterOfPressure, Header, KinematicState};
+use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, RosNode};
+use node_runtime::{NodeConfig, NodeParameters, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
 /// The law's configuration from the node's parameters.
@@ -74,18 +72,7 @@ struct Biped {
     kin_sent: Option<i64>,
     cop: Option<CenterOfPressure>,
     last_stamp: Option<u64>,
-    cycles: u64,
-    misses: u64,
-    /// The joint hold's watchdog trips and recoveries, for the status.
-    watchdog_counts: (u64, u64),
-    last: Option<JointState>,
-    cmd: CommandGate,
-    status: Publisher<ControllerStatus>,
-    /// The end-to-end figures of the status, from `loop_timing`.
-    e2e: EndToEnd,
-    bad: Repeated,
-    /// The law's compute time per cycle, and the counters, for `--stats`.
-    stats: NodeStats,
+    out: JointOutput,
 }
 
 impl Biped {
@@ -148,79 +135,14 @@ impl Biped {
             stamp: k.header.stamp.clone(),
             frame_id: String::new(),
         };
-        let result = self.efforts(&k, &c);
-        let compute = t0.elapsed();
-        self.stats.record("compute", compute.as_nanos() as u64);
-        let (effort, reason) = match result {
-            Ok(()) => (self.effort.clone(), String::new()),
-            Err(why) => {
-                if let Some(n) = self.bad.hit() {
-                    log::error!("unusable input ({n} so far): {why}; holding the previous command");
-                }
-                self.misses += 1;
-                (
-                    self.last
-                        .as_ref()
-                        .map(|l| l.effort.clone())
-                        .unwrap_or_else(|| vec![0.0; k.joint_names.len()]),
-                    why,
-                )
-            }
-        };
-        let command = JointState {
-            header: header.clone(),
-            name: k.joint_names.clone(),
-            position: vec![],
-            velocity: vec![],
-            effort: effort.clone(),
-        };
-        self.cmd.send(command.clone())?;
-        let loop_latency = dds_link::seconds_since(self.kin_sent);
-        self.last = Some(command);
-        self.cycles += 1;
-        let status = ControllerStatus {
-            header,
-            mode: self.p.mode.clone(),
-            law: "ankle_biped".into(),
+        let result = self.efforts(&k, &c).map(|()| self.effort.clone());
+        let report = CycleReport {
             feedback: self.p.feedback.clone(),
-            watchdog_state: if reason.is_empty() {
-                "ok".into()
-            } else {
-                "tripped".into()
-            },
-            watchdog_reason: reason,
-            safe_mode: false,
-            integrator_state: self.integrators(),
-            effort,
-            loop_latency,
-            compute_time: compute.as_secs_f64(),
-            cycles: self.cycles,
-            deadline_misses: self.misses,
-            watchdog_trips: self.watchdog_counts.0,
-            watchdog_recoveries: self.watchdog_counts.1,
-            ..Default::default()
+            state: self.integrators(),
+            loop_latency: dds_link::seconds_since(self.kin_sent),
+            compute: t0.elapsed(),
         };
-        self.e2e.publish(&self.status, self.cmd.stamped(status))?;
-        Ok(())
-    }
-}
-
-impl Biped {
-    /// Publishes the joint hold's command and a status that says so.
-    fn publish_hold(&mut self, command: JointState, hold: &JointHold) -> anyhow::Result<()> {
-        self.cycles += 1;
-        let status = hold_status(
-            &command,
-            &self.p.mode,
-            "ankle_biped",
-            hold,
-            self.integrators(),
-            self.cycles,
-            self.misses,
-        );
-        self.cmd.send(command)?;
-        self.e2e.publish(&self.status, self.cmd.stamped(status))?;
-        Ok(())
+        self.out.send_cycle(header, &k.joint_names, result, report)
     }
 }
 
@@ -253,7 +175,7 @@ impl NodeTask for BipedTask {
     }
 
     fn wake(&mut self) -> anyhow::Result<()> {
-        self.b.cmd.poll()?;
+        self.b.out.cmd.poll()?;
         loop {
             let mut any = false;
             if let Some(t) = self.cop.take() {
@@ -272,8 +194,8 @@ impl NodeTask for BipedTask {
                 let stamp = t.msg.header.stamp.nanos();
                 if self.b.last_stamp == Some(stamp) {
                     // A re-sent sample (the simulator's step-0 handshake): answer again.
-                    if let Some(last) = &self.b.last {
-                        self.b.cmd.send(last.clone())?;
+                    if let Some(last) = &self.b.out.last {
+                        self.b.out.cmd.send(last.clone())?;
                     }
                 }
                 self.b.kin = Some(t.msg);
@@ -287,11 +209,11 @@ impl NodeTask for BipedTask {
                 break;
             }
         }
-        if let Some(command) = self.hold.poll(self.b.last.as_ref()) {
-            self.b.misses += 1;
-            self.b.publish_hold(command, &self.hold)?;
+        if let Some(command) = self.hold.poll(self.b.out.last.as_ref()) {
+            let state = self.b.integrators();
+            self.b.out.send_hold(command, &self.hold, state)?;
         }
-        self.b.watchdog_counts = self.hold.counts();
+        self.b.out.watchdog_counts = self.hold.counts();
         Ok(())
     }
 }
@@ -320,22 +242,14 @@ pub fn run(
         "cop",
     );
     let b = Biped {
-        cmd: CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?,
-        status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
-        e2e: EndToEnd::new(&mut node)?,
+        out: JointOutput::new(&mut node, &p, "ankle_biped")?,
         law: None,
         input: BipedInput::default(),
         effort: Vec::new(),
         kin: None,
         kin_sent: None,
-        stats: NodeStats::new(&["compute"], &JointHold::COUNTERS),
         cop: None,
         last_stamp: None,
-        cycles: 0,
-        misses: 0,
-        watchdog_counts: (0, 0),
-        last: None,
-        bad: Repeated::default(),
         p,
     };
     let hold = JointHold::new(
@@ -361,9 +275,7 @@ pub fn run(
         cop,
         hold,
     } = task;
-    let mut stats = std::mem::replace(&mut b.stats, NodeStats::new(&[], &[]));
-    hold.report(&mut stats, b.cycles, b.misses);
-    b.cmd.report(&mut stats);
+    let mut stats = b.out.report(&hold);
     stats.add("decode_errors", kin.decode_errors() + cop.decode_errors());
     stats.add("refused", kin.refused() + cop.refused());
     stats.finish_with_input(

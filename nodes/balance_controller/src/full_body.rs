@@ -7,19 +7,17 @@
 //! previous command and says why in the status. In realtime a silent `kinematic_state`
 //! hands the robot to the joint hold (joint_hold.rs).
 
-use crate::command_gate::CommandGate;
-use crate::end_to_end::EndToEnd;
-use crate::joint_hold::{hold_status, HoldGains, JointHold};
+use crate::joint_hold::{HoldGains, JointHold};
+use crate::joint_output::{CycleReport, JointOutput};
 use crate::params::ControllerParams;
 use crate::reach::Reach;
 use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput};
 use balance_core::hyon::balancer::{BalanceGains, CopRegion};
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
-use balance_msgs::{ControllerStatus, Header, JointState, KinematicState};
-use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
+use balance_msgs::{Header, KinematicState};
+use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, RosNode};
 use nalgebra::{UnitQuaternion, Vector3};
-use node_runtime::logging::Repeated;
-use node_runtime::{NodeConfig, NodeParameters, NodeStats, ParamSet, Shutdown};
+use node_runtime::{NodeConfig, NodeParameters, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
 /// One cycle's torques, desired GAF and desired CoP (relative to the CoM).
@@ -44,18 +42,8 @@ struct FullBody {
     /// The reach task (`full_body.reach.*`), anchored at the first sample (outer None:
     /// not set up yet).
     reach: Option<Option<Reach>>,
-    last: Option<JointState>,
     last_stamp: Option<u64>,
-    cycles: u64,
-    misses: u64,
-    /// The joint hold's watchdog trips and recoveries, for the status.
-    watchdog_counts: (u64, u64),
-    cmd: CommandGate,
-    status: Publisher<ControllerStatus>,
-    /// The end-to-end figures of the status, from `loop_timing`.
-    e2e: EndToEnd,
-    stats: NodeStats,
-    bad: Repeated,
+    out: JointOutput,
 }
 
 fn v3(p: &balance_msgs::Point) -> Vector3<f64> {
@@ -250,95 +238,36 @@ impl FullBody {
         let t0 = Instant::now();
         let result = self.law(k);
         let compute = t0.elapsed();
-        self.stats.record("compute", compute.as_nanos() as u64);
         let header = Header {
             stamp: k.header.stamp.clone(),
             frame_id: String::new(),
         };
-        let (command, reason, state) = match result {
+        let (efforts, state) = match result {
             Ok(Outcome {
                 tau,
                 f_p,
                 cop,
                 reach_target,
             }) => (
-                JointState {
-                    header: header.clone(),
-                    name: k.joint_names.clone(),
-                    position: vec![],
-                    velocity: vec![],
-                    effort: tau,
-                },
-                String::new(),
+                Ok(tau),
                 [f_p.x, f_p.y, f_p.z, cop.x, cop.y]
                     .into_iter()
                     .chain(reach_target.iter().flat_map(|r| [r.x, r.y, r.z]))
                     .collect(),
             ),
-            Err(why) => {
-                if let Some(n) = self.bad.hit() {
-                    log::error!("unusable kinematic_state ({n} so far): {why}; holding the previous command");
-                }
-                self.misses += 1;
-                let mut held = self.last.clone().unwrap_or_default();
-                held.header = header.clone();
-                (held, why, vec![])
-            }
+            Err(why) => (Err(why), vec![]),
         };
-        self.cycles += 1;
-        let effort = command.effort.clone();
-        self.cmd.send(command.clone())?;
-        let loop_latency = dds_link::seconds_since(sent_ns);
-        if reason.is_empty() {
-            self.last = Some(command);
-        }
-        let status = ControllerStatus {
-            header,
-            mode: self.p.mode.clone(),
-            law: "full_body".into(),
+        let report = CycleReport {
             feedback: if self.p.full_body__gravity_compensation_only {
                 "gravity_compensation_only".into()
             } else {
                 "com_pd".into()
             },
-            watchdog_state: if reason.is_empty() {
-                "ok".into()
-            } else {
-                "tripped".into()
-            },
-            watchdog_reason: reason,
-            safe_mode: false,
-            integrator_state: state,
-            effort,
-            loop_latency,
-            compute_time: compute.as_secs_f64(),
-            cycles: self.cycles,
-            deadline_misses: self.misses,
-            watchdog_trips: self.watchdog_counts.0,
-            watchdog_recoveries: self.watchdog_counts.1,
-            ..Default::default()
+            state,
+            loop_latency: dds_link::seconds_since(sent_ns),
+            compute,
         };
-        self.e2e.publish(&self.status, self.cmd.stamped(status))?;
-        Ok(())
-    }
-}
-
-impl FullBody {
-    /// Publishes the joint hold's command and a status that says so.
-    fn publish_hold(&mut self, command: JointState, hold: &JointHold) -> anyhow::Result<()> {
-        self.cycles += 1;
-        let status = hold_status(
-            &command,
-            &self.p.mode,
-            "full_body",
-            hold,
-            vec![],
-            self.cycles,
-            self.misses,
-        );
-        self.cmd.send(command)?;
-        self.e2e.publish(&self.status, self.cmd.stamped(status))?;
-        Ok(())
+        self.out.send_cycle(header, &k.joint_names, efforts, report)
     }
 }
 
@@ -369,7 +298,7 @@ impl NodeTask for FullBodyTask {
     }
 
     fn wake(&mut self) -> anyhow::Result<()> {
-        self.c.cmd.poll()?;
+        self.c.out.cmd.poll()?;
         while let Some(t) = self.kin.take() {
             self.hold.feed(0);
             // One answer per stamp; the same stamp again is a re-sent sample (a
@@ -383,11 +312,10 @@ impl NodeTask for FullBodyTask {
                 self.c.cycle(&t.msg, t.sent_ns)?;
             }
         }
-        if let Some(command) = self.hold.poll(self.c.last.as_ref()) {
-            self.c.misses += 1;
-            self.c.publish_hold(command, &self.hold)?;
+        if let Some(command) = self.hold.poll(self.c.out.last.as_ref()) {
+            self.c.out.send_hold(command, &self.hold, vec![])?;
         }
-        self.c.watchdog_counts = self.hold.counts();
+        self.c.out.watchdog_counts = self.hold.counts();
         Ok(())
     }
 }
@@ -438,22 +366,14 @@ pub fn run(
         "kinematic_state",
     );
     let c = FullBody {
-        cmd: CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?,
-        status: node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
-        e2e: EndToEnd::new(&mut node)?,
+        out: JointOutput::new(&mut node, &p, "full_body")?,
         target: None,
         law: None,
         joints: Vec::new(),
         input: HyonInput::default(),
         effort: Vec::new(),
         reach: None,
-        last: None,
         last_stamp: None,
-        cycles: 0,
-        misses: 0,
-        watchdog_counts: (0, 0),
-        stats: NodeStats::new(&["compute"], &JointHold::COUNTERS),
-        bad: Repeated::default(),
         p,
     };
     let hold = JointHold::new(
@@ -474,9 +394,7 @@ pub fn run(
         &mut task,
     )?;
     let FullBodyTask { mut c, kin, hold } = task;
-    let mut stats = std::mem::replace(&mut c.stats, NodeStats::new(&[], &[]));
-    hold.report(&mut stats, c.cycles, c.misses);
-    c.cmd.report(&mut stats);
+    let mut stats = c.out.report(&hold);
     stats.add("decode_errors", kin.decode_errors());
     stats.add("refused", kin.refused());
     stats.finish_with_input(

@@ -13,6 +13,7 @@ mod end_to_end;
 mod full_body;
 mod gain_design;
 mod joint_hold;
+mod joint_output;
 mod model_from_urdf;
 mod params;
 mod reach;
