@@ -7,14 +7,14 @@
 //! silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
 
 use crate::joint_hold::{HoldGains, JointHold};
-use crate::joint_output::{CycleReport, JointOutput};
+use crate::joint_output::{retune, CycleReport, JointOutput};
 use crate::params::ControllerParams;
 use balance_core::controller::{
     BipedInput, BipedIto, BipedItoConfig, Controller, JointPd, PlaneCop, PlaneJoints,
 };
 use balance_msgs::{CenterOfPressure, Header, KinematicState};
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, RosNode};
-use node_runtime::{NodeConfig, NodeParameters, ParamSet, Shutdown};
+use node_runtime::{NodeConfig, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
 /// The law's configuration from the node's parameters.
@@ -61,6 +61,13 @@ fn biped_input(k: &KinematicState, c: &CenterOfPressure, input: &mut BipedInput)
     });
 }
 
+/// Each plane's integral, for the status (zeros before the first cycle).
+fn integrators(law: &Option<BipedIto>) -> Vec<f64> {
+    law.as_ref()
+        .map_or([0.0; 2], BipedIto::integrators)
+        .to_vec()
+}
+
 struct Biped {
     p: ControllerParams,
     /// The law, bound to the joints of the first kinematic_state (rebound when they change).
@@ -76,12 +83,8 @@ struct Biped {
 }
 
 impl Biped {
-    /// Each plane's integral, for the status (zeros before the first cycle).
     fn integrators(&self) -> Vec<f64> {
-        self.law
-            .as_ref()
-            .map_or([0.0; 2], BipedIto::integrators)
-            .to_vec()
+        integrators(&self.law)
     }
 
     /// The law's efforts for `k` and `c` into `self.effort` (every joint of `k`), or why
@@ -162,15 +165,8 @@ impl NodeTask for BipedTask {
     }
 
     fn parameters(&mut self, set: &ParamSet, _changed: &[String]) {
-        match ControllerParams::from_set(set) {
-            Ok(p) => {
-                match HoldGains::from_params(&p) {
-                    Ok(g) => self.hold.gains = g,
-                    Err(e) => log::error!("safe mode keeps its gains: {e}"),
-                }
-                self.b.apply_params(p);
-            }
-            Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
+        if let Some(p) = retune(set, &mut self.hold) {
+            self.b.apply_params(p);
         }
     }
 
@@ -209,11 +205,8 @@ impl NodeTask for BipedTask {
                 break;
             }
         }
-        if let Some(command) = self.hold.poll(self.b.out.last.as_ref()) {
-            let state = self.b.integrators();
-            self.b.out.send_hold(command, &self.hold, state)?;
-        }
-        self.b.out.watchdog_counts = self.hold.counts();
+        let law = &self.b.law;
+        self.b.out.serve_hold(&mut self.hold, || integrators(law))?;
         Ok(())
     }
 }

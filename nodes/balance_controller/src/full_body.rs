@@ -8,7 +8,7 @@
 //! hands the robot to the joint hold (joint_hold.rs).
 
 use crate::joint_hold::{HoldGains, JointHold};
-use crate::joint_output::{CycleReport, JointOutput};
+use crate::joint_output::{retune, CycleReport, JointOutput};
 use crate::params::ControllerParams;
 use crate::reach::Reach;
 use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput};
@@ -17,7 +17,7 @@ use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
 use balance_msgs::{Header, KinematicState};
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, RosNode};
 use nalgebra::{UnitQuaternion, Vector3};
-use node_runtime::{NodeConfig, NodeParameters, ParamSet, Shutdown};
+use node_runtime::{NodeConfig, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
 /// One cycle's torques, desired GAF and desired CoP (relative to the CoM).
@@ -285,15 +285,8 @@ impl NodeTask for FullBodyTask {
     }
 
     fn parameters(&mut self, set: &ParamSet, _changed: &[String]) {
-        match ControllerParams::from_set(set) {
-            Ok(p) => {
-                match HoldGains::from_params(&p) {
-                    Ok(g) => self.hold.gains = g,
-                    Err(e) => log::error!("safe mode keeps its gains: {e}"),
-                }
-                self.c.apply_params(p);
-            }
-            Err(e) => log::error!("parameters set at run time cannot be used: {e}"),
+        if let Some(p) = retune(set, &mut self.hold) {
+            self.c.apply_params(p);
         }
     }
 
@@ -312,10 +305,7 @@ impl NodeTask for FullBodyTask {
                 self.c.cycle(&t.msg, t.sent_ns)?;
             }
         }
-        if let Some(command) = self.hold.poll(self.c.out.last.as_ref()) {
-            self.c.out.send_hold(command, &self.hold, vec![])?;
-        }
-        self.c.out.watchdog_counts = self.hold.counts();
+        self.c.out.serve_hold(&mut self.hold, Vec::new)?;
         Ok(())
     }
 }

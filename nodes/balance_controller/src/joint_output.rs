@@ -4,12 +4,13 @@
 
 use crate::command_gate::CommandGate;
 use crate::end_to_end::EndToEnd;
+use crate::joint_hold::HoldGains;
 use crate::joint_hold::{hold_status, JointHold};
 use crate::params::ControllerParams;
 use balance_msgs::{ControllerStatus, Header, JointState};
 use dds_link::{qos::loop_qos, Publisher, RosNode};
 use node_runtime::logging::Repeated;
-use node_runtime::NodeStats;
+use node_runtime::{NodeParameters, NodeStats, ParamSet};
 use std::time::Duration;
 
 /// A cycle as its law reports it, for the status.
@@ -127,7 +128,7 @@ impl JointOutput {
     }
 
     /// Sends the joint hold's command (a miss) and a status that says so.
-    pub fn send_hold(
+    fn send_hold(
         &mut self,
         command: JointState,
         hold: &JointHold,
@@ -149,11 +150,44 @@ impl JointOutput {
         Ok(())
     }
 
+    /// The realtime joint hold's turn after the inputs were taken: its command, when it
+    /// acts, with `state` for the status; and its watchdog counts for the next status.
+    pub fn serve_hold(
+        &mut self,
+        hold: &mut JointHold,
+        state: impl FnOnce() -> Vec<f64>,
+    ) -> anyhow::Result<()> {
+        if let Some(command) = hold.poll(self.last.as_ref()) {
+            self.send_hold(command, hold, state())?;
+        }
+        self.watchdog_counts = hold.counts();
+        Ok(())
+    }
+
     /// The counters into `--stats`, with the hold's and the command gate's.
     pub fn report(&mut self, hold: &JointHold) -> NodeStats {
         let mut stats = std::mem::replace(&mut self.stats, NodeStats::new(&[], &[]));
         hold.report(&mut stats, self.cycles, self.misses);
         self.cmd.report(&mut stats);
         stats
+    }
+}
+
+/// Parameters set at run time, for a multi-joint law: the new parameters, with the joint
+/// hold's gains taken into use (kept, and said, when they cannot be); `None` (said) when
+/// the set cannot be used at all.
+pub fn retune(set: &ParamSet, hold: &mut JointHold) -> Option<ControllerParams> {
+    match ControllerParams::from_set(set) {
+        Ok(p) => {
+            match HoldGains::from_params(&p) {
+                Ok(g) => hold.gains = g,
+                Err(e) => log::error!("safe mode keeps its gains: {e}"),
+            }
+            Some(p)
+        }
+        Err(e) => {
+            log::error!("parameters set at run time cannot be used: {e}");
+            None
+        }
     }
 }
