@@ -17,8 +17,11 @@ pub enum SimError {
     TorqueCount { got: usize, want: usize },
     #[error("joint torque {value} for `{joint}`: expected a finite number")]
     Torque { joint: String, value: f64 },
-    #[error("the mass matrix is singular at t = {0} s: the model's inertias are degenerate")]
-    Singular(f64),
+    #[error("forward dynamics at t = {t} s: {error}")]
+    Dynamics {
+        t: f64,
+        error: robot_model::DynamicsError,
+    },
     #[error("the state diverged at t = {0} s (non-finite velocity): the step is too long for the contact stiffness")]
     Diverged(f64),
     #[error("{0}")]
@@ -194,16 +197,19 @@ impl Simulator {
 
     fn substep(&mut self, h: f64) -> Result<(), SimError> {
         self.forces();
-        if !self.model.forward_dynamics_floating(
-            &self.data,
-            &mut self.dynamics,
-            &self.v,
-            &self.tau,
-            self.config.gravity,
-            &mut self.acc,
-        ) {
-            return Err(SimError::Singular(self.t));
-        }
+        self.model
+            .forward_dynamics(
+                &self.data,
+                &mut self.dynamics,
+                &self.v,
+                &self.tau,
+                self.config.gravity,
+                &mut self.acc,
+            )
+            .map_err(|e| SimError::Dynamics {
+                t: self.t,
+                error: e,
+            })?;
         self.acc_base = self.base;
         self.acc_v.copy_from_slice(&self.v);
         for (v, a) in self.v.iter_mut().zip(&self.acc) {

@@ -80,7 +80,9 @@ fn check(name: &str) {
         // The free flyer's motion after the floating joint's origin puts the root at `pose`.
         model.forward_floating(&(origin.inverse() * pose), &q, &mut data);
         assert!((data.base.translation.vector - pose.translation.vector).norm() < 1e-12);
-        assert!(model.forward_dynamics_floating(&data, &mut dynamics, &v, &tau, 9.81, &mut acc));
+        model
+            .forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut acc)
+            .unwrap();
         // MuJoCo's linear acceleration is d/dt of the world-frame velocity; Pinocchio's
         // spatial one in the body frame: R^T a_world - omega x v_local.
         let a_lin = rot.inverse() * Vector3::new(qacc[0], qacc[1], qacc[2]) - omega.cross(&v_local);

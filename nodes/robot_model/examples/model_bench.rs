@@ -84,11 +84,12 @@ fn bench(model: &Model, frames: &[usize], floating: bool) -> [f64; 4] {
     });
     let aba = median_ns(|| {
         fwd(&mut data);
-        std::hint::black_box(if floating {
-            model.forward_dynamics_floating(&data, &mut dy, &v, &tau, 9.81, &mut out)
-        } else {
-            model.forward_dynamics(&data, &mut dy, &v, &tau, 9.81, &mut out)
-        });
+        // The workspace knows its root (fixed or floating, as `floating` made it).
+        std::hint::black_box(
+            model
+                .forward_dynamics(&data, &mut dy, &v, &tau, 9.81, &mut out)
+                .is_ok(),
+        );
     });
     [kin, rnea, crba, aba]
 }

@@ -140,7 +140,7 @@ impl Model {
     /// q̈ from τ by the articulated-body algorithm on a fixed base into `qdd`. Needs
     /// [`Model::forward`] at q. False for a model with mimic joints
     /// ([`Model::supports_aba`]) or a singular articulated inertia.
-    pub fn forward_dynamics_aba(
+    pub(crate) fn forward_dynamics_aba(
         &self,
         data: &Data,
         dynamics: &mut Dynamics,
@@ -162,7 +162,7 @@ impl Model {
     /// generalised acceleration (6 + nq, Pinocchio's free-flyer order) for `tau` (base
     /// entries: the wrench on the root in its frame) into `acc`. Needs
     /// [`Model::forward_floating`] at q. False for mimic joints or a singular inertia.
-    pub fn forward_dynamics_floating_aba(
+    pub(crate) fn forward_dynamics_floating_aba(
         &self,
         data: &Data,
         dynamics: &mut Dynamics,

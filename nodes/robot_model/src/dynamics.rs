@@ -61,9 +61,46 @@ pub(crate) fn cholesky_solve(m: &mut DMatrix<f64>, b: &[f64], x: &mut [f64]) -> 
     true
 }
 
-/// The per-body vectors and matrices the dynamics reuse.
+/// The root joint a [`Dynamics`] workspace is for: the first body fixed to the world, or
+/// on a free flyer (6 base velocities first, Pinocchio's order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Root {
+    Fixed,
+    FreeFlyer,
+}
+
+/// How [`Model::forward_dynamics`] solves: the articulated-body algorithm (O(n), no mimic
+/// joints), the mass matrix (CRBA, RNEA at zero acceleration and a Cholesky solve,
+/// O(n³), any model), or `Auto`: the ABA where the model allows it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    #[default]
+    Auto,
+    Aba,
+    Crba,
+}
+
+/// Why forward dynamics gave no acceleration.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DynamicsError {
+    #[error("{what} has {got} entries, expected {expected} (the workspace's velocities)")]
+    Length {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("the articulated-body algorithm needs a model without mimic joints (use Method::Crba or Auto)")]
+    AbaWithMimic,
+    #[error("the inertia is singular or not finite (the mass matrix is not positive definite)")]
+    Singular,
+}
+
+/// The per-body vectors and matrices the dynamics reuse, for one root joint, and the
+/// forward-dynamics method (`method`, default [`Method::Auto`]).
 #[derive(Debug, Clone)]
 pub struct Dynamics {
+    pub method: Method,
+    root: Root,
     omega: Vec<Vector3<f64>>,
     omega_dot: Vec<Vector3<f64>>,
     acc: Vec<Vector3<f64>>,
@@ -78,17 +115,24 @@ pub struct Dynamics {
 impl Dynamics {
     /// The workspace of a fixed-base model.
     pub fn new(model: &Model) -> Self {
-        Self::sized(model, model.nq())
+        Self::sized(model, Root::Fixed, model.nq())
     }
 
     /// The workspace of the model on a free flyer (6 + nq velocities).
     pub fn floating(model: &Model) -> Self {
-        Self::sized(model, model.nq() + 6)
+        Self::sized(model, Root::FreeFlyer, model.nq() + 6)
     }
 
-    fn sized(model: &Model, n: usize) -> Self {
+    /// The root joint this workspace is for.
+    pub fn root(&self) -> Root {
+        self.root
+    }
+
+    fn sized(model: &Model, root: Root, n: usize) -> Self {
         let b = model.bodies.len();
         Self {
+            method: Method::Auto,
+            root,
             omega: vec![Vector3::zeros(); b],
             omega_dot: vec![Vector3::zeros(); b],
             acc: vec![Vector3::zeros(); b],
@@ -196,10 +240,12 @@ impl Model {
         }
     }
 
-    /// q̈ from τ (forward dynamics) into `qdd`, by the articulated-body algorithm
-    /// ([`Model::forward_dynamics_aba`], O(n)) or, for a model with mimic joints, by the
-    /// mass matrix ([`Model::forward_dynamics_crba`]). Needs [`Model::forward`] at q.
-    /// False when the inertia is singular (a model error).
+    /// Forward dynamics, the one entry point for both roots: the acceleration for the
+    /// torques `tau` at velocities `v` into `acc`, each as long as the workspace's
+    /// velocities (nq for [`Root::Fixed`]; 6 + nq for [`Root::FreeFlyer`], the base
+    /// entries first: tau's is the external wrench on the root in its frame, usually
+    /// zero), gravity `g` along −z, by `dynamics.method`. Needs [`Model::forward`] (fixed)
+    /// or [`Model::forward_floating`] (free flyer) at q.
     pub fn forward_dynamics(
         &self,
         data: &Data,
@@ -207,18 +253,44 @@ impl Model {
         v: &[f64],
         tau: &[f64],
         g: f64,
-        qdd: &mut [f64],
-    ) -> bool {
-        if self.supports_aba() {
-            self.forward_dynamics_aba(data, dynamics, v, tau, g, qdd)
+        acc: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        let n = dynamics.rhs.len();
+        for (what, got) in [("v", v.len()), ("tau", tau.len()), ("acc", acc.len())] {
+            if got != n {
+                return Err(DynamicsError::Length {
+                    what,
+                    expected: n,
+                    got,
+                });
+            }
+        }
+        let aba = match dynamics.method {
+            Method::Auto => self.supports_aba(),
+            Method::Aba if !self.supports_aba() => return Err(DynamicsError::AbaWithMimic),
+            Method::Aba => true,
+            Method::Crba => false,
+        };
+        let solved = match (dynamics.root, aba) {
+            (Root::Fixed, true) => self.forward_dynamics_aba(data, dynamics, v, tau, g, acc),
+            (Root::Fixed, false) => self.forward_dynamics_crba(data, dynamics, v, tau, g, acc),
+            (Root::FreeFlyer, true) => {
+                self.forward_dynamics_floating_aba(data, dynamics, v, tau, g, acc)
+            }
+            (Root::FreeFlyer, false) => {
+                self.forward_dynamics_floating_crba(data, dynamics, v, tau, g, acc)
+            }
+        };
+        if solved {
+            Ok(())
         } else {
-            self.forward_dynamics_crba(data, dynamics, v, tau, g, qdd)
+            Err(DynamicsError::Singular)
         }
     }
 
     /// q̈ by M(q) q̈ = τ − h (CRBA, RNEA at zero acceleration, Cholesky; O(n³)): any
     /// model, mimic joints included. False when M(q) is not positive definite.
-    pub fn forward_dynamics_crba(
+    pub(crate) fn forward_dynamics_crba(
         &self,
         data: &Data,
         dynamics: &mut Dynamics,

@@ -195,30 +195,9 @@ impl Model {
         }
     }
 
-    /// Forward dynamics on a floating base: the generalised acceleration (6 + nq) for
-    /// torques `tau` (base entries: the external wrench on the root, usually zero) into
-    /// `acc`, by the articulated-body algorithm ([`Model::forward_dynamics_floating_aba`])
-    /// or, for a model with mimic joints, by the mass matrix
-    /// ([`Model::forward_dynamics_floating_crba`]). False when the inertia is singular.
-    pub fn forward_dynamics_floating(
-        &self,
-        data: &Data,
-        dynamics: &mut Dynamics,
-        v: &[f64],
-        tau: &[f64],
-        g: f64,
-        acc: &mut [f64],
-    ) -> bool {
-        if self.supports_aba() {
-            self.forward_dynamics_floating_aba(data, dynamics, v, tau, g, acc)
-        } else {
-            self.forward_dynamics_floating_crba(data, dynamics, v, tau, g, acc)
-        }
-    }
-
     /// Floating-base forward dynamics by M(q) acc = τ − h (CRBA, RNEA and a Cholesky
     /// solve, O(n³)): mimic joints allowed. False when M(q) is not positive definite.
-    pub fn forward_dynamics_floating_crba(
+    pub(crate) fn forward_dynamics_floating_crba(
         &self,
         data: &Data,
         dynamics: &mut Dynamics,

@@ -16,6 +16,6 @@ pub mod mass_matrix;
 pub mod model;
 pub mod pendulum;
 
-pub use dynamics::Dynamics;
+pub use dynamics::{Dynamics, DynamicsError, Method, Root};
 pub use kinematics::Data;
 pub use model::{Model, ModelError};

@@ -5,7 +5,7 @@
 //! path for every model without mimic joints.
 
 use robot_model::floating::base_pose;
-use robot_model::{Data, Dynamics, Model};
+use robot_model::{Data, Dynamics, DynamicsError, Method, Model};
 use std::path::Path;
 
 /// A small deterministic generator (xorshift), values in [-1, 1).
@@ -51,8 +51,12 @@ fn aba_equals_the_mass_matrix_solve() {
             m.forward(&q, &mut data);
             let (v, tau) = (rng.vec(n, 2.0), rng.vec(n, 20.0));
             let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
-            assert!(m.forward_dynamics_aba(&data, &mut fixed, &v, &tau, 9.81, &mut a));
-            assert!(m.forward_dynamics_crba(&data, &mut fixed, &v, &tau, 9.81, &mut b));
+            fixed.method = Method::Aba;
+            m.forward_dynamics(&data, &mut fixed, &v, &tau, 9.81, &mut a)
+                .unwrap();
+            fixed.method = Method::Crba;
+            m.forward_dynamics(&data, &mut fixed, &v, &tau, 9.81, &mut b)
+                .unwrap();
             assert_close(&a, &b, &what);
 
             let r = rng.vec(4, 1.0);
@@ -70,8 +74,12 @@ fn aba_equals_the_mass_matrix_solve() {
             m.forward_floating(&base, &q, &mut data);
             let (v, tau) = (rng.vec(n + 6, 2.0), rng.vec(n + 6, 20.0));
             let (mut a, mut b) = (vec![0.0; n + 6], vec![0.0; n + 6]);
-            assert!(m.forward_dynamics_floating_aba(&data, &mut floating, &v, &tau, 9.81, &mut a));
-            assert!(m.forward_dynamics_floating_crba(&data, &mut floating, &v, &tau, 9.81, &mut b));
+            floating.method = Method::Aba;
+            m.forward_dynamics(&data, &mut floating, &v, &tau, 9.81, &mut a)
+                .unwrap();
+            floating.method = Method::Crba;
+            m.forward_dynamics(&data, &mut floating, &v, &tau, 9.81, &mut b)
+                .unwrap();
             assert_close(&a, &b, &format!("{what} floating"));
         }
     }
@@ -87,9 +95,17 @@ fn mimic_joints_refuse_aba_and_forward_dynamics_solves_instead() {
     m.forward(&vec![0.2; n], &mut data);
     let (v, tau) = (vec![0.1; n], vec![0.5; n]);
     let mut out = vec![0.0; n];
-    assert!(!m.forward_dynamics_aba(&data, &mut dynamics, &v, &tau, 9.81, &mut out));
+    dynamics.method = Method::Aba;
+    assert_eq!(
+        m.forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut out),
+        Err(DynamicsError::AbaWithMimic)
+    );
     let mut want = vec![0.0; n];
-    assert!(m.forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut out));
-    assert!(m.forward_dynamics_crba(&data, &mut dynamics, &v, &tau, 9.81, &mut want));
+    dynamics.method = Method::Auto;
+    m.forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut out)
+        .unwrap();
+    dynamics.method = Method::Crba;
+    m.forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut want)
+        .unwrap();
     assert_eq!(out, want);
 }

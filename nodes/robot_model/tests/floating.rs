@@ -127,7 +127,9 @@ fn check(robot: &str) {
                 );
             }
         }
-        assert!(model.forward_dynamics_floating(&data, &mut dynamics, &v, &tau, g, &mut out));
+        model
+            .forward_dynamics(&data, &mut dynamics, &v, &tau, g, &mut out)
+            .unwrap();
         compare("aba", &out, &gen(&case["aba"]));
     }
 }

@@ -49,7 +49,9 @@ fn no_allocation_in_calls(urdf: &str, frame: &str) {
         model.gravity_torques(&data, 9.81, &mut jac, &mut g);
         model.mass_matrix(&data, &mut jv, &mut jw, &mut mm);
         model.rnea(&data, &mut dynamics, &v, &a, 9.81, &mut tau);
-        assert!(model.forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut qdd));
+        assert!(model
+            .forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut qdd)
+            .is_ok());
     }
     let after = ALLOCATIONS.load(Ordering::Relaxed);
     assert_eq!(
@@ -90,7 +92,9 @@ fn no_allocation_floating(urdf: &str, frame: &str) {
         model.gravity_floating(&data, &mut dynamics, 9.81, &mut g);
         model.mass_matrix_floating(&data, &mut dynamics, &mut mm);
         model.rnea_floating(&data, &mut dynamics, &v, &a, 9.81, &mut tau);
-        assert!(model.forward_dynamics_floating(&data, &mut dynamics, &v, &tau, 9.81, &mut acc));
+        assert!(model
+            .forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut acc)
+            .is_ok());
     }
     let after = ALLOCATIONS.load(Ordering::Relaxed);
     assert_eq!(

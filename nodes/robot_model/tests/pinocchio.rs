@@ -114,7 +114,9 @@ fn check(robot: &str) {
             );
         }
         let mut qdd = vec![0.0; n];
-        assert!(model.forward_dynamics(&data, &mut dynamics, &v, &tau_in, 9.81, &mut qdd));
+        model
+            .forward_dynamics(&data, &mut dynamics, &v, &tau_in, 9.81, &mut qdd)
+            .unwrap();
         let want = by_name("aba");
         for j in 0..n {
             close(
