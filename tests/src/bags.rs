@@ -1,0 +1,101 @@
+//! The recorder and its bags: starting it, its counts, what the independent readers
+//! find, and the end-to-end figures in a bag.
+
+use super::*;
+use std::path::Path;
+use std::process::{Child, Command};
+
+/// What the independent readers (tests/python/read_bag.py) find in the bag at `dir`.
+pub fn read_bag(dir: &Path) -> serde_json::Value {
+    let out = Command::new(venv_python())
+        .arg(root().join("tests/python/read_bag.py"))
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "read_bag.py {} failed:\n{}",
+        dir.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// The recorder's closing line: (received, written), from its log or, for a recorder a
+/// [`Graph`] started, the standard output beside it.
+pub fn recorder_counts(log: &Path) -> (u64, u64) {
+    let text = [log.to_path_buf(), log.with_extension("out")]
+        .iter()
+        .filter_map(|p| std::fs::read_to_string(p).ok())
+        .collect::<Vec<_>>()
+        .join("\n");
+    let line = text
+        .lines()
+        .find(|l| l.contains("bag_recorder: received"))
+        .unwrap_or_else(|| panic!("no closing line in {}:\n{text}", log.display()));
+    let nums: Vec<u64> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    (nums[0], nums[1])
+}
+/// Starts `bag_recorder` with `args` on `domain`, its log (stderr) in `log` and its stdout
+/// beside it (`.out`).
+pub fn spawn_recorder(domain: u16, args: &[&str], log: &Path) -> Child {
+    recorder_command(Command::new(bin("bag_recorder")), domain, args, log)
+}
+
+/// Starts `program` (bag_recorder, perhaps in a namespace) as [`spawn_recorder`].
+pub(crate) fn recorder_command(
+    mut program: Command,
+    domain: u16,
+    args: &[&str],
+    log: &Path,
+) -> Child {
+    program
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdout(std::fs::File::create(log.with_extension("out")).unwrap())
+        .stderr(std::fs::File::create(log).unwrap())
+        .spawn()
+        .unwrap()
+}
+/// In the bag `v` (read by [`read_bag`]) of a run of `steps` steps, the end-to-end figures: sim_robot's `loop_timing` reports (one per 100 steps, reliable:
+/// all of them in the bag), the last of which agrees with the last ground truth; and the
+/// controller's last status, which carries one of those reports (the newest it had, at
+/// most a report period old). Returns that status's (latency [s], misses).
+pub fn check_end_to_end(v: &serde_json::Value, steps: u64) -> (f64, u64) {
+    let reports = v["mcap"]["loop_timing"].as_array().unwrap();
+    let field = |r: &serde_json::Value, i: usize| r[i].as_u64().unwrap();
+    assert_eq!(
+        reports.len() as u64,
+        (steps - 1) / 100,
+        "loop_timing reports"
+    );
+    let last = reports.last().unwrap();
+    assert_eq!(field(last, 0), steps - 1);
+    assert_eq!(last[1], v["mcap"]["last_ground_truth_misses"]);
+    let status = &v["mcap"]["last_status"];
+    let seen = status["end_to_end_steps"].as_u64().unwrap();
+    assert!(
+        seen + 100 >= steps - 1,
+        "the status's report is stale: {status}"
+    );
+    let report = reports
+        .iter()
+        .find(|r| field(r, 0) == seen)
+        .unwrap_or_else(|| panic!("the status carries no report of the bag: {status}"));
+    assert_eq!(status["end_to_end_deadline_misses"], report[1], "{status}");
+    assert_eq!(status["end_to_end_latency"], report[2], "{status}");
+    // Every figure a latency, in seconds: the whole loop's, this cycle's input -> command,
+    // and the law's compute time.
+    for name in ["end_to_end_latency", "loop_latency", "compute_time"] {
+        let x = status[name]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{name}: {status}"));
+        assert!((0.0..0.1).contains(&x), "{name}: {status}");
+    }
+    let latency = status["end_to_end_latency"].as_f64().unwrap();
+    assert!(latency > 0.0, "{status}");
+    (latency, field(report, 1))
+}

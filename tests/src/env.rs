@@ -1,0 +1,105 @@
+//! The machine and the environment the tests run in: the repository, the release
+//! binaries, the ROS domain ids, the test venv, and the stress mode.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU16, Ordering};
+
+/// The environment variable of the stress mode: `BALANCE_STRESS=N` runs N busy threads
+/// beside every graph of the test process ([`stress_if_asked`]).
+pub const STRESS_VAR: &str = "BALANCE_STRESS";
+
+/// Other work beside the tests, as a user's machine has it (a `pip install`, a build):
+/// with `BALANCE_STRESS=N` (N >= 1), the first call starts N threads that each keep a CPU
+/// busy until the test process ends, sweeping a 16 MiB buffer so that they also take
+/// the caches and the memory bus. Without it, nothing. Returns N.
+pub fn stress_if_asked() -> usize {
+    static HOGS: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *HOGS.get_or_init(|| {
+        let n = std::env::var(STRESS_VAR)
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+            .unwrap_or(0);
+        for _ in 0..n {
+            std::thread::spawn(|| {
+                let mut buf = vec![1u64; 2 << 20];
+                let mut x = 0x9e37_79b9_7f4a_7c15u64;
+                loop {
+                    for v in buf.iter_mut() {
+                        x = x.rotate_left(7) ^ *v;
+                        *v = x.wrapping_mul(3);
+                    }
+                    std::hint::black_box(&buf);
+                }
+            });
+        }
+        if n > 0 {
+            eprintln!("{STRESS_VAR}={n}: {n} busy threads beside the graphs");
+        }
+        n
+    })
+}
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A release binary of the workspace; the test command builds them first (README).
+pub fn bin(name: &str) -> PathBuf {
+    let p = root().join("target/release").join(name);
+    assert!(
+        p.exists(),
+        "{} is missing: run `cargo build --release --bins` before the tests",
+        p.display()
+    );
+    p
+}
+
+/// The domain ids the graphs take turns on.
+const DOMAINS: std::ops::RangeInclusive<u16> = 101..=220;
+
+/// A domain id for one graph (101..=220), the next of a counter that every test process on
+/// this machine shares (a file in the temporary directory, locked while it is read and
+/// written): a graph gets a domain that the 119 graphs started before it did not have. A
+/// node killed without a goodbye stays matched for its participant's lease (50 s), so a
+/// later graph on its domain — in the next test binary, say — would see its readers.
+/// Without the file (unwritable temp dir) the id falls back to this process's own turns.
+pub fn domain_id() -> u16 {
+    let count = DOMAINS.end() - DOMAINS.start() + 1;
+    let turn = shared_turn(count).unwrap_or_else(|_| {
+        static NEXT: AtomicU16 = AtomicU16::new(0);
+        (std::process::id() % 12) as u16 * 10 + NEXT.fetch_add(1, Ordering::Relaxed)
+    });
+    DOMAINS.start() + turn % count
+}
+
+/// Takes the next of `count` turns from the counter file shared by the test processes.
+fn shared_turn(count: u16) -> std::io::Result<u16> {
+    use std::io::{Read, Seek, Write};
+    let mut f = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(std::env::temp_dir().join("balance_stack_test_domains"))?;
+    f.lock()?;
+    let mut text = String::new();
+    f.read_to_string(&mut text)?;
+    let turn = text.trim().parse::<u16>().unwrap_or(0) % count;
+    f.set_len(0)?;
+    f.rewind()?;
+    write!(f, "{}", (turn + 1) % count)?;
+    Ok(turn)
+}
+/// The Python of the test venv (`BALANCE_VENV`, default `.venv`), which
+/// `launch_scripts/test.sh` fills with the independent readers (rosbags, mcap).
+pub fn venv_python() -> PathBuf {
+    let venv = std::env::var("BALANCE_VENV").unwrap_or_else(|_| ".venv".into());
+    let p = root().join(venv).join("bin/python");
+    assert!(
+        p.exists(),
+        "{} is missing: run launch_scripts/test.sh",
+        p.display()
+    );
+    p
+}
