@@ -29,8 +29,8 @@ where
             ServiceMapping::Enhanced,
             &Name::new(server, service).unwrap(),
             &ServiceTypeName::new("rcl_interfaces", srv),
-            qos.clone(),
-            qos,
+            qos.clone().into_profile(),
+            qos.into_profile(),
         )
         .unwrap();
     let start = Instant::now();

@@ -41,18 +41,17 @@ fn offered(p: &OfferedPolicies) -> OfferedQos {
 }
 
 /// The profile of a suite publisher, before discovery has told us more.
-fn from_profile(q: &dds_link::QosProfile) -> OfferedQos {
-    let depth = match q.history {
-        dds_link::qos::History::KeepLast { depth } => depth as u32,
-        dds_link::qos::History::KeepAll => 0,
+fn from_profile(q: &dds_link::Qos) -> OfferedQos {
+    let depth = q.depth().map_or(0, |d| d as u32);
+    let reliability = if q.is_reliable() {
+        Reliability::Reliable
+    } else {
+        Reliability::BestEffort
     };
-    let reliability = match q.reliability {
-        dds_link::qos::Reliability::Reliable { .. } => Reliability::Reliable,
-        dds_link::qos::Reliability::BestEffort => Reliability::BestEffort,
-    };
-    let durability = match q.durability {
-        dds_link::qos::Durability::Volatile => Durability::Volatile,
-        _ => Durability::TransientLocal,
+    let durability = if q.is_transient_local() {
+        Durability::TransientLocal
+    } else {
+        Durability::Volatile
     };
     OfferedQos::keep_last(depth, reliability, durability)
 }
@@ -60,14 +59,13 @@ fn from_profile(q: &dds_link::QosProfile) -> OfferedQos {
 /// The reader's QoS, chosen when the first publishers are discovered, as rosbag2 does:
 /// reliable if every publisher offers reliable, else best-effort (which matches both);
 /// volatile; a deep history, so that a slow disk write does not make it drop samples.
-fn reader_qos(offered: &[OfferedPolicies]) -> dds_link::QosProfile {
-    let mut q = if !offered.is_empty() && offered.iter().all(|o| o.reliable) {
+fn reader_qos(offered: &[OfferedPolicies]) -> dds_link::Qos {
+    let q = if !offered.is_empty() && offered.iter().all(|o| o.reliable) {
         dds_link::qos::default_qos()
     } else {
         dds_link::qos::sensor_data()
     };
-    q.history = dds_link::qos::History::KeepLast { depth: 10_000 };
-    q
+    q.with_depth(10_000)
 }
 
 struct Recorded {

@@ -4,10 +4,10 @@
 
 use balance_msgs::catalogue::{self, TypeInfo};
 use dds_link::qos;
-use dds_link::QosProfile;
+use dds_link::Qos;
 
 /// The topics the suite's nodes publish: (name, type, the publisher's QoS).
-pub fn suite() -> Vec<(&'static str, &'static str, QosProfile)> {
+pub fn suite() -> Vec<(&'static str, &'static str, Qos)> {
     vec![
         ("/clock", "rosgraph_msgs/msg/Clock", qos::clock()),
         (
@@ -68,7 +68,7 @@ pub struct Choice {
     pub name: String,
     pub ty: TypeInfo,
     /// The publisher's QoS where the suite defines it; `None` for other topics.
-    pub publisher_qos: Option<QosProfile>,
+    pub publisher_qos: Option<Qos>,
 }
 
 fn same_topic(a: &str, b: &str) -> bool {

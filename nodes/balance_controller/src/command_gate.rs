@@ -38,11 +38,7 @@ pub struct CommandGate {
 
 impl CommandGate {
     /// The `joint_commands` publisher with `qos`, and its watch.
-    pub fn new(
-        node: &mut RosNode,
-        qos: dds_link::QosProfile,
-        exclusive: bool,
-    ) -> anyhow::Result<Self> {
+    pub fn new(node: &mut RosNode, qos: dds_link::Qos, exclusive: bool) -> anyhow::Result<Self> {
         let cmd = node.publisher::<JointState>("joint_commands", qos)?;
         let me = dds_link::writer_id(&cmd);
         let announcements = Input::new(

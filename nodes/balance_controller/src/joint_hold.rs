@@ -124,7 +124,7 @@ impl JointHold {
         deadline_s: f64,
         recover_s: f64,
         realtime: bool,
-        qos: dds_link::QosProfile,
+        qos: dds_link::Qos,
         gains: HoldGains,
     ) -> Result<Self, dds_link::LinkError> {
         let joints = if realtime {

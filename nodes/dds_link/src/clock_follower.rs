@@ -22,7 +22,7 @@ impl ClockFollower {
     /// Takes every waiting `/clock` message; returns how many.
     pub fn drain(&self) -> usize {
         let mut n = 0;
-        while let Ok(Some((msg, _))) = self.sub.take() {
+        while let Ok(Some((msg, _))) = self.sub.inner.take() {
             self.clock.set(msg.clock.nanos());
             n += 1;
         }

@@ -168,5 +168,5 @@ impl TopicWriters {
 
 /// The GUID of one of our own writers, as peers see it.
 pub fn writer_id<T: serde::Serialize>(publisher: &crate::Publisher<T>) -> WriterId {
-    ros2_client::Gid::from(publisher.guid()).to_bytes16()
+    ros2_client::Gid::from(publisher.inner.guid()).to_bytes16()
 }

@@ -2,11 +2,11 @@
 //! source timestamp to the moment this node takes it, both wall clock) into a fixed-size
 //! histogram, and logs samples it cannot decode instead of dropping them silently.
 
+use crate::Subscription;
 use balance_msgs::validate::{Invalid, Validate};
 use node_runtime::commander::WriterId;
 use node_runtime::histogram::Histogram;
 use node_runtime::logging::Repeated;
-use ros2_client::Subscription;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 
@@ -151,7 +151,7 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
         // that would hand out the same failing sample for ever.
         let mut failures = 0;
         while failures < MAX_DECODE_FAILURES_PER_TAKE {
-            match self.sub.take() {
+            match self.sub.inner.take() {
                 Ok(Some((msg, info))) => {
                     let writer = info.publisher_gid().to_bytes16();
                     let valid = msg.validate().map_err(Refusal::Invalid);

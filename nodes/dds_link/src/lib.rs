@@ -24,9 +24,6 @@ pub use input::{seconds_since, wall_ns, Input, Taken};
 pub use node_main::{run_node, usage};
 pub use param_server::ParamServer;
 pub use poller::Poller;
+pub use qos::Qos;
 pub use raw_reader::{offered_on, OfferedPolicies, RawReader, Received};
-pub use ros2_client::QosProfile;
 pub use ros_node::{publish, LinkError, Publisher, RosNode, Subscription};
-
-/// Re-exports for binaries that poll subscriptions.
-pub use rustdds::mio1;

@@ -192,7 +192,7 @@ impl ParamServer {
     /// declares them.
     pub fn new(node: &mut RosNode, set: ParamSet) -> Result<Self, LinkError> {
         let qos = crate::qos::parameters();
-        let dds_qos: QosPolicies = (&qos).into();
+        let dds_qos: QosPolicies = (&qos.0).into();
         let fqn = node.fqn().to_string();
         let participant = node.context.domain_participant().clone();
         let err = |topic: &str, e: String| LinkError::Topic {

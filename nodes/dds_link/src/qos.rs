@@ -2,12 +2,54 @@
 //! default is best-effort depth 1), so our endpoints match rclpy/rclcpp peers that use
 //! the stock profiles.
 
-pub use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::QosProfile;
 use std::time::Duration;
 
-fn profile(reliability: Reliability, depth: usize) -> QosProfile {
-    QosProfile {
+/// A QoS profile: ros2-client's, behind the suite's own type, made by the presets below
+/// and read by what the recorder stores.
+#[derive(Debug, Clone)]
+pub struct Qos(pub(crate) QosProfile);
+
+impl Qos {
+    pub fn is_reliable(&self) -> bool {
+        matches!(self.0.reliability, Reliability::Reliable { .. })
+    }
+
+    pub fn is_transient_local(&self) -> bool {
+        !matches!(self.0.durability, Durability::Volatile)
+    }
+
+    /// The history depth, `None` for keep-all.
+    pub fn depth(&self) -> Option<usize> {
+        match self.0.history {
+            History::KeepLast { depth } => Some(depth),
+            History::KeepAll => None,
+        }
+    }
+
+    /// The ros2-client profile, for code written against ros2-client itself (the tests'
+    /// hostile and noisy peers); nodes never need it.
+    pub fn into_profile(self) -> QosProfile {
+        self.0
+    }
+
+    /// The same profile keeping the last `depth` samples.
+    pub fn with_depth(mut self, depth: usize) -> Self {
+        self.0.history = History::KeepLast { depth };
+        self
+    }
+}
+
+/// The DDS policies of a profile, for raw rustdds endpoints (the tests' peers).
+impl From<&Qos> for rustdds::QosPolicies {
+    fn from(q: &Qos) -> Self {
+        (&q.0).into()
+    }
+}
+
+fn profile(reliability: Reliability, depth: usize) -> Qos {
+    Qos(QosProfile {
         reliability,
         durability: Durability::Volatile,
         history: History::KeepLast { depth },
@@ -15,7 +57,7 @@ fn profile(reliability: Reliability, depth: usize) -> QosProfile {
         lifespan: None,
         liveliness: ros2_client::qos::Liveliness::Automatic,
         liveliness_lease: None,
-    }
+    })
 }
 
 /// How long a reliable writer may block when the history is full before the publish
@@ -23,7 +65,7 @@ fn profile(reliability: Reliability, depth: usize) -> QosProfile {
 const WHEN_FULL: WhenFull = WhenFull::Wait(Duration::from_millis(100));
 
 /// rclcpp `QoS(10)` / `rmw_qos_profile_default`: reliable, volatile, keep-last 10.
-pub fn default_qos() -> QosProfile {
+pub fn default_qos() -> Qos {
     profile(
         Reliability::Reliable {
             when_full: WHEN_FULL,
@@ -33,28 +75,27 @@ pub fn default_qos() -> QosProfile {
 }
 
 /// rclcpp `SensorDataQoS` / `rmw_qos_profile_sensor_data`: best-effort, volatile, keep-last 5.
-pub fn sensor_data() -> QosProfile {
+pub fn sensor_data() -> Qos {
     profile(Reliability::BestEffort, 5)
 }
 
 /// rclcpp `ClockQoS`: the sensor-data profile with depth 1 (best-effort, volatile).
-pub fn clock() -> QosProfile {
+pub fn clock() -> Qos {
     profile(Reliability::BestEffort, 1)
 }
 
 /// rclcpp's `QoS(1).transient_local()` (what `robot_state_publisher` gives
 /// `/robot_description`): reliable, transient local, keep-last 1; a subscriber that comes
 /// later gets the newest sample.
-pub fn latched() -> QosProfile {
-    let mut q = default_qos();
-    q.durability = Durability::TransientLocal;
-    q.history = History::KeepLast { depth: 1 };
+pub fn latched() -> Qos {
+    let mut q = default_qos().with_depth(1);
+    q.0.durability = Durability::TransientLocal;
     q
 }
 
 /// `rmw_qos_profile_parameters` and `rmw_qos_profile_parameter_events`: reliable,
 /// volatile, keep-last 1000.
-pub fn parameters() -> QosProfile {
+pub fn parameters() -> Qos {
     profile(
         Reliability::Reliable {
             when_full: WHEN_FULL,
@@ -70,14 +111,10 @@ pub fn parameters() -> QosProfile {
 /// realtime a late sample is worthless and best-effort halves the packets, no heartbeats
 /// or acknacks).
 /// Any other name (the parameter's range forbids it) gives the reliable profile.
-pub fn loop_qos(name: &str) -> QosProfile {
+pub fn loop_qos(name: &str) -> Qos {
     match name {
         "sensor_data" => sensor_data(),
-        _ => {
-            let mut q = default_qos();
-            q.history = History::KeepLast { depth: LOOP_DEPTH };
-            q
-        }
+        _ => default_qos().with_depth(LOOP_DEPTH),
     }
 }
 
@@ -94,7 +131,7 @@ pub fn loop_qos(name: &str) -> QosProfile {
 pub const LOOP_DEPTH: usize = 1000;
 
 /// A named preset, for parameters that choose one (`default`, `sensor_data`).
-pub fn by_name(name: &str) -> Option<QosProfile> {
+pub fn by_name(name: &str) -> Option<Qos> {
     match name {
         "default" | "reliable" => Some(default_qos()),
         "sensor_data" | "best_effort" => Some(sensor_data()),

@@ -99,8 +99,9 @@ impl RawReader {
         node: &mut crate::RosNode,
         full_name: &str,
         type_name: &str,
-        qos: ros2_client::QosProfile,
+        qos: crate::Qos,
     ) -> Result<Self, LinkError> {
+        let qos = qos.0;
         let err = |message: String| LinkError::Topic {
             topic: full_name.to_string(),
             message,

@@ -8,7 +8,65 @@ use ros2_client::{
 };
 use serde::{de::DeserializeOwned, Serialize};
 
-pub use ros2_client::{Publisher, Subscription};
+/// A typed publisher: ros2-client's, behind the suite's own type so node code is typed
+/// against this layer, not the DDS library.
+pub struct Publisher<T: Serialize> {
+    pub(crate) inner: ros2_client::Publisher<T>,
+}
+
+impl<T: Serialize + std::fmt::Debug> Publisher<T> {
+    /// Publishes `msg` (ros2-client stamps it with the write time).
+    pub fn publish(&self, msg: T) -> Result<(), LinkError> {
+        self.inner.publish(msg).map_err(|e| LinkError::Publish {
+            message: format!("{e:?}"),
+        })
+    }
+}
+
+impl<T: Serialize> Publisher<T> {
+    /// Waits at most `max_wait` until every matched reliable subscriber has acknowledged
+    /// what was published: `Ok(true)` when they have, `Ok(false)` when the time ran out.
+    pub fn wait_for_acknowledgments(
+        &self,
+        max_wait: std::time::Duration,
+    ) -> Result<bool, LinkError> {
+        self.inner
+            .wait_for_acknowledgments(max_wait)
+            .map_err(|e| LinkError::Publish {
+                message: format!("waiting for acknowledgments: {e:?}"),
+            })
+    }
+}
+
+/// A typed subscription, ros2-client's behind the suite's own type; it is an event source
+/// for [`crate::Poller`], and [`crate::Input`] takes its samples.
+pub struct Subscription<T> {
+    pub(crate) inner: ros2_client::Subscription<T>,
+}
+
+impl<T: DeserializeOwned> rustdds::mio1::event::Source for Subscription<T> {
+    fn register(
+        &mut self,
+        registry: &rustdds::mio1::Registry,
+        token: rustdds::mio1::Token,
+        interests: rustdds::mio1::Interest,
+    ) -> std::io::Result<()> {
+        self.inner.register(registry, token, interests)
+    }
+
+    fn reregister(
+        &mut self,
+        registry: &rustdds::mio1::Registry,
+        token: rustdds::mio1::Token,
+        interests: rustdds::mio1::Interest,
+    ) -> std::io::Result<()> {
+        self.inner.reregister(registry, token, interests)
+    }
+
+    fn deregister(&mut self, registry: &rustdds::mio1::Registry) -> std::io::Result<()> {
+        self.inner.deregister(registry)
+    }
+}
 
 /// What failed while setting up DDS.
 #[derive(Debug, thiserror::Error)]
@@ -19,12 +77,14 @@ pub enum LinkError {
     Node { node: String, message: String },
     #[error("topic `{topic}`: {message}")]
     Topic { topic: String, message: String },
+    #[error("publish: {message}")]
+    Publish { message: String },
 }
 
 /// A running ROS 2 node. Dropping it removes the participant, so peers see it leave.
 pub struct RosNode {
-    pub node: Node,
-    pub context: Context,
+    pub(crate) node: Node,
+    pub(crate) context: Context,
     fqn: String,
     remaps: Vec<node_runtime::ros_args::Remap>,
     identity: node_runtime::NodeIdentity,
@@ -140,11 +200,13 @@ impl RosNode {
     pub fn publisher<T: RosMessage + Serialize>(
         &mut self,
         topic: &str,
-        qos: QosProfile,
+        qos: crate::Qos,
     ) -> Result<Publisher<T>, LinkError> {
+        let qos = qos.0;
         let (full, t) = self.topic::<T>(topic, &qos)?;
         self.node
             .create_publisher(&t, Some(qos))
+            .map(|inner| Publisher { inner })
             .map_err(|e| LinkError::Topic {
                 topic: full,
                 message: format!("{e:?}"),
@@ -155,11 +217,13 @@ impl RosNode {
     pub fn subscription<T: RosMessage + DeserializeOwned + 'static>(
         &mut self,
         topic: &str,
-        qos: QosProfile,
+        qos: crate::Qos,
     ) -> Result<Subscription<T>, LinkError> {
+        let qos = qos.0;
         let (full, t) = self.topic::<T>(topic, &qos)?;
         self.node
             .create_subscription(&t, Some(qos))
+            .map(|inner| Subscription { inner })
             .map_err(|e| LinkError::Topic {
                 topic: full,
                 message: format!("{e:?}"),
@@ -175,5 +239,5 @@ pub fn publish<T: Serialize + std::fmt::Debug>(
 ) -> anyhow::Result<()> {
     publisher
         .publish(msg)
-        .map_err(|e| anyhow::anyhow!("publishing {topic}: {e:?}"))
+        .map_err(|e| anyhow::anyhow!("publishing {topic}: {e}"))
 }

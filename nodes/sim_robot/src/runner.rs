@@ -81,7 +81,7 @@ pub fn await_acknowledgment<M: serde::Serialize>(
             "a subscriber of {topic} has not acknowledged {what} within {:.1} s: it may miss steps",
             started.elapsed().as_secs_f64()
         ),
-        Err(e) => log::warn!("{topic}: waiting for acknowledgments failed: {e:?}"),
+        Err(e) => log::warn!("{topic}: {e}"),
     }
 }
 

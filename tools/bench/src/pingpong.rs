@@ -25,7 +25,7 @@ fn node(name: &str, domain: u16) -> anyhow::Result<RosNode> {
     Ok(RosNode::new(&cfg)?)
 }
 
-fn profile(name: &str) -> dds_link::QosProfile {
+fn profile(name: &str) -> dds_link::Qos {
     qos::loop_qos(name)
 }
 
