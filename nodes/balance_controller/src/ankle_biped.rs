@@ -14,6 +14,7 @@ use balance_core::controller::{
 };
 use balance_msgs::{CenterOfPressure, Header, KinematicState};
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, RosNode};
+use node_runtime::Mode;
 use node_runtime::{NodeConfig, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
@@ -140,7 +141,7 @@ impl Biped {
         };
         let result = self.efforts(&k, &c).map(|()| self.effort.clone());
         let report = CycleReport {
-            feedback: self.p.feedback.clone(),
+            feedback: self.p.feedback.to_string(),
             state: self.integrators(),
             loop_latency: dds_link::seconds_since(self.kin_sent),
             compute: t0.elapsed(),
@@ -225,7 +226,7 @@ pub fn run(
         "biped ankle law (Ito 2017 Sec. 2.4): sagittal {:?}, frontal {:?}, K_d {} K_p {} K_f {} ({}), gravity compensation {}, hold until {} s",
         p.ankle_biped__pitch_joints, p.ankle_biped__roll_joints, p.kd, p.kp, p.kf, p.feedback, p.gravity_compensation, p.ankle_biped__hold_time
     );
-    let lq = loop_qos(&p.loop_qos);
+    let lq = loop_qos(p.loop_qos);
     let kin = Input::new(
         node.subscription::<KinematicState>("kinematic_state", lq.clone())?,
         "kinematic_state",
@@ -250,8 +251,8 @@ pub fn run(
         &["kinematic_state", "cop"],
         b.p.watchdog__deadline,
         b.p.watchdog__recover_time,
-        b.p.mode == "realtime",
-        loop_qos(&b.p.loop_qos),
+        b.p.mode == Mode::Realtime,
+        loop_qos(b.p.loop_qos),
         HoldGains::from_params(&b.p).map_err(usage)?,
     )?;
     let mut task = BipedTask { b, kin, cop, hold };

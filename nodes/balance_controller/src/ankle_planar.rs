@@ -20,6 +20,7 @@ use balance_msgs::{
 };
 use dds_link::{qos::loop_qos, usage, wall_ns, Input, NodeTask, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
+use node_runtime::Mode;
 use node_runtime::{NodeConfig, NodeParameters, NodeStats, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
@@ -354,9 +355,9 @@ impl Controller {
                 stamp,
                 frame_id: String::new(),
             },
-            mode: self.p.mode.clone(),
-            law: self.p.law.clone(),
-            feedback: self.p.feedback.clone(),
+            mode: self.p.mode.to_string(),
+            law: self.p.law.to_string(),
+            feedback: self.p.feedback.to_string(),
             watchdog_state: if hold_reason.is_some() {
                 "tripped".into()
             } else {
@@ -524,8 +525,8 @@ pub fn run(
         ));
     }
     log_stability(&p);
-    let lq = loop_qos(&p.loop_qos);
-    let sensors_in = p.inputs == "sensors";
+    let lq = loop_qos(p.loop_qos);
+    let sensors_in = p.inputs == crate::params::Inputs::Sensors;
     if sensors_in && p.cell_names.len() != 2 {
         return Err(usage(format!(
             "cell_names has {} entries: inputs = sensors needs the heel and the toe cell",
@@ -555,8 +556,8 @@ pub fn run(
             ),
         }
     };
-    let cmd = CommandGate::new(&mut node, loop_qos(&p.loop_qos), p.exclusive)?;
-    let status = node.publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?;
+    let cmd = CommandGate::new(&mut node, loop_qos(p.loop_qos), p.exclusive)?;
+    let status = node.publisher::<ControllerStatus>("controller/status", loop_qos(p.loop_qos))?;
     let deadline_ns = (p.watchdog__deadline * 1e9) as u64;
     let c = Controller {
         ctl: PlanarIto::new(
@@ -584,7 +585,7 @@ pub fn run(
         cmd,
         status,
         e2e: EndToEnd::new(&mut node)?,
-        lockstep: p.mode == "lockstep",
+        lockstep: p.mode == Mode::Lockstep,
         stats: NodeStats::new(
             &["compute", "input_to_command", "kin_latency", "cop_latency"],
             &[

@@ -9,7 +9,7 @@
 
 use crate::joint_hold::{HoldGains, JointHold};
 use crate::joint_output::{retune, CycleReport, JointOutput};
-use crate::params::ControllerParams;
+use crate::params::{ControllerParams, CopRegionParam};
 use crate::reach::Reach;
 use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput};
 use balance_core::hyon::balancer::{BalanceGains, CopRegion};
@@ -17,6 +17,7 @@ use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
 use balance_msgs::{Header, KinematicState};
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, RosNode};
 use nalgebra::{UnitQuaternion, Vector3};
+use node_runtime::Mode;
 use node_runtime::{NodeConfig, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
 
@@ -71,10 +72,9 @@ fn hyon_config(p: &ControllerParams, joints: &[String], swing: Option<PostureSwi
             kp_vertical: p.full_body__kp_vertical,
             kd_vertical: p.full_body__kd_vertical,
             min_normal_force: p.full_body__min_normal_force,
-            cop_region: if p.full_body__cop_region == "unilateral" {
-                CopRegion::Unilateral
-            } else {
-                CopRegion::Hull
+            cop_region: match p.full_body__cop_region {
+                CopRegionParam::Unilateral => CopRegion::Unilateral,
+                CopRegionParam::Hull => CopRegion::Hull,
             },
         },
         mass: p.full_body__mass,
@@ -350,7 +350,7 @@ pub fn run(
             ""
         }
     );
-    let lq = loop_qos(&p.loop_qos);
+    let lq = loop_qos(p.loop_qos);
     let kin = Input::new(
         node.subscription::<KinematicState>("kinematic_state", lq.clone())?,
         "kinematic_state",
@@ -371,8 +371,8 @@ pub fn run(
         &["kinematic_state"],
         c.p.watchdog__deadline,
         c.p.watchdog__recover_time,
-        c.p.mode == "realtime",
-        loop_qos(&c.p.loop_qos),
+        c.p.mode == Mode::Realtime,
+        loop_qos(c.p.loop_qos),
         HoldGains::from_params(&c.p).map_err(usage)?,
     )?;
     let mut task = FullBodyTask { c, kin, hold };

@@ -5,7 +5,7 @@
 //! `gain_design.friction`. The designed gains are written into the parameters, so
 //! `ros2 param get` shows what the law uses and a later change of any parameter keeps them.
 
-use crate::params::ControllerParams;
+use crate::params::{ControllerParams, FeedbackParam, GainDesign, Law};
 use balance_core::gain_design::{design, DesignPlant, DesignWeights};
 use dds_link::usage;
 use node_runtime::{NodeConfig, ParamValue};
@@ -13,10 +13,10 @@ use node_runtime::{NodeConfig, ParamValue};
 /// Designs the gains when asked to (else leaves `cfg` as it is) and logs them.
 pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
     let p = &cfg.params;
-    if p.gain_design__method != "lqr" {
+    if p.gain_design__method != GainDesign::Lqr {
         return Ok(());
     }
-    if p.law == "full_body" {
+    if p.law == Law::FullBody {
         return Err(usage(
             "gain_design.method = lqr designs the ankle law's K_d, K_p, K_f; law full_body has none (expected law ankle_grf or ankle_biped)",
         ));
@@ -42,7 +42,7 @@ pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
     };
     let d = design(&plant, &weights).map_err(|e| usage(e.to_string()))?;
     // Law (20) integrates the CoP error, the stability analysis maps it back the same way.
-    let kf = if p.feedback == "cop" {
+    let kf = if p.feedback == FeedbackParam::Cop {
         d.kf * p.cop_kf_per_force_kf()
     } else {
         d.kf

@@ -49,9 +49,9 @@ impl JointOutput {
         law: &'static str,
     ) -> anyhow::Result<Self> {
         Ok(Self {
-            cmd: CommandGate::new(node, loop_qos(&p.loop_qos), p.exclusive)?,
+            cmd: CommandGate::new(node, loop_qos(p.loop_qos), p.exclusive)?,
             status: node
-                .publisher::<ControllerStatus>("controller/status", loop_qos(&p.loop_qos))?,
+                .publisher::<ControllerStatus>("controller/status", loop_qos(p.loop_qos))?,
             e2e: EndToEnd::new(node)?,
             cycles: 0,
             misses: 0,
@@ -60,7 +60,7 @@ impl JointOutput {
             bad: Repeated::default(),
             stats: NodeStats::new(&["compute"], &JointHold::COUNTERS),
             law,
-            mode: p.mode.clone(),
+            mode: p.mode.to_string(),
         })
     }
 

@@ -42,8 +42,7 @@ fn main() -> std::process::ExitCode {
 }
 
 /// The parameters completed (the pendulum from the URDF, the designed gains), then the
-/// configured law until shutdown. `law` is one of the three (its range is checked when the
-/// parameters are read).
+/// configured law until shutdown.
 fn run(
     mut cfg: NodeConfig<ControllerParams>,
     node: RosNode,
@@ -51,12 +50,9 @@ fn run(
 ) -> anyhow::Result<u8> {
     model_from_urdf::apply(&mut cfg)?;
     gain_design::apply(&mut cfg)?;
-    match cfg.params.law.as_str() {
-        "full_body" => full_body::run(cfg, node, shutdown),
-        "ankle_biped" => ankle_biped::run(cfg, node, shutdown),
-        "ankle_grf" => ankle_planar::run(cfg, node, shutdown),
-        other => Err(dds_link::usage(format!(
-            "law `{other}`: expected ankle_grf, ankle_biped or full_body"
-        ))),
+    match cfg.params.law {
+        params::Law::FullBody => full_body::run(cfg, node, shutdown),
+        params::Law::AnkleBiped => ankle_biped::run(cfg, node, shutdown),
+        params::Law::AnkleGrf => ankle_planar::run(cfg, node, shutdown),
     }
 }

@@ -2,25 +2,66 @@
 
 use balance_core::ito_law::{Feedback, ItoGains};
 use balance_core::stability::StabilityInput;
-use node_runtime::Range;
+use node_runtime::{LoopQos, Mode, Range};
+
+node_runtime::param_enum! {
+    /// `law`: which balance law the node runs.
+    pub enum Law {
+        AnkleGrf = "ankle_grf",
+        AnkleBiped = "ankle_biped",
+        FullBody = "full_body",
+    }
+}
+
+node_runtime::param_enum! {
+    /// `feedback`: what the ankle law integrates, F_H − F_T (law 2) or the CoP (law 20).
+    pub enum FeedbackParam {
+        ForceDifference = "force_difference",
+        Cop = "cop",
+    }
+}
+
+node_runtime::param_enum! {
+    /// `inputs` of the planar law: the estimators' topics or the sensors directly.
+    pub enum Inputs {
+        Estimators = "estimators",
+        Sensors = "sensors",
+    }
+}
+
+node_runtime::param_enum! {
+    /// `gain_design.method`: the gains as given, or designed by LQR (Sec. 4.3).
+    pub enum GainDesign {
+        Given = "given",
+        Lqr = "lqr",
+    }
+}
+
+node_runtime::param_enum! {
+    /// `full_body.cop_region`: where the desired CoP may lie (eqs. 30-32).
+    pub enum CopRegionParam {
+        Hull = "hull",
+        Unilateral = "unilateral",
+    }
+}
 
 node_runtime::parameters! {
     /// The controller's parameters.
     pub struct ControllerParams {
         /// Control law: ankle_grf (Ito 2017 eqs. 1, 2, 20, 22), ankle_biped (the same per plane on a multi-DoF biped, Sec. 2.4) or full_body (Hyon 2007 eqs. 21-32 with 28: every joint, from kinematic_state's contact Jacobians).
-        law: String = "ankle_grf".to_string(), Range::OneOf(&["ankle_grf", "ankle_biped", "full_body"]), fixed;
+        law: Law = Law::AnkleGrf, Range::OneOf(Law::NAMES), fixed;
         /// Integrated feedback: force_difference (eq. 2, F_H - F_T) or cop (eq. 20, P_d - P_cop).
-        feedback: String = "force_difference".to_string(), Range::OneOf(&["force_difference", "cop"]), fixed;
+        feedback: FeedbackParam = FeedbackParam::ForceDifference, Range::OneOf(FeedbackParam::NAMES), fixed;
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
-        loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
+        loop_qos: LoopQos = LoopQos::Reliable, Range::OneOf(LoopQos::NAMES), fixed;
         /// Inputs: estimators (kinematic_state + cop) or sensors (joint_states + load_cells directly: one DDS hop fewer on the critical path).
-        inputs: String = "estimators".to_string(), Range::OneOf(&["estimators", "sensors"]), fixed;
+        inputs: Inputs = Inputs::Estimators, Range::OneOf(Inputs::NAMES), fixed;
         /// inputs = sensors: the heel and toe load cells in load_cells.
         cell_names: Vec<String> = vec!["heel".to_string(), "toe".to_string()], Range::Any, fixed;
         /// inputs = sensors: contact when F_H + F_T exceeds this [N]; a cell outside [-50, 2000] N is a fault.
         contact_threshold: f64 = 1.0, Range::float(0.0, 1e5), dynamic;
         /// lockstep (compute on matching stamps) or realtime (react to the newest data).
-        mode: String = "lockstep".to_string(), Range::OneOf(&["lockstep", "realtime"]), fixed;
+        mode: Mode = Mode::Lockstep, Range::OneOf(Mode::NAMES), fixed;
         /// One commander per robot (docs/safety.md): with another writer on joint_commands, send only while the robot side's `commander` names this controller; false: send anyway (the robot side still obeys one).
         exclusive: bool = true, Range::Any, fixed;
         /// Derivative gain K_d [N m s/rad].
@@ -30,7 +71,7 @@ node_runtime::parameters! {
         /// Integral gain K_f on F_H - F_T [m/s] (eq. 2) or on the CoP error [N/s] (eq. 20).
         kf: f64 = 0.075, Range::float(0.0, 1e5), dynamic;
         /// How K_d, K_p and K_f are chosen: given (the kd, kp, kf parameters) or lqr (the optimal design of Ito 2017 Sec. 4.3 for the model.* pendulum with gain_design.friction and the weights; at start-up it replaces kd, kp and kf, which then read back as designed).
-        gain_design__method: String = "given".to_string(), Range::OneOf(&["given", "lqr"]), fixed;
+        gain_design__method: GainDesign = GainDesign::Given, Range::OneOf(GainDesign::NAMES), fixed;
         /// gain_design: the viscous friction of the ankle joints together, as identified on the robot [N m s/rad].
         gain_design__friction: f64 = 0.0, Range::float(0.0, 1e4), fixed;
         /// gain_design: P, the weights on theta, theta_dot and tau_f (Sec. 4.3: 1000, 1, 1).
@@ -112,7 +153,7 @@ node_runtime::parameters! {
         /// full_body: the least normal force the feet keep pressing [N] (the bound on f_uz, Sec. III-A).
         full_body__min_normal_force: f64 = 50.0, Range::float(0.0, 1e6), dynamic;
         /// full_body: where the desired CoP is kept (eq. 32): hull (the supporting hull, as the paper; near its edge the far contact points are asked to pull, which lifts a foot) or unilateral (where every contact point is asked to push).
-        full_body__cop_region: String = "hull".to_string(), Range::OneOf(&["hull", "unilateral"]), dynamic;
+        full_body__cop_region: CopRegionParam = CopRegionParam::Hull, Range::OneOf(CopRegionParam::NAMES), dynamic;
         /// full_body: gravity compensation alone, f_u = 0 (the robot is passive: property 2 of Sec. II-B).
         full_body__gravity_compensation_only: bool = false, Range::Any, dynamic;
         /// full_body: the CoM target x y z [m] (empty: the CoM at the first cycle).
@@ -183,7 +224,10 @@ impl ControllerParams {
             kp: self.kp,
             kf: self.kf,
             theta_d: self.theta_d,
-            feedback: Feedback::parse(&self.feedback).unwrap_or(Feedback::ForceDifference),
+            feedback: match self.feedback {
+                FeedbackParam::ForceDifference => Feedback::ForceDifference,
+                FeedbackParam::Cop => Feedback::Cop,
+            },
             desired_cop: self.desired_cop,
             desired_force_difference: self.desired_force_difference,
             gravity_compensation: self.gravity_compensation,
@@ -209,7 +253,7 @@ impl ControllerParams {
             self.model__body_mass,
             self.gravity,
         );
-        let kf = if self.feedback == "cop" {
+        let kf = if self.feedback == FeedbackParam::Cop {
             self.kf / self.cop_kf_per_force_kf()
         } else {
             self.kf

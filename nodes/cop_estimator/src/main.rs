@@ -12,7 +12,9 @@ use balance_msgs::{CenterOfPressure, Header, LoadCellArray, Point, Time};
 use clap::Parser;
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
 use node_runtime::logging::Repeated;
-use node_runtime::{CommonArgs, NodeConfig, NodeParameters, NodeStats, ParamSet, Range, Shutdown};
+use node_runtime::{
+    CommonArgs, LoopQos, NodeConfig, NodeParameters, NodeStats, ParamSet, Range, Shutdown,
+};
 use std::time::{Duration, Instant};
 
 node_runtime::parameters! {
@@ -39,7 +41,7 @@ node_runtime::parameters! {
         /// Publish one invalid CoP when no load_cells arrived for this long [s] (wall time).
         stale_timeout: f64 = 0.05, Range::float(0.001, 60.0), dynamic;
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
-        loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
+        loop_qos: LoopQos = LoopQos::Reliable, Range::OneOf(LoopQos::NAMES), fixed;
         /// frame_id of the CoP.
         frame_id: String = "foot".to_string(), Range::Any, fixed;
     }
@@ -243,12 +245,12 @@ impl NodeTask for CopTask {
 fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     let p = cfg.params.clone();
     let est = estimator(&p)?;
-    let lq = loop_qos(&p.loop_qos);
+    let lq = loop_qos(p.loop_qos);
     let sub = Input::new(
         node.subscription::<LoadCellArray>("load_cells", lq.clone())?,
         "load_cells",
     );
-    let publ = node.publisher::<CenterOfPressure>("cop", loop_qos(&p.loop_qos))?;
+    let publ = node.publisher::<CenterOfPressure>("cop", loop_qos(p.loop_qos))?;
     log::info!("{} cells on feet {:?}", est.cells.len(), est.feet);
     let mut task = CopTask {
         stale: Duration::from_secs_f64(p.stale_timeout),

@@ -110,11 +110,10 @@ pub fn parameters() -> Qos {
 /// (rclcpp's SensorDataQoS, best-effort, depth 5: what ROS uses for high-rate sensors; in
 /// realtime a late sample is worthless and best-effort halves the packets, no heartbeats
 /// or acknacks).
-/// Any other name (the parameter's range forbids it) gives the reliable profile.
-pub fn loop_qos(name: &str) -> Qos {
-    match name {
-        "sensor_data" => sensor_data(),
-        _ => default_qos().with_depth(LOOP_DEPTH),
+pub fn loop_qos(q: node_runtime::LoopQos) -> Qos {
+    match q {
+        node_runtime::LoopQos::SensorData => sensor_data(),
+        node_runtime::LoopQos::Reliable => default_qos().with_depth(LOOP_DEPTH),
     }
 }
 

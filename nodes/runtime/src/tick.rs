@@ -5,37 +5,33 @@
 
 use std::time::{Duration, Instant};
 
-/// What a tick does when it wakes more than [`Schedule::REPHASE_AFTER`] of a period late
-/// (the host stalled the thread or its CPU).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Overrun {
-    /// Keep the grid: the next ticks stay where they were, so they follow the late one
-    /// closely (back to back after a stall of several periods), as a hardware clock would.
-    /// The loop's window for the late tick's output is cut by the lateness.
-    CatchUp,
-    /// Restart the grid at the late tick: the next tick is a whole period after it. The
-    /// simulated world waits out the stall instead of running ahead of its controller, so
-    /// every window is at least 90 % of a period; simulated time lags the wall clock by the
-    /// lateness, which [`Schedule::lag`] adds up.
-    Rephase,
+crate::param_enum! {
+    /// What a tick does when it wakes more than [`Schedule::REPHASE_AFTER`] of a period late
+    /// (the host stalled the thread or its CPU): sim_robot's `realtime_overrun`.
+    pub enum Overrun {
+        /// Keep the grid: the next ticks stay where they were, so they follow the late one
+        /// closely (back to back after a stall of several periods), as a hardware clock would.
+        /// The loop's window for the late tick's output is cut by the lateness.
+        CatchUp = "catch_up",
+        /// Restart the grid at the late tick: the next tick is a whole period after it. The
+        /// simulated world waits out the stall instead of running ahead of its controller, so
+        /// every window is at least 90 % of a period; simulated time lags the wall clock by the
+        /// lateness, which [`Schedule::lag`] adds up.
+        Rephase = "rephase",
+    }
 }
 
 impl Overrun {
     /// The policy's name, as parameters and reports spell it (`catch_up`, `rephase`).
     pub fn name(self) -> &'static str {
-        match self {
-            Self::CatchUp => "catch_up",
-            Self::Rephase => "rephase",
-        }
+        self.as_str()
     }
 }
 
 impl std::str::FromStr for Overrun {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        [Self::CatchUp, Self::Rephase]
-            .into_iter()
-            .find(|o| o.name() == s)
+        Self::parse(s)
             .ok_or_else(|| format!("overrun policy '{s}': expected 'catch_up' or 'rephase'"))
     }
 }

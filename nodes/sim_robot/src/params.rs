@@ -4,17 +4,35 @@
 
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::planar_model::PlanarParams;
-use node_runtime::Range;
+use node_runtime::tick::Overrun;
+use node_runtime::{LoopQos, Mode, Range};
+
+node_runtime::param_enum! {
+    /// `model`: the planar model of Ito 2017 or a URDF robot on the multibody simulator.
+    pub enum PlantModel {
+        Planar = "planar",
+        Urdf = "urdf",
+    }
+}
+
+node_runtime::param_enum! {
+    /// `disturbance.kind` of the planar model: none, a slope (eq. 21) or a constant force.
+    pub enum DisturbanceParam {
+        None = "none",
+        Slope = "slope",
+        Force = "force",
+    }
+}
 
 node_runtime::parameters! {
     /// The simulator's parameters.
     pub struct SimParams {
         /// Robot model: planar (Ito 2017 Fig. 2) or urdf (a floating-base robot from urdf.file on compliant contacts).
-        model: String = "planar".to_string(), Range::OneOf(&["planar", "urdf"]), fixed;
+        model: PlantModel = PlantModel::Planar, Range::OneOf(PlantModel::NAMES), fixed;
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
-        loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
+        loop_qos: LoopQos = LoopQos::Reliable, Range::OneOf(LoopQos::NAMES), fixed;
         /// lockstep: step k+1 only after the command stamped t_k arrives; realtime: 1 kHz on the wall clock.
-        mode: String = "lockstep".to_string(), Range::OneOf(&["lockstep", "realtime"]), fixed;
+        mode: Mode = Mode::Lockstep, Range::OneOf(Mode::NAMES), fixed;
         /// Integration and sensor period [s] (RK4).
         dt: f64 = 0.001, Range::float(1e-5, 0.1), fixed;
         /// Simulated duration [s].
@@ -40,7 +58,7 @@ node_runtime::parameters! {
         /// The joint damping applied while the command has timed out [N m s/rad], per joint: tau = -D q' (a motor driver's damped stop; no torque is held).
         command_timeout_damping: f64 = 1.0, Range::float(0.0, 1e4), fixed;
         /// Disturbance: none, slope (eq. 21) or force (constant force on the body CoM).
-        disturbance__kind: String = "none".to_string(), Range::OneOf(&["none", "slope", "force"]), fixed;
+        disturbance__kind: DisturbanceParam = DisturbanceParam::None, Range::OneOf(DisturbanceParam::NAMES), fixed;
         /// Slope angle alpha [rad] (eq. 21).
         disturbance__angle: f64 = 0.0, Range::float(-1.0, 1.0), fixed;
         /// Constant force F_x, F_y on the body [N] (kind: force).
@@ -70,7 +88,7 @@ node_runtime::parameters! {
         /// Realtime: busy-wait this long before each tick instead of sleeping [µs] (absorbs late wake-ups; costs CPU).
         realtime_spin_us: i64 = 30, Range::int(0, 900), fixed;
         /// Realtime: a tick that wakes more than a tenth of a step late restarts the 1 kHz grid there (rephase: the world waits out the stall, sim time lags the wall clock) or keeps it (catch_up: the missed steps follow back to back, as a hardware clock).
-        realtime_overrun: String = "rephase".to_string(), Range::OneOf(&["rephase", "catch_up"]), fixed;
+        realtime_overrun: Overrun = Overrun::Rephase, Range::OneOf(Overrun::NAMES), fixed;
         /// Sim seconds between `loop_timing` reports (end-to-end latency and deadline misses, which the controller status carries); 0: none.
         loop_timing_period: f64 = 0.1, Range::float(0.0, 3600.0), fixed;
         /// Lockstep: wall seconds to wait for a command before giving up on a silent peer.
@@ -161,15 +179,15 @@ impl SimParams {
 
     /// The disturbance, or an error naming the inconsistent parameters.
     pub fn disturbance(&self) -> Result<Disturbance, String> {
-        let kind = match self.disturbance__kind.as_str() {
-            "slope" => DisturbanceKind::Slope {
+        let kind = match self.disturbance__kind {
+            DisturbanceParam::Slope => DisturbanceKind::Slope {
                 angle: self.disturbance__angle,
             },
-            "force" => DisturbanceKind::Force {
+            DisturbanceParam::Force => DisturbanceKind::Force {
                 fx: self.disturbance__force_x,
                 fy: self.disturbance__force_y,
             },
-            _ => DisturbanceKind::None,
+            DisturbanceParam::None => DisturbanceKind::None,
         };
         let (t, v) = (
             &self.disturbance__profile_times,

@@ -42,9 +42,9 @@ impl PlanarPlant {
             dist,
             s,
             clock: node.publisher("/clock", qos::clock())?,
-            joints: node.publisher("joint_states", loop_qos(&p.loop_qos))?,
-            cells: node.publisher("load_cells", loop_qos(&p.loop_qos))?,
-            truth: node.publisher("sim/ground_truth", loop_qos(&p.loop_qos))?,
+            joints: node.publisher("joint_states", loop_qos(p.loop_qos))?,
+            cells: node.publisher("load_cells", loop_qos(p.loop_qos))?,
+            truth: node.publisher("sim/ground_truth", loop_qos(p.loop_qos))?,
             csv,
             p: p.clone(),
         })

@@ -17,7 +17,7 @@ fn drive<P: Plant>(
 ) -> anyhow::Result<u8> {
     let p = cfg.params.clone();
     let cmd = Input::new(
-        node.subscription::<JointState>("joint_commands", loop_qos(&p.loop_qos))?,
+        node.subscription::<JointState>("joint_commands", loop_qos(p.loop_qos))?,
         "joint_commands",
     );
     let timing = node.publisher::<LoopTiming>("loop_timing", qos::default_qos())?;
@@ -59,7 +59,7 @@ pub fn run(
     mut node: RosNode,
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
-    let code = if cfg.params.model == "urdf" {
+    let code = if cfg.params.model == crate::params::PlantModel::Urdf {
         let plant = MultibodyPlant::new(&cfg.params, &mut node)?;
         drive(plant, &cfg, &mut node, shutdown)?
     } else {

@@ -12,6 +12,7 @@ use dds_link::{wall_ns, Input, Poller, RosNode};
 use node_runtime::histogram::Histogram;
 use node_runtime::logging::Repeated;
 use node_runtime::tick::{tight_timer_slack, Overrun, Schedule};
+use node_runtime::Mode;
 use node_runtime::{NodeStats, Shutdown};
 use std::time::{Duration, Instant};
 
@@ -196,7 +197,7 @@ impl<P: Plant> Runner<P> {
     pub fn run(&mut self, steps: u64) -> anyhow::Result<Outcome> {
         // Controllers learn whom the robot obeys before they answer step 0.
         self.arbitration.announce(self.plant.stamp_ns())?;
-        let outcome = if self.p.mode == "realtime" {
+        let outcome = if self.p.mode == Mode::Realtime {
             self.realtime(steps)?
         } else {
             self.lockstep(steps)?
@@ -204,7 +205,7 @@ impl<P: Plant> Runner<P> {
         if let Some(t) = self.run_started {
             self.stats
                 .add("run_wall_us", t.elapsed().as_micros() as u64);
-            if self.p.mode == "lockstep" {
+            if self.p.mode == Mode::Lockstep {
                 self.stats.add("steps", steps);
             }
         }
@@ -393,11 +394,7 @@ impl<P: Plant> Runner<P> {
         let dt = Duration::from_nanos(self.dt_ns);
         tight_timer_slack();
         let spin = Duration::from_micros(self.p.realtime_spin_us as u64);
-        let overrun: Overrun = self
-            .p
-            .realtime_overrun
-            .parse()
-            .map_err(|e: String| anyhow::anyhow!("realtime_overrun: {e}"))?;
+        let overrun: Overrun = self.p.realtime_overrun;
         let mut schedule = Schedule::new(Instant::now(), dt, spin, overrun);
         let mut newest_stamp = 0u64;
         let timeout_ns = (self.p.command_timeout * 1e9).round() as u64;

@@ -12,18 +12,51 @@ use clap::Parser;
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
 use nalgebra::Vector3;
 use node_runtime::logging::Repeated;
-use node_runtime::{CommonArgs, NodeConfig, NodeStats, Range, Shutdown};
+use node_runtime::{CommonArgs, LoopQos, NodeConfig, NodeStats, Range, Shutdown};
 use robot_model::Model;
 use state_estimator::estimator::{Estimator, FloatingSetup};
 use state_estimator::leg_odometry::LegOdometry;
 use state_estimator::velocity_filter::VelocityFilter;
 use std::time::{Duration, Instant};
 
+node_runtime::param_enum! {
+    /// `velocity_source`: the joint velocities as measured, or differentiated and filtered.
+    pub enum VelocitySource {
+        Measured = "measured",
+        Differentiate = "differentiate",
+    }
+}
+
+node_runtime::param_enum! {
+    /// `unknown_joints`: a joint_states joint the model lacks is an error, or ignored.
+    pub enum UnknownJoints {
+        Error = "error",
+        Ignore = "ignore",
+    }
+}
+
+node_runtime::param_enum! {
+    /// `base`: the model's root fixed to the world, or on a free flyer estimated from the
+    /// IMU and leg odometry.
+    pub enum Base {
+        Fixed = "fixed",
+        Floating = "floating",
+    }
+}
+
+node_runtime::param_enum! {
+    /// `sync` of the floating base's inputs: matched by stamp (lockstep) or the newest.
+    pub enum InputSync {
+        Stamp = "stamp",
+        Newest = "newest",
+    }
+}
+
 node_runtime::parameters! {
     /// Parameters of the state estimator.
     pub struct StateParams {
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
-        loop_qos: String = "reliable".to_string(), Range::OneOf(&["reliable", "sensor_data"]), fixed;
+        loop_qos: LoopQos = LoopQos::Reliable, Range::OneOf(LoopQos::NAMES), fixed;
         /// The robot's URDF file.
         urdf_file: String = "urdf/planar_biped.urdf".to_string(), Range::Any, fixed;
         /// Frames (links) whose positions and Jacobians are published as contact points.
@@ -31,15 +64,15 @@ node_runtime::parameters! {
         /// Frames (links) published as task points (position, velocity, Jacobian): a hand or a swinging foot for full_body's reach task (Hyon eqs. 33-34); empty: none.
         task_frames: Vec<String> = vec![], Range::Any, fixed;
         /// Joint velocities: measured (from joint_states) or differentiate (filtered finite difference of positions).
-        velocity_source: String = "measured".to_string(), Range::OneOf(&["measured", "differentiate"]), fixed;
+        velocity_source: VelocitySource = VelocitySource::Measured, Range::OneOf(VelocitySource::NAMES), fixed;
         /// Cut-off of the differentiating filter [Hz].
         velocity_filter_cutoff: f64 = 50.0, Range::float(0.1, 1e4), fixed;
         /// frame_id of the kinematic state.
         frame_id: String = "world".to_string(), Range::Any, fixed;
         /// Joints in joint_states that are not in the model: error (reject the sample) or ignore.
-        unknown_joints: String = "error".to_string(), Range::OneOf(&["error", "ignore"]), fixed;
+        unknown_joints: UnknownJoints = UnknownJoints::Error, Range::OneOf(UnknownJoints::NAMES), fixed;
         /// The root link: fixed (the world's origin) or floating (free flyer: IMU and leg odometry).
-        base: String = "fixed".to_string(), Range::OneOf(&["fixed", "floating"]), fixed;
+        base: Base = Base::Fixed, Range::OneOf(Base::NAMES), fixed;
         /// Floating base: the frame (link) of the IMU, rigidly on the root link; empty: the root link.
         imu_frame: String = String::new(), Range::Any, fixed;
         /// Floating base: the feet, by the CoP estimator's foot names.
@@ -51,7 +84,7 @@ node_runtime::parameters! {
         /// Floating base: the base position [m] before the first foot touches down.
         initial_base_position: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e6, 1e6), fixed;
         /// Floating base: estimate when joint_states, imu and cop of the same stamp are in (stamp: lockstep) or from the newest of each (newest: realtime).
-        sync: String = "stamp".to_string(), Range::OneOf(&["stamp", "newest"]), fixed;
+        sync: InputSync = InputSync::Stamp, Range::OneOf(InputSync::NAMES), fixed;
     }
 }
 
@@ -278,7 +311,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     let tasks = model
         .frame_indices(&p.task_frames)
         .map_err(|e| usage(format!("task_frames: {e}")))?;
-    let floating = (p.base == "floating")
+    let floating = (p.base == Base::Floating)
         .then(|| floating_setup(&model, &p))
         .transpose()
         .map_err(usage)?;
@@ -291,18 +324,18 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         model.total_mass,
         p.base
     );
-    let filter = (p.velocity_source == "differentiate")
+    let filter = (p.velocity_source == VelocitySource::Differentiate)
         .then(|| VelocityFilter::new(p.velocity_filter_cutoff, n));
     let est = Estimator::new(
         model,
         contacts,
         p.contact_frames.clone(),
         filter,
-        p.unknown_joints == "ignore",
+        p.unknown_joints == UnknownJoints::Ignore,
         floating,
     )
     .with_tasks(tasks, p.task_frames.clone());
-    let lq = loop_qos(&cfg.params.loop_qos);
+    let lq = loop_qos(cfg.params.loop_qos);
     let sub = Input::new(
         node.subscription::<JointState>("joint_states", lq.clone())?,
         "joint_states",
@@ -328,12 +361,12 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     };
     let publ = node.publisher::<balance_msgs::KinematicState>(
         "kinematic_state",
-        dds_link::qos::loop_qos(&cfg.params.loop_qos),
+        dds_link::qos::loop_qos(cfg.params.loop_qos),
     )?;
     // Every parameter of this node is fixed once it runs: the services answer get, list
     // and describe, and refuse sets as read-only (the task's default `parameters`).
     let mut task = EstimatorTask {
-        exact: p.sync == "stamp",
+        exact: p.sync == InputSync::Stamp,
         frame_id: p.frame_id.clone(),
         est,
         sub,

@@ -25,8 +25,9 @@ fn node(name: &str, domain: u16) -> anyhow::Result<RosNode> {
     Ok(RosNode::new(&cfg)?)
 }
 
+/// The loop QoS named `name` (`reliable` or `sensor_data`; anything else: reliable).
 fn profile(name: &str) -> dds_link::Qos {
-    qos::loop_qos(name)
+    qos::loop_qos(node_runtime::LoopQos::parse(name).unwrap_or(node_runtime::LoopQos::Reliable))
 }
 
 fn msg(k: u64) -> JointState {
