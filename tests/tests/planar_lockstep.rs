@@ -4,9 +4,9 @@
 use balance_core::controller::{PlanarIto, SafeHoldGains};
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::ito_law::{ItoGains, ItoLaw};
-use balance_core::planar_loop;
-use balance_core::planar_model::{PlanarModel, PlanarParams, PlanarState};
 use integration_tests::{check_reference, lockstep, Row};
+use planar_sim::planar_loop;
+use planar_sim::planar_model::{PlanarModel, PlanarParams, PlanarState};
 use std::time::Duration;
 
 fn last(rows: &[Row]) -> &Row {

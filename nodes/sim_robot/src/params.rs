@@ -3,9 +3,9 @@
 #![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
-use balance_core::planar_model::PlanarParams;
 use node_runtime::tick::Overrun;
 use node_runtime::{LoopQos, Mode, Range};
+use planar_sim::planar_model::PlanarParams;
 
 node_runtime::param_enum! {
     /// `model`: the planar model of Ito 2017 or a URDF robot on the multibody simulator.

@@ -6,9 +6,9 @@ use crate::runner::{await_acknowledgment, Plant};
 use crate::sensors::{self, command_effort, CsvLog, StepData};
 use anyhow::Context;
 use balance_core::disturbance::Disturbance;
-use balance_core::planar_model::{Contact, PlanarModel, PlanarState};
 use balance_msgs::{Clock, GroundTruth, JointState, LoadCellArray};
 use dds_link::{qos, qos::loop_qos, usage, Publisher, RosNode};
+use planar_sim::planar_model::{Contact, PlanarModel, PlanarState};
 use std::time::Instant;
 
 pub struct PlanarPlant {

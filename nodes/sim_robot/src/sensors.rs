@@ -3,8 +3,8 @@
 #![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
 use balance_core::disturbance::DisturbanceValue;
-use balance_core::planar_model::{Contact, ContactForces, PlanarState};
 use balance_msgs::{Clock, GroundTruth, Header, JointState, LoadCell, LoadCellArray, Time};
+use planar_sim::planar_model::{Contact, ContactForces, PlanarState};
 use std::io::Write;
 
 /// What the simulator knows at step k.

@@ -4,8 +4,8 @@
 use balance_core::controller::{PlanarIto, SafeHoldGains};
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::ito_law::{ItoGains, ItoLaw};
-use balance_core::planar_loop;
-use balance_core::planar_model::{Contact, PlanarModel, PlanarParams, PlanarState};
+use planar_sim::planar_loop;
+use planar_sim::planar_model::{Contact, PlanarModel, PlanarParams, PlanarState};
 use serde_json::{json, Value};
 use std::time::Instant;
 

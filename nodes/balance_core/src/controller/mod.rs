@@ -1,6 +1,6 @@
 //! One controller interface (issue #23), without DDS: a balance law takes one typed input
 //! per cycle and writes one typed command, as ros2_control's `update(time, period)` does.
-//! The controller node and the in-process loop ([`crate::planar_loop`]) call the same
+//! The controller node and the in-process loop (`planar_sim::planar_loop`) call the same
 //! [`Controller::update`], so a distributed run and a library run share every operation
 //! of the law and of its safe hold: their trajectories are equal bit for bit
 //! (`tests/tests/planar_lockstep.rs`), by construction rather than by keeping two copies

@@ -4,10 +4,10 @@
 //! controller computes `tau_k` with the same [`Controller::update`] as the controller
 //! node; the simulator integrates to `t_{k+1}` with it.
 
-use crate::controller::{Controller, CopReading, PlanarInput, PlanarIto};
-use crate::cop::{CellConfig, CopEstimator};
-use crate::disturbance::Disturbance;
 use crate::planar_model::{Contact, ContactForces, PlanarModel, PlanarState};
+use balance_core::controller::{Controller, CopReading, PlanarInput, PlanarIto};
+use balance_core::cop::{CellConfig, CopEstimator};
+use balance_core::disturbance::Disturbance;
 
 /// One recorded step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,10 +93,10 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::SafeHoldGains;
-    use crate::disturbance::{DisturbanceKind, Profile};
-    use crate::ito_law::{ItoGains, ItoLaw};
     use crate::planar_model::PlanarParams;
+    use balance_core::controller::SafeHoldGains;
+    use balance_core::disturbance::{DisturbanceKind, Profile};
+    use balance_core::ito_law::{ItoGains, ItoLaw};
 
     fn slope(angle: f64, start: f64, ramp: f64) -> Disturbance {
         Disturbance {

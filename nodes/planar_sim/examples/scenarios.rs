@@ -2,8 +2,8 @@
 use balance_core::controller::{PlanarIto, SafeHoldGains};
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::ito_law::{ItoGains, ItoLaw};
-use balance_core::planar_loop::run;
-use balance_core::planar_model::{Contact, PlanarModel, PlanarParams, PlanarState};
+use planar_sim::planar_loop::run;
+use planar_sim::planar_model::{Contact, PlanarModel, PlanarParams, PlanarState};
 
 fn report(name: &str, gains: ItoGains, angle: f64, start: f64, ramp: f64) {
     let m = PlanarModel::new(PlanarParams::default());

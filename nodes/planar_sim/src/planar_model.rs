@@ -11,7 +11,7 @@
 //! Angles are clockwise-positive in the x-forward, y-up plane: `theta` > 0 leans the body
 //! toward the toe, the direction a positive `F_x` pushes it; `phi` > 0 lifts the heel.
 
-use crate::disturbance::DisturbanceValue;
+use balance_core::disturbance::DisturbanceValue;
 
 /// Physical parameters (Table 1; `I = M L^2`, `m = 0.12 kg` by default).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -312,7 +312,7 @@ impl PlanarModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::disturbance::slope_force;
+    use balance_core::disturbance::slope_force;
 
     #[test]
     fn flat_forces_satisfy_eq6_and_vertical_balance() {
