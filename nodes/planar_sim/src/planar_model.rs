@@ -3,8 +3,9 @@
 //! half-length `l`, the ankle at ground height in the foot's centre.
 //!
 //! While the foot is flat the body follows eq. 3 and the contact forces are eqs. 4-5
-//! (with `f_y` in both: vertical balance needs `F_H + F_T = m g + f_y`; docs/verification.md). When a contact force would go negative the foot
-//! tips about the other edge: the model becomes two links pivoting on the toe (or heel),
+//! (with `f_y` in both: vertical balance needs `F_H + F_T = m g + f_y`, as
+//! docs/verification.md says). When a contact force would go negative the foot tips about
+//! the other edge: the model becomes two links pivoting on the toe (or heel),
 //! derived by Lagrange's equations below, until the foot lands again (a plastic impact
 //! that conserves the body's angular momentum about the ankle) or falls over.
 //!
