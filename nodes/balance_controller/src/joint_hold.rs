@@ -78,7 +78,10 @@ impl HoldGains {
     /// (K_p, K_d) of `joint`.
     pub fn of(&self, joint: &str) -> (f64, f64) {
         match self.joints.iter().position(|j| j == joint) {
-            Some(i) => (self.kp_values[i], self.kd_values[i]),
+            Some(i) => (
+                self.kp_values.get(i).copied().unwrap_or(self.kp),
+                self.kd_values.get(i).copied().unwrap_or(self.kd),
+            ),
             None => (self.kp, self.kd),
         }
     }
@@ -326,19 +329,23 @@ pub fn hold_status(
 /// The hold's torques for the encoder sample `js`; a joint missing from it, or with a
 /// non-finite reading, gets the held torque alone.
 fn torques(hold: &Hold, js: &JointState, gains: &HoldGains) -> Vec<f64> {
+    // `tau` has one entry per name (made from them); `q` is the sample's positions, which
+    // may be fewer (sensor_msgs/JointState allows an empty position array): a joint
+    // without a held position gets the held torque alone.
     hold.names
         .iter()
+        .zip(&hold.tau)
         .enumerate()
-        .map(|(i, n)| {
+        .map(|(i, (n, &tau))| {
             let j = js.name.iter().position(|m| m == n);
             let q = j.and_then(|j| js.position.get(j)).copied();
             let v = j.and_then(|j| js.velocity.get(j)).copied().unwrap_or(0.0);
-            match q {
-                Some(q) if q.is_finite() && v.is_finite() => {
+            match (q, hold.q.get(i)) {
+                (Some(q), Some(&q_hold)) if q.is_finite() && v.is_finite() => {
                     let (kp, kd) = gains.of(n);
-                    hold.tau[i] + kp * (hold.q[i] - q) - kd * v
+                    tau + kp * (q_hold - q) - kd * v
                 }
-                _ => hold.tau[i],
+                _ => tau,
             }
         })
         .collect()
@@ -380,6 +387,25 @@ mod tests {
         let t = torques(&hold, &js, &own);
         assert!((t[0] - 1.0).abs() < 1e-12);
         assert!((t[1] - (2.0 + 3.0 * -0.1 - 0.25 * 0.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_hold_entered_on_a_sample_without_positions_holds_the_torque_alone() {
+        // sensor_msgs/JointState may carry names without positions; the hold then has no
+        // posture to pull back to (this indexed past the end before).
+        let hold = Hold {
+            names: vec!["a".into(), "b".into()],
+            q: vec![],
+            tau: vec![1.0, 2.0],
+        };
+        let js = JointState {
+            name: vec!["a".into(), "b".into()],
+            position: vec![0.3, 0.4],
+            velocity: vec![0.0, 0.0],
+            ..Default::default()
+        };
+        let gains = HoldGains::new(10.0, 2.0, vec![], vec![], vec![]).unwrap();
+        assert_eq!(torques(&hold, &js, &gains), vec![1.0, 2.0]);
     }
 
     #[test]

@@ -6,6 +6,10 @@
 //! the sensor stamp it answers) and `controller/status`. A watchdog switches to a safe hold
 //! when an input is late or invalid, says why in the status, and recovers when inputs return.
 
+// Outside data (samples, parameters) is never indexed unchecked (#20): clippy's
+// indexing_slicing is an error in this crate's code; its tests may index.
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 mod ankle_biped;
 mod ankle_planar;
 mod command_gate;

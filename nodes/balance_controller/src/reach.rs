@@ -102,7 +102,16 @@ impl Reach {
                 k.jacobian_columns
             ));
         }
-        let rows = &k.task_jacobians[self.index * per..(self.index + 1) * per];
+        // The point was found at the first sample; a later sample may list fewer.
+        let rows = k
+            .task_jacobians
+            .get(self.index * per..(self.index + 1) * per)
+            .ok_or_else(|| {
+                format!(
+                    "kinematic_state has {n} task points: the task's point {} is gone",
+                    self.index
+                )
+            })?;
         if rows.iter().all(|x| x.is_finite()) {
             Ok(rows)
         } else {
@@ -231,5 +240,16 @@ mod tests {
         bad.task_jacobians.pop();
         let e = r.jacobian(&bad).unwrap_err();
         assert!(e.contains("2 Jacobian entries"), "{e}");
+        // A later sample without the task point (it indexed past the end before).
+        let gone = KinematicState {
+            task_names: vec![],
+            task_positions: vec![],
+            task_velocities: vec![],
+            task_jacobians: vec![],
+            ..state(0.3)
+        };
+        let r = Reach { index: 1, ..r };
+        let e = r.jacobian(&gone).unwrap_err();
+        assert!(e.contains("is gone"), "{e}");
     }
 }
