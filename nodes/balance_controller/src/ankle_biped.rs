@@ -74,7 +74,6 @@ struct Biped {
     /// The law, bound to the joints of the first kinematic_state (rebound when they change).
     law: Option<BipedIto>,
     input: BipedInput,
-    effort: Vec<f64>,
     kin: Option<KinematicState>,
     /// When `kin` was sent (its DDS source timestamp), for the status's loop latency.
     kin_sent: Option<i64>,
@@ -84,13 +83,8 @@ struct Biped {
 }
 
 impl Biped {
-    fn integrators(&self) -> Vec<f64> {
-        integrators(&self.law)
-    }
-
-    /// The law's efforts for `k` and `c` into `self.effort` (every joint of `k`), or why
-    /// not.
-    fn efforts(&mut self, k: &KinematicState, c: &CenterOfPressure) -> Result<(), String> {
+    /// The law's efforts for `k` and `c` (every joint of `k`), or why not.
+    fn efforts(&mut self, k: &KinematicState, c: &CenterOfPressure) -> Result<Vec<f64>, String> {
         let law = match &mut self.law {
             Some(law) if law.joint_names() == k.joint_names.as_slice() => law,
             Some(law) => {
@@ -103,7 +97,8 @@ impl Biped {
         };
         biped_input(k, c, &mut self.input);
         let t = k.header.stamp.nanos() as f64 * 1e-9;
-        law.update(t, self.p.control_period, &self.input, &mut self.effort)
+        let mut effort = Vec::new();
+        law.update(t, self.p.control_period, &self.input, &mut effort)
             .map_err(|e| e.to_string())?;
         for takeover in law.take_takeovers() {
             log::info!(
@@ -113,7 +108,7 @@ impl Biped {
                 takeover.theta_d
             );
         }
-        Ok(())
+        Ok(effort)
     }
 
     /// Takes parameters set at run time into use from the next cycle.
@@ -139,10 +134,10 @@ impl Biped {
             stamp: k.header.stamp.clone(),
             frame_id: String::new(),
         };
-        let result = self.efforts(&k, &c).map(|()| self.effort.clone());
+        let result = self.efforts(&k, &c);
         let report = CycleReport {
             feedback: self.p.feedback.to_string(),
-            state: self.integrators(),
+            state: integrators(&self.law),
             loop_latency: dds_link::seconds_since(self.kin_sent),
             compute: t0.elapsed(),
         };
@@ -239,7 +234,6 @@ pub fn run(
         out: JointOutput::new(&mut node, &p, "ankle_biped")?,
         law: None,
         input: BipedInput::default(),
-        effort: Vec::new(),
         kin: None,
         kin_sent: None,
         cop: None,

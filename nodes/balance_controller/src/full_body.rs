@@ -39,7 +39,6 @@ struct FullBody {
     law: Option<HyonFullBody>,
     joints: Vec<String>,
     input: HyonInput,
-    effort: Vec<f64>,
     /// The reach task (`full_body.reach.*`), anchored at the first sample (outer None:
     /// not set up yet).
     reach: Option<Option<Reach>>,
@@ -173,11 +172,12 @@ impl FullBody {
             Some(r) => Some(r.task(k, t)?),
             None => None,
         };
-        law.update(t, self.p.control_period, &self.input, &mut self.effort)
+        let mut tau = Vec::new();
+        law.update(t, self.p.control_period, &self.input, &mut tau)
             .map_err(|e| format!("kinematic_state: {e}"))?;
         let o = law.outcome();
         Ok(Outcome {
-            tau: self.effort.clone(),
+            tau,
             f_p: o.f_p,
             // The balancer's CoP is relative to the CoM; the status reports it in the
             // world frame, where the measured CoP is.
@@ -361,7 +361,6 @@ pub fn run(
         law: None,
         joints: Vec::new(),
         input: HyonInput::default(),
-        effort: Vec::new(),
         reach: None,
         last_stamp: None,
         p,
