@@ -142,15 +142,12 @@ impl FullBody {
         if self.reach.is_none() {
             self.reach = Some(Reach::of(&self.p, k, &target)?);
         }
+        if self.law.is_some() && self.joints != k.joint_names {
+            self.joints.clone_from(&k.joint_names);
+            self.reconfigure();
+        }
         let law = match &mut self.law {
-            Some(law) => {
-                if self.joints != k.joint_names {
-                    let swing = law.config.swing.take();
-                    law.config = hyon_config(&self.p, &k.joint_names, swing);
-                    self.joints.clone_from(&k.joint_names);
-                }
-                law
-            }
+            Some(law) => law,
             None => {
                 let swing = if self.p.full_body__swing__joints.is_empty() {
                     None
@@ -186,14 +183,19 @@ impl FullBody {
         })
     }
 
-    /// Takes parameters set at run time into use from the next cycle (the swing keeps the
-    /// posture it was set up about).
+    /// Takes parameters set at run time into use from the next cycle.
     fn apply_params(&mut self, p: ControllerParams) {
+        self.p = p;
+        self.reconfigure();
+    }
+
+    /// The law's configuration again from the parameters and `joints`, once it is set up;
+    /// the swing keeps the posture it was set up about.
+    fn reconfigure(&mut self) {
         if let Some(law) = &mut self.law {
             let swing = law.config.swing.take();
-            law.config = hyon_config(&p, &self.joints, swing);
+            law.config = hyon_config(&self.p, &self.joints, swing);
         }
-        self.p = p;
     }
 
     /// The swing of `full_body.swing.*` about the angles of its joints in `k`.
