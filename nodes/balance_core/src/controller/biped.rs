@@ -9,7 +9,7 @@
 //! The controller node (`law: ankle_biped`) and the in-process Sec. 4 experiments
 //! (`multibody_sim/tests/ito_biped.rs`) both step this one `update`.
 
-use super::{Controller, Rejection, Status};
+use super::{shape, Controller, Rejection, Status};
 use crate::ito_law::{force_difference_from_cop, ItoGains, ItoInput, ItoLaw};
 
 /// A joint PD about zero: `tau = -kp q - kd q'`, the start-up hold and the hold of the
@@ -202,18 +202,8 @@ impl BipedIto {
     /// The input checked against the binding: lengths, finite joints, a usable CoP.
     fn check(&self, input: &BipedInput) -> Result<PlaneCop, Rejection> {
         let n = self.joint_names.len();
-        for (what, got) in [
-            ("positions", input.positions.len()),
-            ("velocities", input.velocities.len()),
-        ] {
-            if got != n {
-                return Err(Rejection::Shape {
-                    what,
-                    expected: n,
-                    got,
-                });
-            }
-        }
+        shape("positions", n, input.positions.len())?;
+        shape("velocities", n, input.velocities.len())?;
         for (i, (q, v)) in input.positions.iter().zip(&input.velocities).enumerate() {
             for (what, value) in [("position", *q), ("velocity", *v)] {
                 if !value.is_finite() {

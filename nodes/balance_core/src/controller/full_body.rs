@@ -16,7 +16,7 @@
 //! (`multibody_sim/tests/hyon_balance.rs`) from their own trajectories; both step this one
 //! `update`. The law keeps no state between cycles but its last outcome.
 
-use super::{Controller, Rejection, Status};
+use super::{finite, shape, Controller, Rejection, Status};
 use crate::hyon::balancer::{balance, BalanceGains, CoMState};
 use crate::hyon::distribution::distribute;
 use crate::hyon::motion::PostureSwing;
@@ -110,28 +110,6 @@ pub struct HyonFullBody {
     outcome: HyonOutcome,
 }
 
-fn non_finite(what: &str, values: &[f64]) -> Result<(), Rejection> {
-    match values.iter().find(|x| !x.is_finite()) {
-        Some(&value) => Err(Rejection::NonFinite {
-            what: what.to_string(),
-            value,
-        }),
-        None => Ok(()),
-    }
-}
-
-fn shape(what: &'static str, expected: usize, got: usize) -> Result<(), Rejection> {
-    if got == expected {
-        Ok(())
-    } else {
-        Err(Rejection::Shape {
-            what,
-            expected,
-            got,
-        })
-    }
-}
-
 impl HyonFullBody {
     pub fn new(config: HyonConfig) -> Self {
         Self {
@@ -164,23 +142,23 @@ impl HyonFullBody {
             3 * cols * i.contacts.len(),
             i.contact_jacobians.len(),
         )?;
-        non_finite("joint position", &i.joint_positions)?;
-        non_finite("joint velocity", &i.joint_velocities)?;
-        non_finite("com_jacobian", &i.com_jacobian)?;
-        non_finite("contact_jacobians", &i.contact_jacobians)?;
-        non_finite("com", i.com.as_slice())?;
-        non_finite("com_velocity", i.com_velocity.as_slice())?;
-        non_finite("target", i.target.as_slice())?;
-        non_finite("target_velocity", i.target_velocity.as_slice())?;
+        finite("joint position", &i.joint_positions)?;
+        finite("joint velocity", &i.joint_velocities)?;
+        finite("com_jacobian", &i.com_jacobian)?;
+        finite("contact_jacobians", &i.contact_jacobians)?;
+        finite("com", i.com.as_slice())?;
+        finite("com_velocity", i.com_velocity.as_slice())?;
+        finite("target", i.target.as_slice())?;
+        finite("target_velocity", i.target_velocity.as_slice())?;
         for c in &i.contacts {
-            non_finite("contact point", c.as_slice())?;
+            finite("contact point", c.as_slice())?;
         }
         if self.config.yaw_gains.is_some() {
-            non_finite("base yaw", &[i.base_yaw, i.base_yaw_rate])?;
+            finite("base yaw", &[i.base_yaw, i.base_yaw_rate])?;
         }
         if let Some(t) = &i.task {
             shape("task jacobian (3 x columns)", 3 * cols, t.jacobian.len())?;
-            non_finite("task jacobian", &t.jacobian)?;
+            finite("task jacobian", &t.jacobian)?;
             for (what, v) in [
                 ("task position", t.position),
                 ("task velocity", t.velocity),
@@ -188,7 +166,7 @@ impl HyonFullBody {
                 ("task target velocity", t.target_velocity),
                 ("task known force", t.known_force),
             ] {
-                non_finite(what, v.as_slice())?;
+                finite(what, v.as_slice())?;
             }
         }
         Ok(())

@@ -43,6 +43,30 @@ pub enum Rejection {
     Unusable { what: &'static str, reason: String },
 }
 
+/// `values` all finite, or a rejection naming `what` and the first that is not.
+pub(crate) fn finite(what: &str, values: &[f64]) -> Result<(), Rejection> {
+    match values.iter().find(|x| !x.is_finite()) {
+        Some(&value) => Err(Rejection::NonFinite {
+            what: what.to_string(),
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// `got` entries where `expected` are needed, or a rejection naming `what`.
+pub(crate) fn shape(what: &'static str, expected: usize, got: usize) -> Result<(), Rejection> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(Rejection::Shape {
+            what,
+            expected,
+            got,
+        })
+    }
+}
+
 /// A balance law with its safe behaviour, stepped once per control period.
 pub trait Controller {
     /// One cycle's measurements, converted and checked by the caller (a node converts each
@@ -140,14 +164,8 @@ impl Controller for PlanarIto {
         input: &PlanarInput,
         tau: &mut f64,
     ) -> Result<Status, Rejection> {
-        for (what, value) in [("theta", input.theta), ("theta_dot", input.theta_dot)] {
-            if !value.is_finite() {
-                return Err(Rejection::NonFinite {
-                    what: what.to_string(),
-                    value,
-                });
-            }
-        }
+        finite("theta", &[input.theta])?;
+        finite("theta_dot", &[input.theta_dot])?;
         let status = match &input.cop {
             Ok(cop) => {
                 let resumed = self.safe.take().is_some();
