@@ -7,6 +7,7 @@
 
 use crate::params::ControllerParams;
 use dds_link::usage;
+use nalgebra::Isometry3;
 use node_runtime::{NodeConfig, ParamValue};
 use robot_model::{Data, Model};
 use std::path::Path;
@@ -25,7 +26,9 @@ pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
     let model = Model::from_file(Path::new(&p.model__urdf))
         .map_err(|e| usage(format!("model.urdf: {e}")))?;
     let mut data = Data::new(&model);
-    model.forward(&vec![0.0; model.nq()], &mut data);
+    model
+        .forward(&mut data, &Isometry3::identity(), &vec![0.0; model.nq()])
+        .map_err(|e| usage(format!("model.urdf {}: {e}", p.model__urdf)))?;
     let pivots: Vec<&str> = p.model__pivots.iter().map(String::as_str).collect();
     let pendulum = model
         .pendulum(&data, &pivots)

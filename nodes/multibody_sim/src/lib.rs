@@ -15,4 +15,4 @@ pub mod sim;
 pub use contact::{ContactForce, ContactParams};
 pub use ground::{Ground, SlopeKey};
 pub use sensors::{Gaussian, ImuReading, SensorNoise};
-pub use sim::{Push, SimConfig, SimError, Simulator};
+pub use sim::{Momentum, Push, SimConfig, SimError, Simulator};

@@ -8,7 +8,7 @@ use crate::contact::{ContactForce, ContactParams, ContactPoint};
 use crate::ground::Ground;
 use nalgebra::{DMatrix, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use robot_model::floating::BASE_DOF;
-use robot_model::{Data, Dynamics, Model};
+use robot_model::{ComputeError, Data, Model, Root};
 
 /// What went wrong in a step.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -17,11 +17,8 @@ pub enum SimError {
     TorqueCount { got: usize, want: usize },
     #[error("joint torque {value} for `{joint}`: expected a finite number")]
     Torque { joint: String, value: f64 },
-    #[error("forward dynamics at t = {t} s: {error}")]
-    Dynamics {
-        t: f64,
-        error: robot_model::DynamicsError,
-    },
+    #[error("robot model at t = {t} s: {error}")]
+    Dynamics { t: f64, error: ComputeError },
     #[error("the state diverged at t = {0} s (non-finite velocity): the step is too long for the contact stiffness")]
     Diverged(f64),
     #[error("{0}")]
@@ -52,6 +49,15 @@ pub struct Push {
     pub duration: f64,
 }
 
+/// The CoM [m] and the robot's total momentum, world frame: linear [kg m/s] and angular
+/// about the CoM [kg m²/s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Momentum {
+    pub com: Vector3<f64>,
+    pub linear: Vector3<f64>,
+    pub angular: Vector3<f64>,
+}
+
 /// The simulation of one robot.
 pub struct Simulator {
     pub model: Model,
@@ -77,7 +83,6 @@ pub struct Simulator {
     /// The joint torques applied in the last step, after the effort limits.
     pub applied: Vec<f64>,
     pub data: Data,
-    dynamics: Dynamics,
     jac: DMatrix<f64>,
     tau: Vec<f64>,
 }
@@ -93,6 +98,7 @@ impl Simulator {
         base: Isometry3<f64>,
         q: Vec<f64>,
     ) -> Result<Self, SimError> {
+        let model = model.with_root(Root::FreeFlyer);
         config.contact.check().map_err(SimError::Config)?;
         ground.check().map_err(SimError::Config)?;
         let n = model.nq();
@@ -106,10 +112,9 @@ impl Simulator {
                 "{config:?}: expected at least one substep, finite gravity, non-negative damping"
             )));
         }
-        let nv = n + BASE_DOF;
+        let nv = model.nv();
         Ok(Self {
             data: Data::new(&model),
-            dynamics: Dynamics::floating(&model),
             jac: DMatrix::zeros(3, nv),
             tau: vec![0.0; nv],
             acc: vec![0.0; nv],
@@ -163,9 +168,8 @@ impl Simulator {
 
     /// The generalised forces of contacts, pushes, torques and friction at the current
     /// state into `self.tau` (kinematics updated first).
-    fn forces(&mut self) {
-        self.model
-            .forward_floating(&self.base, &self.q, &mut self.data);
+    fn forces(&mut self) -> Result<(), ComputeError> {
+        self.model.forward(&mut self.data, &self.base, &self.q)?;
         let nv = self.v.len();
         self.tau[..BASE_DOF].fill(0.0);
         for j in 0..self.model.nq() {
@@ -175,7 +179,7 @@ impl Simulator {
         for (i, &frame) in self.contact_frames.iter().enumerate() {
             let p = self
                 .model
-                .frame_jacobian_floating(&self.data, frame, &mut self.jac);
+                .frame_jacobian(&self.data, frame, &mut self.jac)?;
             let vp = mul(&self.jac, &self.v);
             let f = self.contacts[i].force(&p, &vp, &self.ground, self.t, &self.config.contact);
             add_transpose(&self.jac, &f.force, &mut self.tau[..nv]);
@@ -190,17 +194,19 @@ impl Simulator {
                 * Point3::from(push.offset))
             .coords;
             self.model
-                .point_jacobian_floating(&self.data, frame.body, &p, &mut self.jac);
+                .point_jacobian(&self.data, frame.body, &p, &mut self.jac)?;
             add_transpose(&self.jac, &push.force, &mut self.tau[..nv]);
         }
+        Ok(())
     }
 
     fn substep(&mut self, h: f64) -> Result<(), SimError> {
-        self.forces();
+        let t = self.t;
+        self.forces()
+            .map_err(|error| SimError::Dynamics { t, error })?;
         self.model
             .forward_dynamics(
-                &self.data,
-                &mut self.dynamics,
+                &mut self.data,
                 &self.v,
                 &self.tau,
                 self.config.gravity,
@@ -235,35 +241,43 @@ impl Simulator {
 
     /// The CoM [m] and its velocity [m/s] at the current state (kinematics updated), from
     /// the CoM Jacobian in the simulator's workspace: nothing allocates.
-    pub fn com_state(&mut self) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn com_state(&mut self) -> Result<(Vector3<f64>, Vector3<f64>), SimError> {
+        let t = self.t;
+        let error = |error| SimError::Dynamics { t, error };
         self.model
-            .forward_floating(&self.base, &self.q, &mut self.data);
-        self.model.com_jacobian_floating(&self.data, &mut self.jac);
-        (self.data.com, mul(&self.jac, &self.v))
+            .forward(&mut self.data, &self.base, &self.q)
+            .map_err(error)?;
+        self.model
+            .com_jacobian(&self.data, &mut self.jac)
+            .map_err(error)?;
+        Ok((self.data.com, mul(&self.jac, &self.v)))
     }
 
     /// The generalised momentum M(q) v at the current state (kinematics updated).
-    fn generalised_momentum(&mut self) -> nalgebra::DVector<f64> {
+    fn generalised_momentum(&mut self) -> Result<nalgebra::DVector<f64>, SimError> {
+        let t = self.t;
+        let error = |error| SimError::Dynamics { t, error };
         self.model
-            .forward_floating(&self.base, &self.q, &mut self.data);
+            .forward(&mut self.data, &self.base, &self.q)
+            .map_err(error)?;
         let nv = self.v.len();
         let mut m = DMatrix::zeros(nv, nv);
         self.model
-            .mass_matrix_floating(&self.data, &mut self.dynamics, &mut m);
-        m * nalgebra::DVector::from_column_slice(&self.v)
+            .mass_matrix(&mut self.data, &mut m)
+            .map_err(error)?;
+        Ok(m * nalgebra::DVector::from_column_slice(&self.v))
     }
 
     /// Kinetic plus gravitational potential energy [J] at the current state.
-    pub fn energy(&mut self) -> f64 {
-        let h = self.generalised_momentum();
+    pub fn energy(&mut self) -> Result<f64, SimError> {
+        let h = self.generalised_momentum()?;
         let kinetic = 0.5 * h.iter().zip(&self.v).map(|(h, v)| h * v).sum::<f64>();
-        kinetic + self.model.total_mass * self.config.gravity * self.data.com.z
+        Ok(kinetic + self.model.total_mass * self.config.gravity * self.data.com.z)
     }
 
-    /// The CoM [m] and the total momentum: linear [kg m/s] and angular about the CoM
-    /// [kg m²/s], world frame, at the current state.
-    pub fn momentum(&mut self) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-        let h = self.generalised_momentum();
+    /// The CoM and the total momentum at the current state.
+    pub fn momentum(&mut self) -> Result<Momentum, SimError> {
+        let h = self.generalised_momentum()?;
         // The base rows of M v: linear momentum and angular momentum about the root's
         // origin, both in the root frame.
         let r = self.base.rotation;
@@ -271,7 +285,11 @@ impl Simulator {
         let l_origin = r * Vector3::new(h[3], h[4], h[5]);
         let c = self.data.com;
         let l_com = l_origin - (c - self.base.translation.vector).cross(&p);
-        (c, p, l_com)
+        Ok(Momentum {
+            com: c,
+            linear: p,
+            angular: l_com,
+        })
     }
 
     /// The contact frames, in the order of [`Simulator::forces`].

@@ -92,7 +92,9 @@ fn humanoid() -> Robot {
         .map(|c| model.frame_index(c).unwrap())
         .collect();
     let mut data = Data::new(&model);
-    model.forward(&q, &mut data);
+    model
+        .forward(&mut data, &Isometry3::identity(), &q)
+        .unwrap();
     let low = corners
         .iter()
         .map(|&c| model.frame_placement(&data, c).translation.z)
@@ -156,10 +158,11 @@ impl Robot {
         with: impl FnOnce(&Kinematics, Vector3<f64>),
     ) -> (Vector3<f64>, Vector3<f64>) {
         let m = &self.sim.model;
-        m.forward_floating(&self.sim.base, &self.sim.q, &mut self.data);
+        m.forward(&mut self.data, &self.sim.base, &self.sim.q)
+            .unwrap();
         let nv = m.nq() + BASE_DOF;
         let mut jac = DMatrix::zeros(3, nv);
-        m.com_jacobian_floating(&self.data, &mut jac);
+        m.com_jacobian(&self.data, &mut jac).unwrap();
         let rows = |j: &DMatrix<f64>| j.transpose().iter().copied().collect::<Vec<f64>>();
         let com_jacobian = rows(&jac);
         let v = nalgebra::DVector::from_column_slice(&self.sim.v);
@@ -167,7 +170,7 @@ impl Robot {
         let mut contacts = Vec::new();
         let mut contact_jacobians = Vec::new();
         for &c in &self.corners {
-            contacts.push(m.frame_jacobian_floating(&self.data, c, &mut jac));
+            contacts.push(m.frame_jacobian(&self.data, c, &mut jac).unwrap());
             contact_jacobians.extend(rows(&jac));
         }
         let k = Kinematics {
@@ -216,9 +219,10 @@ impl Robot {
         let t = self.sim.t;
         let task = self.task.as_ref().map(|task| {
             let m = &self.sim.model;
-            m.forward_floating(&self.sim.base, &self.sim.q, &mut self.data);
+            m.forward(&mut self.data, &self.sim.base, &self.sim.q)
+                .unwrap();
             let mut jac = DMatrix::zeros(3, m.nq() + BASE_DOF);
-            let p = m.frame_jacobian_floating(&self.data, task.frame, &mut jac);
+            let p = m.frame_jacobian(&self.data, task.frame, &mut jac).unwrap();
             let v = &jac * nalgebra::DVector::from_column_slice(&self.sim.v);
             let (target, rate) = (task.target)(t);
             TaskInput {
@@ -633,7 +637,8 @@ fn hand_task(
     let hand = r.sim.model.frame_index("l_hand").unwrap();
     r.sim
         .model
-        .forward_floating(&r.sim.base, &r.sim.q, &mut r.data);
+        .forward(&mut r.data, &r.sim.base, &r.sim.q)
+        .unwrap();
     let start = r
         .sim
         .model

@@ -85,13 +85,14 @@ impl Biped {
             q[la] = -th;
             q[ra] = -th;
             // The trunk turned so that the soles lie on the board.
-            m.forward_floating(&Isometry3::identity(), &q, &mut data);
+            m.forward(&mut data, &Isometry3::identity(), &q).unwrap();
             let to_foot = m.frame_placement(&data, foot).rotation.inverse();
-            m.forward_floating(
+            m.forward(
+                &mut data,
                 &Isometry3::from_parts(Translation3::identity(), board * to_foot),
                 &q,
-                &mut data,
-            );
+            )
+            .unwrap();
             let sole = self
                 .cells
                 .iter()
@@ -119,7 +120,8 @@ impl Biped {
     fn pendulum(&self) -> (f64, f64, f64) {
         let m = &self.model;
         let mut data = robot_model::Data::new(m);
-        m.forward(&vec![0.0; m.nq()], &mut data);
+        m.forward(&mut data, &Isometry3::identity(), &vec![0.0; m.nq()])
+            .unwrap();
         let p = m
             .pendulum(&data, &["l_ankle_pitch", "r_ankle_pitch"])
             .unwrap();
@@ -224,7 +226,8 @@ impl Biped {
             mu: 1.0,
         };
         let mut data = robot_model::Data::new(m);
-        m.forward(&vec![0.0; n_joints], &mut data);
+        m.forward(&mut data, &Isometry3::identity(), &vec![0.0; n_joints])
+            .unwrap();
         let low = self
             .cells
             .iter()
@@ -282,7 +285,7 @@ impl Biped {
             m.joint_index("r_ankle_pitch").unwrap(),
         );
         let mut tau = Vec::new();
-        let start_height = sim.momentum().0.z;
+        let start_height = sim.momentum().unwrap().com.z;
         let mut out = Vec::new();
         let steps = (e.seconds * 1000.0).round() as usize;
         for k in 0..steps {
@@ -296,7 +299,7 @@ impl Biped {
             } else {
                 (f64::NAN, f64::NAN)
             };
-            let fell = sim.momentum().0.z < 0.5 * start_height || n <= 1.0;
+            let fell = sim.momentum().unwrap().com.z < 0.5 * start_height || n <= 1.0;
             let (q, v) = sim.encoders();
             out.push(Sample {
                 // The lean toward the toes: minus the ankle pitches' mean.

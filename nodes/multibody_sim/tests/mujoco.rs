@@ -8,7 +8,7 @@
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use robot_model::floating::BASE_DOF;
-use robot_model::{Data, Dynamics, Model};
+use robot_model::{Data, Model};
 use serde_json::Value;
 use std::path::Path;
 
@@ -52,7 +52,6 @@ fn check(name: &str) {
         .collect();
     assert_eq!(dof.len(), n, "{name}: every joint is in the fixture");
     let mut data = Data::new(&model);
-    let mut dynamics = Dynamics::floating(&model);
     let mut acc = vec![0.0; n + BASE_DOF];
     for (c, case) in fx["cases"].as_array().unwrap().iter().enumerate() {
         let (qpos, qvel, tau_mj, qacc) = (
@@ -78,10 +77,12 @@ fn check(name: &str) {
         v[..3].copy_from_slice(v_local.as_slice());
         v[3..6].copy_from_slice(omega.as_slice());
         // The free flyer's motion after the floating joint's origin puts the root at `pose`.
-        model.forward_floating(&(origin.inverse() * pose), &q, &mut data);
+        model
+            .forward(&mut data, &(origin.inverse() * pose), &q)
+            .unwrap();
         assert!((data.base.translation.vector - pose.translation.vector).norm() < 1e-12);
         model
-            .forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut acc)
+            .forward_dynamics(&mut data, &v, &tau, 9.81, &mut acc)
             .unwrap();
         // MuJoCo's linear acceleration is d/dt of the world-frame velocity; Pinocchio's
         // spatial one in the body frame: R^T a_world - omega x v_local.

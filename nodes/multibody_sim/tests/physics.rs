@@ -6,7 +6,7 @@
 //! at rest (tilted on a slope) and nothing in free fall; the Gifu biped with PD-held
 //! joints stands on its 8 load cells, which carry its weight.
 
-use multibody_sim::{ContactParams, Ground, SimConfig, Simulator, SlopeKey};
+use multibody_sim::{ContactParams, Ground, Momentum, SimConfig, Simulator, SlopeKey};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use robot_model::Model;
 use std::path::Path;
@@ -71,19 +71,27 @@ fn free_flight_errors(dt: f64) -> [f64; 4] {
     for (i, v) in sim.v.iter_mut().enumerate() {
         *v = 0.5 * (i as f64 * 0.9 + 0.3).cos();
     }
-    let e0 = sim.energy();
-    let (c0, p0, l0) = sim.momentum();
+    let e0 = sim.energy().unwrap();
+    let Momentum {
+        com: c0,
+        linear: p0,
+        angular: l0,
+    } = sim.momentum().unwrap();
     let tau = vec![0.0; n];
     for _ in 0..(0.5 / dt).round() as usize {
         sim.step(&tau, dt).unwrap();
     }
-    let (c, p, l) = sim.momentum();
+    let Momentum {
+        com: c,
+        linear: p,
+        angular: l,
+    } = sim.momentum().unwrap();
     let (t, mass) = (sim.t, sim.model.total_mass);
     let g = Vector3::new(0.0, 0.0, -9.81);
     let want_c = c0 + p0 / mass * t + g * (0.5 * t * t);
     let want_p = p0 + g * mass * t;
     [
-        (sim.energy() - e0).abs() / e0.abs(),
+        (sim.energy().unwrap() - e0).abs() / e0.abs(),
         (c - want_c).norm() / want_c.norm(),
         (p - want_p).norm() / want_p.norm(),
         (l - l0).norm() / l0.norm(),
@@ -247,7 +255,8 @@ fn the_gifu_biped_stands_on_its_load_cells() {
     // Soles on the ground: the base as high as the cells are below it, less the sag.
     let n = m.nq();
     let mut data = robot_model::Data::new(&m);
-    m.forward(&vec![0.0; n], &mut data);
+    m.forward(&mut data, &Isometry3::identity(), &vec![0.0; n])
+        .unwrap();
     let low = cells
         .iter()
         .map(|&c| m.frame_placement(&data, c).translation.z)
@@ -290,8 +299,10 @@ fn com_state_is_the_momentum_over_the_mass() {
     for (i, v) in sim.v.iter_mut().enumerate() {
         *v = 0.4 * (i as f64 * 0.7 + 0.1).sin();
     }
-    let (c, v) = sim.com_state();
-    let (c2, p, _) = sim.momentum();
+    let (c, v) = sim.com_state().unwrap();
+    let Momentum {
+        com: c2, linear: p, ..
+    } = sim.momentum().unwrap();
     assert!((c - c2).norm() < 1e-15);
     assert!(
         (v - p / sim.model.total_mass).norm() < 1e-12,

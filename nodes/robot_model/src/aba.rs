@@ -6,7 +6,7 @@
 //! which the recursion cannot express (Pinocchio's ABA refuses them too):
 //! [`Model::forward_dynamics`] then solves with the mass matrix instead.
 
-use crate::dynamics::Dynamics;
+use crate::dynamics::Workspace;
 use crate::floating::BASE_DOF;
 use crate::kinematics::Data;
 use crate::model::{JointKind, Model};
@@ -31,7 +31,7 @@ fn cross_force(v: &Vector6<f64>, f: &Vector6<f64>) -> Vector6<f64> {
 }
 
 /// The per-body quantities of the recursion.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct AbaWork {
     velocity: Vec<Vector6<f64>>,
     bias_acc: Vec<Vector6<f64>>,
@@ -74,7 +74,7 @@ impl Model {
     fn aba_inward(
         &self,
         data: &Data,
-        w: &mut Dynamics,
+        w: &mut Workspace,
         root_velocity: &Vector6<f64>,
         v: &[f64],
         tau: &[f64],
@@ -119,7 +119,13 @@ impl Model {
 
     /// Pass 3: accelerations from the root (accelerating as `root_acc`, gravity's
     /// upward g included) out, the joint accelerations into `qdd`.
-    fn aba_outward(&self, data: &Data, w: &mut Dynamics, root_acc: &Vector6<f64>, qdd: &mut [f64]) {
+    fn aba_outward(
+        &self,
+        data: &Data,
+        w: &mut Workspace,
+        root_acc: &Vector6<f64>,
+        qdd: &mut [f64],
+    ) {
         for (i, b) in self.bodies.iter().enumerate() {
             let Some(parent) = b.parent else {
                 w.aba.acc[i] = *root_acc;
@@ -143,7 +149,7 @@ impl Model {
     pub(crate) fn forward_dynamics_aba(
         &self,
         data: &Data,
-        dynamics: &mut Dynamics,
+        dynamics: &mut Workspace,
         v: &[f64],
         tau: &[f64],
         g: f64,
@@ -161,11 +167,11 @@ impl Model {
     /// Forward dynamics on a floating base by the articulated-body algorithm: the
     /// generalised acceleration (6 + nq, Pinocchio's free-flyer order) for `tau` (base
     /// entries: the wrench on the root in its frame) into `acc`. Needs
-    /// [`Model::forward_floating`] at q. False for mimic joints or a singular inertia.
+    /// [`Model::forward`] at q. False for mimic joints or a singular inertia.
     pub(crate) fn forward_dynamics_floating_aba(
         &self,
         data: &Data,
-        dynamics: &mut Dynamics,
+        dynamics: &mut Workspace,
         v: &[f64],
         tau: &[f64],
         g: f64,

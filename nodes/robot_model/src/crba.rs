@@ -3,11 +3,12 @@
 //! world origin, so that the composite inertia of each subtree is a plain sum and
 //! M[i][j] = S_jᵀ I_c(i) S_i for every joint j on the path from i to the root. A mimic
 //! joint's axis carries its multiplier and its entries add to its master's.
-//! O(bodies · depth), against O(bodies · nq²) for the Jacobian form in `mass_matrix.rs`
-//! (kept as the independent cross-check); no allocation given the workspace.
+//! O(bodies · depth); no allocation given the workspace. The free flyer's rows and
+//! columns are in `floating.rs`.
 
+use crate::dynamics::{check_shape, ComputeError, Workspace};
 use crate::kinematics::Data;
-use crate::model::{JointKind, Model};
+use crate::model::{JointKind, Model, Root};
 use nalgebra::{DMatrix, Matrix3, Matrix6, Point3, Vector3, Vector6};
 
 /// The cross-product matrix [v]×.
@@ -55,16 +56,26 @@ impl Model {
         m6
     }
 
-    /// M(q) into `out` (nq x nq); `composite` (one 6 x 6 per body) is the workspace.
-    /// Needs [`Model::forward`] at q first.
-    pub fn mass_matrix_crba(
-        &self,
-        data: &Data,
-        composite: &mut [Matrix6<f64>],
-        out: &mut DMatrix<f64>,
-    ) {
-        out.fill(0.0);
-        self.crba_into(data, composite, out, 0);
+    /// M(q) into `out` (nv x nv, [`Model::nv`]; on a free flyer the base's 6 rows and
+    /// columns first). Needs [`Model::forward`] at q.
+    pub fn mass_matrix(&self, data: &mut Data, out: &mut DMatrix<f64>) -> Result<(), ComputeError> {
+        let nv = self.nv();
+        check_shape("out", out, nv, nv)?;
+        let mut w = data.take_work();
+        self.mass_matrix_any(data, &mut w, out);
+        data.work = w;
+        Ok(())
+    }
+
+    /// M(q) for the model's root, the shape checked.
+    pub(crate) fn mass_matrix_any(&self, data: &Data, w: &mut Workspace, out: &mut DMatrix<f64>) {
+        match self.root {
+            Root::Fixed => {
+                out.fill(0.0);
+                self.crba_into(data, &mut w.composite, out, 0);
+            }
+            Root::FreeFlyer => self.mass_matrix_floating(data, w, out),
+        }
     }
 
     /// Adds the joint block of M(q) to `out` at rows and columns `off..off + nq`, leaving

@@ -1,15 +1,15 @@
 //! Inverse dynamics by the recursive Newton–Euler algorithm (RNEA: τ = M(q) q̈ +
-//! C(q, q̇) q̇ + g(q)) and forward dynamics q̈ = M(q)⁻¹ (τ − C q̇ − g) for a fixed base,
-//! in world-aligned vectors: a forward pass of angular velocity and acceleration and of
+//! C(q, q̇) q̇ + g(q)) and forward dynamics q̈ = M(q)⁻¹ (τ − C q̇ − g), for either root
+//! joint (the free flyer's part in `floating.rs`), in world-aligned vectors: a forward pass of angular velocity and acceleration and of
 //! the link origins' linear acceleration (gravity as an upward acceleration of the base),
 //! a backward pass of forces and moments. Forward dynamics is the articulated-body
 //! algorithm (`aba.rs`, O(n)) or, with mimic joints, a solve with the mass matrix (CRBA,
 //! then a Cholesky factorisation in the workspace, O(n³)); the two agree (tested).
-//! Nothing allocates once the [`Dynamics`] workspace exists.
+//! Nothing allocates once the [`Data`] workspace exists.
 
 use crate::aba::AbaWork;
 use crate::kinematics::Data;
-use crate::model::{JointKind, Model};
+use crate::model::{JointKind, Model, Root};
 use nalgebra::{DMatrix, Matrix6, Point3, Vector3};
 
 /// How the root link moves (world-aligned, at its origin): angular velocity and
@@ -61,17 +61,9 @@ pub(crate) fn cholesky_solve(m: &mut DMatrix<f64>, b: &[f64], x: &mut [f64]) -> 
     true
 }
 
-/// The root joint a [`Dynamics`] workspace is for: the first body fixed to the world, or
-/// on a free flyer (6 base velocities first, Pinocchio's order).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Root {
-    Fixed,
-    FreeFlyer,
-}
-
-/// How [`Model::forward_dynamics`] solves: the articulated-body algorithm (O(n), no mimic
-/// joints), the mass matrix (CRBA, RNEA at zero acceleration and a Cholesky solve,
-/// O(n³), any model), or `Auto`: the ABA where the model allows it.
+/// How [`Model::forward_dynamics`] solves ([`Data::method`]): the articulated-body
+/// algorithm (O(n), no mimic joints), the mass matrix (CRBA, RNEA at zero acceleration
+/// and a Cholesky solve, O(n³), any model), or `Auto`: the ABA where the model allows it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
     #[default]
@@ -80,14 +72,24 @@ pub enum Method {
     Crba,
 }
 
-/// Why forward dynamics gave no acceleration.
+/// Why an algorithm gave no result: an argument of the wrong size for the model, or
+/// (forward dynamics) no solution.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum DynamicsError {
-    #[error("{what} has {got} entries, expected {expected} (the workspace's velocities)")]
+pub enum ComputeError {
+    #[error("{what} has {got} entries, expected {expected} (the model's {of})")]
     Length {
         what: &'static str,
+        of: &'static str,
         expected: usize,
         got: usize,
+    },
+    #[error("{what} is {rows} x {cols}, expected {expected_rows} x {expected_cols} (the model's nv columns)")]
+    Shape {
+        what: &'static str,
+        rows: usize,
+        cols: usize,
+        expected_rows: usize,
+        expected_cols: usize,
     },
     #[error("the articulated-body algorithm needs a model without mimic joints (use Method::Crba or Auto)")]
     AbaWithMimic,
@@ -95,12 +97,51 @@ pub enum DynamicsError {
     Singular,
 }
 
-/// The per-body vectors and matrices the dynamics reuse, for one root joint, and the
-/// forward-dynamics method (`method`, default [`Method::Auto`]).
-#[derive(Debug, Clone)]
-pub struct Dynamics {
-    pub method: Method,
-    root: Root,
+/// `got == expected`, else [`ComputeError::Length`] naming `what`.
+pub(crate) fn check_len(
+    what: &'static str,
+    of: &'static str,
+    expected: usize,
+    got: usize,
+) -> Result<(), ComputeError> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(ComputeError::Length {
+            what,
+            of,
+            expected,
+            got,
+        })
+    }
+}
+
+/// `m` is `rows` x `cols`, else [`ComputeError::Shape`] naming `what`.
+pub(crate) fn check_shape(
+    what: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), ComputeError> {
+    if m.nrows() == rows && m.ncols() == cols {
+        Ok(())
+    } else {
+        Err(ComputeError::Shape {
+            what,
+            rows: m.nrows(),
+            cols: m.ncols(),
+            expected_rows: rows,
+            expected_cols: cols,
+        })
+    }
+}
+
+/// The per-body vectors and matrices the dynamics reuse, part of [`Data`]. The
+/// algorithms read `Data`'s kinematics while they write these, so an entry point takes
+/// the workspace out of `Data` for the call ([`Data::take_work`]: a move of the vectors'
+/// headers, nothing allocated) and puts it back.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Workspace {
     omega: Vec<Vector3<f64>>,
     omega_dot: Vec<Vector3<f64>>,
     acc: Vec<Vector3<f64>>,
@@ -109,30 +150,17 @@ pub struct Dynamics {
     pub(crate) composite: Vec<Matrix6<f64>>,
     pub(crate) mass: DMatrix<f64>,
     pub(crate) rhs: Vec<f64>,
+    /// Scratch 3 x nv Jacobian (the fixed base's gravity).
+    pub(crate) jac: DMatrix<f64>,
     pub(crate) aba: AbaWork,
 }
 
-impl Dynamics {
-    /// The workspace of a fixed-base model.
-    pub fn new(model: &Model) -> Self {
-        Self::sized(model, Root::Fixed, model.nq())
-    }
-
-    /// The workspace of the model on a free flyer (6 + nq velocities).
-    pub fn floating(model: &Model) -> Self {
-        Self::sized(model, Root::FreeFlyer, model.nq() + 6)
-    }
-
-    /// The root joint this workspace is for.
-    pub fn root(&self) -> Root {
-        self.root
-    }
-
-    fn sized(model: &Model, root: Root, n: usize) -> Self {
+impl Workspace {
+    /// Sized for `model`'s bodies and velocities ([`Model::nv`]).
+    pub(crate) fn new(model: &Model) -> Self {
         let b = model.bodies.len();
+        let n = model.nv();
         Self {
-            method: Method::Auto,
-            root,
             omega: vec![Vector3::zeros(); b],
             omega_dot: vec![Vector3::zeros(); b],
             acc: vec![Vector3::zeros(); b],
@@ -141,28 +169,55 @@ impl Dynamics {
             composite: vec![Matrix6::zeros(); b],
             mass: DMatrix::zeros(n, n),
             rhs: vec![0.0; n],
+            jac: DMatrix::zeros(3, n),
             aba: AbaWork::new(b),
         }
     }
 }
 
 impl Model {
-    /// τ = RNEA(q, q̇, q̈) into `tau`, gravity `g` along −z. Needs [`Model::forward`] at q.
+    /// τ = RNEA(q, v, a) into `tau`, gravity `g` along −z; `v`, `a`, `tau` are nv long
+    /// ([`Model::nv`]; on a free flyer the base first, Pinocchio's order and frames, and
+    /// τ's base entries the wrench on the root in its frame). Needs [`Model::forward`].
     pub fn rnea(
         &self,
+        data: &mut Data,
+        v: &[f64],
+        a: &[f64],
+        g: f64,
+        tau: &mut [f64],
+    ) -> Result<(), ComputeError> {
+        let nv = self.nv();
+        check_len("v", "nv", nv, v.len())?;
+        check_len("a", "nv", nv, a.len())?;
+        check_len("tau", "nv", nv, tau.len())?;
+        let mut w = data.take_work();
+        self.rnea_any(data, &mut w, v, a, g, tau);
+        data.work = w;
+        Ok(())
+    }
+
+    /// RNEA for the model's root, the lengths checked.
+    pub(crate) fn rnea_any(
+        &self,
         data: &Data,
-        dynamics: &mut Dynamics,
+        w: &mut Workspace,
         v: &[f64],
         a: &[f64],
         g: f64,
         tau: &mut [f64],
     ) {
-        let root = RootMotion {
-            omega: Vector3::zeros(),
-            omega_dot: Vector3::zeros(),
-            acc: Vector3::new(0.0, 0.0, g),
-        };
-        self.rnea_from(data, dynamics, &root, v, a, tau);
+        match self.root {
+            Root::Fixed => {
+                let root = RootMotion {
+                    omega: Vector3::zeros(),
+                    omega_dot: Vector3::zeros(),
+                    acc: Vector3::new(0.0, 0.0, g),
+                };
+                self.rnea_from(data, w, &root, v, a, tau);
+            }
+            Root::FreeFlyer => self.rnea_floating(data, w, v, a, g, tau),
+        }
     }
 
     /// RNEA with the root link moving as `root` (gravity included in `root.acc`): the
@@ -171,13 +226,12 @@ impl Model {
     pub(crate) fn rnea_from(
         &self,
         data: &Data,
-        dynamics: &mut Dynamics,
+        w: &mut Workspace,
         root: &RootMotion,
         v: &[f64],
         a: &[f64],
         tau: &mut [f64],
     ) {
-        let w = dynamics;
         for (i, b) in self.bodies.iter().enumerate() {
             let p_i = data.placements[i].translation.vector;
             let (om_p, omd_p, acc_p, p_p) = match b.parent {
@@ -240,96 +294,86 @@ impl Model {
         }
     }
 
-    /// Forward dynamics, the one entry point for both roots: the acceleration for the
-    /// torques `tau` at velocities `v` into `acc`, each as long as the workspace's
-    /// velocities (nq for [`Root::Fixed`]; 6 + nq for [`Root::FreeFlyer`], the base
-    /// entries first: tau's is the external wrench on the root in its frame, usually
-    /// zero), gravity `g` along −z, by `dynamics.method`. Needs [`Model::forward`] (fixed)
-    /// or [`Model::forward_floating`] (free flyer) at q.
+    /// Forward dynamics: the acceleration for the torques `tau` at velocities `v` into
+    /// `acc`, each nv long ([`Model::nv`]; on a free flyer the base entries first, tau's
+    /// the external wrench on the root in its frame, usually zero), gravity `g` along −z,
+    /// by `data.method`. Needs [`Model::forward`] at q.
     pub fn forward_dynamics(
         &self,
-        data: &Data,
-        dynamics: &mut Dynamics,
+        data: &mut Data,
         v: &[f64],
         tau: &[f64],
         g: f64,
         acc: &mut [f64],
-    ) -> Result<(), DynamicsError> {
-        let n = dynamics.rhs.len();
-        for (what, got) in [("v", v.len()), ("tau", tau.len()), ("acc", acc.len())] {
-            if got != n {
-                return Err(DynamicsError::Length {
-                    what,
-                    expected: n,
-                    got,
-                });
-            }
-        }
-        let aba = match dynamics.method {
+    ) -> Result<(), ComputeError> {
+        let n = self.nv();
+        check_len("v", "nv", n, v.len())?;
+        check_len("tau", "nv", n, tau.len())?;
+        check_len("acc", "nv", n, acc.len())?;
+        let aba = match data.method {
             Method::Auto => self.supports_aba(),
-            Method::Aba if !self.supports_aba() => return Err(DynamicsError::AbaWithMimic),
+            Method::Aba if !self.supports_aba() => return Err(ComputeError::AbaWithMimic),
             Method::Aba => true,
             Method::Crba => false,
         };
-        let solved = match (dynamics.root, aba) {
-            (Root::Fixed, true) => self.forward_dynamics_aba(data, dynamics, v, tau, g, acc),
-            (Root::Fixed, false) => self.forward_dynamics_crba(data, dynamics, v, tau, g, acc),
+        let mut w = data.take_work();
+        let solved = match (self.root, aba) {
+            (Root::Fixed, true) => self.forward_dynamics_aba(data, &mut w, v, tau, g, acc),
             (Root::FreeFlyer, true) => {
-                self.forward_dynamics_floating_aba(data, dynamics, v, tau, g, acc)
+                self.forward_dynamics_floating_aba(data, &mut w, v, tau, g, acc)
             }
-            (Root::FreeFlyer, false) => {
-                self.forward_dynamics_floating_crba(data, dynamics, v, tau, g, acc)
-            }
+            (_, false) => self.forward_dynamics_crba(data, &mut w, v, tau, g, acc),
         };
+        data.work = w;
         if solved {
             Ok(())
         } else {
-            Err(DynamicsError::Singular)
+            Err(ComputeError::Singular)
         }
     }
 
-    /// q̈ by M(q) q̈ = τ − h (CRBA, RNEA at zero acceleration, Cholesky; O(n³)): any
-    /// model, mimic joints included. False when M(q) is not positive definite.
+    /// acc by M(q) acc = τ − h (CRBA, RNEA at zero acceleration, Cholesky; O(n³)), for
+    /// either root: any model, mimic joints included. False when M(q) is not positive
+    /// definite.
     pub(crate) fn forward_dynamics_crba(
         &self,
         data: &Data,
-        dynamics: &mut Dynamics,
+        w: &mut Workspace,
         v: &[f64],
         tau: &[f64],
         g: f64,
-        qdd: &mut [f64],
+        acc: &mut [f64],
     ) -> bool {
         solve_forward(
-            dynamics,
+            w,
             tau,
-            qdd,
-            |d, zero, h| self.rnea(data, d, v, zero, g, h),
-            |d, m| self.mass_matrix_crba(data, &mut d.composite, m),
+            acc,
+            |w, zero, h| self.rnea_any(data, w, v, zero, g, h),
+            |w, m| self.mass_matrix_any(data, w, m),
         )
     }
 }
 
-/// Forward dynamics from its two parts, shared by the fixed and the floating base: the
-/// bias h = C q̇ + g (`bias` is RNEA at zero acceleration, given `acc` zeroed as that
-/// acceleration), then M(q) (`mass`), then `M acc = tau − h` by Cholesky. Uses the
-/// workspace's `rhs` and `mass`, sized for the model's velocities.
+/// Forward dynamics from its two parts: the bias h = C q̇ + g (`bias` is RNEA at zero
+/// acceleration, given `acc` zeroed as that acceleration), then M(q) (`mass`), then
+/// `M acc = tau − h` by Cholesky. Uses the workspace's `rhs` and `mass` (nv long).
 pub(crate) fn solve_forward(
-    dynamics: &mut Dynamics,
+    w: &mut Workspace,
     tau: &[f64],
     acc: &mut [f64],
-    bias: impl FnOnce(&mut Dynamics, &[f64], &mut [f64]),
-    mass: impl FnOnce(&mut Dynamics, &mut DMatrix<f64>),
+    bias: impl FnOnce(&mut Workspace, &[f64], &mut [f64]),
+    mass: impl FnOnce(&mut Workspace, &mut DMatrix<f64>),
 ) -> bool {
     acc.fill(0.0);
-    let mut h = std::mem::take(&mut dynamics.rhs);
-    bias(dynamics, acc, &mut h);
+    let mut h = std::mem::take(&mut w.rhs);
+    bias(w, acc, &mut h);
     for (x, t) in h.iter_mut().zip(tau) {
         *x = t - *x;
     }
-    let mut m = std::mem::take(&mut dynamics.mass);
-    mass(dynamics, &mut m);
+    let mut m = std::mem::take(&mut w.mass);
+    mass(w, &mut m);
     let ok = cholesky_solve(&mut m, &h, acc);
-    dynamics.rhs = h;
-    dynamics.mass = m;
+    w.rhs = h;
+    w.mass = m;
     ok
 }

@@ -1,13 +1,16 @@
-//! The model on a floating base (Pinocchio's free flyer): the root link's pose is part
-//! of the configuration, `q = [x y z qx qy qz qw | joints]` (nq + 7), and its velocity
-//! of the generalised velocity, `v = [v ω | joint rates]` (nq + 6) with v and ω the root
-//! origin's linear and the angular velocity in the root frame, as Pinocchio orders them.
-//! Jacobians, gravity, RNEA, the mass matrix and forward dynamics then have 6 leading
-//! base columns/entries; a base entry of τ is the wrench on the root in its own frame.
+//! The free flyer's part of the algorithms ([`Root::FreeFlyer`]): the root link's pose
+//! is given to [`Model::forward`] beside the joints (Pinocchio's `x y z qx qy qz qw`
+//! through [`base_pose`]), and its velocity leads the generalised velocity,
+//! `v = [v ω | joint rates]` (nq + 6) with v and ω the root origin's linear and the
+//! angular velocity in the root frame, as Pinocchio orders them. Jacobians, gravity,
+//! RNEA, the mass matrix and forward dynamics then have 6 leading base columns/entries;
+//! a base entry of τ is the wrench on the root in its own frame.
 
 use crate::crba::skew;
-use crate::dynamics::{solve_forward, Dynamics, RootMotion};
+use crate::dynamics::{RootMotion, Workspace};
 use crate::kinematics::Data;
+#[cfg(doc)]
+use crate::model::Root;
 use crate::model::{Model, ModelError};
 use nalgebra::{
     DMatrix, Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3, Vector6,
@@ -33,19 +36,9 @@ pub fn base_pose(q7: &[f64; 7]) -> Result<Isometry3<f64>, ModelError> {
 }
 
 impl Model {
-    /// Forward kinematics and CoM with the free flyer at `base`: the root link's pose, or
-    /// for a URDF floating joint the joint's motion after its origin.
-    pub fn forward_floating(&self, base: &Isometry3<f64>, q: &[f64], data: &mut Data) {
-        data.base = match &self.floating_joint {
-            Some(j) => j.origin * base,
-            None => *base,
-        };
-        self.forward(q, data);
-    }
-
     /// Adds `weight` times the base columns of the translational Jacobian of world point
     /// `p` (moving with the base) into `jac[.., 0..6]`.
-    fn add_base_point_jacobian(
+    pub(crate) fn add_base_point_jacobian(
         &self,
         data: &Data,
         p: &Vector3<f64>,
@@ -63,51 +56,12 @@ impl Model {
         }
     }
 
-    /// The CoM Jacobian on a floating base (3 x (6 + nq)) into `jac`.
-    pub fn com_jacobian_floating(&self, data: &Data, jac: &mut DMatrix<f64>) {
-        jac.fill(0.0);
-        self.add_com_jacobian_at(data, jac, BASE_DOF);
-        let c = data.com;
-        self.add_base_point_jacobian(data, &c, 1.0, jac);
-    }
-
-    /// World position of frame `frame` and its translational Jacobian on a floating base
-    /// (3 x (6 + nq), LOCAL_WORLD_ALIGNED) into `jac`.
-    pub fn frame_jacobian_floating(
-        &self,
-        data: &Data,
-        frame: usize,
-        jac: &mut DMatrix<f64>,
-    ) -> Vector3<f64> {
-        jac.fill(0.0);
-        let p = self.frame_placement(data, frame).translation.vector;
-        let body = self.frames[frame].body;
-        self.add_point_jacobian_at(data, body, &p, 1.0, jac, BASE_DOF);
-        self.add_base_point_jacobian(data, &p, 1.0, jac);
-        p
-    }
-
-    /// The translational Jacobian (3 x (6 + nq)) of world point `p` moving with `body`
-    /// (for a force applied there: its generalised force is Jᵀ f) into `jac`.
-    pub fn point_jacobian_floating(
-        &self,
-        data: &Data,
-        body: usize,
-        p: &Vector3<f64>,
-        jac: &mut DMatrix<f64>,
-    ) {
-        jac.fill(0.0);
-        self.add_point_jacobian_at(data, body, p, 1.0, jac, BASE_DOF);
-        self.add_base_point_jacobian(data, p, 1.0, jac);
-    }
-
-    /// τ = RNEA(q, v, a) on a floating base into `tau` (6 + nq): `v`, `a` are the
+    /// τ = RNEA(q, v, a) on the free flyer into `tau` (6 + nq): `v`, `a` are the
     /// generalised velocity and acceleration (base first, Pinocchio's order and frames).
-    /// Needs [`Model::forward_floating`] at q.
-    pub fn rnea_floating(
+    pub(crate) fn rnea_floating(
         &self,
         data: &Data,
-        dynamics: &mut Dynamics,
+        dynamics: &mut Workspace,
         v: &[f64],
         a: &[f64],
         g: f64,
@@ -142,14 +96,6 @@ impl Model {
         base.copy_from_slice(&[f.x, f.y, f.z, m.x, m.y, m.z]);
     }
 
-    /// The generalised gravity g(q) on a floating base (6 + nq): RNEA at rest.
-    pub fn gravity_floating(&self, data: &Data, dynamics: &mut Dynamics, g: f64, out: &mut [f64]) {
-        let mut zero = std::mem::take(&mut dynamics.rhs);
-        zero.fill(0.0);
-        self.rnea_floating(data, dynamics, &zero, &zero, g, out);
-        dynamics.rhs = zero;
-    }
-
     /// The base's six motion axes at the world origin, (angular; linear) as in the CRBA.
     pub(crate) fn base_axes(&self, data: &Data) -> [Vector6<f64>; 6] {
         let r = data.base.rotation.to_rotation_matrix();
@@ -165,12 +111,11 @@ impl Model {
         })
     }
 
-    /// M(q) on a floating base ((6 + nq) square) into `out`. Needs
-    /// [`Model::forward_floating`] at q.
-    pub fn mass_matrix_floating(
+    /// M(q) on the free flyer ((6 + nq) square) into `out`.
+    pub(crate) fn mass_matrix_floating(
         &self,
         data: &Data,
-        dynamics: &mut Dynamics,
+        dynamics: &mut Workspace,
         out: &mut DMatrix<f64>,
     ) {
         out.fill(0.0);
@@ -193,25 +138,5 @@ impl Model {
                 }
             }
         }
-    }
-
-    /// Floating-base forward dynamics by M(q) acc = τ − h (CRBA, RNEA and a Cholesky
-    /// solve, O(n³)): mimic joints allowed. False when M(q) is not positive definite.
-    pub(crate) fn forward_dynamics_floating_crba(
-        &self,
-        data: &Data,
-        dynamics: &mut Dynamics,
-        v: &[f64],
-        tau: &[f64],
-        g: f64,
-        acc: &mut [f64],
-    ) -> bool {
-        solve_forward(
-            dynamics,
-            tau,
-            acc,
-            |d, zero, h| self.rnea_floating(data, d, v, zero, g, h),
-            |d, m| self.mass_matrix_floating(data, d, m),
-        )
     }
 }

@@ -3,6 +3,7 @@
 //! relative to their parent (the root and one per revolute/prismatic joint), and a sole
 //! corner, a load cell or a sensor mount costs nothing but a placement.
 
+use crate::dynamics::ComputeError;
 use crate::kinematics::Data;
 use crate::model::{Body, JointKind, Model, ModelError};
 use nalgebra::{DMatrix, Isometry3, Matrix3, Vector3};
@@ -96,18 +97,18 @@ impl Model {
         data.placements[f.body] * f.placement
     }
 
-    /// The world position of frame `frame` and its translational Jacobian (3 x nq,
-    /// LOCAL_WORLD_ALIGNED) into `jac`.
+    /// The world position of frame `frame` and its translational Jacobian (3 x nv,
+    /// LOCAL_WORLD_ALIGNED; on a free flyer the base's 6 columns first) into `jac`.
+    /// Needs [`Model::forward`].
     pub fn frame_jacobian(
         &self,
         data: &Data,
         frame: usize,
         jac: &mut DMatrix<f64>,
-    ) -> Vector3<f64> {
-        jac.fill(0.0);
+    ) -> Result<Vector3<f64>, ComputeError> {
         let p = self.frame_placement(data, frame).translation.vector;
-        self.add_point_jacobian(data, self.frames[frame].body, &p, 1.0, jac);
-        p
+        self.point_jacobian(data, self.frames[frame].body, &p, jac)?;
+        Ok(p)
     }
 }
 

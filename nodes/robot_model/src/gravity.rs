@@ -1,18 +1,35 @@
-//! Generalised gravity g(q) = ∂V/∂q, the joint torques that hold the robot still
-//! against gravity (Pinocchio's `computeGeneralizedGravity`, RNEA at q̇ = q̈ = 0): with
-//! V = Σ m_i g z_i, g(q) = M g J_com,zᵀ for a fixed base, whose own link does not move.
+//! Generalised gravity g(q) = ∂V/∂q, the torques that hold the robot still against
+//! gravity (Pinocchio's `computeGeneralizedGravity`). On a fixed root, whose own link
+//! does not move, with V = Σ m_i g z_i: g(q) = M g J_com,zᵀ; on a free flyer, RNEA at
+//! v = a = 0 (the base entries are then the wrench that would hold the root).
 
+use crate::dynamics::{check_len, ComputeError};
 use crate::kinematics::Data;
-use crate::model::Model;
-use nalgebra::DMatrix;
+use crate::model::{Model, Root};
 
 impl Model {
-    /// g(q) into `out` (length nq) for gravity `g` [m/s²] along −z; `jac` (3 x nq) is
-    /// scratch. Needs [`Model::forward`] at q first. Allocates nothing.
-    pub fn gravity_torques(&self, data: &Data, g: f64, jac: &mut DMatrix<f64>, out: &mut [f64]) {
-        self.com_jacobian(data, jac);
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = self.total_mass * g * jac[(2, j)];
+    /// g(q) into `out` (nv long, [`Model::nv`]) for gravity `g` [m/s²] along −z. Needs
+    /// [`Model::forward`] at q. Allocates nothing.
+    pub fn gravity(&self, data: &mut Data, g: f64, out: &mut [f64]) -> Result<(), ComputeError> {
+        check_len("out", "nv", self.nv(), out.len())?;
+        let mut w = data.take_work();
+        match self.root {
+            Root::Fixed => {
+                let jac = &mut w.jac;
+                jac.fill(0.0);
+                self.add_com_jacobian_at(data, jac, 0);
+                for (j, o) in out.iter_mut().enumerate() {
+                    *o = self.total_mass * g * jac[(2, j)];
+                }
+            }
+            Root::FreeFlyer => {
+                let mut zero = std::mem::take(&mut w.rhs);
+                zero.fill(0.0);
+                self.rnea_floating(data, &mut w, &zero, &zero, g, out);
+                w.rhs = zero;
+            }
         }
+        data.work = w;
+        Ok(())
     }
 }

@@ -1,10 +1,14 @@
 //! Forward kinematics, CoM and translational Jacobians (world-aligned at the point,
-//! Pinocchio's LOCAL_WORLD_ALIGNED) over a reusable workspace.
+//! Pinocchio's LOCAL_WORLD_ALIGNED) over the reusable [`Data`] workspace, for either
+//! root joint: on a free flyer a Jacobian's first 6 columns are the base's.
 
-use crate::model::{JointKind, Model};
+use crate::dynamics::{check_len, check_shape, ComputeError, Method, Workspace};
+use crate::model::{JointKind, Model, Root};
 use nalgebra::{DMatrix, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
-/// The per-configuration workspace (Pinocchio's `Data`).
+/// The per-configuration workspace (Pinocchio's `Data`): the kinematics
+/// [`Model::forward`] computes, which the other algorithms read, and the dynamics'
+/// scratch, all sized once for one model so that nothing allocates afterwards.
 #[derive(Debug, Clone)]
 pub struct Data {
     /// World placement of each body frame.
@@ -13,12 +17,16 @@ pub struct Data {
     pub joint_axes: Vec<Vector3<f64>>,
     pub joint_origins: Vec<Vector3<f64>>,
     pub com: Vector3<f64>,
-    /// World placement of the root link: identity for a fixed base, the free flyer's pose
-    /// for a floating base ([`Model::forward_floating`]).
+    /// World placement of the root link: the `base` given to [`Model::forward`] (after
+    /// the URDF floating joint's origin on a free flyer).
     pub base: Isometry3<f64>,
+    /// How [`Model::forward_dynamics`] solves (default [`Method::Auto`]).
+    pub method: Method,
+    pub(crate) work: Workspace,
 }
 
 impl Data {
+    /// The workspace of `model` (sized for its bodies and its root's velocities).
     pub fn new(model: &Model) -> Self {
         let n = model.bodies.len();
         Self {
@@ -27,14 +35,34 @@ impl Data {
             joint_origins: vec![Vector3::zeros(); n],
             com: Vector3::zeros(),
             base: Isometry3::identity(),
+            method: Method::Auto,
+            work: Workspace::new(model),
         }
+    }
+
+    /// The dynamics' scratch, taken out for an algorithm that reads the kinematics while
+    /// it writes the scratch (moves the vectors' headers; nothing is allocated).
+    pub(crate) fn take_work(&mut self) -> Workspace {
+        std::mem::take(&mut self.work)
     }
 }
 
 impl Model {
-    /// Forward kinematics and CoM at joint configuration `q` (length `nq`), the root link
-    /// at `data.base` (the world origin unless [`Model::forward_floating`] set it).
-    pub fn forward(&self, q: &[f64], data: &mut Data) {
+    /// Forward kinematics and CoM at joint configuration `q` (nq long) with the root link
+    /// at `base`: the free flyer's pose ([`crate::floating::base_pose`]; for a URDF
+    /// floating joint the joint's motion after its origin), or on a fixed root where the
+    /// robot stands in the world (the identity for a robot fixed at the origin).
+    pub fn forward(
+        &self,
+        data: &mut Data,
+        base: &Isometry3<f64>,
+        q: &[f64],
+    ) -> Result<(), ComputeError> {
+        check_len("q", "nq", self.nq(), q.len())?;
+        data.base = match (self.root, &self.floating_joint) {
+            (Root::FreeFlyer, Some(j)) => j.origin * base,
+            _ => *base,
+        };
         for (i, b) in self.bodies.iter().enumerate() {
             let parent = b.parent.map(|p| data.placements[p]).unwrap_or(data.base);
             let joint_frame = parent * b.origin;
@@ -77,23 +105,31 @@ impl Model {
         } else {
             c
         };
+        Ok(())
     }
 
-    /// Adds `weight` times the translational Jacobian of the world point `p` on body
-    /// `body` to `jac` (3 x nq). Needs [`Model::forward`] first.
-    pub fn add_point_jacobian(
+    /// The translational Jacobian (3 x nv) of the world point `p` moving with body `body`
+    /// (for a force applied there: its generalised force is Jᵀ f) into `jac`. Needs
+    /// [`Model::forward`].
+    pub fn point_jacobian(
         &self,
         data: &Data,
         body: usize,
         p: &Vector3<f64>,
-        weight: f64,
         jac: &mut DMatrix<f64>,
-    ) {
-        self.add_point_jacobian_at(data, body, p, weight, jac, 0);
+    ) -> Result<(), ComputeError> {
+        check_shape("jac", jac, 3, self.nv())?;
+        jac.fill(0.0);
+        self.add_point_jacobian_at(data, body, p, 1.0, jac, self.base_dof());
+        if self.root == Root::FreeFlyer {
+            self.add_base_point_jacobian(data, p, 1.0, jac);
+        }
+        Ok(())
     }
 
-    /// As [`Model::add_point_jacobian`], joint `k`'s column at `off + k` (a floating base
-    /// puts its 6 columns first).
+    /// Adds `weight` times the joints' columns of the translational Jacobian of world
+    /// point `p` on body `body`, joint `k`'s column at `off + k` (a free flyer puts its
+    /// 6 columns first).
     pub(crate) fn add_point_jacobian_at(
         &self,
         data: &Data,
@@ -125,10 +161,16 @@ impl Model {
         }
     }
 
-    /// The CoM Jacobian (3 x nq) into `jac`.
-    pub fn com_jacobian(&self, data: &Data, jac: &mut DMatrix<f64>) {
+    /// The CoM Jacobian (3 x nv) into `jac`. Needs [`Model::forward`].
+    pub fn com_jacobian(&self, data: &Data, jac: &mut DMatrix<f64>) -> Result<(), ComputeError> {
+        check_shape("jac", jac, 3, self.nv())?;
         jac.fill(0.0);
-        self.add_com_jacobian_at(data, jac, 0);
+        self.add_com_jacobian_at(data, jac, self.base_dof());
+        if self.root == Root::FreeFlyer {
+            let c = data.com;
+            self.add_base_point_jacobian(data, &c, 1.0, jac);
+        }
+        Ok(())
     }
 
     /// Adds the joints' CoM Jacobian columns at `off..off + nq`.
@@ -158,16 +200,16 @@ mod tests {
         assert!((m.total_mass - 4.12).abs() < 1e-12);
         let mut d = Data::new(&m);
         let th: f64 = -0.1;
-        m.forward(&[th], &mut d);
+        m.forward(&mut d, &Isometry3::identity(), &[th]).unwrap();
         // body CoM at (L sin th, 0, L cos th), foot CoM at the ankle
         let want = Vector3::new(4.0 * 0.15 * th.sin(), 0.0, 4.0 * 0.15 * th.cos()) / 4.12;
         assert!((d.com - want).norm() < 1e-12, "{} vs {want}", d.com);
         let mut j = DMatrix::zeros(3, 1);
-        m.com_jacobian(&d, &mut j);
+        m.com_jacobian(&d, &mut j).unwrap();
         let want_j = Vector3::new(4.0 * 0.15 * th.cos(), 0.0, -4.0 * 0.15 * th.sin()) / 4.12;
         assert!((j.column(0) - want_j).norm() < 1e-12);
         let toe = m.frame_index("toe_contact").unwrap();
-        let p = m.frame_jacobian(&d, toe, &mut j);
+        let p = m.frame_jacobian(&d, toe, &mut j).unwrap();
         assert!((p - Vector3::new(0.06, 0.0, 0.0)).norm() < 1e-12);
         assert!(
             j.norm() < 1e-15,

@@ -3,7 +3,11 @@
 //! kinematic queries allocate nothing once the workspace exists.
 //!
 //! Supported joints: revolute, continuous, prismatic and fixed (and `<mimic>`), on a fixed
-//! base or a floating base (free flyer, [`floating`]).
+//! root or a free flyer ([`Root`], part of the model as Pinocchio's root joint). One
+//! entry point per algorithm, each returning `Result` ([`ComputeError`] names an
+//! argument of the wrong size): [`Model::forward`], [`Model::point_jacobian`],
+//! [`Model::frame_jacobian`], [`Model::com_jacobian`], [`Model::gravity`],
+//! [`Model::rnea`], [`Model::mass_matrix`], [`Model::forward_dynamics`].
 
 pub mod aba;
 pub mod crba;
@@ -12,10 +16,9 @@ pub mod floating;
 pub mod frames;
 pub mod gravity;
 pub mod kinematics;
-pub mod mass_matrix;
 pub mod model;
 pub mod pendulum;
 
-pub use dynamics::{Dynamics, DynamicsError, Method, Root};
+pub use dynamics::{ComputeError, Method};
 pub use kinematics::Data;
-pub use model::{Model, ModelError};
+pub use model::{Model, ModelError, Root};

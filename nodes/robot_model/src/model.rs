@@ -128,9 +128,21 @@ pub struct Model {
     pub joint_names: Vec<String>,
     /// Their limits, in the same order.
     pub limits: Vec<JointLimits>,
-    /// The URDF's floating joint, if it has one ([`crate::floating`] then applies).
+    /// The URDF's floating joint, if it has one (its origin then places the free flyer).
     pub floating_joint: Option<FloatingJoint>,
     pub total_mass: f64,
+    /// The root joint: the root link fixed to the world, or on a free flyer
+    /// ([`Model::with_root`]); every algorithm reads it, as Pinocchio's root joint.
+    pub root: Root,
+}
+
+/// The root joint of a [`Model`]: the root link fixed in the world, or on a free flyer
+/// (Pinocchio's `JointModelFreeFlyer`: 6 base velocities before the joints' own).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Root {
+    #[default]
+    Fixed,
+    FreeFlyer,
 }
 
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -460,6 +472,12 @@ impl Model {
         }
         let (bodies, frames) = merge_fixed(bodies);
         let total_mass = bodies.iter().map(|b| b.mass).sum();
+        // A URDF that declares its floating joint floats, as Pinocchio reads it.
+        let root = if floating_joint.is_some() {
+            Root::FreeFlyer
+        } else {
+            Root::Fixed
+        };
         Ok(Self {
             name: robot.name.clone(),
             bodies,
@@ -468,12 +486,37 @@ impl Model {
             limits,
             floating_joint,
             total_mass,
+            root,
         })
     }
 
-    /// Number of configuration variables.
+    /// The model on root joint `root` (a URDF is read with [`Root::Fixed`], or with
+    /// [`Root::FreeFlyer`] when it declares a floating joint from its root link; a free-flyer
+    /// model's velocities, Jacobian columns, torques and mass matrix have the 6 base
+    /// entries first).
+    pub fn with_root(mut self, root: Root) -> Self {
+        self.root = root;
+        self
+    }
+
+    /// The joints' configuration variables, `q` of [`Model::forward`] (the free flyer's
+    /// pose is passed beside them, as an isometry).
     pub fn nq(&self) -> usize {
         self.joint_names.len()
+    }
+
+    /// The base's generalised velocities: 0 on a fixed root, 6 on a free flyer.
+    pub fn base_dof(&self) -> usize {
+        match self.root {
+            Root::Fixed => 0,
+            Root::FreeFlyer => crate::floating::BASE_DOF,
+        }
+    }
+
+    /// The generalised velocities: the base's ([`Model::base_dof`]) and then the joints'.
+    /// Jacobians are 3 x nv; v, a, τ of the dynamics are nv long; M(q) is nv x nv.
+    pub fn nv(&self) -> usize {
+        self.base_dof() + self.nq()
     }
 
     pub fn joint_index(&self, name: &str) -> Result<usize, ModelError> {

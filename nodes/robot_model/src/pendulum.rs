@@ -23,7 +23,7 @@ pub struct Pendulum {
 impl Model {
     /// The bodies outside the subtrees of the joints `pivots` as one rigid body turning
     /// about the first pivot's world axis, at the configuration `data` was computed for
-    /// ([`Model::forward`] or [`Model::forward_floating`]). Every pivot must turn about
+    /// ([`Model::forward`]). Every pivot must turn about
     /// the same line (a biped's two ankle pitches at q = 0): a pivot elsewhere is an
     /// error, as is an unknown or fixed joint.
     pub fn pendulum(&self, data: &Data, pivots: &[&str]) -> Result<Pendulum, ModelError> {

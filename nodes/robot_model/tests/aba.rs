@@ -4,8 +4,9 @@
 //! tests/pinocchio.rs and tests/floating.rs through `forward_dynamics`, which takes this
 //! path for every model without mimic joints.
 
+use nalgebra::Isometry3;
 use robot_model::floating::base_pose;
-use robot_model::{Data, Dynamics, DynamicsError, Method, Model};
+use robot_model::{ComputeError, Data, Method, Model, Root};
 use std::path::Path;
 
 /// A small deterministic generator (xorshift), values in [-1, 1).
@@ -43,19 +44,19 @@ fn aba_equals_the_mass_matrix_solve() {
         let m = model(name);
         assert!(m.supports_aba(), "{name}");
         let n = m.nq();
-        let mut data = Data::new(&m);
-        let (mut fixed, mut floating) = (Dynamics::new(&m), Dynamics::floating(&m));
+        let ff = m.clone().with_root(Root::FreeFlyer);
+        let (mut data, mut fdata) = (Data::new(&m), Data::new(&ff));
         for case in 0..20 {
             let q = rng.vec(n, 1.5);
             let what = format!("{name} case {case}");
-            m.forward(&q, &mut data);
+            m.forward(&mut data, &Isometry3::identity(), &q).unwrap();
             let (v, tau) = (rng.vec(n, 2.0), rng.vec(n, 20.0));
             let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
-            fixed.method = Method::Aba;
-            m.forward_dynamics(&data, &mut fixed, &v, &tau, 9.81, &mut a)
+            data.method = Method::Aba;
+            m.forward_dynamics(&mut data, &v, &tau, 9.81, &mut a)
                 .unwrap();
-            fixed.method = Method::Crba;
-            m.forward_dynamics(&data, &mut fixed, &v, &tau, 9.81, &mut b)
+            data.method = Method::Crba;
+            m.forward_dynamics(&mut data, &v, &tau, 9.81, &mut b)
                 .unwrap();
             assert_close(&a, &b, &what);
 
@@ -71,14 +72,14 @@ fn aba_equals_the_mass_matrix_solve() {
                 r[3] / norm,
             ];
             let base = base_pose(&pose).unwrap();
-            m.forward_floating(&base, &q, &mut data);
+            ff.forward(&mut fdata, &base, &q).unwrap();
             let (v, tau) = (rng.vec(n + 6, 2.0), rng.vec(n + 6, 20.0));
             let (mut a, mut b) = (vec![0.0; n + 6], vec![0.0; n + 6]);
-            floating.method = Method::Aba;
-            m.forward_dynamics(&data, &mut floating, &v, &tau, 9.81, &mut a)
+            fdata.method = Method::Aba;
+            ff.forward_dynamics(&mut fdata, &v, &tau, 9.81, &mut a)
                 .unwrap();
-            floating.method = Method::Crba;
-            m.forward_dynamics(&data, &mut floating, &v, &tau, 9.81, &mut b)
+            fdata.method = Method::Crba;
+            ff.forward_dynamics(&mut fdata, &v, &tau, 9.81, &mut b)
                 .unwrap();
             assert_close(&a, &b, &format!("{what} floating"));
         }
@@ -91,21 +92,21 @@ fn mimic_joints_refuse_aba_and_forward_dynamics_solves_instead() {
     assert!(!m.supports_aba());
     let n = m.nq();
     let mut data = Data::new(&m);
-    let mut dynamics = Dynamics::new(&m);
-    m.forward(&vec![0.2; n], &mut data);
+    m.forward(&mut data, &Isometry3::identity(), &vec![0.2; n])
+        .unwrap();
     let (v, tau) = (vec![0.1; n], vec![0.5; n]);
     let mut out = vec![0.0; n];
-    dynamics.method = Method::Aba;
+    data.method = Method::Aba;
     assert_eq!(
-        m.forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut out),
-        Err(DynamicsError::AbaWithMimic)
+        m.forward_dynamics(&mut data, &v, &tau, 9.81, &mut out),
+        Err(ComputeError::AbaWithMimic)
     );
     let mut want = vec![0.0; n];
-    dynamics.method = Method::Auto;
-    m.forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut out)
+    data.method = Method::Auto;
+    m.forward_dynamics(&mut data, &v, &tau, 9.81, &mut out)
         .unwrap();
-    dynamics.method = Method::Crba;
-    m.forward_dynamics(&data, &mut dynamics, &v, &tau, 9.81, &mut want)
+    data.method = Method::Crba;
+    m.forward_dynamics(&mut data, &v, &tau, 9.81, &mut want)
         .unwrap();
     assert_eq!(out, want);
 }

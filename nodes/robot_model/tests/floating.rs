@@ -6,7 +6,7 @@
 
 use nalgebra::DMatrix;
 use robot_model::floating::{base_pose, BASE_DOF};
-use robot_model::{Data, Dynamics, Model};
+use robot_model::{Data, Model, Root};
 use serde_json::Value;
 use std::path::Path;
 
@@ -27,9 +27,12 @@ fn check(robot: &str) {
     let text =
         std::fs::read_to_string(root.join(format!("fixtures/{robot}_floating.json"))).unwrap();
     let fx: Value = serde_json::from_str(&text).unwrap();
-    let model = Model::from_file(&root.join(format!("../../urdf/{robot}.urdf"))).unwrap();
+    let model = Model::from_file(&root.join(format!("../../urdf/{robot}.urdf")))
+        .unwrap()
+        .with_root(Root::FreeFlyer);
     let n = model.nq();
-    let nv = n + BASE_DOF;
+    let nv = model.nv();
+    assert_eq!(nv, n + BASE_DOF);
     // Our index of each degree of freedom name.
     let dof = |name: &str| -> usize {
         BASE.iter()
@@ -51,7 +54,6 @@ fn check(robot: &str) {
         out
     };
     let mut data = Data::new(&model);
-    let mut dynamics = Dynamics::floating(&model);
     let mut jac = DMatrix::zeros(3, nv);
     let mut m = DMatrix::zeros(nv, nv);
     let mut out = vec![0.0; nv];
@@ -67,7 +69,7 @@ fn check(robot: &str) {
         for (name, v) in case["q"].as_object().unwrap() {
             q[model.joint_index(name).unwrap()] = v.as_f64().unwrap();
         }
-        model.forward_floating(&base, &q, &mut data);
+        model.forward(&mut data, &base, &q).unwrap();
         for k in 0..3 {
             close(
                 data.com[k],
@@ -75,7 +77,7 @@ fn check(robot: &str) {
                 &format!("{robot} case {c} com[{k}]"),
             );
         }
-        model.com_jacobian_floating(&data, &mut jac);
+        model.com_jacobian(&data, &mut jac).unwrap();
         for (name, i) in &dofs {
             for r in 0..3 {
                 let want = case["com_jacobian"][name][r].as_f64().unwrap();
@@ -88,7 +90,7 @@ fn check(robot: &str) {
         }
         for (frame, f) in case["frames"].as_object().unwrap() {
             let body = model.frame_index(frame).unwrap();
-            let p = model.frame_jacobian_floating(&data, body, &mut jac);
+            let p = model.frame_jacobian(&data, body, &mut jac).unwrap();
             for r in 0..3 {
                 close(
                     p[r],
@@ -111,12 +113,12 @@ fn check(robot: &str) {
                 close(*a, *b, &format!("{robot} case {c} {what}[{i}]"));
             }
         };
-        model.gravity_floating(&data, &mut dynamics, g, &mut out);
+        model.gravity(&mut data, g, &mut out).unwrap();
         compare("gravity", &out, &gen(&case["gravity"]));
         let (v, a, tau) = (gen(&case["v"]), gen(&case["a"]), gen(&case["tau"]));
-        model.rnea_floating(&data, &mut dynamics, &v, &a, g, &mut out);
+        model.rnea(&mut data, &v, &a, g, &mut out).unwrap();
         compare("rnea", &out, &gen(&case["rnea"]));
-        model.mass_matrix_floating(&data, &mut dynamics, &mut m);
+        model.mass_matrix(&mut data, &mut m).unwrap();
         for (r, i) in &dofs {
             for (col, j) in &dofs {
                 let want = case["mass_matrix"][r][col].as_f64().unwrap();
@@ -128,7 +130,7 @@ fn check(robot: &str) {
             }
         }
         model
-            .forward_dynamics(&data, &mut dynamics, &v, &tau, g, &mut out)
+            .forward_dynamics(&mut data, &v, &tau, g, &mut out)
             .unwrap();
         compare("aba", &out, &gen(&case["aba"]));
     }

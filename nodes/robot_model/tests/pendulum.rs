@@ -3,6 +3,7 @@
 //! CoM, the CoM's distance from the ankle axis and the inertia about it — upright and with
 //! the legs swung; and the pivots it refuses, by name.
 
+use nalgebra::Isometry3;
 use robot_model::{Data, Model, ModelError};
 use serde_json::Value;
 use std::path::Path;
@@ -30,7 +31,7 @@ fn the_body_above_the_ankles_equals_pinocchios() {
             q[m.joint_index(j).unwrap()] = v.as_f64().unwrap();
         }
         let mut data = Data::new(&m);
-        m.forward(&q, &mut data);
+        m.forward(&mut data, &Isometry3::identity(), &q).unwrap();
         let p = m.pendulum(&data, &pivots).unwrap();
         let close = |a: f64, b: &Value, what: &str| {
             let b = b.as_f64().unwrap();
@@ -53,7 +54,8 @@ fn the_body_above_the_ankles_equals_pinocchios() {
 fn pivots_that_are_not_one_axis_are_refused_by_name() {
     let m = gifu();
     let mut data = Data::new(&m);
-    m.forward(&vec![0.0; m.nq()], &mut data);
+    m.forward(&mut data, &Isometry3::identity(), &vec![0.0; m.nq()])
+        .unwrap();
     let e = m
         .pendulum(&data, &["l_ankle_pitch", "l_hip_roll"])
         .unwrap_err();
@@ -65,7 +67,7 @@ fn pivots_that_are_not_one_axis_are_refused_by_name() {
     // Legs swung apart: the two ankles no longer on one line.
     let mut q = vec![0.0; m.nq()];
     q[m.joint_index("l_hip_pitch").unwrap()] = 0.2;
-    m.forward(&q, &mut data);
+    m.forward(&mut data, &Isometry3::identity(), &q).unwrap();
     let e = m
         .pendulum(&data, &["l_ankle_pitch", "r_ankle_pitch"])
         .unwrap_err();

@@ -7,7 +7,7 @@
 //! axis, prismatic, rotated joint and inertial origins, a branch, fixed frames) and of
 //! the planar model. Tolerance 1e-9 relative to the magnitudes (metres, ~1).
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Isometry3};
 use robot_model::{Data, Model};
 use serde_json::Value;
 use std::path::Path;
@@ -78,14 +78,16 @@ fn check(robot: &str) {
         for (name, v) in case["q"].as_object().unwrap() {
             q[model.joint_index(name).unwrap()] = v.as_f64().unwrap();
         }
-        model.forward(&q, &mut data);
+        model
+            .forward(&mut data, &Isometry3::identity(), &q)
+            .unwrap();
         close3(
             data.com.into(),
             vec3(&case["com"]),
             &format!("{robot} case {c} com"),
         );
         let mut g = vec![0.0; n];
-        model.gravity_torques(&data, 9.81, &mut jac, &mut g);
+        model.gravity(&mut data, 9.81, &mut g).unwrap();
         for (name, v) in case["gravity"].as_object().unwrap() {
             let j = model.joint_index(name).unwrap();
             close(
@@ -102,9 +104,8 @@ fn check(robot: &str) {
             x
         };
         let (v, a, tau_in) = (by_name("v"), by_name("a"), by_name("tau"));
-        let mut dynamics = robot_model::Dynamics::new(&model);
         let mut tau = vec![0.0; n];
-        model.rnea(&data, &mut dynamics, &v, &a, 9.81, &mut tau);
+        model.rnea(&mut data, &v, &a, 9.81, &mut tau).unwrap();
         let want = by_name("rnea");
         for j in 0..n {
             close(
@@ -115,7 +116,7 @@ fn check(robot: &str) {
         }
         let mut qdd = vec![0.0; n];
         model
-            .forward_dynamics(&data, &mut dynamics, &v, &tau_in, 9.81, &mut qdd)
+            .forward_dynamics(&mut data, &v, &tau_in, 9.81, &mut qdd)
             .unwrap();
         let want = by_name("aba");
         for j in 0..n {
@@ -126,15 +127,7 @@ fn check(robot: &str) {
             );
         }
         let mut mm = DMatrix::zeros(n, n);
-        let (mut jv, mut jw) = (DMatrix::zeros(3, n), DMatrix::zeros(3, n));
-        model.mass_matrix(&data, &mut jv, &mut jw, &mut mm);
-        let mut mc = DMatrix::zeros(n, n);
-        let mut composite = vec![nalgebra::Matrix6::zeros(); model.bodies.len()];
-        model.mass_matrix_crba(&data, &mut composite, &mut mc);
-        assert!(
-            (&mc - &mm).amax() < 1e-12 * (1.0 + mm.amax()),
-            "{robot} case {c}: CRBA vs Jacobian form"
-        );
+        model.mass_matrix(&mut data, &mut mm).unwrap();
         for (a, row) in case["mass_matrix"].as_object().unwrap() {
             for (b, v) in row.as_object().unwrap() {
                 let (i, j) = (model.joint_index(a).unwrap(), model.joint_index(b).unwrap());
@@ -145,7 +138,7 @@ fn check(robot: &str) {
                 );
             }
         }
-        model.com_jacobian(&data, &mut jac);
+        model.com_jacobian(&data, &mut jac).unwrap();
         for (name, col) in case["com_jacobian"].as_object().unwrap() {
             let j = model.joint_index(name).unwrap();
             let what = format!("{robot} case {c} Jcom[{name}]");
@@ -153,7 +146,7 @@ fn check(robot: &str) {
         }
         for (frame, f) in case["frames"].as_object().unwrap() {
             let b = model.frame_index(frame).unwrap();
-            let p = model.frame_jacobian(&data, b, &mut jac);
+            let p = model.frame_jacobian(&data, b, &mut jac).unwrap();
             let what = format!("{robot} case {c} {frame}");
             close3(
                 p.into(),

@@ -74,7 +74,7 @@ impl MultibodyPlant {
             },
             rng: Gaussian::new(p.noise__seed as u64),
             stamp_ns: 0,
-            com: sim.com_state(),
+            com: sim.com_state().map_err(|e| anyhow::anyhow!("{e}"))?,
             fall_height,
             imu_in_root,
             cell_names,
@@ -246,7 +246,10 @@ impl Plant for MultibodyPlant {
             .step(cmd, dt)
             .map_err(|e| anyhow::anyhow!("simulation at t = {:.3} s: {e}", self.sim.t))?;
         self.stamp_ns = stamp_ns;
-        self.com = self.sim.com_state();
+        self.com = self
+            .sim
+            .com_state()
+            .map_err(|e| anyhow::anyhow!("simulation at t = {:.3} s: {e}", self.sim.t))?;
         Ok(())
     }
 

@@ -159,7 +159,9 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
         )));
     };
     let mut data = robot_model::Data::new(&model);
-    model.forward(&q, &mut data);
+    model
+        .forward(&mut data, &Isometry3::identity(), &q)
+        .map_err(|e| usage(format!("urdf.initial_q: {e}")))?;
     let mean = frames
         .iter()
         .map(|&f| model.frame_placement(&data, f).translation.vector)
@@ -194,7 +196,7 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
     // The first evaluation of the forces, so that step 0's load cells read the weight.
     sim.step(&vec![0.0; sim.model.nq()], 0.0)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let com0 = sim.com_state().0;
+    let com0 = sim.com_state().map_err(|e| anyhow::anyhow!("{e}"))?.0;
     let fall_height = p.urdf__fall_fraction * sim.ground.height(&com0, 0.0);
     Ok(Built {
         sim,

@@ -9,7 +9,7 @@ use balance_msgs::{
 };
 use nalgebra::{DMatrix, Isometry3, Translation3, UnitQuaternion, Vector3 as V3};
 use robot_model::floating::BASE_DOF;
-use robot_model::{Data, Model};
+use robot_model::{Data, Model, Root};
 
 /// How the floating base is estimated: the IMU's frame (on the root body), the feet that
 /// anchor the odometry, and which foot each contact point belongs to.
@@ -84,8 +84,13 @@ impl Estimator {
         ignore_unknown: bool,
         floating: Option<FloatingSetup>,
     ) -> Self {
+        let model = model.with_root(if floating.is_some() {
+            Root::FreeFlyer
+        } else {
+            Root::Fixed
+        });
         let n = model.nq();
-        let nv = n + if floating.is_some() { BASE_DOF } else { 0 };
+        let nv = model.nv();
         let feet = floating.as_ref().map_or(0, |f| f.foot_names.len());
         Self {
             data: Data::new(&model),
@@ -174,10 +179,12 @@ impl Estimator {
             return Err("a floating-base model needs the IMU and the contact flags".into());
         }
         self.joints(msg)?;
-        self.model.forward(&self.q, &mut self.data);
-        self.v_full.copy_from_slice(&self.v);
         let base = (Isometry3::identity(), V3::zeros(), V3::zeros());
-        Ok(self.state(&msg.header.stamp, frame_id, base))
+        self.model
+            .forward(&mut self.data, &base.0, &self.q)
+            .map_err(|e| e.to_string())?;
+        self.v_full.copy_from_slice(&self.v);
+        self.state(&msg.header.stamp, frame_id, base)
     }
 
     /// The kinematic state of a floating-base model from the joints `msg`, the base
@@ -222,36 +229,38 @@ impl Estimator {
         self.v_rel[BASE_DOF..].copy_from_slice(&self.v);
         let at_origin = Isometry3::from_parts(Translation3::identity(), rotation);
         self.model
-            .forward_floating(&at_origin, &self.q, &mut self.data);
+            .forward(&mut self.data, &at_origin, &self.q)
+            .map_err(|e| e.to_string())?;
         let odometry = match self.floating.as_mut() {
             Some(fl) => &mut fl.odometry,
             None => return Err("a fixed-base model takes no IMU".into()),
         };
-        let (position, velocity) = odometry.update(
-            &self.model,
-            &self.data,
-            &self.v_rel,
-            &self.feet_contact,
-            msg.header.stamp.nanos(),
-            &mut self.jac,
-        );
+        let (position, velocity) = odometry
+            .update(
+                &self.model,
+                &self.data,
+                &self.v_rel,
+                &self.feet_contact,
+                msg.header.stamp.nanos(),
+                &mut self.jac,
+            )
+            .map_err(|e| e.to_string())?;
         let base = Isometry3::from_parts(Translation3::from(position), rotation);
-        self.model.forward_floating(&base, &self.q, &mut self.data);
+        self.model
+            .forward(&mut self.data, &base, &self.q)
+            .map_err(|e| e.to_string())?;
         let local_v = rotation.inverse() * velocity;
         self.v_full[..3].copy_from_slice(local_v.as_slice());
         self.v_full[3..].copy_from_slice(&self.v_rel[3..]);
-        Ok(self.state(&msg.header.stamp, frame_id, (base, velocity, omega)))
+        self.state(&msg.header.stamp, frame_id, (base, velocity, omega))
     }
 
     /// Frame `f`'s world position, with its translational Jacobian (the base's columns
     /// first on a floating base) left in `jac`.
-    fn frame_jacobian(&mut self, f: usize) -> V3<f64> {
-        if self.floating.is_some() {
-            self.model
-                .frame_jacobian_floating(&self.data, f, &mut self.jac)
-        } else {
-            self.model.frame_jacobian(&self.data, f, &mut self.jac)
-        }
+    fn frame_jacobian(&mut self, f: usize) -> Result<V3<f64>, String> {
+        self.model
+            .frame_jacobian(&self.data, f, &mut self.jac)
+            .map_err(|e| e.to_string())
     }
 
     /// The message from `data` (forward kinematics done) and `v_full`; `base` is the
@@ -261,14 +270,12 @@ impl Estimator {
         stamp: &Time,
         frame_id: &str,
         base: (Isometry3<f64>, V3<f64>, V3<f64>),
-    ) -> KinematicState {
+    ) -> Result<KinematicState, String> {
         let floating = self.floating.is_some();
         let nv = self.v_full.len();
-        if floating {
-            self.model.com_jacobian_floating(&self.data, &mut self.jac);
-        } else {
-            self.model.com_jacobian(&self.data, &mut self.jac);
-        }
+        self.model
+            .com_jacobian(&self.data, &mut self.jac)
+            .map_err(|e| e.to_string())?;
         let times_v = |jac: &DMatrix<f64>, v: &[f64]| {
             V3::from_fn(|k, _| (0..nv).map(|c| jac[(k, c)] * v[c]).sum::<f64>())
         };
@@ -277,7 +284,7 @@ impl Estimator {
         let mut contact_positions = Vec::with_capacity(self.contacts.len());
         let mut contact_jacobians = Vec::with_capacity(3 * nv * self.contacts.len());
         for i in 0..self.contacts.len() {
-            let pos = self.frame_jacobian(self.contacts[i]);
+            let pos = self.frame_jacobian(self.contacts[i])?;
             contact_positions.push(Point::from(&pos));
             contact_jacobians.extend(rows(&self.jac));
         }
@@ -285,7 +292,7 @@ impl Estimator {
         let mut task_velocities = Vec::with_capacity(self.tasks.len());
         let mut task_jacobians = Vec::with_capacity(3 * nv * self.tasks.len());
         for i in 0..self.tasks.len() {
-            let pos = self.frame_jacobian(self.tasks[i]);
+            let pos = self.frame_jacobian(self.tasks[i])?;
             task_positions.push(Point::from(&pos));
             task_velocities.push(Vector3::from(&times_v(&self.jac, &self.v_full)));
             task_jacobians.extend(rows(&self.jac));
@@ -300,7 +307,7 @@ impl Estimator {
         };
         let (pose, v_base, w_base) = base;
         let r = pose.rotation;
-        KinematicState {
+        Ok(KinematicState {
             header: Header {
                 stamp: stamp.clone(),
                 frame_id: frame_id.to_string(),
@@ -325,7 +332,7 @@ impl Estimator {
             task_positions,
             task_velocities,
             task_jacobians,
-        }
+        })
     }
 }
 

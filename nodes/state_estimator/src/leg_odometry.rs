@@ -11,7 +11,7 @@
 //! velocity and every anchor is dropped; a foot landing again is anchored afresh.
 
 use nalgebra::{DMatrix, Vector3};
-use robot_model::{Data, Model};
+use robot_model::{ComputeError, Data, Model};
 
 /// The odometry of one robot: its feet's frames and their anchors.
 #[derive(Debug, Clone)]
@@ -42,7 +42,7 @@ impl LegOdometry {
     }
 
     /// The base position and world-aligned linear velocity at `stamp_ns`. `data` holds
-    /// [`Model::forward_floating`] with the base at the origin and orientation R; `v_rel`
+    /// [`Model::forward`] (a free-flyer model) with the base at the origin and orientation R; `v_rel`
     /// is the generalised velocity with a zero base linear velocity (`[0, Rᵀω, q̇]`);
     /// `contact[i]` says whether foot i is in contact; `jac` is a 3 x (6 + nq) workspace.
     pub fn update(
@@ -53,7 +53,7 @@ impl LegOdometry {
         contact: &[bool],
         stamp_ns: u64,
         jac: &mut DMatrix<f64>,
-    ) -> (Vector3<f64>, Vector3<f64>) {
+    ) -> Result<(Vector3<f64>, Vector3<f64>), ComputeError> {
         let dt = self
             .last_stamp
             .map_or(0.0, |t| stamp_ns.saturating_sub(t) as f64 * 1e-9);
@@ -70,7 +70,7 @@ impl LegOdometry {
                 self.anchors[i] = None;
                 continue;
             }
-            let r = model.frame_jacobian_floating(data, frame, jac);
+            let r = model.frame_jacobian(data, frame, jac)?;
             let r_dot = Vector3::from_fn(|k, _| {
                 (0..v_rel.len())
                     .map(|c| jac[(k, c)] * v_rel[c])
@@ -100,6 +100,6 @@ impl LegOdometry {
                 self.anchors[i] = Some(self.position + self.offsets[i]);
             }
         }
-        (self.position, self.velocity)
+        Ok((self.position, self.velocity))
     }
 }

@@ -20,7 +20,7 @@
 use clap::Parser;
 use nalgebra::DMatrix;
 use robot_model::floating::{base_pose, BASE_DOF};
-use robot_model::{Data, Dynamics, Model};
+use robot_model::{Data, Model, Root};
 use serde_json::{json, Value};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -104,37 +104,25 @@ fn probe(cli: &Cli) -> Result<Value, String> {
             Some(base_pose(&b).map_err(|e| format!("--base: {e}"))?)
         }
     };
-    let offset = if base.is_some() { BASE_DOF } else { 0 };
-    let nv = offset + model.nq();
+    let (model, base) = match base {
+        Some(b) => (model.with_root(Root::FreeFlyer), b),
+        None => (model, nalgebra::Isometry3::identity()),
+    };
+    let nv = model.nv();
+    let err = |e: robot_model::ComputeError| e.to_string();
     let mut data = Data::new(&model);
     let mut jac = DMatrix::zeros(3, nv);
     let mut g = vec![0.0; nv];
     let mut mm = DMatrix::zeros(nv, nv);
-    match &base {
-        Some(b) => {
-            let mut dynamics = Dynamics::floating(&model);
-            model.forward_floating(b, &q, &mut data);
-            model.gravity_floating(&data, &mut dynamics, cli.gravity, &mut g);
-            model.mass_matrix_floating(&data, &mut dynamics, &mut mm);
-            model.com_jacobian_floating(&data, &mut jac);
-        }
-        None => {
-            model.forward(&q, &mut data);
-            model.gravity_torques(&data, cli.gravity, &mut jac, &mut g);
-            let mut composite = vec![nalgebra::Matrix6::zeros(); model.bodies.len()];
-            model.mass_matrix_crba(&data, &mut composite, &mut mm);
-            model.com_jacobian(&data, &mut jac);
-        }
-    }
+    model.forward(&mut data, &base, &q).map_err(err)?;
+    model.gravity(&mut data, cli.gravity, &mut g).map_err(err)?;
+    model.mass_matrix(&mut data, &mut mm).map_err(err)?;
+    model.com_jacobian(&data, &mut jac).map_err(err)?;
     let jcom = rows(&jac);
     let mut frames = serde_json::Map::new();
     for f in &cli.frames {
         let b = model.frame_index(f).map_err(|e| e.to_string())?;
-        let p = if base.is_some() {
-            model.frame_jacobian_floating(&data, b, &mut jac)
-        } else {
-            model.frame_jacobian(&data, b, &mut jac)
-        };
+        let p = model.frame_jacobian(&data, b, &mut jac).map_err(err)?;
         let r = model
             .frame_placement(&data, b)
             .rotation
@@ -157,7 +145,7 @@ fn probe(cli: &Cli) -> Result<Value, String> {
             .map_err(|e| format!("--pendulum: {e}"))?;
         json!({"pivots": pivots, "mass": p.mass, "com": [p.com.x, p.com.y, p.com.z], "com_distance": p.com_distance, "inertia": p.inertia})
     };
-    let velocity_order: Vec<&str> = BASE_NAMES[..offset]
+    let velocity_order: Vec<&str> = BASE_NAMES[..model.base_dof()]
         .iter()
         .copied()
         .chain(model.joint_names.iter().map(String::as_str))
@@ -166,8 +154,8 @@ fn probe(cli: &Cli) -> Result<Value, String> {
         "robot": model.name,
         "joint_order": model.joint_names,
         "velocity_order": velocity_order,
-        "base": base.map(|b| {
-            let (t, r) = (b.translation.vector, b.rotation);
+        "base": (model.root == Root::FreeFlyer).then(|| {
+            let (t, r) = (base.translation.vector, base.rotation);
             [t.x, t.y, t.z, r.i, r.j, r.k, r.w]
         }),
         "q": q,
