@@ -26,21 +26,21 @@ fn law_config(p: &ControllerParams) -> BipedItoConfig {
     };
     BipedItoConfig {
         planes: [
-            plane(&p.ankle_biped__pitch_joints, p.ankle_biped__pitch_sign),
-            plane(&p.ankle_biped__roll_joints, p.ankle_biped__roll_sign),
+            plane(&p.ankle_biped.pitch_joints, p.ankle_biped.pitch_sign),
+            plane(&p.ankle_biped.roll_joints, p.ankle_biped.roll_sign),
         ],
         law: balance_core::ito_law::ItoLaw::new(p.gains()),
         hold: hold_pd(p),
-        hold_time: p.ankle_biped__hold_time,
-        foot_half_length: p.model__foot_half_length,
+        hold_time: p.ankle_biped.hold_time,
+        foot_half_length: p.model.foot_half_length,
         torque_limit: p.torque_limit,
     }
 }
 
 fn hold_pd(p: &ControllerParams) -> JointPd {
     JointPd {
-        kp: p.ankle_biped__hold_kp,
-        kd: p.ankle_biped__hold_kd,
+        kp: p.ankle_biped.hold_kp,
+        kd: p.ankle_biped.hold_kd,
     }
 }
 
@@ -214,12 +214,12 @@ pub fn run(
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
     let p = cfg.params.clone();
-    if p.ankle_biped__pitch_joints.is_empty() || p.ankle_biped__roll_joints.is_empty() {
+    if p.ankle_biped.pitch_joints.is_empty() || p.ankle_biped.roll_joints.is_empty() {
         return Err(usage("ankle_biped.pitch_joints and ankle_biped.roll_joints: expected the joints of each plane"));
     }
     log::info!(
         "biped ankle law (Ito 2017 Sec. 2.4): sagittal {:?}, frontal {:?}, K_d {} K_p {} K_f {} ({}), gravity compensation {}, hold until {} s",
-        p.ankle_biped__pitch_joints, p.ankle_biped__roll_joints, p.kd, p.kp, p.kf, p.feedback, p.gravity_compensation, p.ankle_biped__hold_time
+        p.ankle_biped.pitch_joints, p.ankle_biped.roll_joints, p.kd, p.kp, p.kf, p.feedback, p.gravity_compensation, p.ankle_biped.hold_time
     );
     let lq = loop_qos(p.loop_qos);
     let kin = Input::new(
@@ -243,8 +243,8 @@ pub fn run(
     let hold = JointHold::new(
         &mut node,
         &["kinematic_state", "cop"],
-        b.p.watchdog__deadline,
-        b.p.watchdog__recover_time,
+        b.p.watchdog.deadline,
+        b.p.watchdog.recover_time,
         b.p.mode == Mode::Realtime,
         loop_qos(b.p.loop_qos),
         HoldGains::from_params(&b.p).map_err(usage)?,

@@ -90,10 +90,10 @@ impl Controller {
                 // set_kf rescales tau_f; the other gains replace the old ones as they are.
                 self.ctl.law.set_kf(p.kf);
                 self.ctl.law.gains = p.gains();
-                self.ctl.foot_half_length = p.model__foot_half_length;
+                self.ctl.foot_half_length = p.model.foot_half_length;
                 self.ctl.safe_gains = safe_gains(&p);
-                self.watchdog.deadline_ns = (p.watchdog__deadline * 1e9) as u64;
-                self.watchdog.recover_ns = (p.watchdog__recover_time * 1e9) as u64;
+                self.watchdog.deadline_ns = (p.watchdog.deadline * 1e9) as u64;
+                self.watchdog.recover_ns = (p.watchdog.recover_time * 1e9) as u64;
                 self.p = p;
                 log::info!("parameters changed at run time: {}", names.join(", "));
                 log_stability(&self.p);
@@ -273,7 +273,7 @@ impl Controller {
         let waited = kin.at.elapsed();
         // The CoP to run the law with, or why the safe hold runs instead.
         let verdict: Result<(f64, f64), String> = if self.lockstep {
-            let deadline = self.p.watchdog__lockstep_deadline;
+            let deadline = self.p.watchdog.lockstep_deadline;
             match &self.cop {
                 Some(c) if c.stamp == kin.stamp && c.valid => Ok((c.x, c.normal_force)),
                 Some(c) if c.stamp == kin.stamp => Err(format!("cop invalid: {}", c.reason)),
@@ -411,8 +411,8 @@ enum Inputs {
 /// The safe hold's gains from the parameters (`safe.kp`, `safe.kd`).
 fn safe_gains(p: &ControllerParams) -> SafeHoldGains {
     SafeHoldGains {
-        kp: p.safe__kp,
-        kd: p.safe__kd,
+        kp: p.safe.kp,
+        kd: p.safe.kd,
     }
 }
 
@@ -470,7 +470,7 @@ impl NodeTask for PlanarTask {
             match &mut self.inputs {
                 Inputs::Sensors { joints, cells } => {
                     if let Some(t) = cells.take() {
-                        let l = self.c.p.model__foot_half_length;
+                        let l = self.c.p.model.foot_half_length;
                         let v = sensors::cop(
                             &t.msg,
                             &self.heel,
@@ -558,16 +558,16 @@ pub fn run(
     };
     let cmd = CommandGate::new(&mut node, loop_qos(p.loop_qos), p.exclusive)?;
     let status = node.publisher::<ControllerStatus>("controller/status", loop_qos(p.loop_qos))?;
-    let deadline_ns = (p.watchdog__deadline * 1e9) as u64;
+    let deadline_ns = (p.watchdog.deadline * 1e9) as u64;
     let c = Controller {
         ctl: PlanarIto::new(
             ItoLaw::new(p.gains()),
-            p.model__foot_half_length,
+            p.model.foot_half_length,
             safe_gains(&p),
         ),
         watchdog: Watchdog::new(
             deadline_ns,
-            (p.watchdog__recover_time * 1e9) as u64,
+            (p.watchdog.recover_time * 1e9) as u64,
             if sensors_in {
                 &["joint_states", "load_cells"]
             } else {

@@ -56,30 +56,31 @@ fn hyon_config(p: &ControllerParams, joints: &[String], swing: Option<PostureSwi
     let damping = joints
         .iter()
         .map(|j| {
-            p.full_body__damping_joints
+            p.full_body
+                .damping_joints
                 .iter()
                 .position(|d| d == j)
-                .and_then(|i| p.full_body__damping_values.get(i).copied())
-                .unwrap_or(p.full_body__damping_default)
+                .and_then(|i| p.full_body.damping_values.get(i).copied())
+                .unwrap_or(p.full_body.damping_default)
         })
         .collect();
-    let (yaw_kp, yaw_kd) = (p.full_body__yaw_kp, p.full_body__yaw_kd);
+    let (yaw_kp, yaw_kd) = (p.full_body.yaw_kp, p.full_body.yaw_kd);
     HyonConfig {
         gains: BalanceGains {
-            kp_horizontal: p.full_body__kp_horizontal,
-            kd_horizontal: p.full_body__kd_horizontal,
-            kp_vertical: p.full_body__kp_vertical,
-            kd_vertical: p.full_body__kd_vertical,
-            min_normal_force: p.full_body__min_normal_force,
-            cop_region: match p.full_body__cop_region {
+            kp_horizontal: p.full_body.kp_horizontal,
+            kd_horizontal: p.full_body.kd_horizontal,
+            kp_vertical: p.full_body.kp_vertical,
+            kd_vertical: p.full_body.kd_vertical,
+            min_normal_force: p.full_body.min_normal_force,
+            cop_region: match p.full_body.cop_region {
                 CopRegionParam::Unilateral => CopRegion::Unilateral,
                 CopRegionParam::Hull => CopRegion::Hull,
             },
         },
-        mass: p.full_body__mass,
+        mass: p.full_body.mass,
         gravity: p.gravity,
-        contact_weights: p.full_body__contact_weights.clone(),
-        gravity_compensation_only: p.full_body__gravity_compensation_only,
+        contact_weights: p.full_body.contact_weights.clone(),
+        gravity_compensation_only: p.full_body.gravity_compensation_only,
         yaw_gains: (yaw_kp > 0.0 || yaw_kd > 0.0).then_some((yaw_kp, yaw_kd)),
         damping,
         swing,
@@ -126,19 +127,19 @@ impl FullBody {
         }
         let target = *self
             .target
-            .get_or_insert(match self.p.full_body__com_target[..] {
+            .get_or_insert(match self.p.full_body.com_target[..] {
                 [x, y, z] => Vector3::new(x, y, z),
                 _ => com,
             });
         // Figs. 5-6: the squat lowers the CoM target and raises it again.
         let t = k.header.stamp.nanos() as f64 * 1e-9;
         let (s, ds) = RaisedCosine {
-            frequency: self.p.full_body__squat__frequency,
-            start: self.p.full_body__squat__start,
-            cycles: self.p.full_body__squat__cycles,
+            frequency: self.p.full_body.squat.frequency,
+            start: self.p.full_body.squat.start,
+            cycles: self.p.full_body.squat.cycles,
         }
         .at(t);
-        let depth = self.p.full_body__squat__depth;
+        let depth = self.p.full_body.squat.depth;
         if self.reach.is_none() {
             self.reach = Some(Reach::of(&self.p, k, &target)?);
         }
@@ -149,7 +150,7 @@ impl FullBody {
         let law = match &mut self.law {
             Some(law) => law,
             None => {
-                let swing = if self.p.full_body__swing__joints.is_empty() {
+                let swing = if self.p.full_body.swing.joints.is_empty() {
                     None
                 } else {
                     Some(self.swing_of(k)?)
@@ -200,8 +201,8 @@ impl FullBody {
 
     /// The swing of `full_body.swing.*` about the angles of its joints in `k`.
     fn swing_of(&self, k: &KinematicState) -> Result<PostureSwing, String> {
-        let names = &self.p.full_body__swing__joints;
-        let amplitudes = &self.p.full_body__swing__amplitudes;
+        let names = &self.p.full_body.swing.joints;
+        let amplitudes = &self.p.full_body.swing.amplitudes;
         if amplitudes.len() != names.len() {
             return Err(format!(
                 "full_body.swing.joints has {} names, swing.amplitudes {} values: expected one amplitude per joint",
@@ -223,15 +224,15 @@ impl FullBody {
             .collect();
         Ok(PostureSwing {
             shape: RaisedCosine {
-                frequency: self.p.full_body__swing__frequency,
-                start: self.p.full_body__swing__start,
-                cycles: self.p.full_body__swing__cycles,
+                frequency: self.p.full_body.swing.frequency,
+                start: self.p.full_body.swing.start,
+                cycles: self.p.full_body.swing.cycles,
             },
             joints,
             q0,
             amplitudes: amplitudes.clone(),
-            kp: self.p.full_body__swing__kp,
-            kd: self.p.full_body__swing__kd,
+            kp: self.p.full_body.swing.kp,
+            kd: self.p.full_body.swing.kd,
         })
     }
 
@@ -260,7 +261,7 @@ impl FullBody {
             Err(why) => (Err(why), vec![]),
         };
         let report = CycleReport {
-            feedback: if self.p.full_body__gravity_compensation_only {
+            feedback: if self.p.full_body.gravity_compensation_only {
                 "gravity_compensation_only".into()
             } else {
                 "com_pd".into()
@@ -319,34 +320,34 @@ pub fn run(
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
     let p = cfg.params.clone();
-    if p.full_body__mass <= 0.0 {
+    if p.full_body.mass <= 0.0 {
         return Err(usage("full_body.mass is 0: expected the robot's total mass [kg] (gravity compensation needs it)"));
     }
-    if p.full_body__damping_joints.len() != p.full_body__damping_values.len() {
+    if p.full_body.damping_joints.len() != p.full_body.damping_values.len() {
         return Err(usage(format!(
             "full_body.damping_joints has {} names, full_body.damping_values {} values: expected one value per name",
-            p.full_body__damping_joints.len(),
-            p.full_body__damping_values.len()
+            p.full_body.damping_joints.len(),
+            p.full_body.damping_values.len()
         )));
     }
-    if p.full_body__swing__joints.len() != p.full_body__swing__amplitudes.len() {
+    if p.full_body.swing.joints.len() != p.full_body.swing.amplitudes.len() {
         return Err(usage(format!(
             "full_body.swing.joints has {} names, full_body.swing.amplitudes {} values: expected one amplitude per joint",
-            p.full_body__swing__joints.len(),
-            p.full_body__swing__amplitudes.len()
+            p.full_body.swing.joints.len(),
+            p.full_body.swing.amplitudes.len()
         )));
     }
-    if !(p.full_body__com_target.is_empty() || p.full_body__com_target.len() == 3) {
+    if !(p.full_body.com_target.is_empty() || p.full_body.com_target.len() == 3) {
         return Err(usage("full_body.com_target: expected x y z or nothing"));
     }
     log::info!(
         "full-body law (Hyon 2007): mass {} kg, CoM gains horizontal ({}, {}), vertical ({}, {}){}",
-        p.full_body__mass,
-        p.full_body__kp_horizontal,
-        p.full_body__kd_horizontal,
-        p.full_body__kp_vertical,
-        p.full_body__kd_vertical,
-        if p.full_body__gravity_compensation_only {
+        p.full_body.mass,
+        p.full_body.kp_horizontal,
+        p.full_body.kd_horizontal,
+        p.full_body.kp_vertical,
+        p.full_body.kd_vertical,
+        if p.full_body.gravity_compensation_only {
             ", gravity compensation only"
         } else {
             ""
@@ -370,8 +371,8 @@ pub fn run(
     let hold = JointHold::new(
         &mut node,
         &["kinematic_state"],
-        c.p.watchdog__deadline,
-        c.p.watchdog__recover_time,
+        c.p.watchdog.deadline,
+        c.p.watchdog.recover_time,
         c.p.mode == Mode::Realtime,
         loop_qos(c.p.loop_qos),
         HoldGains::from_params(&c.p).map_err(usage)?,

@@ -13,7 +13,7 @@ use node_runtime::{NodeConfig, ParamValue};
 /// Designs the gains when asked to (else leaves `cfg` as it is) and logs them.
 pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
     let p = &cfg.params;
-    if p.gain_design__method != GainDesign::Lqr {
+    if p.gain_design.method != GainDesign::Lqr {
         return Ok(());
     }
     if p.law == Law::FullBody {
@@ -21,7 +21,7 @@ pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
             "gain_design.method = lqr designs the ankle law's K_d, K_p, K_f; law full_body has none (expected law ankle_grf or ankle_biped)",
         ));
     }
-    let w = &p.gain_design__state_weights;
+    let w = &p.gain_design.state_weights;
     let state: [f64; 3] = w.as_slice().try_into().map_err(|_| {
         usage(format!(
             "gain_design.state_weights has {} values: expected 3 (theta, theta_dot, tau_f)",
@@ -29,16 +29,16 @@ pub fn apply(cfg: &mut NodeConfig<ControllerParams>) -> anyhow::Result<()> {
         ))
     })?;
     let plant = DesignPlant {
-        body_mass: p.model__body_mass,
-        com_distance: p.model__com_distance,
-        body_inertia: p.model__body_inertia,
-        foot_half_length: p.model__foot_half_length,
-        friction: p.gain_design__friction,
+        body_mass: p.model.body_mass,
+        com_distance: p.model.com_distance,
+        body_inertia: p.model.body_inertia,
+        foot_half_length: p.model.foot_half_length,
+        friction: p.gain_design.friction,
         gravity: p.gravity,
     };
     let weights = DesignWeights {
         state,
-        input: p.gain_design__input_weight,
+        input: p.gain_design.input_weight,
     };
     let d = design(&plant, &weights).map_err(|e| usage(e.to_string()))?;
     // Law (20) integrates the CoP error, the stability analysis maps it back the same way.

@@ -67,11 +67,11 @@ impl HoldGains {
     /// The gains of the controller's `safe.*` parameters.
     pub fn from_params(p: &crate::params::ControllerParams) -> Result<Self, String> {
         Self::new(
-            p.safe__kp,
-            p.safe__kd,
-            p.safe__joints.clone(),
-            p.safe__kp_values.clone(),
-            p.safe__kd_values.clone(),
+            p.safe.kp,
+            p.safe.kd,
+            p.safe.joints.clone(),
+            p.safe.kp_values.clone(),
+            p.safe.kd_values.clone(),
         )
     }
 

@@ -70,14 +70,8 @@ node_runtime::parameters! {
         kp: f64 = 6.0, Range::float(0.0, 1e5), dynamic;
         /// Integral gain K_f on F_H - F_T [m/s] (eq. 2) or on the CoP error [N/s] (eq. 20).
         kf: f64 = 0.075, Range::float(0.0, 1e5), dynamic;
-        /// How K_d, K_p and K_f are chosen: given (the kd, kp, kf parameters) or lqr (the optimal design of Ito 2017 Sec. 4.3 for the model.* pendulum with gain_design.friction and the weights; at start-up it replaces kd, kp and kf, which then read back as designed).
-        gain_design__method: GainDesign = GainDesign::Given, Range::OneOf(GainDesign::NAMES), fixed;
-        /// gain_design: the viscous friction of the ankle joints together, as identified on the robot [N m s/rad].
-        gain_design__friction: f64 = 0.0, Range::float(0.0, 1e4), fixed;
-        /// gain_design: P, the weights on theta, theta_dot and tau_f (Sec. 4.3: 1000, 1, 1).
-        gain_design__state_weights: Vec<f64> = vec![1000.0, 1.0, 1.0], Range::float(0.0, 1e12), fixed;
-        /// gain_design: Q, the weight on the joint torque (Sec. 4.3: 30).
-        gain_design__input_weight: f64 = 30.0, Range::float(1e-12, 1e12), fixed;
+        /// The ankle law's gain design (Ito 2017 Sec. 4.3): the `gain_design.*` parameters.
+        gain_design: group ControllerGainDesignParams;
         /// theta_d of the position term [rad].
         theta_d: f64 = 0.0, Range::float(-1.5, 1.5), dynamic;
         /// Desired CoP P_d [m] (eq. 20).
@@ -88,18 +82,8 @@ node_runtime::parameters! {
         gravity_compensation: bool = true, Range::Any, dynamic;
         /// Offset dalpha of the gravity compensation [rad] (eq. 22).
         gravity_compensation_offset: f64 = 0.0, Range::float(-1.5, 1.5), dynamic;
-        /// The controller's belief of the body mass M [kg].
-        model__body_mass: f64 = 4.0, Range::float(0.0, 1e4), dynamic;
-        /// The controller's belief of the CoM distance L [m].
-        model__com_distance: f64 = 0.15, Range::float(0.0, 10.0), dynamic;
-        /// Body inertia about the ankle I [kg m^2], for the stability analysis only.
-        model__body_inertia: f64 = 0.09, Range::float(1e-9, 1e4), dynamic;
-        /// Foot half-length l [m]: F_H - F_T = -P_cop N / l (eq. 16).
-        model__foot_half_length: f64 = 0.06, Range::float(1e-4, 1.0), dynamic;
-        /// A URDF to take model.body_mass, model.com_distance and model.body_inertia from at start-up (the body above model.pivots, as robot_probe --pendulum prints it); empty: the numbers as given.
-        model__urdf: String = String::new(), Range::Any, fixed;
-        /// model.urdf: the pivot joints (a biped's ankle pitches), all on one axis at q = 0.
-        model__pivots: Vec<String> = vec![], Range::Any, fixed;
+        /// The robot model the law assumes (the pendulum M, L, I, or read from a URDF): the `model.*` parameters.
+        model: group ControllerModelParams;
         /// Gravitational acceleration [m/s^2].
         gravity: f64 = 9.81, Range::float(0.0, 100.0), dynamic;
         /// |tau| limit [N m].
@@ -108,112 +92,200 @@ node_runtime::parameters! {
         control_period: f64 = 0.001, Range::float(1e-5, 1.0), fixed;
         /// Controlled joint (in kinematic_state and joint_commands).
         joint_name: String = "ankle_pitch".to_string(), Range::Any, fixed;
-        /// Realtime: an input older than this (wall time) trips the watchdog [s].
-        watchdog__deadline: f64 = 0.005, Range::float(1e-4, 60.0), dynamic;
-        /// Realtime: after a trip, how long every input must have been fresh (no gap longer than watchdog.deadline) before the law resumes [s]: one trip per burst of late inputs instead of one per late sample, at the price of resuming that much later (0: at the first check with every input fresh).
-        watchdog__recover_time: f64 = 0.01, Range::float(0.0, 60.0), dynamic;
-        /// Lockstep: wall time to wait for the matching input before tripping [s] (longer than the realtime deadline: scheduling noise must not change a lockstep result).
-        watchdog__lockstep_deadline: f64 = 1.0, Range::float(1e-4, 60.0), dynamic;
-        /// Safe mode: proportional gain about the posture held at entry [N m/rad] (the ankle; with ankle_biped and full_body, every joint, from joint_states).
-        safe__kp: f64 = 6.0, Range::float(0.0, 1e5), dynamic;
-        /// Safe mode: damping [N m s/rad] (per joint, as safe.kp).
-        safe__kd: f64 = 1.25, Range::float(0.0, 1e5), dynamic;
-        /// Safe mode of ankle_biped and full_body: joints with gains of their own (a light joint needs small ones: the hold's command is held between samples and comes late when the controller is descheduled).
-        safe__joints: Vec<String> = vec![], Range::Any, dynamic;
-        /// Safe mode: K_p of each joint in safe.joints [N m/rad].
-        safe__kp_values: Vec<f64> = vec![], Range::float(0.0, 1e5), dynamic;
-        /// Safe mode: K_d of each joint in safe.joints [N m s/rad].
-        safe__kd_values: Vec<f64> = vec![], Range::float(0.0, 1e5), dynamic;
+        /// The input watchdog (stale or missing samples put the law in its safe hold): the `watchdog.*` parameters.
+        watchdog: group ControllerWatchdogParams;
+        /// The safe hold entered on a fault: the `safe.*` parameters.
+        safe: group ControllerSafeParams;
         /// Slope the start-up stability analysis assumes [rad] (eq. 21).
         analysis_slope: f64 = 0.1, Range::float(-1.0, 1.0), fixed;
+        /// The biped ankle law (Ito 2017 Sec. 2.4 and 4): the `ankle_biped.*` parameters.
+        ankle_biped: group ControllerAnkleBipedParams;
+        /// Hyon 2007's full-body law: the `full_body.*` parameters.
+        full_body: group ControllerFullBodyParams;
+    }
+}
+
+node_runtime::parameters! {
+    /// balance_controller: the `gain_design.*` parameters.
+    pub struct ControllerGainDesignParams {
+        /// How K_d, K_p and K_f are chosen: given (the kd, kp, kf parameters) or lqr (the optimal design of Ito 2017 Sec. 4.3 for the model.* pendulum with gain_design.friction and the weights; at start-up it replaces kd, kp and kf, which then read back as designed).
+        method: GainDesign = GainDesign::Given, Range::OneOf(GainDesign::NAMES), fixed;
+        /// gain_design: the viscous friction of the ankle joints together, as identified on the robot [N m s/rad].
+        friction: f64 = 0.0, Range::float(0.0, 1e4), fixed;
+        /// gain_design: P, the weights on theta, theta_dot and tau_f (Sec. 4.3: 1000, 1, 1).
+        state_weights: Vec<f64> = vec![1000.0, 1.0, 1.0], Range::float(0.0, 1e12), fixed;
+        /// gain_design: Q, the weight on the joint torque (Sec. 4.3: 30).
+        input_weight: f64 = 30.0, Range::float(1e-12, 1e12), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// balance_controller: the `model.*` parameters.
+    pub struct ControllerModelParams {
+        /// The controller's belief of the body mass M [kg].
+        body_mass: f64 = 4.0, Range::float(0.0, 1e4), dynamic;
+        /// The controller's belief of the CoM distance L [m].
+        com_distance: f64 = 0.15, Range::float(0.0, 10.0), dynamic;
+        /// Body inertia about the ankle I [kg m^2], for the stability analysis only.
+        body_inertia: f64 = 0.09, Range::float(1e-9, 1e4), dynamic;
+        /// Foot half-length l [m]: F_H - F_T = -P_cop N / l (eq. 16).
+        foot_half_length: f64 = 0.06, Range::float(1e-4, 1.0), dynamic;
+        /// A URDF to take model.body_mass, model.com_distance and model.body_inertia from at start-up (the body above model.pivots, as robot_probe --pendulum prints it); empty: the numbers as given.
+        urdf: String = String::new(), Range::Any, fixed;
+        /// model.urdf: the pivot joints (a biped's ankle pitches), all on one axis at q = 0.
+        pivots: Vec<String> = vec![], Range::Any, fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// balance_controller: the `watchdog.*` parameters.
+    pub struct ControllerWatchdogParams {
+        /// Realtime: an input older than this (wall time) trips the watchdog [s].
+        deadline: f64 = 0.005, Range::float(1e-4, 60.0), dynamic;
+        /// Realtime: after a trip, how long every input must have been fresh (no gap longer than watchdog.deadline) before the law resumes [s]: one trip per burst of late inputs instead of one per late sample, at the price of resuming that much later (0: at the first check with every input fresh).
+        recover_time: f64 = 0.01, Range::float(0.0, 60.0), dynamic;
+        /// Lockstep: wall time to wait for the matching input before tripping [s] (longer than the realtime deadline: scheduling noise must not change a lockstep result).
+        lockstep_deadline: f64 = 1.0, Range::float(1e-4, 60.0), dynamic;
+    }
+}
+
+node_runtime::parameters! {
+    /// balance_controller: the `safe.*` parameters.
+    pub struct ControllerSafeParams {
+        /// Safe mode: proportional gain about the posture held at entry [N m/rad] (the ankle; with ankle_biped and full_body, every joint, from joint_states).
+        kp: f64 = 6.0, Range::float(0.0, 1e5), dynamic;
+        /// Safe mode: damping [N m s/rad] (per joint, as safe.kp).
+        kd: f64 = 1.25, Range::float(0.0, 1e5), dynamic;
+        /// Safe mode of ankle_biped and full_body: joints with gains of their own (a light joint needs small ones: the hold's command is held between samples and comes late when the controller is descheduled).
+        joints: Vec<String> = vec![], Range::Any, dynamic;
+        /// Safe mode: K_p of each joint in safe.joints [N m/rad].
+        kp_values: Vec<f64> = vec![], Range::float(0.0, 1e5), dynamic;
+        /// Safe mode: K_d of each joint in safe.joints [N m s/rad].
+        kd_values: Vec<f64> = vec![], Range::float(0.0, 1e5), dynamic;
+    }
+}
+
+node_runtime::parameters! {
+    /// balance_controller: the `ankle_biped.*` parameters.
+    pub struct ControllerAnkleBipedParams {
         /// ankle_biped: the joints of the sagittal plane (their mean times pitch_sign is the lean toward +x).
-        ankle_biped__pitch_joints: Vec<String> = vec![], Range::Any, fixed;
+        pitch_joints: Vec<String> = vec![], Range::Any, fixed;
         /// ankle_biped: +1 or -1: the sign from the joints' angle to the lean toward +x.
-        ankle_biped__pitch_sign: f64 = 1.0, Range::float(-1.0, 1.0), fixed;
+        pitch_sign: f64 = 1.0, Range::float(-1.0, 1.0), fixed;
         /// ankle_biped: the joints of the frontal plane.
-        ankle_biped__roll_joints: Vec<String> = vec![], Range::Any, fixed;
+        roll_joints: Vec<String> = vec![], Range::Any, fixed;
         /// ankle_biped: +1 or -1: the sign from the joints' angle to the lean toward +y.
-        ankle_biped__roll_sign: f64 = -1.0, Range::float(-1.0, 1.0), fixed;
+        roll_sign: f64 = -1.0, Range::float(-1.0, 1.0), fixed;
         /// ankle_biped: until this stamp time [s] the posture is held by joint PD (Sec. 4.2.1: 2 s).
-        ankle_biped__hold_time: f64 = 2.0, Range::float(0.0, 1e6), fixed;
+        hold_time: f64 = 2.0, Range::float(0.0, 1e6), fixed;
         /// ankle_biped: the holding PD's stiffness [N m/rad].
-        ankle_biped__hold_kp: f64 = 20.0, Range::float(0.0, 1e5), dynamic;
+        hold_kp: f64 = 20.0, Range::float(0.0, 1e5), dynamic;
         /// ankle_biped: the holding PD's damping [N m s/rad].
-        ankle_biped__hold_kd: f64 = 0.5, Range::float(0.0, 1e5), dynamic;
-        /// full_body: the robot's total mass M [kg] (gravity compensation M g, eq. 11).
-        full_body__mass: f64 = 0.0, Range::float(0.0, 1e5), dynamic;
-        /// full_body: horizontal CoM stiffness K_PC [N/m] (eq. 29; Hyon Sec. III-D: 100).
-        full_body__kp_horizontal: f64 = 100.0, Range::float(0.0, 1e7), dynamic;
-        /// full_body: horizontal CoM damping K_DC [N s/m] (Sec. III-D: 50).
-        full_body__kd_horizontal: f64 = 50.0, Range::float(0.0, 1e7), dynamic;
-        /// full_body: vertical CoM stiffness [N/m] (Sec. III-D: 5000).
-        full_body__kp_vertical: f64 = 5000.0, Range::float(0.0, 1e7), dynamic;
-        /// full_body: vertical CoM damping [N s/m] (Sec. III-D: 500).
-        full_body__kd_vertical: f64 = 500.0, Range::float(0.0, 1e7), dynamic;
-        /// full_body: the least normal force the feet keep pressing [N] (the bound on f_uz, Sec. III-A).
-        full_body__min_normal_force: f64 = 50.0, Range::float(0.0, 1e6), dynamic;
-        /// full_body: where the desired CoP is kept (eq. 32): hull (the supporting hull, as the paper; near its edge the far contact points are asked to pull, which lifts a foot) or unilateral (where every contact point is asked to push).
-        full_body__cop_region: CopRegionParam = CopRegionParam::Hull, Range::OneOf(CopRegionParam::NAMES), dynamic;
-        /// full_body: gravity compensation alone, f_u = 0 (the robot is passive: property 2 of Sec. II-B).
-        full_body__gravity_compensation_only: bool = false, Range::Any, dynamic;
-        /// full_body: the CoM target x y z [m] (empty: the CoM at the first cycle).
-        full_body__com_target: Vec<f64> = vec![], Range::float(-1e4, 1e4), dynamic;
-        /// full_body: joint damping D [N m s/rad] of joints not named in damping_joints (eq. 15; Sec. III-D: 2 for the legs).
-        full_body__damping_default: f64 = 2.0, Range::float(0.0, 1e4), dynamic;
-        /// full_body: joints with their own damping (Sec. III-D: 8 for the torso).
-        full_body__damping_joints: Vec<String> = vec![], Range::Any, dynamic;
-        /// full_body: their damping values, one per name [N m s/rad].
-        full_body__damping_values: Vec<f64> = vec![], Range::float(0.0, 1e4), dynamic;
-        /// full_body: weights of the contact points in the distribution (footnote 2; empty: all 1).
-        full_body__contact_weights: Vec<f64> = vec![], Range::float(1e-9, 1e9), dynamic;
-        /// full_body: yaw moment control gains K_PY [N m/rad], K_DY [N m s/rad] (eq. 40; 0 and 0: eqs. 25-26 instead of 39).
-        full_body__yaw_kp: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
-        /// full_body: yaw damping K_DY [N m s/rad] (eq. 40).
-        full_body__yaw_kd: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
+        hold_kd: f64 = 0.5, Range::float(0.0, 1e5), dynamic;
+    }
+}
+
+node_runtime::parameters! {
+    /// balance_controller: the `full_body.squat.*` parameters.
+    pub struct ControllerFullBodySquatParams {
         /// full_body: depth of a balanced squat [m]: the CoM target goes down by this and back each period (a raised cosine; Figs. 5-6); 0: none.
-        full_body__squat__depth: f64 = 0.0, Range::float(0.0, 1.0), fixed;
+        depth: f64 = 0.0, Range::float(0.0, 1.0), fixed;
         /// full_body: the squat's frequency [Hz].
-        full_body__squat__frequency: f64 = 0.5, Range::float(0.0, 100.0), fixed;
+        frequency: f64 = 0.5, Range::float(0.0, 100.0), fixed;
         /// full_body: when the squat starts [s, stamp time].
-        full_body__squat__start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
         /// full_body: how many squat periods.
-        full_body__squat__cycles: f64 = 1.0, Range::float(0.0, 1e6), fixed;
+        cycles: f64 = 1.0, Range::float(0.0, 1e6), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// balance_controller: the `full_body.swing.*` parameters.
+    pub struct ControllerFullBodySwingParams {
         /// full_body: joints swung by a joint PD on top of the law (the torso of Figs. 5-6: waist_pitch); empty: none.
-        full_body__swing__joints: Vec<String> = vec![], Range::Any, fixed;
+        joints: Vec<String> = vec![], Range::Any, fixed;
         /// full_body: each swing joint's excursion from its starting angle [rad] (a raised cosine).
-        full_body__swing__amplitudes: Vec<f64> = vec![], Range::float(-10.0, 10.0), fixed;
+        amplitudes: Vec<f64> = vec![], Range::float(-10.0, 10.0), fixed;
         /// full_body: the swing's frequency [Hz].
-        full_body__swing__frequency: f64 = 0.5, Range::float(0.0, 100.0), fixed;
+        frequency: f64 = 0.5, Range::float(0.0, 100.0), fixed;
         /// full_body: when the swing starts [s, stamp time].
-        full_body__swing__start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
         /// full_body: how many swing periods.
-        full_body__swing__cycles: f64 = 1.0, Range::float(0.0, 1e6), fixed;
+        cycles: f64 = 1.0, Range::float(0.0, 1e6), fixed;
         /// full_body: the swing PD's stiffness [N m/rad] (the joints are held at their starting angle outside the swing).
-        full_body__swing__kp: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        kp: f64 = 0.0, Range::float(0.0, 1e6), fixed;
         /// full_body: the swing PD's damping [N m s/rad].
-        full_body__swing__kd: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        kd: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// balance_controller: the `full_body.reach.*` parameters.
+    pub struct ControllerFullBodyReachParams {
         /// full_body: the task point (of kinematic_state's task_names: the state estimator's task_frames) of a reaching or force task (Hyon eqs. 33-35); empty: none.
-        full_body__reach__frame: String = String::new(), Range::Any, fixed;
+        frame: String = String::new(), Range::Any, fixed;
         /// full_body: the reach's excursion x y z [m] of the point's target from where it starts relative to the CoM target (a raised cosine); empty: hold it there.
-        full_body__reach__offset: Vec<f64> = vec![], Range::float(-10.0, 10.0), fixed;
+        offset: Vec<f64> = vec![], Range::float(-10.0, 10.0), fixed;
         /// full_body: the reach's frequency [Hz].
-        full_body__reach__frequency: f64 = 0.2, Range::float(0.0, 100.0), fixed;
+        frequency: f64 = 0.2, Range::float(0.0, 100.0), fixed;
         /// full_body: when the reach starts [s, stamp time].
-        full_body__reach__start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
         /// full_body: how many reach periods.
-        full_body__reach__cycles: f64 = 1.0, Range::float(0.0, 1e6), fixed;
+        cycles: f64 = 1.0, Range::float(0.0, 1e6), fixed;
         /// full_body: the task point's stiffness K_PF [N/m] (eq. 33).
-        full_body__reach__kp: f64 = 2000.0, Range::float(0.0, 1e7), fixed;
+        kp: f64 = 2000.0, Range::float(0.0, 1e7), fixed;
         /// full_body: the task point's damping K_DF [N s/m] (eq. 33).
-        full_body__reach__kd: f64 = 100.0, Range::float(0.0, 1e7), fixed;
+        kd: f64 = 100.0, Range::float(0.0, 1e7), fixed;
         /// full_body: a known force x y z [N] the point exerts on something while force_start <= t < force_start + force_duration (a feed-forward on eq. 33); empty: none.
-        full_body__reach__force: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
+        force: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
         /// full_body: when the known force starts [s, stamp time].
-        full_body__reach__force_start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        force_start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
         /// full_body: how long the known force lasts [s].
-        full_body__reach__force_duration: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        force_duration: f64 = 0.0, Range::float(0.0, 1e6), fixed;
         /// full_body: relieve the desired GAF of the known force before the CoP is placed (eq. 35); the PD part of eq. 33 is internal and never relieved.
-        full_body__reach__compensate: bool = true, Range::Any, fixed;
+        compensate: bool = true, Range::Any, fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// balance_controller: the `full_body.*` parameters.
+    pub struct ControllerFullBodyParams {
+        /// full_body: the robot's total mass M [kg] (gravity compensation M g, eq. 11).
+        mass: f64 = 0.0, Range::float(0.0, 1e5), dynamic;
+        /// full_body: horizontal CoM stiffness K_PC [N/m] (eq. 29; Hyon Sec. III-D: 100).
+        kp_horizontal: f64 = 100.0, Range::float(0.0, 1e7), dynamic;
+        /// full_body: horizontal CoM damping K_DC [N s/m] (Sec. III-D: 50).
+        kd_horizontal: f64 = 50.0, Range::float(0.0, 1e7), dynamic;
+        /// full_body: vertical CoM stiffness [N/m] (Sec. III-D: 5000).
+        kp_vertical: f64 = 5000.0, Range::float(0.0, 1e7), dynamic;
+        /// full_body: vertical CoM damping [N s/m] (Sec. III-D: 500).
+        kd_vertical: f64 = 500.0, Range::float(0.0, 1e7), dynamic;
+        /// full_body: the least normal force the feet keep pressing [N] (the bound on f_uz, Sec. III-A).
+        min_normal_force: f64 = 50.0, Range::float(0.0, 1e6), dynamic;
+        /// full_body: where the desired CoP is kept (eq. 32): hull (the supporting hull, as the paper; near its edge the far contact points are asked to pull, which lifts a foot) or unilateral (where every contact point is asked to push).
+        cop_region: CopRegionParam = CopRegionParam::Hull, Range::OneOf(CopRegionParam::NAMES), dynamic;
+        /// full_body: gravity compensation alone, f_u = 0 (the robot is passive: property 2 of Sec. II-B).
+        gravity_compensation_only: bool = false, Range::Any, dynamic;
+        /// full_body: the CoM target x y z [m] (empty: the CoM at the first cycle).
+        com_target: Vec<f64> = vec![], Range::float(-1e4, 1e4), dynamic;
+        /// full_body: joint damping D [N m s/rad] of joints not named in damping_joints (eq. 15; Sec. III-D: 2 for the legs).
+        damping_default: f64 = 2.0, Range::float(0.0, 1e4), dynamic;
+        /// full_body: joints with their own damping (Sec. III-D: 8 for the torso).
+        damping_joints: Vec<String> = vec![], Range::Any, dynamic;
+        /// full_body: their damping values, one per name [N m s/rad].
+        damping_values: Vec<f64> = vec![], Range::float(0.0, 1e4), dynamic;
+        /// full_body: weights of the contact points in the distribution (footnote 2; empty: all 1).
+        contact_weights: Vec<f64> = vec![], Range::float(1e-9, 1e9), dynamic;
+        /// full_body: yaw moment control gains K_PY [N m/rad], K_DY [N m s/rad] (eq. 40; 0 and 0: eqs. 25-26 instead of 39).
+        yaw_kp: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
+        /// full_body: yaw damping K_DY [N m s/rad] (eq. 40).
+        yaw_kd: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
+        /// The squatting CoM reference (Hyon 2007 Fig. 11): the `full_body.squat.*` parameters.
+        squat: group ControllerFullBodySquatParams;
+        /// The torso swing reference: the `full_body.swing.*` parameters.
+        swing: group ControllerFullBodySwingParams;
+        /// The reaching task (Hyon 2007 eqs. 33-34): the `full_body.reach.*` parameters.
+        reach: group ControllerFullBodyReachParams;
     }
 }
 
@@ -232,8 +304,8 @@ impl ControllerParams {
             desired_force_difference: self.desired_force_difference,
             gravity_compensation: self.gravity_compensation,
             gravity_compensation_offset: self.gravity_compensation_offset,
-            body_mass: self.model__body_mass,
-            com_distance: self.model__com_distance,
+            body_mass: self.model.body_mass,
+            com_distance: self.model.com_distance,
             gravity: self.gravity,
             torque_limit: self.torque_limit,
         }
@@ -242,7 +314,7 @@ impl ControllerParams {
     /// `N / l` with `N = M g`: the K_f of law (20), which integrates the CoP error, that
     /// equals a K_f of law (2), which integrates F_H - F_T (eq. 17: `K_w = l / N`).
     pub fn cop_kf_per_force_kf(&self) -> f64 {
-        self.model__body_mass * self.gravity / self.model__foot_half_length
+        self.model.body_mass * self.gravity / self.model.foot_half_length
     }
 
     /// The analysis of eqs. 11-15, 23-30 for these gains on the configured slope. With the
@@ -250,7 +322,7 @@ impl ControllerParams {
     pub fn stability_input(&self) -> StabilityInput {
         let d = balance_core::disturbance::slope_force(
             self.analysis_slope,
-            self.model__body_mass,
+            self.model.body_mass,
             self.gravity,
         );
         let kf = if self.feedback == FeedbackParam::Cop {
@@ -259,10 +331,10 @@ impl ControllerParams {
             self.kf
         };
         StabilityInput {
-            body_mass: self.model__body_mass,
-            com_distance: self.model__com_distance,
-            body_inertia: self.model__body_inertia,
-            foot_half_length: self.model__foot_half_length,
+            body_mass: self.model.body_mass,
+            com_distance: self.model.com_distance,
+            body_inertia: self.model.body_inertia,
+            foot_half_length: self.model.foot_half_length,
             gravity: self.gravity,
             kd: self.kd,
             kp: self.kp,

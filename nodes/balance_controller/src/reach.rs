@@ -48,7 +48,7 @@ impl Reach {
         k: &KinematicState,
         com_target: &Vector3<f64>,
     ) -> Result<Option<Self>, String> {
-        let frame = &p.full_body__reach__frame;
+        let frame = &p.full_body.reach.frame;
         if frame.is_empty() {
             return Ok(None);
         }
@@ -70,19 +70,19 @@ impl Reach {
             index,
             start: position - com_target,
             shape: RaisedCosine {
-                frequency: p.full_body__reach__frequency,
-                start: p.full_body__reach__start,
-                cycles: p.full_body__reach__cycles,
+                frequency: p.full_body.reach.frequency,
+                start: p.full_body.reach.start,
+                cycles: p.full_body.reach.cycles,
             },
-            offset: xyz(&p.full_body__reach__offset, "full_body.reach.offset")?,
-            kp: p.full_body__reach__kp,
-            kd: p.full_body__reach__kd,
-            force: xyz(&p.full_body__reach__force, "full_body.reach.force")?,
+            offset: xyz(&p.full_body.reach.offset, "full_body.reach.offset")?,
+            kp: p.full_body.reach.kp,
+            kd: p.full_body.reach.kd,
+            force: xyz(&p.full_body.reach.force, "full_body.reach.force")?,
             force_window: (
-                p.full_body__reach__force_start,
-                p.full_body__reach__force_start + p.full_body__reach__force_duration,
+                p.full_body.reach.force_start,
+                p.full_body.reach.force_start + p.full_body.reach.force_duration,
             ),
-            compensate: p.full_body__reach__compensate,
+            compensate: p.full_body.reach.compensate,
         }))
     }
 
@@ -190,21 +190,18 @@ mod tests {
     }
 
     fn params() -> ControllerParams {
-        ControllerParams {
-            full_body__reach__frame: "l_hand".into(),
-            full_body__reach__force: vec![30.0, 0.0, 0.0],
-            full_body__reach__force_start: 1.0,
-            full_body__reach__force_duration: 2.0,
-            ..Default::default()
-        }
+        let mut p = ControllerParams::default();
+        p.full_body.reach.frame = "l_hand".into();
+        p.full_body.reach.force = vec![30.0, 0.0, 0.0];
+        p.full_body.reach.force_start = 1.0;
+        p.full_body.reach.force_duration = 2.0;
+        p
     }
 
     #[test]
     fn an_unknown_frame_is_an_error_naming_the_task_points() {
-        let p = ControllerParams {
-            full_body__reach__frame: "r_hand".into(),
-            ..params()
-        };
+        let mut p = params();
+        p.full_body.reach.frame = "r_hand".into();
         let e = Reach::of(&p, &state(0.3), &Vector3::new(0.0, 0.0, 1.0)).unwrap_err();
         assert!(e.contains("`r_hand`") && e.contains("l_hand"), "{e}");
         let none = ControllerParams::default();

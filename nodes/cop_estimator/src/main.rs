@@ -20,18 +20,8 @@ use std::time::{Duration, Instant};
 node_runtime::parameters! {
     /// Parameters of the CoP estimator.
     pub struct CopParams {
-        /// Load cell names, as in the load_cells message.
-        cells__names: Vec<String> = vec!["heel".to_string(), "toe".to_string()], Range::Any, fixed;
-        /// The foot each cell belongs to (same length as cells.names).
-        cells__feet: Vec<String> = vec!["foot".to_string(), "foot".to_string()], Range::Any, fixed;
-        /// Cell x positions in the CoP frame [m], positive toward the toe.
-        cells__x: Vec<f64> = vec![-0.06, 0.06], Range::float(-10.0, 10.0), fixed;
-        /// Cell y positions [m], positive to the left.
-        cells__y: Vec<f64> = vec![0.0, 0.0], Range::float(-10.0, 10.0), fixed;
-        /// Tare offsets [N] (empty: all 0); force = gain * (raw - offset).
-        cells__offsets: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
-        /// Gains (empty: all 1).
-        cells__gains: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
+        /// The load cells: the `cells.*` parameters.
+        cells: group CopCellsParams;
         /// A foot is in contact above this normal force [N].
         contact_threshold: f64 = 1.0, Range::float(0.0, 1e5), dynamic;
         /// Plausible force range per cell [N]; readings outside are rejected.
@@ -47,6 +37,24 @@ node_runtime::parameters! {
     }
 }
 
+node_runtime::parameters! {
+    /// cop_estimator: the `cells.*` parameters.
+    pub struct CopCellsParams {
+        /// Load cell names, as in the load_cells message.
+        names: Vec<String> = vec!["heel".to_string(), "toe".to_string()], Range::Any, fixed;
+        /// The foot each cell belongs to (same length as cells.names).
+        feet: Vec<String> = vec!["foot".to_string(), "foot".to_string()], Range::Any, fixed;
+        /// Cell x positions in the CoP frame [m], positive toward the toe.
+        x: Vec<f64> = vec![-0.06, 0.06], Range::float(-10.0, 10.0), fixed;
+        /// Cell y positions [m], positive to the left.
+        y: Vec<f64> = vec![0.0, 0.0], Range::float(-10.0, 10.0), fixed;
+        /// Tare offsets [N] (empty: all 0); force = gain * (raw - offset).
+        offsets: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
+        /// Gains (empty: all 1).
+        gains: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
+    }
+}
+
 /// Load-cell CoP estimator.
 #[derive(Parser, Debug)]
 #[command(name = "cop_estimator", version, about)]
@@ -56,11 +64,11 @@ struct Cli {
 }
 
 fn estimator(p: &CopParams) -> anyhow::Result<CopEstimator> {
-    let n = p.cells__names.len();
+    let n = p.cells.names.len();
     for (name, len) in [
-        ("cells.feet", p.cells__feet.len()),
-        ("cells.x", p.cells__x.len()),
-        ("cells.y", p.cells__y.len()),
+        ("cells.feet", p.cells.feet.len()),
+        ("cells.x", p.cells.x.len()),
+        ("cells.y", p.cells.y.len()),
     ] {
         if len != n {
             return Err(usage(format!(
@@ -69,8 +77,8 @@ fn estimator(p: &CopParams) -> anyhow::Result<CopEstimator> {
         }
     }
     for (name, v) in [
-        ("cells.offsets", &p.cells__offsets),
-        ("cells.gains", &p.cells__gains),
+        ("cells.offsets", &p.cells.offsets),
+        ("cells.gains", &p.cells.gains),
     ] {
         if !v.is_empty() && v.len() != n {
             return Err(usage(format!(
@@ -85,18 +93,19 @@ fn estimator(p: &CopParams) -> anyhow::Result<CopEstimator> {
         ));
     }
     let cells = p
-        .cells__names
+        .cells
+        .names
         .iter()
-        .zip(&p.cells__feet)
-        .zip(p.cells__x.iter().zip(&p.cells__y))
+        .zip(&p.cells.feet)
+        .zip(p.cells.x.iter().zip(&p.cells.y))
         .enumerate()
         .map(|(i, ((name, foot), (&x, &y)))| CellConfig {
             name: name.clone(),
             foot: foot.clone(),
             x,
             y,
-            offset: p.cells__offsets.get(i).copied().unwrap_or(0.0),
-            gain: p.cells__gains.get(i).copied().unwrap_or(1.0),
+            offset: p.cells.offsets.get(i).copied().unwrap_or(0.0),
+            gain: p.cells.gains.get(i).copied().unwrap_or(1.0),
         })
         .collect();
     Ok(CopEstimator::new(

@@ -32,7 +32,7 @@ pub use names::NodeIdentity;
 pub use node_config::{CommonArgs, NodeConfig, StartupError};
 pub use param_enum::{LoopQos, Mode};
 pub use param_error::ParamError;
-pub use param_set::{NodeParameters, ParamSet};
+pub use param_set::{typed_value, NodeParameters, ParamSet};
 pub use param_spec::{ParamSpec, Range};
 pub use param_value::{ParamKind, ParamType, ParamValue};
 pub use shutdown::Shutdown;

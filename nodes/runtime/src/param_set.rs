@@ -91,22 +91,53 @@ impl ParamSet {
     }
 }
 
-/// A node's typed parameter struct, declared with [`crate::parameters!`].
+/// A node's typed parameter struct, or one group of it, declared with
+/// [`crate::parameters!`].
 pub trait NodeParameters: Sized + Clone {
-    /// The declared parameters with defaults, ranges and documentation.
-    fn specs() -> Vec<ParamSpec>;
-    /// Reads the typed struct from a validated set.
-    fn from_set(set: &ParamSet) -> Result<Self, ParamError>;
+    /// The declared parameters with defaults, ranges and documentation, each name
+    /// after `prefix` (a group's parameters are `group.name`).
+    fn specs_at(prefix: &str) -> Vec<ParamSpec>;
+    /// Reads the typed struct from a validated set, each name after `prefix`.
+    fn from_set_at(set: &ParamSet, prefix: &str) -> Result<Self, ParamError>;
+
+    /// The declared parameters of a node.
+    fn specs() -> Vec<ParamSpec> {
+        Self::specs_at("")
+    }
+    /// Reads a node's typed struct.
+    fn from_set(set: &ParamSet) -> Result<Self, ParamError> {
+        Self::from_set_at(set, "")
+    }
 }
 
-/// Declares a node's parameter struct: each field has a type, default, range and doc;
-/// a field `a__b` is the parameter `a.b` (a nested map in YAML).
+/// The typed value of parameter `name` in a validated set.
+pub fn typed_value<T: crate::ParamKind>(set: &ParamSet, name: &str) -> Result<T, ParamError> {
+    let v = set.get(name).ok_or_else(|| ParamError::Unknown {
+        name: name.to_string(),
+        origin: "declaration".into(),
+        suggestion: None,
+    })?;
+    T::from_value(v).ok_or_else(|| ParamError::WrongType {
+        name: name.to_string(),
+        value: v.to_string(),
+        origin: "store".into(),
+        expected: T::TYPE.name().to_string(),
+    })
+}
+
+/// Declares a node's parameter struct, in the spirit of generate_parameter_library: each
+/// field is a parameter with a type, default, range, doc and whether it may change at
+/// run time, or a group (`name: group Type;`, `Type` declared by another
+/// `parameters!`), whose parameters are `name.field` (a nested map in YAML) and which
+/// reads as a nested struct (`params.name.field`).
 ///
 /// ```ignore
 /// parameters! {
 ///     pub struct ControllerParams {
 ///         /// Derivative gain K_d (eq. 2) [N m s/rad].
 ///         kd: f64 = 1.25, Range::float(0.0, 1e3), dynamic;
+///         /// The gain design of Sec. 4.3.
+///         gain_design: group GainDesignParams;
 ///     }
 /// }
 /// ```
@@ -114,13 +145,30 @@ pub trait NodeParameters: Sized + Clone {
 macro_rules! parameters {
     (
         $(#[$meta:meta])*
-        pub struct $name:ident {
-            $( #[doc = $doc:literal] $field:ident : $ty:ty = $default:expr, $range:expr, $dyn:ident; )*
-        }
+        pub struct $name:ident { $($body:tt)* }
     ) => {
-        $(#[$meta])*
+        $crate::parameters!(@munch [$(#[$meta])*] $name [] $($body)*);
+    };
+    // A group: its own parameters! struct under this field's name.
+    (@munch $meta:tt $name:ident [$($done:tt)*]
+        #[doc = $doc:literal] $field:ident : group $ty:ty; $($rest:tt)*
+    ) => {
+        $crate::parameters!(@munch $meta $name
+            [$($done)* (group $doc $field $ty; <$ty as Default>::default(); $crate::Range::Any; fixed)]
+            $($rest)*);
+    };
+    // A parameter.
+    (@munch $meta:tt $name:ident [$($done:tt)*]
+        #[doc = $doc:literal] $field:ident : $ty:ty = $default:expr, $range:expr, $dyn:ident; $($rest:tt)*
+    ) => {
+        $crate::parameters!(@munch $meta $name
+            [$($done)* (leaf $doc $field $ty; $default; $range; $dyn)] $($rest)*);
+    };
+    (@munch [$($meta:tt)*] $name:ident
+        [$( ($kind:ident $doc:literal $field:ident $ty:ty; $default:expr; $range:expr; $dyn:ident) )*]
+    ) => {
+        $($meta)*
         #[derive(Debug, Clone, PartialEq)]
-        #[allow(non_snake_case)]
         pub struct $name {
             $( #[doc = $doc] pub $field: $ty, )*
         }
@@ -132,32 +180,40 @@ macro_rules! parameters {
         }
 
         impl $crate::NodeParameters for $name {
-            fn specs() -> Vec<$crate::ParamSpec> {
-                vec![ $(
-                    $crate::ParamSpec {
-                        name: stringify!($field).replace("__", "."),
-                        ty: <$ty as $crate::ParamKind>::TYPE,
-                        default: $crate::ParamKind::to_value(&{ let d: $ty = $default; d }),
-                        range: $range,
-                        doc: $doc.trim(),
-                        dynamic: $crate::parameters!(@dyn $dyn),
-                    },
-                )* ]
+            fn specs_at(prefix: &str) -> Vec<$crate::ParamSpec> {
+                let mut out = Vec::new();
+                $( $crate::parameters!(@spec $kind out prefix $doc $field $ty; $default; $range; $dyn); )*
+                out
             }
 
-            fn from_set(set: &$crate::ParamSet) -> Result<Self, $crate::ParamError> {
-                Ok(Self { $(
-                    $field: {
-                        let n = stringify!($field).replace("__", ".");
-                        let v = set.get(&n).ok_or_else(|| $crate::ParamError::Unknown {
-                            name: n.clone(), origin: "declaration".into(), suggestion: None })?;
-                        <$ty as $crate::ParamKind>::from_value(v).ok_or_else(|| $crate::ParamError::WrongType {
-                            name: n.clone(), value: v.to_string(), origin: "store".into(),
-                            expected: <$ty as $crate::ParamKind>::TYPE.name().to_string() })?
-                    },
-                )* })
+            fn from_set_at(set: &$crate::ParamSet, prefix: &str) -> Result<Self, $crate::ParamError> {
+                Ok(Self { $( $field: $crate::parameters!(@read $kind set prefix $field $ty), )* })
             }
         }
+    };
+    (@spec leaf $out:ident $prefix:ident $doc:literal $field:ident $ty:ty; $default:expr; $range:expr; $dyn:ident) => {
+        $out.push($crate::ParamSpec {
+            name: format!("{}{}", $prefix, stringify!($field)),
+            ty: <$ty as $crate::ParamKind>::TYPE,
+            default: $crate::ParamKind::to_value(&{ let d: $ty = $default; d }),
+            range: $range,
+            doc: $doc.trim(),
+            dynamic: $crate::parameters!(@dyn $dyn),
+        })
+    };
+    (@spec group $out:ident $prefix:ident $doc:literal $field:ident $ty:ty; $default:expr; $range:expr; $dyn:ident) => {
+        $out.extend(<$ty as $crate::NodeParameters>::specs_at(
+            &format!("{}{}.", $prefix, stringify!($field)),
+        ))
+    };
+    (@read leaf $set:ident $prefix:ident $field:ident $ty:ty) => {
+        $crate::typed_value::<$ty>($set, &format!("{}{}", $prefix, stringify!($field)))?
+    };
+    (@read group $set:ident $prefix:ident $field:ident $ty:ty) => {
+        <$ty as $crate::NodeParameters>::from_set_at(
+            $set,
+            &format!("{}{}.", $prefix, stringify!($field)),
+        )?
     };
     (@dyn dynamic) => { true };
     (@dyn fixed) => { false };

@@ -15,12 +15,20 @@ node_runtime::parameters! {
         cells: i64 = 2, Range::int(1, 64), fixed;
         /// The law.
         law: String = "ankle_grf".to_string(), Range::OneOf(&["ankle_grf", "full_body"]), fixed;
-        /// Body mass [kg].
-        model__body_mass: f64 = 4.0, Range::float(0.0, 1000.0), dynamic;
+        /// The model group.
+        model: group TestModelParams;
         /// Cell x positions [m].
         positions: Vec<f64> = vec![-0.06, 0.06], Range::float(-1.0, 1.0), fixed;
         /// Enabled.
         enabled: bool = true, Range::Any, dynamic;
+    }
+}
+
+node_runtime::parameters! {
+    /// A nested group: `model.*`, read as `params.model.body_mass`.
+    pub struct TestModelParams {
+        /// Body mass [kg].
+        body_mass: f64 = 4.0, Range::float(0.0, 1000.0), dynamic;
     }
 }
 
@@ -221,7 +229,7 @@ fn derived_values_are_validated_and_set_together() {
         "the design",
     )
     .unwrap();
-    assert_eq!((cfg.params.kd, cfg.params.model__body_mass), (3.5, 3.6));
+    assert_eq!((cfg.params.kd, cfg.params.model.body_mass), (3.5, 3.6));
     assert_eq!(cfg.param_set.get("kd"), Some(&ParamValue::Double(3.5)));
     let e = cfg
         .set_derived(

@@ -64,15 +64,15 @@ impl MultibodyPlant {
         };
         Ok(Self {
             noise: SensorNoise {
-                joint_position: p.noise__joint_position,
-                joint_velocity: p.noise__joint_velocity,
-                encoder_step: p.noise__encoder_step,
-                gyro: p.noise__gyro,
-                accelerometer: p.noise__accelerometer,
-                load_cell: p.noise__load_cell,
-                load_cell_step: p.noise__load_cell_step,
+                joint_position: p.noise.joint_position,
+                joint_velocity: p.noise.joint_velocity,
+                encoder_step: p.noise.encoder_step,
+                gyro: p.noise.gyro,
+                accelerometer: p.noise.accelerometer,
+                load_cell: p.noise.load_cell,
+                load_cell_step: p.noise.load_cell_step,
             },
-            rng: Gaussian::new(p.noise__seed as u64),
+            rng: Gaussian::new(p.noise.seed as u64),
             stamp_ns: 0,
             com: sim.com_state().map_err(|e| anyhow::anyhow!("{e}"))?,
             fall_height,

@@ -19,7 +19,7 @@ pub struct Built {
 
 /// The ground from the `ground.*` parameters.
 fn ground(p: &SimParams) -> Result<Ground, String> {
-    let (t, pitch, roll) = (&p.ground__times, &p.ground__pitch, &p.ground__roll);
+    let (t, pitch, roll) = (&p.ground.times, &p.ground.pitch, &p.ground.roll);
     if pitch.len() != t.len() || !(roll.is_empty() || roll.len() == t.len()) {
         return Err(format!(
             "ground.times has {} entries, ground.pitch {}, ground.roll {}: expected one pitch (and roll, or none) per time",
@@ -28,10 +28,10 @@ fn ground(p: &SimParams) -> Result<Ground, String> {
             roll.len()
         ));
     }
-    let [x, y, z] = p.ground__pivot[..] else {
+    let [x, y, z] = p.ground.pivot[..] else {
         return Err(format!(
             "ground.pivot has {} entries: expected x y z",
-            p.ground__pivot.len()
+            p.ground.pivot.len()
         ));
     };
     let g = Ground {
@@ -50,27 +50,27 @@ fn ground(p: &SimParams) -> Result<Ground, String> {
 
 /// The pushes from the `pushes.*` parameters.
 fn pushes(p: &SimParams, model: &Model) -> Result<Vec<Push>, String> {
-    let n = p.pushes__frames.len();
-    if p.pushes__forces.len() != 3 * n
-        || p.pushes__start.len() != n
-        || p.pushes__duration.len() != n
-        || !(p.pushes__offsets.is_empty() || p.pushes__offsets.len() == 3 * n)
+    let n = p.pushes.frames.len();
+    if p.pushes.forces.len() != 3 * n
+        || p.pushes.start.len() != n
+        || p.pushes.duration.len() != n
+        || !(p.pushes.offsets.is_empty() || p.pushes.offsets.len() == 3 * n)
     {
         return Err(format!(
             "pushes: {n} frames, {} force values, {} starts, {} durations, {} offset values: expected 3 force values, a start and a duration per frame, and 3 offset values per frame or none",
-            p.pushes__forces.len(),
-            p.pushes__start.len(),
-            p.pushes__duration.len(),
-            p.pushes__offsets.len()
+            p.pushes.forces.len(),
+            p.pushes.start.len(),
+            p.pushes.duration.len(),
+            p.pushes.offsets.len()
         ));
     }
     (0..n)
         .map(|i| {
             let frame = model
-                .frame_index(&p.pushes__frames[i])
+                .frame_index(&p.pushes.frames[i])
                 .map_err(|e| format!("pushes.frames: {e}"))?;
-            let f = &p.pushes__forces[3 * i..3 * i + 3];
-            let offset = match p.pushes__offsets.get(3 * i..3 * i + 3) {
+            let f = &p.pushes.forces[3 * i..3 * i + 3];
+            let offset = match p.pushes.offsets.get(3 * i..3 * i + 3) {
                 Some(o) => Vector3::new(o[0], o[1], o[2]),
                 None => Vector3::zeros(),
             };
@@ -78,8 +78,8 @@ fn pushes(p: &SimParams, model: &Model) -> Result<Vec<Push>, String> {
                 frame,
                 offset,
                 force: Vector3::new(f[0], f[1], f[2]),
-                start: p.pushes__start[i],
-                duration: p.pushes__duration[i],
+                start: p.pushes.start[i],
+                duration: p.pushes.duration[i],
             })
         })
         .collect()
@@ -87,32 +87,32 @@ fn pushes(p: &SimParams, model: &Model) -> Result<Vec<Push>, String> {
 
 /// The simulator for the parameters `p`, its robot standing on the board at rest.
 pub fn build(p: &SimParams) -> anyhow::Result<Built> {
-    let model = Model::from_file(std::path::Path::new(&p.urdf__file))
+    let model = Model::from_file(std::path::Path::new(&p.urdf.file))
         .map_err(|e| usage(format!("urdf.file: {e}")))?;
     let frames = model
-        .frame_indices(&p.urdf__contact_frames)
+        .frame_indices(&p.urdf.contact_frames)
         .map_err(|e| usage(format!("urdf.contact_frames: {e}")))?;
     if frames.is_empty() {
         return Err(usage(
             "urdf.contact_frames is empty: the robot needs contact points to stand on",
         ));
     }
-    let cell_names = if p.urdf__cell_names.is_empty() {
-        p.urdf__contact_frames.clone()
-    } else if p.urdf__cell_names.len() == frames.len() {
-        p.urdf__cell_names.clone()
+    let cell_names = if p.urdf.cell_names.is_empty() {
+        p.urdf.contact_frames.clone()
+    } else if p.urdf.cell_names.len() == frames.len() {
+        p.urdf.cell_names.clone()
     } else {
         return Err(usage(format!(
             "urdf.cell_names has {} entries for {} contact frames: expected one name per frame (or none)",
-            p.urdf__cell_names.len(),
+            p.urdf.cell_names.len(),
             frames.len()
         )));
     };
     let root = model.frames[0].name.clone();
-    let imu_frame = if p.urdf__imu_frame.is_empty() {
+    let imu_frame = if p.urdf.imu_frame.is_empty() {
         &root
     } else {
-        &p.urdf__imu_frame
+        &p.urdf.imu_frame
     };
     let imu = model
         .frame_index(imu_frame)
@@ -123,19 +123,15 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
         )));
     }
     let imu_in_root = model.frames[imu].placement;
-    if p.urdf__initial_joints.len() != p.urdf__initial_positions.len() {
+    if p.urdf.initial_joints.len() != p.urdf.initial_positions.len() {
         return Err(usage(format!(
             "urdf.initial_joints has {} names, urdf.initial_positions {} values: expected one value per name",
-            p.urdf__initial_joints.len(),
-            p.urdf__initial_positions.len()
+            p.urdf.initial_joints.len(),
+            p.urdf.initial_positions.len()
         )));
     }
     let mut q = vec![0.0; model.nq()];
-    for (name, v) in p
-        .urdf__initial_joints
-        .iter()
-        .zip(&p.urdf__initial_positions)
-    {
+    for (name, v) in p.urdf.initial_joints.iter().zip(&p.urdf.initial_positions) {
         let j = model
             .joint_index(name)
             .map_err(|e| usage(format!("urdf.initial_joints: {e}")))?;
@@ -144,18 +140,18 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
     let ground = ground(p).map_err(usage)?;
     let pushes = pushes(p, &model).map_err(usage)?;
     let contact = ContactParams {
-        k_normal: p.contact__k_normal,
-        c_normal: p.contact__c_normal,
-        k_tangent: p.contact__k_tangent,
-        c_tangent: p.contact__c_tangent,
-        mu: p.contact__mu,
+        k_normal: p.contact.k_normal,
+        c_normal: p.contact.c_normal,
+        k_tangent: p.contact.k_tangent,
+        c_tangent: p.contact.c_tangent,
+        mu: p.contact.mu,
     };
     // Standing: the contact points' mean height on the board at the root's x y, less
     // the static sag of the springs under the robot's weight.
-    let [x, y] = p.urdf__initial_xy[..] else {
+    let [x, y] = p.urdf.initial_xy[..] else {
         return Err(usage(format!(
             "urdf.initial_xy has {} entries: expected x y",
-            p.urdf__initial_xy.len()
+            p.urdf.initial_xy.len()
         )));
     };
     let mut data = robot_model::Data::new(&model);
@@ -177,9 +173,9 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
     );
     let config = SimConfig {
         gravity: p.gravity,
-        substeps: p.urdf__substeps as usize,
+        substeps: p.urdf.substeps as usize,
         contact,
-        joint_damping: p.urdf__joint_damping,
+        joint_damping: p.urdf.joint_damping,
     };
     log::info!(
         "urdf model `{}`: {} joints, {:.2} kg, {} contact points, {} pushes, slope keys {:?}",
@@ -197,7 +193,7 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
     sim.step(&vec![0.0; sim.model.nq()], 0.0)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let com0 = sim.com_state().map_err(|e| anyhow::anyhow!("{e}"))?.0;
-    let fall_height = p.urdf__fall_fraction * sim.ground.height(&com0, 0.0);
+    let fall_height = p.urdf.fall_fraction * sim.ground.height(&com0, 0.0);
     Ok(Built {
         sim,
         imu_in_root,

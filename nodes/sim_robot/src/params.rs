@@ -39,40 +39,16 @@ node_runtime::parameters! {
         duration: f64 = 15.0, Range::float(0.0, 1e6), fixed;
         /// Gravitational acceleration [m/s^2].
         gravity: f64 = 9.81, Range::float(0.0, 100.0), fixed;
-        /// Body mass M [kg] (Table 1).
-        planar__body_mass: f64 = 4.0, Range::float(1e-6, 1e4), fixed;
-        /// Distance L of the body CoM from the ankle [m] (Table 1).
-        planar__com_distance: f64 = 0.15, Range::float(1e-6, 10.0), fixed;
-        /// Body inertia I about the ankle [kg m^2] (M L^2 by default).
-        planar__body_inertia: f64 = 0.09, Range::float(1e-9, 1e4), fixed;
-        /// Foot half-length l, ankle to toe or heel [m] (Table 1).
-        planar__foot_half_length: f64 = 0.06, Range::float(1e-4, 1.0), fixed;
-        /// Foot mass m [kg] (4.12 kg robot minus the 4 kg body).
-        planar__foot_mass: f64 = 0.12, Range::float(1e-6, 1e4), fixed;
-        /// Foot rotation beyond which the robot has fallen [rad].
-        planar__fall_angle: f64 = 0.5, Range::float(0.01, 1.5), fixed;
+        /// The planar model of Ito 2017 Fig. 2 (Table 1): the `planar.*` parameters.
+        planar: group SimPlanarParams;
         /// Initial ankle angle theta_0 [rad] (Table 1).
         initial_theta: f64 = 0.0, Range::float(-1.0, 1.0), fixed;
         /// Realtime: a command older than this [s of simulated time, since the step it answered] is not applied any more: the robot side times out as a hardware interface does, applying zero torque plus joint damping (command_timeout_damping) until a command comes (0: never; lockstep waits for every command instead).
         command_timeout: f64 = 0.02, Range::float(0.0, 60.0), fixed;
         /// The joint damping applied while the command has timed out [N m s/rad], per joint: tau = -D q' (a motor driver's damped stop; no torque is held).
         command_timeout_damping: f64 = 1.0, Range::float(0.0, 1e4), fixed;
-        /// Disturbance: none, slope (eq. 21) or force (constant force on the body CoM).
-        disturbance__kind: DisturbanceParam = DisturbanceParam::None, Range::OneOf(DisturbanceParam::NAMES), fixed;
-        /// Slope angle alpha [rad] (eq. 21).
-        disturbance__angle: f64 = 0.0, Range::float(-1.0, 1.0), fixed;
-        /// Constant force F_x, F_y on the body [N] (kind: force).
-        disturbance__force_x: f64 = 0.0, Range::float(-1e4, 1e4), fixed;
-        /// Vertical component F_y [N] (kind: force).
-        disturbance__force_y: f64 = 0.0, Range::float(-1e4, 1e4), fixed;
-        /// Onset time of the disturbance [s].
-        disturbance__start_time: f64 = 0.0, Range::float(0.0, 1e6), fixed;
-        /// Linear ramp duration Delta T from 0 to full [s] (Fig. 8); 0 is a step.
-        disturbance__ramp_time: f64 = 0.0, Range::float(0.0, 1e6), fixed;
-        /// Piecewise profile times [s]; when set, replaces onset/ramp (values: angle for a slope, factor for a force).
-        disturbance__profile_times: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
-        /// Piecewise profile values, one per time.
-        disturbance__profile_values: Vec<f64> = vec![], Range::Any, fixed;
+        /// The planar model's disturbance (eq. 21, Figs. 6-8): the `disturbance.*` parameters.
+        disturbance: group SimDisturbanceParams;
         /// Name of the simulated joint in /joint_states and /joint_commands.
         joint_name: String = "ankle_pitch".to_string(), Range::Any, fixed;
         /// Names of the two load cells (heel, toe) in /load_cells.
@@ -97,101 +73,181 @@ node_runtime::parameters! {
         stop_on_fall: bool = true, Range::Any, fixed;
         /// Write the ground-truth trajectory as CSV here ('' = none).
         output_csv: String = String::new(), Range::Any, fixed;
+        /// The URDF robot on the multibody simulator: the `urdf.*` parameters.
+        urdf: group SimUrdfParams;
+        /// The compliant contact model: the `contact.*` parameters.
+        contact: group SimContactParams;
+        /// The ground and the slope board: the `ground.*` parameters.
+        ground: group SimGroundParams;
+        /// The pushes applied to the robot (Hyon 2007 Figs. 10, 12, 14-16): the `pushes.*` parameters.
+        pushes: group SimPushesParams;
+        /// The sensor noise: the `noise.*` parameters.
+        noise: group SimNoiseParams;
+    }
+}
+
+node_runtime::parameters! {
+    /// sim_robot: the `planar.*` parameters.
+    pub struct SimPlanarParams {
+        /// Body mass M [kg] (Table 1).
+        body_mass: f64 = 4.0, Range::float(1e-6, 1e4), fixed;
+        /// Distance L of the body CoM from the ankle [m] (Table 1).
+        com_distance: f64 = 0.15, Range::float(1e-6, 10.0), fixed;
+        /// Body inertia I about the ankle [kg m^2] (M L^2 by default).
+        body_inertia: f64 = 0.09, Range::float(1e-9, 1e4), fixed;
+        /// Foot half-length l, ankle to toe or heel [m] (Table 1).
+        foot_half_length: f64 = 0.06, Range::float(1e-4, 1.0), fixed;
+        /// Foot mass m [kg] (4.12 kg robot minus the 4 kg body).
+        foot_mass: f64 = 0.12, Range::float(1e-6, 1e4), fixed;
+        /// Foot rotation beyond which the robot has fallen [rad].
+        fall_angle: f64 = 0.5, Range::float(0.01, 1.5), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// sim_robot: the `disturbance.*` parameters.
+    pub struct SimDisturbanceParams {
+        /// Disturbance: none, slope (eq. 21) or force (constant force on the body CoM).
+        kind: DisturbanceParam = DisturbanceParam::None, Range::OneOf(DisturbanceParam::NAMES), fixed;
+        /// Slope angle alpha [rad] (eq. 21).
+        angle: f64 = 0.0, Range::float(-1.0, 1.0), fixed;
+        /// Constant force F_x, F_y on the body [N] (kind: force).
+        force_x: f64 = 0.0, Range::float(-1e4, 1e4), fixed;
+        /// Vertical component F_y [N] (kind: force).
+        force_y: f64 = 0.0, Range::float(-1e4, 1e4), fixed;
+        /// Onset time of the disturbance [s].
+        start_time: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// Linear ramp duration Delta T from 0 to full [s] (Fig. 8); 0 is a step.
+        ramp_time: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// Piecewise profile times [s]; when set, replaces onset/ramp (values: angle for a slope, factor for a force).
+        profile_times: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
+        /// Piecewise profile values, one per time.
+        profile_values: Vec<f64> = vec![], Range::Any, fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// sim_robot: the `urdf.*` parameters.
+    pub struct SimUrdfParams {
         /// urdf: the robot's URDF file.
-        urdf__file: String = String::new(), Range::Any, fixed;
+        file: String = String::new(), Range::Any, fixed;
         /// urdf: the contact points (frames), each with a load cell under it.
-        urdf__contact_frames: Vec<String> = vec![], Range::Any, fixed;
+        contact_frames: Vec<String> = vec![], Range::Any, fixed;
         /// urdf: the load cells' names in /load_cells, one per contact frame (empty: the frame names).
-        urdf__cell_names: Vec<String> = vec![], Range::Any, fixed;
+        cell_names: Vec<String> = vec![], Range::Any, fixed;
         /// urdf: the IMU's frame, rigidly on the root link (empty: the root link).
-        urdf__imu_frame: String = String::new(), Range::Any, fixed;
+        imu_frame: String = String::new(), Range::Any, fixed;
         /// urdf: joints set at start (names), with urdf.initial_positions; the others start at 0.
-        urdf__initial_joints: Vec<String> = vec![], Range::Any, fixed;
+        initial_joints: Vec<String> = vec![], Range::Any, fixed;
         /// urdf: their positions [rad or m].
-        urdf__initial_positions: Vec<f64> = vec![], Range::float(-100.0, 100.0), fixed;
+        initial_positions: Vec<f64> = vec![], Range::float(-100.0, 100.0), fixed;
         /// urdf: the root's start position x y [m]; its height puts the contact points on the ground.
-        urdf__initial_xy: Vec<f64> = vec![0.0, 0.0], Range::float(-1e4, 1e4), fixed;
+        initial_xy: Vec<f64> = vec![0.0, 0.0], Range::float(-1e4, 1e4), fixed;
         /// urdf: integration substeps per dt (semi-implicit Euler; stiff contacts need several).
-        urdf__substeps: i64 = 10, Range::int(1, 1000), fixed;
+        substeps: i64 = 10, Range::int(1, 1000), fixed;
         /// urdf: viscous joint friction [N m s/rad].
-        urdf__joint_damping: f64 = 0.0, Range::float(0.0, 1e4), fixed;
+        joint_damping: f64 = 0.0, Range::float(0.0, 1e4), fixed;
         /// urdf: the robot has fallen when its CoM is below this fraction of its start height above the ground.
-        urdf__fall_fraction: f64 = 0.5, Range::float(0.0, 1.0), fixed;
+        fall_fraction: f64 = 0.5, Range::float(0.0, 1.0), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// sim_robot: the `contact.*` parameters.
+    pub struct SimContactParams {
         /// urdf: contact normal stiffness [N/m] per contact point.
-        contact__k_normal: f64 = 1e5, Range::float(1.0, 1e9), fixed;
+        k_normal: f64 = 1e5, Range::float(1.0, 1e9), fixed;
         /// urdf: contact normal damping [N s/m].
-        contact__c_normal: f64 = 1e3, Range::float(0.0, 1e7), fixed;
+        c_normal: f64 = 1e3, Range::float(0.0, 1e7), fixed;
         /// urdf: tangential (stick) stiffness [N/m].
-        contact__k_tangent: f64 = 1e5, Range::float(1.0, 1e9), fixed;
+        k_tangent: f64 = 1e5, Range::float(1.0, 1e9), fixed;
         /// urdf: tangential damping [N s/m].
-        contact__c_tangent: f64 = 1e3, Range::float(0.0, 1e7), fixed;
+        c_tangent: f64 = 1e3, Range::float(0.0, 1e7), fixed;
         /// urdf: Coulomb friction coefficient.
-        contact__mu: f64 = 1.0, Range::float(0.0, 10.0), fixed;
+        mu: f64 = 1.0, Range::float(0.0, 10.0), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// sim_robot: the `ground.*` parameters.
+    pub struct SimGroundParams {
         /// urdf: the board's slope key frame times [s] (piecewise linear in between; empty: flat).
-        ground__times: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
+        times: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
         /// urdf: the board's pitch at each key time [rad] (positive: the ground falls toward +x).
-        ground__pitch: Vec<f64> = vec![], Range::float(-1.5, 1.5), fixed;
+        pitch: Vec<f64> = vec![], Range::float(-1.5, 1.5), fixed;
         /// urdf: the board's roll at each key time [rad] (empty: 0).
-        ground__roll: Vec<f64> = vec![], Range::float(-1.5, 1.5), fixed;
+        roll: Vec<f64> = vec![], Range::float(-1.5, 1.5), fixed;
         /// urdf: the point the board turns about [m].
-        ground__pivot: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e4, 1e4), fixed;
+        pivot: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e4, 1e4), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// sim_robot: the `pushes.*` parameters.
+    pub struct SimPushesParams {
         /// urdf: pushes: the frame each acts at (its origin, or pushes.offsets in it).
-        pushes__frames: Vec<String> = vec![], Range::Any, fixed;
+        frames: Vec<String> = vec![], Range::Any, fixed;
         /// urdf: their forces, x y z per push, world frame [N].
-        pushes__forces: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
+        forces: Vec<f64> = vec![], Range::float(-1e5, 1e5), fixed;
         /// urdf: the pushes' start times [s].
-        pushes__start: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
+        start: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
         /// urdf: the pushes' durations [s].
-        pushes__duration: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
+        duration: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
         /// urdf: where each push acts, x y z per push in its frame [m] (empty: at the frame origins).
-        pushes__offsets: Vec<f64> = vec![], Range::float(-100.0, 100.0), fixed;
+        offsets: Vec<f64> = vec![], Range::float(-100.0, 100.0), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// sim_robot: the `noise.*` parameters.
+    pub struct SimNoiseParams {
         /// urdf: joint position noise (standard deviation) [rad].
-        noise__joint_position: f64 = 0.0, Range::float(0.0, 10.0), fixed;
+        joint_position: f64 = 0.0, Range::float(0.0, 10.0), fixed;
         /// urdf: joint velocity noise [rad/s].
-        noise__joint_velocity: f64 = 0.0, Range::float(0.0, 100.0), fixed;
+        joint_velocity: f64 = 0.0, Range::float(0.0, 100.0), fixed;
         /// urdf: encoder resolution [rad] (0: none).
-        noise__encoder_step: f64 = 0.0, Range::float(0.0, 1.0), fixed;
+        encoder_step: f64 = 0.0, Range::float(0.0, 1.0), fixed;
         /// urdf: gyro noise [rad/s].
-        noise__gyro: f64 = 0.0, Range::float(0.0, 100.0), fixed;
+        gyro: f64 = 0.0, Range::float(0.0, 100.0), fixed;
         /// urdf: accelerometer noise [m/s^2].
-        noise__accelerometer: f64 = 0.0, Range::float(0.0, 100.0), fixed;
+        accelerometer: f64 = 0.0, Range::float(0.0, 100.0), fixed;
         /// urdf: load-cell noise [N].
-        noise__load_cell: f64 = 0.0, Range::float(0.0, 1e4), fixed;
+        load_cell: f64 = 0.0, Range::float(0.0, 1e4), fixed;
         /// urdf: load-cell resolution [N] (0: none).
-        noise__load_cell_step: f64 = 0.0, Range::float(0.0, 1e4), fixed;
+        load_cell_step: f64 = 0.0, Range::float(0.0, 1e4), fixed;
         /// urdf: the noise generator's seed.
-        noise__seed: i64 = 1, Range::int(1, i64::MAX), fixed;
+        seed: i64 = 1, Range::int(1, i64::MAX), fixed;
     }
 }
 
 impl SimParams {
     pub fn planar(&self) -> PlanarParams {
         PlanarParams {
-            body_mass: self.planar__body_mass,
-            com_distance: self.planar__com_distance,
-            body_inertia: self.planar__body_inertia,
-            foot_half_length: self.planar__foot_half_length,
-            foot_mass: self.planar__foot_mass,
+            body_mass: self.planar.body_mass,
+            com_distance: self.planar.com_distance,
+            body_inertia: self.planar.body_inertia,
+            foot_half_length: self.planar.foot_half_length,
+            foot_mass: self.planar.foot_mass,
             gravity: self.gravity,
-            fall_angle: self.planar__fall_angle,
+            fall_angle: self.planar.fall_angle,
         }
     }
 
     /// The disturbance, or an error naming the inconsistent parameters.
     pub fn disturbance(&self) -> Result<Disturbance, String> {
-        let kind = match self.disturbance__kind {
+        let kind = match self.disturbance.kind {
             DisturbanceParam::Slope => DisturbanceKind::Slope {
-                angle: self.disturbance__angle,
+                angle: self.disturbance.angle,
             },
             DisturbanceParam::Force => DisturbanceKind::Force {
-                fx: self.disturbance__force_x,
-                fy: self.disturbance__force_y,
+                fx: self.disturbance.force_x,
+                fy: self.disturbance.force_y,
             },
             DisturbanceParam::None => DisturbanceKind::None,
         };
         let (t, v) = (
-            &self.disturbance__profile_times,
-            &self.disturbance__profile_values,
+            &self.disturbance.profile_times,
+            &self.disturbance.profile_values,
         );
         if t.len() != v.len() {
             return Err(format!(
@@ -205,8 +261,8 @@ impl SimParams {
         }
         let profile = if t.is_empty() {
             Profile::Onset {
-                start: self.disturbance__start_time,
-                ramp: self.disturbance__ramp_time,
+                start: self.disturbance.start_time,
+                ramp: self.disturbance.ramp_time,
             }
         } else {
             Profile::Piecewise(t.iter().copied().zip(v.iter().copied()).collect())

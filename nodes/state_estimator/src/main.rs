@@ -75,16 +75,24 @@ node_runtime::parameters! {
         base: Base = Base::Fixed, Range::OneOf(Base::NAMES), fixed;
         /// Floating base: the frame (link) of the IMU, rigidly on the root link; empty: the root link.
         imu_frame: String = String::new(), Range::Any, fixed;
-        /// Floating base: the feet, by the CoP estimator's foot names.
-        feet__names: Vec<String> = vec![], Range::Any, fixed;
-        /// Floating base: each foot's frame, anchored while the foot is in contact (same length as feet.names).
-        feet__frames: Vec<String> = vec![], Range::Any, fixed;
+        /// The feet of a floating-base robot (leg odometry and contacts): the `feet.*` parameters.
+        feet: group StateFeetParams;
         /// Floating base: the foot (of feet.names) each contact frame belongs to (same length as contact_frames).
         contact_feet: Vec<String> = vec![], Range::Any, fixed;
         /// Floating base: the base position [m] before the first foot touches down.
         initial_base_position: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e6, 1e6), fixed;
         /// Floating base: estimate when joint_states, imu and cop of the same stamp are in (stamp: lockstep) or from the newest of each (newest: realtime).
         sync: InputSync = InputSync::Stamp, Range::OneOf(InputSync::NAMES), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// state_estimator: the `feet.*` parameters.
+    pub struct StateFeetParams {
+        /// Floating base: the feet, by the CoP estimator's foot names.
+        names: Vec<String> = vec![], Range::Any, fixed;
+        /// Floating base: each foot's frame, anchored while the foot is in contact (same length as feet.names).
+        frames: Vec<String> = vec![], Range::Any, fixed;
     }
 }
 
@@ -117,15 +125,16 @@ fn floating_setup(model: &Model, p: &StateParams) -> Result<FloatingSetup, Strin
             "imu_frame `{imu_frame}` is not rigidly attached to the root link `{root}`: the base orientation is the IMU's"
         ));
     }
-    if p.feet__names.is_empty() || p.feet__names.len() != p.feet__frames.len() {
+    if p.feet.names.is_empty() || p.feet.names.len() != p.feet.frames.len() {
         return Err(format!(
             "feet.names has {} entries and feet.frames {}: a floating base needs one frame per foot, at least one foot",
-            p.feet__names.len(),
-            p.feet__frames.len()
+            p.feet.names.len(),
+            p.feet.frames.len()
         ));
     }
     let feet = p
-        .feet__frames
+        .feet
+        .frames
         .iter()
         .map(|f| {
             model
@@ -144,10 +153,10 @@ fn floating_setup(model: &Model, p: &StateParams) -> Result<FloatingSetup, Strin
         .contact_feet
         .iter()
         .map(|f| {
-            p.feet__names.iter().position(|n| n == f).ok_or_else(|| {
+            p.feet.names.iter().position(|n| n == f).ok_or_else(|| {
                 format!(
                     "contact_feet: `{f}` is not one of feet.names {:?}",
-                    p.feet__names
+                    p.feet.names
                 )
             })
         })
@@ -160,7 +169,7 @@ fn floating_setup(model: &Model, p: &StateParams) -> Result<FloatingSetup, Strin
     };
     Ok(FloatingSetup {
         imu_in_root: imu_frame_data.placement,
-        foot_names: p.feet__names.clone(),
+        foot_names: p.feet.names.clone(),
         odometry: LegOdometry::new(feet, Vector3::new(x, y, z)),
         contact_foot,
     })
