@@ -5,6 +5,7 @@
 //! Exit status: 0 run completed, 3 the robot fell, 2 bad parameters, 1 a peer went silent.
 
 mod commander;
+mod csv_out;
 mod multibody;
 mod multibody_setup;
 mod params;

@@ -3,6 +3,7 @@
 //! each contact point, a board whose slope may change, pushes; `sim/robot_state` carries
 //! the ground truth.
 
+use crate::csv_out::CsvOut;
 use crate::multibody_setup::{build, Built};
 use crate::params::SimParams;
 use crate::runner::{await_acknowledgment, Plant};
@@ -15,7 +16,6 @@ use balance_msgs::{
 use dds_link::{qos, qos::loop_qos, Publisher, RosNode};
 use multibody_sim::{Gaussian, SensorNoise, Simulator};
 use nalgebra::{Isometry3, Vector3};
-use std::io::Write;
 use std::time::Instant;
 
 pub struct MultibodyPlant {
@@ -35,8 +35,32 @@ pub struct MultibodyPlant {
     cells: Publisher<LoadCellArray>,
     truth: Publisher<RobotGroundTruth>,
     clock: Publisher<Clock>,
-    csv: Option<std::io::BufWriter<std::fs::File>>,
+    csv: CsvOut,
 }
+
+/// The multibody run's trajectory.csv columns before the joints' `q_<joint>` and the
+/// last, `command_timed_out` (docs/recording.md).
+const CSV_COLUMNS: [&str; 19] = [
+    "t",
+    "base_x",
+    "base_y",
+    "base_z",
+    "qx",
+    "qy",
+    "qz",
+    "qw",
+    "com_x",
+    "com_y",
+    "com_z",
+    "com_vx",
+    "com_vy",
+    "com_vz",
+    "slope_pitch",
+    "slope_roll",
+    "normal_force",
+    "fell",
+    "command_latency_us",
+];
 
 impl MultibodyPlant {
     pub fn new(p: &SimParams, node: &mut RosNode) -> anyhow::Result<Self> {
@@ -46,22 +70,13 @@ impl MultibodyPlant {
             cell_names,
             fall_height,
         } = build(p)?;
-        let csv = if p.output_csv.is_empty() {
-            None
-        } else {
-            let mut f = std::io::BufWriter::new(
-                std::fs::File::create(&p.output_csv)
-                    .with_context(|| format!("output_csv `{}`", p.output_csv))?,
-            );
-            let joints: String = sim
-                .model
-                .joint_names
-                .iter()
-                .map(|j| format!(",q_{j}"))
-                .collect();
-            writeln!(f, "t,base_x,base_y,base_z,qx,qy,qz,qw,com_x,com_y,com_z,com_vx,com_vy,com_vz,slope_pitch,slope_roll,normal_force,fell,command_latency_us{joints},command_timed_out")?;
-            Some(f)
-        };
+        let header = CSV_COLUMNS
+            .iter()
+            .map(|c| c.to_string())
+            .chain(sim.model.joint_names.iter().map(|j| format!("q_{j}")))
+            .chain(["command_timed_out".to_string()]);
+        let csv = CsvOut::create(&p.output_csv, header)
+            .with_context(|| format!("output_csv `{}`", p.output_csv))?;
         Ok(Self {
             noise: SensorNoise {
                 joint_position: p.noise.joint_position,
@@ -271,7 +286,7 @@ impl Plant for MultibodyPlant {
     }
 
     fn log(&mut self, latency_us: f64, timed_out: bool) -> anyhow::Result<()> {
-        if self.csv.is_none() {
+        if !self.csv.is_open() {
             return Ok(());
         }
         let (c, v) = self.com;
@@ -280,25 +295,28 @@ impl Plant for MultibodyPlant {
         let (pitch, roll) = s.ground.slope(s.t);
         let normal: f64 = s.load_cells().iter().sum();
         let fell = self.fallen();
-        if let Some(f) = &mut self.csv {
-            write!(
-                f,
-                "{:.9},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{}",
-                self.stamp_ns as f64 * 1e-9,
-                b.x, b.y, b.z, r.i, r.j, r.k, r.w, c.x, c.y, c.z, v.x, v.y, v.z, pitch, roll, normal, fell, latency_us
-            )?;
-            for q in &s.q {
-                write!(f, ",{q:e}")?;
+        let csv = &mut self.csv;
+        let mut row = || -> csv::Result<()> {
+            csv.time(self.stamp_ns)?;
+            for x in [
+                b.x, b.y, b.z, r.i, r.j, r.k, r.w, c.x, c.y, c.z, v.x, v.y, v.z, pitch, roll,
+                normal,
+            ] {
+                csv.number(x)?;
             }
-            writeln!(f, ",{timed_out}")?;
-        }
-        Ok(())
+            csv.text(fell)?;
+            csv.text(latency_us)?;
+            for &q in &s.q {
+                csv.number(q)?;
+            }
+            csv.text(timed_out)?;
+            csv.end_row()
+        };
+        row().with_context(|| format!("output_csv `{}`", self.p.output_csv))
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {
-        if let Some(f) = &mut self.csv {
-            f.flush()?;
-        }
+        self.csv.finish()?;
         Ok(())
     }
 

@@ -1,9 +1,10 @@
 //! The planar model of Ito 2017 (Fig. 2) as the loop's plant: one ankle joint, heel and
 //! toe load cells, the planar ground truth.
 
+use crate::csv_out::CsvOut;
 use crate::params::SimParams;
 use crate::runner::{await_acknowledgment, Plant};
-use crate::sensors::{self, command_effort, CsvLog, StepData};
+use crate::sensors::{self, command_effort, csv_row, StepData, CSV_HEADER};
 use anyhow::Context;
 use balance_core::disturbance::Disturbance;
 use balance_msgs::{Clock, GroundTruth, JointState, LoadCellArray};
@@ -20,7 +21,7 @@ pub struct PlanarPlant {
     joints: Publisher<JointState>,
     cells: Publisher<LoadCellArray>,
     truth: Publisher<GroundTruth>,
-    csv: CsvLog,
+    csv: CsvOut,
 }
 
 impl PlanarPlant {
@@ -32,7 +33,7 @@ impl PlanarPlant {
                 p.cell_names.len()
             )));
         }
-        let csv = CsvLog::open(&p.output_csv)
+        let csv = CsvOut::create(&p.output_csv, CSV_HEADER)
             .with_context(|| format!("output_csv `{}`", p.output_csv))?;
         log::info!("planar model, disturbance {dist:?}");
         let model = PlanarModel::new(p.planar());
@@ -118,13 +119,14 @@ impl Plant for PlanarPlant {
     }
 
     fn log(&mut self, latency_us: f64, timed_out: bool) -> anyhow::Result<()> {
-        self.csv.row(
+        csv_row(
+            &mut self.csv,
             &self.s,
             self.model.p.foot_half_length,
             latency_us,
             timed_out,
-        )?;
-        Ok(())
+        )
+        .with_context(|| format!("output_csv `{}`", self.p.output_csv))
     }
 
     /// The ankle damped: tau = -D theta' (theta' the joint velocity joint_states reports).

@@ -2,10 +2,10 @@
 // Outside data (samples, parameters) is never indexed unchecked here (#20).
 #![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
+use crate::csv_out::CsvOut;
 use balance_core::disturbance::DisturbanceValue;
 use balance_msgs::{Clock, GroundTruth, Header, JointState, LoadCell, LoadCellArray, Time};
 use planar_sim::planar_model::{Contact, ContactForces, PlanarState};
-use std::io::Write;
 
 /// What the simulator knows at step k.
 #[derive(Debug, Clone, Copy)]
@@ -85,61 +85,54 @@ pub fn ground_truth(
     }
 }
 
-/// The run as CSV, one row a step (documented in the README).
-pub struct CsvLog {
-    out: Option<std::io::BufWriter<std::fs::File>>,
-}
+/// The planar run's trajectory.csv columns, one row a step (docs/recording.md).
+pub const CSV_HEADER: [&str; 15] = [
+    "t",
+    "theta",
+    "theta_dot",
+    "foot_angle",
+    "tau",
+    "heel_force",
+    "toe_force",
+    "cop",
+    "slope",
+    "fx",
+    "fy",
+    "contact",
+    "fell",
+    "command_latency_us",
+    "command_timed_out",
+];
 
-pub const CSV_HEADER: &str = "t,theta,theta_dot,foot_angle,tau,heel_force,toe_force,cop,slope,fx,fy,contact,fell,command_latency_us,command_timed_out";
-
-impl CsvLog {
-    pub fn open(path: &str) -> std::io::Result<Self> {
-        if path.is_empty() {
-            return Ok(Self { out: None });
-        }
-        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-        writeln!(f, "{CSV_HEADER}")?;
-        Ok(Self { out: Some(f) })
+/// Writes step `s` of the planar model as a row of [`CSV_HEADER`]; `latency_us` is the
+/// command latency measured in realtime (NaN in lockstep).
+pub fn csv_row(
+    csv: &mut CsvOut,
+    s: &StepData,
+    half_length: f64,
+    latency_us: f64,
+    timed_out: bool,
+) -> csv::Result<()> {
+    csv.time(s.stamp_ns)?;
+    for x in [
+        s.state.theta,
+        s.state.theta_dot,
+        s.state.phi,
+        s.tau,
+        s.forces.heel,
+        s.forces.toe,
+        s.forces.cop(half_length),
+        s.disturbance.slope,
+        s.disturbance.fx,
+        s.disturbance.fy,
+    ] {
+        csv.number(x)?;
     }
-
-    /// Writes step `s`; `latency_us` is the command latency measured in realtime (NaN in lockstep).
-    pub fn row(
-        &mut self,
-        s: &StepData,
-        half_length: f64,
-        latency_us: f64,
-        timed_out: bool,
-    ) -> std::io::Result<()> {
-        if let Some(f) = &mut self.out {
-            writeln!(
-                f,
-                "{:.9},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{},{}",
-                s.stamp_ns as f64 * 1e-9,
-                s.state.theta,
-                s.state.theta_dot,
-                s.state.phi,
-                s.tau,
-                s.forces.heel,
-                s.forces.toe,
-                s.forces.cop(half_length),
-                s.disturbance.slope,
-                s.disturbance.fx,
-                s.disturbance.fy,
-                s.state.contact.name(),
-                s.state.contact == Contact::Fallen,
-                latency_us,
-                timed_out
-            )?;
-        }
-        Ok(())
-    }
-
-    pub fn finish(&mut self) -> std::io::Result<()> {
-        if let Some(f) = &mut self.out {
-            f.flush()?;
-        }
-        Ok(())
-    }
+    csv.text(s.state.contact.name())?;
+    csv.text(s.state.contact == Contact::Fallen)?;
+    csv.text(latency_us)?;
+    csv.text(timed_out)?;
+    csv.end_row()
 }
 
 /// The effort for `joint` in a command, or why it cannot be used.
