@@ -11,16 +11,6 @@ ros_message! {
 }
 
 impl Time {
-    /// The time `t` seconds after zero, rounded to the nearest nanosecond.
-    /// Negative or non-finite inputs saturate at zero.
-    pub fn from_seconds(t: f64) -> Self {
-        if !t.is_finite() || t <= 0.0 {
-            return Self::default();
-        }
-        let total = (t * 1e9).round() as u64;
-        Self::from_nanos(total)
-    }
-
     /// The time `ns` nanoseconds after zero (saturating at `i32::MAX` seconds).
     pub fn from_nanos(ns: u64) -> Self {
         let sec = (ns / 1_000_000_000).min(i32::MAX as u64) as i32;

@@ -18,22 +18,6 @@ pub enum Feedback {
     Cop,
 }
 
-impl Feedback {
-    pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "force_difference" => Some(Self::ForceDifference),
-            "cop" => Some(Self::Cop),
-            _ => None,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::ForceDifference => "force_difference",
-            Self::Cop => "cop",
-        }
-    }
-}
-
 /// Gains and model belief of the law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ItoGains {

@@ -91,11 +91,6 @@ impl Watchdog {
         }
     }
 
-    /// Whether every input has arrived at least once.
-    pub fn all_seen(&self) -> bool {
-        self.inputs.iter().all(|g| g.last.is_some())
-    }
-
     /// The state at `now`, and what changed. Before an input first arrives it does not
     /// count as late (the controller does not run without it anyway).
     pub fn check(&mut self, now: u64) -> Transition {

@@ -74,11 +74,6 @@ impl Histogram {
         self.min_ns = self.min_ns.min(ns);
     }
 
-    /// Records a duration given in seconds (negative values count as 0).
-    pub fn record_secs(&mut self, s: f64) {
-        self.record((s.max(0.0) * 1e9) as u64);
-    }
-
     pub fn count(&self) -> u64 {
         self.total
     }
