@@ -26,14 +26,7 @@ const CORNERS: [&str; 8] = [
 ];
 
 /// Sec. III-D's gains: (K_PC, K_DC) = (100, 50) horizontal, (5000, 500) vertical.
-const GAINS: BalanceGains = BalanceGains {
-    kp_horizontal: 100.0,
-    kd_horizontal: 50.0,
-    kp_vertical: 5000.0,
-    kd_vertical: 500.0,
-    min_normal_force: 50.0,
-    cop_region: CopRegion::Hull,
-};
+const GAINS: BalanceGains = BalanceGains::HYON_2007;
 
 struct Robot {
     sim: Simulator,

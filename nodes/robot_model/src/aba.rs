@@ -9,7 +9,7 @@
 use crate::dynamics::Workspace;
 use crate::floating::BASE_DOF;
 use crate::kinematics::Data;
-use crate::model::{JointKind, Model};
+use crate::model::{JointKind, Model, Root};
 use nalgebra::{Matrix6, Vector3, Vector6};
 
 /// The spatial motion cross product v ×ₘ m.
@@ -143,32 +143,10 @@ impl Model {
         }
     }
 
-    /// q̈ from τ by the articulated-body algorithm on a fixed base into `qdd`. Needs
-    /// [`Model::forward`] at q. False for a model with mimic joints
-    /// ([`Model::supports_aba`]) or a singular articulated inertia.
-    pub(crate) fn forward_dynamics_aba(
-        &self,
-        data: &Data,
-        dynamics: &mut Workspace,
-        v: &[f64],
-        tau: &[f64],
-        g: f64,
-        qdd: &mut [f64],
-    ) -> bool {
-        if !self.supports_aba() {
-            return false;
-        }
-        self.aba_inward(data, dynamics, &Vector6::zeros(), v, tau);
-        let up = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, g);
-        self.aba_outward(data, dynamics, &up, qdd);
-        qdd.iter().all(|x| x.is_finite())
-    }
-
-    /// Forward dynamics on a floating base by the articulated-body algorithm: the
-    /// generalised acceleration (6 + nq, Pinocchio's free-flyer order) for `tau` (base
-    /// entries: the wrench on the root in its frame) into `acc`. Needs
-    /// [`Model::forward`] at q. False for mimic joints or a singular inertia.
-    pub(crate) fn forward_dynamics_floating_aba(
+    /// The acceleration from τ by the articulated-body algorithm into `acc` (nv long,
+    /// for the model's root). Needs [`Model::forward`] at q. False for a model with mimic
+    /// joints ([`Model::supports_aba`]) or a singular articulated inertia.
+    pub(crate) fn aba(
         &self,
         data: &Data,
         dynamics: &mut Workspace,
@@ -180,6 +158,29 @@ impl Model {
         if !self.supports_aba() {
             return false;
         }
+        match self.root {
+            Root::Fixed => {
+                self.aba_inward(data, dynamics, &Vector6::zeros(), v, tau);
+                let up = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, g);
+                self.aba_outward(data, dynamics, &up, acc);
+                acc.iter().all(|x| x.is_finite())
+            }
+            Root::FreeFlyer => self.aba_free_flyer(data, dynamics, v, tau, g, acc),
+        }
+    }
+
+    /// [`Model::aba`] on the free flyer: the generalised acceleration (6 + nq,
+    /// Pinocchio's free-flyer order) for `tau` (base entries: the wrench on the root in
+    /// its frame). False for a singular inertia.
+    fn aba_free_flyer(
+        &self,
+        data: &Data,
+        dynamics: &mut Workspace,
+        v: &[f64],
+        tau: &[f64],
+        g: f64,
+        acc: &mut [f64],
+    ) -> bool {
         let s = self.base_axes(data);
         let root_velocity: Vector6<f64> = (0..BASE_DOF).map(|k| s[k] * v[k]).sum();
         let (base_acc, joint_acc) = acc.split_at_mut(BASE_DOF);

@@ -317,12 +317,10 @@ impl Model {
             Method::Crba => false,
         };
         let mut w = data.take_work();
-        let solved = match (self.root, aba) {
-            (Root::Fixed, true) => self.forward_dynamics_aba(data, &mut w, v, tau, g, acc),
-            (Root::FreeFlyer, true) => {
-                self.forward_dynamics_floating_aba(data, &mut w, v, tau, g, acc)
-            }
-            (_, false) => self.forward_dynamics_crba(data, &mut w, v, tau, g, acc),
+        let solved = if aba {
+            self.aba(data, &mut w, v, tau, g, acc)
+        } else {
+            self.forward_dynamics_crba(data, &mut w, v, tau, g, acc)
         };
         data.work = w;
         if solved {

@@ -68,12 +68,22 @@ fn probe_prints_what_pinocchio_computes() {
     let case = &fixture_case("test_chain", 3);
     let v = probe_at("test_chain.urdf", case, &["--frames", "tool,sensor"]);
     let order = names(&v, "joint_order");
-    let close = |a: &Value, b: &Value| (a.as_f64().unwrap() - b.as_f64().unwrap()).abs() < 1e-9;
+    assert_probe_is_pinocchio(&v, case, &order, "tool", "sensor");
+}
+
+/// The probe's CoM, gravity torques, CoM Jacobian and the position of frame `at` and
+/// Jacobian of frame `jac` equal the Pinocchio fixture `case` (to 1e-9 relative), in the
+/// probe's velocity `order`; the mass matrix too where the probe printed one.
+fn assert_probe_is_pinocchio(v: &Value, case: &Value, order: &[&str], at: &str, jac: &str) {
+    let close = |a: &Value, b: &Value| {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        (a - b).abs() < 1e-9 * (1.0 + b.abs())
+    };
     for k in 0..3 {
         assert!(close(&v["com"][k], &case["com"][k]), "com {v}");
         assert!(close(
-            &v["frames"]["tool"]["position"][k],
-            &case["frames"]["tool"]["translation"][k]
+            &v["frames"][at]["position"][k],
+            &case["frames"][at]["translation"][k]
         ));
     }
     for (j, name) in order.iter().enumerate() {
@@ -87,9 +97,17 @@ fn probe_prints_what_pinocchio_computes() {
                 &case["com_jacobian"][name][k]
             ));
             assert!(close(
-                &v["frames"]["sensor"]["jacobian"][k][j],
-                &case["frames"]["sensor"]["jacobian"][name][k]
+                &v["frames"][jac]["jacobian"][k][j],
+                &case["frames"][jac]["jacobian"][name][k]
             ));
+        }
+        if !case["mass_matrix"].is_null() {
+            for (i, other) in order.iter().enumerate() {
+                assert!(
+                    close(&v["mass_matrix"][i][j], &case["mass_matrix"][other][name]),
+                    "M[{other}][{name}]"
+                );
+            }
         }
     }
 }
@@ -147,39 +165,8 @@ fn probe_with_a_floating_base_prints_what_pinocchio_computes() {
         order[..6],
         ["base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz"]
     );
-    let close = |a: &Value, b: &Value| {
-        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
-        (a - b).abs() < 1e-9 * (1.0 + b.abs())
-    };
-    for k in 0..3 {
-        assert!(close(&v["com"][k], &case["com"][k]), "com {v}");
-        assert!(close(
-            &v["frames"]["l_foot"]["position"][k],
-            &case["frames"]["l_foot"]["translation"][k]
-        ));
-    }
-    for (j, name) in order.iter().enumerate() {
-        assert!(
-            close(&v["gravity_torques"][j], &case["gravity"][name]),
-            "g[{name}]"
-        );
-        for k in 0..3 {
-            assert!(close(
-                &v["com_jacobian"][k][j],
-                &case["com_jacobian"][name][k]
-            ));
-            assert!(close(
-                &v["frames"]["l_foot"]["jacobian"][k][j],
-                &case["frames"]["l_foot"]["jacobian"][name][k]
-            ));
-        }
-        for (i, other) in order.iter().enumerate() {
-            assert!(
-                close(&v["mass_matrix"][i][j], &case["mass_matrix"][other][name]),
-                "M[{other}][{name}]"
-            );
-        }
-    }
+    assert!(!case["mass_matrix"].is_null(), "the floating fixture has M");
+    assert_probe_is_pinocchio(&v, case, &order, "l_foot", "l_foot");
 }
 
 #[test]

@@ -278,7 +278,6 @@ impl Controller for HyonFullBody {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hyon::balancer::CopRegion;
 
     /// A one-joint robot on four points, 3 columns (the joint last), the CoM 1 m up.
     fn input() -> HyonInput {
@@ -305,14 +304,7 @@ mod tests {
 
     fn law() -> HyonFullBody {
         HyonFullBody::new(HyonConfig {
-            gains: BalanceGains {
-                kp_horizontal: 100.0,
-                kd_horizontal: 50.0,
-                kp_vertical: 5000.0,
-                kd_vertical: 500.0,
-                min_normal_force: 50.0,
-                cop_region: CopRegion::Hull,
-            },
+            gains: BalanceGains::HYON_2007,
             mass: 10.0,
             gravity: 9.81,
             contact_weights: vec![],

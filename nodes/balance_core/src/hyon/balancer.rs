@@ -42,6 +42,20 @@ pub struct BalanceGains {
     pub cop_region: CopRegion,
 }
 
+impl BalanceGains {
+    /// Hyon 2007 Sec. III-D's gains: (K_PC, K_DC) = (100, 50) horizontal, (5000, 500)
+    /// vertical, with a 50 N least normal force and the CoP anywhere in the support
+    /// hull.
+    pub const HYON_2007: Self = Self {
+        kp_horizontal: 100.0,
+        kd_horizontal: 50.0,
+        kp_vertical: 5000.0,
+        kd_vertical: 500.0,
+        min_normal_force: 50.0,
+        cop_region: CopRegion::Hull,
+    };
+}
+
 /// The balancer's view of the robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CoMState {
@@ -138,14 +152,7 @@ mod tests {
         p
     }
 
-    const GAINS: BalanceGains = BalanceGains {
-        kp_horizontal: 100.0,
-        kd_horizontal: 50.0,
-        kp_vertical: 5000.0,
-        kd_vertical: 500.0,
-        min_normal_force: 50.0,
-        cop_region: CopRegion::Hull,
-    };
+    const GAINS: BalanceGains = BalanceGains::HYON_2007;
 
     fn state(com: Vector3<f64>) -> CoMState {
         CoMState {
