@@ -39,7 +39,7 @@ pub struct MultibodyPlant {
 }
 
 /// The multibody run's trajectory.csv columns before the joints' `q_<joint>` and the
-/// last, `command_timed_out` (docs/recording.md).
+/// last, `command_timed_out` (docs/experiments.md).
 const CSV_COLUMNS: [&str; 19] = [
     "t",
     "base_x",

@@ -85,7 +85,7 @@ pub fn ground_truth(
     }
 }
 
-/// The planar run's trajectory.csv columns, one row a step (docs/recording.md).
+/// The planar run's trajectory.csv columns, one row a step (docs/experiments.md).
 pub const CSV_HEADER: [&str; 15] = [
     "t",
     "theta",
