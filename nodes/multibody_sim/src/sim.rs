@@ -8,7 +8,7 @@ use crate::contact::{ContactForce, ContactParams, ContactPoint};
 use crate::ground::Ground;
 use nalgebra::{DMatrix, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use robot_model::floating::BASE_DOF;
-use robot_model::{ComputeError, Data, Model, Root};
+use robot_model::{jacobian_times, ComputeError, Data, Model, Root};
 
 /// What went wrong in a step.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -180,7 +180,7 @@ impl Simulator {
             let p = self
                 .model
                 .frame_jacobian(&self.data, frame, &mut self.jac)?;
-            let vp = mul(&self.jac, &self.v);
+            let vp = jacobian_times(&self.jac, &self.v);
             let f = self.contacts[i].force(&p, &vp, &self.ground, self.t, &self.config.contact);
             add_transpose(&self.jac, &f.force, &mut self.tau[..nv]);
             self.forces[i] = f;
@@ -250,7 +250,7 @@ impl Simulator {
         self.model
             .com_jacobian(&self.data, &mut self.jac)
             .map_err(error)?;
-        Ok((self.data.com, mul(&self.jac, &self.v)))
+        Ok((self.data.com, jacobian_times(&self.jac, &self.v)))
     }
 
     /// The generalised momentum M(q) v at the current state (kinematics updated).
@@ -296,11 +296,6 @@ impl Simulator {
     pub fn contact_frames(&self) -> &[usize] {
         &self.contact_frames
     }
-}
-
-/// J v for a 3 x nv Jacobian.
-fn mul(jac: &DMatrix<f64>, v: &[f64]) -> Vector3<f64> {
-    Vector3::from_fn(|k, _| (0..v.len()).map(|c| jac[(k, c)] * v[c]).sum::<f64>())
 }
 
 /// tau += Jᵀ f.

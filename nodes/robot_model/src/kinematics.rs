@@ -187,6 +187,13 @@ impl Model {
     }
 }
 
+/// J v for a 3 x nv translational Jacobian and a generalised velocity: the point's
+/// velocity (the sum over the columns in order, so that every caller gets the same bits).
+/// Entries beyond the shorter of `jac`'s columns and `v` are not read.
+pub fn jacobian_times(jac: &DMatrix<f64>, v: &[f64]) -> Vector3<f64> {
+    Vector3::from_fn(|k, _| jac.row(k).iter().zip(v).map(|(j, x)| j * x).sum::<f64>())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,5 +20,5 @@ pub mod model;
 pub mod pendulum;
 
 pub use dynamics::{ComputeError, Method};
-pub use kinematics::Data;
+pub use kinematics::{jacobian_times, Data};
 pub use model::{Model, ModelError, Root};

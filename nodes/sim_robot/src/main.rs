@@ -4,6 +4,9 @@
 //! arrives (bit-reproducible); realtime: steps on the wall clock, holding the last command.
 //! Exit status: 0 run completed, 3 the robot fell, 2 bad parameters, 1 a peer went silent.
 
+// Outside data (samples, parameters, URDF files) is never indexed unchecked (#20).
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 mod commander;
 mod csv_out;
 mod multibody;

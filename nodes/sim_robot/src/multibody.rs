@@ -132,13 +132,12 @@ impl Plant for MultibodyPlant {
                     "/joint_commands effort for `{name}` is {e}: expected a finite torque"
                 ));
             }
-            tau[j] = *e;
+            if let Some(t) = tau.get_mut(j) {
+                *t = *e;
+            }
         }
-        if let Some(j) = tau.iter().position(|t| t.is_nan()) {
-            return Err(format!(
-                "/joint_commands has no effort for joint `{}`",
-                m.joint_names[j]
-            ));
+        if let Some((name, _)) = m.joint_names.iter().zip(&tau).find(|(_, t)| t.is_nan()) {
+            return Err(format!("/joint_commands has no effort for joint `{name}`"));
         }
         Ok(tau)
     }
@@ -216,8 +215,12 @@ impl Plant for MultibodyPlant {
         let (com, com_v) = self.com;
         let s = &self.sim;
         let rot = s.base.rotation;
-        let lin = rot * Vector3::new(s.v[0], s.v[1], s.v[2]);
-        let ang = rot * Vector3::new(s.v[3], s.v[4], s.v[5]);
+        // The free flyer's twist, in the root frame: the generalised velocity's first six.
+        let [vx, vy, vz, wx, wy, wz] =
+            *s.v.first_chunk::<6>()
+                .context("the simulator's velocity has no free-flyer entries")?;
+        let lin = rot * Vector3::new(vx, vy, vz);
+        let ang = rot * Vector3::new(wx, wy, wz);
         let (pitch, roll) = s.ground.slope(s.t);
         let push: Vector3<f64> = s
             .pushes

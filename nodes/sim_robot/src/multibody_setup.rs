@@ -36,10 +36,13 @@ fn ground(p: &SimParams) -> Result<Ground, String> {
     };
     let g = Ground {
         pivot: Vector3::new(x, y, z),
-        keys: (0..t.len())
-            .map(|i| SlopeKey {
-                t: t[i],
-                pitch: pitch[i],
+        keys: t
+            .iter()
+            .zip(pitch)
+            .enumerate()
+            .map(|(i, (&t, &pitch))| SlopeKey {
+                t,
+                pitch,
                 roll: roll.get(i).copied().unwrap_or(0.0),
             })
             .collect(),
@@ -64,22 +67,26 @@ fn pushes(p: &SimParams, model: &Model) -> Result<Vec<Push>, String> {
             p.pushes.offsets.len()
         ));
     }
-    (0..n)
-        .map(|i| {
+    let xyz = |c: &[f64]| match c {
+        [x, y, z] => Vector3::new(*x, *y, *z),
+        _ => Vector3::zeros(),
+    };
+    let mut offsets = p.pushes.offsets.chunks_exact(3);
+    p.pushes
+        .frames
+        .iter()
+        .zip(p.pushes.forces.chunks_exact(3))
+        .zip(p.pushes.start.iter().zip(&p.pushes.duration))
+        .map(|((name, f), (&start, &duration))| {
             let frame = model
-                .frame_index(&p.pushes.frames[i])
+                .frame_index(name)
                 .map_err(|e| format!("pushes.frames: {e}"))?;
-            let f = &p.pushes.forces[3 * i..3 * i + 3];
-            let offset = match p.pushes.offsets.get(3 * i..3 * i + 3) {
-                Some(o) => Vector3::new(o[0], o[1], o[2]),
-                None => Vector3::zeros(),
-            };
             Ok(Push {
                 frame,
-                offset,
-                force: Vector3::new(f[0], f[1], f[2]),
-                start: p.pushes.start[i],
-                duration: p.pushes.duration[i],
+                offset: offsets.next().map_or_else(Vector3::zeros, xyz),
+                force: xyz(f),
+                start,
+                duration,
             })
         })
         .collect()
@@ -108,7 +115,11 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
             frames.len()
         )));
     };
-    let root = model.frames[0].name.clone();
+    let root = model
+        .frames
+        .first()
+        .map(|f| f.name.clone())
+        .ok_or_else(|| usage(format!("urdf.file {}: the model has no links", p.urdf.file)))?;
     let imu_frame = if p.urdf.imu_frame.is_empty() {
         &root
     } else {
@@ -117,12 +128,14 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
     let imu = model
         .frame_index(imu_frame)
         .map_err(|e| usage(format!("urdf.imu_frame: {e}")))?;
-    if model.frames[imu].body != 0 {
-        return Err(usage(format!(
-            "urdf.imu_frame `{imu_frame}` is not rigidly attached to the root link `{root}`"
-        )));
-    }
-    let imu_in_root = model.frames[imu].placement;
+    let imu_in_root = match model.frames.get(imu) {
+        Some(f) if f.body == 0 => f.placement,
+        _ => {
+            return Err(usage(format!(
+                "urdf.imu_frame `{imu_frame}` is not rigidly attached to the root link `{root}`"
+            )))
+        }
+    };
     if p.urdf.initial_joints.len() != p.urdf.initial_positions.len() {
         return Err(usage(format!(
             "urdf.initial_joints has {} names, urdf.initial_positions {} values: expected one value per name",
@@ -135,7 +148,9 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
         let j = model
             .joint_index(name)
             .map_err(|e| usage(format!("urdf.initial_joints: {e}")))?;
-        q[j] = *v;
+        if let Some(qj) = q.get_mut(j) {
+            *qj = *v;
+        }
     }
     let ground = ground(p).map_err(usage)?;
     let pushes = pushes(p, &model).map_err(usage)?;

@@ -8,8 +8,7 @@ use balance_msgs::{
     CenterOfPressure, Header, Imu, JointState, KinematicState, Point, Quaternion, Time, Vector3,
 };
 use nalgebra::{DMatrix, Isometry3, Translation3, UnitQuaternion, Vector3 as V3};
-use robot_model::floating::BASE_DOF;
-use robot_model::{Data, Model, Root};
+use robot_model::{jacobian_times, Data, Model, Root};
 
 /// How the floating base is estimated: the IMU's frame (on the root body), the feet that
 /// anchor the odometry, and which foot each contact point belongs to.
@@ -139,7 +138,7 @@ impl Estimator {
             ));
         }
         let mut seen = vec![false; n];
-        for (i, name) in msg.name.iter().enumerate() {
+        for (i, (name, &q)) in msg.name.iter().zip(&msg.position).enumerate() {
             let Ok(j) = self.model.joint_index(name) else {
                 if self.ignore_unknown {
                     continue;
@@ -149,21 +148,22 @@ impl Estimator {
                     self.model.name, self.model.joint_names
                 ));
             };
-            let q = msg.position[i];
             let v = msg.velocity.get(i).copied().unwrap_or(0.0);
             if !q.is_finite() || !v.is_finite() {
                 return Err(format!(
                     "joint `{name}`: position {q}, velocity {v}: expected finite numbers"
                 ));
             }
-            self.q[j] = q;
-            self.v[j] = v;
-            seen[j] = true;
+            // j < nq: the model named it.
+            if let (Some(qj), Some(vj), Some(sj)) =
+                (self.q.get_mut(j), self.v.get_mut(j), seen.get_mut(j))
+            {
+                (*qj, *vj, *sj) = (q, v, true);
+            }
         }
-        if let Some(j) = seen.iter().position(|s| !s) {
+        if let Some((name, _)) = self.model.joint_names.iter().zip(&seen).find(|(_, s)| !**s) {
             return Err(format!(
-                "joint `{}` of the model is missing from joint_states",
-                self.model.joint_names[j]
+                "joint `{name}` of the model is missing from joint_states"
             ));
         }
         if let Some(f) = &mut self.filter {
@@ -206,7 +206,7 @@ impl Estimator {
         let w_imu = finite3(&imu.angular_velocity, "imu angular_velocity")?;
         // A foot the CoP does not name is an error; an invalid CoP (no contact, a bad
         // cell) leaves every foot out of contact: the base coasts.
-        for (i, name) in fl.foot_names.iter().enumerate() {
+        for (name, contact) in fl.foot_names.iter().zip(self.feet_contact.iter_mut()) {
             let k = cop
                 .foot_names
                 .iter()
@@ -217,16 +217,18 @@ impl Estimator {
                         cop.foot_names
                     )
                 })?;
-            self.feet_contact[i] = cop.valid && cop.foot_contact.get(k).copied().unwrap_or(false);
+            *contact = cop.valid && cop.foot_contact.get(k).copied().unwrap_or(false);
         }
         let imu_in_root = fl.imu_in_root.rotation;
         self.joints(msg)?;
         let rotation = r_imu * imu_in_root.inverse();
         let omega = r_imu * w_imu;
         let local_omega = rotation.inverse() * omega;
-        self.v_rel[..3].fill(0.0);
-        self.v_rel[3..BASE_DOF].copy_from_slice(local_omega.as_slice());
-        self.v_rel[BASE_DOF..].copy_from_slice(&self.v);
+        // [0, Rᵀω, q̇]: v_rel is 6 + nq long, as the model's velocities.
+        let base_rel = [0.0, 0.0, 0.0, local_omega.x, local_omega.y, local_omega.z];
+        for (o, x) in self.v_rel.iter_mut().zip(base_rel.iter().chain(&self.v)) {
+            *o = *x;
+        }
         let at_origin = Isometry3::from_parts(Translation3::identity(), rotation);
         self.model
             .forward(&mut self.data, &at_origin, &self.q)
@@ -250,17 +252,14 @@ impl Estimator {
             .forward(&mut self.data, &base, &self.q)
             .map_err(|e| e.to_string())?;
         let local_v = rotation.inverse() * velocity;
-        self.v_full[..3].copy_from_slice(local_v.as_slice());
-        self.v_full[3..].copy_from_slice(&self.v_rel[3..]);
+        for (o, x) in self
+            .v_full
+            .iter_mut()
+            .zip(local_v.iter().chain(self.v_rel.iter().skip(3)))
+        {
+            *o = *x;
+        }
         self.state(&msg.header.stamp, frame_id, (base, velocity, omega))
-    }
-
-    /// Frame `f`'s world position, with its translational Jacobian (the base's columns
-    /// first on a floating base) left in `jac`.
-    fn frame_jacobian(&mut self, f: usize) -> Result<V3<f64>, String> {
-        self.model
-            .frame_jacobian(&self.data, f, &mut self.jac)
-            .map_err(|e| e.to_string())
     }
 
     /// The message from `data` (forward kinematics done) and `v_full`; `base` is the
@@ -276,32 +275,35 @@ impl Estimator {
         self.model
             .com_jacobian(&self.data, &mut self.jac)
             .map_err(|e| e.to_string())?;
-        let times_v = |jac: &DMatrix<f64>, v: &[f64]| {
-            V3::from_fn(|k, _| (0..nv).map(|c| jac[(k, c)] * v[c]).sum::<f64>())
-        };
-        let com_velocity = times_v(&self.jac, &self.v_full);
+        let com_velocity = jacobian_times(&self.jac, &self.v_full);
         let com_jacobian: Vec<f64> = rows(&self.jac).collect();
         let mut contact_positions = Vec::with_capacity(self.contacts.len());
         let mut contact_jacobians = Vec::with_capacity(3 * nv * self.contacts.len());
-        for i in 0..self.contacts.len() {
-            let pos = self.frame_jacobian(self.contacts[i])?;
+        for &f in &self.contacts {
+            let pos = self
+                .model
+                .frame_jacobian(&self.data, f, &mut self.jac)
+                .map_err(|e| e.to_string())?;
             contact_positions.push(Point::from(&pos));
             contact_jacobians.extend(rows(&self.jac));
         }
         let mut task_positions = Vec::with_capacity(self.tasks.len());
         let mut task_velocities = Vec::with_capacity(self.tasks.len());
         let mut task_jacobians = Vec::with_capacity(3 * nv * self.tasks.len());
-        for i in 0..self.tasks.len() {
-            let pos = self.frame_jacobian(self.tasks[i])?;
+        for &f in &self.tasks {
+            let pos = self
+                .model
+                .frame_jacobian(&self.data, f, &mut self.jac)
+                .map_err(|e| e.to_string())?;
             task_positions.push(Point::from(&pos));
-            task_velocities.push(Vector3::from(&times_v(&self.jac, &self.v_full)));
+            task_velocities.push(Vector3::from(&jacobian_times(&self.jac, &self.v_full)));
             task_jacobians.extend(rows(&self.jac));
         }
         let contact_active = match &self.floating {
             Some(fl) => fl
                 .contact_foot
                 .iter()
-                .map(|&i| self.feet_contact[i])
+                .map(|&i| self.feet_contact.get(i).copied().unwrap_or(false))
                 .collect(),
             None => vec![true; self.contacts.len()],
         };

@@ -11,7 +11,7 @@
 //! velocity and every anchor is dropped; a foot landing again is anchored afresh.
 
 use nalgebra::{DMatrix, Vector3};
-use robot_model::{ComputeError, Data, Model};
+use robot_model::{jacobian_times, ComputeError, Data, Model};
 
 /// The odometry of one robot: its feet's frames and their anchors.
 #[derive(Debug, Clone)]
@@ -64,27 +64,29 @@ impl LegOdometry {
         // support adds no error. Its own velocity counts only when no other foot does.
         let mut old = (Vector3::zeros(), Vector3::zeros(), 0usize);
         let mut new = (Vector3::zeros(), 0usize);
-        for (i, &frame) in self.feet.iter().enumerate() {
-            self.landing[i] = false;
+        let feet = self
+            .feet
+            .iter()
+            .zip(self.anchors.iter_mut())
+            .zip(self.offsets.iter_mut())
+            .zip(self.landing.iter_mut());
+        for (i, (((&frame, anchor), offset), landing)) in feet.enumerate() {
+            *landing = false;
             if !contact.get(i).copied().unwrap_or(false) {
-                self.anchors[i] = None;
+                *anchor = None;
                 continue;
             }
             let r = model.frame_jacobian(data, frame, jac)?;
-            let r_dot = Vector3::from_fn(|k, _| {
-                (0..v_rel.len())
-                    .map(|c| jac[(k, c)] * v_rel[c])
-                    .sum::<f64>()
-            });
-            self.offsets[i] = r;
-            match self.anchors[i] {
+            let r_dot = jacobian_times(jac, v_rel);
+            *offset = r;
+            match *anchor {
                 Some(anchor) => {
                     old.0 += anchor - r;
                     old.1 -= r_dot;
                     old.2 += 1;
                 }
                 None => {
-                    self.landing[i] = true;
+                    *landing = true;
                     new.0 -= r_dot;
                     new.1 += 1;
                 }
@@ -95,9 +97,14 @@ impl LegOdometry {
             (0, n) => (predicted, new.0 / n as f64),
             (n, _) => (old.0 / n as f64, old.1 / n as f64),
         };
-        for i in 0..self.feet.len() {
-            if self.landing[i] {
-                self.anchors[i] = Some(self.position + self.offsets[i]);
+        let landed = self
+            .anchors
+            .iter_mut()
+            .zip(&self.offsets)
+            .zip(&self.landing);
+        for ((anchor, offset), &landing) in landed {
+            if landing {
+                *anchor = Some(self.position + offset);
             }
         }
         Ok((self.position, self.velocity))

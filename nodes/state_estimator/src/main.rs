@@ -7,6 +7,9 @@
 //! configured foot are rejected with a message naming them; nothing is published for
 //! such a sample.
 
+// Outside data (samples, parameters, URDF files) is never indexed unchecked (#20).
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
 use balance_msgs::{CenterOfPressure, Imu, JointState};
 use clap::Parser;
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};

@@ -24,9 +24,9 @@ impl VelocityFilter {
             if stamp_ns > *t0 {
                 let dt = (stamp_ns - *t0) as f64 * 1e-9;
                 let a = (-2.0 * std::f64::consts::PI * self.cutoff_hz * dt).exp();
-                for i in 0..q.len() {
-                    let raw = (q[i] - q0[i]) / dt;
-                    self.velocity[i] = a * self.velocity[i] + (1.0 - a) * raw;
+                for ((v, &x), &x0) in self.velocity.iter_mut().zip(q).zip(q0.iter()) {
+                    let raw = (x - x0) / dt;
+                    *v = a * *v + (1.0 - a) * raw;
                 }
                 *t0 = stamp_ns;
                 q0.copy_from_slice(q);
