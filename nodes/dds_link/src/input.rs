@@ -35,6 +35,8 @@ pub struct Input<T: 'static> {
     /// Refused samples by kind (`Invalid::kind`, `backwards`, `ahead`).
     refused: BTreeMap<&'static str, Repeated>,
     stamps: StampGuard,
+    /// Samples handed to the node.
+    taken: u64,
 }
 
 /// The check of a topic's stamps against the newest taken ([`MAX_STAMP_JUMP_NS`],
@@ -124,6 +126,7 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
             decode_errors: Repeated::default(),
             refused: BTreeMap::new(),
             stamps: StampGuard::default(),
+            taken: 0,
         }
     }
 
@@ -175,6 +178,7 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
                         self.latency
                             .record(taken_ns.saturating_sub(s).max(0) as u64);
                     }
+                    self.taken += 1;
                     return Some(Taken {
                         msg,
                         writer,
@@ -203,6 +207,11 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
         };
         let stamp_ns = stamp.sec as i64 * 1_000_000_000 + stamp.nanosec as i64;
         self.stamps.admit(stamp_ns, &self.topic)
+    }
+
+    /// Samples handed to the node (decoded, valid, admitted, their stamps in order).
+    pub fn taken(&self) -> u64 {
+        self.taken
     }
 
     /// Samples that could not be decoded.

@@ -54,6 +54,33 @@ impl Arbitration {
         self.arbiter.judge(*w, node, |b| writers.alive(b)).applies()
     }
 
+    /// The writers of `joint_commands` discovery knows, each with its node where
+    /// ros_discovery_info named it: what a failed handshake reports, so that a
+    /// controller never discovered is told apart from one whose commands never arrived.
+    pub fn describe_writers(&mut self) -> String {
+        let writers = self.writers.list();
+        if writers.is_empty() {
+            return "no writer of joint_commands discovered".to_string();
+        }
+        let named: Vec<String> = writers
+            .iter()
+            .map(|w| {
+                format!(
+                    "{} ({})",
+                    self.directory.node_of(w).unwrap_or("node unknown"),
+                    guid_hex(w)
+                )
+            })
+            .collect();
+        format!(
+            "{} writer(s) of joint_commands discovered: {}; {} sample(s) refused, {} from a writer whose node was unknown",
+            writers.len(),
+            named.join(", "),
+            self.arbiter.refused_samples(),
+            self.arbiter.unidentified_samples()
+        )
+    }
+
     /// A new value of the `commander` parameter at `stamp_ns`: the handover.
     pub fn on_param(&mut self, value: Option<&ParamValue>, stamp_ns: u64) -> anyhow::Result<()> {
         let name = match value {

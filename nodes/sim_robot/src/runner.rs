@@ -351,8 +351,10 @@ impl<P: Plant> Runner<P> {
             }
             Wait::Interrupted => Ok(None),
             Wait::TimedOut => anyhow::bail!(
-                "no /joint_commands answered step 0 within handshake_timeout = {} s: is balance_controller running on this domain?",
-                self.p.handshake_timeout
+                "no /joint_commands answered step 0 within handshake_timeout = {} s: is balance_controller running on this domain? ({}; {} command(s) taken, none stamped 0)",
+                self.p.handshake_timeout,
+                self.arbitration.describe_writers(),
+                self.cmd.taken()
             ),
         }
     }
