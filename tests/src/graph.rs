@@ -221,11 +221,16 @@ impl Graph {
     }
 
     /// Runs sim_robot to the end; returns its exit code and trajectory.
-    pub fn run_sim(&self, timeout: Duration) -> (i32, Vec<Row>) {
+    pub fn run_sim(&mut self, timeout: Duration) -> (i32, Vec<Row>) {
         let (mut child, csv) = self.spawn_sim();
         let status = wait_for_exit(&mut child, timeout)
             .unwrap_or_else(|e| panic!("sim_robot {e}; logs:\n{}", self.logs()));
         let code = status.code().unwrap_or(-1);
+        if code != 0 && code != 3 {
+            // A failed run: the other nodes are stopped now, so that their logs end with
+            // what they counted (samples taken, cycles, refusals) for the failure message.
+            self.stop_all();
+        }
         assert!(
             csv.exists(),
             "no trajectory (exit {code}); logs:\n{}",
@@ -371,7 +376,7 @@ impl Staller {
 
 /// Runs a whole lockstep graph with Table 1 and `params`; returns exit code and trajectory.
 pub fn lockstep(params: &[&str]) -> (i32, Vec<Row>, Graph) {
-    let g = Graph::start("config/ito2017_table1.yaml", params);
+    let mut g = Graph::start("config/ito2017_table1.yaml", params);
     let (code, rows) = g.run_sim(Duration::from_secs(240));
     (code, rows, g)
 }

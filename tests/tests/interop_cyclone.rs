@@ -248,7 +248,7 @@ fn a_cyclone_controller_drives_sim_robot() {
     // sim_robot alone, with a Python controller (its own law, not ours) answering each step.
     // A plain DDS participant publishes no ros_discovery_info, so it has no node name to
     // be named by: the robot obeys the first writer to send (docs/safety.md).
-    let g = Graph::start_nodes(
+    let mut g = Graph::start_nodes(
         "config/ito2017_table1.yaml",
         &["sim_robot:duration:=2.0", "sim_robot:commander:=''"],
         &[],

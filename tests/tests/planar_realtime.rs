@@ -16,7 +16,7 @@ const REALTIME: [&str; 2] = [
 #[test]
 fn table1_in_realtime_reaches_the_same_final_posture() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let g = Graph::start("config/ito2017_table1.yaml", &REALTIME);
+    let mut g = Graph::start("config/ito2017_table1.yaml", &REALTIME);
     let (code, rows) = g.run_sim(Duration::from_secs(120));
     assert_eq!(code, 0, "{}", g.logs());
     let r = rows.last().unwrap();

@@ -12,7 +12,7 @@ use std::time::Duration;
 /// reference), and the summary cyclone_sim.py prints for the same run against `nodes` of
 /// our graph, with its extra arguments `extra`.
 fn reference_and_cyclone(duration: &str, nodes: &[&str], extra: &[&str]) -> (Row, Value) {
-    let reference = Graph::start(
+    let mut reference = Graph::start(
         "config/ito2017_table1.yaml",
         &[&format!("sim_robot:duration:={duration}")],
     );
