@@ -201,9 +201,7 @@ impl Simulator {
     }
 
     fn substep(&mut self, h: f64) -> Result<(), SimError> {
-        let t = self.t;
-        self.forces()
-            .map_err(|error| SimError::Dynamics { t, error })?;
+        self.forces().map_err(at(self.t))?;
         self.model
             .forward_dynamics(
                 &mut self.data,
@@ -212,10 +210,7 @@ impl Simulator {
                 self.config.gravity,
                 &mut self.acc,
             )
-            .map_err(|e| SimError::Dynamics {
-                t: self.t,
-                error: e,
-            })?;
+            .map_err(at(self.t))?;
         self.acc_base = self.base;
         self.acc_v.copy_from_slice(&self.v);
         for (v, a) in self.v.iter_mut().zip(&self.acc) {
@@ -242,8 +237,7 @@ impl Simulator {
     /// The CoM [m] and its velocity [m/s] at the current state (kinematics updated), from
     /// the CoM Jacobian in the simulator's workspace: nothing allocates.
     pub fn com_state(&mut self) -> Result<(Vector3<f64>, Vector3<f64>), SimError> {
-        let t = self.t;
-        let error = |error| SimError::Dynamics { t, error };
+        let error = at(self.t);
         self.model
             .forward(&mut self.data, &self.base, &self.q)
             .map_err(error)?;
@@ -255,8 +249,7 @@ impl Simulator {
 
     /// The generalised momentum M(q) v at the current state (kinematics updated).
     fn generalised_momentum(&mut self) -> Result<nalgebra::DVector<f64>, SimError> {
-        let t = self.t;
-        let error = |error| SimError::Dynamics { t, error };
+        let error = at(self.t);
         self.model
             .forward(&mut self.data, &self.base, &self.q)
             .map_err(error)?;
@@ -296,6 +289,11 @@ impl Simulator {
     pub fn contact_frames(&self) -> &[usize] {
         &self.contact_frames
     }
+}
+
+/// A robot-model failure at sim time `t` as a [`SimError`].
+fn at(t: f64) -> impl Fn(ComputeError) -> SimError + Copy {
+    move |error| SimError::Dynamics { t, error }
 }
 
 /// tau += Jᵀ f.

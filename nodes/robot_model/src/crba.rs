@@ -61,9 +61,7 @@ impl Model {
     pub fn mass_matrix(&self, data: &mut Data, out: &mut DMatrix<f64>) -> Result<(), ComputeError> {
         let nv = self.nv();
         check_shape("out", out, nv, nv)?;
-        let mut w = data.take_work();
-        self.mass_matrix_any(data, &mut w, out);
-        data.work = w;
+        data.with_work(|data, w| self.mass_matrix_any(data, w, out));
         Ok(())
     }
 

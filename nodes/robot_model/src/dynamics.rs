@@ -138,7 +138,7 @@ pub(crate) fn check_shape(
 
 /// The per-body vectors and matrices the dynamics reuse, part of [`Data`]. The
 /// algorithms read `Data`'s kinematics while they write these, so an entry point takes
-/// the workspace out of `Data` for the call ([`Data::take_work`]: a move of the vectors'
+/// the workspace out of `Data` for the call ([`Data::with_work`]: a move of the vectors'
 /// headers, nothing allocated) and puts it back.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Workspace {
@@ -191,9 +191,7 @@ impl Model {
         check_len("v", "nv", nv, v.len())?;
         check_len("a", "nv", nv, a.len())?;
         check_len("tau", "nv", nv, tau.len())?;
-        let mut w = data.take_work();
-        self.rnea_any(data, &mut w, v, a, g, tau);
-        data.work = w;
+        data.with_work(|data, w| self.rnea_any(data, w, v, a, g, tau));
         Ok(())
     }
 
@@ -316,13 +314,13 @@ impl Model {
             Method::Aba => true,
             Method::Crba => false,
         };
-        let mut w = data.take_work();
-        let solved = if aba {
-            self.aba(data, &mut w, v, tau, g, acc)
-        } else {
-            self.forward_dynamics_crba(data, &mut w, v, tau, g, acc)
-        };
-        data.work = w;
+        let solved = data.with_work(|data, w| {
+            if aba {
+                self.aba(data, w, v, tau, g, acc)
+            } else {
+                self.forward_dynamics_crba(data, w, v, tau, g, acc)
+            }
+        });
         if solved {
             Ok(())
         } else {

@@ -12,24 +12,21 @@ impl Model {
     /// [`Model::forward`] at q. Allocates nothing.
     pub fn gravity(&self, data: &mut Data, g: f64, out: &mut [f64]) -> Result<(), ComputeError> {
         check_len("out", "nv", self.nv(), out.len())?;
-        let mut w = data.take_work();
-        match self.root {
+        data.with_work(|data, w| match self.root {
             Root::Fixed => {
-                let jac = &mut w.jac;
-                jac.fill(0.0);
-                self.add_com_jacobian_at(data, jac, 0);
-                for (j, o) in out.iter_mut().enumerate() {
-                    *o = self.total_mass * g * jac[(2, j)];
+                self.com_jacobian(data, &mut w.jac)?;
+                for (o, jz) in out.iter_mut().zip(w.jac.row(2).iter()) {
+                    *o = self.total_mass * g * jz;
                 }
+                Ok(())
             }
             Root::FreeFlyer => {
                 let mut zero = std::mem::take(&mut w.rhs);
                 zero.fill(0.0);
-                self.rnea_floating(data, &mut w, &zero, &zero, g, out);
+                self.rnea_floating(data, w, &zero, &zero, g, out);
                 w.rhs = zero;
+                Ok(())
             }
-        }
-        data.work = w;
-        Ok(())
+        })
     }
 }

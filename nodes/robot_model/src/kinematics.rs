@@ -40,10 +40,14 @@ impl Data {
         }
     }
 
-    /// The dynamics' scratch, taken out for an algorithm that reads the kinematics while
-    /// it writes the scratch (moves the vectors' headers; nothing is allocated).
-    pub(crate) fn take_work(&mut self) -> Workspace {
-        std::mem::take(&mut self.work)
+    /// Runs `f` on the kinematics and the dynamics' scratch together: an algorithm reads
+    /// the one while it writes the other, so the scratch is moved out for the call and
+    /// back after it (the vectors' headers move; nothing is allocated).
+    pub(crate) fn with_work<R>(&mut self, f: impl FnOnce(&Data, &mut Workspace) -> R) -> R {
+        let mut w = std::mem::take(&mut self.work);
+        let out = f(self, &mut w);
+        self.work = w;
+        out
     }
 }
 
