@@ -1,6 +1,10 @@
 //! Parameters of `balance_controller` (the contract of config/ito2017_table1.yaml).
 
+use balance_core::hyon::balancer::BalanceGains;
 use balance_core::ito_law::{Feedback, ItoGains};
+
+/// Hyon 2007 Sec. III-D's gains, the `full_body.*` defaults.
+const HYON_2007: BalanceGains = BalanceGains::HYON_2007;
 use balance_core::stability::StabilityInput;
 use node_runtime::{LoopQos, Mode, Range};
 
@@ -253,15 +257,15 @@ node_runtime::parameters! {
         /// full_body: the robot's total mass M [kg] (gravity compensation M g, eq. 11).
         mass: f64 = 0.0, Range::float(0.0, 1e5), dynamic;
         /// full_body: horizontal CoM stiffness K_PC [N/m] (eq. 29; Hyon Sec. III-D: 100).
-        kp_horizontal: f64 = 100.0, Range::float(0.0, 1e7), dynamic;
+        kp_horizontal: f64 = HYON_2007.kp_horizontal, Range::float(0.0, 1e7), dynamic;
         /// full_body: horizontal CoM damping K_DC [N s/m] (Sec. III-D: 50).
-        kd_horizontal: f64 = 50.0, Range::float(0.0, 1e7), dynamic;
+        kd_horizontal: f64 = HYON_2007.kd_horizontal, Range::float(0.0, 1e7), dynamic;
         /// full_body: vertical CoM stiffness [N/m] (Sec. III-D: 5000).
-        kp_vertical: f64 = 5000.0, Range::float(0.0, 1e7), dynamic;
+        kp_vertical: f64 = HYON_2007.kp_vertical, Range::float(0.0, 1e7), dynamic;
         /// full_body: vertical CoM damping [N s/m] (Sec. III-D: 500).
-        kd_vertical: f64 = 500.0, Range::float(0.0, 1e7), dynamic;
+        kd_vertical: f64 = HYON_2007.kd_vertical, Range::float(0.0, 1e7), dynamic;
         /// full_body: the least normal force the feet keep pressing [N] (the bound on f_uz, Sec. III-A).
-        min_normal_force: f64 = 50.0, Range::float(0.0, 1e6), dynamic;
+        min_normal_force: f64 = HYON_2007.min_normal_force, Range::float(0.0, 1e6), dynamic;
         /// full_body: where the desired CoP is kept (eq. 32): hull (the supporting hull, as the paper; near its edge the far contact points are asked to pull, which lifts a foot) or unilateral (where every contact point is asked to push).
         cop_region: CopRegionParam = CopRegionParam::Hull, Range::OneOf(CopRegionParam::NAMES), dynamic;
         /// full_body: gravity compensation alone, f_u = 0 (the robot is passive: property 2 of Sec. II-B).
