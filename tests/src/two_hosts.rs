@@ -181,8 +181,8 @@ pub struct Case {
     /// `fault_link` options.
     pub faults: Vec<String>,
     /// Cuts of the link: each this long after the end of the one before (the first:
-    /// after the handshake), for this long.
-    pub partitions: Vec<(Duration, Duration)>,
+    /// after the handshake), healed as [`Heal`] says.
+    pub partitions: Vec<(Duration, Heal)>,
     /// Simulated (= wall) seconds of the run.
     pub seconds: f64,
     /// All nodes on one host (loopback), no link: the reference for the others.
@@ -203,6 +203,19 @@ impl Case {
             noise: None,
         }
     }
+}
+
+/// When a cut of the link heals.
+#[derive(Debug, Clone, Copy)]
+pub enum Heal {
+    /// After this long.
+    After(Duration),
+    /// When the simulator exits (the robot fell, or the run ended), or after this long
+    /// at most: a cut the robot must not outlive, however slowly a loaded machine runs
+    /// the simulated time through it (a rephasing simulator's 2 s of wall time were
+    /// 1.24 s of simulated time in one CI run: the robot had not yet fallen when the link
+    /// healed, and did fall under the controller 75 ms later).
+    WhenTheSimulatorExits { at_most: Duration },
 }
 
 /// What a [`Case`] measured.
@@ -323,10 +336,18 @@ pub fn run_case(case: &Case) -> Result<Outcome, CaseError> {
     let mut windows = Vec::new();
     // (One host has no partitions: checked above.)
     if let Some(h) = hosts.as_mut() {
-        for &(after, length) in &case.partitions {
+        for &(after, heal) in &case.partitions {
             std::thread::sleep(after);
             let down = h.partition() as f64 * 1e-9;
-            std::thread::sleep(length);
+            match heal {
+                Heal::After(length) => std::thread::sleep(length),
+                Heal::WhenTheSimulatorExits { at_most } => {
+                    let start = std::time::Instant::now();
+                    while matches!(sim.try_wait(), Ok(None)) && start.elapsed() < at_most {
+                        std::thread::sleep(Duration::from_millis(10));
+                    }
+                }
+            }
             let up = h.heal() as f64 * 1e-9;
             windows.push((down, up));
         }

@@ -1,10 +1,10 @@
 //! The loop across two hosts: the simulator (and a recorder) in one network namespace, the
 //! estimators and the controller in another, talking UDP over a link (`fault_link`) that
-//! is cut for 2 s mid-run. Needs root for `ip netns`; where it is refused the test says
+//! is cut twice mid-run: for 0.1 s, then until the robot falls. Needs root for `ip netns`; where it is refused the test says
 //! so and skips, unless `BALANCE_REQUIRE_NETNS=1` (the test command sets it when it runs
 //! as root), which makes the refusal a failure.
 
-use integration_tests::two_hosts::{run_case, Case, CaseError};
+use integration_tests::two_hosts::{run_case, Case, CaseError, Heal};
 use std::time::Duration;
 
 /// Skips, saying why (this machine cannot make network namespaces), or fails when the
@@ -23,12 +23,24 @@ const MARGIN_S: f64 = 0.010;
 
 #[test]
 fn a_partition_times_the_robot_out_within_the_deadline_and_the_loop_recovers_when_it_heals() {
-    // A 0.1 s cut (the robot outlives it), then one of 2 s (an inverted pendulum without
-    // ankle torque does not: it falls in the damped stop, and the run ends there).
-    let mut case = Case::new("partitions 0.1 s and 2 s", &[], 8.0);
+    // A 0.1 s cut (the robot outlives it), then one that lasts until the run ends (an
+    // inverted pendulum without ankle torque does not outlive it: it falls in the damped
+    // stop, and the run ends there). How long the fall takes depends on how close to its
+    // (unstable) balance the controller had brought the body: 2.1 s of simulated time
+    // from 4.1 s in, measured; from a deviation of 1e-16 rad (rounding), e^(5.7 t) would
+    // take 6.3 s, so 12 s of run leave room for the worst.
+    let mut case = Case::new("partitions 0.1 s and until the fall", &[], 12.0);
     case.partitions = vec![
-        (Duration::from_secs(2), Duration::from_millis(100)),
-        (Duration::from_secs(2), Duration::from_secs(2)),
+        (
+            Duration::from_secs(2),
+            Heal::After(Duration::from_millis(100)),
+        ),
+        (
+            Duration::from_secs(2),
+            Heal::WhenTheSimulatorExits {
+                at_most: Duration::from_secs(20),
+            },
+        ),
     ];
     let o = match run_case(&case) {
         Ok(o) => o,
@@ -79,18 +91,15 @@ fn a_partition_times_the_robot_out_within_the_deadline_and_the_loop_recovers_whe
         to_recover <= 0.1,
         "commands again {to_recover} s after the heal"
     );
-    match o.fell_at {
-        // It fell in the long cut's damped stop, not under the controller.
-        Some(t) => {
-            assert!(o.code == Some(3), "fell at {t} but exit {:?}", o.code);
-            assert!(o.timed_out_at_end, "fell at {t} s, not in the timeout");
-        }
-        None => {
-            assert_eq!(o.code, Some(0), "{}", o.sim_log);
-            let r = o.cuts[1].to_recover_s;
-            assert!(r.is_some_and(|r| r <= 0.1), "after the long cut: {r:?}");
-        }
-    }
+    // It fell in the long cut's damped stop, with no command since the cut.
+    let t = o.fell_at.unwrap_or_else(|| {
+        panic!(
+            "the robot outlived the second cut (exit {:?}, theta {} rad at the end):\n{}",
+            o.code, o.theta_end, o.sim_log
+        )
+    });
+    assert_eq!(o.code, Some(3), "fell at {t} s but exit {:?}", o.code);
+    assert!(o.timed_out_at_end, "fell at {t} s, not in the timeout");
     // The recorder on the robot's host wrote all it received, through both cuts. The
     // simulator's joint_states beside it are best effort (as experiment.sh --realtime):
     // under load a sample can be dropped before the recorder reads it, so 99 % of the

@@ -10,8 +10,11 @@ use node_runtime::logging::Repeated;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 
-/// A sample stamped more than this after the newest one taken is refused (a clock does
-/// not jump ahead by a second between two samples of a 1 kHz loop)...
+/// A sample stamped more than this after the newest one taken, beyond the wall time that
+/// has passed since it was taken, is refused: a publisher's clock does not run a second
+/// ahead of the wall clock between two of its samples. The wall time counts because a
+/// link can be down for longer than this (a partition of 2 s is one of the two-host
+/// tests), and the first sample after it is legitimately that much newer...
 pub const MAX_STAMP_JUMP_NS: i64 = 1_000_000_000;
 /// ...unless this many samples refused for their stamps alone (going backwards or jumping
 /// ahead) make a timeline of their own, each after the one before by at most
@@ -43,8 +46,8 @@ pub struct Input<T: 'static> {
 /// [`RESYNC_AFTER`]).
 #[derive(Debug, Default)]
 pub struct StampGuard {
-    /// The stamp of the newest sample taken [ns].
-    newest_ns: Option<i64>,
+    /// The stamp of the newest sample taken, and the wall time it was taken at [ns].
+    newest_ns: Option<(i64, i64)>,
     /// The candidate new timeline among the samples refused for their stamps: how many
     /// lined up (each after the one before by at most the jump), the newest of them, and
     /// how many refused samples since did not line up with it.
@@ -72,10 +75,12 @@ enum Refusal {
         stamp_ns: i64,
         newest_ns: i64,
     },
-    /// Its stamp is more than [`MAX_STAMP_JUMP_NS`] after the newest taken.
+    /// Its stamp is more than [`MAX_STAMP_JUMP_NS`] plus the wall time since the newest
+    /// was taken (`allowed_ns` in all) after the newest taken.
     Ahead {
         stamp_ns: i64,
         newest_ns: i64,
+        allowed_ns: i64,
     },
 }
 
@@ -106,10 +111,12 @@ impl std::fmt::Display for Refusal {
             Refusal::Ahead {
                 stamp_ns,
                 newest_ns,
+                allowed_ns,
             } => write!(
                 f,
-                "stamp {:.9} s is more than {} s after the newest taken, {:.9} s",
+                "stamp {:.9} s is more than {:.3} s (the wall time since plus {} s) after the newest taken, {:.9} s",
                 s(*stamp_ns),
+                s(*allowed_ns),
                 s(MAX_STAMP_JUMP_NS),
                 s(*newest_ns)
             ),
@@ -206,7 +213,7 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
             return Ok(());
         };
         let stamp_ns = stamp.sec as i64 * 1_000_000_000 + stamp.nanosec as i64;
-        self.stamps.admit(stamp_ns, &self.topic)
+        self.stamps.admit(stamp_ns, wall_ns(), &self.topic)
     }
 
     /// Samples handed to the node (decoded, valid, admitted, their stamps in order).
@@ -226,20 +233,24 @@ impl<T: DeserializeOwned + Validate + 'static> Input<T> {
 }
 
 impl StampGuard {
-    /// Whether a sample stamped `stamp_ns` may be taken; if so it is the newest.
-    fn admit(&mut self, stamp_ns: i64, topic: &str) -> Result<(), Refusal> {
+    /// Whether a sample stamped `stamp_ns`, arriving at wall time `wall_ns`, may be taken;
+    /// if so it is the newest.
+    fn admit(&mut self, stamp_ns: i64, wall_ns: i64, topic: &str) -> Result<(), Refusal> {
         let refusal = match self.newest_ns {
-            Some(newest_ns) if stamp_ns < newest_ns => Some(Refusal::Backwards {
+            Some((newest_ns, _)) if stamp_ns < newest_ns => Some(Refusal::Backwards {
                 stamp_ns,
                 newest_ns,
             }),
-            Some(newest_ns) if stamp_ns > newest_ns.saturating_add(MAX_STAMP_JUMP_NS) => {
-                Some(Refusal::Ahead {
+            Some((newest_ns, taken_ns)) => {
+                let allowed_ns =
+                    MAX_STAMP_JUMP_NS.saturating_add(wall_ns.saturating_sub(taken_ns).max(0));
+                (stamp_ns.saturating_sub(newest_ns) > allowed_ns).then_some(Refusal::Ahead {
                     stamp_ns,
                     newest_ns,
+                    allowed_ns,
                 })
             }
-            _ => None,
+            None => None,
         };
         if let Some(r) = refusal {
             let follows = self.run_len > 0
@@ -266,7 +277,7 @@ impl StampGuard {
             );
         }
         (self.run_len, self.run_misses) = (0, 0);
-        self.newest_ns = Some(stamp_ns);
+        self.newest_ns = Some((stamp_ns, wall_ns));
         Ok(())
     }
 }
@@ -289,43 +300,45 @@ mod tests {
     use super::*;
 
     const MS: i64 = 1_000_000;
+    /// One wall time for every sample: no time passes between them.
+    const WALL: i64 = 1_000 * MS;
 
     #[test]
     fn stamps_going_backwards_or_jumping_ahead_are_refused() {
         let mut g = StampGuard::default();
-        assert!(g.admit(5 * MS, "t").is_ok());
+        assert!(g.admit(5 * MS, WALL, "t").is_ok());
         assert!(
-            g.admit(5 * MS, "t").is_ok(),
+            g.admit(5 * MS, WALL, "t").is_ok(),
             "the same stamp again (a re-sent sample)"
         );
         assert!(matches!(
-            g.admit(4 * MS, "t"),
+            g.admit(4 * MS, WALL, "t"),
             Err(Refusal::Backwards { .. })
         ));
         assert!(matches!(
-            g.admit(5 * MS + MAX_STAMP_JUMP_NS + 1, "t"),
+            g.admit(5 * MS + MAX_STAMP_JUMP_NS + 1, WALL, "t"),
             Err(Refusal::Ahead { .. })
         ));
-        assert!(g.admit(6 * MS, "t").is_ok());
+        assert!(g.admit(6 * MS, WALL, "t").is_ok());
     }
 
     #[test]
     fn a_new_timeline_is_followed_after_resync_after_samples_and_a_broken_one_never() {
         let mut g = StampGuard::default();
-        assert!(g.admit(10_000 * MS, "t").is_ok());
+        assert!(g.admit(10_000 * MS, WALL, "t").is_ok());
         // A broken peer: zeros and far-future stamps in turn, for ever.
         for k in 0..10 * RESYNC_AFTER {
             let s = if k % 2 == 0 { 0 } else { i64::MAX / 2 };
-            assert!(g.admit(s, "t").is_err(), "sample {k}");
+            assert!(g.admit(s, WALL, "t").is_err(), "sample {k}");
         }
         // A publisher restarted from 0, the broken peer still sending between: refused
         // until enough of its samples line up (the candidate may first be the broken
         // peer's, and gives way after RESYNC_AFTER misses).
         let mut followed = None;
         for k in 0..10 * RESYNC_AFTER as i64 {
-            assert!(g.admit(i64::MAX / 2, "t").is_err());
-            assert!(g.admit(0, "t").is_err());
-            if g.admit((k + 1) * MS, "t").is_ok() {
+            assert!(g.admit(i64::MAX / 2, WALL, "t").is_err());
+            assert!(g.admit(0, WALL, "t").is_err());
+            if g.admit((k + 1) * MS, WALL, "t").is_ok() {
                 followed = Some(k + 1);
                 break;
             }
@@ -335,10 +348,31 @@ mod tests {
             (RESYNC_AFTER as i64..=3 * RESYNC_AFTER as i64).contains(&k),
             "followed after {k} samples"
         );
-        assert!(g.admit((k + 1) * MS, "t").is_ok());
+        assert!(g.admit((k + 1) * MS, WALL, "t").is_ok());
         // Repeated zeros do not line up either.
         for _ in 0..2 * RESYNC_AFTER {
-            assert!(g.admit(0, "t").is_err());
+            assert!(g.admit(0, WALL, "t").is_err());
         }
+    }
+
+    #[test]
+    fn a_stamp_after_a_gap_is_taken_when_the_wall_clock_passed_as_much() {
+        // A 1 kHz publisher behind a link cut for 2.5 s: its first sample after the cut is
+        // 2.5 s newer than the newest taken, and 2.5 s of wall time have passed.
+        let mut g = StampGuard::default();
+        assert!(g.admit(3_000 * MS, WALL, "t").is_ok());
+        assert!(g.admit(5_500 * MS, WALL + 2_500 * MS, "t").is_ok());
+        assert!(g.admit(5_501 * MS, WALL + 2_501 * MS, "t").is_ok());
+        // But not a stamp further ahead than the wall clock went, plus the second.
+        assert!(matches!(
+            g.admit(8_000 * MS + 1, WALL + 3_500 * MS, "t"),
+            Err(Refusal::Ahead { allowed_ns, .. }) if allowed_ns == 1_999 * MS
+        ));
+        // A wall clock stepped back does not shrink the allowance below the second.
+        assert!(g.admit(6_500 * MS, 0, "t").is_ok());
+        assert!(matches!(
+            g.admit(7_500 * MS + 1, 0, "t"),
+            Err(Refusal::Ahead { .. })
+        ));
     }
 }

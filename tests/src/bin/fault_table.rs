@@ -8,14 +8,17 @@
 //! run by name (default all).
 
 use integration_tests::noisy::Noise;
-use integration_tests::two_hosts::{run_case, Case, Outcome};
+use integration_tests::two_hosts::{run_case, Case, Heal, Outcome};
 use std::time::Duration;
 
 fn cases(seconds: f64) -> Vec<Case> {
     let mut partition = Case::new("partition 2 s", &[], seconds);
-    partition.partitions = vec![(Duration::from_secs(3), Duration::from_secs(2))];
+    partition.partitions = vec![(Duration::from_secs(3), Heal::After(Duration::from_secs(2)))];
     let mut short = Case::new("partition 0.1 s", &[], seconds);
-    short.partitions = vec![(Duration::from_secs(3), Duration::from_millis(100))];
+    short.partitions = vec![(
+        Duration::from_secs(3),
+        Heal::After(Duration::from_millis(100)),
+    )];
     let mut one_host = Case::new("one host (loopback, no link)", &[], seconds);
     one_host.one_host = true;
     let mut churn = Case::new("one host, a participant joining every 100 ms", &[], seconds);
