@@ -3,7 +3,7 @@
 <package format="3">
   <name>bag_recorder</name>
   <version>0.1.0</version>
-  <description>rosbag2 (MCAP) recorder node of the balance suite, and bag_reindex for bags whose recorder was killed</description>
+  <description>rosbag2 (MCAP) tools of the balance suite: the recorder node, bag_play, and bag_reindex for bags whose recorder was killed</description>
   <maintainer email="engineer@balance.dev">Balance suite maintainers</maintainer>
   <license>Apache-2.0</license>
 

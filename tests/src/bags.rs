@@ -99,3 +99,27 @@ pub fn check_end_to_end(v: &serde_json::Value, steps: u64) -> (f64, u64) {
     assert!(latency > 0.0, "{status}");
     (latency, field(report, 1))
 }
+
+/// Starts `bag_play` with `args` on `domain`, its log (stderr) in `log`, its stdin a pipe
+/// (the controls: `resume`, `step`, `quit`...).
+pub fn spawn_player(domain: u16, args: &[&str], log: &Path) -> Child {
+    Command::new(bin("bag_play"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::fs::File::create(log.with_extension("out")).unwrap())
+        .stderr(std::fs::File::create(log).unwrap())
+        .spawn()
+        .unwrap()
+}
+
+/// Every message of the bag at `dir`, by our reader: (topic, log time, CDR bytes).
+pub fn bag_messages(dir: &Path) -> Vec<(String, u64, Vec<u8>)> {
+    let mut out = Vec::new();
+    rosbag::for_each_message(dir, |m| {
+        out.push((m.topic.to_string(), m.log_time, m.data.to_vec()));
+        Ok::<(), rosbag::BagError>(())
+    })
+    .unwrap();
+    out
+}

@@ -15,6 +15,7 @@ pub mod param_server;
 pub mod poller;
 pub mod qos;
 pub mod raw_reader;
+pub mod raw_writer;
 pub mod ros_node;
 
 pub use clock_follower::{ClockFollower, NodeClock};
@@ -26,4 +27,5 @@ pub use param_server::ParamServer;
 pub use poller::Poller;
 pub use qos::Qos;
 pub use raw_reader::{offered_on, OfferedPolicies, RawReader, Received};
+pub use raw_writer::{RawError, RawPayload, RawWriter};
 pub use ros_node::{publish, LinkError, Publisher, RosNode, Subscription};

@@ -129,6 +129,21 @@ pub fn loop_qos(q: node_runtime::LoopQos) -> Qos {
 ///   state estimator's history before it was taken, and the lockstep loop stalled.
 pub const LOOP_DEPTH: usize = 1000;
 
+/// What a bag player offers on a topic: the recorded publishers' reliability and
+/// durability (rosbag2's rule, `rosbag::play::PlayQos`), keeping [`LOOP_DEPTH`] samples
+/// when reliable so that a subscriber that falls behind can still be repaired.
+pub fn playback(reliable: bool, transient_local: bool) -> Qos {
+    let mut q = if reliable {
+        default_qos().with_depth(LOOP_DEPTH)
+    } else {
+        sensor_data()
+    };
+    if transient_local {
+        q.0.durability = Durability::TransientLocal;
+    }
+    q
+}
+
 /// A named preset, for parameters that choose one (`default`, `sensor_data`).
 pub fn by_name(name: &str) -> Option<Qos> {
     match name {

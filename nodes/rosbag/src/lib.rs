@@ -1,5 +1,5 @@
 //! rosbag2 directories with MCAP storage, without DDS: the writer the `bag_recorder` node
-//! uses, a reader for reports and tests, and `reindex`, which rebuilds `metadata.yaml`
+//! uses, a reader for reports and tests, what `bag_play` plays (`play`), and `reindex`, which rebuilds `metadata.yaml`
 //! (and the MCAP summary) of a bag whose recorder was killed.
 //!
 //! The container format is the `mcap` crate's; this crate adds what rosbag2 expects on
@@ -7,6 +7,7 @@
 //! the `rosbag2` metadata record and `metadata.yaml` version 9.
 
 pub mod metadata;
+pub mod play;
 pub mod qos;
 pub mod reader;
 pub mod reindex;
@@ -36,6 +37,8 @@ pub enum BagError {
     Exists(String),
     #[error("{0}: no MCAP files (`<name>_<index>.mcap`) in this directory")]
     NoFiles(String),
+    #[error("{path}: not one message can be read: {why}")]
+    NoMessages { path: String, why: String },
     #[error("topic id {0} was not added to this bag")]
     UnknownTopic(usize),
     #[error("the bag is already finished")]

@@ -1,0 +1,455 @@
+//! `bag_play`: publishes a rosbag2 (MCAP: ours, or one `ros2 bag record -s mcap` wrote) as
+//! `ros2 bag play` does: every recorded topic under its recorded type, with the QoS its
+//! publishers offered, at the recorded timing (log times) times `--rate`.
+//!
+//! Controls on standard input, one per line (a terminal sends them with Enter): `pause`,
+//! `resume`, `toggle` (or a lone space), `step` (or `s`: while paused, publish the next
+//! message), `quit` (or `q`). Progress once a second on stderr.
+//!
+//! Exit status: 0 played to the end (or quit, or SIGINT); 2 bad options, or no bag / not
+//! one readable message at the path; 1 a DDS failure. A bag whose recorder was killed is
+//! played up to its last readable message, saying where it breaks off.
+//!
+//! The timing and the controls run on a single-threaded tokio runtime (timers and stdin
+//! together, no thread per control); the 1 kHz loop of the nodes it feeds does not.
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
+use anyhow::Context;
+use balance_msgs::{Clock, Time};
+use clap::Parser;
+use dds_link::{usage, Publisher, RawPayload, RawWriter, RosNode};
+use node_runtime::{CommonArgs, Shutdown};
+use rosbag::play::{load, PlayClock, Playlist, Selection};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+use tokio::io::AsyncBufReadExt;
+use tokio::sync::mpsc;
+
+node_runtime::parameters! {
+    /// The player has no ROS parameters of its own; its options are command-line flags.
+    pub struct PlayerParams {}
+}
+
+/// rosbag2 (MCAP) player.
+#[derive(Parser, Debug)]
+#[command(name = "bag_play", version, about)]
+struct Cli {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// The bag: a rosbag2 directory, or one of its `.mcap` files.
+    bag: PathBuf,
+    /// Playback speed: 2 plays twice as fast as recorded.
+    #[arg(short, long, default_value_t = 1.0)]
+    rate: f64,
+    /// Start this many seconds into the bag.
+    #[arg(long, default_value_t = 0.0, value_name = "SECONDS")]
+    start_offset: f64,
+    /// Only these topics (their recorded names).
+    #[arg(long, num_args = 1.., value_name = "TOPIC")]
+    topics: Vec<String>,
+    /// Not these topics.
+    #[arg(long, num_args = 1.., value_name = "TOPIC")]
+    exclude: Vec<String>,
+    /// Publish a recorded topic under another name: `FROM:=TO`.
+    #[arg(short = 'm', long, num_args = 1.., value_name = "FROM:=TO")]
+    remap: Vec<String>,
+    /// Play again from the start when the end is reached, until stopped.
+    #[arg(short, long = "loop")]
+    loop_: bool,
+    /// Publish `/clock` from the bag's time at this rate [Hz] (40 when given alone).
+    #[arg(long, num_args = 0..=1, default_missing_value = "40", value_name = "HZ")]
+    clock: Option<f64>,
+    /// Wait this long [s] after the publishers are created before playing (for
+    /// discovery: a subscriber that has not matched yet misses the first messages).
+    #[arg(short, long, default_value_t = 0.0, value_name = "SECONDS")]
+    delay: f64,
+    /// Start paused (`resume` or `step` on stdin).
+    #[arg(long)]
+    start_paused: bool,
+}
+
+/// A control read from stdin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Control {
+    Pause,
+    Resume,
+    Toggle,
+    Step,
+    Quit,
+}
+
+impl Control {
+    fn parse(line: &str) -> Option<Self> {
+        if line == " " {
+            return Some(Self::Toggle);
+        }
+        match line.trim() {
+            "pause" => Some(Self::Pause),
+            "resume" => Some(Self::Resume),
+            "toggle" => Some(Self::Toggle),
+            "step" | "s" => Some(Self::Step),
+            "quit" | "q" => Some(Self::Quit),
+            _ => None,
+        }
+    }
+}
+
+fn seconds_ns(what: &str, s: f64) -> anyhow::Result<u64> {
+    if !(s.is_finite() && s >= 0.0) {
+        return Err(usage(format!(
+            "{what} {s}: expected a number of seconds, 0 or more"
+        )));
+    }
+    Ok((s * 1e9) as u64)
+}
+
+fn selection(cli: &Cli) -> anyhow::Result<Selection> {
+    let remap = cli
+        .remap
+        .iter()
+        .map(|r| {
+            r.split_once(":=")
+                .filter(|(a, b)| !a.is_empty() && !b.is_empty())
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .ok_or_else(|| usage(format!("--remap `{r}`: expected FROM:=TO")))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    Ok(Selection {
+        topics: cli.topics.clone(),
+        exclude: cli.exclude.clone(),
+        remap,
+        start_offset_ns: seconds_ns("--start-offset", cli.start_offset)?,
+    })
+}
+
+/// One writer per topic of the playlist (`None`: a topic without a type, not played).
+fn writers(node: &mut RosNode, list: &Playlist) -> anyhow::Result<Vec<Option<RawWriter>>> {
+    list.topics
+        .iter()
+        .map(|t| {
+            if t.type_name.is_empty() {
+                return Ok(None);
+            }
+            let qos = dds_link::qos::playback(t.qos.reliable, t.qos.transient_local);
+            let w = RawWriter::new(node, &t.name, &t.type_name, qos)?;
+            log::info!(
+                "{} ({}, {}{}): {} messages{}",
+                t.name,
+                t.type_name,
+                if t.qos.reliable {
+                    "reliable"
+                } else {
+                    "best effort"
+                },
+                if t.qos.transient_local {
+                    ", transient local"
+                } else {
+                    ""
+                },
+                t.count,
+                if t.name != t.recorded_name {
+                    format!(" (recorded as {})", t.recorded_name)
+                } else {
+                    String::new()
+                }
+            );
+            Ok(Some(w))
+        })
+        .collect()
+}
+
+/// What was played.
+#[derive(Debug, Default)]
+struct Played {
+    messages: u64,
+    refused: u64,
+    loops: u64,
+}
+
+struct Player<'a> {
+    list: &'a Playlist,
+    writers: Vec<Option<RawWriter>>,
+    clock_pub: Option<(Publisher<Clock>, Duration)>,
+    start_ns: u64,
+    played: Played,
+    warned_refusal: bool,
+}
+
+impl Player<'_> {
+    fn publish(&mut self, i: usize) -> anyhow::Result<()> {
+        let Some(m) = self.list.messages.get(i) else {
+            return Ok(());
+        };
+        let Some(Some(w)) = self.writers.get(m.topic) else {
+            return Ok(());
+        };
+        match RawPayload::from_recorded(&m.data) {
+            Ok(p) => {
+                w.write(p)?;
+                self.played.messages += 1;
+            }
+            Err(e) => {
+                self.played.refused += 1;
+                if !self.warned_refusal {
+                    self.warned_refusal = true;
+                    let name = self.list.topics.get(m.topic).map_or("?", |t| &t.name);
+                    log::warn!("{name}: a message not played ({e}); others like it are counted");
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn publish_clock(&self, bag_ns: u64) -> anyhow::Result<()> {
+        if let Some((p, _)) = &self.clock_pub {
+            dds_link::publish(
+                p,
+                Clock {
+                    clock: Time::from_nanos(bag_ns),
+                },
+                "/clock",
+            )?;
+        }
+        Ok(())
+    }
+
+    fn progress(&self, clock: &PlayClock, now: Instant, next: usize) {
+        let bag = clock.bag_at(now);
+        let from = self.start_ns;
+        let span = self.list.bag_end_ns.saturating_sub(from).max(1);
+        let at = bag.saturating_sub(from).min(span);
+        eprintln!(
+            "bag_play: [{}] {:.3} of {:.3} s ({:.0} %), message {} of {}",
+            if clock.is_paused() {
+                "PAUSED"
+            } else {
+                "RUNNING"
+            },
+            at as f64 * 1e-9,
+            span as f64 * 1e-9,
+            100.0 * at as f64 / span as f64,
+            next,
+            self.list.messages.len()
+        );
+    }
+
+    /// Plays the list until its end (every loop, with `--loop`), a `quit` or shutdown.
+    async fn run(
+        &mut self,
+        mut clock: PlayClock,
+        mut controls: mpsc::Receiver<Control>,
+        looping: bool,
+        shutdown: &Shutdown,
+    ) -> anyhow::Result<()> {
+        let mut next = 0usize;
+        let mut next_progress = Instant::now() + Duration::from_secs(1);
+        let mut next_clock = Instant::now();
+        let mut controls_open = true;
+        loop {
+            if shutdown.requested() {
+                log::info!("stopped by a signal");
+                return Ok(());
+            }
+            let now = Instant::now();
+            // Everything due is published.
+            while let Some(m) = self.list.messages.get(next) {
+                match clock.due(m.log_time) {
+                    Some(t) if t <= now => {
+                        self.publish(next)?;
+                        next += 1;
+                    }
+                    _ => break,
+                }
+            }
+            if next >= self.list.messages.len() {
+                if !looping {
+                    self.progress(&clock, now, next);
+                    return Ok(());
+                }
+                self.played.loops += 1;
+                next = 0;
+                clock.restart(now, self.start_ns);
+                continue;
+            }
+            if let Some((_, period)) = &self.clock_pub {
+                if now >= next_clock {
+                    self.publish_clock(clock.bag_at(now))?;
+                    next_clock = now + *period;
+                }
+            }
+            // Once a second while running; paused, a control says where it stands.
+            if now >= next_progress {
+                if !clock.is_paused() {
+                    self.progress(&clock, now, next);
+                }
+                next_progress = now + Duration::from_secs(1);
+            }
+            // Sleep to whatever comes first: the next message, /clock, progress, or at
+            // most 50 ms (a signal is noticed then); or a control.
+            let mut wake = next_progress.min(now + Duration::from_millis(50));
+            if let Some(t) = self
+                .list
+                .messages
+                .get(next)
+                .and_then(|m| clock.due(m.log_time))
+            {
+                wake = wake.min(t);
+            }
+            if self.clock_pub.is_some() {
+                wake = wake.min(next_clock);
+            }
+            let sleep = tokio::time::sleep_until(tokio::time::Instant::from_std(wake));
+            tokio::select! {
+                () = sleep => {}
+                c = controls.recv(), if controls_open => match c {
+                    None => controls_open = false,
+                    Some(c) => {
+                        let now = Instant::now();
+                        match c {
+                            Control::Pause => clock.pause(now),
+                            Control::Resume => clock.resume(now),
+                            Control::Toggle if clock.is_paused() => clock.resume(now),
+                            Control::Toggle => clock.pause(now),
+                            Control::Step => {
+                                if clock.is_paused() {
+                                    if let Some(m) = self.list.messages.get(next) {
+                                        clock.step_to(m.log_time);
+                                        self.publish(next)?;
+                                        next += 1;
+                                    }
+                                }
+                            }
+                            Control::Quit => {
+                                log::info!("quit");
+                                return Ok(());
+                            }
+                        }
+                        log::info!("{c:?}: {}", if clock.is_paused() { "paused" } else { "running" });
+                        self.progress(&clock, now, next);
+                    }
+                },
+            }
+        }
+    }
+}
+
+/// Forwards stdin's controls; a line that is none is said once.
+async fn read_controls(tx: mpsc::Sender<Control>) {
+    let mut lines = tokio::io::BufReader::new(tokio::io::stdin()).lines();
+    while let Ok(Some(line)) = lines.next_line().await {
+        match Control::parse(&line) {
+            Some(c) => {
+                if tx.send(c).await.is_err() {
+                    return;
+                }
+            }
+            None if line.trim().is_empty() => {}
+            None => log::warn!("stdin `{line}`: expected pause, resume, toggle, step or quit"),
+        }
+    }
+}
+
+fn play(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
+    let sel = selection(&cli)?;
+    let clock_period = match cli.clock {
+        None => None,
+        Some(hz) if hz.is_finite() && hz > 0.0 => Some(Duration::from_secs_f64(1.0 / hz)),
+        Some(hz) => {
+            return Err(usage(format!(
+                "--clock {hz}: expected a rate in Hz above 0"
+            )))
+        }
+    };
+    let delay = Duration::from_nanos(seconds_ns("--delay", cli.delay)?);
+    let list = load(&cli.bag, &sel).map_err(|e| usage(e.to_string()))?;
+    for w in &list.warnings {
+        log::warn!("{w}");
+    }
+    if list.messages.is_empty() {
+        log::warn!("nothing to play: the selection or the start offset leaves no message");
+    }
+    let start_ns = list.start_ns(&sel);
+    let clock = PlayClock::new(cli.rate, Instant::now(), start_ns, cli.start_paused)
+        .map_err(|e| usage(format!("--{e}")))?;
+    let writers = writers(&mut node, &list)?;
+    let clock_pub = match clock_period {
+        Some(p) => Some((
+            node.publisher::<Clock>("/clock", dds_link::qos::clock())
+                .context("/clock")?,
+            p,
+        )),
+        None => None,
+    };
+    let mut player = Player {
+        list: &list,
+        writers,
+        clock_pub,
+        start_ns,
+        played: Played::default(),
+        warned_refusal: false,
+    };
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_time()
+        .enable_io()
+        .build()
+        .context("the tokio runtime")?;
+    rt.block_on(async {
+        tokio::time::sleep(delay).await;
+        let (tx, rx) = mpsc::channel(16);
+        tokio::spawn(read_controls(tx));
+        // The clock starts when playing does, not when the bag was read.
+        let mut clock = clock;
+        clock.restart(Instant::now(), start_ns);
+        player.run(clock, rx, cli.loop_, &shutdown).await
+    })?;
+    // Reliable subscribers get the last messages before the writers go away (at most
+    // 2 s each; a subscriber that left is not waited for longer).
+    for w in player.writers.iter().flatten() {
+        if !w.wait_for_acknowledgments(Duration::from_secs(2))? {
+            log::warn!("not every subscriber acknowledged the last messages within 2 s");
+            break;
+        }
+    }
+    let p = &player.played;
+    log::info!(
+        "played {} messages of {} on {} topics{}{}",
+        p.messages,
+        list.messages.len(),
+        list.topics.len(),
+        if p.loops > 0 {
+            format!(", {} loops", p.loops)
+        } else {
+            String::new()
+        },
+        if p.refused > 0 {
+            format!(", {} not playable", p.refused)
+        } else {
+            String::new()
+        },
+    );
+    // The stdin reader may still be blocked in a read; the runtime is not waited for.
+    rt.shutdown_background();
+    Ok(0)
+}
+
+fn main() -> std::process::ExitCode {
+    dds_link::run_node::<Cli, PlayerParams>(
+        "bag_play",
+        |c| &c.common,
+        |cli, _cfg, node, sd| play(cli, node, sd),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controls_are_read_from_lines() {
+        assert_eq!(Control::parse("pause"), Some(Control::Pause));
+        assert_eq!(Control::parse(" "), Some(Control::Toggle));
+        assert_eq!(Control::parse("s\r"), Some(Control::Step));
+        assert_eq!(Control::parse("q"), Some(Control::Quit));
+        assert_eq!(Control::parse("jump"), None);
+    }
+}

@@ -1,0 +1,282 @@
+//! `bag_play` against real bags and a real recorder: a recorded lockstep run played into
+//! a fresh domain and recorded again holds the same messages, byte for byte, at the
+//! recorded timing times the rate; topics selected, renamed, from an offset, with /clock
+//! from the bag's time; paused and stepped from stdin; a killed recorder's bag played as
+//! far as it was flushed; a missing bag or a bad option refused with exit 2.
+
+use integration_tests::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+use std::time::Duration;
+
+/// The loop's topics of the planar model (reliable in lockstep): what a replay must
+/// reproduce exactly.
+const LOOP_TOPICS: [&str; 7] = [
+    "/joint_states",
+    "/load_cells",
+    "/sim/ground_truth",
+    "/cop",
+    "/kinematic_state",
+    "/joint_commands",
+    "/controller/status",
+];
+
+/// One recorded Table 1 lockstep run of 2 s (2 001 steps), shared by the tests.
+fn source() -> &'static Path {
+    static SOURCE: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    let (_, bag) = SOURCE.get_or_init(|| {
+        let mut g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]);
+        let (mut rec, bag, _log) = g.record(&[]);
+        let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
+        let status = wait_for_exit(&mut sim, Duration::from_secs(120)).unwrap();
+        assert!(status.success(), "{}", g.logs());
+        assert_eq!(interrupt(&mut rec), Some(0));
+        g.stop_all();
+        // The bag outlives the graph's directory.
+        let keep = tempfile::tempdir().unwrap();
+        let to = keep.path().join("source");
+        std::fs::create_dir(&to).unwrap();
+        for f in std::fs::read_dir(&bag).unwrap() {
+            let f = f.unwrap().path();
+            std::fs::copy(&f, to.join(f.file_name().unwrap())).unwrap();
+        }
+        (keep, to)
+    });
+    bag
+}
+
+fn of_topic<'a>(
+    msgs: &'a [(String, u64, Vec<u8>)],
+    topic: &'a str,
+) -> impl Iterator<Item = &'a (String, u64, Vec<u8>)> + 'a {
+    msgs.iter().filter(move |m| m.0 == topic)
+}
+
+/// Sends one control line to the player.
+fn control(player: &mut std::process::Child, line: &str) {
+    let stdin = player.stdin.as_mut().unwrap();
+    writeln!(stdin, "{line}").unwrap();
+    stdin.flush().unwrap();
+}
+
+/// Starts a player (paused) and a recorder on a fresh domain, waits until the recorder
+/// has found the player's publisher of each of `topics`, and returns both.
+fn player_and_recorder(
+    dir: &Path,
+    play: &[&str],
+    record: &[&str],
+    topics: &[&str],
+) -> (std::process::Child, std::process::Child, PathBuf, PathBuf) {
+    let domain = domain_id();
+    let play_log = dir.join("bag_play.log");
+    let mut args = vec![source().to_str().unwrap(), "--start-paused"];
+    args.extend(play);
+    let player = spawn_player(domain, &args, &play_log);
+    let bag = dir.join("replayed");
+    let rec_log = dir.join("bag_recorder.log");
+    let mut rargs = vec!["-o", bag.to_str().unwrap()];
+    rargs.extend(record);
+    let rec = spawn_recorder(domain, &rargs, &rec_log);
+    let start = std::time::Instant::now();
+    let found = |text: &str| {
+        topics
+            .iter()
+            .all(|t| text.contains(&format!("publisher found on {t} ")))
+    };
+    while !found(&std::fs::read_to_string(&rec_log).unwrap_or_default())
+        && start.elapsed() < Duration::from_secs(30)
+    {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(
+        found(&std::fs::read_to_string(&rec_log).unwrap_or_default()),
+        "the recorder did not find the player's publishers:\n{}\n{}",
+        std::fs::read_to_string(&rec_log).unwrap_or_default(),
+        std::fs::read_to_string(&play_log).unwrap_or_default()
+    );
+    (player, rec, bag, play_log)
+}
+
+fn finish(
+    mut player: std::process::Child,
+    mut rec: std::process::Child,
+    play_log: &Path,
+) -> String {
+    let status = wait_for_exit(&mut player, Duration::from_secs(120)).unwrap();
+    let log = std::fs::read_to_string(play_log).unwrap_or_default();
+    assert_eq!(status.code(), Some(0), "{log}");
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(interrupt(&mut rec), Some(0));
+    log
+}
+
+#[test]
+fn a_played_bag_recorded_again_holds_the_same_messages_at_the_recorded_timing() {
+    let src = bag_messages(source());
+    let tmp = tempfile::tempdir().unwrap();
+    let rate = 2.0;
+    let (mut player, rec, bag, play_log) = player_and_recorder(
+        tmp.path(),
+        &["--rate", "2", "--exclude", "/rosout", "/parameter_events"],
+        &[],
+        &LOOP_TOPICS,
+    );
+    control(&mut player, "resume");
+    let log = finish(player, rec, &play_log);
+    assert!(log.contains("played"), "{log}");
+    let out = bag_messages(&bag);
+    for t in LOOP_TOPICS {
+        let a: Vec<&[u8]> = of_topic(&src, t).map(|m| m.2.as_slice()).collect();
+        let b: Vec<&[u8]> = of_topic(&out, t).map(|m| m.2.as_slice()).collect();
+        // Every step (the CoP estimator's answer to the re-sent step 0 is there twice).
+        assert!((2001..=2002).contains(&a.len()), "{t} in the source: {}", a.len());
+        assert_eq!(b.len(), a.len(), "{t}: messages played and recorded again");
+        assert!(a == b, "{t}: the bytes differ");
+    }
+    // The timing: each topic's span of log times, the source's over the rate.
+    let span = |msgs: &[(String, u64, Vec<u8>)], t: &str| {
+        let times: Vec<u64> = of_topic(msgs, t).map(|m| m.1).collect();
+        (times[times.len() - 1] - times[0]) as f64 * 1e-9
+    };
+    let (s, r) = (span(&src, "/joint_states"), span(&out, "/joint_states"));
+    println!("joint_states span: recorded {s:.3} s, played at {rate}x {r:.3} s");
+    assert!(
+        (r - s / rate).abs() <= 0.1 * s / rate + 0.05,
+        "played over {r:.3} s, recorded over {s:.3} s at rate {rate}"
+    );
+    // And an independent reader opens what was recorded from the player.
+    let v = read_bag(&bag);
+    assert_eq!(
+        v["rosbags"]["topics"]["/cop"]["count"].as_u64(),
+        Some(of_topic(&src, "/cop").count() as u64),
+        "{}",
+        v["rosbags"]["topics"]
+    );
+}
+
+#[test]
+fn selected_renamed_from_an_offset_with_the_bags_clock() {
+    let src = bag_messages(source());
+    let tmp = tempfile::tempdir().unwrap();
+    let (mut player, rec, bag, play_log) = player_and_recorder(
+        tmp.path(),
+        &[
+            "--topics",
+            "/cop",
+            "--remap",
+            "/cop:=/cop_replayed",
+            "--start-offset",
+            "0.5",
+            "--clock",
+            "1000",
+        ],
+        &[
+            "--use-sim-time",
+            "--topics",
+            "/clock",
+            "/cop_replayed:balance_msgs/msg/CenterOfPressure",
+        ],
+        &["/clock", "/cop_replayed"],
+    );
+    control(&mut player, "resume");
+    finish(player, rec, &play_log);
+    let out = bag_messages(&bag);
+    let first = src.iter().map(|m| m.1).min().unwrap();
+    let from = first + 500_000_000;
+    let want: Vec<&(String, u64, Vec<u8>)> =
+        of_topic(&src, "/cop").filter(|m| m.1 >= from).collect();
+    let got: Vec<&(String, u64, Vec<u8>)> = of_topic(&out, "/cop_replayed").collect();
+    assert!(
+        of_topic(&out, "/cop").next().is_none(),
+        "played under its old name"
+    );
+    assert!(!want.is_empty());
+    assert_eq!(got.len(), want.len(), "/cop from 0.5 s in");
+    assert!(
+        want.iter().zip(&got).all(|(a, b)| a.2 == b.2),
+        "bytes differ"
+    );
+    // Logged by the recorder at the newest /clock, which the player publishes from the
+    // bag's time: each message at (about) the time it was recorded at.
+    let lag: Vec<i64> = want
+        .iter()
+        .zip(&got)
+        .map(|(a, b)| b.1 as i64 - a.1 as i64)
+        .collect();
+    let (lo, hi) = (*lag.iter().min().unwrap(), *lag.iter().max().unwrap());
+    println!("log time replayed - recorded: {lo} .. {hi} ns");
+    assert!(
+        lo >= -20_000_000 && hi <= 20_000_000,
+        "replayed log times {lo} .. {hi} ns from the recorded ones"
+    );
+    // The clock was the bag's own (2026 wall times of the recording), not the player's.
+    assert!(of_topic(&out, "/clock").all(|m| m.1 >= from - 1_000_000));
+}
+
+#[test]
+fn paused_the_player_publishes_one_message_a_step() {
+    let src = bag_messages(source());
+    let tmp = tempfile::tempdir().unwrap();
+    let (mut player, rec, bag, play_log) = player_and_recorder(
+        tmp.path(),
+        &["--topics", "/cop"],
+        &["--topics", "/cop"],
+        &["/cop"],
+    );
+    for _ in 0..3 {
+        control(&mut player, "step");
+    }
+    std::thread::sleep(Duration::from_millis(1500));
+    control(&mut player, "quit");
+    finish(player, rec, &play_log);
+    let out = bag_messages(&bag);
+    let want: Vec<&[u8]> = of_topic(&src, "/cop")
+        .take(3)
+        .map(|m| m.2.as_slice())
+        .collect();
+    let got: Vec<&[u8]> = of_topic(&out, "/cop").map(|m| m.2.as_slice()).collect();
+    assert_eq!(got, want, "three steps, three messages: the first three");
+}
+
+#[test]
+fn a_killed_recorders_bag_plays_as_far_as_it_was_flushed_and_no_bag_exits_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The source's file, cut in the middle, without metadata.yaml: a kill mid-write.
+    let killed = tmp.path().join("killed");
+    std::fs::create_dir(&killed).unwrap();
+    let file = std::fs::read_dir(source())
+        .unwrap()
+        .map(|f| f.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "mcap"))
+        .unwrap();
+    let bytes = std::fs::read(&file).unwrap();
+    std::fs::write(killed.join("killed_0.mcap"), &bytes[..bytes.len() / 2]).unwrap();
+    let domain = domain_id();
+    let run = |args: &[&str], name: &str| {
+        let log = tmp.path().join(name);
+        let mut p = spawn_player(domain, args, &log);
+        drop(p.stdin.take());
+        let status = wait_for_exit(&mut p, Duration::from_secs(60)).unwrap();
+        (status.code(), std::fs::read_to_string(&log).unwrap())
+    };
+    let (code, log) = run(&[killed.to_str().unwrap(), "--rate", "20"], "killed.log");
+    assert_eq!(code, Some(0), "{log}");
+    assert!(log.contains("no metadata.yaml"), "{log}");
+    assert!(log.contains("readable messages"), "{log}");
+    let played: u64 = log
+        .lines()
+        .find_map(|l| l.split("played ").nth(1))
+        .and_then(|r| r.split_whitespace().next()?.parse().ok())
+        .unwrap_or_else(|| panic!("no closing line:\n{log}"));
+    assert!(played > 1000, "played {played} of the half bag:\n{log}");
+
+    let missing = tmp.path().join("no_such_bag");
+    let (code, log) = run(&[missing.to_str().unwrap()], "missing.log");
+    assert_eq!(code, Some(2), "{log}");
+    assert!(log.contains("no_such_bag"), "{log}");
+
+    let (code, log) = run(&[source().to_str().unwrap(), "--rate", "0"], "rate.log");
+    assert_eq!(code, Some(2), "{log}");
+    assert!(log.contains("rate 0"), "{log}");
+}
