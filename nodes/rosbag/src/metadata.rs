@@ -67,7 +67,8 @@ pub struct BagInfo {
     pub compression_mode: String,
     pub relative_file_paths: Vec<String>,
     pub files: Vec<FileInformation>,
-    #[serde(default)]
+    /// `null` when a writer has none (Python `rosbags` writes it so), read as empty.
+    #[serde(default, deserialize_with = "null_as_empty")]
     pub custom_data: BTreeMap<String, String>,
     #[serde(default)]
     pub ros_distro: String,
@@ -106,4 +107,12 @@ impl BagInfo {
         })?;
         Ok(doc.rosbag2_bagfile_information)
     }
+}
+
+/// A map that may be written as `null` (or `~`): empty.
+fn null_as_empty<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<BTreeMap<String, String>, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<BTreeMap<String, String>>::deserialize(d)?.unwrap_or_default())
 }

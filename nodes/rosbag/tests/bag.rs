@@ -180,3 +180,24 @@ fn reindex_recovers_what_was_flushed_before_a_kill() {
     assert!(!again.files[0].rewritten);
     assert_eq!(BagInfo::read(&dir).unwrap(), info);
 }
+
+#[test]
+fn metadata_with_null_custom_data_is_read() {
+    // Python `rosbags` writes `custom_data: null` when there is none.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let info = write(&dir, WriterOptions::default(), 10).finish().unwrap();
+    let path = dir.join("metadata.yaml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("custom_data:"))
+        .unwrap()
+        .to_string();
+    let nulled = text.replace(&line, "  custom_data: null");
+    assert_ne!(nulled, text);
+    std::fs::write(&path, nulled).unwrap();
+    let back = BagInfo::read(&dir).unwrap();
+    assert!(back.custom_data.is_empty());
+    assert_eq!(back.message_count, info.message_count);
+}
