@@ -2,8 +2,9 @@
 //! find, and the end-to-end figures in a bag.
 
 use super::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
+use std::time::Duration;
 
 /// What the independent readers (tests/python/read_bag.py) find in the bag at `dir`.
 pub fn read_bag(dir: &Path) -> serde_json::Value {
@@ -122,4 +123,25 @@ pub fn bag_messages(dir: &Path) -> Vec<(String, u64, Vec<u8>)> {
     })
     .unwrap();
     out
+}
+
+/// A recorded lockstep run of `config` (`params` as `-p node:name:=value` overrides, e.g.
+/// its duration): the bag, copied out of the graph's directory, in a directory of its own
+/// (kept while the returned handle lives).
+pub fn record_lockstep(config: &str, params: &[&str]) -> (tempfile::TempDir, PathBuf) {
+    let mut g = Graph::start(config, params);
+    let (mut rec, bag, _log) = g.record(&[]);
+    let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
+    let status = wait_for_exit(&mut sim, Duration::from_secs(240)).unwrap();
+    assert!(status.success(), "{}", g.logs());
+    assert_eq!(interrupt(&mut rec), Some(0));
+    g.stop_all();
+    let keep = tempfile::tempdir().unwrap();
+    let to = keep.path().join("source");
+    std::fs::create_dir(&to).unwrap();
+    for f in std::fs::read_dir(&bag).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, to.join(f.file_name().unwrap())).unwrap();
+    }
+    (keep, to)
 }

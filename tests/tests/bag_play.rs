@@ -26,22 +26,7 @@ const LOOP_TOPICS: [&str; 7] = [
 fn source() -> &'static Path {
     static SOURCE: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
     let (_, bag) = SOURCE.get_or_init(|| {
-        let mut g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]);
-        let (mut rec, bag, _log) = g.record(&[]);
-        let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
-        let status = wait_for_exit(&mut sim, Duration::from_secs(120)).unwrap();
-        assert!(status.success(), "{}", g.logs());
-        assert_eq!(interrupt(&mut rec), Some(0));
-        g.stop_all();
-        // The bag outlives the graph's directory.
-        let keep = tempfile::tempdir().unwrap();
-        let to = keep.path().join("source");
-        std::fs::create_dir(&to).unwrap();
-        for f in std::fs::read_dir(&bag).unwrap() {
-            let f = f.unwrap().path();
-            std::fs::copy(&f, to.join(f.file_name().unwrap())).unwrap();
-        }
-        (keep, to)
+        record_lockstep("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"])
     });
     bag
 }
@@ -130,7 +115,11 @@ fn a_played_bag_recorded_again_holds_the_same_messages_at_the_recorded_timing() 
         let a: Vec<&[u8]> = of_topic(&src, t).map(|m| m.2.as_slice()).collect();
         let b: Vec<&[u8]> = of_topic(&out, t).map(|m| m.2.as_slice()).collect();
         // Every step (the CoP estimator's answer to the re-sent step 0 is there twice).
-        assert!((2001..=2002).contains(&a.len()), "{t} in the source: {}", a.len());
+        assert!(
+            (2001..=2002).contains(&a.len()),
+            "{t} in the source: {}",
+            a.len()
+        );
         assert_eq!(b.len(), a.len(), "{t}: messages played and recorded again");
         assert!(a == b, "{t}: the bytes differ");
     }

@@ -11,6 +11,7 @@ pub mod play;
 pub mod qos;
 pub mod reader;
 pub mod reindex;
+pub mod replay;
 pub mod writer;
 
 pub use metadata::BagInfo;

@@ -80,6 +80,10 @@ pub struct PlayTopic {
     pub name: String,
     /// `pkg/msg/Type`.
     pub type_name: String,
+    /// The recorded schema's text (`ros2msg`, every nested definition) and REP 2011 type
+    /// hash, empty when the bag has none: what a bag written from these messages needs.
+    pub definition: String,
+    pub type_hash: String,
     pub qos: PlayQos,
     /// Messages of it in the playlist.
     pub count: u64,
@@ -197,11 +201,17 @@ pub fn load(path: &Path, sel: &Selection) -> Result<Playlist, BagError> {
             let topic = match topic_index.get(recorded) {
                 Some(&i) => i,
                 None => {
-                    let type_name = m
+                    let schema = m.channel.schema.as_ref();
+                    let type_name = schema.map_or_else(String::new, |s| s.name.clone());
+                    let definition = schema.map_or_else(String::new, |s| {
+                        String::from_utf8_lossy(&s.data).into_owned()
+                    });
+                    let type_hash = m
                         .channel
-                        .schema
-                        .as_ref()
-                        .map_or_else(String::new, |s| s.name.clone());
+                        .metadata
+                        .get("topic_type_hash")
+                        .cloned()
+                        .unwrap_or_default();
                     let offers = m
                         .channel
                         .metadata
@@ -229,6 +239,8 @@ pub fn load(path: &Path, sel: &Selection) -> Result<Playlist, BagError> {
                         recorded_name: recorded.to_string(),
                         name: sel.published_name(recorded),
                         type_name,
+                        definition,
+                        type_hash,
                         qos,
                         count: 0,
                     });

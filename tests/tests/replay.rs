@@ -1,0 +1,138 @@
+//! The deterministic re-run: a recorded lockstep run's controller inputs replayed by
+//! `bag_replay` into a fresh controller give the recorded commands bit for bit; with a
+//! gain changed they differ, and the report says from which step and how.
+
+use integration_tests::*;
+use std::path::Path;
+use std::process::Command;
+use std::sync::OnceLock;
+use std::time::Duration;
+
+/// Table 1 in lockstep for 2 s (2 001 steps), recorded.
+fn table1() -> &'static Path {
+    static SOURCE: OnceLock<(tempfile::TempDir, std::path::PathBuf)> = OnceLock::new();
+    &SOURCE
+        .get_or_init(|| record_lockstep("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]))
+        .1
+}
+
+/// The planar controller's inputs.
+const PLANAR_INPUTS: [&str; 2] = ["/kinematic_state", "/cop"];
+
+/// Replays `bag`'s `inputs` into a balance_controller started alone with `config` and
+/// `params`; returns (exit code, stdout, stderr, the graph, whose directory holds the
+/// answers' bag).
+fn replay(
+    bag: &Path,
+    inputs: &[&str],
+    config: &str,
+    params: &[&str],
+) -> (Option<i32>, String, String, Graph) {
+    let mut g = Graph::start_nodes(config, params, &["balance_controller"]);
+    let out = g.dir.path().join("answers");
+    let mut p = Command::new(bin("bag_replay"))
+        .arg(bag)
+        .args(["-o", out.to_str().unwrap()])
+        .arg("--inputs")
+        .args(inputs)
+        .args(["--outputs", "/joint_commands"])
+        .env("ROS_DOMAIN_ID", g.domain.to_string())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait_for_exit(&mut p, Duration::from_secs(180)).unwrap();
+    let mut stdout = String::new();
+    let mut stderr = String::new();
+    use std::io::Read;
+    p.stdout
+        .take()
+        .unwrap()
+        .read_to_string(&mut stdout)
+        .unwrap();
+    p.stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    g.stop_all();
+    (status.code(), stdout, stderr, g)
+}
+
+#[test]
+fn a_fresh_controller_on_the_recorded_inputs_gives_the_recorded_commands_bit_for_bit() {
+    let (code, out, err, g) = replay(table1(), &PLANAR_INPUTS, "config/ito2017_table1.yaml", &[]);
+    println!("{out}{err}");
+    assert_eq!(code, Some(0), "{out}\n{err}\n{}", g.logs());
+    assert!(
+        out.contains("/joint_commands: 2001 of 2001 steps bit-identical"),
+        "{out}"
+    );
+    // The answers were recorded: one per step at least, readable by our reader.
+    let answers = bag_messages(&g.dir.path().join("answers"));
+    assert!(answers.iter().filter(|m| m.0 == "/joint_commands").count() >= 2001);
+}
+
+#[test]
+fn with_kf_changed_the_commands_differ_from_the_first_step_the_integral_acts() {
+    let (code, out, err, g) = replay(
+        table1(),
+        &PLANAR_INPUTS,
+        "config/ito2017_table1.yaml",
+        &["balance_controller:kf:=0.2"],
+    );
+    println!("{out}{err}");
+    assert_eq!(code, Some(3), "{out}\n{err}\n{}", g.logs());
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("/joint_commands:"))
+        .unwrap_or_else(|| panic!("no report:\n{out}"));
+    assert!(line.contains("effort[0]"), "{line}");
+    let at: f64 = line
+        .split("first difference at stamp ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next()?.parse().ok())
+        .unwrap_or_else(|| panic!("no first difference in: {line}"));
+    // K_f multiplies the integral (eq. 7), so the torque differs from the first step
+    // whose integral is not 0. The recorded status carries the integral after each
+    // cycle, which the next cycle's torque uses (ito_law: forward Euler, the torque of a
+    // cycle uses the integral accumulated before it).
+    let mut statuses: Vec<(u64, f64)> = bag_messages(table1())
+        .iter()
+        .filter(|m| m.0 == "/controller/status")
+        .map(|m| {
+            let s: balance_msgs::ControllerStatus = balance_msgs::cdr::decode(&m.2).unwrap();
+            (s.header.stamp.nanos(), s.integrator_state[0])
+        })
+        .collect();
+    statuses.sort_by_key(|s| s.0);
+    statuses.dedup_by_key(|s| s.0);
+    let k = statuses
+        .iter()
+        .position(|s| s.1 != 0.0)
+        .expect("the integral never acts in the recording");
+    let expected = statuses[k + 1].0;
+    assert_eq!(
+        (at * 1e9).round() as u64,
+        expected,
+        "the first difference ({at} s) is not at the first step whose integral is not 0"
+    );
+}
+
+#[test]
+fn a_hyon_push_replayed_into_the_full_body_controller_is_bit_identical() {
+    // The push acts from 1.0 s to 1.2 s: 1.5 s hold it and the first of the recovery.
+    let (_keep, bag) = record_lockstep("config/hyon2007_push.yaml", &["sim_robot:duration:=1.5"]);
+    let (code, out, err, g) = replay(
+        &bag,
+        &["/kinematic_state"],
+        "config/hyon2007_push.yaml",
+        &[],
+    );
+    println!("{out}{err}");
+    assert_eq!(code, Some(0), "{out}\n{err}\n{}", g.logs());
+    assert!(
+        out.contains("/joint_commands: 1501 of 1501 steps bit-identical"),
+        "{out}"
+    );
+}
