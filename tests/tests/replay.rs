@@ -59,6 +59,23 @@ fn replay(
     (status.code(), stdout, stderr, g)
 }
 
+/// `report diff a b -o out --labels ...`: (exit code, stdout, stderr).
+fn report_diff(a: &Path, b: &Path, out: &Path, labels: &str) -> (Option<i32>, String, String) {
+    let o = Command::new(bin("report"))
+        .arg("diff")
+        .args([a, b])
+        .arg("-o")
+        .arg(out)
+        .args(["--labels", labels])
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
 #[test]
 fn a_fresh_controller_on_the_recorded_inputs_gives_the_recorded_commands_bit_for_bit() {
     let (code, out, err, g) = replay(table1(), &PLANAR_INPUTS, "config/ito2017_table1.yaml", &[]);
@@ -71,6 +88,19 @@ fn a_fresh_controller_on_the_recorded_inputs_gives_the_recorded_commands_bit_for
     // The answers were recorded: one per step at least, readable by our reader.
     let answers = bag_messages(&g.dir.path().join("answers"));
     assert!(answers.iter().filter(|m| m.0 == "/joint_commands").count() >= 2001);
+    // And `report diff` finds the two runs' commands the same.
+    let out = g.dir.path().join("diff");
+    let (code, text, err) = report_diff(
+        table1(),
+        &g.dir.path().join("answers"),
+        &out,
+        "recorded,replayed",
+    );
+    assert_eq!(code, Some(0), "{text}\n{err}");
+    assert!(
+        text.contains("| /joint_commands | 2001 | 2001 | 0 | 0 | 0.000e0 | – |"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -117,6 +147,33 @@ fn with_kf_changed_the_commands_differ_from_the_first_step_the_integral_acts() {
         expected,
         "the first difference ({at} s) is not at the first step whose integral is not 0"
     );
+    // `report diff` says the same, and draws both runs' torques and their difference.
+    let out = g.dir.path().join("diff");
+    let (code, text, err) = report_diff(
+        table1(),
+        &g.dir.path().join("answers"),
+        &out,
+        "recorded,kf=0.2",
+    );
+    assert_eq!(code, Some(3), "{text}\n{err}");
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("| /joint_commands |"))
+        .unwrap_or_else(|| panic!("{text}"));
+    let identical = k as u64 + 1;
+    assert!(
+        row.starts_with(&format!("| /joint_commands | 2001 | {identical} | 0 | 0 |")),
+        "{row}"
+    );
+    assert!(row.contains(&format!("{at:.3} s: effort[0]")), "{row}");
+    for (f, least) in [("diff.md", 100), ("diff.png", 10_000), ("diff.svg", 10_000)] {
+        let len = std::fs::metadata(out.join(f)).map_or(0, |m| m.len());
+        assert!(len > least, "{f}: {len} bytes");
+    }
+    // Where a figure for the docs is wanted (docs/figures/replay_diff_kf.png).
+    if let Ok(to) = std::env::var("BALANCE_SAVE_FIGURE") {
+        std::fs::copy(out.join("diff.png"), to).unwrap();
+    }
 }
 
 #[test]

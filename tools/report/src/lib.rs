@@ -1,8 +1,9 @@
 //! Experiment reports from rosbag2 bags: the series of a run ([`series`]), its summary
 //! ([`summary`]) and paper-style figures ([`figures`]); a floating-base robot's run
-//! ([`robot`]) has its own series, panels and summary.
+//! ([`robot`]) has its own series, panels and summary; [`diff`] compares two runs.
 
 pub mod band;
+pub mod diff;
 pub mod figures;
 pub mod font;
 pub mod robot;
@@ -37,4 +38,14 @@ pub enum ReportError {
         path: String,
         source: std::io::Error,
     },
+}
+
+impl ReportError {
+    /// An I/O failure on `path`.
+    pub fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
 }

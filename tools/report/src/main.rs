@@ -78,6 +78,24 @@ enum Cmd {
         #[arg(long, default_value_t = 8.0)]
         to: f64,
     },
+    /// Two runs compared message by message (matched by header stamp): a summary table
+    /// (diff.md, and on stdout) and, for JointState topics, a figure of both runs and
+    /// their difference (diff.png, diff.svg). Exit 0: identical; 3: they differ.
+    Diff {
+        /// The first bag (directory, or experiment directory holding `bag/`).
+        a: PathBuf,
+        /// The second bag.
+        b: PathBuf,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+        /// Only these topics (default: every stamped topic in both).
+        #[arg(long, num_args = 1.., value_name = "TOPIC")]
+        topics: Vec<String>,
+        /// Labels of the two runs, `A,B` (default: a,b).
+        #[arg(long, value_delimiter = ',')]
+        labels: Vec<String>,
+    },
     /// Runs one experiment per parameter value, then the overlay figures.
     Sweep {
         /// The experiment's parameter file.
@@ -130,6 +148,45 @@ fn label_of(p: &Path) -> String {
 fn say(text: &str) {
     use std::io::Write;
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
+/// `report diff`: the comparison, written and printed; exit 3 when the runs differ.
+fn diff(
+    a: &Path,
+    b: &Path,
+    out: &Path,
+    topics: &[String],
+    labels: &[String],
+) -> anyhow::Result<u8> {
+    let l = match labels {
+        [] => ["a", "b"],
+        [x, y] => [x.as_str(), y.as_str()],
+        _ => anyhow::bail!("--labels {}: expected two, A,B", labels.join(",")),
+    };
+    report::font::register()?;
+    let d = report::diff::compare(&bag_dir(a), &bag_dir(b), topics, l)?;
+    if d.topics.is_empty() {
+        anyhow::bail!(
+            "{} and {} share no stamped topic{}",
+            a.display(),
+            b.display(),
+            if topics.is_empty() {
+                ""
+            } else {
+                " of those asked for"
+            }
+        );
+    }
+    let files = report::diff::write(&d, l, out)?;
+    say(&report::diff::table(&d, l));
+    for f in files {
+        eprintln!("report: wrote {}", f.display());
+    }
+    Ok(if d.topics.iter().all(report::diff::TopicDiff::same) {
+        0
+    } else {
+        3
+    })
 }
 
 /// The runs of the bags: all of the planar model or all of a floating-base robot.
@@ -377,7 +434,9 @@ fn main() -> ExitCode {
             output,
             labels,
             settle_band,
-        } => figures(&bags, &labels, &output, settle_band).map_err(anyhow::Error::from),
+        } => figures(&bags, &labels, &output, settle_band)
+            .map(|()| 0)
+            .map_err(anyhow::Error::from),
         Cmd::Band {
             bags,
             output,
@@ -396,7 +455,15 @@ fn main() -> ExitCode {
             lean_sign,
             (from, to),
         )
+        .map(|()| 0)
         .map_err(anyhow::Error::from),
+        Cmd::Diff {
+            a,
+            b,
+            output,
+            topics,
+            labels,
+        } => diff(&a, &b, &output, &topics, &labels),
         Cmd::Sweep {
             config,
             output,
@@ -415,10 +482,11 @@ fn main() -> ExitCode {
             &overrides,
             settle_band,
             &experiment,
-        ),
+        )
+        .map(|()| 0),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("report: {e:#}");
             ExitCode::from(if e.downcast_ref::<ReportError>().is_some() {
