@@ -269,3 +269,37 @@ fn a_killed_recorders_bag_plays_as_far_as_it_was_flushed_and_no_bag_exits_2() {
     assert_eq!(code, Some(2), "{log}");
     assert!(log.contains("rate 0"), "{log}");
 }
+
+#[test]
+fn looping_the_player_starts_over_until_told_to_quit() {
+    let src = bag_messages(source());
+    let tmp = tempfile::tempdir().unwrap();
+    let (mut player, rec, bag, play_log) = player_and_recorder(
+        tmp.path(),
+        &["--topics", "/cop", "--loop", "--rate", "10"],
+        &["--topics", "/cop"],
+        &["/cop"],
+    );
+    control(&mut player, "resume");
+    // The bag's 1.6 s of /cop at 10x: 0.16 s a loop, so some ten loops in 2 s.
+    std::thread::sleep(Duration::from_secs(2));
+    control(&mut player, "quit");
+    let log = finish(player, rec, &play_log);
+    let loops: u64 = log
+        .lines()
+        .find_map(|l| l.split(" loops").next()?.rsplit(", ").next()?.parse().ok())
+        .unwrap_or_else(|| panic!("no loop count:\n{log}"));
+    let once: Vec<&[u8]> = of_topic(&src, "/cop").map(|m| m.2.as_slice()).collect();
+    let out = bag_messages(&bag);
+    let got: Vec<&[u8]> = of_topic(&out, "/cop").map(|m| m.2.as_slice()).collect();
+    assert!(loops >= 2, "{loops} loops:\n{log}");
+    // Each loop publishes the bag's /cop again from its start, in order.
+    assert!(
+        got.len() > once.len() * loops as usize,
+        "{} messages, {loops} loops",
+        got.len()
+    );
+    for (k, chunk) in got.chunks(once.len()).enumerate().take(loops as usize) {
+        assert!(chunk == &once[..], "loop {k} differs");
+    }
+}
