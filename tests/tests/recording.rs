@@ -377,3 +377,57 @@ fn use_sim_time_log_times_follow_the_clock() {
     let (_, hi) = lag("/sim/ground_truth");
     assert!(hi == 0 || hi == -1_000_000, "{hi}");
 }
+
+#[test]
+fn regex_and_exclusions_record_topics_that_appear_after_start() {
+    // `--regex` with `--exclude-regex` and `--exclude-topics`, as ros2 bag record's; the
+    // recorder starts before the simulator, whose topics appear later and are recorded
+    // from their first step (the handshake waits for the recorder on two of them).
+    let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]);
+    let bag = g.dir.path().join("bag");
+    let log = g.dir.path().join("bag_recorder.log");
+    let mut rec = spawn_recorder(
+        g.domain,
+        &[
+            "-o",
+            bag.to_str().unwrap(),
+            "--regex",
+            "^/(cop|joint_states|load_cells|kinematic_state|joint_commands)$",
+            "--exclude-regex",
+            "^/kinematic",
+            "--exclude-topics",
+            "/joint_commands",
+        ],
+        &log,
+    );
+    // The estimators' and controller's topics are there already, the simulator's not.
+    assert!(
+        wait_for_lines(&log, "discovered /cop", 1, Duration::from_secs(30)),
+        "{}",
+        std::fs::read_to_string(&log).unwrap_or_default()
+    );
+    let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
+    assert!(sim.wait().unwrap().success(), "{}", g.logs());
+    std::thread::sleep(Duration::from_millis(300));
+    let _ = Command::new("kill")
+        .args(["-INT", &rec.id().to_string()])
+        .status();
+    assert!(rec.wait().unwrap().success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.contains("discovered /joint_states"), "{text}");
+    let v = read_bag(&bag);
+    for reader in ["rosbags", "mcap"] {
+        let mut names: Vec<&String> = v[reader]["topics"].as_object().unwrap().keys().collect();
+        names.sort();
+        assert_eq!(names, ["/cop", "/joint_states", "/load_cells"], "{reader}");
+    }
+    let (_, topics) = metadata_counts(&bag);
+    for (name, n) in &topics {
+        assert_eq!(messages(&v, "rosbags", name), *n, "{name}");
+        assert_eq!(messages(&v, "mcap", name), *n, "{name}");
+        // Every step, from step 0 (its re-sends may add one).
+        let steps = count(&v, "rosbags", name, "distinct_stamps");
+        assert_eq!(steps, 2001, "{name}: {steps} steps of 2001");
+        assert_eq!(count(&v, "rosbags", name, "first_stamp"), 0, "{name}");
+    }
+}

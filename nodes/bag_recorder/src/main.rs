@@ -34,9 +34,22 @@ pub struct Cli {
     #[arg(short = 'o', long, value_name = "DIR")]
     output: PathBuf,
     /// Topics to record: a suite topic name, or NAME:pkg/msg/Type for any other topic of
-    /// a known type. Default: every topic the suite publishes.
+    /// a known type. Default (without --all or --regex): every topic the suite publishes.
     #[arg(long, num_args = 1.., value_name = "TOPIC")]
     topics: Vec<String>,
+    /// Also every topic discovery finds on the domain, now or later (of a type this
+    /// recorder knows; others are named and left out), as `ros2 bag record --all`.
+    #[arg(short = 'a', long, conflicts_with = "regex")]
+    all: bool,
+    /// Also every topic whose name matches this regular expression, now or later.
+    #[arg(short = 'e', long, value_name = "REGEX")]
+    regex: Option<String>,
+    /// Leave out the topics whose names match this regular expression.
+    #[arg(long, value_name = "REGEX")]
+    exclude_regex: Option<String>,
+    /// Leave out these topics.
+    #[arg(long, num_args = 1.., value_name = "TOPIC")]
+    exclude_topics: Vec<String>,
     /// Chunk compression: none, zstd or lz4.
     #[arg(long, default_value = "none")]
     compression: String,

@@ -120,14 +120,35 @@ pub fn run(
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
     let opts = options(&cli)?;
-    let choices = topics::choose(&cli.topics).map_err(usage)?;
+    let filter = topics::Filter::new(
+        cli.all,
+        cli.regex.as_deref(),
+        cli.exclude_regex.as_deref(),
+        &cli.exclude_topics,
+    )
+    .map_err(usage)?;
+    // With --all or --regex the fixed list is only what --topics names.
+    let choices = if filter.discovers() && cli.topics.is_empty() {
+        Vec::new()
+    } else {
+        topics::choose(&cli.topics).map_err(usage)?
+    };
+    let mut choices_kept = Vec::new();
+    for c in choices {
+        if filter.excludes(&node.resolve(&c.name)?) {
+            log::info!("{}: excluded", c.name);
+        } else {
+            choices_kept.push(c);
+        }
+    }
+    let choices = choices_kept;
     let mut clock = LogClock::new(use_sim_time, &node.resolve("/clock")?);
     if let Some(topic) = clock.follows() {
         let names = choices
             .iter()
             .map(|c| node.resolve(&c.name))
             .collect::<Result<Vec<_>, _>>()?;
-        if !names.iter().any(|n| n == topic) {
+        if !names.iter().any(|n| n == topic) && !filter.wants(topic) {
             return Err(usage(format!(
                 "use_sim_time: true takes log times from {topic}, which is not among the recorded topics {names:?}"
             )));
@@ -165,10 +186,18 @@ pub fn run(
         log::info!("use_sim_time: log times follow {topic}");
     }
     log::info!(
-        "recording {} topics to {}",
+        "recording {} topics{} to {}",
         recorded.len(),
+        if filter.discovers() {
+            " and those discovery finds"
+        } else {
+            ""
+        },
         writer.dir().display()
     );
+    // Discovered topics left out for a type this recorder does not know (said once).
+    let mut unknown_type: Vec<(String, String)> = Vec::new();
+    let mut last_scan: Option<Instant> = None;
     let flush_every = Duration::from_secs_f64(cli.flush_interval);
     let mut last_flush = Instant::now();
     let mut failure: Option<String> = None;
@@ -176,6 +205,53 @@ pub fn run(
     let mut stop_asked: Option<Instant> = None;
     let mut last_sample = Instant::now();
     loop {
+        // With --all or --regex: topics that appeared since the last look.
+        if filter.discovers()
+            && stop_asked.is_none()
+            && last_scan.is_none_or(|t| t.elapsed() >= Duration::from_millis(100))
+        {
+            last_scan = Some(Instant::now());
+            for (name, ty) in dds_link::discovered_topics(&node) {
+                if recorded.iter().any(|r| r.name == name)
+                    || unknown_type.iter().any(|(n, t)| *n == name && *t == ty)
+                    || !filter.wants(&name)
+                {
+                    continue;
+                }
+                let Some(info) = balance_msgs::catalogue::find(&ty) else {
+                    log::warn!(
+                        "{name}: not recorded: its type {ty} is not one this recorder knows"
+                    );
+                    unknown_type.push((name, ty));
+                    continue;
+                };
+                let id = writer.add_topic(TopicSpec {
+                    name: name.clone(),
+                    type_name: info.name.to_string(),
+                    definition: (info.definition)(),
+                    type_hash: (info.hash)(),
+                    offered_qos: topics::suite_qos(&name, info.name)
+                        .iter()
+                        .map(from_profile)
+                        .collect(),
+                });
+                log::info!("discovered {name} ({ty}): recording it");
+                let is_clock = clock.follows() == Some(name.as_str());
+                recorded.push(Recorded {
+                    name,
+                    type_name: info.name,
+                    reader: None,
+                    id,
+                    received: 0,
+                });
+                if is_clock {
+                    // The clock is taken first in every round (see above).
+                    recorded.rotate_right(1);
+                }
+                // Subscribed below, in this round.
+                last_discovery = None;
+            }
+        }
         // Subscribe to each topic once its publishers show up, with their QoS.
         if last_discovery.is_none_or(|t| t.elapsed() >= Duration::from_millis(20))
             && recorded.iter().any(|r| r.reader.is_none())

@@ -133,6 +133,69 @@ pub fn choose(args: &[String]) -> Result<Vec<Choice>, String> {
     Ok(out)
 }
 
+/// Which topics beyond the fixed list are recorded when discovery finds them, and which
+/// are left out of both.
+#[derive(Debug, Default)]
+pub struct Filter {
+    /// Every discovered topic (`--all`).
+    pub all: bool,
+    /// The discovered topics whose names match (`--regex`).
+    pub regex: Option<regex::Regex>,
+    /// Left out (`--exclude-regex`).
+    pub exclude_regex: Option<regex::Regex>,
+    /// Left out (`--exclude-topics`).
+    pub exclude: Vec<String>,
+}
+
+impl Filter {
+    /// The filter of the options; a regular expression that does not parse is refused,
+    /// naming it.
+    pub fn new(
+        all: bool,
+        regex: Option<&str>,
+        exclude_regex: Option<&str>,
+        exclude: &[String],
+    ) -> Result<Self, String> {
+        let compile = |flag: &str, r: Option<&str>| {
+            r.map(|r| regex::Regex::new(r).map_err(|e| format!("{flag} `{r}`: {e}")))
+                .transpose()
+        };
+        Ok(Self {
+            all,
+            regex: compile("--regex", regex)?,
+            exclude_regex: compile("--exclude-regex", exclude_regex)?,
+            exclude: exclude.to_vec(),
+        })
+    }
+
+    /// Whether discovered topics are looked for at all.
+    pub fn discovers(&self) -> bool {
+        self.all || self.regex.is_some()
+    }
+
+    /// Whether `name` (resolved) is left out.
+    pub fn excludes(&self, name: &str) -> bool {
+        self.exclude.iter().any(|e| same_topic(e, name))
+            || self
+                .exclude_regex
+                .as_ref()
+                .is_some_and(|r| r.is_match(name))
+    }
+
+    /// Whether a discovered topic `name` (resolved) is recorded.
+    pub fn wants(&self, name: &str) -> bool {
+        (self.all || self.regex.as_ref().is_some_and(|r| r.is_match(name))) && !self.excludes(name)
+    }
+}
+
+/// The suite's publisher QoS of a topic, where the suite publishes it with that type.
+pub fn suite_qos(name: &str, type_name: &str) -> Option<Qos> {
+    suite()
+        .into_iter()
+        .find(|(n, t, _)| same_topic(n, name) && *t == type_name)
+        .map(|(_, _, q)| q)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,5 +216,27 @@ mod tests {
         assert!(choose(&["cop".into(), "/cop".into()])
             .unwrap_err()
             .contains("twice"));
+    }
+
+    #[test]
+    fn discovered_topics_are_matched_then_excluded() {
+        let f = Filter::new(
+            false,
+            Some("^/(cop|joint_.*)$"),
+            Some("commands"),
+            &["joint_states".into()],
+        )
+        .unwrap();
+        assert!(f.discovers());
+        assert!(f.wants("/cop"));
+        assert!(!f.wants("/joint_commands"), "excluded by the regex");
+        assert!(!f.wants("/joint_states"), "excluded by name");
+        assert!(!f.wants("/imu"), "not matched");
+        assert!(Filter::new(true, None, None, &[])
+            .unwrap()
+            .wants("/anything"));
+        assert!(!Filter::default().discovers());
+        let e = Filter::new(false, Some("(("), None, &[]).unwrap_err();
+        assert!(e.contains("--regex `((`"), "{e}");
     }
 }

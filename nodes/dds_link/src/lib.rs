@@ -26,6 +26,8 @@ pub use node_main::{run_node, usage};
 pub use param_server::ParamServer;
 pub use poller::Poller;
 pub use qos::Qos;
-pub use raw_reader::{offered_on, OfferedPolicies, RawReader, Received};
+pub use raw_reader::{
+    discovered_topics, offered_on, ros_type_name, OfferedPolicies, RawReader, Received,
+};
 pub use raw_writer::{RawError, RawPayload, RawWriter};
 pub use ros_node::{publish, LinkError, Publisher, RosNode, Subscription};

@@ -195,3 +195,52 @@ pub fn offered_on(node: &crate::RosNode, full_name: &str) -> Vec<OfferedPolicies
         })
         .collect()
 }
+
+/// The ROS type name of a DDS one (`sensor_msgs::msg::dds_::JointState_` →
+/// `sensor_msgs/msg/JointState`), as rmw names types; `None` for a type not named so.
+pub fn ros_type_name(dds: &str) -> Option<String> {
+    let parts: Vec<&str> = dds.split("::").collect();
+    match parts.as_slice() {
+        [pkg, kind, "dds_", ty] if !pkg.is_empty() && ty.len() > 1 => {
+            Some(format!("{pkg}/{kind}/{}", ty.strip_suffix('_')?))
+        }
+        _ => None,
+    }
+}
+
+/// Every ROS topic some publisher on the domain writes, as discovery knows it now: (name,
+/// ROS type name), sorted, each once (a topic written with two types is listed twice).
+/// Topics outside the ROS namespace (`rt/`) and types not named as rmw names them are
+/// left out.
+pub fn discovered_topics(node: &crate::RosNode) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = node
+        .context
+        .domain_participant()
+        .discovered_writers()
+        .into_iter()
+        .filter_map(|w| {
+            let d = &w.publication_topic_data;
+            let name = d.topic_name.strip_prefix("rt")?;
+            Some((name.to_string(), ros_type_name(&d.type_name)?))
+        })
+        .filter(|(n, _)| n.starts_with('/'))
+        .collect();
+    out.sort();
+    out.dedup();
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dds_type_names_become_ros_ones() {
+        assert_eq!(
+            ros_type_name("sensor_msgs::msg::dds_::JointState_").as_deref(),
+            Some("sensor_msgs/msg/JointState")
+        );
+        assert_eq!(ros_type_name("JointState"), None);
+        assert_eq!(ros_type_name("a::msg::dds_::_"), None);
+    }
+}
