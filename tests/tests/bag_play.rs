@@ -303,3 +303,48 @@ fn looping_the_player_starts_over_until_told_to_quit() {
         assert!(chunk == &once[..], "loop {k} differs");
     }
 }
+
+#[test]
+fn a_qos_overrides_file_sets_the_players_publishers() {
+    // /cop was recorded from a reliable publisher. A recorder made to subscribe reliable
+    // (its own overrides file; by default it adapts to what is offered) gets every /cop
+    // the player publishes as recorded, and none when the player's overrides file makes
+    // /cop best effort: a reliable reader does not match a best-effort writer.
+    let mut counts = Vec::new();
+    for player_override in [false, true] {
+        let tmp = tempfile::tempdir().unwrap();
+        let rec_qos = tmp.path().join("rec_qos.yaml");
+        std::fs::write(&rec_qos, "/cop:\n  reliability: reliable\n").unwrap();
+        let play_qos = tmp.path().join("play_qos.yaml");
+        std::fs::write(&play_qos, "/cop:\n  reliability: best_effort\n").unwrap();
+        let mut play = vec!["--topics", "/cop", "--rate", "10"];
+        if player_override {
+            play.extend(["--qos-profile-overrides-path", play_qos.to_str().unwrap()]);
+        }
+        let (mut player, rec, bag, play_log) = player_and_recorder(
+            tmp.path(),
+            &play,
+            &[
+                "--topics",
+                "/cop",
+                "--qos-profile-overrides-path",
+                rec_qos.to_str().unwrap(),
+            ],
+            &["/cop"],
+        );
+        control(&mut player, "resume");
+        let log = finish(player, rec, &play_log);
+        assert_eq!(
+            log.contains("best effort, volatile, keep last 1000, from the overrides file"),
+            player_override,
+            "{log}"
+        );
+        counts.push(of_topic(&bag_messages(&bag), "/cop").count());
+    }
+    let all = of_topic(&bag_messages(source()), "/cop").count();
+    assert_eq!(
+        counts,
+        [all, 0],
+        "recorded /cop without and with the player's override"
+    );
+}

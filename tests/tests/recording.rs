@@ -431,3 +431,64 @@ fn regex_and_exclusions_record_topics_that_appear_after_start() {
         assert_eq!(count(&v, "rosbags", name, "first_stamp"), 0, "{name}");
     }
 }
+
+#[test]
+fn a_qos_overrides_file_sets_the_recorders_subscriptions() {
+    // rosbag2's override format. /clock's publisher is best effort: a reliable
+    // subscription does not match it, so nothing of /clock is recorded; /cop's is
+    // reliable: a best-effort one matches and records it.
+    let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=2.0"]);
+    let file = g.dir.path().join("qos.yaml");
+    std::fs::write(
+        &file,
+        "/clock:\n  reliability: reliable\n/cop:\n  reliability: best_effort\n  history: keep_last\n  depth: 50\n  deadline: {sec: 1, nsec: 0}\n",
+    )
+    .unwrap();
+    let bag = g.dir.path().join("bag");
+    let log = g.dir.path().join("bag_recorder.log");
+    let mut rec = spawn_recorder(
+        g.domain,
+        &[
+            "-o",
+            bag.to_str().unwrap(),
+            "--topics",
+            "/clock",
+            "/cop",
+            "--qos-profile-overrides-path",
+            file.to_str().unwrap(),
+        ],
+        &log,
+    );
+    assert!(
+        wait_for_lines(&log, "publisher found on /cop", 1, Duration::from_secs(30)),
+        "{}",
+        std::fs::read_to_string(&log).unwrap_or_default()
+    );
+    let (mut sim, _csv) = g.spawn_sim();
+    assert!(sim.wait().unwrap().success(), "{}", g.logs());
+    std::thread::sleep(Duration::from_millis(300));
+    let _ = Command::new("kill")
+        .args(["-INT", &rec.id().to_string()])
+        .status();
+    assert!(rec.wait().unwrap().success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(
+        text.contains("QoS from the overrides file: best effort, volatile, keep last 50"),
+        "{text}"
+    );
+    assert!(
+        text.contains("QoS from the overrides file: reliable"),
+        "{text}"
+    );
+    assert!(text.contains("deadline not applied"), "{text}");
+    let (_, topics) = metadata_counts(&bag);
+    let n = |t: &str| topics.iter().find(|(n, _)| n == t).map_or(0, |x| x.1);
+    assert_eq!(
+        n("/clock"),
+        0,
+        "a reliable reader matched a best-effort writer"
+    );
+    // Best effort on loopback beside a lockstep loop: what arrives is recorded; the
+    // loop waits for each step, so a loss is rare (measured: none), 5 % allowed.
+    assert!(n("/cop") >= 1900, "/cop: {} of 2001", n("/cop"));
+}

@@ -50,6 +50,10 @@ pub struct Cli {
     /// Leave out these topics.
     #[arg(long, num_args = 1.., value_name = "TOPIC")]
     exclude_topics: Vec<String>,
+    /// The subscriptions' QoS per topic, as `ros2 bag record --qos-profile-overrides-path`
+    /// (YAML: topic → reliability, durability, history, depth).
+    #[arg(long, value_name = "FILE")]
+    qos_profile_overrides_path: Option<PathBuf>,
     /// Chunk compression: none, zstd or lz4.
     #[arg(long, default_value = "none")]
     compression: String,

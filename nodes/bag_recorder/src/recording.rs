@@ -120,6 +120,20 @@ pub fn run(
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
     let opts = options(&cli)?;
+    let overrides = match &cli.qos_profile_overrides_path {
+        Some(p) => rosbag::qos::read_overrides(p).map_err(|e| usage(e.to_string()))?,
+        None => Default::default(),
+    };
+    for (topic, o) in &overrides {
+        let ignored = o.ignored();
+        if !ignored.is_empty() {
+            log::warn!(
+                "QoS override of {topic}: {} not applied (only reliability, durability and history are)",
+                ignored.join(", ")
+            );
+        }
+    }
+    let mut overrides_used = std::collections::BTreeSet::new();
     let filter = topics::Filter::new(
         cli.all,
         cli.regex.as_deref(),
@@ -266,19 +280,27 @@ pub fn run(
                 if found.is_empty() {
                     continue;
                 }
-                let qos = reader_qos(&found);
+                let mut qos = reader_qos(&found);
+                let overridden = overrides.get(&r.name).map(|o| {
+                    qos = qos
+                        .clone()
+                        .overridden(o.reliable(), o.transient_local(), o.history());
+                    overrides_used.insert(r.name.clone());
+                    format!("; QoS from the overrides file: {}", qos.describe())
+                });
                 let mut reader = RawReader::new(&mut node, &r.name, r.type_name, qos)?;
                 poller.register(reader.source(), i)?;
                 writer.set_offered_qos(r.id, found.iter().map(offered).collect());
                 log::info!(
-                    "publisher found on {} ({} in discovery, {}): subscribed",
+                    "publisher found on {} ({} in discovery, {}): subscribed{}",
                     r.name,
                     found.len(),
                     if found.iter().all(|o| o.reliable) {
                         "reliable"
                     } else {
                         "best-effort"
-                    }
+                    },
+                    overridden.unwrap_or_default()
                 );
                 r.reader = Some(reader);
             }
@@ -329,6 +351,9 @@ pub fn run(
                 break;
             }
         }
+    }
+    for topic in overrides.keys().filter(|t| !overrides_used.contains(*t)) {
+        log::warn!("QoS override of {topic}: no such topic was subscribed to");
     }
     let counts: Vec<(String, u64, u64)> = recorded
         .iter()

@@ -34,6 +34,59 @@ impl Qos {
         self.0
     }
 
+    /// The same profile with what a QoS overrides file says (each `None`: as it is):
+    /// reliable or best effort, transient local or volatile, keep-last `depth` or
+    /// (`Some(None)`) keep-all.
+    pub fn overridden(
+        mut self,
+        reliable: Option<bool>,
+        transient_local: Option<bool>,
+        history: Option<Option<usize>>,
+    ) -> Self {
+        if let Some(r) = reliable {
+            self.0.reliability = if r {
+                Reliability::Reliable {
+                    when_full: WHEN_FULL,
+                }
+            } else {
+                Reliability::BestEffort
+            };
+        }
+        if let Some(t) = transient_local {
+            self.0.durability = if t {
+                Durability::TransientLocal
+            } else {
+                Durability::Volatile
+            };
+        }
+        if let Some(h) = history {
+            self.0.history = match h {
+                Some(depth) => History::KeepLast { depth },
+                None => History::KeepAll,
+            };
+        }
+        self
+    }
+
+    /// A short description: reliability, durability, history.
+    pub fn describe(&self) -> String {
+        format!(
+            "{}, {}, {}",
+            if self.is_reliable() {
+                "reliable"
+            } else {
+                "best effort"
+            },
+            if self.is_transient_local() {
+                "transient local"
+            } else {
+                "volatile"
+            },
+            self.depth()
+                .map_or("keep all".into(), |d| format!("keep last {d}"))
+        )
+    }
+
     /// The same profile keeping the last `depth` samples.
     pub fn with_depth(mut self, depth: usize) -> Self {
         self.0.history = History::KeepLast { depth };

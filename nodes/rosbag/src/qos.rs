@@ -113,6 +113,97 @@ pub fn from_yaml(text: &str) -> Result<Vec<OfferedQos>, serde_yaml_ng::Error> {
     serde_yaml_ng::from_str(text)
 }
 
+/// One topic's entry of a QoS overrides file (`--qos-profile-overrides-path`, rosbag2's
+/// format: the policies by their short names, each optional; durations as `{sec, nsec}`).
+/// Only the policies that decide whether endpoints match, and the history, are applied;
+/// the timing policies are accepted and said to be ignored.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QosOverride {
+    pub history: Option<History>,
+    pub depth: Option<u32>,
+    pub reliability: Option<Reliability>,
+    pub durability: Option<Durability>,
+    pub deadline: Option<QosDuration>,
+    pub lifespan: Option<QosDuration>,
+    pub liveliness: Option<Liveliness>,
+    pub liveliness_lease_duration: Option<QosDuration>,
+    pub avoid_ros_namespace_conventions: Option<bool>,
+}
+
+impl QosOverride {
+    /// Reliable (`Some(true)`), best effort, or not overridden (also `system_default`).
+    pub fn reliable(&self) -> Option<bool> {
+        match self.reliability? {
+            Reliability::Reliable => Some(true),
+            Reliability::BestEffort => Some(false),
+            _ => None,
+        }
+    }
+
+    /// Transient local (`Some(true)`), volatile, or not overridden.
+    pub fn transient_local(&self) -> Option<bool> {
+        match self.durability? {
+            Durability::TransientLocal => Some(true),
+            Durability::Volatile => Some(false),
+            _ => None,
+        }
+    }
+
+    /// The history: `Some(Some(depth))` keep-last (the depth given, else 10, rclcpp's),
+    /// `Some(None)` keep-all, `None` not overridden.
+    pub fn history(&self) -> Option<Option<usize>> {
+        match (self.history, self.depth) {
+            (Some(History::KeepAll), _) => Some(None),
+            (_, Some(d)) => Some(Some(d.max(1) as usize)),
+            (Some(History::KeepLast), None) => Some(Some(10)),
+            _ => None,
+        }
+    }
+
+    /// The timing policies given, which are not applied.
+    pub fn ignored(&self) -> Vec<&'static str> {
+        [
+            ("deadline", self.deadline.is_some()),
+            ("lifespan", self.lifespan.is_some()),
+            ("liveliness", self.liveliness.is_some()),
+            (
+                "liveliness_lease_duration",
+                self.liveliness_lease_duration.is_some(),
+            ),
+        ]
+        .into_iter()
+        .filter_map(|(n, given)| given.then_some(n))
+        .collect()
+    }
+}
+
+/// A QoS overrides file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum OverridesError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Yaml { path: String, message: String },
+}
+
+/// Reads a QoS overrides file: topic name → its override.
+pub fn read_overrides(
+    path: &std::path::Path,
+) -> Result<std::collections::BTreeMap<String, QosOverride>, OverridesError> {
+    let text = std::fs::read_to_string(path).map_err(|source| OverridesError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    serde_yaml_ng::from_str(&text).map_err(|e| OverridesError::Yaml {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -129,5 +220,24 @@ mod tests {
         assert!(text.contains("reliability: best_effort"), "{text}");
         assert!(text.contains("sec: 9223372036"), "{text}");
         assert_eq!(from_yaml(&text).unwrap(), q);
+    }
+
+    #[test]
+    fn an_overrides_file_is_read_and_a_wrong_one_refused_naming_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("qos.yaml");
+        std::fs::write(
+            &p,
+            "/cop:\n  reliability: best_effort\n  depth: 5\n/clock:\n  durability: transient_local\n  deadline: {sec: 1, nsec: 0}\n",
+        )
+        .unwrap();
+        let o = read_overrides(&p).unwrap();
+        assert_eq!(o["/cop"].reliability, Some(Reliability::BestEffort));
+        assert_eq!(o["/cop"].depth, Some(5));
+        assert_eq!(o["/clock"].durability, Some(Durability::TransientLocal));
+        assert_eq!(o["/clock"].ignored(), ["deadline"]);
+        std::fs::write(&p, "/cop:\n  reliabilty: reliable\n").unwrap();
+        let e = read_overrides(&p).unwrap_err().to_string();
+        assert!(e.contains("qos.yaml") && e.contains("reliabilty"), "{e}");
     }
 }

@@ -20,6 +20,8 @@ use clap::Parser;
 use dds_link::{usage, Publisher, RawPayload, RawWriter, RosNode};
 use node_runtime::{CommonArgs, Shutdown};
 use rosbag::play::{load, PlayClock, Playlist, Selection};
+use rosbag::qos::QosOverride;
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use tokio::io::AsyncBufReadExt;
@@ -63,6 +65,10 @@ struct Cli {
     /// discovery: a subscriber that has not matched yet misses the first messages).
     #[arg(short, long, default_value_t = 0.0, value_name = "SECONDS")]
     delay: f64,
+    /// The publishers' QoS per topic (YAML: topic → reliability, durability, history,
+    /// depth), as `ros2 bag play --qos-profile-overrides-path`; by the published name.
+    #[arg(long, value_name = "FILE")]
+    qos_profile_overrides_path: Option<PathBuf>,
     /// Start paused (`resume` or `step` on stdin).
     #[arg(long)]
     start_paused: bool,
@@ -123,26 +129,32 @@ fn selection(cli: &Cli) -> anyhow::Result<Selection> {
 }
 
 /// One writer per topic of the playlist (`None`: a topic without a type, not played).
-fn writers(node: &mut RosNode, list: &Playlist) -> anyhow::Result<Vec<Option<RawWriter>>> {
+fn writers(
+    node: &mut RosNode,
+    list: &Playlist,
+    overrides: &BTreeMap<String, QosOverride>,
+) -> anyhow::Result<Vec<Option<RawWriter>>> {
     list.topics
         .iter()
         .map(|t| {
             if t.type_name.is_empty() {
                 return Ok(None);
             }
-            let qos = dds_link::qos::playback(t.qos.reliable, t.qos.transient_local);
+            let mut qos = dds_link::qos::playback(t.qos.reliable, t.qos.transient_local);
+            let from_file = overrides.get(&t.name).map(|o| {
+                qos = qos
+                    .clone()
+                    .overridden(o.reliable(), o.transient_local(), o.history());
+            });
+            let described = qos.describe();
             let w = RawWriter::new(node, &t.name, &t.type_name, qos)?;
             log::info!(
                 "{} ({}, {}{}): {} messages{}",
                 t.name,
                 t.type_name,
-                if t.qos.reliable {
-                    "reliable"
-                } else {
-                    "best effort"
-                },
-                if t.qos.transient_local {
-                    ", transient local"
+                described,
+                if from_file.is_some() {
+                    ", from the overrides file"
                 } else {
                     ""
                 },
@@ -371,7 +383,23 @@ fn play(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     let start_ns = list.start_ns(&sel);
     let clock = PlayClock::new(cli.rate, Instant::now(), start_ns, cli.start_paused)
         .map_err(|e| usage(format!("--{e}")))?;
-    let writers = writers(&mut node, &list)?;
+    let overrides = match &cli.qos_profile_overrides_path {
+        Some(p) => rosbag::qos::read_overrides(p).map_err(|e| usage(e.to_string()))?,
+        None => BTreeMap::new(),
+    };
+    for (topic, o) in &overrides {
+        if !list.topics.iter().any(|t| &t.name == topic) {
+            log::warn!("QoS override of {topic}: not a topic played");
+        }
+        let ignored = o.ignored();
+        if !ignored.is_empty() {
+            log::warn!(
+                "QoS override of {topic}: {} not applied (only reliability, durability and history are)",
+                ignored.join(", ")
+            );
+        }
+    }
+    let writers = writers(&mut node, &list, &overrides)?;
     let clock_pub = match clock_period {
         Some(p) => Some((
             node.publisher::<Clock>("/clock", dds_link::qos::clock())
