@@ -492,3 +492,52 @@ fn a_qos_overrides_file_sets_the_recorders_subscriptions() {
     // loop waits for each step, so a loss is rare (measured: none), 5 % allowed.
     assert!(n("/cop") >= 1900, "/cop: {} of 2001", n("/cop"));
 }
+
+#[test]
+fn storage_presets_write_bags_the_independent_readers_open() {
+    // rosbag2_storage_mcap's presets: the same run recorded with each opens in both
+    // readers with the counts metadata.yaml gives; the zstd ones are smaller.
+    let mut sizes = Vec::new();
+    for preset in ["none", "fastwrite", "zstd_fast", "zstd_small"] {
+        let mut g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=1.0"]);
+        let (mut rec, bag, _log) = g.record(&["--storage-preset-profile", preset]);
+        let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
+        assert!(sim.wait().unwrap().success(), "{}", g.logs());
+        std::thread::sleep(Duration::from_millis(300));
+        let _ = Command::new("kill")
+            .args(["-INT", &rec.id().to_string()])
+            .status();
+        assert!(rec.wait().unwrap().success(), "{preset}");
+        g.stop_all();
+        let v = read_bag(&bag);
+        let (total, topics) = metadata_counts(&bag);
+        assert!(
+            total > 7_000,
+            "{preset}: {total} messages (1001 steps of eight topics)"
+        );
+        for (name, n) in &topics {
+            assert_eq!(messages(&v, "rosbags", name), *n, "{preset} {name}");
+            assert_eq!(messages(&v, "mcap", name), *n, "{preset} {name}");
+        }
+        let bytes: u64 = std::fs::read_dir(&bag)
+            .unwrap()
+            .map(|f| f.unwrap().metadata().unwrap().len())
+            .sum();
+        // Nothing lost: every step of every reliable topic of the loop (a writer thread
+        // compresses; before it, zstd_small's 4 MiB chunks at zstd's slowest level kept
+        // the recorder from taking samples long enough to lose 117 of 1001 steps).
+        for t in SIM_TOPICS.iter().chain(&LOOP_TOPICS) {
+            let n = count(&v, "rosbags", t, "distinct_stamps");
+            assert_eq!(n, 1001, "{preset} {t}: {n} of 1001 steps");
+        }
+        sizes.push((preset, bytes, total));
+    }
+    println!("{sizes:?}");
+    // Per message, as the runs differ by a few (the re-sent step 0).
+    let per = |i: usize| sizes[i].1 as f64 / sizes[i].2 as f64;
+    assert!(per(2) < 0.8 * per(0), "zstd_fast is not smaller: {sizes:?}");
+    assert!(
+        per(3) <= per(2) * 1.02,
+        "zstd_small is not the smallest: {sizes:?}"
+    );
+}

@@ -57,6 +57,10 @@ pub struct Cli {
     /// Chunk compression: none, zstd or lz4.
     #[arg(long, default_value = "none")]
     compression: String,
+    /// rosbag2_storage_mcap's presets: none, fastwrite (no chunks, no CRCs), zstd_fast
+    /// (zstd at its fastest, no CRCs), zstd_small (4 MiB zstd chunks at its smallest).
+    #[arg(long, default_value = "none", value_name = "PRESET")]
+    storage_preset_profile: String,
     /// Split into a new file when the current one reaches this many bytes (0: never).
     #[arg(long, default_value_t = 0, value_name = "BYTES")]
     max_bag_size: u64,

@@ -6,7 +6,9 @@ use crate::Cli;
 use dds_link::{offered_on, usage, OfferedPolicies, Poller, RawReader, RosNode};
 use node_runtime::Shutdown;
 use rosbag::qos::{Durability, History, Liveliness, OfferedQos, QosDuration, Reliability};
-use rosbag::{BagWriter, Compression, TopicId, TopicSpec, WriterOptions};
+use rosbag::{
+    BagWriter, Compression, StoragePreset, TopicId, TopicSpec, WriterOptions, WriterThread,
+};
 use std::time::{Duration, Instant};
 
 fn duration(ns: Option<i64>) -> QosDuration {
@@ -96,13 +98,25 @@ fn options(cli: &Cli) -> anyhow::Result<WriterOptions> {
             cli.flush_interval
         )));
     }
-    Ok(WriterOptions {
+    let preset = StoragePreset::parse(&cli.storage_preset_profile).ok_or_else(|| {
+        usage(format!(
+            "--storage-preset-profile `{}`: expected none, fastwrite, zstd_fast or zstd_small",
+            cli.storage_preset_profile
+        ))
+    })?;
+    if preset != StoragePreset::None && compression != Compression::None {
+        return Err(usage(format!(
+            "--compression {} with --storage-preset-profile {}: the preset sets the compression; give one of them",
+            cli.compression, cli.storage_preset_profile
+        )));
+    }
+    Ok(preset.apply(WriterOptions {
         compression,
         max_file_bytes: (cli.max_bag_size > 0).then_some(cli.max_bag_size),
         max_file_duration_ns: (cli.max_bag_duration > 0.0)
             .then_some((cli.max_bag_duration * 1e9) as u64),
         ..Default::default()
-    })
+    }))
 }
 
 /// After SIGINT/SIGTERM the recorder keeps taking samples until none has come for this
@@ -168,8 +182,12 @@ pub fn run(
             )));
         }
     }
-    let mut writer = BagWriter::create(&cli.output, opts)
-        .map_err(|e| usage(format!("cannot create the bag: {e}")))?;
+    // The files are written on a thread of their own (rosbag::thread: a slow disk or
+    // compressor must not stop the recorder from taking samples).
+    let mut writer = WriterThread::spawn(
+        BagWriter::create(&cli.output, opts)
+            .map_err(|e| usage(format!("cannot create the bag: {e}")))?,
+    )?;
     let mut poller = Poller::new()?;
     let mut recorded = Vec::new();
     for c in &choices {
@@ -180,7 +198,7 @@ pub fn run(
             definition: (c.ty.definition)(),
             type_hash: (c.ty.hash)(),
             offered_qos: c.publisher_qos.iter().map(from_profile).collect(),
-        });
+        })?;
         recorded.push(Recorded {
             name: full,
             type_name: c.ty.name,
@@ -248,7 +266,7 @@ pub fn run(
                         .iter()
                         .map(from_profile)
                         .collect(),
-                });
+                })?;
                 log::info!("discovered {name} ({ty}): recording it");
                 let is_clock = clock.follows() == Some(name.as_str());
                 recorded.push(Recorded {
@@ -290,7 +308,7 @@ pub fn run(
                 });
                 let mut reader = RawReader::new(&mut node, &r.name, r.type_name, qos)?;
                 poller.register(reader.source(), i)?;
-                writer.set_offered_qos(r.id, found.iter().map(offered).collect());
+                writer.set_offered_qos(r.id, found.iter().map(offered).collect())?;
                 log::info!(
                     "publisher found on {} ({} in discovery, {}): subscribed{}",
                     r.name,
@@ -325,7 +343,7 @@ pub fn run(
                 got_any = true;
                 clock.observe(&r.name, got.receive_ns, &got.sample.data);
                 let log_time = clock.log_time(got.receive_ns);
-                if let Err(e) = writer.write(r.id, log_time, got.source_ns, &got.sample.data) {
+                if let Err(e) = writer.write(r.id, log_time, got.source_ns, got.sample.data) {
                     failure = Some(format!("{}: {e}", r.name));
                     break 'topics;
                 }
@@ -355,12 +373,27 @@ pub fn run(
     for topic in overrides.keys().filter(|t| !overrides_used.contains(*t)) {
         log::warn!("QoS override of {topic}: no such topic was subscribed to");
     }
-    let counts: Vec<(String, u64, u64)> = recorded
-        .iter()
-        .map(|r| (r.name.clone(), r.received, writer.count(r.id)))
-        .collect();
     let dir = writer.dir().to_path_buf();
     let finished = writer.finish();
+    if let Ok(f) = &finished {
+        if f.out_of_order > 0 {
+            log::warn!(
+                "{} messages written out of log-time order (held 100 ms, they came later)",
+                f.out_of_order
+            );
+        }
+    }
+    let counts: Vec<(String, u64, u64)> = recorded
+        .iter()
+        .map(|r| {
+            let written = finished
+                .as_ref()
+                .ok()
+                .and_then(|f| f.counts.get(r.id.index()).copied())
+                .unwrap_or(0);
+            (r.name.clone(), r.received, written)
+        })
+        .collect();
     let (received, written) = counts
         .iter()
         .fold((0, 0), |(a, b), (_, r, w)| (a + r, b + w));

@@ -12,13 +12,15 @@ pub mod qos;
 pub mod reader;
 pub mod reindex;
 pub mod replay;
+pub mod thread;
 pub mod writer;
 
 pub use metadata::BagInfo;
 pub use qos::OfferedQos;
 pub use reader::{for_each_message, BagMessage};
 pub use reindex::{reindex, ReindexReport};
-pub use writer::{BagWriter, Compression, TopicId, TopicSpec, WriterOptions};
+pub use thread::{Finished, WriterThread};
+pub use writer::{BagWriter, Compression, StoragePreset, TopicId, TopicSpec, WriterOptions};
 
 use std::path::Path;
 

@@ -55,6 +55,17 @@ pub struct WriterOptions {
     pub max_file_duration_ns: Option<u64>,
     /// Uncompressed chunk size [bytes].
     pub chunk_size: u64,
+    /// Messages in chunks (with message indexes); off: each message a record of its own.
+    pub use_chunks: bool,
+    /// The chunks', data section's and summary's CRCs.
+    pub crcs: bool,
+    /// The compressor's level (`None`: its default; zstd 1 fastest to 19 smallest).
+    pub compression_level: Option<u32>,
+    /// Hold messages this long [ns of log time] and write them in log-time order. A file
+    /// without chunks has no message index to put its messages in order, and readers of
+    /// unindexed MCAP (Python `rosbags`) refuse messages out of log-time order, which a
+    /// recorder taking its topics in turn writes (`fastwrite` sets 100 ms).
+    pub reorder_ns: Option<u64>,
     /// Written into each MCAP header's `library` field.
     pub library: String,
 }
@@ -66,8 +77,62 @@ impl Default for WriterOptions {
             max_file_bytes: None,
             max_file_duration_ns: None,
             chunk_size: 1 << 20,
+            use_chunks: true,
+            crcs: true,
+            compression_level: None,
+            reorder_ns: None,
             library: format!("balance rosbag {}", env!("CARGO_PKG_VERSION")),
         }
+    }
+}
+
+/// rosbag2_storage_mcap's storage preset profiles (`--storage-preset-profile`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StoragePreset {
+    /// The plugin's defaults: chunked, CRCs, no compression.
+    None,
+    /// The least work per message: no chunks (so no message index), no CRCs.
+    Fastwrite,
+    /// zstd chunks at the fastest level, no CRCs.
+    ZstdFast,
+    /// zstd chunks of 4 MiB at the slowest, smallest level, with CRCs.
+    ZstdSmall,
+}
+
+impl StoragePreset {
+    /// Parses `none`, `fastwrite`, `zstd_fast` or `zstd_small`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "none" | "" => Some(Self::None),
+            "fastwrite" => Some(Self::Fastwrite),
+            "zstd_fast" => Some(Self::ZstdFast),
+            "zstd_small" => Some(Self::ZstdSmall),
+            _ => None,
+        }
+    }
+
+    /// `opts` as this preset configures the writer.
+    pub fn apply(self, mut opts: WriterOptions) -> WriterOptions {
+        match self {
+            Self::None => {}
+            Self::Fastwrite => {
+                opts.use_chunks = false;
+                opts.crcs = false;
+                opts.compression = Compression::None;
+                opts.reorder_ns = Some(100_000_000);
+            }
+            Self::ZstdFast => {
+                opts.compression = Compression::Zstd;
+                opts.compression_level = Some(1);
+                opts.crcs = false;
+            }
+            Self::ZstdSmall => {
+                opts.compression = Compression::Zstd;
+                opts.compression_level = Some(19);
+                opts.chunk_size = 4 << 20;
+            }
+        }
+        opts
     }
 }
 
@@ -88,7 +153,14 @@ pub struct TopicSpec {
 
 /// A topic added to a [`BagWriter`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct TopicId(usize);
+pub struct TopicId(pub(crate) usize);
+
+impl TopicId {
+    /// Its place among the topics, in the order they were added.
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
 
 struct TopicState {
     spec: TopicSpec,
@@ -150,6 +222,22 @@ pub struct BagWriter {
     topics: Vec<TopicState>,
     file: Option<OpenFile>,
     closed: Vec<(String, Span)>,
+    /// With `reorder_ns`: the held messages by (log time, arrival), and the newest log
+    /// time given.
+    held: BTreeMap<(u64, u64), Held>,
+    arrivals: u64,
+    newest_log: u64,
+    /// The log time of the last message written, and how many were written older than
+    /// it (held longer than `reorder_ns` would have needed).
+    last_written: u64,
+    out_of_order: u64,
+}
+
+/// A message held for ordering.
+struct Held {
+    topic: TopicId,
+    publish_time: u64,
+    data: Vec<u8>,
 }
 
 impl BagWriter {
@@ -171,6 +259,11 @@ impl BagWriter {
             topics: Vec::new(),
             file: None,
             closed: Vec::new(),
+            held: BTreeMap::new(),
+            arrivals: 0,
+            newest_log: 0,
+            last_written: 0,
+            out_of_order: 0,
         };
         w.open_next()?;
         Ok(w)
@@ -185,12 +278,22 @@ impl BagWriter {
         let name = format!("{}_{}.mcap", self.stem, self.closed.len());
         let path = self.dir.join(&name);
         let f = File::create(&path).map_err(|e| BagError::io(&path, e))?;
-        let writer = mcap::WriteOptions::new()
+        let mut options = mcap::WriteOptions::new()
             .profile("ros2")
             .library(self.opts.library.clone())
             .compression(self.opts.compression.mcap())
             .compression_threads(0)
             .chunk_size(Some(self.opts.chunk_size))
+            .use_chunks(self.opts.use_chunks)
+            .emit_message_indexes(self.opts.use_chunks)
+            .calculate_chunk_crcs(self.opts.crcs)
+            .calculate_data_section_crc(self.opts.crcs)
+            .calculate_summary_section_crc(self.opts.crcs)
+            .calculate_attachment_crcs(self.opts.crcs);
+        if let Some(level) = self.opts.compression_level {
+            options = options.compression_level(level);
+        }
+        let writer = options
             .create(BufWriter::new(f))
             .map_err(|e| BagError::mcap(&path, e))?;
         for t in &mut self.topics {
@@ -226,18 +329,31 @@ impl BagWriter {
         }
     }
 
-    /// Messages written so far on `topic`.
+    /// Messages accepted so far on `topic` (written, or held for ordering and written by
+    /// [`BagWriter::finish`] at the latest).
     pub fn count(&self, topic: TopicId) -> u64 {
-        self.topics.get(topic.0).map_or(0, |t| t.count)
+        let held = self.held.values().filter(|h| h.topic == topic).count() as u64;
+        self.topics.get(topic.0).map_or(0, |t| t.count) + held
     }
 
-    /// Messages written so far on all topics.
+    /// Messages accepted so far on all topics.
     pub fn total(&self) -> u64 {
-        self.topics.iter().map(|t| t.count).sum()
+        self.topics.iter().map(|t| t.count).sum::<u64>() + self.held.len() as u64
+    }
+
+    /// How many topics were added.
+    pub fn topic_count(&self) -> usize {
+        self.topics.len()
+    }
+
+    /// With `reorder_ns`: messages written older than one written before them.
+    pub fn out_of_order(&self) -> u64 {
+        self.out_of_order
     }
 
     /// Writes one serialised message (CDR with its 4-byte encapsulation header).
     /// `log_time` is the receive time, `publish_time` the source stamp [ns since epoch].
+    /// With `reorder_ns` it is held until a message `reorder_ns` newer is given.
     pub fn write(
         &mut self,
         topic: TopicId,
@@ -245,6 +361,48 @@ impl BagWriter {
         publish_time: u64,
         data: &[u8],
     ) -> Result<(), BagError> {
+        let Some(hold) = self.opts.reorder_ns else {
+            return self.write_now(topic, log_time, publish_time, data);
+        };
+        if self.topics.get(topic.0).is_none() {
+            return Err(BagError::UnknownTopic(topic.0));
+        }
+        self.arrivals += 1;
+        self.held.insert(
+            (log_time, self.arrivals),
+            Held {
+                topic,
+                publish_time,
+                data: data.to_vec(),
+            },
+        );
+        self.newest_log = self.newest_log.max(log_time);
+        self.release(self.newest_log.saturating_sub(hold))
+    }
+
+    /// Writes the held messages logged at or before `upto`, in log-time order.
+    fn release(&mut self, upto: u64) -> Result<(), BagError> {
+        while let Some(entry) = self.held.first_entry() {
+            if entry.key().0 > upto {
+                break;
+            }
+            let ((log_time, _), h) = entry.remove_entry();
+            self.write_now(h.topic, log_time, h.publish_time, &h.data)?;
+        }
+        Ok(())
+    }
+
+    fn write_now(
+        &mut self,
+        topic: TopicId,
+        log_time: u64,
+        publish_time: u64,
+        data: &[u8],
+    ) -> Result<(), BagError> {
+        if log_time < self.last_written {
+            self.out_of_order += 1;
+        }
+        self.last_written = self.last_written.max(log_time);
         self.split_if_due(log_time)?;
         let t = self
             .topics
@@ -366,6 +524,7 @@ impl BagWriter {
 
     /// Finishes the open file (summary, footer) and writes `metadata.yaml`.
     pub fn finish(mut self) -> Result<BagInfo, BagError> {
+        self.release(u64::MAX)?;
         self.close_file()?;
         let info = self.info_with(None);
         info.write(&self.dir)?;

@@ -201,3 +201,83 @@ fn metadata_with_null_custom_data_is_read() {
     assert!(back.custom_data.is_empty());
     assert_eq!(back.message_count, info.message_count);
 }
+
+#[test]
+fn fastwrite_writes_no_chunks_and_its_messages_in_log_time_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("fast");
+    let opts = rosbag::StoragePreset::Fastwrite.apply(WriterOptions::default());
+    let mut w = BagWriter::create(&dir, opts).unwrap();
+    let a = w.add_topic(spec("/a"));
+    let b = w.add_topic(spec("/b"));
+    // Two topics taken in turn: /a's 10 samples of a round, then /b's of the same 10 ms.
+    for round in 0..50u64 {
+        for (topic, offset) in [(a, 0), (b, 500_000)] {
+            for k in 0..10u64 {
+                let t = 1_000_000_000 + round * 10_000_000 + k * 1_000_000 + offset;
+                w.write(topic, t, t, &message(k)).unwrap();
+            }
+        }
+    }
+    assert_eq!(w.total(), 1000, "held ones count as accepted");
+    // And one 300 ms late: written out of order, counted.
+    w.write(a, 1_100_000_001, 0, &message(0)).unwrap();
+    w.write(a, 2_000_000_000, 0, &message(0)).unwrap();
+    assert_eq!(w.out_of_order(), 1);
+    w.finish().unwrap();
+    let msgs = read_all(&dir);
+    assert_eq!(msgs.len(), 1002);
+    let late = msgs.iter().position(|m| m.1 == 1_100_000_001).unwrap();
+    let mut in_order = msgs.clone();
+    in_order.remove(late);
+    assert!(
+        in_order.windows(2).all(|w| w[0].1 <= w[1].1),
+        "not in log-time order"
+    );
+    let bytes = std::fs::read(dir.join("fast_0.mcap")).unwrap();
+    let chunks = mcap::read::LinearReader::new(&bytes)
+        .unwrap()
+        .filter(|r| matches!(r, Ok(mcap::records::Record::Chunk { .. })))
+        .count();
+    assert_eq!(chunks, 0, "fastwrite writes no chunks");
+}
+
+#[test]
+fn the_writer_thread_writes_everything_sent_and_reports_its_failure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("threaded");
+    let w = BagWriter::create(&dir, WriterOptions::default()).unwrap();
+    let mut t = rosbag::WriterThread::spawn(w).unwrap();
+    let a = t.add_topic(spec("/a")).unwrap();
+    for i in 0..1000u64 {
+        t.write(a, 1_000_000_000 + i, 0, message(i)).unwrap();
+    }
+    t.flush().unwrap();
+    let done = t.finish().unwrap();
+    assert_eq!(done.counts, [1000]);
+    assert_eq!(done.info.message_count, 1000);
+    assert_eq!(read_all(&dir).len(), 1000);
+
+    // A topic this bag never added (an id from another bag with more topics): the
+    // thread stops, and the next call says why.
+    let mut other = BagWriter::create(&tmp.path().join("other"), WriterOptions::default()).unwrap();
+    let mut foreign = other.add_topic(spec("/x"));
+    for _ in 0..3 {
+        foreign = other.add_topic(spec("/y"));
+    }
+    let dir = tmp.path().join("failing");
+    let mut t =
+        rosbag::WriterThread::spawn(BagWriter::create(&dir, WriterOptions::default()).unwrap())
+            .unwrap();
+    t.add_topic(spec("/a")).unwrap();
+    let mut first_err = None;
+    for i in 0..1000 {
+        if let Err(e) = t.write(foreign, i, 0, message(i)) {
+            first_err = Some(e);
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let e = first_err.expect("the failure was never reported");
+    assert!(matches!(e, rosbag::BagError::UnknownTopic(3)), "{e}");
+}
