@@ -23,7 +23,7 @@ def test_a_rosbags_bag_played_reaches_rclpy_whole_and_in_order(graph, ros_node, 
     ros_node.create_subscription(JointState, "/joint_states", lambda m: stamps.append(
         (m.header.stamp.sec, m.header.stamp.nanosec, list(m.name), list(m.position))), 10)
     log = tmp_path / "bag_play.log"
-    player = subprocess.Popen([str(BIN / "bag_play"), str(bag), "--rate", str(RATE), "--start-paused"],
+    player = subprocess.Popen([str(BIN / "bag_play"), str(bag), "--rate", str(RATE), "--start-paused", "-w", "1"],
                               cwd=ROOT, env=graph.env(), stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
                               stderr=open(log, "w"), text=True)
     try:

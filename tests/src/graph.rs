@@ -19,6 +19,18 @@ pub struct Graph {
     hosts: Option<(String, String)>,
 }
 
+/// The topics of the planar model's loop, each one sample a step (reliable in lockstep):
+/// the simulator's, the estimators' and the controller's.
+pub const PLANAR_LOOP_TOPICS: [&str; 7] = [
+    "/joint_states",
+    "/load_cells",
+    "/sim/ground_truth",
+    "/cop",
+    "/kinematic_state",
+    "/joint_commands",
+    "/controller/status",
+];
+
 /// Waits for `child` (a node run to its end) to exit, looking every 10 ms; after
 /// `timeout` kills it and says so.
 pub fn wait_for_exit(child: &mut Child, timeout: Duration) -> Result<ExitStatus, String> {

@@ -10,18 +10,6 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::Duration;
 
-/// The loop's topics of the planar model (reliable in lockstep): what a replay must
-/// reproduce exactly.
-const LOOP_TOPICS: [&str; 7] = [
-    "/joint_states",
-    "/load_cells",
-    "/sim/ground_truth",
-    "/cop",
-    "/kinematic_state",
-    "/joint_commands",
-    "/controller/status",
-];
-
 /// One recorded Table 1 lockstep run of 2 s (2 001 steps), shared by the tests.
 fn source() -> &'static Path {
     static SOURCE: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
@@ -55,7 +43,9 @@ fn player_and_recorder(
 ) -> (std::process::Child, std::process::Child, PathBuf, PathBuf) {
     let domain = domain_id();
     let play_log = dir.join("bag_play.log");
-    let mut args = vec![source().to_str().unwrap(), "--start-paused"];
+    // Paused until told; and not before the recorder's readers are matched (the player
+    // learns of them after the recorder has found the player's writers).
+    let mut args = vec![source().to_str().unwrap(), "--start-paused", "-w", "1"];
     args.extend(play);
     let player = spawn_player(domain, &args, &play_log);
     let bag = dir.join("replayed");
@@ -105,13 +95,13 @@ fn a_played_bag_recorded_again_holds_the_same_messages_at_the_recorded_timing() 
         tmp.path(),
         &["--rate", "2", "--exclude", "/rosout", "/parameter_events"],
         &[],
-        &LOOP_TOPICS,
+        &PLANAR_LOOP_TOPICS,
     );
     control(&mut player, "resume");
     let log = finish(player, rec, &play_log);
     assert!(log.contains("played"), "{log}");
     let out = bag_messages(&bag);
-    for t in LOOP_TOPICS {
+    for t in PLANAR_LOOP_TOPICS {
         let a: Vec<&[u8]> = of_topic(&src, t).map(|m| m.2.as_slice()).collect();
         let b: Vec<&[u8]> = of_topic(&out, t).map(|m| m.2.as_slice()).collect();
         // Every step (the CoP estimator's answer to the re-sent step 0 is there twice).
@@ -276,12 +266,14 @@ fn looping_the_player_starts_over_until_told_to_quit() {
     let tmp = tempfile::tempdir().unwrap();
     let (mut player, rec, bag, play_log) = player_and_recorder(
         tmp.path(),
-        &["--topics", "/cop", "--loop", "--rate", "10"],
+        &["--topics", "/cop", "--loop", "--rate", "4"],
         &["--topics", "/cop"],
         &["/cop"],
     );
     control(&mut player, "resume");
-    // The bag's 1.6 s of /cop at 10x: 0.16 s a loop, so some ten loops in 2 s.
+    // The bag's 1.6 s of /cop at 4x: 0.4 s a loop, so some five loops in 2 s. (At 10x a
+    // recorder descheduled for 80 ms under load fell more than the player's 1 000
+    // samples of reliable history behind, and lost the oldest.)
     std::thread::sleep(Duration::from_secs(2));
     control(&mut player, "quit");
     let log = finish(player, rec, &play_log);
@@ -317,7 +309,7 @@ fn a_qos_overrides_file_sets_the_players_publishers() {
         std::fs::write(&rec_qos, "/cop:\n  reliability: reliable\n").unwrap();
         let play_qos = tmp.path().join("play_qos.yaml");
         std::fs::write(&play_qos, "/cop:\n  reliability: best_effort\n").unwrap();
-        let mut play = vec!["--topics", "/cop", "--rate", "10"];
+        let mut play = vec!["--topics", "/cop", "--rate", "2"];
         if player_override {
             play.extend(["--qos-profile-overrides-path", play_qos.to_str().unwrap()]);
         }

@@ -4,7 +4,9 @@
 //! reach them. The DDS rules (a reliable reader needs a reliable writer, a
 //! transient-local reader needs a transient-local writer) are what the README documents.
 
-use integration_tests::{cyclone_peer, domain_id, interrupt, peer_result, spawn_node, Graph};
+use integration_tests::{
+    cyclone_peer, domain_id, interrupt, peer_result, spawn_node, Graph, PLANAR_LOOP_TOPICS,
+};
 use serde_json::Value;
 use std::process::Stdio;
 use std::time::Duration;
@@ -42,29 +44,19 @@ fn check(v: &Value, topic: &str, expect: [bool; 3]) {
     }
 }
 
-const LOOP_TOPICS: [&str; 7] = [
-    "/joint_states",
-    "/load_cells",
-    "/sim/ground_truth",
-    "/cop",
-    "/kinematic_state",
-    "/joint_commands",
-    "/controller/status",
-];
-
 #[test]
 fn our_publishers_against_rclpy_readers() {
     // loop_qos reliable (the default, lockstep): rclpy's default and sensor-data readers
     // receive; a transient-local reader does not match a volatile writer.
     let v = readers_matrix("reliable", false);
-    for t in LOOP_TOPICS {
+    for t in PLANAR_LOOP_TOPICS {
         check(&v, t, [true, true, false]);
     }
     // /clock is rclcpp's ClockQoS (best-effort): only best-effort readers match.
     check(&v, "/clock", [false, true, false]);
     // loop_qos sensor_data (realtime): only best-effort readers match.
     let v = readers_matrix("sensor_data", true);
-    for t in LOOP_TOPICS {
+    for t in PLANAR_LOOP_TOPICS {
         check(&v, t, [false, true, false]);
     }
 }

@@ -3,8 +3,8 @@
 //! SIGKILL recovery with `bag_reindex`; bad input that must exit 2 before recording.
 
 use integration_tests::{
-    bin, check_end_to_end, domain_id, read_bag, read_csv, recorder_counts, report_summary,
-    spawn_recorder, wait_for_lines, Graph,
+    bin, check_end_to_end, domain_id, interrupt, read_bag, read_csv, recorder_counts,
+    report_summary, spawn_recorder, wait_for_lines, Graph,
 };
 use serde_json::Value;
 use std::path::Path;
@@ -409,10 +409,7 @@ fn regex_and_exclusions_record_topics_that_appear_after_start() {
     let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
     assert!(sim.wait().unwrap().success(), "{}", g.logs());
     std::thread::sleep(Duration::from_millis(300));
-    let _ = Command::new("kill")
-        .args(["-INT", &rec.id().to_string()])
-        .status();
-    assert!(rec.wait().unwrap().success());
+    assert_eq!(interrupt(&mut rec), Some(0));
     let text = std::fs::read_to_string(&log).unwrap();
     assert!(text.contains("discovered /joint_states"), "{text}");
     let v = read_bag(&bag);
@@ -467,10 +464,7 @@ fn a_qos_overrides_file_sets_the_recorders_subscriptions() {
     let (mut sim, _csv) = g.spawn_sim();
     assert!(sim.wait().unwrap().success(), "{}", g.logs());
     std::thread::sleep(Duration::from_millis(300));
-    let _ = Command::new("kill")
-        .args(["-INT", &rec.id().to_string()])
-        .status();
-    assert!(rec.wait().unwrap().success());
+    assert_eq!(interrupt(&mut rec), Some(0));
     let text = std::fs::read_to_string(&log).unwrap();
     assert!(
         text.contains("QoS from the overrides file: best effort, volatile, keep last 50"),
@@ -504,10 +498,7 @@ fn storage_presets_write_bags_the_independent_readers_open() {
         let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
         assert!(sim.wait().unwrap().success(), "{}", g.logs());
         std::thread::sleep(Duration::from_millis(300));
-        let _ = Command::new("kill")
-            .args(["-INT", &rec.id().to_string()])
-            .status();
-        assert!(rec.wait().unwrap().success(), "{preset}");
+        assert_eq!(interrupt(&mut rec), Some(0), "{preset}");
         g.stop_all();
         let v = read_bag(&bag);
         let (total, topics) = metadata_counts(&bag);

@@ -76,18 +76,47 @@ fn report_diff(a: &Path, b: &Path, out: &Path, labels: &str) -> (Option<i32>, St
     )
 }
 
+/// The distinct header stamps of `topic` in `bag`, in order: the steps a replay feeds
+/// when it is the first input (a recorder that matched a publisher late lacks its first
+/// samples; on a loaded machine one step of /kinematic_state was not in the bag).
+fn stamps(bag: &Path, topic: &str) -> Vec<u64> {
+    let mut s: Vec<u64> = bag_messages(bag)
+        .iter()
+        .filter(|m| m.0 == topic)
+        .filter_map(|m| rosbag::replay::header_stamp_ns(&m.2))
+        .collect();
+    s.sort_unstable();
+    s.dedup();
+    s
+}
+
+/// bag_replay's "TOPIC: X of Y steps bit-identical" line: (X, Y).
+fn identical(out: &str, topic: &str) -> (usize, usize) {
+    let line = out
+        .lines()
+        .find(|l| l.starts_with(&format!("{topic}:")))
+        .unwrap_or_else(|| panic!("no report on {topic}:\n{out}"));
+    let n: Vec<usize> = line
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .take(2)
+        .collect();
+    (n[0], n[1])
+}
+
 #[test]
 fn a_fresh_controller_on_the_recorded_inputs_gives_the_recorded_commands_bit_for_bit() {
     let (code, out, err, g) = replay(table1(), &PLANAR_INPUTS, "config/ito2017_table1.yaml", &[]);
     println!("{out}{err}");
     assert_eq!(code, Some(0), "{out}\n{err}\n{}", g.logs());
-    assert!(
-        out.contains("/joint_commands: 2001 of 2001 steps bit-identical"),
-        "{out}"
-    );
+    // Every step the bag holds inputs of, and its 2001 steps but for what a recorder
+    // under load can lack of the estimators' topics (98 %, as recording.rs allows).
+    let steps = stamps(table1(), "/kinematic_state").len();
+    assert!(steps >= 1961, "{steps} steps in the bag");
+    assert_eq!(identical(&out, "/joint_commands"), (steps, steps), "{out}");
     // The answers were recorded: one per step at least, readable by our reader.
     let answers = bag_messages(&g.dir.path().join("answers"));
-    assert!(answers.iter().filter(|m| m.0 == "/joint_commands").count() >= 2001);
+    assert!(answers.iter().filter(|m| m.0 == "/joint_commands").count() >= steps);
     // And `report diff` finds the two runs' commands the same.
     let out = g.dir.path().join("diff");
     let (code, text, err) = report_diff(
@@ -98,7 +127,9 @@ fn a_fresh_controller_on_the_recorded_inputs_gives_the_recorded_commands_bit_for
     );
     assert_eq!(code, Some(0), "{text}\n{err}");
     assert!(
-        text.contains("| /joint_commands | 2001 | 2001 | 0 | 0 | 0.000e0 | – |"),
+        text.contains(&format!(
+            "| /joint_commands | {steps} | {steps} | 0 | 0 | 0.000e0 | – |"
+        )),
         "{text}"
     );
 }
@@ -160,9 +191,13 @@ fn with_kf_changed_the_commands_differ_from_the_first_step_the_integral_acts() {
         .lines()
         .find(|l| l.starts_with("| /joint_commands |"))
         .unwrap_or_else(|| panic!("{text}"));
-    let identical = k as u64 + 1;
+    let steps = stamps(table1(), "/kinematic_state");
+    let before = steps.iter().filter(|&&s| s < expected).count();
     assert!(
-        row.starts_with(&format!("| /joint_commands | 2001 | {identical} | 0 | 0 |")),
+        row.starts_with(&format!(
+            "| /joint_commands | {} | {before} | 0 | 0 |",
+            steps.len()
+        )),
         "{row}"
     );
     assert!(row.contains(&format!("{at:.3} s: effort[0]")), "{row}");
@@ -188,8 +223,7 @@ fn a_hyon_push_replayed_into_the_full_body_controller_is_bit_identical() {
     );
     println!("{out}{err}");
     assert_eq!(code, Some(0), "{out}\n{err}\n{}", g.logs());
-    assert!(
-        out.contains("/joint_commands: 1501 of 1501 steps bit-identical"),
-        "{out}"
-    );
+    let steps = stamps(&bag, "/kinematic_state").len();
+    assert!(steps >= 1471, "{steps} steps in the bag");
+    assert_eq!(identical(&out, "/joint_commands"), (steps, steps), "{out}");
 }

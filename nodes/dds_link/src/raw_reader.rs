@@ -101,20 +101,11 @@ impl RawReader {
         type_name: &str,
         qos: crate::Qos,
     ) -> Result<Self, LinkError> {
-        let qos = qos.0;
+        let (topic, dds_qos) = raw_topic(node, full_name, type_name, &qos)?;
         let err = |message: String| LinkError::Topic {
             topic: full_name.to_string(),
             message,
         };
-        let name = ros2_client::Name::parse(full_name).map_err(|e| err(format!("{e:?}")))?;
-        let mut parts = type_name.split('/');
-        let pkg = parts.next().unwrap_or_default();
-        let ty = parts.next_back().unwrap_or_default();
-        let topic = node
-            .node
-            .create_topic(&name, ros2_client::MessageTypeName::new(pkg, ty), &qos)
-            .map_err(|e| err(format!("{e:?}")))?;
-        let dds_qos: QosPolicies = (&qos).into();
         let subscriber = node
             .context
             .domain_participant()
@@ -156,6 +147,32 @@ impl RawReader {
     pub fn source(&mut self) -> &mut SimpleDataReader<RawSample, RawAdapter> {
         &mut self.reader
     }
+}
+
+/// The DDS topic of a raw endpoint on `full_name` (resolved) of type `type_name`
+/// (`pkg/msg/Type`), and the DDS policies of `qos`.
+pub(crate) fn raw_topic(
+    node: &mut crate::RosNode,
+    full_name: &str,
+    type_name: &str,
+    qos: &crate::Qos,
+) -> Result<(rustdds::Topic, QosPolicies), LinkError> {
+    let err = |message: String| LinkError::Topic {
+        topic: full_name.to_string(),
+        message,
+    };
+    let name = ros2_client::Name::parse(full_name).map_err(|e| err(format!("{e:?}")))?;
+    let mut parts = type_name.split('/');
+    let pkg = parts.next().unwrap_or_default();
+    let ty = parts.next_back().unwrap_or_default();
+    if pkg.is_empty() || ty.is_empty() {
+        return Err(err(format!("type `{type_name}`: expected pkg/msg/Type")));
+    }
+    let topic = node
+        .node
+        .create_topic(&name, ros2_client::MessageTypeName::new(pkg, ty), &qos.0)
+        .map_err(|e| err(format!("{e:?}")))?;
+    Ok((topic, (&qos.0).into()))
 }
 
 /// The offered QoS of every publisher discovery knows on topic `full_name` (resolved,

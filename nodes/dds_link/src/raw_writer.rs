@@ -62,23 +62,11 @@ impl RawWriter {
         type_name: &str,
         qos: crate::Qos,
     ) -> Result<Self, LinkError> {
-        let qos = qos.0;
+        let (topic, dds_qos) = crate::raw_reader::raw_topic(node, full_name, type_name, &qos)?;
         let err = |message: String| LinkError::Topic {
             topic: full_name.to_string(),
             message,
         };
-        let name = ros2_client::Name::parse(full_name).map_err(|e| err(format!("{e:?}")))?;
-        let mut parts = type_name.split('/');
-        let pkg = parts.next().unwrap_or_default();
-        let ty = parts.next_back().unwrap_or_default();
-        if pkg.is_empty() || ty.is_empty() {
-            return Err(err(format!("type `{type_name}`: expected pkg/msg/Type")));
-        }
-        let topic = node
-            .node
-            .create_topic(&name, ros2_client::MessageTypeName::new(pkg, ty), &qos)
-            .map_err(|e| err(format!("{e:?}")))?;
-        let dds_qos: rustdds::QosPolicies = (&qos).into();
         let publisher = node
             .context
             .domain_participant()

@@ -69,6 +69,11 @@ struct Cli {
     /// depth), as `ros2 bag play --qos-profile-overrides-path`; by the published name.
     #[arg(long, value_name = "FILE")]
     qos_profile_overrides_path: Option<PathBuf>,
+    /// Before playing, wait until every played topic has this many subscribers in
+    /// discovery (as `ros2 topic pub --wait-matching-subscriptions`): a subscriber that
+    /// matches after a volatile message was published never gets it.
+    #[arg(short = 'w', long, default_value_t = 0, value_name = "N")]
+    wait_matching_subscriptions: usize,
     /// Start paused (`resume` or `step` on stdin).
     #[arg(long)]
     start_paused: bool,
@@ -361,6 +366,45 @@ async fn read_controls(tx: mpsc::Sender<Control>) {
     }
 }
 
+/// Waits until each played topic has `n` subscribers in discovery, saying which it waits
+/// for every 5 s; a signal ends the wait.
+fn wait_for_subscribers(
+    node: &RosNode,
+    list: &Playlist,
+    n: usize,
+    shutdown: &Shutdown,
+) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let mut next_say = started + Duration::from_secs(5);
+    loop {
+        let mut waiting = Vec::new();
+        for t in list.topics.iter().filter(|t| !t.type_name.is_empty()) {
+            let have = node.discovered_readers(&t.name)?;
+            if have < n {
+                waiting.push(format!("{} ({have} of {n})", t.name));
+            }
+        }
+        if waiting.is_empty() {
+            log::info!(
+                "every topic has {n} subscriber(s), after {:.3} s",
+                started.elapsed().as_secs_f64()
+            );
+            return Ok(());
+        }
+        if shutdown.requested() {
+            anyhow::bail!(
+                "stopped while waiting for subscribers on {}",
+                waiting.join(", ")
+            );
+        }
+        if Instant::now() >= next_say {
+            log::info!("waiting for subscribers on {}", waiting.join(", "));
+            next_say += Duration::from_secs(5);
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
 fn play(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     let sel = selection(&cli)?;
     let clock_period = match cli.clock {
@@ -416,6 +460,9 @@ fn play(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
         played: Played::default(),
         warned_refusal: false,
     };
+    if cli.wait_matching_subscriptions > 0 {
+        wait_for_subscribers(&node, &list, cli.wait_matching_subscriptions, &shutdown)?;
+    }
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_time()
         .enable_io()

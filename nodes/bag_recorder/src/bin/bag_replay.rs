@@ -10,7 +10,8 @@
 //! Step k is the k-th stamp of the first input: every input's recorded message with that
 //! stamp is published, and the next step waits until every output has answered it (a
 //! message with the same header stamp). Step 0 is published again every 0.2 s until it is
-//! answered, as the simulator's handshake does (the node's readers may match late).
+//! answered (within `--handshake-timeout`, 30 s), as the simulator's handshake does (the
+//! node's readers may match late).
 //!
 //! Prints, per output, the steps compared, how many are bit-identical, and the first that
 //! differs with how (a `JointState` field by field). Exit status: 0 every answer
@@ -53,6 +54,11 @@ struct Cli {
     /// How long the node may take to answer one step [s].
     #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
     timeout: f64,
+    /// How long step 0 may take, discovery included [s] (as the simulator's
+    /// handshake_timeout: a participant's first announcements can be lost on a busy
+    /// machine, and the next come seconds later).
+    #[arg(long, default_value_t = 30.0, value_name = "SECONDS")]
+    handshake_timeout: f64,
     /// Replay only the first N steps (0: all).
     #[arg(long, default_value_t = 0, value_name = "N")]
     steps: usize,
@@ -77,13 +83,14 @@ struct Verdict {
 }
 
 fn replay(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
-    if !(cli.timeout.is_finite() && cli.timeout > 0.0) {
-        return Err(usage(format!(
-            "--timeout {}: expected seconds above 0",
-            cli.timeout
-        )));
+    for (flag, v) in [
+        ("--timeout", cli.timeout),
+        ("--handshake-timeout", cli.handshake_timeout),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(usage(format!("{flag} {v}: expected seconds above 0")));
+        }
     }
-    let timeout = Duration::from_secs_f64(cli.timeout);
     let rec: Recorded =
         load_recorded(&cli.bag, &cli.inputs, &cli.outputs).map_err(|e| usage(e.to_string()))?;
     for w in &rec.warnings {
@@ -143,6 +150,12 @@ fn replay(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8>
     for (k, step) in rec.steps.iter().take(steps).enumerate() {
         publish(step)?;
         let asked = Instant::now();
+        let (limit, flag) = if k == 0 {
+            (cli.handshake_timeout, "--handshake-timeout")
+        } else {
+            (cli.timeout, "--timeout")
+        };
+        let timeout = Duration::from_secs_f64(limit);
         let mut resent = asked;
         loop {
             if shutdown.requested() {
@@ -170,6 +183,12 @@ fn replay(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8>
                 }
             }
             if outputs.iter().all(|o| o.got.contains_key(&step.stamp_ns)) {
+                if k == 0 {
+                    log::info!(
+                        "step 0 answered: handshake took {:.3} s",
+                        asked.elapsed().as_secs_f64()
+                    );
+                }
                 break;
             }
             let now = Instant::now();
@@ -181,10 +200,9 @@ fn replay(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8>
                     .map(|o| o.reader.dds_topic.as_str())
                     .collect();
                 anyhow::bail!(
-                    "step {k} (stamp {:.9} s): no answer on {} within {} s",
+                    "step {k} (stamp {:.9} s): no answer on {} within {limit} s ({flag})",
                     step.stamp_ns as f64 * 1e-9,
                     missing.join(", "),
-                    cli.timeout
                 );
             }
             // The handshake: step 0 again until the node's readers have matched ours.
