@@ -340,3 +340,85 @@ fn a_qos_overrides_file_sets_the_players_publishers() {
         "recorded /cop without and with the player's override"
     );
 }
+
+#[test]
+fn on_a_terminal_single_keys_step_and_quit_the_player() {
+    // A pseudo-terminal as the player's stdin: `s` and the right arrow step (as `ros2 bag
+    // play`'s right arrow), `q` quits; no Enter.
+    let (mut master, slave) = {
+        let (mut m, mut sl) = (0, 0);
+        // SAFETY: openpty writes the two descriptors it opens into m and sl.
+        let rc = unsafe {
+            libc::openpty(
+                &mut m,
+                &mut sl,
+                std::ptr::null_mut(),
+                std::ptr::null(),
+                std::ptr::null(),
+            )
+        };
+        assert_eq!(rc, 0, "openpty: {}", std::io::Error::last_os_error());
+        use std::os::fd::FromRawFd;
+        // SAFETY: both descriptors were just opened and are owned here alone.
+        unsafe {
+            (
+                std::fs::File::from_raw_fd(m),
+                std::fs::File::from_raw_fd(sl),
+            )
+        }
+    };
+    let src = bag_messages(source());
+    let tmp = tempfile::tempdir().unwrap();
+    let domain = domain_id();
+    let play_log = tmp.path().join("bag_play.log");
+    let mut player = std::process::Command::new(bin("bag_play"))
+        .arg(source())
+        .args(["--topics", "/cop", "--start-paused", "-w", "1"])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdin(std::process::Stdio::from(slave))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::fs::File::create(&play_log).unwrap())
+        .spawn()
+        .unwrap();
+    let bag = tmp.path().join("replayed");
+    let rec_log = tmp.path().join("bag_recorder.log");
+    let mut rec = spawn_recorder(
+        domain,
+        &["-o", bag.to_str().unwrap(), "--topics", "/cop"],
+        &rec_log,
+    );
+    assert!(
+        wait_for_lines(
+            &rec_log,
+            "publisher found on /cop",
+            1,
+            Duration::from_secs(30)
+        ),
+        "{}",
+        std::fs::read_to_string(&rec_log).unwrap_or_default()
+    );
+    // Until the player says it reads keys (it has found the recorder's reader then).
+    assert!(
+        wait_for_lines(&play_log, "keys: space", 1, Duration::from_secs(30)),
+        "{}",
+        std::fs::read_to_string(&play_log).unwrap_or_default()
+    );
+    master.write_all(b"ss\x1b[C").unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    master.write_all(b"q").unwrap();
+    let status = wait_for_exit(&mut player, Duration::from_secs(30)).unwrap();
+    let log = std::fs::read_to_string(&play_log).unwrap();
+    assert_eq!(status.code(), Some(0), "{log}");
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(interrupt(&mut rec), Some(0));
+    let want: Vec<&[u8]> = of_topic(&src, "/cop")
+        .take(3)
+        .map(|m| m.2.as_slice())
+        .collect();
+    let out = bag_messages(&bag);
+    let got: Vec<&[u8]> = of_topic(&out, "/cop").map(|m| m.2.as_slice()).collect();
+    assert_eq!(
+        got, want,
+        "three keys, three messages: the first three\n{log}"
+    );
+}

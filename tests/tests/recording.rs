@@ -482,6 +482,10 @@ fn a_qos_overrides_file_sets_the_recorders_subscriptions() {
         0,
         "a reliable reader matched a best-effort writer"
     );
+    // The bag opens in both independent readers, with metadata's counts.
+    let v = read_bag(&bag);
+    assert_eq!(messages(&v, "rosbags", "/cop"), n("/cop"));
+    assert_eq!(messages(&v, "mcap", "/cop"), n("/cop"));
     // Best effort on loopback beside a lockstep loop: what arrives is recorded; the
     // loop waits for each step, so a loss is rare (measured: none), 5 % allowed.
     assert!(n("/cop") >= 1900, "/cop: {} of 2001", n("/cop"));

@@ -25,6 +25,7 @@ pub mod realtime;
 pub mod ros_args;
 pub mod shutdown;
 pub mod stats;
+pub mod terminal;
 pub mod tick;
 
 pub use clock::{NodeClock, SimClock};

@@ -2,9 +2,10 @@
 //! `ros2 bag play` does: every recorded topic under its recorded type, with the QoS its
 //! publishers offered, at the recorded timing (log times) times `--rate`.
 //!
-//! Controls on standard input, one per line (a terminal sends them with Enter): `pause`,
-//! `resume`, `toggle` (or a lone space), `step` (or `s`: while paused, publish the next
-//! message), `quit` (or `q`). Progress once a second on stderr.
+//! Controls: on a terminal, single keys as `ros2 bag play` takes them (space: pause and
+//! resume, right arrow or `s`: while paused, publish the next message, `q`: quit);
+//! otherwise (a pipe, as the tests drive it) one per line: `pause`, `resume`, `toggle` (or
+//! a lone space), `step` (or `s`), `quit` (or `q`). Progress once a second on stderr.
 //!
 //! Exit status: 0 played to the end (or quit, or SIGINT); 2 bad options, or no bag / not
 //! one readable message at the path; 1 a DDS failure. A bag whose recorder was killed is
@@ -366,6 +367,34 @@ async fn read_controls(tx: mpsc::Sender<Control>) {
     }
 }
 
+/// Forwards a terminal's keys (stdin in raw mode): space pauses and resumes, the right
+/// arrow or `s` steps, `q` quits. A thread of its own: a blocking read of one byte.
+fn read_keys(tx: mpsc::Sender<Control>) {
+    use node_runtime::terminal::{Key, KeyReader};
+    use std::io::Read;
+    let spawned = std::thread::Builder::new()
+        .name("keys".into())
+        .spawn(move || {
+            let mut keys = KeyReader::default();
+            let mut byte = [0u8; 1];
+            let mut stdin = std::io::stdin().lock();
+            while let Ok(1) = stdin.read(&mut byte) {
+                let control = match keys.feed(byte[0]) {
+                    Some(Key::Space) => Control::Toggle,
+                    Some(Key::Right | Key::Char(b's')) => Control::Step,
+                    Some(Key::Char(b'q')) => Control::Quit,
+                    _ => continue,
+                };
+                if tx.blocking_send(control).is_err() {
+                    return;
+                }
+            }
+        });
+    if let Err(e) = spawned {
+        log::warn!("no key controls: {e}");
+    }
+}
+
 /// Waits until each played topic has `n` subscribers in discovery, saying which it waits
 /// for every 5 s; a signal ends the wait.
 fn wait_for_subscribers(
@@ -463,6 +492,9 @@ fn play(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     if cli.wait_matching_subscriptions > 0 {
         wait_for_subscribers(&node, &list, cli.wait_matching_subscriptions, &shutdown)?;
     }
+    // On a terminal, single keys as `ros2 bag play` takes them (the settings are put
+    // back when this returns); elsewhere, control lines.
+    let keys = node_runtime::terminal::RawKeys::enable();
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_time()
         .enable_io()
@@ -471,7 +503,14 @@ fn play(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     rt.block_on(async {
         tokio::time::sleep(delay).await;
         let (tx, rx) = mpsc::channel(16);
-        tokio::spawn(read_controls(tx));
+        if keys.is_some() {
+            eprintln!(
+                "bag_play: keys: space pause/resume, right arrow or s: next message, q: quit"
+            );
+            read_keys(tx);
+        } else {
+            tokio::spawn(read_controls(tx));
+        }
         // The clock starts when playing does, not when the bag was read.
         let mut clock = clock;
         clock.restart(Instant::now(), start_ns);
