@@ -159,3 +159,70 @@ ros_message! {
         pub clock: Time,
     }
 }
+
+ros_message! {
+    /// builtin_interfaces/Duration: a signed span, seconds and nanoseconds.
+    pub struct Duration = "builtin_interfaces/msg/Duration", "../defs/builtin_interfaces/msg/Duration.msg", deps [] {
+        pub sec: i32,
+        pub nanosec: u32,
+    }
+}
+
+ros_message! {
+    /// std_msgs/String (named so beside Rust's `String`): `/robot_description` carries
+    /// the URDF text in one.
+    pub struct StringMessage = "std_msgs/msg/String", "../defs/std_msgs/msg/String.msg", deps [] {
+        pub data: String,
+    }
+}
+
+ros_message! {
+    /// std_msgs/ColorRGBA, each channel in [0, 1].
+    pub struct ColorRGBA = "std_msgs/msg/ColorRGBA", "../defs/std_msgs/msg/ColorRGBA.msg", deps [] {
+        pub r: f32,
+        pub g: f32,
+        pub b: f32,
+        pub a: f32,
+    }
+}
+
+ros_message! {
+    /// geometry_msgs/Pose: position [m] and orientation.
+    pub struct Pose = "geometry_msgs/msg/Pose", "../defs/geometry_msgs/msg/Pose.msg", deps [Point, Quaternion] {
+        pub position: Point,
+        pub orientation: Quaternion,
+    }
+}
+
+ros_message! {
+    /// geometry_msgs/Transform: the child frame's origin [m] and orientation in the parent's.
+    pub struct Transform = "geometry_msgs/msg/Transform", "../defs/geometry_msgs/msg/Transform.msg", deps [Vector3, Quaternion] {
+        pub translation: Vector3,
+        pub rotation: Quaternion,
+    }
+}
+
+ros_message! {
+    /// geometry_msgs/TransformStamped: `header.frame_id` is the parent frame.
+    pub struct TransformStamped = "geometry_msgs/msg/TransformStamped", "../defs/geometry_msgs/msg/TransformStamped.msg", deps [Header, Transform] {
+        pub header: Header,
+        pub child_frame_id: String,
+        pub transform: Transform,
+    }
+}
+
+ros_message! {
+    /// tf2_msgs/TFMessage: what `/tf` and `/tf_static` carry.
+    pub struct TFMessage = "tf2_msgs/msg/TFMessage", "../defs/tf2_msgs/msg/TFMessage.msg", deps [TransformStamped] {
+        pub transforms: Vec<TransformStamped>,
+    }
+}
+
+ros_message! {
+    /// sensor_msgs/CompressedImage (a Marker's texture; empty in ours).
+    pub struct CompressedImage = "sensor_msgs/msg/CompressedImage", "../defs/sensor_msgs/msg/CompressedImage.msg", deps [Header] {
+        pub header: Header,
+        pub format: String,
+        pub data: Vec<u8>,
+    }
+}

@@ -51,6 +51,9 @@ fn standard_types_match_rosbags() {
     golden::<PointStamped>();
     golden::<Clock>();
     golden::<Float64MultiArray>();
+    golden::<TFMessage>();
+    golden::<StringMessage>();
+    golden::<MarkerArray>();
 }
 
 #[test]

@@ -62,6 +62,18 @@ fn every_type_matches_its_msg_file() {
     check::<JointState>();
     check::<Imu>();
     check::<Clock>();
+    check::<Duration>();
+    check::<StringMessage>();
+    check::<ColorRGBA>();
+    check::<Pose>();
+    check::<Transform>();
+    check::<TransformStamped>();
+    check::<TFMessage>();
+    check::<CompressedImage>();
+    check::<UVCoordinate>();
+    check::<MeshFile>();
+    check::<Marker>();
+    check::<MarkerArray>();
     check::<LoadCell>();
     check::<LoadCellArray>();
     check::<CenterOfPressure>();

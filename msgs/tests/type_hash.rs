@@ -23,7 +23,7 @@ fn check<T: RosMessage>(want: &BTreeMap<String, String>) {
 #[test]
 fn hashes_match_rosbags() {
     let want = expected();
-    assert_eq!(want.len(), 15);
+    assert_eq!(want.len(), 18);
     check::<JointState>(&want);
     check::<WrenchStamped>(&want);
     check::<Imu>(&want);
@@ -39,4 +39,7 @@ fn hashes_match_rosbags() {
     check::<RobotGroundTruth>(&want);
     check::<LoopTiming>(&want);
     check::<Commander>(&want);
+    check::<TFMessage>(&want);
+    check::<StringMessage>(&want);
+    check::<MarkerArray>(&want);
 }
