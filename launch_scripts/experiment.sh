@@ -134,8 +134,11 @@ for node in cop_estimator state_estimator balance_controller; do
   PIDS+=($!)
 done
 if [[ -n $RECORDER ]]; then
-  # cop, kinematic_state, joint_commands, controller/status: the nodes just started
-  wait_for_log "$OUT/bag_recorder.log" "publisher found on" 4
+  # The loop topics of the nodes just started (they publish robot_description and /tf
+  # too, found in any order: each is waited for by name)
+  for topic in /cop /kinematic_state /joint_commands /controller/status; do
+    wait_for_log "$OUT/bag_recorder.log" "publisher found on $topic " 1
+  done
 fi
 set +e
 ON0=0; [[ ${CRIT[*]:-} == "--cpus 0" ]] && ON0=1

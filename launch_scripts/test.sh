@@ -5,7 +5,8 @@
 #    cyclonedds (an independent DDS peer, the C library of rmw_cyclonedds) and catkin_pkg
 #    (the package.xml parser colcon uses), Pinocchio (pin) for the kinematics fixtures and
 #    the floating-base state oracle, MuJoCo for the simulator's dynamics fixtures and
-#    SciPy's Riccati solver for the gain-design fixtures,
+#    SciPy's Riccati solver for the gain-design fixtures, Pillow (opens the animations
+#    `report animate` writes),
 #  - a TrueType font for the report figures (Debian's fonts-dejavu-core when none is found),
 #  - the release binaries the integration tests spawn,
 #  - cargo test (unit, golden, integration; realtime tests serialised in their own binary),
@@ -19,7 +20,7 @@ VENV=${BALANCE_VENV:-.venv}
 if [[ ! -x $VENV/bin/python ]]; then
   python3 -m venv "$VENV"
 fi
-"$VENV/bin/pip" install --quiet --disable-pip-version-check rosbags==0.11.9 numpy mcap==1.6.0 mcap-ros2-support==0.6.0 cyclonedds==11.0.1 catkin_pkg==1.1.1 pin==4.1.0 mujoco==4.0.1 scipy==1.17.1
+"$VENV/bin/pip" install --quiet --disable-pip-version-check rosbags==0.11.9 numpy mcap==1.6.0 mcap-ros2-support==0.6.0 cyclonedds==11.0.1 catkin_pkg==1.1.1 pin==4.1.0 mujoco==4.0.1 scipy==1.17.1 pillow==13.0.0
 LOG_DIR=$(mktemp -d)
 trap 'rm -rf "$LOG_DIR"' EXIT
 failed=()

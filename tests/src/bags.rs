@@ -145,3 +145,84 @@ pub fn record_lockstep(config: &str, params: &[&str]) -> (tempfile::TempDir, Pat
     }
     (keep, to)
 }
+
+/// Checks a recorded run's robot-state topics with tests/python/check_tf.py (independent
+/// readers; robot_probe's forward kinematics as the reference) and asserts what a viewer
+/// needs: `/robot_description` equal to `urdf`, one `/tf_static`, and at every `/tf` of
+/// the estimate (and with `csv`, of the simulator's ground truth under `ground_truth/`)
+/// the URDF's tree with every link reachable from `world`, placed within 1e-9 m (and
+/// 1e-9 in each rotation entry) of the forward kinematics at that stamp's joint values.
+/// `tf_messages`: how many of each tree the run must have (100 Hz of its duration).
+pub fn check_robot_state(bag: &Path, urdf: &str, csv: Option<&Path>, tf_messages: u64) {
+    let mut c = Command::new(venv_python());
+    c.arg(root().join("tests/python/check_tf.py"))
+        .arg(bag)
+        .arg(root().join(urdf))
+        .arg(bin("robot_probe"));
+    if let Some(csv) = csv {
+        c.arg("--csv").arg(csv);
+    }
+    let out = c.output().unwrap();
+    assert!(
+        out.status.success(),
+        "check_tf.py {} failed:\n{}",
+        bag.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    println!("robot state of {}: {v}", bag.display());
+    assert_eq!(v["description_count"], 1, "{v}");
+    assert_eq!(v["description_equal"], true, "{v}");
+    let trees: &[&str] = if csv.is_some() {
+        &["estimate", "truth"]
+    } else {
+        &["estimate"]
+    };
+    for tree in trees {
+        let t = &v[*tree];
+        assert_eq!(t["messages"].as_u64(), Some(tf_messages), "{tree}: {v}");
+        assert_eq!(t["bad_trees"], serde_json::json!([]), "{tree}: {v}");
+        assert_eq!(t["unreachable"], serde_json::json!([]), "{tree}: {v}");
+        assert_eq!(t["compared"], 3, "{tree}: {v}");
+        for e in ["max_position_error", "max_rotation_error"] {
+            let e = t[e].as_f64().unwrap();
+            assert!(
+                e < 1e-9,
+                "{tree}: {e} from robot_probe's forward kinematics: {v}"
+            );
+        }
+    }
+}
+
+/// `report animate` on the bag at `bag` with `args` into `<bag's parent>/robot.gif`, and
+/// what Pillow finds in the GIF (tests/python/gif_frames.py): size, frames, delays and per
+/// frame the pixels of each drawing colour.
+pub fn animate(bag: &Path, args: &[&str]) -> serde_json::Value {
+    let gif = bag.parent().unwrap().join("robot.gif");
+    let res = Command::new(bin("report"))
+        .arg("animate")
+        .arg(bag)
+        .arg("-o")
+        .arg(&gif)
+        .args(args)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&res.stderr);
+    assert!(res.status.success(), "report animate failed: {stderr}");
+    assert!(
+        stderr.contains("report animate: frame"),
+        "no progress: {stderr}"
+    );
+    let out = Command::new(venv_python())
+        .arg(root().join("tests/python/gif_frames.py"))
+        .arg(&gif)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "gif_frames.py {} failed:\n{}",
+        gif.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}

@@ -18,6 +18,42 @@ pub fn wait_for_lines(path: &Path, needle: &str, count: usize, timeout: Duration
     }
     false
 }
+
+/// The topics the reactive nodes (estimators, controller) publish in the loop.
+pub const REACTIVE_TOPICS: &[&str] = &[
+    "/cop",
+    "/kinematic_state",
+    "/joint_commands",
+    "/controller/status",
+];
+
+/// The topics the simulator publishes in the loop (with [`REACTIVE_TOPICS`], all a
+/// recorder of the planar graph records from it).
+pub const SIMULATOR_TOPICS: &[&str] = &[
+    "/clock",
+    "/joint_states",
+    "/load_cells",
+    "/sim/ground_truth",
+    "/loop_timing",
+];
+
+/// Waits until the recorder's log at `path` says it found a publisher of each of
+/// `topics` (absolute names), at most `timeout`; false when the time ran out.
+pub fn wait_for_publishers(path: &Path, topics: &[&str], timeout: Duration) -> bool {
+    let start = Instant::now();
+    while start.elapsed() < timeout {
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        if topics
+            .iter()
+            .all(|t| text.contains(&format!("publisher found on {t} ")))
+        {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    false
+}
+
 /// Runs launch_scripts/experiment.sh on `config` (relative to the root) with `extra`
 /// arguments and returns its exit status and output directory. The graph is not pinned
 /// to CPUs (`PIN=0`): other tests run beside it, and pinning four processes to CPU 0

@@ -253,37 +253,33 @@ impl Graph {
 
     /// Starts `bag_recorder` on the graph's domain into `<dir>/bag` (with `extra`
     /// arguments), its log in `<dir>/bag_recorder.log`, and waits (30 s) until it has
-    /// found the four publishers of the reactive nodes (kinematic_state, cop, commands,
-    /// status); panics with its log and the graph's otherwise. Returns the recorder, the
-    /// bag and the log.
+    /// found the publishers of the reactive nodes' loop topics ([`REACTIVE_TOPICS`]);
+    /// panics with its log and the graph's otherwise. Returns the recorder, the bag and
+    /// the log.
     pub fn record(&self, extra: &[&str]) -> (Child, PathBuf, PathBuf) {
-        self.record_with(extra, 4)
+        self.record_with(extra, REACTIVE_TOPICS)
     }
 
-    /// Starts `bag_recorder` on the graph's domain recording only `topics` into
-    /// `<dir>/bag`, and waits (30 s) until it has found a publisher of each; as
-    /// [`Graph::record`].
+    /// Starts `bag_recorder` on the graph's domain recording only `topics` (absolute
+    /// names) into `<dir>/bag`, and waits (30 s) until it has found a publisher of each;
+    /// as [`Graph::record`].
     pub fn record_topics(&self, topics: &[&str]) -> (Child, PathBuf, PathBuf) {
         let mut args = vec!["--topics"];
         args.extend(topics);
-        self.record_with(&args, topics.len())
+        self.record_with(&args, topics)
     }
 
-    /// The recorder with `extra` arguments, once it has found `publishers` publishers.
-    fn record_with(&self, extra: &[&str], publishers: usize) -> (Child, PathBuf, PathBuf) {
+    /// The recorder with `extra` arguments, once it has found a publisher of each of
+    /// `topics`.
+    fn record_with(&self, extra: &[&str], topics: &[&str]) -> (Child, PathBuf, PathBuf) {
         let bag = self.dir.path().join("bag");
         let log = self.dir.path().join("bag_recorder.log");
         let mut args = vec!["-o", bag.to_str().unwrap()];
         args.extend(extra);
         let rec = recorder_command(self.program("bag_recorder"), self.domain, &args, &log);
         assert!(
-            wait_for_lines(
-                &log,
-                "publisher found on",
-                publishers,
-                Duration::from_secs(30)
-            ),
-            "the recorder found no publishers:\n{}\n{}",
+            wait_for_publishers(&log, topics, Duration::from_secs(30)),
+            "the recorder did not find a publisher of each of {topics:?}:\n{}\n{}",
             std::fs::read_to_string(&log).unwrap_or_default(),
             self.logs()
         );

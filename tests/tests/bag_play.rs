@@ -53,19 +53,8 @@ fn player_and_recorder(
     let mut rargs = vec!["-o", bag.to_str().unwrap()];
     rargs.extend(record);
     let rec = spawn_recorder(domain, &rargs, &rec_log);
-    let start = std::time::Instant::now();
-    let found = |text: &str| {
-        topics
-            .iter()
-            .all(|t| text.contains(&format!("publisher found on {t} ")))
-    };
-    while !found(&std::fs::read_to_string(&rec_log).unwrap_or_default())
-        && start.elapsed() < Duration::from_secs(30)
-    {
-        std::thread::sleep(Duration::from_millis(50));
-    }
     assert!(
-        found(&std::fs::read_to_string(&rec_log).unwrap_or_default()),
+        wait_for_publishers(&rec_log, topics, Duration::from_secs(30)),
         "the recorder did not find the player's publishers:\n{}\n{}",
         std::fs::read_to_string(&rec_log).unwrap_or_default(),
         std::fs::read_to_string(&play_log).unwrap_or_default()

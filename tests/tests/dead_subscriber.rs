@@ -5,7 +5,7 @@
 //! (vendor/rustdds/PATCHED.md) each writer stopped after 8 192 unacknowledged samples, the
 //! loop stalled at step 8 192 and the simulator gave up.
 
-use integration_tests::{read_csv, wait_for_lines, Graph};
+use integration_tests::{read_csv, wait_for_publishers, Graph, SIMULATOR_TOPICS};
 use std::time::Duration;
 
 #[test]
@@ -20,7 +20,7 @@ fn a_killed_subscriber_does_not_stall_the_loop_after_8192_steps() {
     let (mut sim, csv) = g.spawn_sim();
     g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(5));
     assert!(
-        wait_for_lines(&log, "publisher found on", 8, Duration::from_secs(30)),
+        wait_for_publishers(&log, SIMULATOR_TOPICS, Duration::from_secs(30)),
         "the recorder did not find the simulator's publishers: {}",
         std::fs::read_to_string(&log).unwrap_or_default()
     );

@@ -5,7 +5,10 @@
 //! chest with 60 N for 0.2 s at t = 1 s, the robot keeps its feet down and brings its CoM
 //! back (Figs. 10, 14).
 
-use integration_tests::{check_reference, experiment, node_log, read_bag, report_summary, Table};
+use integration_tests::{
+    animate, check_reference, check_robot_state, experiment, node_log, read_bag, report_summary,
+    Table,
+};
 
 #[test]
 fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
@@ -28,6 +31,38 @@ fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
         50,
         &["command_latency_us"],
     );
+    // What a viewer draws (#26): the estimate's and the ground truth's TF trees, 100 Hz
+    // over the 8 s, against the forward kinematics.
+    check_robot_state(
+        &out.path().join("bag"),
+        "urdf/cb_humanoid.urdf",
+        Some(&out.path().join("trajectory.csv")),
+        801,
+    );
+    // And its animation around the push (60 N at 1.0-1.2 s): the push arrow (magenta) in
+    // the frames while it acts and in no other.
+    let gif = animate(
+        &out.path().join("bag"),
+        &["--start", "0.9", "--end", "1.4", "--every", "0.02"],
+    );
+    assert_eq!(gif["frames"], 26, "{gif}");
+    let magenta: Vec<u64> = gif["pixels"]["magenta"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_u64().unwrap())
+        .collect();
+    // Frames at 0.9 + 0.02 k s: k = 6..=14 inside the push, k <= 4 and k >= 16 outside
+    // (the frames at its two ends, 1.0 and 1.2 s, are left out: the simulator's time is a
+    // sum of steps, so which side of the edge a stamp falls is not asserted).
+    for (k, &m) in magenta.iter().enumerate() {
+        let t = 0.9 + 0.02 * k as f64;
+        match k {
+            6..=14 => assert!(m > 20, "frame {k} (t = {t:.2} s): no push drawn, {gif}"),
+            5 | 15 => {}
+            _ => assert_eq!(m, 0, "frame {k} (t = {t:.2} s): a push drawn, {gif}"),
+        }
+    }
     let (t, x, normal) = (
         csv.column("t"),
         csv.column("com_x"),

@@ -6,7 +6,7 @@
 //! ankle moves by the difference of the two standing postures of this model.
 
 use integration_tests::{
-    check_reference, experiment, node_log, read_bag, report_summary, root, Table,
+    check_reference, check_robot_state, experiment, node_log, read_bag, report_summary, root, Table,
 };
 
 /// The lean both ankle pitches give (hips straight), between standing with the CoM over the
@@ -39,6 +39,14 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
         "ito2017_gifu_slope",
         100,
         &["command_latency_us"],
+    );
+    // What a viewer draws (#26): the estimate's and the ground truth's TF trees, 100 Hz
+    // over the 20 s, against the forward kinematics.
+    check_robot_state(
+        &out.path().join("bag"),
+        "urdf/gifu_biped.urdf",
+        Some(&out.path().join("trajectory.csv")),
+        2001,
     );
     assert!(
         csv.text("fell").iter().all(|f| *f == "false"),

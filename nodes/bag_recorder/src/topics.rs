@@ -58,6 +58,16 @@ pub fn suite() -> Vec<(&'static str, &'static str, Qos)> {
         ),
         // Latched: the recorder gets the robot's commander even when it starts later.
         ("commander", "balance_msgs/msg/Commander", qos::latched()),
+        // What robot_state_publisher would send (the state estimator, #26): the URDF and
+        // the fixed joints latched, the moving ones at 100 Hz; a viewer draws the robot
+        // from them.
+        ("robot_description", "std_msgs/msg/String", qos::latched()),
+        ("/tf_static", "tf2_msgs/msg/TFMessage", qos::latched()),
+        (
+            "/tf",
+            "tf2_msgs/msg/TFMessage",
+            qos::default_qos().with_depth(100),
+        ),
     ]
 }
 

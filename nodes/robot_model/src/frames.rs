@@ -9,12 +9,16 @@ use crate::model::{Body, JointKind, Model, ModelError};
 use nalgebra::{DMatrix, Isometry3, Matrix3, Vector3};
 
 /// A named frame of the URDF (every link is one): the body it is rigidly attached to and
-/// its placement in that body's frame (identity for a body's own link).
+/// its placement in that body's frame (identity for a body's own link), and where the
+/// URDF hangs it: its parent link's frame (`None` for the root link) and whether the
+/// joint between them is fixed (what `robot_state_publisher` sends on `/tf_static`).
 #[derive(Debug, Clone)]
 pub struct Frame {
     pub name: String,
     pub body: usize,
     pub placement: Isometry3<f64>,
+    pub parent: Option<usize>,
+    pub fixed: bool,
 }
 
 /// Inertia of a point mass `m` at `d` about the origin: m (|d|² I − d dᵀ).
@@ -72,12 +76,54 @@ pub(crate) fn merge_fixed(links: Vec<Body>) -> (Vec<Body>, Vec<Frame>) {
             name: l.name.clone(),
             body: host[i],
             placement: offset[i],
+            parent: l.parent,
+            fixed: l.parent.is_some() && l.joint == JointKind::Fixed,
         })
         .collect();
     (bodies, frames)
 }
 
+/// One edge of the URDF's tree as `robot_state_publisher` broadcasts it: `child`'s
+/// placement in `parent`'s frame. The root link's edge has no parent: its placement is
+/// in the world (`Data::base`), fixed on a fixed root.
+#[derive(Debug, Clone, Copy)]
+pub struct LinkTransform<'a> {
+    pub parent: Option<&'a str>,
+    pub child: &'a str,
+    /// The same at every configuration (`/tf_static`).
+    pub fixed: bool,
+    pub transform: Isometry3<f64>,
+}
+
 impl Model {
+    /// Every link's [`LinkTransform`], the root's first, parents before children. Needs
+    /// [`Model::forward`].
+    pub fn link_transforms<'a>(
+        &'a self,
+        data: &'a Data,
+    ) -> impl Iterator<Item = LinkTransform<'a>> + 'a {
+        self.frames
+            .iter()
+            .enumerate()
+            .filter_map(move |(i, f)| match f.parent {
+                None => Some(LinkTransform {
+                    parent: None,
+                    child: &f.name,
+                    fixed: self.root == crate::Root::Fixed,
+                    transform: data.base,
+                }),
+                Some(_) => {
+                    let (p, transform) = self.link_transform(data, i)?;
+                    Some(LinkTransform {
+                        parent: Some(&self.frames.get(p)?.name),
+                        child: &f.name,
+                        fixed: f.fixed,
+                        transform,
+                    })
+                }
+            })
+    }
+
     /// The index of the frame (link) called `name`.
     pub fn frame_index(&self, name: &str) -> Result<usize, ModelError> {
         self.frames
@@ -95,6 +141,18 @@ impl Model {
     pub fn frame_placement(&self, data: &Data, frame: usize) -> Isometry3<f64> {
         let f = &self.frames[frame];
         data.placements[f.body] * f.placement
+    }
+
+    /// Frame `frame`'s placement in its URDF parent link's frame, and that parent, as
+    /// `robot_state_publisher` broadcasts a joint (`parent → child`); `None` for the root
+    /// link or an index out of range. Needs [`Model::forward`]; a fixed joint's is the
+    /// same at every configuration.
+    pub fn link_transform(&self, data: &Data, frame: usize) -> Option<(usize, Isometry3<f64>)> {
+        let parent = self.frames.get(frame)?.parent?;
+        let (f, p) = (self.frames.get(frame)?, self.frames.get(parent)?);
+        let child = data.placements.get(f.body)? * f.placement;
+        let of_parent = data.placements.get(p.body)? * p.placement;
+        Some((parent, of_parent.inv_mul(&child)))
     }
 
     /// The world position of frame `frame` and its translational Jacobian (3 x nv,
@@ -160,5 +218,57 @@ mod tests {
         assert!((host.inertia[(2, 2)] - (0.5 + 0.02)).abs() < 1e-15);
         assert!((host.inertia[(0, 0)] - 0.02).abs() < 1e-15);
         assert!((host.mass - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn link_transforms_compose_to_the_frame_placements_and_fixed_ones_stay() {
+        // The URDF's tree: every link but the root hangs from its parent link, and
+        // composing world -> root -> ... -> link gives the link's world placement.
+        let model = Model::from_str(CB)
+            .unwrap()
+            .with_root(crate::Root::FreeFlyer);
+        let robot = urdf_rs::read_from_string(CB).unwrap();
+        let base = Isometry3::new(Vector3::new(0.1, -0.2, 0.9), Vector3::new(0.05, 0.1, -0.3));
+        let mut data = Data::new(&model);
+        let mut fixed_at = Vec::new();
+        for (k, scale) in [0.3, -0.7].into_iter().enumerate() {
+            let q: Vec<f64> = (0..model.nq())
+                .map(|i| scale * (i as f64 * 0.37).sin())
+                .collect();
+            model.forward(&mut data, &base, &q).unwrap();
+            let mut world = vec![Isometry3::identity(); model.frames.len()];
+            for (i, f) in model.frames.iter().enumerate() {
+                world[i] = match model.link_transform(&data, i) {
+                    Some((p, t)) => {
+                        assert!(p < i, "{}: parent after child", f.name);
+                        let j = robot
+                            .joints
+                            .iter()
+                            .find(|j| j.child.link == f.name)
+                            .unwrap();
+                        assert_eq!(model.frames[p].name, j.parent.link);
+                        assert_eq!(f.fixed, j.joint_type == urdf_rs::JointType::Fixed);
+                        if f.fixed {
+                            if k == 0 {
+                                fixed_at.push(t);
+                            } else {
+                                let t0 = fixed_at.remove(0);
+                                assert!((t0.to_homogeneous() - t.to_homogeneous()).norm() < 1e-12);
+                            }
+                        }
+                        world[p] * t
+                    }
+                    None => {
+                        assert_eq!(i, 0, "only the root link has no parent");
+                        data.base
+                    }
+                };
+                let d =
+                    world[i].to_homogeneous() - model.frame_placement(&data, i).to_homogeneous();
+                assert!(d.norm() < 1e-12, "{}: {}", f.name, d.norm());
+            }
+        }
+        assert!(fixed_at.is_empty());
+        assert!(model.link_transform(&data, model.frames.len()).is_none());
     }
 }

@@ -20,5 +20,6 @@ pub mod model;
 pub mod pendulum;
 
 pub use dynamics::{ComputeError, Method};
+pub use frames::LinkTransform;
 pub use kinematics::{jacobian_times, Data};
 pub use model::{Model, ModelError, Root};

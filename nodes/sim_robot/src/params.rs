@@ -71,6 +71,10 @@ node_runtime::parameters! {
         step_timeout: f64 = 5.0, Range::float(0.01, 3600.0), fixed;
         /// End the run when the robot falls (exit status 3).
         stop_on_fall: bool = true, Range::Any, fixed;
+        /// The URDF robot's true link poses on /tf, every link (fixed ones too) under tf_prefix with world as the root, at tf_rate in simulated time (0: none), beside the state estimator's estimate (#26).
+        tf_rate: f64 = 100.0, Range::float(0.0, 1e4), fixed;
+        /// The prefix of the ground truth's frames on /tf (`ground_truth/pelvis`, ...).
+        tf_prefix: String = "ground_truth/".to_string(), Range::Any, fixed;
         /// Write the ground-truth trajectory as CSV here ('' = none).
         output_csv: String = String::new(), Range::Any, fixed;
         /// The URDF robot on the multibody simulator: the `urdf.*` parameters.

@@ -118,6 +118,12 @@ impl Estimator {
         self
     }
 
+    /// The kinematics of the last estimate (forward kinematics at its joint values and
+    /// base): what the robot's `/tf` is made from.
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
     /// True on a floating base (which needs the IMU and the contact flags).
     pub fn is_floating(&self) -> bool {
         self.floating.is_some()

@@ -10,7 +10,7 @@
 // Outside data (samples, parameters, URDF files) is never indexed unchecked (#20).
 #![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
-use balance_msgs::{CenterOfPressure, Imu, JointState};
+use balance_msgs::{CenterOfPressure, Imu, JointState, StringMessage, TFMessage, Time};
 use clap::Parser;
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
 use nalgebra::Vector3;
@@ -86,6 +86,10 @@ node_runtime::parameters! {
         initial_base_position: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e6, 1e6), fixed;
         /// Floating base: estimate when joint_states, imu and cop of the same stamp are in (stamp: lockstep) or from the newest of each (newest: realtime).
         sync: InputSync = InputSync::Stamp, Range::OneOf(InputSync::NAMES), fixed;
+        /// Publish as robot_state_publisher does: robot_description (the URDF text) and /tf_static once, latched, and /tf from each estimate at tf_rate.
+        robot_state: bool = true, Range::Any, fixed;
+        /// Rate of /tf [Hz] in the samples' time (their stamps; 1 kHz estimates, 100 Hz transforms by default).
+        tf_rate: f64 = 100.0, Range::float(0.1, 1e4), fixed;
     }
 }
 
@@ -249,6 +253,44 @@ impl FloatingInputs {
     }
 }
 
+/// `/tf` as robot_state_publisher sends it, from the estimates: every moving joint's
+/// transform, and the floating base as `world → root link`, at most once per period of
+/// the samples' stamps (on a grid of the period, so 100 Hz is every tenth 1 kHz step).
+struct TfOut {
+    publ: Publisher<TFMessage>,
+    period_ns: u64,
+    next_ns: u64,
+    world: String,
+}
+
+impl TfOut {
+    /// Publishes the moving transforms of `est`'s last estimate when `stamp` is due.
+    fn estimated(&mut self, est: &Estimator, stamp: &Time) -> anyhow::Result<()> {
+        let ns = stamp.nanos();
+        if ns < self.next_ns {
+            return Ok(());
+        }
+        self.next_ns = (ns / self.period_ns + 1) * self.period_ns;
+        let msg = tf_message(&est.model, est.data(), false, stamp, &self.world);
+        dds_link::publish(&self.publ, msg, "/tf")
+    }
+}
+
+/// The fixed (`statics`) or the moving link transforms of `model` at `data`.
+fn tf_message(
+    model: &Model,
+    data: &robot_model::Data,
+    statics: bool,
+    stamp: &Time,
+    world: &str,
+) -> TFMessage {
+    let edges = model
+        .link_transforms(data)
+        .filter(|l| l.fixed == statics)
+        .map(|l| (l.parent, l.child, l.transform));
+    TFMessage::from_edges(edges, stamp, world, "")
+}
+
 /// The estimator between the driver's wake-ups: one kinematic_state per joint_states
 /// sample (with a floating base, per matched joint_states, imu and cop).
 struct EstimatorTask {
@@ -257,6 +299,7 @@ struct EstimatorTask {
     fin: Option<FloatingInputs>,
     publ: Publisher<balance_msgs::KinematicState>,
     frame_id: String,
+    tf: Option<TfOut>,
     /// Match the floating base's inputs by stamp (lockstep), else take the newest.
     exact: bool,
     errors: Repeated,
@@ -299,7 +342,13 @@ impl NodeTask for EstimatorTask {
                 }
             };
             match result {
-                Ok(k) => dds_link::publish(&self.publ, k, "kinematic_state")?,
+                Ok(k) => {
+                    let stamp = k.header.stamp.clone();
+                    dds_link::publish(&self.publ, k, "kinematic_state")?;
+                    if let Some(tf) = &mut self.tf {
+                        tf.estimated(&self.est, &stamp)?;
+                    }
+                }
                 Err(why) => {
                     self.stats.add("rejected", 1);
                     if let Some(n) = self.errors.hit() {
@@ -375,11 +424,46 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         "kinematic_state",
         dds_link::qos::loop_qos(cfg.params.loop_qos),
     )?;
+    // robot_state_publisher's part: the URDF and the fixed joints latched (kept for late
+    // joiners, as tf2's static broadcaster), the moving ones on /tf.
+    let (tf, latched) = if p.robot_state {
+        let urdf = std::fs::read_to_string(&p.urdf_file)
+            .map_err(|e| usage(format!("urdf_file {}: {e}", p.urdf_file)))?;
+        let description =
+            node.publisher::<StringMessage>("robot_description", dds_link::qos::latched())?;
+        dds_link::publish(
+            &description,
+            StringMessage { data: urdf },
+            "robot_description",
+        )?;
+        let statics = node.publisher::<TFMessage>("/tf_static", dds_link::qos::latched())?;
+        let model = &est.model;
+        let at_rest = robot_model::Data::new(model);
+        let msg = tf_message(model, &at_rest, true, &Time::default(), &p.frame_id);
+        log::info!(
+            "robot_state: robot_description, {} fixed transforms on /tf_static, {} on /tf at {} Hz",
+            msg.transforms.len(),
+            model.link_transforms(&at_rest).filter(|l| !l.fixed).count(),
+            p.tf_rate
+        );
+        dds_link::publish(&statics, msg, "/tf_static")?;
+        let tf = TfOut {
+            publ: node
+                .publisher::<TFMessage>("/tf", dds_link::qos::default_qos().with_depth(100))?,
+            period_ns: ((1e9 / p.tf_rate).round() as u64).max(1),
+            next_ns: 0,
+            world: p.frame_id.clone(),
+        };
+        (Some(tf), Some((description, statics)))
+    } else {
+        (None, None)
+    };
     // Every parameter of this node is fixed once it runs: the services answer get, list
     // and describe, and refuse sets as read-only (the task's default `parameters`).
     let mut task = EstimatorTask {
         exact: p.sync == InputSync::Stamp,
         frame_id: p.frame_id.clone(),
+        tf,
         est,
         sub,
         fin,
@@ -414,7 +498,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         "joint_states_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((sub, fin));
+    drop((sub, fin, latched));
     drop(node);
     Ok(0)
 }

@@ -1,7 +1,9 @@
 //! Experiment reports from rosbag2 bags: the series of a run ([`series`]), its summary
 //! ([`summary`]) and paper-style figures ([`figures`]); a floating-base robot's run
-//! ([`robot`]) has its own series, panels and summary; [`diff`] compares two runs.
+//! ([`robot`]) has its own series, panels and summary; [`diff`] compares two runs;
+//! [`animate`] draws the robot from the bag's TF.
 
+pub mod animate;
 pub mod band;
 pub mod diff;
 pub mod figures;
@@ -25,6 +27,8 @@ pub enum ReportError {
         planar: Vec<String>,
         robot: Vec<String>,
     },
+    #[error("{path}: no /tf of the {tree}: was it recorded with the state estimator (robot_state) or the multibody simulator (tf_rate > 0)?")]
+    NoTf { path: String, tree: String },
     #[error("band: {0}")]
     Band(String),
     #[error("{path}: cannot draw the figure: {message}")]

@@ -14,6 +14,7 @@
 //! band of the lean and the CoP (band.png/svg, band.json).
 
 use clap::{Parser, Subcommand};
+use report::animate::{self, Tree};
 use report::figures::{self, Panel};
 use report::robot::{self, RobotRun, RobotSummary};
 use report::series::Run;
@@ -96,6 +97,31 @@ enum Cmd {
         #[arg(long, value_delimiter = ',')]
         labels: Vec<String>,
     },
+    /// The robot drawn from the bag's TF, side, front and top views, as a GIF: links,
+    /// CoM, CoP, support polygon, contact forces, the push, the time and the disturbance.
+    /// Exit 2 for a bag without /tf.
+    Animate {
+        /// The bag (directory, or experiment directory holding `bag/`).
+        bag: PathBuf,
+        /// The GIF to write.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+        /// Simulated time between frames [s] (the GIF plays in real time).
+        #[arg(long, default_value_t = 0.01)]
+        every: f64,
+        /// First time drawn [s].
+        #[arg(long, default_value_t = 0.0)]
+        start: f64,
+        /// Last time drawn [s] (default: the end of the run).
+        #[arg(long)]
+        end: Option<f64>,
+        /// Which TF tree to draw.
+        #[arg(long, value_enum, default_value_t = Tree::Auto)]
+        tree: Tree,
+        /// Image size, WIDTHxHEIGHT [px].
+        #[arg(long, default_value = "960x360", value_parser = parse_size)]
+        size: (u32, u32),
+    },
     /// Runs one experiment per parameter value, then the overlay figures.
     Sweep {
         /// The experiment's parameter file.
@@ -122,6 +148,50 @@ enum Cmd {
         #[arg(long, default_value = "launch_scripts/experiment.sh")]
         experiment: PathBuf,
     },
+}
+
+/// `WIDTHxHEIGHT`, each from 200 to 4000 pixels.
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once('x')
+        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 960x360"))?;
+    let px = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|n| (200..=4000).contains(n))
+            .ok_or_else(|| {
+                format!("`{v}` in `{s}`: expected a whole number of pixels, 200 to 4000")
+            })
+    };
+    Ok((px(w)?, px(h)?))
+}
+
+/// `report animate`: the scenes of the bag, then the GIF.
+fn animate(bag: &Path, output: &Path, o: &animate::Options) -> Result<u8, anyhow::Error> {
+    if !(o.every.is_finite() && o.every >= 0.001) {
+        return Err(anyhow::anyhow!(
+            "--every {}: expected at least 0.001 s",
+            o.every
+        ));
+    }
+    let scenes = animate::scenes(&bag_dir(bag), o)?;
+    if scenes.is_empty() {
+        return Err(anyhow::anyhow!(
+            "{}: no frame between --start {} and --end {}",
+            bag.display(),
+            o.start,
+            o.end
+        ));
+    }
+    eprintln!(
+        "report animate: {} frames of {}",
+        scenes.len(),
+        bag.display()
+    );
+    animate::write_gif(&scenes, output, o)?;
+    println!("{}", output.display());
+    Ok(0)
 }
 
 fn bag_dir(p: &Path) -> PathBuf {
@@ -464,6 +534,25 @@ fn main() -> ExitCode {
             topics,
             labels,
         } => diff(&a, &b, &output, &topics, &labels),
+        Cmd::Animate {
+            bag,
+            output,
+            every,
+            start,
+            end,
+            tree,
+            size,
+        } => animate(
+            &bag,
+            &output,
+            &animate::Options {
+                every,
+                start,
+                end: end.unwrap_or(f64::INFINITY),
+                tree,
+                size,
+            },
+        ),
         Cmd::Sweep {
             config,
             output,
