@@ -54,8 +54,10 @@ impl Marker {
     pub const LINE_STRIP: i32 = 4;
     pub const LINE_LIST: i32 = 5;
     pub const SPHERE_LIST: i32 = 7;
+    pub const TEXT_VIEW_FACING: i32 = 9;
     pub const ADD: i32 = 0;
     pub const DELETE: i32 = 2;
+    pub const DELETEALL: i32 = 3;
 }
 
 ros_message! {

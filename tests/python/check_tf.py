@@ -12,7 +12,7 @@ numpy for the transforms), and prints one JSON object of what it found.
   (and the base pose the tree carries).
 - With --csv (a multibody run's trajectory.csv): the simulator's ground truth, frames
   under --prefix, compared the same way with robot_probe at the true joint values and
-  base pose of the CSV row of that stamp.
+  base pose of the CSV row of that stamp; and its /markers against /sim/robot_state.
 
 Usage: check_tf.py BAG URDF ROBOT_PROBE [--csv trajectory.csv] [--prefix ground_truth/]
 """
@@ -50,10 +50,11 @@ def homogeneous(t):
 
 
 def read(bag):
-    out = {"description": [], "static": [], "tf": [], "joint_states": {}}
+    out = {"description": [], "static": [], "tf": [], "joint_states": {}, "markers": [], "truth": {}}
     with AnyReader([bag]) as reader:
         for conn, _t, raw in reader.messages():
-            if conn.topic not in ("/robot_description", "/tf_static", "/tf", "/joint_states"):
+            if conn.topic not in ("/robot_description", "/tf_static", "/tf", "/joint_states",
+                                  "/markers", "/sim/robot_state"):
                 continue
             msg = reader.deserialize(raw, conn.msgtype)
             if conn.topic == "/robot_description":
@@ -62,6 +63,10 @@ def read(bag):
                 out["static"].extend(msg.transforms)
             elif conn.topic == "/tf":
                 out["tf"].append(msg.transforms)
+            elif conn.topic == "/markers":
+                out["markers"].append(msg.markers)
+            elif conn.topic == "/sim/robot_state":
+                out["truth"][stamp_ns(msg.header)] = msg
             else:
                 out["joint_states"][stamp_ns(msg.header)] = dict(zip(msg.name, msg.position))
     return out
@@ -183,6 +188,41 @@ def check_tree(messages, static, prefix, skip, links, joints, roots, samples, re
     return report
 
 
+def check_markers(arrays, truth):
+    """The simulator's markers against its ground truth of the same stamp
+    (/sim/robot_state): each array clears first (DELETEALL), the CoM sphere is at the
+    CoM, the support polygon is closed, and the push is drawn exactly while the truth
+    has one."""
+    report = {"messages": len(arrays), "namespaces": set(), "max_com_error": 0.0,
+              "open_polygons": 0, "push_drawn_without_push": 0, "push_missing": 0,
+              "deleteall_first": 0, "stamps_without_truth": 0}
+    for markers in arrays:
+        if markers and markers[0].action == 3:
+            report["deleteall_first"] += 1
+        by_ns = {}
+        for m in markers[1:]:
+            report["namespaces"].add(m.ns)
+            by_ns.setdefault(m.ns, []).append(m)
+        stamp = stamp_ns(markers[-1].header)
+        g = truth.get(stamp)
+        if g is None:
+            report["stamps_without_truth"] += 1
+            continue
+        com = by_ns["com"][0].pose.position
+        err = max(abs(com.x - g.com.x), abs(com.y - g.com.y), abs(com.z - g.com.z))
+        report["max_com_error"] = max(report["max_com_error"], err)
+        for poly in by_ns.get("support_polygon", []):
+            a, b = poly.points[0], poly.points[-1]
+            if (a.x, a.y, a.z) != (b.x, b.y, b.z) or len(poly.points) < 4:
+                report["open_polygons"] += 1
+        pushing = (g.push_force.x, g.push_force.y, g.push_force.z) != (0.0, 0.0, 0.0)
+        drawn = "push" in by_ns
+        report["push_drawn_without_push"] += int(drawn and not pushing)
+        report["push_missing"] += int(pushing and not drawn)
+    report["namespaces"] = sorted(report["namespaces"])
+    return report
+
+
 def main():
     bag = read(args.bag)
     links, joints, roots = urdf_tree(args.urdf)
@@ -212,6 +252,7 @@ def main():
             q = {k[2:]: float(v) for k, v in r.items() if k.startswith("q_")}
             return q, [float(r[c]) for c in ("base_x", "base_y", "base_z", "qx", "qy", "qz", "qw")]
 
+        report["markers"] = check_markers(bag["markers"], bag["truth"])
         report["truth"] = check_tree(bag["tf"], [], args.prefix, None, links, joints, roots, samples, truth_ref)
     print(json.dumps(report, indent=1))
 

@@ -152,6 +152,7 @@ pub fn record_lockstep(config: &str, params: &[&str]) -> (tempfile::TempDir, Pat
 /// the estimate (and with `csv`, of the simulator's ground truth under `ground_truth/`)
 /// the URDF's tree with every link reachable from `world`, placed within 1e-9 m (and
 /// 1e-9 in each rotation entry) of the forward kinematics at that stamp's joint values.
+/// With `csv`, also the simulator's `markers` (20 Hz) against its ground truth.
 /// `tf_messages`: how many of each tree the run must have (100 Hz of its duration).
 pub fn check_robot_state(bag: &Path, urdf: &str, csv: Option<&Path>, tf_messages: u64) {
     let mut c = Command::new(venv_python());
@@ -173,6 +174,34 @@ pub fn check_robot_state(bag: &Path, urdf: &str, csv: Option<&Path>, tf_messages
     println!("robot state of {}: {v}", bag.display());
     assert_eq!(v["description_count"], 1, "{v}");
     assert_eq!(v["description_equal"], true, "{v}");
+    if csv.is_some() {
+        // The simulator's markers at 20 Hz: all there, each as its ground truth says.
+        let m = &v["markers"];
+        assert_eq!(
+            m["messages"].as_u64(),
+            Some((tf_messages - 1) / 5 + 1),
+            "{v}"
+        );
+        assert_eq!(m["deleteall_first"], m["messages"], "{v}");
+        assert_eq!(m["stamps_without_truth"], 0, "{v}");
+        for ns in [
+            "com",
+            "com_projection",
+            "contact_forces",
+            "cop",
+            "slope_board",
+            "support_polygon",
+        ] {
+            assert!(
+                m["namespaces"].as_array().unwrap().iter().any(|n| n == ns),
+                "no {ns} markers: {v}"
+            );
+        }
+        assert!(m["max_com_error"].as_f64().unwrap() < 1e-12, "{v}");
+        assert_eq!(m["open_polygons"], 0, "{v}");
+        assert_eq!(m["push_drawn_without_push"], 0, "{v}");
+        assert_eq!(m["push_missing"], 0, "{v}");
+    }
     let trees: &[&str] = if csv.is_some() {
         &["estimate", "truth"]
     } else {

@@ -274,9 +274,11 @@ fn looping_the_player_starts_over_until_told_to_quit() {
     let out = bag_messages(&bag);
     let got: Vec<&[u8]> = of_topic(&out, "/cop").map(|m| m.2.as_slice()).collect();
     assert!(loops >= 2, "{loops} loops:\n{log}");
-    // Each loop publishes the bag's /cop again from its start, in order.
+    // Each loop publishes the bag's /cop again from its start, in order: `loops` whole
+    // ones, then what the quit cut short (nothing when it came between two loops: the
+    // bag starts with the latched topics, recorded before the run's first step).
     assert!(
-        got.len() > once.len() * loops as usize,
+        got.len() >= once.len() * loops as usize && got.len() < once.len() * (loops as usize + 1),
         "{} messages, {loops} loops",
         got.len()
     );

@@ -277,9 +277,10 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
         &["-o", bag.to_str().unwrap(), "--compression", "zstd"],
         &log,
     );
+    // The suite's 16: the loop's 12 and robot_description, /tf_static, /tf, markers.
     assert!(wait_for_lines(
         &log,
-        "recording 12 topics",
+        "recording 16 topics",
         1,
         Duration::from_secs(20)
     ));
@@ -288,7 +289,7 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
         .status();
     assert_eq!(rec.wait().unwrap().code(), Some(0));
     let (total, topics) = metadata_counts(&bag);
-    assert_eq!((total, topics.len()), (0, 12));
+    assert_eq!((total, topics.len()), (0, 16));
 
     let run = |args: &[&str]| {
         let out = Command::new(bin("bag_recorder"))

@@ -68,6 +68,12 @@ pub fn suite() -> Vec<(&'static str, &'static str, Qos)> {
             "tf2_msgs/msg/TFMessage",
             qos::default_qos().with_depth(100),
         ),
+        // The simulator's ground truth as markers (20 Hz of simulated time).
+        (
+            "markers",
+            "visualization_msgs/msg/MarkerArray",
+            qos::default_qos().with_depth(10),
+        ),
     ]
 }
 

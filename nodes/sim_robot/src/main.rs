@@ -16,6 +16,7 @@ mod planar;
 mod run;
 mod runner;
 mod sensors;
+mod truth_viz;
 
 use clap::Parser;
 use node_runtime::CommonArgs;

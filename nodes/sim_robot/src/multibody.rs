@@ -8,10 +8,11 @@ use crate::multibody_setup::{build, Built};
 use crate::params::SimParams;
 use crate::runner::{await_acknowledgment, Plant};
 use crate::sensors::header;
+use crate::truth_viz::{Every, TruthViz};
 use anyhow::Context;
 use balance_msgs::{
-    Clock, Imu, JointState, LoadCell, LoadCellArray, Point, Quaternion, RobotGroundTruth,
-    TFMessage, Time, Vector3 as V3,
+    Clock, Imu, JointState, LoadCell, LoadCellArray, Point, Quaternion, RobotGroundTruth, Time,
+    Vector3 as V3,
 };
 use dds_link::{qos, qos::loop_qos, Publisher, RosNode};
 use multibody_sim::{Gaussian, SensorNoise, Simulator};
@@ -36,37 +37,7 @@ pub struct MultibodyPlant {
     truth: Publisher<RobotGroundTruth>,
     clock: Publisher<Clock>,
     csv: CsvOut,
-    tf: Option<TruthTf>,
-}
-
-/// The true link poses on `/tf` (`world → <prefix><root>`, then every URDF joint, fixed
-/// ones included, so that the ground-truth tree stands without a second `/tf_static`
-/// publisher), on a grid of `period_ns` of simulated time.
-struct TruthTf {
-    publ: Publisher<TFMessage>,
-    data: robot_model::Data,
-    period_ns: u64,
-    next_ns: u64,
-    prefix: String,
-}
-
-impl TruthTf {
-    fn publish(&mut self, sim: &Simulator, stamp_ns: u64) -> anyhow::Result<()> {
-        if stamp_ns < self.next_ns {
-            return Ok(());
-        }
-        self.next_ns = (stamp_ns / self.period_ns + 1) * self.period_ns;
-        // Its own kinematics at the step's state (the simulator's Data holds a substep's).
-        sim.model
-            .forward(&mut self.data, &sim.base, &sim.q)
-            .map_err(|e| anyhow::anyhow!("ground-truth /tf: {e}"))?;
-        let edges = sim
-            .model
-            .link_transforms(&self.data)
-            .map(|l| (l.parent, l.child, l.transform));
-        let msg = TFMessage::from_edges(edges, &Time::from_nanos(stamp_ns), "world", &self.prefix);
-        dds_link::publish(&self.publ, msg, "/tf")
-    }
+    viz: TruthViz,
 }
 
 /// The multibody run's trajectory.csv columns before the joints' `q_<joint>` and the
@@ -130,16 +101,25 @@ impl MultibodyPlant {
             truth: node.publisher("sim/robot_state", loop_qos(p.loop_qos))?,
             clock: node.publisher("/clock", qos::clock())?,
             csv,
-            tf: if p.tf_rate > 0.0 {
-                Some(TruthTf {
-                    publ: node.publisher("/tf", qos::default_qos().with_depth(100))?,
-                    data: robot_model::Data::new(&sim.model),
-                    period_ns: ((1e9 / p.tf_rate).round() as u64).max(1),
-                    next_ns: 0,
-                    prefix: p.tf_prefix.clone(),
-                })
-            } else {
-                None
+            viz: TruthViz {
+                tf: Every::hz(p.tf_rate)
+                    .map(|e| {
+                        Ok::<_, anyhow::Error>((
+                            node.publisher("/tf", qos::default_qos().with_depth(100))?,
+                            e,
+                        ))
+                    })
+                    .transpose()?,
+                markers: Every::hz(p.markers_rate)
+                    .map(|e| {
+                        Ok::<_, anyhow::Error>((
+                            node.publisher("markers", qos::default_qos().with_depth(10))?,
+                            e,
+                        ))
+                    })
+                    .transpose()?,
+                prefix: p.tf_prefix.clone(),
+                data: robot_model::Data::new(&sim.model),
             },
             sim,
             p: p.clone(),
@@ -290,9 +270,7 @@ impl Plant for MultibodyPlant {
             deadline_misses,
         };
         dds_link::publish(&self.truth, truth, "robot state")?;
-        if let Some(tf) = &mut self.tf {
-            tf.publish(&self.sim, self.stamp_ns)?;
-        }
+        self.viz.publish(&self.sim, &com, self.stamp_ns)?;
         dds_link::publish(
             &self.clock,
             Clock {

@@ -73,6 +73,8 @@ node_runtime::parameters! {
         stop_on_fall: bool = true, Range::Any, fixed;
         /// The URDF robot's true link poses on /tf, every link (fixed ones too) under tf_prefix with world as the root, at tf_rate in simulated time (0: none), beside the state estimator's estimate (#26).
         tf_rate: f64 = 100.0, Range::float(0.0, 1e4), fixed;
+        /// The URDF robot's ground truth as visualization_msgs/MarkerArray on `markers` at this rate in simulated time (0: none): CoM and its ground projection, CoP, support polygon, contact forces, the push, the slope board.
+        markers_rate: f64 = 20.0, Range::float(0.0, 1000.0), fixed;
         /// The prefix of the ground truth's frames on /tf (`ground_truth/pelvis`, ...).
         tf_prefix: String = "ground_truth/".to_string(), Range::Any, fixed;
         /// Write the ground-truth trajectory as CSV here ('' = none).
