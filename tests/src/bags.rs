@@ -6,20 +6,28 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 use std::time::Duration;
 
-/// What the independent readers (tests/python/read_bag.py) find in the bag at `dir`.
-pub fn read_bag(dir: &Path) -> serde_json::Value {
+/// Runs `tests/python/<script>` with the test venv's Python on `args` and returns the
+/// one JSON object it prints; panics with its stderr when it fails.
+pub fn python_json<A: AsRef<std::ffi::OsStr> + std::fmt::Debug>(
+    script: &str,
+    args: &[A],
+) -> serde_json::Value {
     let out = Command::new(venv_python())
-        .arg(root().join("tests/python/read_bag.py"))
-        .arg(dir)
+        .arg(root().join("tests/python").join(script))
+        .args(args)
         .output()
         .unwrap();
     assert!(
         out.status.success(),
-        "read_bag.py {} failed:\n{}",
-        dir.display(),
+        "{script} {args:?} failed:\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// What the independent readers (tests/python/read_bag.py) find in the bag at `dir`.
+pub fn read_bag(dir: &Path) -> serde_json::Value {
+    python_json("read_bag.py", &[dir.as_os_str()])
 }
 
 /// The recorder's closing line: (received, written), from its log or, for a recorder a
@@ -155,22 +163,12 @@ pub fn record_lockstep(config: &str, params: &[&str]) -> (tempfile::TempDir, Pat
 /// With `csv`, also the simulator's `markers` (20 Hz) against its ground truth.
 /// `tf_messages`: how many of each tree the run must have (100 Hz of its duration).
 pub fn check_robot_state(bag: &Path, urdf: &str, csv: Option<&Path>, tf_messages: u64) {
-    let mut c = Command::new(venv_python());
-    c.arg(root().join("tests/python/check_tf.py"))
-        .arg(bag)
-        .arg(root().join(urdf))
-        .arg(bin("robot_probe"));
+    let (urdf, probe) = (root().join(urdf), bin("robot_probe"));
+    let mut args = vec![bag.as_os_str(), urdf.as_os_str(), probe.as_os_str()];
     if let Some(csv) = csv {
-        c.arg("--csv").arg(csv);
+        args.extend([std::ffi::OsStr::new("--csv"), csv.as_os_str()]);
     }
-    let out = c.output().unwrap();
-    assert!(
-        out.status.success(),
-        "check_tf.py {} failed:\n{}",
-        bag.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = python_json("check_tf.py", &args);
     println!("robot state of {}: {v}", bag.display());
     assert_eq!(v["description_count"], 1, "{v}");
     assert_eq!(v["description_equal"], true, "{v}");
@@ -242,16 +240,5 @@ pub fn animate(bag: &Path, args: &[&str]) -> serde_json::Value {
         stderr.contains("report animate: frame"),
         "no progress: {stderr}"
     );
-    let out = Command::new(venv_python())
-        .arg(root().join("tests/python/gif_frames.py"))
-        .arg(&gif)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "gif_frames.py {} failed:\n{}",
-        gif.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    python_json("gif_frames.py", &[gif.as_os_str()])
 }

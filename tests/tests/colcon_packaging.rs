@@ -4,7 +4,7 @@
 //! start the same nodes with the same parameter file and overrides as
 //! launch_scripts/experiment.sh.
 
-use integration_tests::{bin, root, venv_python};
+use integration_tests::{bin, python_json, root};
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::process::Command;
@@ -18,16 +18,7 @@ const NODES: [&str; 5] = [
 ];
 
 fn report() -> Value {
-    let out = Command::new(venv_python())
-        .arg(root().join("tests/python/check_packaging.py"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    python_json::<&str>("check_packaging.py", &[])
 }
 
 /// The nodes experiment.sh starts.

@@ -7,22 +7,12 @@
 //! CoM velocity, CoM Jacobian and the 8 load-cell frames' positions and Jacobians (on the
 //! humanoid also the task points': positions, velocities and Jacobians).
 
-use integration_tests::{bin, domain_id, interrupt, root, venv_python};
+use integration_tests::{bin, domain_id, interrupt, python_json, root, venv_python};
 use serde_json::Value;
 use std::process::{Command, Stdio};
 
 fn peer(args: &[&str]) -> Value {
-    let out = Command::new(venv_python())
-        .arg(root().join("tests/python/floating_state_peer.py"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "floating_state_peer.py {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    python_json("floating_state_peer.py", args)
 }
 
 /// Runs the estimator with `config/<robot>_state.yaml` against the peer for `steps`
