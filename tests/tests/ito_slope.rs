@@ -6,7 +6,8 @@
 //! ankle moves by the difference of the two standing postures of this model.
 
 use integration_tests::{
-    check_reference, check_robot_state, experiment, node_log, read_bag, report_summary, root, Table,
+    animate, check_reference, check_robot_state, experiment, node_log, read_bag, report_summary,
+    root, Table,
 };
 
 /// The lean both ankle pitches give (hips straight), between standing with the CoM over the
@@ -48,6 +49,22 @@ fn on_the_flattening_slope_the_cop_returns_and_the_ankle_follows_the_posture() {
         Some(&out.path().join("trajectory.csv")),
         2001,
     );
+    // Its animation while the board flattens: the robot (blue) and its support polygon
+    // (green) in every frame, and no push (magenta).
+    let gif = animate(
+        &out.path().join("bag"),
+        &["--start", "4.0", "--end", "5.0", "--every", "0.1"],
+    );
+    assert_eq!(gif["frames"], 11, "{gif}");
+    for colour in ["blue", "green"] {
+        let px = gif["pixels"][colour].as_array().unwrap();
+        assert!(
+            px.iter().all(|n| n.as_u64().unwrap() > 100),
+            "{colour}: {gif}"
+        );
+    }
+    let magenta = gif["pixels"]["magenta"].as_array().unwrap();
+    assert!(magenta.iter().all(|n| n == 0), "{gif}");
     assert!(
         csv.text("fell").iter().all(|f| *f == "false"),
         "the robot fell"

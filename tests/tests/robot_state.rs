@@ -5,7 +5,7 @@
 //! Sec. 4.2 and Hyon push runs are checked the same way in ito_slope.rs and full_body.rs
 //! (with the simulator's ground-truth tree).
 
-use integration_tests::{animate, bin, check_robot_state, record_lockstep};
+use integration_tests::{animate, bin, check_robot_state, record_lockstep, root, venv_python};
 use std::process::Command;
 
 #[test]
@@ -35,4 +35,26 @@ fn the_table1_bag_carries_the_robot_and_report_animate_draws_it() {
     let stderr = String::from_utf8_lossy(&res.stderr);
     assert_eq!(res.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("no /tf of the ground truth"), "{stderr}");
+
+    // A bag from elsewhere without any TF (written by Python rosbags): exit 2, named.
+    let foreign = bag.parent().unwrap().join("foreign");
+    let wrote = Command::new(venv_python())
+        .arg(root().join("tests/python/write_bag.py"))
+        .arg(&foreign)
+        .arg("20")
+        .status()
+        .unwrap();
+    assert!(wrote.success());
+    let res = Command::new(bin("report"))
+        .arg("animate")
+        .arg(&foreign)
+        .args(["-o", "/dev/null"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&res.stderr);
+    assert_eq!(res.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("foreign: no /tf of the estimate"),
+        "{stderr}"
+    );
 }
