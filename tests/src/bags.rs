@@ -3,7 +3,7 @@
 
 use super::*;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command};
+use std::process::Command;
 use std::time::Duration;
 
 /// Runs `tests/python/<script>` with the test venv's Python on `args` and returns the
@@ -50,7 +50,7 @@ pub fn recorder_counts(log: &Path) -> (u64, u64) {
 }
 /// Starts `bag_recorder` with `args` on `domain`, its log (stderr) in `log` and its stdout
 /// beside it (`.out`).
-pub fn spawn_recorder(domain: u16, args: &[&str], log: &Path) -> Child {
+pub fn spawn_recorder(domain: u16, args: &[&str], log: &Path) -> Spawned {
     recorder_command(Command::new(bin("bag_recorder")), domain, args, log)
 }
 
@@ -60,14 +60,16 @@ pub(crate) fn recorder_command(
     domain: u16,
     args: &[&str],
     log: &Path,
-) -> Child {
-    program
-        .args(args)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stdout(std::fs::File::create(log.with_extension("out")).unwrap())
-        .stderr(std::fs::File::create(log).unwrap())
-        .spawn()
-        .unwrap()
+) -> Spawned {
+    Spawned::new(
+        program
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .stdout(std::fs::File::create(log.with_extension("out")).unwrap())
+            .stderr(std::fs::File::create(log).unwrap())
+            .spawn()
+            .unwrap(),
+    )
 }
 /// In the bag `v` (read by [`read_bag`]) of a run of `steps` steps, the end-to-end figures: sim_robot's `loop_timing` reports (one per 100 steps, reliable:
 /// all of them in the bag), the last of which agrees with the last ground truth; and the
@@ -111,15 +113,17 @@ pub fn check_end_to_end(v: &serde_json::Value, steps: u64) -> (f64, u64) {
 
 /// Starts `bag_play` with `args` on `domain`, its log (stderr) in `log`, its stdin a pipe
 /// (the controls: `resume`, `step`, `quit`...).
-pub fn spawn_player(domain: u16, args: &[&str], log: &Path) -> Child {
-    Command::new(bin("bag_play"))
-        .args(args)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::fs::File::create(log.with_extension("out")).unwrap())
-        .stderr(std::fs::File::create(log).unwrap())
-        .spawn()
-        .unwrap()
+pub fn spawn_player(domain: u16, args: &[&str], log: &Path) -> Spawned {
+    Spawned::new(
+        Command::new(bin("bag_play"))
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::fs::File::create(log.with_extension("out")).unwrap())
+            .stderr(std::fs::File::create(log).unwrap())
+            .spawn()
+            .unwrap(),
+    )
 }
 
 /// Every message of the bag at `dir`, by our reader: (topic, log time, CDR bytes).

@@ -216,12 +216,12 @@ impl Graph {
     }
 
     /// Starts sim_robot (not waited for).
-    pub fn spawn_sim(&self) -> (Child, PathBuf) {
+    pub fn spawn_sim(&self) -> (Spawned, PathBuf) {
         self.spawn_sim_with(&[])
     }
 
     /// Starts sim_robot with extra `-p` overrides (not waited for).
-    pub fn spawn_sim_with(&self, params: &[&str]) -> (Child, PathBuf) {
+    pub fn spawn_sim_with(&self, params: &[&str]) -> (Spawned, PathBuf) {
         let csv = self.dir.path().join("trajectory.csv");
         let stats = self.stats_path("sim_robot").display().to_string();
         let mut c = self.command_as("sim_robot", "sim_robot", &["--stats", &stats]);
@@ -229,7 +229,7 @@ impl Graph {
         for p in params {
             c.args(["-p", p]);
         }
-        (c.spawn().unwrap(), csv)
+        (Spawned::new(c.spawn().unwrap()), csv)
     }
 
     /// Runs sim_robot to the end; returns its exit code and trajectory.
@@ -256,14 +256,14 @@ impl Graph {
     /// found the publishers of the reactive nodes' loop topics ([`REACTIVE_TOPICS`]);
     /// panics with its log and the graph's otherwise. Returns the recorder, the bag and
     /// the log.
-    pub fn record(&self, extra: &[&str]) -> (Child, PathBuf, PathBuf) {
+    pub fn record(&self, extra: &[&str]) -> (Spawned, PathBuf, PathBuf) {
         self.record_with(extra, REACTIVE_TOPICS)
     }
 
     /// Starts `bag_recorder` on the graph's domain recording only `topics` (absolute
     /// names) into `<dir>/bag`, and waits (30 s) until it has found a publisher of each;
     /// as [`Graph::record`].
-    pub fn record_topics(&self, topics: &[&str]) -> (Child, PathBuf, PathBuf) {
+    pub fn record_topics(&self, topics: &[&str]) -> (Spawned, PathBuf, PathBuf) {
         let mut args = vec!["--topics"];
         args.extend(topics);
         self.record_with(&args, topics)
@@ -271,7 +271,7 @@ impl Graph {
 
     /// The recorder with `extra` arguments, once it has found a publisher of each of
     /// `topics`.
-    fn record_with(&self, extra: &[&str], topics: &[&str]) -> (Child, PathBuf, PathBuf) {
+    fn record_with(&self, extra: &[&str], topics: &[&str]) -> (Spawned, PathBuf, PathBuf) {
         let bag = self.dir.path().join("bag");
         let log = self.dir.path().join("bag_recorder.log");
         let mut args = vec!["-o", bag.to_str().unwrap()];
@@ -390,17 +390,19 @@ pub fn lockstep(params: &[&str]) -> (i32, Vec<Row>, Graph) {
 }
 /// Starts node `name` alone on `domain` with the Table 1 parameter file and the extra ROS
 /// arguments `extra`; its log goes to `stderr`.
-pub fn spawn_node(name: &str, domain: u16, extra: &[&str], stderr: Stdio) -> Child {
-    Command::new(bin(name))
-        .args(["--ros-args", "--params-file"])
-        .arg(root().join("config/ito2017_table1.yaml"))
-        .args(extra)
-        // The parameter file's paths (urdf/...) are relative to the repository.
-        .current_dir(root())
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stderr(stderr)
-        .spawn()
-        .unwrap()
+pub fn spawn_node(name: &str, domain: u16, extra: &[&str], stderr: Stdio) -> Spawned {
+    Spawned::new(
+        Command::new(bin(name))
+            .args(["--ros-args", "--params-file"])
+            .arg(root().join("config/ito2017_table1.yaml"))
+            .args(extra)
+            // The parameter file's paths (urdf/...) are relative to the repository.
+            .current_dir(root())
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .stderr(stderr)
+            .spawn()
+            .unwrap(),
+    )
 }
 /// Stops `child` with SIGINT (a clean node shutdown) and returns its exit code.
 pub fn interrupt(child: &mut Child) -> Option<i32> {

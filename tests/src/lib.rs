@@ -2,6 +2,7 @@
 //! the release binaries on its own ROS domain id, so tests can run in parallel.
 
 mod bags;
+mod child;
 mod env;
 mod experiments;
 mod graph;
@@ -14,6 +15,7 @@ pub mod tables;
 pub mod two_hosts;
 
 pub use bags::*;
+pub use child::Spawned;
 pub use env::*;
 pub use experiments::*;
 pub use graph::*;

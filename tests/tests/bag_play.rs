@@ -27,7 +27,7 @@ fn of_topic<'a>(
 }
 
 /// Sends one control line to the player.
-fn control(player: &mut std::process::Child, line: &str) {
+fn control(player: &mut Spawned, line: &str) {
     let stdin = player.stdin.as_mut().unwrap();
     writeln!(stdin, "{line}").unwrap();
     stdin.flush().unwrap();
@@ -40,7 +40,7 @@ fn player_and_recorder(
     play: &[&str],
     record: &[&str],
     topics: &[&str],
-) -> (std::process::Child, std::process::Child, PathBuf, PathBuf) {
+) -> (Spawned, Spawned, PathBuf, PathBuf) {
     let domain = domain_id();
     let play_log = dir.join("bag_play.log");
     // Paused until told; and not before the recorder's readers are matched (the player
@@ -62,11 +62,7 @@ fn player_and_recorder(
     (player, rec, bag, play_log)
 }
 
-fn finish(
-    mut player: std::process::Child,
-    mut rec: std::process::Child,
-    play_log: &Path,
-) -> String {
+fn finish(mut player: Spawned, mut rec: Spawned, play_log: &Path) -> String {
     let status = wait_for_exit(&mut player, Duration::from_secs(120)).unwrap();
     let log = std::fs::read_to_string(play_log).unwrap_or_default();
     assert_eq!(status.code(), Some(0), "{log}");
@@ -362,15 +358,17 @@ fn on_a_terminal_single_keys_step_and_quit_the_player() {
     let tmp = tempfile::tempdir().unwrap();
     let domain = domain_id();
     let play_log = tmp.path().join("bag_play.log");
-    let mut player = std::process::Command::new(bin("bag_play"))
-        .arg(source())
-        .args(["--topics", "/cop", "--start-paused", "-w", "1"])
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stdin(std::process::Stdio::from(slave))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::fs::File::create(&play_log).unwrap())
-        .spawn()
-        .unwrap();
+    let mut player = Spawned::new(
+        std::process::Command::new(bin("bag_play"))
+            .arg(source())
+            .args(["--topics", "/cop", "--start-paused", "-w", "1"])
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .stdin(std::process::Stdio::from(slave))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::fs::File::create(&play_log).unwrap())
+            .spawn()
+            .unwrap(),
+    );
     let bag = tmp.path().join("replayed");
     let rec_log = tmp.path().join("bag_recorder.log");
     let mut rec = spawn_recorder(

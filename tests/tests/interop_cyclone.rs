@@ -7,6 +7,7 @@
 
 use integration_tests::{
     cyclone_peer, domain_id, interrupt, peer_result, python_peer, read_csv, spawn_node, Graph,
+    Spawned,
 };
 use serde_json::Value;
 use std::process::Stdio;
@@ -190,14 +191,16 @@ fn ros_discovery_info_lists_our_nodes_with_their_endpoints() {
     let mut est = spawn("cop_estimator", &["-r", "__ns:=/robot1"]);
     let mut sim = spawn("sim_robot", &["-p", "handshake_timeout:=6.0"]);
     let bag = tempfile::tempdir().unwrap();
-    let mut rec = std::process::Command::new(integration_tests::bin("bag_recorder"))
-        .arg("-o")
-        .arg(bag.path().join("bag"))
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut rec = Spawned::new(
+        std::process::Command::new(integration_tests::bin("bag_recorder"))
+            .arg("-o")
+            .arg(bag.path().join("bag"))
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
     let v = peer_result(cyclone_peer(&["graph", &domain.to_string(), "4"]));
     for c in [&mut est, &mut sim, &mut rec] {
         interrupt(c);

@@ -1,7 +1,7 @@
 //! Smoke tests of real node binaries: a parameter file and what the node reports, --help,
 //! and bad input that must exit 2 with a message naming the problem.
 
-use integration_tests::{bin, domain_id, root};
+use integration_tests::{bin, domain_id, root, Spawned};
 use std::io::Write;
 use std::process::Command;
 
@@ -232,12 +232,14 @@ fn bad_files_and_arrays_exit_2() {
 
 #[test]
 fn sigterm_stops_a_node_cleanly() {
-    let mut child = Command::new(bin("cop_estimator"))
-        .current_dir(root())
-        .env("ROS_DOMAIN_ID", domain_id().to_string())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = Spawned::new(
+        Command::new(bin("cop_estimator"))
+            .current_dir(root())
+            .env("ROS_DOMAIN_ID", domain_id().to_string())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
     std::thread::sleep(std::time::Duration::from_millis(500));
     Command::new("kill")
         .args(["-TERM", &child.id().to_string()])

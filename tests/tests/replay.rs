@@ -30,17 +30,19 @@ fn replay(
 ) -> (Option<i32>, String, String, Graph) {
     let mut g = Graph::start_nodes(config, params, &["balance_controller"]);
     let out = g.dir.path().join("answers");
-    let mut p = Command::new(bin("bag_replay"))
-        .arg(bag)
-        .args(["-o", out.to_str().unwrap()])
-        .arg("--inputs")
-        .args(inputs)
-        .args(["--outputs", "/joint_commands"])
-        .env("ROS_DOMAIN_ID", g.domain.to_string())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut p = Spawned::new(
+        Command::new(bin("bag_replay"))
+            .arg(bag)
+            .args(["-o", out.to_str().unwrap()])
+            .arg("--inputs")
+            .args(inputs)
+            .args(["--outputs", "/joint_commands"])
+            .env("ROS_DOMAIN_ID", g.domain.to_string())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
     let status = wait_for_exit(&mut p, Duration::from_secs(180)).unwrap();
     let mut stdout = String::new();
     let mut stderr = String::new();
