@@ -50,11 +50,13 @@ def homogeneous(t):
 
 
 def read(bag):
-    out = {"description": [], "static": [], "tf": [], "joint_states": {}, "markers": [], "truth": {}}
+    out = {"description": [], "static": [], "tf": [], "joint_states": {}, "markers": [], "truth": {},
+           "law_markers": [], "status": {}}
     with AnyReader([bag]) as reader:
         for conn, _t, raw in reader.messages():
             if conn.topic not in ("/robot_description", "/tf_static", "/tf", "/joint_states",
-                                  "/markers", "/sim/robot_state"):
+                                  "/markers", "/sim/robot_state", "/controller/markers",
+                                  "/controller/status"):
                 continue
             msg = reader.deserialize(raw, conn.msgtype)
             if conn.topic == "/robot_description":
@@ -67,6 +69,10 @@ def read(bag):
                 out["markers"].append(msg.markers)
             elif conn.topic == "/sim/robot_state":
                 out["truth"][stamp_ns(msg.header)] = msg
+            elif conn.topic == "/controller/markers":
+                out["law_markers"].append(msg.markers)
+            elif conn.topic == "/controller/status":
+                out["status"][stamp_ns(msg.header)] = msg
             else:
                 out["joint_states"][stamp_ns(msg.header)] = dict(zip(msg.name, msg.position))
     return out
@@ -223,6 +229,25 @@ def check_markers(arrays, truth):
     return report
 
 
+def check_law_markers(arrays, status):
+    """The full-body law's markers against its status of the same stamp: the desired CoP
+    sphere at the status's desired CoP (integrator_state[3:5], x and y), in the frame
+    of the kinematic state the law answered."""
+    report = {"messages": len(arrays), "frames": set(), "max_cop_error": 0.0, "stamps_without_status": 0}
+    for markers in arrays:
+        by_ns = {m.ns: m for m in markers[1:]}
+        report["frames"].update(m.header.frame_id for m in markers)
+        s = status.get(stamp_ns(markers[0].header))
+        if s is None or len(s.integrator_state) < 5:
+            report["stamps_without_status"] += 1
+            continue
+        cop = by_ns["desired_cop"].pose.position
+        err = max(abs(cop.x - s.integrator_state[3]), abs(cop.y - s.integrator_state[4]))
+        report["max_cop_error"] = max(report["max_cop_error"], err)
+    report["frames"] = sorted(report["frames"])
+    return report
+
+
 def main():
     bag = read(args.bag)
     links, joints, roots = urdf_tree(args.urdf)
@@ -253,6 +278,7 @@ def main():
             return q, [float(r[c]) for c in ("base_x", "base_y", "base_z", "qx", "qy", "qz", "qw")]
 
         report["markers"] = check_markers(bag["markers"], bag["truth"])
+        report["law_markers"] = check_law_markers(bag["law_markers"], bag["status"])
         report["truth"] = check_tree(bag["tf"], [], args.prefix, None, links, joints, roots, samples, truth_ref)
     print(json.dumps(report, indent=1))
 

@@ -166,7 +166,13 @@ pub fn record_lockstep(config: &str, params: &[&str]) -> (tempfile::TempDir, Pat
 /// 1e-9 in each rotation entry) of the forward kinematics at that stamp's joint values.
 /// With `csv`, also the simulator's `markers` (20 Hz) against its ground truth.
 /// `tf_messages`: how many of each tree the run must have (100 Hz of its duration).
-pub fn check_robot_state(bag: &Path, urdf: &str, csv: Option<&Path>, tf_messages: u64) {
+/// Returns what check_tf.py found, for the caller's own checks.
+pub fn check_robot_state(
+    bag: &Path,
+    urdf: &str,
+    csv: Option<&Path>,
+    tf_messages: u64,
+) -> serde_json::Value {
     let (urdf, probe) = (root().join(urdf), bin("robot_probe"));
     let mut args = vec![bag.as_os_str(), urdf.as_os_str(), probe.as_os_str()];
     if let Some(csv) = csv {
@@ -223,6 +229,7 @@ pub fn check_robot_state(bag: &Path, urdf: &str, csv: Option<&Path>, tf_messages
             );
         }
     }
+    v
 }
 
 /// `report animate` on the bag at `bag` with `args` into `<bag's parent>/robot.gif`, and

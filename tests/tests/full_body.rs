@@ -33,12 +33,19 @@ fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
     );
     // What a viewer draws (#26): the estimate's and the ground truth's TF trees, 100 Hz
     // over the 8 s, against the forward kinematics.
-    check_robot_state(
+    let v = check_robot_state(
         &out.path().join("bag"),
         "urdf/cb_humanoid.urdf",
         Some(&out.path().join("trajectory.csv")),
         801,
     );
+    // The law's own markers (20 Hz): the desired CoP where its status says, in the
+    // estimate's frame.
+    let law = &v["law_markers"];
+    assert_eq!(law["messages"], 161, "{v}");
+    assert_eq!(law["stamps_without_status"], 0, "{v}");
+    assert_eq!(law["frames"], serde_json::json!(["world"]), "{v}");
+    assert!(law["max_cop_error"].as_f64().unwrap() < 1e-12, "{v}");
     // And its animation around the push (60 N at 1.0-1.2 s): the push arrow (magenta) in
     // the frames while it acts and in no other.
     let gif = animate(

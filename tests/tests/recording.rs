@@ -277,10 +277,11 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
         &["-o", bag.to_str().unwrap(), "--compression", "zstd"],
         &log,
     );
-    // The suite's 16: the loop's 12 and robot_description, /tf_static, /tf, markers.
+    // The suite's 17: the loop's 12 and robot_description, /tf_static, /tf, markers,
+    // controller/markers.
     assert!(wait_for_lines(
         &log,
-        "recording 16 topics",
+        "recording 17 topics",
         1,
         Duration::from_secs(20)
     ));
@@ -289,7 +290,7 @@ fn sigterm_finishes_the_bag_and_bad_input_exits_2() {
         .status();
     assert_eq!(rec.wait().unwrap().code(), Some(0));
     let (total, topics) = metadata_counts(&bag);
-    assert_eq!((total, topics.len()), (0, 16));
+    assert_eq!((total, topics.len()), (0, 17));
 
     let run = |args: &[&str]| {
         let out = Command::new(bin("bag_recorder"))

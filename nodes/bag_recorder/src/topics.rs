@@ -68,9 +68,15 @@ pub fn suite() -> Vec<(&'static str, &'static str, Qos)> {
             "tf2_msgs/msg/TFMessage",
             qos::default_qos().with_depth(100),
         ),
-        // The simulator's ground truth as markers (20 Hz of simulated time).
+        // The simulator's ground truth and the full-body law's aims as markers (20 Hz of
+        // simulated time).
         (
             "markers",
+            "visualization_msgs/msg/MarkerArray",
+            qos::default_qos().with_depth(10),
+        ),
+        (
+            "controller/markers",
             "visualization_msgs/msg/MarkerArray",
             qos::default_qos().with_depth(10),
         ),

@@ -14,9 +14,11 @@ use crate::reach::Reach;
 use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput};
 use balance_core::hyon::balancer::{BalanceGains, CopRegion};
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
-use balance_msgs::{Header, KinematicState};
-use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, RosNode};
+use balance_msgs::{ColorRGBA, Header, KinematicState, Marker, MarkerArray};
+use dds_link::qos::{default_qos, loop_qos};
+use dds_link::{usage, Input, NodeTask, Poller, Publisher, RosNode};
 use nalgebra::{UnitQuaternion, Vector3};
+use node_runtime::tick::StampGrid;
 use node_runtime::Mode;
 use node_runtime::{NodeConfig, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
@@ -44,6 +46,8 @@ struct FullBody {
     reach: Option<Option<Reach>>,
     last_stamp: Option<u64>,
     out: JointOutput,
+    /// `controller/markers` at `full_body.markers_rate` of the samples' time (#26).
+    markers: Option<(Publisher<MarkerArray>, StampGrid)>,
 }
 
 fn v3(p: &balance_msgs::Point) -> Vector3<f64> {
@@ -245,6 +249,12 @@ impl FullBody {
             stamp: k.header.stamp.clone(),
             frame_id: String::new(),
         };
+        if let (Ok(o), Some((publ, grid))) = (&result, &mut self.markers) {
+            if grid.due(k.header.stamp.nanos()) {
+                let msg = law_markers(k, &o.cop, &self.input.target);
+                dds_link::publish(publ, msg, "controller/markers")?;
+            }
+        }
         let (efforts, state) = match result {
             Ok(Outcome {
                 tau,
@@ -271,6 +281,37 @@ impl FullBody {
             compute,
         };
         self.out.send_cycle(header, &k.joint_names, efforts, report)
+    }
+}
+
+/// What the law aims at, as markers in the estimate's frame (the kinematic state's): the
+/// desired CoP of the balancer (eqs. 30-32, on the support) and the CoM target (with the
+/// squat), each array replacing the last. The estimate's frame is the state estimator's
+/// world: drawn with its TF tree, not the simulator's ground truth.
+fn law_markers(k: &KinematicState, cop: &Vector3<f64>, target: &Vector3<f64>) -> MarkerArray {
+    let frame = &k.header.frame_id;
+    let stamp = &k.header.stamp;
+    let p = |v: &Vector3<f64>| balance_msgs::Point::from(v);
+    MarkerArray {
+        markers: vec![
+            Marker::delete_all(stamp, frame),
+            Marker::sphere(
+                stamp,
+                frame,
+                "desired_cop",
+                p(cop),
+                0.03,
+                ColorRGBA::rgb(0.0, 0.4, 1.0),
+            ),
+            Marker::sphere(
+                stamp,
+                frame,
+                "com_target",
+                p(target),
+                0.04,
+                ColorRGBA::rgb(1.0, 0.6, 0.0),
+            ),
+        ],
     }
 }
 
@@ -366,6 +407,14 @@ pub fn run(
         input: HyonInput::default(),
         reach: None,
         last_stamp: None,
+        markers: StampGrid::hz(p.full_body.markers_rate)
+            .map(|g| {
+                Ok::<_, anyhow::Error>((
+                    node.publisher("controller/markers", default_qos().with_depth(10))?,
+                    g,
+                ))
+            })
+            .transpose()?,
         p,
     };
     let hold = JointHold::new(

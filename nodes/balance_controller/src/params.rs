@@ -254,6 +254,8 @@ node_runtime::parameters! {
 node_runtime::parameters! {
     /// balance_controller: the `full_body.*` parameters.
     pub struct ControllerFullBodyParams {
+        /// full_body: the desired CoP and the CoM target as visualization_msgs/MarkerArray on controller/markers at this rate of the samples' time, in the kinematic state's frame (0: none).
+        markers_rate: f64 = 20.0, Range::float(0.0, 1000.0), fixed;
         /// full_body: the robot's total mass M [kg] (gravity compensation M g, eq. 11).
         mass: f64 = 0.0, Range::float(0.0, 1e5), dynamic;
         /// full_body: horizontal CoM stiffness K_PC [N/m] (eq. 29; Hyon Sec. III-D: 100).

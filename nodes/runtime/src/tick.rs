@@ -223,3 +223,56 @@ mod tests {
         assert!(Instant::now() >= d);
     }
 }
+
+/// A low rate in the samples' time (their stamps), for what a node publishes beside its
+/// loop (`/tf`, markers): due once per period, at the first stamp on or after each point
+/// of a grid of the period from 0, so 100 Hz of a 1 kHz loop is every tenth step and a
+/// lockstep run gives the same stamps whatever the wall clock does. A stamp behind the
+/// last due one (a re-sent step) is not due.
+#[derive(Debug, Clone)]
+pub struct StampGrid {
+    period_ns: u64,
+    next_ns: u64,
+}
+
+impl StampGrid {
+    /// `rate` Hz; `None` for a rate of 0 or less (never due) or not finite.
+    pub fn hz(rate: f64) -> Option<Self> {
+        (rate > 0.0 && rate.is_finite()).then(|| Self {
+            period_ns: ((1e9 / rate).round() as u64).max(1),
+            next_ns: 0,
+        })
+    }
+
+    /// True, once per period, when `stamp_ns` has reached the next point of the grid.
+    pub fn due(&mut self, stamp_ns: u64) -> bool {
+        if stamp_ns < self.next_ns {
+            return false;
+        }
+        self.next_ns = (stamp_ns / self.period_ns)
+            .saturating_add(1)
+            .saturating_mul(self.period_ns);
+        true
+    }
+}
+
+#[cfg(test)]
+mod stamp_grid_tests {
+    use super::StampGrid;
+
+    #[test]
+    fn due_every_tenth_millisecond_step_and_not_for_a_resent_one() {
+        let mut g = StampGrid::hz(100.0).unwrap();
+        let due: Vec<u64> = (0..=30u64)
+            .map(|k| k * 1_000_000)
+            .filter(|&ns| g.due(ns))
+            .collect();
+        assert_eq!(due, vec![0, 10_000_000, 20_000_000, 30_000_000]);
+        assert!(!g.due(30_000_000), "a re-sent step is not due again");
+        // A gap: due at the first stamp after it, then back on the grid.
+        assert!(g.due(57_000_000));
+        assert!(!g.due(59_000_000));
+        assert!(g.due(60_000_000));
+        assert!(StampGrid::hz(0.0).is_none() && StampGrid::hz(f64::NAN).is_none());
+    }
+}

@@ -8,7 +8,7 @@ use crate::multibody_setup::{build, Built};
 use crate::params::SimParams;
 use crate::runner::{await_acknowledgment, Plant};
 use crate::sensors::header;
-use crate::truth_viz::{Every, TruthViz};
+use crate::truth_viz::TruthViz;
 use anyhow::Context;
 use balance_msgs::{
     Clock, Imu, JointState, LoadCell, LoadCellArray, Point, Quaternion, RobotGroundTruth, Time,
@@ -17,6 +17,7 @@ use balance_msgs::{
 use dds_link::{qos, qos::loop_qos, Publisher, RosNode};
 use multibody_sim::{Gaussian, SensorNoise, Simulator};
 use nalgebra::{Isometry3, Vector3};
+use node_runtime::tick::StampGrid;
 use std::time::Instant;
 
 pub struct MultibodyPlant {
@@ -102,7 +103,7 @@ impl MultibodyPlant {
             clock: node.publisher("/clock", qos::clock())?,
             csv,
             viz: TruthViz {
-                tf: Every::hz(p.tf_rate)
+                tf: StampGrid::hz(p.tf_rate)
                     .map(|e| {
                         Ok::<_, anyhow::Error>((
                             node.publisher("/tf", qos::default_qos().with_depth(100))?,
@@ -110,7 +111,7 @@ impl MultibodyPlant {
                         ))
                     })
                     .transpose()?,
-                markers: Every::hz(p.markers_rate)
+                markers: StampGrid::hz(p.markers_rate)
                     .map(|e| {
                         Ok::<_, anyhow::Error>((
                             node.publisher("markers", qos::default_qos().with_depth(10))?,

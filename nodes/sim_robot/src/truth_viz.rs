@@ -9,42 +9,18 @@
 
 use balance_core::hyon::hull::Hull;
 use balance_msgs::{
-    ColorRGBA, Header, Marker, MarkerArray, Point, Pose, Quaternion, TFMessage, Time, Vector3 as V3,
+    ColorRGBA, Marker, MarkerArray, Point, Pose, Quaternion, TFMessage, Time, Vector3 as V3,
 };
 use dds_link::Publisher;
 use multibody_sim::Simulator;
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
+use node_runtime::tick::StampGrid;
 use robot_model::Data;
-
-/// A grid of `period_ns` in the samples' time: due at the first stamp of each period.
-pub struct Every {
-    period_ns: u64,
-    next_ns: u64,
-}
-
-impl Every {
-    /// `rate` Hz; `None` for 0 (never).
-    pub fn hz(rate: f64) -> Option<Self> {
-        (rate > 0.0).then(|| Self {
-            period_ns: ((1e9 / rate).round() as u64).max(1),
-            next_ns: 0,
-        })
-    }
-
-    /// True (once) when `stamp_ns` has reached the next point of the grid.
-    pub fn due(&mut self, stamp_ns: u64) -> bool {
-        if stamp_ns < self.next_ns {
-            return false;
-        }
-        self.next_ns = (stamp_ns / self.period_ns + 1) * self.period_ns;
-        true
-    }
-}
 
 /// The ground truth's `/tf` and `markers` publishers and their rates.
 pub struct TruthViz {
-    pub tf: Option<(Publisher<TFMessage>, Every)>,
-    pub markers: Option<(Publisher<MarkerArray>, Every)>,
+    pub tf: Option<(Publisher<TFMessage>, StampGrid)>,
+    pub markers: Option<(Publisher<MarkerArray>, StampGrid)>,
     pub prefix: String,
     pub data: Data,
 }
@@ -85,58 +61,6 @@ fn point(v: &Vector3<f64>) -> Point {
     Point::from(v)
 }
 
-fn rgba(r: f32, g: f32, b: f32) -> ColorRGBA {
-    ColorRGBA { r, g, b, a: 1.0 }
-}
-
-/// A marker in `world` of namespace `ns`, added.
-fn marker(stamp: &Time, ns: &str, id: i32, type_: i32, color: ColorRGBA) -> Marker {
-    Marker {
-        header: Header {
-            stamp: stamp.clone(),
-            frame_id: "world".to_string(),
-        },
-        ns: ns.to_string(),
-        id,
-        type_,
-        action: Marker::ADD,
-        pose: Pose {
-            position: Point::default(),
-            orientation: Quaternion::identity(),
-        },
-        color,
-        ..Marker::default()
-    }
-}
-
-/// A sphere of diameter `d` at `at`.
-fn sphere(stamp: &Time, ns: &str, at: &Vector3<f64>, d: f64, color: ColorRGBA) -> Marker {
-    let mut m = marker(stamp, ns, 0, Marker::SPHERE, color);
-    m.pose.position = point(at);
-    m.scale = V3 { x: d, y: d, z: d };
-    m
-}
-
-/// An arrow from `from` to `to` (shaft diameter `d`).
-fn arrow(
-    stamp: &Time,
-    ns: &str,
-    id: i32,
-    from: &Vector3<f64>,
-    to: &Vector3<f64>,
-    d: f64,
-    color: ColorRGBA,
-) -> Marker {
-    let mut m = marker(stamp, ns, id, Marker::ARROW, color);
-    m.points = vec![point(from), point(to)];
-    m.scale = V3 {
-        x: d,
-        y: 2.0 * d,
-        z: 3.0 * d,
-    };
-    m
-}
-
 /// Contact forces drawn at this length per newton: the 94.5 kg humanoid's weight 0.46 m.
 pub const METRES_PER_NEWTON: f64 = 5e-4;
 
@@ -148,28 +72,23 @@ pub fn truth_markers(
     com: &Vector3<f64>,
     stamp: &Time,
 ) -> MarkerArray {
-    let mut out = vec![Marker {
-        action: Marker::DELETEALL,
-        ..marker(stamp, "", 0, Marker::SPHERE, rgba(0.0, 0.0, 0.0))
-    }];
-    let black = rgba(0.0, 0.0, 0.0);
-    out.push(sphere(stamp, "com", com, 0.05, black));
+    const W: &str = "world";
+    let black = ColorRGBA::rgb(0.0, 0.0, 0.0);
+    let grey = ColorRGBA::rgb(0.4, 0.4, 0.4);
+    let red = ColorRGBA::rgb(0.9, 0.1, 0.1);
+    let mut out = vec![Marker::delete_all(stamp, W)];
+    out.push(Marker::sphere(stamp, W, "com", point(com), 0.05, black));
     // The CoM's projection along the ground's normal onto the board.
     let below = com - sim.ground.normal(sim.t) * sim.ground.height(com, sim.t);
-    out.push(sphere(
+    out.push(Marker::sphere(
         stamp,
+        W,
         "com_projection",
-        &below,
+        point(&below),
         0.025,
-        rgba(0.4, 0.4, 0.4),
+        grey.clone(),
     ));
-    let mut line = marker(
-        stamp,
-        "com_projection",
-        1,
-        Marker::LINE_STRIP,
-        rgba(0.4, 0.4, 0.4),
-    );
+    let mut line = Marker::new(stamp, W, "com_projection", 1, Marker::LINE_STRIP, grey);
     line.points = vec![point(com), point(&below)];
     line.scale.x = 0.005;
     out.push(line);
@@ -185,24 +104,27 @@ pub fn truth_markers(
         }
         if f.force.norm() > 0.0 {
             let to = p + f.force * METRES_PER_NEWTON;
-            out.push(arrow(
+            let id = i as i32;
+            out.push(Marker::arrow(
                 stamp,
+                W,
                 "contact_forces",
-                i as i32,
-                &p,
-                &to,
+                id,
+                [point(&p), point(&to)],
                 0.01,
-                rgba(0.9, 0.1, 0.1),
+                red.clone(),
             ));
         }
     }
     if fz > 0.0 {
-        out.push(sphere(
+        let cop = point(&(weighted / fz));
+        out.push(Marker::sphere(
             stamp,
+            W,
             "cop",
-            &(weighted / fz),
+            cop,
             0.03,
-            rgba(1.0, 0.0, 0.0),
+            ColorRGBA::rgb(1.0, 0.0, 0.0),
         ));
     }
     // The hull of the touching contacts seen from above, drawn through the contacts.
@@ -212,45 +134,41 @@ pub fn truth_markers(
     let mut ring: Vec<Point> = hull.vertices.iter().filter_map(corner).collect();
     if let Some(first) = ring.first().cloned() {
         ring.push(first);
-        let mut poly = marker(
-            stamp,
-            "support_polygon",
-            0,
-            Marker::LINE_STRIP,
-            rgba(0.0, 0.8, 0.0),
-        );
+        let green = ColorRGBA::rgb(0.0, 0.8, 0.0);
+        let mut poly = Marker::new(stamp, W, "support_polygon", 0, Marker::LINE_STRIP, green);
         poly.points = ring;
         poly.scale.x = 0.008;
         out.push(poly);
     }
-    // The push while it acts, drawn at its point of application.
+    // The push while it acts, at its point of application: a 0.3 m arrow along the
+    // force, its size in newtons beside it.
+    let magenta = ColorRGBA::rgb(1.0, 0.0, 1.0);
     for (i, push) in sim
         .pushes
         .iter()
         .filter(|p| sim.t >= p.start && sim.t < p.start + p.duration)
         .enumerate()
     {
-        let at = (sim.model.frame_placement(data, push.frame)
-            * nalgebra::Point3::from(push.offset))
-        .coords;
-        // A 0.3 m arrow along the force, its size in newtons beside it.
+        let placement = sim.model.frame_placement(data, push.frame);
+        let at = (placement * nalgebra::Point3::from(push.offset)).coords;
         let to = at + push.force.normalize() * 0.3;
-        let magenta = rgba(1.0, 0.0, 1.0);
-        out.push(arrow(
+        let id = 2 * i as i32;
+        out.push(Marker::arrow(
             stamp,
+            W,
             "push",
-            2 * i as i32,
-            &at,
-            &to,
+            id,
+            [point(&at), point(&to)],
             0.02,
             magenta.clone(),
         ));
-        let mut text = marker(
+        let mut text = Marker::new(
             stamp,
+            W,
             "push",
-            2 * i as i32 + 1,
+            id + 1,
             Marker::TEXT_VIEW_FACING,
-            magenta,
+            magenta.clone(),
         );
         text.pose.position = point(&(to + Vector3::new(0.0, 0.0, 0.05)));
         text.scale.z = 0.06;
@@ -258,7 +176,14 @@ pub fn truth_markers(
         out.push(text);
     }
     // The slope board: a 1 m square, 2 cm thick, its top face the ground plane.
-    let mut board = marker(stamp, "slope_board", 0, Marker::CUBE, rgba(0.6, 0.5, 0.3));
+    let mut board = Marker::new(
+        stamp,
+        W,
+        "slope_board",
+        0,
+        Marker::CUBE,
+        ColorRGBA::rgb(0.6, 0.5, 0.3),
+    );
     board.color.a = 0.5;
     let r = UnitQuaternion::from_rotation_matrix(&sim.ground.rotation(sim.t));
     let centre = sim.ground.pivot + r * Vector3::new(0.0, 0.0, -0.01);

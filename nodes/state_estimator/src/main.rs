@@ -15,6 +15,7 @@ use clap::Parser;
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
 use nalgebra::Vector3;
 use node_runtime::logging::Repeated;
+use node_runtime::tick::StampGrid;
 use node_runtime::{CommonArgs, LoopQos, NodeConfig, NodeStats, Range, Shutdown};
 use robot_model::Model;
 use state_estimator::estimator::{Estimator, FloatingSetup};
@@ -258,19 +259,16 @@ impl FloatingInputs {
 /// the samples' stamps (on a grid of the period, so 100 Hz is every tenth 1 kHz step).
 struct TfOut {
     publ: Publisher<TFMessage>,
-    period_ns: u64,
-    next_ns: u64,
+    grid: StampGrid,
     world: String,
 }
 
 impl TfOut {
     /// Publishes the moving transforms of `est`'s last estimate when `stamp` is due.
     fn estimated(&mut self, est: &Estimator, stamp: &Time) -> anyhow::Result<()> {
-        let ns = stamp.nanos();
-        if ns < self.next_ns {
+        if !self.grid.due(stamp.nanos()) {
             return Ok(());
         }
-        self.next_ns = (ns / self.period_ns + 1) * self.period_ns;
         let msg = tf_message(&est.model, est.data(), false, stamp, &self.world);
         dds_link::publish(&self.publ, msg, "/tf")
     }
@@ -450,8 +448,12 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         let tf = TfOut {
             publ: node
                 .publisher::<TFMessage>("/tf", dds_link::qos::default_qos().with_depth(100))?,
-            period_ns: ((1e9 / p.tf_rate).round() as u64).max(1),
-            next_ns: 0,
+            grid: StampGrid::hz(p.tf_rate).ok_or_else(|| {
+                usage(format!(
+                    "tf_rate {}: expected a positive rate [Hz]",
+                    p.tf_rate
+                ))
+            })?,
             world: p.frame_id.clone(),
         };
         (Some(tf), Some((description, statics)))
