@@ -63,22 +63,18 @@ pub fn suite() -> Vec<(&'static str, &'static str, Qos)> {
         // from them.
         ("robot_description", "std_msgs/msg/String", qos::latched()),
         ("/tf_static", "tf2_msgs/msg/TFMessage", qos::latched()),
-        (
-            "/tf",
-            "tf2_msgs/msg/TFMessage",
-            qos::default_qos().with_depth(100),
-        ),
+        ("/tf", "tf2_msgs/msg/TFMessage", qos::tf()),
         // The simulator's ground truth and the full-body law's aims as markers (20 Hz of
         // simulated time).
         (
             "markers",
             "visualization_msgs/msg/MarkerArray",
-            qos::default_qos().with_depth(10),
+            qos::default_qos(),
         ),
         (
             "controller/markers",
             "visualization_msgs/msg/MarkerArray",
-            qos::default_qos().with_depth(10),
+            qos::default_qos(),
         ),
     ]
 }

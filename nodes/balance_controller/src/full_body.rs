@@ -16,9 +16,8 @@ use balance_core::hyon::balancer::{BalanceGains, CopRegion};
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
 use balance_msgs::{ColorRGBA, Header, KinematicState, Marker, MarkerArray};
 use dds_link::qos::{default_qos, loop_qos};
-use dds_link::{usage, Input, NodeTask, Poller, Publisher, RosNode};
+use dds_link::{usage, Input, NodeTask, Poller, RatedPublisher, RosNode};
 use nalgebra::{UnitQuaternion, Vector3};
-use node_runtime::tick::StampGrid;
 use node_runtime::Mode;
 use node_runtime::{NodeConfig, ParamSet, Shutdown};
 use std::time::{Duration, Instant};
@@ -47,7 +46,7 @@ struct FullBody {
     last_stamp: Option<u64>,
     out: JointOutput,
     /// `controller/markers` at `full_body.markers_rate` of the samples' time (#26).
-    markers: Option<(Publisher<MarkerArray>, StampGrid)>,
+    markers: Option<RatedPublisher<MarkerArray>>,
 }
 
 fn v3(p: &balance_msgs::Point) -> Vector3<f64> {
@@ -249,12 +248,14 @@ impl FullBody {
             stamp: k.header.stamp.clone(),
             frame_id: String::new(),
         };
-        if let (Ok(o), Some((publ, grid))) = (&result, &mut self.markers) {
-            if grid.due(k.header.stamp.nanos()) {
-                let msg = law_markers(k, &o.cop, &self.input.target);
-                dds_link::publish(publ, msg, "controller/markers")?;
+        // The aims to draw, taken now (the outcome is consumed below), sent after the command.
+        let stamp_ns = k.header.stamp.nanos();
+        let aims = match &result {
+            Ok(o) if self.markers.as_mut().is_some_and(|m| m.due(stamp_ns)) => {
+                Some((o.cop, self.input.target))
             }
-        }
+            _ => None,
+        };
         let (efforts, state) = match result {
             Ok(Outcome {
                 tau,
@@ -280,7 +281,12 @@ impl FullBody {
             loop_latency: dds_link::seconds_since(sent_ns),
             compute,
         };
-        self.out.send_cycle(header, &k.joint_names, efforts, report)
+        self.out
+            .send_cycle(header, &k.joint_names, efforts, report)?;
+        if let (Some((cop, target)), Some(publ)) = (aims, &self.markers) {
+            publ.publish(law_markers(k, &cop, &target))?;
+        }
+        Ok(())
     }
 }
 
@@ -407,14 +413,12 @@ pub fn run(
         input: HyonInput::default(),
         reach: None,
         last_stamp: None,
-        markers: StampGrid::hz(p.full_body.markers_rate)
-            .map(|g| {
-                Ok::<_, anyhow::Error>((
-                    node.publisher("controller/markers", default_qos().with_depth(10))?,
-                    g,
-                ))
-            })
-            .transpose()?,
+        markers: RatedPublisher::new(
+            &mut node,
+            "controller/markers",
+            default_qos(),
+            p.full_body.markers_rate,
+        )?,
         p,
     };
     let hold = JointHold::new(

@@ -30,4 +30,4 @@ pub use raw_reader::{
     discovered_topics, offered_on, ros_type_name, OfferedPolicies, RawReader, Received,
 };
 pub use raw_writer::{RawError, RawPayload, RawWriter};
-pub use ros_node::{publish, LinkError, Publisher, RosNode, Subscription};
+pub use ros_node::{publish, LinkError, Publisher, RatedPublisher, RosNode, Subscription};

@@ -146,6 +146,11 @@ pub fn latched() -> Qos {
     q
 }
 
+/// tf2_ros's `DynamicBroadcasterQoS` (`/tf`): reliable, volatile, keep-last 100.
+pub fn tf() -> Qos {
+    default_qos().with_depth(100)
+}
+
 /// `rmw_qos_profile_parameters` and `rmw_qos_profile_parameter_events`: reliable,
 /// volatile, keep-last 1000.
 pub fn parameters() -> Qos {

@@ -38,6 +38,44 @@ impl<T: Serialize> Publisher<T> {
     }
 }
 
+/// A publisher at a low rate in the samples' time, beside a node's loop (`/tf`, markers):
+/// a [`Publisher`] and its [`node_runtime::tick::StampGrid`].
+pub struct RatedPublisher<T: Serialize> {
+    publ: Publisher<T>,
+    grid: node_runtime::tick::StampGrid,
+    topic: String,
+}
+
+impl<T: RosMessage + Serialize + std::fmt::Debug> RatedPublisher<T> {
+    /// A publisher on `topic` at `rate` Hz of the samples' time; `None` for a rate of 0
+    /// (nothing is published, no endpoint is created).
+    pub fn new(
+        node: &mut RosNode,
+        topic: &str,
+        qos: crate::Qos,
+        rate: f64,
+    ) -> Result<Option<Self>, LinkError> {
+        let Some(grid) = node_runtime::tick::StampGrid::hz(rate) else {
+            return Ok(None);
+        };
+        Ok(Some(Self {
+            publ: node.publisher(topic, qos)?,
+            grid,
+            topic: topic.to_string(),
+        }))
+    }
+
+    /// True, once per period, when `stamp_ns` is due ([`node_runtime::tick::StampGrid::due`]).
+    pub fn due(&mut self, stamp_ns: u64) -> bool {
+        self.grid.due(stamp_ns)
+    }
+
+    /// Publishes `msg` (call when [`Self::due`] said so).
+    pub fn publish(&self, msg: T) -> anyhow::Result<()> {
+        publish(&self.publ, msg, &self.topic)
+    }
+}
+
 /// A typed subscription, ros2-client's behind the suite's own type; it is an event source
 /// for [`crate::Poller`], and [`crate::Input`] takes its samples.
 pub struct Subscription<T> {

@@ -267,17 +267,24 @@ fn split_floating_joint(
 impl Model {
     /// Reads and builds a model from a URDF file.
     pub fn from_file(path: &Path) -> Result<Self, ModelError> {
+        Self::from_file_with_text(path).map(|(model, _text)| model)
+    }
+
+    /// [`Model::from_file`], and the URDF text it was built from (what a node publishes
+    /// as `robot_description`), the file read once.
+    pub fn from_file_with_text(path: &Path) -> Result<(Self, String), ModelError> {
         let text = std::fs::read_to_string(path).map_err(|e| ModelError::Read {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::from_str(&text).map_err(|e| match e {
+        let model = Self::from_str(&text).map_err(|e| match e {
             ModelError::Read { message, .. } => ModelError::Read {
                 path: path.display().to_string(),
                 message,
             },
             other => other,
-        })
+        })?;
+        Ok((model, text))
     }
 
     /// Builds a model from URDF text.

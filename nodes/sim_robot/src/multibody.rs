@@ -14,10 +14,9 @@ use balance_msgs::{
     Clock, Imu, JointState, LoadCell, LoadCellArray, Point, Quaternion, RobotGroundTruth, Time,
     Vector3 as V3,
 };
-use dds_link::{qos, qos::loop_qos, Publisher, RosNode};
+use dds_link::{qos, qos::loop_qos, Publisher, RatedPublisher, RosNode};
 use multibody_sim::{Gaussian, SensorNoise, Simulator};
 use nalgebra::{Isometry3, Vector3};
-use node_runtime::tick::StampGrid;
 use std::time::Instant;
 
 pub struct MultibodyPlant {
@@ -103,22 +102,8 @@ impl MultibodyPlant {
             clock: node.publisher("/clock", qos::clock())?,
             csv,
             viz: TruthViz {
-                tf: StampGrid::hz(p.tf_rate)
-                    .map(|e| {
-                        Ok::<_, anyhow::Error>((
-                            node.publisher("/tf", qos::default_qos().with_depth(100))?,
-                            e,
-                        ))
-                    })
-                    .transpose()?,
-                markers: StampGrid::hz(p.markers_rate)
-                    .map(|e| {
-                        Ok::<_, anyhow::Error>((
-                            node.publisher("markers", qos::default_qos().with_depth(10))?,
-                            e,
-                        ))
-                    })
-                    .transpose()?,
+                tf: RatedPublisher::new(node, "/tf", qos::tf(), p.tf_rate)?,
+                markers: RatedPublisher::new(node, "markers", qos::default_qos(), p.markers_rate)?,
                 prefix: p.tf_prefix.clone(),
                 data: robot_model::Data::new(&sim.model),
             },
@@ -271,7 +256,6 @@ impl Plant for MultibodyPlant {
             deadline_misses,
         };
         dds_link::publish(&self.truth, truth, "robot state")?;
-        self.viz.publish(&self.sim, &com, self.stamp_ns)?;
         dds_link::publish(
             &self.clock,
             Clock {
@@ -279,6 +263,8 @@ impl Plant for MultibodyPlant {
             },
             "/clock",
         )?;
+        // What a viewer draws, after everything the loop reads.
+        self.viz.publish(&self.sim, &com, self.stamp_ns)?;
         Ok(())
     }
 

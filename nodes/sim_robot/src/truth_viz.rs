@@ -11,16 +11,15 @@ use balance_core::hyon::hull::Hull;
 use balance_msgs::{
     ColorRGBA, Marker, MarkerArray, Point, Pose, Quaternion, TFMessage, Time, Vector3 as V3,
 };
-use dds_link::Publisher;
+use dds_link::RatedPublisher;
 use multibody_sim::Simulator;
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
-use node_runtime::tick::StampGrid;
 use robot_model::Data;
 
 /// The ground truth's `/tf` and `markers` publishers and their rates.
 pub struct TruthViz {
-    pub tf: Option<(Publisher<TFMessage>, StampGrid)>,
-    pub markers: Option<(Publisher<MarkerArray>, StampGrid)>,
+    pub tf: Option<RatedPublisher<TFMessage>>,
+    pub markers: Option<RatedPublisher<MarkerArray>>,
     pub prefix: String,
     pub data: Data,
 }
@@ -33,8 +32,8 @@ impl TruthViz {
         com: &Vector3<f64>,
         stamp_ns: u64,
     ) -> anyhow::Result<()> {
-        let tf_due = self.tf.as_mut().is_some_and(|(_, e)| e.due(stamp_ns));
-        let markers_due = self.markers.as_mut().is_some_and(|(_, e)| e.due(stamp_ns));
+        let tf_due = self.tf.as_mut().is_some_and(|p| p.due(stamp_ns));
+        let markers_due = self.markers.as_mut().is_some_and(|p| p.due(stamp_ns));
         if !(tf_due || markers_due) {
             return Ok(());
         }
@@ -42,16 +41,16 @@ impl TruthViz {
             .forward(&mut self.data, &sim.base, &sim.q)
             .map_err(|e| anyhow::anyhow!("ground truth for /tf and markers: {e}"))?;
         let stamp = Time::from_nanos(stamp_ns);
-        if let (true, Some((publ, _))) = (tf_due, &self.tf) {
+        if let (true, Some(publ)) = (tf_due, &self.tf) {
             let edges = sim
                 .model
                 .link_transforms(&self.data)
                 .map(|l| (l.parent, l.child, l.transform));
             let msg = TFMessage::from_edges(edges, &stamp, "world", &self.prefix);
-            dds_link::publish(publ, msg, "/tf")?;
+            publ.publish(msg)?;
         }
-        if let (true, Some((publ, _))) = (markers_due, &self.markers) {
-            dds_link::publish(publ, truth_markers(sim, &self.data, com, &stamp), "markers")?;
+        if let (true, Some(publ)) = (markers_due, &self.markers) {
+            publ.publish(truth_markers(sim, &self.data, com, &stamp))?;
         }
         Ok(())
     }

@@ -12,10 +12,9 @@
 
 use balance_msgs::{CenterOfPressure, Imu, JointState, StringMessage, TFMessage, Time};
 use clap::Parser;
-use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RosNode};
+use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RatedPublisher, RosNode};
 use nalgebra::Vector3;
 use node_runtime::logging::Repeated;
-use node_runtime::tick::StampGrid;
 use node_runtime::{CommonArgs, LoopQos, NodeConfig, NodeStats, Range, Shutdown};
 use robot_model::Model;
 use state_estimator::estimator::{Estimator, FloatingSetup};
@@ -258,19 +257,23 @@ impl FloatingInputs {
 /// transform, and the floating base as `world → root link`, at most once per period of
 /// the samples' stamps (on a grid of the period, so 100 Hz is every tenth 1 kHz step).
 struct TfOut {
-    publ: Publisher<TFMessage>,
-    grid: StampGrid,
+    publ: RatedPublisher<TFMessage>,
     world: String,
 }
 
 impl TfOut {
     /// Publishes the moving transforms of `est`'s last estimate when `stamp` is due.
     fn estimated(&mut self, est: &Estimator, stamp: &Time) -> anyhow::Result<()> {
-        if !self.grid.due(stamp.nanos()) {
+        if !self.publ.due(stamp.nanos()) {
             return Ok(());
         }
-        let msg = tf_message(&est.model, est.data(), false, stamp, &self.world);
-        dds_link::publish(&self.publ, msg, "/tf")
+        self.publ.publish(tf_message(
+            &est.model,
+            est.data(),
+            false,
+            stamp,
+            &self.world,
+        ))
     }
 }
 
@@ -362,7 +365,7 @@ impl NodeTask for EstimatorTask {
 
 fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     let p = cfg.params.clone();
-    let model = Model::from_file(std::path::Path::new(&p.urdf_file))
+    let (model, urdf) = Model::from_file_with_text(std::path::Path::new(&p.urdf_file))
         .map_err(|e| usage(format!("urdf_file: {e}")))?;
     let contacts = model
         .frame_indices(&p.contact_frames)
@@ -425,8 +428,6 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     // robot_state_publisher's part: the URDF and the fixed joints latched (kept for late
     // joiners, as tf2's static broadcaster), the moving ones on /tf.
     let (tf, latched) = if p.robot_state {
-        let urdf = std::fs::read_to_string(&p.urdf_file)
-            .map_err(|e| usage(format!("urdf_file {}: {e}", p.urdf_file)))?;
         let description =
             node.publisher::<StringMessage>("robot_description", dds_link::qos::latched())?;
         dds_link::publish(
@@ -445,15 +446,16 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
             p.tf_rate
         );
         dds_link::publish(&statics, msg, "/tf_static")?;
-        let tf = TfOut {
-            publ: node
-                .publisher::<TFMessage>("/tf", dds_link::qos::default_qos().with_depth(100))?,
-            grid: StampGrid::hz(p.tf_rate).ok_or_else(|| {
+        // tf_rate's range keeps it above 0, so there is a publisher.
+        let publ = RatedPublisher::new(&mut node, "/tf", dds_link::qos::tf(), p.tf_rate)?
+            .ok_or_else(|| {
                 usage(format!(
                     "tf_rate {}: expected a positive rate [Hz]",
                     p.tf_rate
                 ))
-            })?,
+            })?;
+        let tf = TfOut {
+            publ,
             world: p.frame_id.clone(),
         };
         (Some(tf), Some((description, statics)))
