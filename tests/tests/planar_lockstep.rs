@@ -288,3 +288,38 @@ fn a_slope_that_flattens_moves_the_posture_back() {
     );
     assert!(last(&rows).cop.abs() < 1e-3);
 }
+
+#[test]
+fn the_paper_figures_runs_are_what_the_graph_does_with_a_pinned_foot() {
+    // docs/ito_sec3.md's figures come from the in-process loop; here one of them (Fig. 7,
+    // α = 0.25 at 1 s, the identified I, the foot pinned as the paper's simulation had it)
+    // runs through the four processes and must be the same run, bit for bit. With the
+    // foot pinned, F_H goes negative (the paper's "the balance was lost") and θ still
+    // converges toward −α, as Fig. 7a shows.
+    use planar_sim::ito_sec3::{figures, identify_inertia, simulate, table1_params};
+    let id = identify_inertia(1e-4, true).expect("an inertia");
+    let params = table1_params(id.inertia, true);
+    let case = figures(&params).unwrap()[3].cases[3].clone();
+    assert_eq!(case.label, "α = 0.25");
+    let inertia = format!("sim_robot:planar.body_inertia:={}", id.inertia);
+    let (code, rows, g) = lockstep(&[
+        "sim_robot:planar.pinned_foot:=true",
+        &inertia,
+        "sim_robot:disturbance.angle:=0.25",
+        "sim_robot:disturbance.start_time:=1.0",
+        "sim_robot:duration:=4.0",
+    ]);
+    assert_eq!(code, 0, "{}", g.logs());
+    let lib = simulate(&params, &case);
+    assert_eq!(rows.len(), 4001);
+    let first_difference = lib.iter().zip(&rows).position(|(a, b)| {
+        a.theta.to_bits() != b.theta.to_bits()
+            || a.tau.to_bits() != b.tau.to_bits()
+            || a.forces.heel.to_bits() != b.heel.to_bits()
+    });
+    assert_eq!(first_difference, None, "{}", g.logs());
+    assert!(rows.iter().all(|r| r.contact == "flat"));
+    let min_heel = rows.iter().map(|r| r.heel).fold(f64::INFINITY, f64::min);
+    assert!(min_heel < -1.0, "F_H only fell to {min_heel}");
+    assert!(last(&rows).theta < -0.2, "θ {}", last(&rows).theta);
+}

@@ -59,3 +59,51 @@ fn report_on_a_non_bag_exits_2_naming_it() {
     assert_eq!(res.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("metadata.yaml"), "{stderr}");
 }
+
+#[test]
+fn ito_sec3_writes_every_figure_and_the_statement_table() {
+    let out = tempfile::tempdir().unwrap();
+    let res = Command::new(bin("report"))
+        .args(["ito-sec3", "-o"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&res.stdout);
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    assert!(stdout.contains("I identified from Fig. 4"), "{stdout}");
+    for plant in [
+        "point_mass_pinned",
+        "point_mass_free",
+        "identified_pinned",
+        "identified_free",
+    ] {
+        for fig in 4..=9 {
+            for ext in ["png", "svg"] {
+                let f = out.path().join(plant).join(format!("fig{fig}.{ext}"));
+                let size = std::fs::metadata(&f).map(|m| m.len()).unwrap_or(0);
+                assert!(size > 10_000, "{} has {size} bytes", f.display());
+            }
+        }
+    }
+    // One row per statement (the header, the rule and 17 rows), four verdicts in each.
+    let table = std::fs::read_to_string(out.path().join("claims.md")).unwrap();
+    let rows: Vec<&str> = table.lines().collect();
+    assert_eq!(rows.len(), 2 + 17, "{table}");
+    for r in &rows[2..] {
+        assert_eq!(
+            r.matches(" ✓ ").count() + r.matches(" ✗ ").count(),
+            4,
+            "{r}"
+        );
+    }
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("sec3.json")).unwrap())
+            .unwrap();
+    let i = json["identification"]["inertia"].as_f64().unwrap();
+    assert!((i - 0.1269).abs() < 5e-4, "{i}");
+    assert_eq!(json["settings"].as_array().unwrap().len(), 4);
+}

@@ -203,6 +203,52 @@ pub fn lqr(
     Ok(k)
 }
 
+/// Gains of law (2) that place all three closed-loop poles of eq. 15 at `-omega`:
+/// matching `I ℓ s³ + (K_d ℓ − K_f I) s² + (K_p + C_f) ℓ s + K_f (C_g − C_f)` to
+/// `I ℓ (s + ω)³` gives `K_f = I ℓ ω³ / (C_g − C_f)`, `K_p = 3 I ω² − C_f` and
+/// `K_d = 3 I ω + K_f I / ℓ`. `C_f` and `C_g` (eq. 14) are those of the slope `alpha`
+/// (eq. 21) at its stationary posture `θ_f = −α`. A triple real pole has no overshoot of
+/// its own; the zeros from the slope's force to θ still shape the response.
+pub fn triple_pole(
+    plant: &DesignPlant,
+    alpha: f64,
+    omega: f64,
+) -> Result<DesignedGains, GainDesignError> {
+    for (name, value) in [
+        ("body_mass", plant.body_mass),
+        ("com_distance", plant.com_distance),
+        ("body_inertia", plant.body_inertia),
+        ("foot_half_length", plant.foot_half_length),
+        ("gravity", plant.gravity),
+        ("omega", omega),
+    ] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(GainDesignError::NotPositive { name, value });
+        }
+    }
+    let (m, lc, i, l, g) = (
+        plant.body_mass,
+        plant.com_distance,
+        plant.body_inertia,
+        plant.foot_half_length,
+        plant.gravity,
+    );
+    // eq. 21 at θ_f = −α: F_x = M g sin α, F_y = M g (1 − cos α).
+    let (fx, fy, theta_f) = (m * g * alpha.sin(), m * g * (1.0 - alpha.cos()), -alpha);
+    let c_f = fx * lc * theta_f.sin() + fy * lc * theta_f.cos();
+    let c_g = m * g * lc * theta_f.cos();
+    let kf = i * l * omega.powi(3) / (c_g - c_f);
+    let kp = 3.0 * i * omega * omega - c_f;
+    let kd = 3.0 * i * omega + kf * i / l;
+    Ok(DesignedGains {
+        kd,
+        kp,
+        kf,
+        feedback: [kp + c_g, kd, -kf],
+        closed_loop: vec![(-omega, 0.0); 3],
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -335,5 +381,49 @@ mod tests {
     fn unweighted_angle_is_still_stabilised() {
         let d = gifu_with([0.0, 0.0, 1.0], 1.0).unwrap();
         assert!(d.closed_loop.iter().all(|e| e.0 < 0.0), "{d:?}");
+    }
+
+    #[test]
+    fn triple_pole_gains_give_a_triple_root_of_eq15() {
+        use crate::disturbance::slope_force;
+        use crate::stability::{analyse, StabilityInput};
+        let plant = DesignPlant {
+            body_mass: 4.0,
+            com_distance: 0.15,
+            body_inertia: 0.09,
+            foot_half_length: 0.06,
+            friction: 0.0,
+            gravity: 9.81,
+        };
+        let g = triple_pole(&plant, 0.1, 14.0).unwrap();
+        let d = slope_force(0.1, 4.0, 9.81);
+        let r = analyse(&StabilityInput {
+            body_mass: 4.0,
+            com_distance: 0.15,
+            body_inertia: 0.09,
+            foot_half_length: 0.06,
+            gravity: 9.81,
+            kd: g.kd,
+            kp: g.kp,
+            kf: g.kf,
+            theta_d: 0.0,
+            fx: d.fx,
+            fy: d.fy,
+            rho: 1.0,
+        });
+        let [p3, p2, p1, p0] = r.coefficients;
+        let w = 14.0;
+        for (got, want) in [
+            (p2 / p3, 3.0 * w),
+            (p1 / p3, 3.0 * w * w),
+            (p0 / p3, w * w * w),
+        ] {
+            assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
+        }
+        assert!(r.routh_hurwitz_stable);
+        assert!(matches!(
+            triple_pole(&plant, 0.1, 0.0),
+            Err(GainDesignError::NotPositive { name: "omega", .. })
+        ));
     }
 }

@@ -6,6 +6,9 @@
 //!   about its toe or heel when a contact force would go negative.
 //! - [`planar_loop`]: the whole loop in one process (plant, load cells, CoP, law), the
 //!   reference for the distributed one.
+//! - [`ito_sec3`]: the simulations of the paper's Sec. 3 (Figs. 4-9) and the measures its
+//!   text quotes, and the identification of the body's inertia from Fig. 4.
 
+pub mod ito_sec3;
 pub mod planar_loop;
 pub mod planar_model;

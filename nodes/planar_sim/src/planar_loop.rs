@@ -21,8 +21,10 @@ pub struct Sample {
     pub contact: Contact,
 }
 
-/// The two-cell estimator of the planar foot (heel at -l, toe at +l).
-pub fn planar_cells(half_length: f64) -> CopEstimator {
+/// The two-cell estimator of the planar foot (heel at -l, toe at +l). A pinned foot's
+/// cells also read tension (a negative force), down to -1e4 N; a free foot's read at
+/// least -1 N.
+pub fn planar_cells(half_length: f64, pinned: bool) -> CopEstimator {
     let cell = |name: &str, x: f64| CellConfig {
         name: name.into(),
         foot: "foot".into(),
@@ -34,7 +36,7 @@ pub fn planar_cells(half_length: f64) -> CopEstimator {
     CopEstimator::new(
         vec![cell("heel", -half_length), cell("toe", half_length)],
         1.0,
-        -1.0,
+        if pinned { -1e4 } else { -1.0 },
         1e4,
     )
 }
@@ -50,7 +52,7 @@ pub fn run(
     dt: f64,
     steps: usize,
 ) -> Vec<Sample> {
-    let est = planar_cells(model.p.foot_half_length);
+    let est = planar_cells(model.p.foot_half_length, model.p.pinned_foot);
     let mut out = Vec::with_capacity(steps);
     let mut tau_prev = 0.0;
     let mut scratch = Vec::new();

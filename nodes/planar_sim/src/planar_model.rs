@@ -25,6 +25,11 @@ pub struct PlanarParams {
     pub gravity: f64,
     /// Foot angle [rad] beyond which the robot counts as fallen.
     pub fall_angle: f64,
+    /// The foot held to the ground (Sec. 2.3.1's assumption "the foot segment does not
+    /// lose its contact"): it never tips, and eq. 5's contact forces may go negative, as
+    /// the paper's own simulations evidently did (Fig. 7: θ converges to -α while F_H is
+    /// negative). `false`: the foot tips about an edge whose force would go negative.
+    pub pinned_foot: bool,
 }
 
 impl Default for PlanarParams {
@@ -37,6 +42,7 @@ impl Default for PlanarParams {
             foot_mass: 0.12,
             gravity: 9.81,
             fall_angle: 0.5,
+            pinned_foot: false,
         }
     }
 }
@@ -271,6 +277,9 @@ impl PlanarModel {
     }
 
     fn update_contact(&self, state: &mut PlanarState, tau: f64, d: &DisturbanceValue) {
+        if self.p.pinned_foot {
+            return;
+        }
         match state.contact {
             Contact::Flat => {
                 let f = self.flat_forces(state.theta, state.theta_dot, tau, d);

@@ -107,6 +107,8 @@ node_runtime::parameters! {
         foot_mass: f64 = 0.12, Range::float(1e-6, 1e4), fixed;
         /// Foot rotation beyond which the robot has fallen [rad].
         fall_angle: f64 = 0.5, Range::float(0.01, 1.5), fixed;
+        /// Hold the foot to the ground: it never tips and the load cells read tension (Ito 2017 Sec. 2.3.1's assumption, as its simulations ran).
+        pinned_foot: bool = false, Range::Any, fixed;
     }
 }
 
@@ -236,6 +238,7 @@ impl SimParams {
             foot_mass: self.planar.foot_mass,
             gravity: self.gravity,
             fall_angle: self.planar.fall_angle,
+            pinned_foot: self.planar.pinned_foot,
         }
     }
 

@@ -129,10 +129,23 @@ where
             }
             .map_err(err(path))?;
             // A curve without a label (the second edge of a band) has no legend entry.
+            // A dashed curve has a dashed legend sample, so desired and measured (or F_H and
+            // F_T) of one run, which share its colour, are told apart in the legend too.
             if !line.label.is_empty() {
-                drawn
-                    .label(line.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+                let dashed = line.dashed;
+                drawn.label(line.label.clone()).legend(move |(x, y)| {
+                    let solid = if dashed { 0 } else { 18 };
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (if dashed { 6 } else { solid }, 0)], style)
+                        + PathElement::new(
+                            if dashed {
+                                vec![(12, 0), (18, 0)]
+                            } else {
+                                vec![(0, 0), (0, 0)]
+                            },
+                            style,
+                        )
+                });
             }
         }
         // No legend box for a panel whose curves have no labels.

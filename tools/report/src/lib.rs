@@ -1,13 +1,15 @@
 //! Experiment reports from rosbag2 bags: the series of a run ([`series`]), its summary
 //! ([`summary`]) and paper-style figures ([`figures`]); a floating-base robot's run
 //! ([`robot`]) has its own series, panels and summary; [`diff`] compares two runs;
-//! [`animate`] draws the robot from the bag's TF.
+//! [`animate`] draws the robot from the bag's TF; [`ito_sec3`] simulates and draws Ito
+//! 2017 Sec. 3 (Figs. 4-9) with the table of its statements.
 
 pub mod animate;
 pub mod band;
 pub mod diff;
 pub mod figures;
 pub mod font;
+pub mod ito_sec3;
 pub mod robot;
 pub mod series;
 pub mod summary;

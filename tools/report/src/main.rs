@@ -122,6 +122,15 @@ enum Cmd {
         #[arg(long, default_value = "960x360", value_parser = parse_size)]
         size: (u32, u32),
     },
+    /// Ito 2017 Sec. 3: Figs. 4-9 simulated in process (the controller node's update) for
+    /// I = M L² and the I identified from Fig. 4, the foot pinned and free; writes
+    /// `<plant>/figN.png|svg`, `sec3.json` and `claims.md` (every statement of Sec. 3,
+    /// ours beside it).
+    ItoSec3 {
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+    },
     /// Runs one experiment per parameter value, then the overlay figures.
     Sweep {
         /// The experiment's parameter file.
@@ -496,6 +505,26 @@ fn sweep(
     Ok(())
 }
 
+fn ito_sec3(out: &Path) -> Result<(), ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::io(out, e))?;
+    report::font::register()?;
+    let started = Instant::now();
+    let w = report::ito_sec3::write(out)?;
+    let id = &w.identification;
+    println!(
+        "I identified from Fig. 4 (K_f = 0.3 rotates the foot within 15 s): {:.4} kg m² ({:.2} M L²; Routh-Hurwitz bound {:.4}; uniform rod {:.4})",
+        id.inertia, id.ratio, id.routh_hurwitz_bound, id.uniform_rod
+    );
+    print!("{}", w.table);
+    eprintln!(
+        "ito-sec3: {} files in {} under {}",
+        w.files.len(),
+        fmt_secs(started.elapsed().as_secs_f64()),
+        out.display()
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.cmd {
@@ -553,6 +582,7 @@ fn main() -> ExitCode {
                 size,
             },
         ),
+        Cmd::ItoSec3 { output } => ito_sec3(&output).map(|()| 0).map_err(anyhow::Error::from),
         Cmd::Sweep {
             config,
             output,
