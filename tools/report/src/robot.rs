@@ -180,21 +180,23 @@ impl RobotRun {
 
 /// The robot figure's panels for `runs`: CoM x and y relative to the start, its height,
 /// CoP (measured solid, desired dashed) in x and y, the contact points down, the slope.
+/// Each run's x and y (pitch and roll) have colours of their own, `2 i` and `2 i + 1`, so
+/// every series is told apart in the legend; the desired CoP shares its axis' colour,
+/// dashed.
 pub fn robot_panels(runs: &[RobotRun]) -> Vec<Panel> {
-    let truth =
-        |i: usize, r: &RobotRun, name: &str, dashed: bool, f: &dyn Fn(&RobotSample) -> f64| Line {
-            label: format!("{} {name}", r.label),
-            points: r.truth.iter().map(|s| (s.t, f(s))).collect(),
-            color: i,
-            dashed,
-        };
-    let xy = |i: usize, label: String, pts: &[(f64, f64, f64)], y: bool, dashed: bool| Line {
+    let truth = |color: usize, r: &RobotRun, name: &str, f: &dyn Fn(&RobotSample) -> f64| Line {
+        label: format!("{} {name}", r.label),
+        points: r.truth.iter().map(|s| (s.t, f(s))).collect(),
+        color,
+        dashed: false,
+    };
+    let xy = |color: usize, label: String, pts: &[(f64, f64, f64)], y: bool, dashed: bool| Line {
         label,
         points: pts
             .iter()
             .map(|p| (p.0, if y { p.2 } else { p.1 }))
             .collect(),
-        color: i,
+        color,
         dashed,
     };
     let mut com = Vec::new();
@@ -203,35 +205,36 @@ pub fn robot_panels(runs: &[RobotRun]) -> Vec<Panel> {
     let mut contacts = Vec::new();
     let mut slope = Vec::new();
     for (i, r) in runs.iter().enumerate() {
+        let (cx, cy) = (2 * i, 2 * i + 1);
         let c0 = r.truth[0].com;
-        com.push(truth(i, r, "x", false, &|s| s.com[0] - c0[0]));
-        com.push(truth(i, r, "y", true, &|s| s.com[1] - c0[1]));
-        height.push(truth(i, r, "z", false, &|s| s.com[2] - c0[2]));
-        cop.push(xy(i, format!("{} x", r.label), &r.cop, false, false));
-        cop.push(xy(i, format!("{} y", r.label), &r.cop, true, false));
+        com.push(truth(cx, r, "x", &|s| s.com[0] - c0[0]));
+        com.push(truth(cy, r, "y", &|s| s.com[1] - c0[1]));
+        height.push(truth(i, r, "z", &|s| s.com[2] - c0[2]));
+        cop.push(xy(cx, format!("{} x", r.label), &r.cop, false, false));
+        cop.push(xy(cy, format!("{} y", r.label), &r.cop, true, false));
         if !r.desired_cop.is_empty() {
             cop.push(xy(
-                i,
+                cx,
                 format!("{} desired x", r.label),
                 &r.desired_cop,
                 false,
                 true,
             ));
             cop.push(xy(
-                i,
+                cy,
                 format!("{} desired y", r.label),
                 &r.desired_cop,
                 true,
                 true,
             ));
         }
-        contacts.push(truth(i, r, "points down", false, &|s| s.active as f64));
-        slope.push(truth(i, r, "pitch", false, &|s| s.slope_pitch));
-        slope.push(truth(i, r, "roll", true, &|s| s.slope_roll));
+        contacts.push(truth(i, r, "points down", &|s| s.active as f64));
+        slope.push(truth(cx, r, "pitch", &|s| s.slope_pitch));
+        slope.push(truth(cy, r, "roll", &|s| s.slope_roll));
     }
     vec![
         Panel {
-            title: "CoM displacement from the start (y dashed; grey: push or slope acting)".into(),
+            title: "CoM displacement from the start (grey: push or slope acting)".into(),
             y_label: "CoM [m]".into(),
             lines: com,
         },
@@ -251,7 +254,7 @@ pub fn robot_panels(runs: &[RobotRun]) -> Vec<Panel> {
             lines: contacts,
         },
         Panel {
-            title: "Ground slope (roll dashed)".into(),
+            title: "Ground slope".into(),
             y_label: "slope [rad]".into(),
             lines: slope,
         },
