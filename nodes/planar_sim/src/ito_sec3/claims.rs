@@ -47,6 +47,22 @@ fn index(values: &[f64], v: f64) -> usize {
     values.iter().position(|&x| x == v).unwrap_or(usize::MAX)
 }
 
+/// Every run of `f` settles at −α; the words name each run's end or fall.
+fn all_converge(f: &FigureRuns) -> Option<Verdict> {
+    let words: Vec<String> = f
+        .runs
+        .iter()
+        .map(|r| match r.metrics.fell {
+            Some(t) => format!("{} fell at {t:.2} s", r.case.label),
+            None => format!("{} θ_end {:+.3}", r.case.label, r.metrics.final_theta),
+        })
+        .collect();
+    Some(Verdict {
+        ours: words.join(", "),
+        holds: f.runs.iter().all(|r| r.metrics.settling_time.is_some()),
+    })
+}
+
 /// The statements, in the paper's order.
 pub fn claims() -> Vec<Claim> {
     vec![
@@ -287,20 +303,7 @@ pub fn claims() -> Vec<Claim> {
             id: "fig7_converges_to_minus_alpha",
             figure: "Fig. 7a",
             paper: "θ converges to −α in all the cases (α from 0.1 to 0.25)",
-            evaluate: |f| {
-                let rs = &fig(f, "fig7")?.runs;
-                let words: Vec<String> = rs
-                    .iter()
-                    .map(|r| match r.metrics.fell {
-                        Some(t) => format!("{} fell at {t:.2} s", r.case.label),
-                        None => format!("{} θ_end {:+.3}", r.case.label, r.metrics.final_theta),
-                    })
-                    .collect();
-                Some(Verdict {
-                    ours: words.join(", "),
-                    holds: rs.iter().all(|r| r.metrics.settling_time.is_some()),
-                })
-            },
+            evaluate: |f| all_converge(fig(f, "fig7")?),
         },
         Claim {
             id: "fig7_heel_force_negative_at_025",
@@ -325,20 +328,7 @@ pub fn claims() -> Vec<Claim> {
             id: "fig8_converges_to_minus_03",
             figure: "Fig. 8",
             paper: "α = 0.3 ramped over ΔT: the ankle converges to −0.3 for every ΔT",
-            evaluate: |f| {
-                let rs = &fig(f, "fig8")?.runs;
-                let words: Vec<String> = rs
-                    .iter()
-                    .map(|r| match r.metrics.fell {
-                        Some(t) => format!("{} fell at {t:.2} s", r.case.label),
-                        None => format!("{} θ_end {:+.3}", r.case.label, r.metrics.final_theta),
-                    })
-                    .collect();
-                Some(Verdict {
-                    ours: words.join(", "),
-                    holds: rs.iter().all(|r| r.metrics.settling_time.is_some()),
-                })
-            },
+            evaluate: |f| all_converge(fig(f, "fig8")?),
         },
         Claim {
             id: "fig8_heel_force_positive_for_slow_ramps",
