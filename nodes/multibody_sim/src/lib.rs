@@ -5,13 +5,16 @@
 //! - [`ground`]: the ground plane, its slope over time, its motion;
 //! - [`contact`]: spring–damper normal force, Coulomb friction with stick and slip;
 //! - [`sim`]: the robot on a free flyer, torques, pushes, integration;
+//! - [`actuator`]: Coulomb friction, torque-tracking lag and delay of the joints' motors;
 //! - [`sensors`]: encoders, IMU, load cells, noise and quantisation.
 
+pub mod actuator;
 pub mod contact;
 pub mod ground;
 pub mod sensors;
 pub mod sim;
 
+pub use actuator::ActuatorConfig;
 pub use contact::{ContactForce, ContactParams};
 pub use ground::{Ground, SlopeKey};
 pub use sensors::{Gaussian, ImuReading, SensorNoise};

@@ -4,6 +4,7 @@
 //! library's articulated-body algorithm, integrated by semi-implicit (symplectic) Euler
 //! with `substeps` per step, so that stiff contacts stay stable at the 1 kHz loop rate.
 
+use crate::actuator::{ActuatorConfig, Actuators};
 use crate::contact::{ContactForce, ContactParams, ContactPoint};
 use crate::ground::Ground;
 use nalgebra::{DMatrix, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -35,6 +36,8 @@ pub struct SimConfig {
     pub contact: ContactParams,
     /// Viscous joint friction [N m s/rad or N s/m].
     pub joint_damping: f64,
+    /// Coulomb friction, torque lag and delay of the actuators (default: ideal).
+    pub actuator: ActuatorConfig,
 }
 
 /// A force applied at a point of a link for a while (Hyon 2007 Figs. 10, 12, 14–16).
@@ -80,8 +83,12 @@ pub struct Simulator {
     contacts: Vec<ContactPoint>,
     /// The contact forces of the last substep, one per contact frame.
     pub forces: Vec<ContactForce>,
-    /// The joint torques applied in the last step, after the effort limits.
+    /// The joint torques the actuators produced at the end of the last step: the command
+    /// clamped to the effort limits, then delayed and lagged (`actuator`).
     pub applied: Vec<f64>,
+    /// The clamped command of the last step.
+    commanded: Vec<f64>,
+    actuators: Actuators,
     pub data: Data,
     jac: DMatrix<f64>,
     tau: Vec<f64>,
@@ -100,6 +107,7 @@ impl Simulator {
     ) -> Result<Self, SimError> {
         let model = model.with_root(Root::FreeFlyer);
         config.contact.check().map_err(SimError::Config)?;
+        config.actuator.check().map_err(SimError::Config)?;
         ground.check().map_err(SimError::Config)?;
         let n = model.nq();
         if q.len() != n || q.iter().any(|x| !x.is_finite()) {
@@ -126,6 +134,8 @@ impl Simulator {
             contacts: vec![ContactPoint::default(); contact_frames.len()],
             forces: vec![ContactForce::default(); contact_frames.len()],
             applied: vec![0.0; n],
+            commanded: vec![0.0; n],
+            actuators: Actuators::new(config.actuator, n),
             contact_frames,
             pushes: Vec::new(),
             t: 0.0,
@@ -137,7 +147,8 @@ impl Simulator {
 
     /// Advances `dt` seconds with joint torques `tau` (model order), held for the step.
     /// A torque beyond the joint's effort limit is clamped to it (a URDF effort of 0 is
-    /// taken as no limit given).
+    /// taken as no limit given); the actuators then delay and lag it. A step of 0 s only
+    /// evaluates the forces, and does not count as a step of the actuators' delay.
     pub fn step(&mut self, tau: &[f64], dt: f64) -> Result<(), SimError> {
         let n = self.model.nq();
         if tau.len() != n {
@@ -153,11 +164,14 @@ impl Simulator {
                     value: x,
                 });
             }
-            self.applied[j] = if l.effort > 0.0 {
+            self.commanded[j] = if l.effort > 0.0 {
                 x.clamp(-l.effort, l.effort)
             } else {
                 x
             };
+        }
+        if dt > 0.0 || self.config.actuator.delay_steps == 0 {
+            self.actuators.command(&self.commanded);
         }
         let h = dt / self.config.substeps as f64;
         for _ in 0..self.config.substeps {
@@ -172,9 +186,14 @@ impl Simulator {
         self.model.forward(&mut self.data, &self.base, &self.q)?;
         let nv = self.v.len();
         self.tau[..BASE_DOF].fill(0.0);
+        let a = &self.config.actuator;
         for j in 0..self.model.nq() {
-            self.tau[BASE_DOF + j] =
-                self.applied[j] - self.config.joint_damping * self.v[BASE_DOF + j];
+            let v = self.v[BASE_DOF + j];
+            let mut t = self.applied[j] - self.config.joint_damping * v;
+            if a.coulomb_friction > 0.0 {
+                t += a.friction(v);
+            }
+            self.tau[BASE_DOF + j] = t;
         }
         for (i, &frame) in self.contact_frames.iter().enumerate() {
             let p = self
@@ -201,6 +220,7 @@ impl Simulator {
     }
 
     fn substep(&mut self, h: f64) -> Result<(), SimError> {
+        self.applied.copy_from_slice(self.actuators.advance(h));
         self.forces().map_err(at(self.t))?;
         self.model
             .forward_dynamics(

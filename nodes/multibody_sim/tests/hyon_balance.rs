@@ -113,6 +113,7 @@ fn humanoid() -> Robot {
         substeps: 10,
         contact,
         joint_damping: 0.0,
+        actuator: Default::default(),
     };
     let sim = Simulator::new(model, corners.clone(), Ground::flat(), config, base, q).unwrap();
     let mut r = Robot {

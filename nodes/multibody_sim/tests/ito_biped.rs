@@ -243,6 +243,7 @@ impl Biped {
             substeps: 10,
             contact,
             joint_damping: e.friction,
+            actuator: Default::default(),
         };
         let mut sim = Simulator::new(
             m.clone(),

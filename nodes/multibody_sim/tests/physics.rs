@@ -30,6 +30,7 @@ fn config(substeps: usize) -> SimConfig {
         substeps,
         contact: CONTACT,
         joint_damping: 0.0,
+        actuator: Default::default(),
     }
 }
 
@@ -308,5 +309,108 @@ fn com_state_is_the_momentum_over_the_mass() {
         (v - p / sim.model.total_mass).norm() < 1e-12,
         "{v} vs {}",
         p / sim.model.total_mass
+    );
+}
+
+/// Coulomb friction in the joints is internal: in free flight the humanoid keeps its
+/// angular momentum about the CoM, while its energy falls by the work of the friction
+/// torques, ∫ Σ −F_c tanh(q̇ / v_c) q̇ dt, summed over the steps. The integrator's own
+/// energy drift is taken out by the same flight without friction (−0.22 J over 0.5 s;
+/// measured: friction work −0.600 J, energy change beyond the drift −0.585 J).
+#[test]
+fn joint_coulomb_friction_dissipates_energy_and_keeps_the_momentum() {
+    use multibody_sim::ActuatorConfig;
+    use robot_model::floating::BASE_DOF;
+    let flight = |actuator: ActuatorConfig| {
+        let m = model("cb_humanoid");
+        let n = m.nq();
+        let mut ground = Ground::flat();
+        ground.pivot.z = -1e3;
+        let base = Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, 1.0),
+            UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3),
+        );
+        let q: Vec<f64> = (0..n).map(|i| 0.3 * (i as f64 * 1.7).sin()).collect();
+        let cfg = SimConfig {
+            actuator,
+            ..config(1)
+        };
+        let mut sim = Simulator::new(m, vec![], ground, cfg, base, q).unwrap();
+        for (i, v) in sim.v.iter_mut().enumerate() {
+            *v = 0.5 * (i as f64 * 0.9 + 0.3).cos();
+        }
+        let e0 = sim.energy().unwrap();
+        let l0 = sim.momentum().unwrap().angular;
+        let tau = vec![0.0; n];
+        let dt = 1e-4;
+        let mut work = 0.0;
+        for _ in 0..5000 {
+            work += sim.v[BASE_DOF..]
+                .iter()
+                .map(|&v| actuator.friction(v) * v)
+                .sum::<f64>()
+                * dt;
+            sim.step(&tau, dt).unwrap();
+        }
+        let l = sim.momentum().unwrap().angular;
+        (
+            sim.energy().unwrap() - e0,
+            work,
+            (l - l0).norm() / l0.norm(),
+        )
+    };
+    let (drift, none, _) = flight(ActuatorConfig::default());
+    assert_eq!(none, 0.0);
+    let (de, work, dl) = flight(ActuatorConfig {
+        coulomb_friction: 1.0,
+        coulomb_velocity: 0.01,
+        ..Default::default()
+    });
+    assert!(work < -0.3, "friction did only {work} J");
+    assert!(
+        (de - drift - work).abs() < 0.1 * work.abs(),
+        "energy change {de} J ({drift} J without friction), friction work {work} J"
+    );
+    assert!(dl < 1e-4, "angular momentum changed by {dl:e} of itself");
+}
+
+/// A delayed actuator acts with the command of `delay_steps` steps ago (zero torque before
+/// the first), and a lagged one reports what it produces, not what was asked.
+#[test]
+fn delayed_and_lagged_actuators_apply_what_they_produce() {
+    use multibody_sim::ActuatorConfig;
+    let mk = |actuator: ActuatorConfig| {
+        let m = model("cb_humanoid");
+        let n = m.nq();
+        let mut ground = Ground::flat();
+        ground.pivot.z = -1e3;
+        let cfg = SimConfig {
+            actuator,
+            ..config(10)
+        };
+        Simulator::new(m, vec![], ground, cfg, Isometry3::identity(), vec![0.0; n]).unwrap()
+    };
+    let mut sim = mk(ActuatorConfig {
+        delay_steps: 2,
+        ..Default::default()
+    });
+    let n = sim.model.nq();
+    sim.step(&vec![0.0; n], 0.0).unwrap(); // a 0 s step is not a step of the delay
+    let mut seen = Vec::new();
+    for k in 0..5 {
+        sim.step(&vec![k as f64 + 1.0; n], 1e-3).unwrap();
+        seen.push(sim.applied[0]);
+    }
+    assert_eq!(seen, vec![0.0, 0.0, 1.0, 2.0, 3.0]);
+    let mut sim = mk(ActuatorConfig {
+        torque_lag: 0.01,
+        ..Default::default()
+    });
+    sim.step(&vec![1.0; n], 1e-3).unwrap();
+    let want = 1.0 - (-0.1f64).exp();
+    assert!(
+        (sim.applied[0] - want).abs() < 1e-12,
+        "{} vs {want}",
+        sim.applied[0]
     );
 }

@@ -191,6 +191,12 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
         substeps: p.urdf.substeps as usize,
         contact,
         joint_damping: p.urdf.joint_damping,
+        actuator: multibody_sim::ActuatorConfig {
+            coulomb_friction: p.actuator.coulomb_friction,
+            coulomb_velocity: p.actuator.coulomb_velocity,
+            torque_lag: p.actuator.torque_lag,
+            delay_steps: (p.actuator.delay / p.dt).round() as usize,
+        },
     };
     log::info!(
         "urdf model `{}`: {} joints, {:.2} kg, {} contact points, {} pushes, slope keys {:?}",

@@ -89,6 +89,8 @@ node_runtime::parameters! {
         pushes: group SimPushesParams;
         /// The sensor noise: the `noise.*` parameters.
         noise: group SimNoiseParams;
+        /// The joints' motors and gears (Coulomb friction, torque lag, delay): the `actuator.*` parameters.
+        actuator: group SimActuatorParams;
     }
 }
 
@@ -203,6 +205,20 @@ node_runtime::parameters! {
         duration: Vec<f64> = vec![], Range::float(0.0, 1e6), fixed;
         /// urdf: where each push acts, x y z per push in its frame [m] (empty: at the frame origins).
         offsets: Vec<f64> = vec![], Range::float(-100.0, 100.0), fixed;
+    }
+}
+
+node_runtime::parameters! {
+    /// sim_robot: the `actuator.*` parameters (multibody_sim::actuator; all 0: ideal).
+    pub struct SimActuatorParams {
+        /// urdf: Coulomb friction torque of every joint [N m], -F_c tanh(q'/coulomb_velocity).
+        coulomb_friction: f64 = 0.0, Range::float(0.0, 1e3), fixed;
+        /// urdf: the joint rate over which the Coulomb torque builds up [rad/s].
+        coulomb_velocity: f64 = 0.01, Range::float(1e-6, 10.0), fixed;
+        /// urdf: first-order torque-tracking time constant of the motors [s] (0: none).
+        torque_lag: f64 = 0.0, Range::float(0.0, 1.0), fixed;
+        /// urdf: sensor-to-actuator delay [s], rounded to whole steps of dt (0: none).
+        delay: f64 = 0.0, Range::float(0.0, 1.0), fixed;
     }
 }
 

@@ -51,6 +51,10 @@ enum Cmd {
         /// Settling band around the final angle [rad].
         #[arg(long, default_value_t = 0.002)]
         settle_band: f64,
+        /// A robot run's summary also gives the CoP x range over `FROM,TO` [s] (e.g. from
+        /// the law's start to the board's change).
+        #[arg(long, value_parser = parse_window, value_name = "FROM,TO")]
+        window: Option<(f64, f64)>,
     },
     /// Mean and 95 % band of repeated robot runs, realigned (Ito 2017 Sec. 4.4, Fig. 14).
     Band {
@@ -150,13 +154,32 @@ enum Cmd {
         /// Further overrides for every run, `node:name:=value`.
         #[arg(short = 'p', value_name = "OVERRIDE")]
         overrides: Vec<String>,
+        /// Parameter files layered on CONFIG for every run (experiment.sh --params-file).
+        #[arg(long = "params-file", value_name = "FILE")]
+        params_files: Vec<PathBuf>,
         /// Settling band around the final angle [rad].
         #[arg(long, default_value_t = 0.002)]
         settle_band: f64,
+        /// As `figures --window`.
+        #[arg(long, value_parser = parse_window, value_name = "FROM,TO")]
+        window: Option<(f64, f64)>,
         /// The experiment script.
         #[arg(long, default_value = "launch_scripts/experiment.sh")]
         experiment: PathBuf,
     },
+}
+
+/// `FROM,TO` [s], two finite times with FROM < TO.
+fn parse_window(s: &str) -> Result<(f64, f64), String> {
+    let parsed = s
+        .split_once(',')
+        .and_then(|(a, b)| Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?)));
+    match parsed {
+        Some((a, b)) if a.is_finite() && b.is_finite() && a < b => Ok((a, b)),
+        _ => Err(format!(
+            "`{s}`: expected FROM,TO in seconds with FROM < TO, e.g. 2.5,10"
+        )),
+    }
 }
 
 /// `WIDTHxHEIGHT`, each from 200 to 4000 pixels.
@@ -317,7 +340,13 @@ fn write_panels(
 }
 
 /// Loads the runs, writes every figure and the summaries.
-fn figures(bags: &[PathBuf], labels: &[String], out: &Path, band: f64) -> Result<(), ReportError> {
+fn figures(
+    bags: &[PathBuf],
+    labels: &[String],
+    out: &Path,
+    band: f64,
+    window: Option<(f64, f64)>,
+) -> Result<(), ReportError> {
     std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
         path: out.display().to_string(),
         source: e,
@@ -348,7 +377,8 @@ fn figures(bags: &[PathBuf], labels: &[String], out: &Path, band: f64) -> Result
                 panels.push(p);
             }
             let written = write_panels(out, &names, panels, &shade)?;
-            let sums: Vec<RobotSummary> = runs.iter().map(robot::summarise).collect();
+            let sums: Vec<RobotSummary> =
+                runs.iter().map(|r| robot::summarise(r, window)).collect();
             (
                 written,
                 serde_json::to_string_pretty(&sums),
@@ -445,7 +475,9 @@ fn sweep(
     values: &[String],
     realtime: bool,
     overrides: &[String],
+    params_files: &[PathBuf],
     band: f64,
+    window: Option<(f64, f64)>,
     experiment: &Path,
 ) -> anyhow::Result<()> {
     let (node, name) = param.split_once(':').ok_or_else(|| {
@@ -468,6 +500,9 @@ fn sweep(
         c.arg(config).arg(&dir);
         if realtime {
             c.arg("--realtime");
+        }
+        for f in params_files {
+            c.arg("--params-file").arg(f);
         }
         c.args(["-p", &format!("{node}:{name}:={v}")]);
         for o in overrides {
@@ -496,7 +531,7 @@ fn sweep(
         dirs.push(dir);
         labels.push(label);
     }
-    figures(&dirs, &labels, out, band)?;
+    figures(&dirs, &labels, out, band, window)?;
     eprintln!(
         "sweep: {} runs in {}",
         values.len(),
@@ -533,7 +568,8 @@ fn main() -> ExitCode {
             output,
             labels,
             settle_band,
-        } => figures(&bags, &labels, &output, settle_band)
+            window,
+        } => figures(&bags, &labels, &output, settle_band, window)
             .map(|()| 0)
             .map_err(anyhow::Error::from),
         Cmd::Band {
@@ -590,7 +626,9 @@ fn main() -> ExitCode {
             values,
             realtime,
             overrides,
+            params_files,
             settle_band,
+            window,
             experiment,
         } => sweep(
             &config,
@@ -599,7 +637,9 @@ fn main() -> ExitCode {
             &values,
             realtime,
             &overrides,
+            &params_files,
             settle_band,
+            window,
             &experiment,
         )
         .map(|()| 0),

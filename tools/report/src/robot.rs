@@ -281,6 +281,9 @@ pub struct RobotSummary {
     pub cop_y_range: Option<[f64; 2]>,
     /// The CoP x range over the run's last second [m]: how far it still moves at the end.
     pub cop_x_last_second: Option<[f64; 2]>,
+    /// The CoP x range over the window asked for (`--window FROM,TO`) [m], and the window.
+    pub cop_x_window: Option<[f64; 2]>,
+    pub window: Option<[f64; 2]>,
     /// When the ground reached its final slope, if it changed during the run [s] (Ito 2017
     /// Sec. 4: the board flattened).
     pub slope_settled_at: Option<f64>,
@@ -293,8 +296,8 @@ pub struct RobotSummary {
     pub task: Option<TaskSummary>,
 }
 
-/// Summarises a robot run.
-pub fn summarise(run: &RobotRun) -> RobotSummary {
+/// Summarises a robot run; `window` adds the CoP x range over it.
+pub fn summarise(run: &RobotRun, window: Option<(f64, f64)>) -> RobotSummary {
     let (first, last) = (run.truth[0], run.truth[run.truth.len() - 1]);
     let (excursion, at) = run
         .truth
@@ -340,6 +343,22 @@ pub fn summarise(run: &RobotRun) -> RobotSummary {
         cop_x_range: range(&|c| c.1),
         cop_y_range: range(&|c| c.2),
         cop_x_last_second: range_from(last.t - 1.0, &|c| c.1),
+        cop_x_window: window.and_then(|(a, b)| {
+            let inside: Vec<(f64, f64, f64)> = run
+                .cop
+                .iter()
+                .filter(|c| c.0 >= a && c.0 < b)
+                .copied()
+                .collect();
+            (!inside.is_empty()).then(|| {
+                inside
+                    .iter()
+                    .fold([f64::INFINITY, f64::NEG_INFINITY], |r, c| {
+                        [r[0].min(c.1), r[1].max(c.1)]
+                    })
+            })
+        }),
+        window: window.map(|(a, b)| [a, b]),
         slope_settled_at,
         cop_x_after_slope_settled: slope_settled_at.and_then(|t| range_from(t, &|c| c.1)),
         fell: fell_at.is_some(),
@@ -370,6 +389,17 @@ pub fn table(rows: &[RobotSummary]) -> String {
             cop,
             fell
         ));
+        if let (Some(w), Some(c)) = (r.window, r.cop_x_window) {
+            s.push_str(&format!(
+                "{:<24} CoP x over [{}, {}) s: {:.3}..{:.3} m (peak to peak {:.3})\n",
+                "",
+                w[0],
+                w[1],
+                c[0],
+                c[1],
+                c[1] - c[0]
+            ));
+        }
     }
     s
 }
@@ -408,7 +438,7 @@ mod tests {
             joints: vec![],
             task: TaskSeries::default(),
         };
-        let s = summarise(&run);
+        let s = summarise(&run, None);
         assert_eq!(s.task, None);
         assert!((s.max_com_excursion - 0.05).abs() < 1e-12);
         assert_eq!(s.max_com_excursion_at, 1.1);
@@ -451,7 +481,7 @@ mod tests {
             joints: vec![],
             task: TaskSeries::default(),
         };
-        let s = summarise(&run);
+        let s = summarise(&run, None);
         assert_eq!(s.slope_settled_at, Some(2.0));
         assert_eq!(s.cop_x_after_slope_settled, Some([-0.004, 0.025]));
     }
