@@ -354,3 +354,60 @@ fn sec_4_4_five_flattening_speeds_realigned_mean_and_band() {
         );
     }
 }
+
+#[test]
+fn the_robot_side_actuator_delay_shows_in_the_efforts_it_reports() {
+    // sim_robot's actuator.delay (#24): the torque the motors produce over step k is the
+    // command of step k - 1 - d (d = 5 steps of 1 ms here), and joint_states reports what
+    // they produce, so in the recorded bag effort(t_k) = command(t_{k-1-d}) for every
+    // joint, and nothing before the first delayed command arrives.
+    use balance_msgs::{cdr, JointState, RosMessage};
+    use std::collections::BTreeMap;
+    let (code, out) = experiment(
+        "config/ito2017_gifu_slope.yaml",
+        &[
+            "-p",
+            "sim_robot:duration:=3.0",
+            "-p",
+            "sim_robot:actuator.delay:=0.005",
+        ],
+        true,
+    );
+    assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+    let mut states: BTreeMap<i64, Vec<f64>> = BTreeMap::new();
+    let mut commands: BTreeMap<i64, Vec<f64>> = BTreeMap::new();
+    rosbag::for_each_message(&out.path().join("bag"), |m| {
+        if m.type_name == JointState::TYPE_NAME {
+            let j: JointState = cdr::decode(m.data).unwrap();
+            let k = (j.header.stamp.sec as i64 * 1_000_000_000 + j.header.stamp.nanosec as i64)
+                / 1_000_000;
+            match m.topic {
+                "/joint_states" => states.insert(k, j.effort),
+                "/joint_commands" => commands.insert(k, j.effort),
+                _ => None,
+            };
+        }
+        Ok::<(), rosbag::BagError>(())
+    })
+    .unwrap();
+    assert_eq!(states.len(), 3001);
+    let mut checked = 0;
+    for (&k, effort) in &states {
+        match commands.get(&(k - 6)) {
+            Some(c) => {
+                assert_eq!(
+                    effort,
+                    c,
+                    "effort at {k} ms is not the command of {} ms",
+                    k - 6
+                );
+                checked += 1;
+            }
+            None => assert!(
+                effort.iter().all(|&e| e == 0.0),
+                "effort at {k} ms: {effort:?}"
+            ),
+        }
+    }
+    assert_eq!(checked, 3001 - 6);
+}
