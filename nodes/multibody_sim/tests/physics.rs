@@ -54,11 +54,8 @@ fn box_on(ground: Ground) -> Simulator {
     Simulator::new(m, corners, ground, config(10), base, vec![]).unwrap()
 }
 
-/// The humanoid thrown spinning into the air, joints moving, no torque, for 0.5 s at
-/// step `dt`: how far it ends from the closed forms, relative to each quantity's size —
-/// energy (constant), CoM (c0 + v0 t + g t²/2), linear momentum (p0 + m g t), angular
-/// momentum about the CoM (constant: gravity has no moment about it).
-fn free_flight_errors(dt: f64) -> [f64; 4] {
+/// The humanoid 1 m up, tilted, joints bent and every velocity nonzero, nothing below it.
+fn thrown_humanoid(config: SimConfig) -> Simulator {
     let m = model("cb_humanoid");
     let n = m.nq();
     let mut ground = Ground::flat();
@@ -68,10 +65,20 @@ fn free_flight_errors(dt: f64) -> [f64; 4] {
         UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3),
     );
     let q: Vec<f64> = (0..n).map(|i| 0.3 * (i as f64 * 1.7).sin()).collect();
-    let mut sim = Simulator::new(m, vec![], ground, config(1), base, q).unwrap();
+    let mut sim = Simulator::new(m, vec![], ground, config, base, q).unwrap();
     for (i, v) in sim.v.iter_mut().enumerate() {
         *v = 0.5 * (i as f64 * 0.9 + 0.3).cos();
     }
+    sim
+}
+
+/// The humanoid thrown spinning into the air, joints moving, no torque, for 0.5 s at
+/// step `dt`: how far it ends from the closed forms, relative to each quantity's size —
+/// energy (constant), CoM (c0 + v0 t + g t²/2), linear momentum (p0 + m g t), angular
+/// momentum about the CoM (constant: gravity has no moment about it).
+fn free_flight_errors(dt: f64) -> [f64; 4] {
+    let mut sim = thrown_humanoid(config(1));
+    let n = sim.model.nq();
     let e0 = sim.energy().unwrap();
     let Momentum {
         com: c0,
@@ -322,23 +329,11 @@ fn joint_coulomb_friction_dissipates_energy_and_keeps_the_momentum() {
     use multibody_sim::ActuatorConfig;
     use robot_model::floating::BASE_DOF;
     let flight = |actuator: ActuatorConfig| {
-        let m = model("cb_humanoid");
-        let n = m.nq();
-        let mut ground = Ground::flat();
-        ground.pivot.z = -1e3;
-        let base = Isometry3::from_parts(
-            Translation3::new(0.0, 0.0, 1.0),
-            UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3),
-        );
-        let q: Vec<f64> = (0..n).map(|i| 0.3 * (i as f64 * 1.7).sin()).collect();
-        let cfg = SimConfig {
+        let mut sim = thrown_humanoid(SimConfig {
             actuator,
             ..config(1)
-        };
-        let mut sim = Simulator::new(m, vec![], ground, cfg, base, q).unwrap();
-        for (i, v) in sim.v.iter_mut().enumerate() {
-            *v = 0.5 * (i as f64 * 0.9 + 0.3).cos();
-        }
+        });
+        let n = sim.model.nq();
         let e0 = sim.energy().unwrap();
         let l0 = sim.momentum().unwrap().angular;
         let tau = vec![0.0; n];
