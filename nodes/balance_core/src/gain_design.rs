@@ -233,10 +233,8 @@ pub fn triple_pole(
         plant.foot_half_length,
         plant.gravity,
     );
-    // eq. 21 at θ_f = −α: F_x = M g sin α, F_y = M g (1 − cos α).
-    let (fx, fy, theta_f) = (m * g * alpha.sin(), m * g * (1.0 - alpha.cos()), -alpha);
-    let c_f = fx * lc * theta_f.sin() + fy * lc * theta_f.cos();
-    let c_g = m * g * lc * theta_f.cos();
+    let d = crate::disturbance::slope_force(alpha, m, g);
+    let (_, c_f, c_g) = crate::stability::stationary(m, lc, g, d.fx, d.fy);
     let kf = i * l * omega.powi(3) / (c_g - c_f);
     let kp = 3.0 * i * omega * omega - c_f;
     let kd = 3.0 * i * omega + kf * i / l;

@@ -64,6 +64,31 @@ impl StabilityReport {
     }
 }
 
+/// Eqs. 12 and 14: the stationary posture `θ_f` under the constant force `(fx, fy)` and
+/// the coefficients `(C_f, C_g)` of the linearisation about it.
+pub fn stationary(
+    body_mass: f64,
+    com_distance: f64,
+    gravity: f64,
+    fx: f64,
+    fy: f64,
+) -> (f64, f64, f64) {
+    let theta_f = (-fx).atan2(body_mass * gravity - fy);
+    let c_f = fx * com_distance * theta_f.sin() + fy * com_distance * theta_f.cos();
+    let c_g = body_mass * gravity * com_distance * theta_f.cos();
+    (theta_f, c_f, c_g)
+}
+
+/// The body inertia above which the linearised loop of `x` (its own `body_inertia`
+/// ignored) is unstable: Routh-Hurwitz's `p2 p1 > p0 p3` of eq. 25 solved for `I`,
+/// `K_d ℓ p1' / (K_f (p1' + C_g − C_f))` with `p1' = C_f + K_p − (1 − ρ) C_g`. (Its other
+/// condition `p2 > 0`, `I < K_d ℓ / K_f`, is the looser one while `p1' < p1' + C_g − C_f`.)
+pub fn critical_inertia(x: &StabilityInput) -> f64 {
+    let (_, c_f, c_g) = stationary(x.body_mass, x.com_distance, x.gravity, x.fx, x.fy);
+    let p1_prime = c_f + x.kp - (1.0 - x.rho) * c_g;
+    x.kd * x.foot_half_length * p1_prime / (x.kf * (p1_prime + c_g - c_f))
+}
+
 /// Eqs. 11-12, 14, 24-25, 28-30.
 pub fn analyse(x: &StabilityInput) -> StabilityReport {
     let (m, l_c, i, l, g) = (
@@ -73,9 +98,7 @@ pub fn analyse(x: &StabilityInput) -> StabilityReport {
         x.foot_half_length,
         x.gravity,
     );
-    let theta_f = (-x.fx).atan2(m * g - x.fy);
-    let c_f = x.fx * l_c * theta_f.sin() + x.fy * l_c * theta_f.cos();
-    let c_g = m * g * l_c * theta_f.cos();
+    let (theta_f, c_f, c_g) = stationary(m, l_c, g, x.fx, x.fy);
     let tau_f = if x.kf != 0.0 {
         (x.kp * (theta_f - x.theta_d) + x.rho * m * g * l_c * theta_f.sin()) / x.kf
     } else {

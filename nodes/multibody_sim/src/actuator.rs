@@ -93,18 +93,17 @@ impl Actuators {
             self.commanded.copy_from_slice(tau);
             return;
         }
-        // Reuse the buffer of the command that leaves, so the steady state allocates nothing.
-        let mut slot = if self.in_flight.len() >= self.config.delay_steps {
-            self.in_flight.pop_front()
+        if self.in_flight.len() >= self.config.delay_steps {
+            // The command that leaves acts now; its buffer carries the new one, so the
+            // steady state allocates nothing.
+            if let Some(mut due) = self.in_flight.pop_front() {
+                self.commanded.copy_from_slice(&due);
+                due.copy_from_slice(tau);
+                self.in_flight.push_back(due);
+            }
         } else {
-            None
-        };
-        if let Some(due) = &slot {
-            self.commanded.copy_from_slice(due);
+            self.in_flight.push_back(tau.to_vec());
         }
-        let buf = slot.get_or_insert_with(|| vec![0.0; tau.len()]);
-        buf.copy_from_slice(tau);
-        self.in_flight.push_back(slot.unwrap_or_default());
     }
 
     /// Advances the lag by `h` seconds; the torque produced over it.

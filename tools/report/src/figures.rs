@@ -132,19 +132,12 @@ where
             // A dashed curve has a dashed legend sample, so desired and measured (or F_H and
             // F_T) of one run, which share its colour, are told apart in the legend too.
             if !line.label.is_empty() {
-                let dashed = line.dashed;
+                // Two segments: 0-6 and 12-18 px when dashed, both 0-18 when solid.
+                let (first, second) = if line.dashed { (6, 12) } else { (18, 0) };
                 drawn.label(line.label.clone()).legend(move |(x, y)| {
-                    let solid = if dashed { 0 } else { 18 };
                     EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (if dashed { 6 } else { solid }, 0)], style)
-                        + PathElement::new(
-                            if dashed {
-                                vec![(12, 0), (18, 0)]
-                            } else {
-                                vec![(0, 0), (0, 0)]
-                            },
-                            style,
-                        )
+                        + PathElement::new(vec![(0, 0), (first, 0)], style)
+                        + PathElement::new(vec![(second, 0), (18, 0)], style)
                 });
             }
         }

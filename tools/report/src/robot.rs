@@ -309,14 +309,21 @@ pub fn summarise(run: &RobotRun, window: Option<(f64, f64)>) -> RobotSummary {
             )
         })
         .fold((0.0, first.t), |a, b| if b.0 > a.0 { b } else { a });
-    let range_from = |from: f64, f: &dyn Fn(&(f64, f64, f64)) -> f64| {
-        let mut it = run.cop.iter().filter(|c| c.0 >= from).map(f).peekable();
+    let range_within = |from: f64, to: f64, f: &dyn Fn(&(f64, f64, f64)) -> f64| {
+        let mut it = run
+            .cop
+            .iter()
+            .filter(|c| c.0 >= from && c.0 < to)
+            .map(f)
+            .peekable();
         it.peek().is_some().then(|| {
             it.fold([f64::INFINITY, f64::NEG_INFINITY], |r, v| {
                 [r[0].min(v), r[1].max(v)]
             })
         })
     };
+    let range_from =
+        |from: f64, f: &dyn Fn(&(f64, f64, f64)) -> f64| range_within(from, f64::INFINITY, f);
     let range = |f: &dyn Fn(&(f64, f64, f64)) -> f64| range_from(f64::NEG_INFINITY, f);
     let fell_at = run.truth.iter().find(|s| s.fell).map(|s| s.t);
     let settled =
@@ -343,21 +350,7 @@ pub fn summarise(run: &RobotRun, window: Option<(f64, f64)>) -> RobotSummary {
         cop_x_range: range(&|c| c.1),
         cop_y_range: range(&|c| c.2),
         cop_x_last_second: range_from(last.t - 1.0, &|c| c.1),
-        cop_x_window: window.and_then(|(a, b)| {
-            let inside: Vec<(f64, f64, f64)> = run
-                .cop
-                .iter()
-                .filter(|c| c.0 >= a && c.0 < b)
-                .copied()
-                .collect();
-            (!inside.is_empty()).then(|| {
-                inside
-                    .iter()
-                    .fold([f64::INFINITY, f64::NEG_INFINITY], |r, c| {
-                        [r[0].min(c.1), r[1].max(c.1)]
-                    })
-            })
-        }),
+        cop_x_window: window.and_then(|(a, b)| range_within(a, b, &|c| c.1)),
         window: window.map(|(a, b)| [a, b]),
         slope_settled_at,
         cop_x_after_slope_settled: slope_settled_at.and_then(|t| range_from(t, &|c| c.1)),

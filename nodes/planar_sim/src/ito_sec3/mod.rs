@@ -17,7 +17,7 @@ use balance_core::controller::{PlanarIto, SafeHoldGains};
 use balance_core::disturbance::{Disturbance, DisturbanceKind, Profile};
 use balance_core::gain_design::{design, triple_pole, DesignPlant, DesignWeights, GainDesignError};
 use balance_core::ito_law::{ItoGains, ItoLaw};
-use balance_core::stability::{analyse, StabilityInput};
+use balance_core::stability::{critical_inertia, StabilityInput};
 
 /// The control period and integration step of Sec. 3.1 ("0.001 s step size") [s].
 pub const DT: f64 = 1e-3;
@@ -265,7 +265,6 @@ pub struct Metrics {
     pub overshoot: f64,
     /// The smallest heel force F_H and when [N, s].
     pub min_heel: (f64, f64),
-    pub min_toe: (f64, f64),
     /// When a contact force first reached 0, where a free foot begins to rotate (a pinned
     /// foot's force goes negative instead: the paper's "implies ... the foot rotation") [s].
     pub first_rotation: Option<f64>,
@@ -307,15 +306,14 @@ pub fn metrics(case: &Case, samples: &[Sample]) -> Metrics {
         .iter()
         .map(|s| (target - s.theta) / case.alpha.abs().max(f64::MIN_POSITIVE))
         .fold(0.0, f64::max);
-    let min_by = |f: &dyn Fn(&Sample) -> f64| {
+    let min_heel =
         samples
             .iter()
-            .map(|s| (f(s), s.t))
+            .map(|s| (s.forces.heel, s.t))
             .fold(
                 (f64::INFINITY, f64::NAN),
                 |a, b| if b.0 < a.0 { b } else { a },
-            )
-    };
+            );
     let first_rotation = samples
         .iter()
         .find(|s| s.contact != Contact::Flat || s.forces.heel < 0.0 || s.forces.toe < 0.0)
@@ -336,8 +334,7 @@ pub fn metrics(case: &Case, samples: &[Sample]) -> Metrics {
         settling_time_5,
         inverse_response,
         overshoot,
-        min_heel: min_by(&|s| s.forces.heel),
-        min_toe: min_by(&|s| s.forces.toe),
+        min_heel,
         first_rotation,
         fell,
         final_torque: last.map_or(f64::NAN, |s| s.tau),
@@ -390,6 +387,28 @@ pub struct Identification {
     pub uniform_rod: f64,
 }
 
+/// The linearisation input of Fig. 4's K_f = 0.3 run with `gains` on `params` at inertia `i`
+/// (the slope α = 0.1 at its full force, law (2)).
+fn stability_input(gains: &ItoGains, params: &PlanarParams, i: f64) -> StabilityInput {
+    let d = fig4_unstable_case()
+        .disturbance()
+        .at(DURATION, params.body_mass, params.gravity);
+    StabilityInput {
+        body_mass: params.body_mass,
+        com_distance: params.com_distance,
+        body_inertia: i,
+        foot_half_length: params.foot_half_length,
+        gravity: params.gravity,
+        kd: gains.kd,
+        kp: gains.kp,
+        kf: gains.kf,
+        theta_d: gains.theta_d,
+        fx: d.fx,
+        fy: d.fy,
+        rho: 1.0,
+    }
+}
+
 /// Scans `I` from `M L²` up in steps of 1 % for the first value whose K_f = 0.3 run
 /// rotates the foot, then bisects the last step to `tolerance`.
 pub fn identify_inertia(tolerance: f64, pinned_foot: bool) -> Option<Identification> {
@@ -416,23 +435,7 @@ pub fn identify_inertia(tolerance: f64, pinned_foot: bool) -> Option<Identificat
     }
     let p = PlanarParams::default();
     let c = fig4_unstable_case();
-    let d = c.disturbance().at(DURATION, p.body_mass, p.gravity);
-    let report = analyse(&StabilityInput {
-        body_mass: p.body_mass,
-        com_distance: p.com_distance,
-        body_inertia: 1.0,
-        foot_half_length: p.foot_half_length,
-        gravity: p.gravity,
-        kd: c.gains.kd,
-        kp: c.gains.kp,
-        kf: c.gains.kf,
-        theta_d: c.gains.theta_d,
-        fx: d.fx,
-        fy: d.fy,
-        rho: 1.0,
-    });
-    let g = &c.gains;
-    let bound = g.kd * p.foot_half_length * (g.kp + report.c_f) / (g.kf * (g.kp + report.c_g));
+    let bound = critical_inertia(&stability_input(&c.gains, &p, 1.0));
     Some(Identification {
         inertia: hi,
         tolerance,
@@ -506,25 +509,9 @@ mod tests {
     #[test]
     fn routh_hurwitz_bound_is_where_the_eigenvalues_cross() {
         let id = identify_inertia(1e-3, true).unwrap();
-        let p = PlanarParams::default();
-        let c = fig4_unstable_case();
-        let d = c.disturbance().at(DURATION, p.body_mass, p.gravity);
+        let (p, c) = (PlanarParams::default(), fig4_unstable_case());
         let at = |i: f64| {
-            analyse(&StabilityInput {
-                body_mass: p.body_mass,
-                com_distance: p.com_distance,
-                body_inertia: i,
-                foot_half_length: p.foot_half_length,
-                gravity: p.gravity,
-                kd: c.gains.kd,
-                kp: c.gains.kp,
-                kf: c.gains.kf,
-                theta_d: 0.0,
-                fx: d.fx,
-                fy: d.fy,
-                rho: 1.0,
-            })
-            .max_real_part()
+            balance_core::stability::analyse(&stability_input(&c.gains, &p, i)).max_real_part()
         };
         assert!(at(id.routh_hurwitz_bound * 0.999) < 0.0);
         assert!(at(id.routh_hurwitz_bound * 1.001) > 0.0);
