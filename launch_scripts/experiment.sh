@@ -65,10 +65,11 @@ echo "experiment: config $CONFIG, output $OUT, ROS_DOMAIN_ID $ROS_DOMAIN_ID"
 
 PIDS=()
 RECORDER=
-stop() {  # SIGINT to the given pids, SIGKILL after 5 s, then reap them
+stop() {  # SIGINT to the given pids, SIGKILL after 10 s (a node waits up to 5 s for its
+          # subscribers to take its last samples), then reap them
   for pid in "$@"; do kill -INT "$pid" 2>/dev/null || true; done
   for pid in "$@"; do
-    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     kill -KILL "$pid" 2>/dev/null || true
     wait "$pid" 2>/dev/null || true
   done

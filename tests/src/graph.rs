@@ -318,7 +318,7 @@ impl Drop for Graph {
         }
         for (_, c) in &mut self.children {
             let start = Instant::now();
-            while start.elapsed() < Duration::from_secs(5) {
+            while start.elapsed() < Duration::from_secs(10) {
                 if let Ok(Some(_)) = c.try_wait() {
                     break;
                 }

@@ -121,7 +121,12 @@ fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
         "/joint_commands",
     ] {
         let n = v["rosbags"]["topics"][t]["count"].as_u64().unwrap_or(0);
-        assert!(n >= 8001, "{t}: {n} messages in the bag");
+        assert!(
+            n >= 8001,
+            "{t}: {n} messages in the bag\n{}\n{}",
+            log("bag_recorder"),
+            log("state_estimator")
+        );
     }
 
     // The report from the bag: its figures, and a summary that agrees with the CSV.

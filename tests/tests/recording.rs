@@ -207,6 +207,60 @@ fn a_recorder_stalled_again_and_again_loses_no_step_in_lockstep() {
     check_bag(g.dir.path(), 10_001, false, 0);
 }
 
+/// Nodes stopped while the recorder is behind wait until it has their last samples: the
+/// recorder is stopped (SIGSTOP) from the handshake to the end of a 3 s lockstep run, so
+/// that nearly all of the run overflows its socket and must be resent from the writers'
+/// histories; then the reactive nodes get SIGINT, as experiment.sh sends them when the
+/// simulator is done, and the recorder goes on only a second later. A node that exits at
+/// once takes with it every sample the recorder has not acknowledged (the failure seen on
+/// a loaded machine: 6690 of 8001 kinematic_state messages in a humanoid run's bag); with
+/// the driver's exit flush (`dds_link::EXIT_ACK_WAIT`) the bag has every step.
+#[test]
+fn nodes_stopped_while_the_recorder_is_behind_wait_until_it_has_their_samples() {
+    let steps = 3001;
+    let mut g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=3.0"]);
+    let (mut rec, _bag, _log) = g.record(&[]);
+    let (mut sim, csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
+    g.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(1));
+    assert!(integration_tests::send_signal(rec.id(), "STOP"));
+    // The trajectory is complete when the last step is done: the simulator then waits
+    // for the recorder's acknowledgments.
+    let start = Instant::now();
+    while std::fs::read_to_string(&csv)
+        .unwrap_or_default()
+        .lines()
+        .count()
+        < steps + 1
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the run did not end: {}",
+            g.logs()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    for n in ["cop_estimator", "state_estimator", "balance_controller"] {
+        assert!(integration_tests::send_signal(g.pid(n), "INT"));
+    }
+    std::thread::sleep(Duration::from_secs(1));
+    assert!(integration_tests::send_signal(rec.id(), "CONT"));
+    let code = integration_tests::wait_for_exit(&mut sim, Duration::from_secs(30))
+        .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()));
+    assert_eq!(code.code(), Some(0), "{}", g.logs());
+    for (n, code) in g.stop_all() {
+        assert_eq!(code, Some(0), "{n}: {}", g.logs());
+    }
+    assert_eq!(interrupt(&mut rec), Some(0));
+    for n in ["cop_estimator", "state_estimator", "balance_controller"] {
+        assert!(
+            !g.log(n).contains("has not received everything"),
+            "{n}: {}",
+            g.log(n)
+        );
+    }
+    check_bag(g.dir.path(), steps as u64, false, 0);
+}
+
 #[test]
 fn killed_recorder_leaves_a_bag_that_reindex_makes_whole() {
     let g = Graph::start("config/ito2017_table1.yaml", &["sim_robot:duration:=30.0"]);

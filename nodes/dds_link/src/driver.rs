@@ -30,6 +30,12 @@ pub trait NodeTask {
 /// The poll tokens the driver keeps for itself (the `/clock` subscription) start here.
 pub const DRIVER_TOKENS: usize = 1 << 20;
 
+/// How long a stopping node waits for its reliable subscribers to acknowledge what it
+/// published ([`RosNode::flush`]): a recorder that fell behind catches up from the
+/// writer's history, which the process's exit would throw away. Below the 10 s that
+/// launch_scripts/experiment.sh and the test graphs give a node between SIGINT and SIGKILL.
+pub const EXIT_ACK_WAIT: Duration = Duration::from_secs(5);
+
 /// What the driver did, for the node's exit report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Spun {
@@ -62,6 +68,12 @@ pub fn spin<P>(
         task.wake()?;
     }
     clock.log_exit();
+    for (topic, why) in node.flush(EXIT_ACK_WAIT) {
+        log::warn!(
+            "{topic}: a subscriber has not received everything published ({why} within {:.0} s of the stop); it misses the last samples",
+            EXIT_ACK_WAIT.as_secs_f64()
+        );
+    }
     Ok(Spun {
         parameter_requests: params.served,
     })

@@ -7,11 +7,15 @@ use ros2_client::{
     Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile,
 };
 use serde::{de::DeserializeOwned, Serialize};
+use std::sync::{Arc, Weak};
+use std::time::{Duration, Instant};
 
 /// A typed publisher: ros2-client's, behind the suite's own type so node code is typed
 /// against this layer, not the DDS library.
 pub struct Publisher<T: Serialize> {
-    pub(crate) inner: ros2_client::Publisher<T>,
+    /// Shared with the node's list of its writers ([`RosNode::flush`]), which holds it
+    /// weakly: a dropped publisher is not waited for.
+    pub(crate) inner: Arc<ros2_client::Publisher<T>>,
 }
 
 impl<T: Serialize + std::fmt::Debug> Publisher<T> {
@@ -46,7 +50,7 @@ pub struct RatedPublisher<T: Serialize> {
     topic: String,
 }
 
-impl<T: RosMessage + Serialize + std::fmt::Debug> RatedPublisher<T> {
+impl<T: RosMessage + Serialize + std::fmt::Debug + 'static> RatedPublisher<T> {
     /// A publisher on `topic` at `rate` Hz of the samples' time; `None` for a rate of 0
     /// (nothing is published, no endpoint is created).
     pub fn new(
@@ -126,6 +130,20 @@ pub struct RosNode {
     fqn: String,
     remaps: Vec<node_runtime::ros_args::Remap>,
     identity: node_runtime::NodeIdentity,
+    /// Every publisher made by [`Self::publisher`], by resolved topic, for [`Self::flush`].
+    writers: Vec<(String, Weak<dyn Acknowledged>)>,
+}
+
+/// A writer whose reliable subscribers can be waited for.
+trait Acknowledged {
+    fn wait(&self, max_wait: Duration) -> Result<bool, String>;
+}
+
+impl<T: Serialize> Acknowledged for ros2_client::Publisher<T> {
+    fn wait(&self, max_wait: Duration) -> Result<bool, String> {
+        self.wait_for_acknowledgments(max_wait)
+            .map_err(|e| format!("{e:?}"))
+    }
 }
 
 impl RosNode {
@@ -177,6 +195,7 @@ impl RosNode {
             fqn,
             remaps: cfg.remaps.clone(),
             identity: cfg.identity.clone(),
+            writers: Vec::new(),
         })
     }
 
@@ -235,20 +254,49 @@ impl RosNode {
     }
 
     /// A publisher of `T` on `topic` (resolved and remapped) with `qos`.
-    pub fn publisher<T: RosMessage + Serialize>(
+    pub fn publisher<T: RosMessage + Serialize + 'static>(
         &mut self,
         topic: &str,
         qos: crate::Qos,
     ) -> Result<Publisher<T>, LinkError> {
         let qos = qos.0;
         let (full, t) = self.topic::<T>(topic, &qos)?;
-        self.node
-            .create_publisher(&t, Some(qos))
-            .map(|inner| Publisher { inner })
-            .map_err(|e| LinkError::Topic {
-                topic: full,
-                message: format!("{e:?}"),
-            })
+        let inner =
+            Arc::new(
+                self.node
+                    .create_publisher(&t, Some(qos))
+                    .map_err(|e| LinkError::Topic {
+                        topic: full.clone(),
+                        message: format!("{e:?}"),
+                    })?,
+            );
+        let weak: Weak<dyn Acknowledged> = Arc::downgrade(&inner) as Weak<dyn Acknowledged>;
+        self.writers.push((full, weak));
+        Ok(Publisher { inner })
+    }
+
+    /// Waits, at most `max_wait` in all, until the reliable subscribers of every publisher
+    /// the node still has have acknowledged all it published, and returns the topics where
+    /// they had not when the time ran out (or the wait failed, with why).
+    ///
+    /// A node calls it before it exits: its writer is the only copy of a sample a
+    /// subscriber has not received yet (a recorder that fell behind on a busy machine asks
+    /// for repairs), and the process's end would lose it. rclcpp does not wait; a bag
+    /// that lost the last second of a run because a node stopped first is what this
+    /// prevents.
+    pub fn flush(&mut self, max_wait: Duration) -> Vec<(String, String)> {
+        let until = Instant::now() + max_wait;
+        self.writers.retain(|(_, w)| w.strong_count() > 0);
+        let mut late = Vec::new();
+        for (topic, w) in &self.writers {
+            let Some(w) = w.upgrade() else { continue };
+            match w.wait(until.saturating_duration_since(Instant::now())) {
+                Ok(true) => {}
+                Ok(false) => late.push((topic.clone(), "not acknowledged in time".to_string())),
+                Err(e) => late.push((topic.clone(), e)),
+            }
+        }
+        late
     }
 
     /// A subscription to `T` on `topic` (resolved and remapped) with `qos`.

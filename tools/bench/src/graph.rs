@@ -197,7 +197,7 @@ pub fn run(
     }
     for (_, c) in &mut children {
         let t = Instant::now();
-        while c.try_wait()?.is_none() && t.elapsed() < Duration::from_secs(5) {
+        while c.try_wait()?.is_none() && t.elapsed() < Duration::from_secs(10) {
             std::thread::sleep(Duration::from_millis(20));
         }
         let _ = c.kill();
