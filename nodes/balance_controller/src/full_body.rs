@@ -85,6 +85,7 @@ fn hyon_config(p: &ControllerParams, joints: &[String], swing: Option<PostureSwi
         contact_weights: p.full_body.contact_weights.clone(),
         gravity_compensation_only: p.full_body.gravity_compensation_only,
         yaw_gains: (yaw_kp > 0.0 || yaw_kd > 0.0).then_some((yaw_kp, yaw_kd)),
+        task_yaw: true,
         damping,
         swing,
         torque_limit: p.torque_limit,

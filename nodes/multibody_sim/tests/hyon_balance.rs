@@ -42,6 +42,11 @@ struct Robot {
     /// Note 6: leave out the corners of a foot that carries less than 5 N (the CoP
     /// estimator's contact flag); `false`: note 5, every preset point always.
     tactile: bool,
+    /// The feet (left, right) whose corners are the law's contact points (single support:
+    /// one of them).
+    feet: [bool; 2],
+    /// Eq. 41 on (with `yaw`).
+    task_yaw: bool,
     /// The CoM law's gains (eq. 29).
     gains: BalanceGains,
     /// A reaching task (eqs. 33–35): the frame, its target relative to the CoM at a time,
@@ -67,17 +72,26 @@ struct Task {
 
 /// The humanoid standing with bent knees, feet flat on the ground.
 fn humanoid() -> Robot {
+    humanoid_posed(&[])
+}
+
+/// [`humanoid`] with the joints of `pose` set to their values besides (the feet still
+/// flat and on the ground when the pose keeps them level).
+fn humanoid_posed(pose: &[(&str, f64)]) -> Robot {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let model = Model::from_file(&root.join("../../urdf/cb_humanoid.urdf")).unwrap();
     let mut q = vec![0.0; model.nq()];
-    for (name, value) in [
+    for &(name, value) in [
         ("l_hip_pitch", -0.25),
         ("r_hip_pitch", -0.25),
         ("l_knee", 0.5),
         ("r_knee", 0.5),
         ("l_ankle_pitch", -0.25),
         ("r_ankle_pitch", -0.25),
-    ] {
+    ]
+    .iter()
+    .chain(pose)
+    {
         q[model.joint_index(name).unwrap()] = value;
     }
     let corners: Vec<usize> = CORNERS
@@ -126,6 +140,8 @@ fn humanoid() -> Robot {
         swing: None,
         yaw: None,
         tactile: false,
+        feet: [true, true],
+        task_yaw: true,
         gains: GAINS,
         task: None,
     };
@@ -192,6 +208,7 @@ impl Robot {
             contact_weights: vec![],
             gravity_compensation_only: gcomp_only,
             yaw_gains: self.yaw,
+            task_yaw: self.task_yaw,
             damping: self.damping.clone(),
             swing: self.swing.clone(),
             torque_limit: f64::INFINITY,
@@ -208,7 +225,7 @@ impl Robot {
             foot_down(&self.sim.forces[..4]),
             foot_down(&self.sim.forces[4..]),
         ];
-        let tactile = self.tactile;
+        let (tactile, feet) = (self.tactile, self.feet);
         // The task point's position, velocity and Jacobian (at the state the law sees).
         let t = self.sim.t;
         let task = self.task.as_ref().map(|task| {
@@ -236,6 +253,7 @@ impl Robot {
         let mut input = None;
         let (com, com_velocity) = self.kinematics(|k, com_velocity| {
             let keep: Vec<usize> = (0..k.contacts.len())
+                .filter(|&i| feet[i / 4])
                 .filter(|&i| !tactile || down[i / 4] || !(down[0] || down[1]))
                 .collect();
             let per = 3 * k.columns;
@@ -747,5 +765,212 @@ fn eq_35_compensation_keeps_the_com_under_a_known_hand_force() {
     assert!(
         without.is_infinite(),
         "without eq. 35 the robot stood ({without} m)"
+    );
+}
+
+/// A raised half cosine from 0 at `t0` to 1 at `t0 + duration`, and its rate.
+fn ease(t: f64, t0: f64, duration: f64) -> (f64, f64) {
+    let s = ((t - t0) / duration).clamp(0.0, 1.0);
+    let w = std::f64::consts::PI / duration;
+    let rate = if (0.0..1.0).contains(&s) && t >= t0 {
+        0.5 * w * (std::f64::consts::PI * s).sin()
+    } else {
+        0.0
+    };
+    (0.5 * (1.0 - (std::f64::consts::PI * s).cos()), rate)
+}
+
+/// What a single-support leg reach measured, over the swing.
+#[derive(Debug)]
+struct LegReach {
+    fell: Option<f64>,
+    /// The swinging foot's largest distance from its target [m].
+    foot_error: f64,
+    /// The CoM's largest horizontal distance from the support sole's centre [m].
+    com_error: f64,
+    /// The base heading's largest excursion [rad].
+    heading: f64,
+    /// The support foot's corners' largest horizontal slip [m].
+    slip: f64,
+    /// Steps of the swing with a corner of the swinging foot on the ground.
+    swing_foot_down: usize,
+    /// The foot's reach forward and out [m].
+    reach: Vector2<f64>,
+}
+
+/// Figs. 7–8 (Sec. III-D): "a reaching task by a leg" in single support, the CoM
+/// regulated to the centre of the supporting foot, the other parameters those of the
+/// squat (K_PC, K_DC) = (100, 50) horizontally. The robot starts in double support: the CoM
+/// target moves over the right sole in 2 s; at 2.5 s the law's contact points become the
+/// right sole's four corners and the left foot (`l_foot`, the ankle's centre) a task point
+/// (eq. 33 with K_PF 2000 N/m, K_DF 100 N s/m, its target in Σ_W as in the paper), lifted
+/// 5 cm in 0.5 s; from 3.5 s its target moves by 0.2 Hz sinusoids (the paper gives no
+/// amplitudes: here 0.1 m forward and back, 0.05 m out, 0.03 m up, two periods), with the
+/// heading control of eq. 40 on and the swing's yaw moment taken out by eq. 41 or not.
+fn leg_reach(yaw: (f64, f64), eq41: bool, frequency: f64, amplitude: f64) -> LegReach {
+    use std::cell::Cell;
+    use std::rc::Rc;
+    let lean = 0.155;
+    let mut r = humanoid_posed(&[
+        ("l_hip_roll", lean),
+        ("r_hip_roll", lean),
+        ("l_ankle_roll", -lean),
+        ("r_ankle_roll", -lean),
+    ]);
+    r.yaw = Some(yaw);
+    r.task_yaw = eq41;
+    // Single support from the start: the law's contact points are the right sole's
+    // corners; the left foot rests, unloaded, until the task lifts it.
+    r.feet = [false, true];
+    let m = &r.sim.model;
+    m.forward(&mut r.data, &r.sim.base, &r.sim.q).unwrap();
+    let corner = |r: &Robot, i: usize| {
+        r.sim
+            .model
+            .frame_placement(&r.data, r.corners[i])
+            .translation
+            .vector
+    };
+    let support0: Vec<Vector3<f64>> = (4..8).map(|i| corner(&r, i)).collect();
+    let sole = support0.iter().sum::<Vector3<f64>>() / 4.0;
+    let com0 = r.target;
+    let foot = r.sim.model.frame_index("l_foot").unwrap();
+    let (t_shift, t_lift, t_swing) = (1.0, 7.0, 8.0);
+    let t_end = t_swing + 2.0 / frequency;
+    let w = std::f64::consts::TAU * frequency;
+    let (ax, ay, az, lift) = (amplitude, 0.05, 0.03, 0.08);
+    // The task's target is relative to the CoM (eq. 33's r̄_F); the paper's is in Σ_W, so
+    // each cycle's CoM state is handed to the target.
+    let com_now = Rc::new(Cell::new((com0, Vector3::zeros())));
+    let mut foot0 = None;
+    let (mut out, mut heading0) = (
+        LegReach {
+            fell: None,
+            foot_error: 0.0,
+            com_error: 0.0,
+            heading: 0.0,
+            slip: 0.0,
+            swing_foot_down: 0,
+            reach: Vector2::zeros(),
+        },
+        0.0,
+    );
+    let steps = (t_end * 1e3) as usize;
+    for k in 0..=steps {
+        let t = k as f64 * 1e-3;
+        let (s, ds) = ease(t, 0.0, t_shift);
+        let shift = Vector3::new(sole.x - com0.x, sole.y - com0.y, 0.0);
+        r.target = com0 + shift * s;
+        r.target_velocity = shift * ds;
+        if t >= t_lift && foot0.is_none() {
+            let m = &r.sim.model;
+            m.forward(&mut r.data, &r.sim.base, &r.sim.q).unwrap();
+            let p0 = m.frame_placement(&r.data, foot).translation.vector;
+            foot0 = Some(p0);
+            heading0 = r.sim.base.rotation.euler_angles().2;
+            let com = com_now.clone();
+            r.task = Some(Task {
+                frame: foot,
+                target: Box::new(move |t| {
+                    let (l, dl) = ease(t, t_lift, t_swing - t_lift);
+                    let sw = (t - t_swing).clamp(0.0, t_end - t_swing);
+                    let on = if t > t_swing && t < t_end { 1.0 } else { 0.0 };
+                    let (c, sn) = ((w * sw).cos(), (w * sw).sin());
+                    let world =
+                        p0 + Vector3::new(ax * sn, ay * 0.5 * (1.0 - c), lift * l + az * sn);
+                    let rate = Vector3::new(
+                        on * ax * w * c,
+                        on * ay * 0.5 * w * sn,
+                        lift * dl + on * az * w * c,
+                    );
+                    let (rc, vc) = com.get();
+                    (world - rc, rate - vc)
+                }),
+                kp: 2000.0,
+                kd: 100.0,
+                feed_forward: Box::new(|_| Vector3::zeros()),
+                compensate: false,
+                last: (Vector3::zeros(), Vector3::zeros()),
+            });
+        }
+        com_now.set(r.kinematics(|_, _| ()));
+        let c = r.cycle(false);
+        if c.com.z < 0.5 {
+            out.fell = Some(t);
+            return out;
+        }
+        if t >= t_swing {
+            let (p, want) = r.task.as_ref().map(|t| t.last).unwrap_or_default();
+            out.foot_error = out.foot_error.max((p - want).norm());
+            out.com_error = out.com_error.max((c.com - sole).xy().norm());
+            let e3 = r.sim.base.rotation.euler_angles().2 - heading0;
+            out.heading = out.heading.max(e3.abs());
+            for (i, p0) in support0.iter().enumerate() {
+                out.slip = out.slip.max((corner(&r, 4 + i) - p0).xy().norm());
+            }
+            if r.sim.forces[..4].iter().any(|f| f.in_contact) {
+                out.swing_foot_down += 1;
+            }
+            if let Some(p0) = foot0 {
+                out.reach.x = out.reach.x.max(p.x - p0.x);
+                out.reach.y = out.reach.y.max(p.y - p0.y);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_leg_reaches_in_single_support_with_the_com_over_the_sole() {
+    // The paper's law: heading control (eq. 40) and the swing's yaw moment taken out (eq. 41).
+    let paper = leg_reach((200.0, 50.0), true, 0.2, 0.1);
+    println!("leg reach at 0.2 Hz, eqs. 40-41: {paper:?}");
+    assert_eq!(paper.fell, None);
+    assert_eq!(paper.swing_foot_down, 0, "the swinging foot touched down");
+    assert!(
+        (paper.reach.x - 0.1).abs() < 0.005 && (paper.reach.y - 0.05).abs() < 0.005,
+        "the foot reached {:?}",
+        paper.reach
+    );
+    assert!(
+        paper.foot_error < 0.01,
+        "foot tracking error {} m",
+        paper.foot_error
+    );
+    // "Small tracking errors in CoM ... persist as long as the robot is in motion": within
+    // a sixth of the sole's width (0.12 m) of its centre.
+    assert!(
+        paper.com_error < 0.02,
+        "the CoM {} m from the sole's centre",
+        paper.com_error
+    );
+    assert!(paper.slip < 1e-3, "the support foot slid {} m", paper.slip);
+    assert!(
+        paper.heading < 0.03,
+        "the heading moved {} rad",
+        paper.heading
+    );
+    // What eq. 41 does: without heading feedback the swinging leg turns the robot on its
+    // support foot; taking its yaw moment out of the contacts turns it less.
+    for (f, a) in [(0.2, 0.1), (0.5, 0.15)] {
+        let with = leg_reach((0.0, 0.0), true, f, a);
+        let without = leg_reach((0.0, 0.0), false, f, a);
+        println!(
+            "leg reach at {f} Hz, no heading feedback: heading drift {:.3} rad with eq. 41, {:.3} rad without",
+            with.heading, without.heading
+        );
+        assert!(with.fell.is_none() && without.fell.is_none());
+        assert!(
+            with.heading < 0.85 * without.heading,
+            "eq. 41 did not lower the drift: {} vs {} rad",
+            with.heading,
+            without.heading
+        );
+    }
+    // With the heading fed back too, the excursions are small either way (printed).
+    let fast = [true, false].map(|eq41| leg_reach((200.0, 50.0), eq41, 0.5, 0.15).heading);
+    println!(
+        "leg reach at 0.5 Hz with eq. 40: heading excursion {:.4} rad with eq. 41, {:.4} rad without",
+        fast[0], fast[1]
     );
 }

@@ -7,7 +7,7 @@
 //! 2. the balancer: f_u (eq. 29), the desired GAF and the CoP inside the supporting region
 //!    (eqs. 30–32);
 //! 3. the distribution over the contact points through that CoP (eqs. 21–27; with the base
-//!    heading fed back, the yaw moment of eq. 40 and eqs. 36–39);
+//!    heading fed back, the yaw moment of eqs. 40–41 and eqs. 36–39);
 //! 4. the joint torques τ = J_Sᵀ f̄_S − D q̇ (eq. 28), the task's (eq. 34), a torso swing
 //!    (Figs. 5–6), each clamped to the torque limit.
 //!
@@ -38,6 +38,9 @@ pub struct HyonConfig {
     pub gravity_compensation_only: bool,
     /// Eq. 40's (K_PY, K_DY); `None`: no yaw moment (eqs. 25–26).
     pub yaw_gains: Option<(f64, f64)>,
+    /// Eq. 41: with the yaw gains, the contacts also take out the task force's yaw moment
+    /// (the paper's law; off only to measure what it does).
+    pub task_yaw: bool,
     /// Joint damping D of eq. 28, one per joint [N m s/rad].
     pub damping: Vec<f64>,
     /// A joint-space swing added to the law's torques (the torso of Figs. 5–6).
@@ -101,6 +104,9 @@ pub struct HyonOutcome {
     pub forces: Vec<Vector3<f64>>,
     /// The task point's force (eq. 33 plus the known force), when there is a task.
     pub task_force: Option<Vector3<f64>>,
+    /// The desired yaw moment T̄_z = T̄_z1 + T̄_z2 the contacts apply (eqs. 40–41), with
+    /// the heading controlled.
+    pub yaw_moment: Option<f64>,
 }
 
 /// Hyon 2007's law; see the module's text.
@@ -236,9 +242,21 @@ impl Controller for HyonFullBody {
         // the moment of the forces the robot applies to the ground (eq. 36), so the moment
         // on the robot is −T_z (multibody_sim/tests/hyon_balance.rs: the printed sign
         // diverges).
+        //
+        // Eq. 41: with the heading controlled, the contacts also take out the yaw moment
+        // the task point's force makes about the CoP, T̄_z2 = −(r_F − r_P) × f̄_F over the
+        // horizontal components (r_P = r_C + the desired CoP): the reaction of a swinging
+        // leg or of a hand pushing on something would otherwise turn the robot. In the
+        // same convention as T̄_z1, as the printed eq. 41 is.
+        let task_yaw = match task {
+            Some((t, force, _)) if c.task_yaw => {
+                task_yaw_moment(&t.position, &(com + b.cop), &force)
+            }
+            _ => 0.0,
+        };
         let yaw = c
             .yaw_gains
-            .map(|(kp, kd)| kp * input.base_yaw + kd * input.base_yaw_rate);
+            .map(|(kp, kd)| kp * input.base_yaw + kd * input.base_yaw_rate + task_yaw);
         let points = relative(&kin);
         let forces = distribute(
             &points,
@@ -270,9 +288,17 @@ impl Controller for HyonFullBody {
             points,
             forces,
             task_force: task.map(|(_, force, _)| force),
+            yaw_moment: yaw,
         };
         Ok(Status::Law { resumed: false })
     }
+}
+
+/// Eq. 41 for one task point at `point` with force `force`: −(r_F − r_P) × f̄_F about the
+/// vertical through the CoP `cop` (all world-aligned).
+pub fn task_yaw_moment(point: &Vector3<f64>, cop: &Vector3<f64>, force: &Vector3<f64>) -> f64 {
+    let (dx, dy) = (point.x - cop.x, point.y - cop.y);
+    -(dx * force.y - dy * force.x)
 }
 
 #[cfg(test)]
@@ -310,6 +336,7 @@ mod tests {
             contact_weights: vec![],
             gravity_compensation_only: false,
             yaw_gains: None,
+            task_yaw: true,
             damping: vec![2.0],
             swing: None,
             torque_limit: 1e3,
@@ -369,6 +396,47 @@ mod tests {
             "{r:?}"
         );
         assert_eq!(tau, vec![7.0]);
+    }
+
+    /// Eq. 41: with the heading gains at zero, the only yaw moment the contacts apply
+    /// about the CoP is the one that takes out the task force's, −(r_F − r_P) × f̄_F.
+    #[test]
+    fn the_contacts_take_out_the_task_forces_yaw_moment() {
+        let mut c = law();
+        c.config.yaw_gains = Some((0.0, 0.0));
+        let mut i = input();
+        i.task = Some(TaskInput {
+            position: Vector3::new(0.3, 0.2, 1.0),
+            velocity: Vector3::zeros(),
+            jacobian: vec![0.0; 9],
+            target: Vector3::new(0.3, 0.2, 0.0),
+            target_velocity: Vector3::zeros(),
+            kp: 100.0,
+            kd: 0.0,
+            known_force: Vector3::new(0.0, 20.0, 0.0),
+            compensate: false,
+        });
+        let mut tau = Vec::new();
+        c.update(0.0, 1e-3, &i, &mut tau).unwrap();
+        let o = c.outcome().clone();
+        let f = o.task_force.unwrap();
+        assert_eq!(f, Vector3::new(0.0, 20.0, 0.0));
+        // About the CoP (relative to the CoM), from the forces the contacts are to apply.
+        let applied: f64 = o
+            .points
+            .iter()
+            .zip(&o.forces)
+            .map(|(p, q)| (p.x - o.cop.x) * q.y - (p.y - o.cop.y) * q.x)
+            .sum();
+        let r_p = i.com + o.cop;
+        let want = -((0.3 - r_p.x) * 20.0);
+        assert!((applied - want).abs() < 1e-9, "{applied} vs {want}");
+        assert!(want.abs() > 1.0, "a moment to take out: {want}");
+        assert_eq!(o.yaw_moment, Some(want));
+        // Without the heading control there is no yaw row (eqs. 25–26).
+        c.config.yaw_gains = None;
+        c.update(0.0, 1e-3, &i, &mut tau).unwrap();
+        assert_eq!(c.outcome().yaw_moment, None);
     }
 
     #[test]
