@@ -974,3 +974,185 @@ fn a_leg_reaches_in_single_support_with_the_com_over_the_sole() {
         fast[0], fast[1]
     );
 }
+
+/// The energy flows of a pushed run, for eq. 18.
+#[derive(Debug)]
+struct Audit {
+    /// The work the push did on the robot, ∫ f_E · ṙ_point dt [J].
+    supplied: f64,
+    /// The storage's largest rise above its start, less the work supplied by then [J]
+    /// (eq. 18 says at most 0).
+    worst_excess: f64,
+    /// The storage at the end less at the start [J].
+    stored: f64,
+    /// What the joint damping took out, ∫ q̇ᵀ D q̇ dt [J].
+    damped: f64,
+}
+
+/// Pushes the chest with `force` for 0.1 s from 0.2 s, runs `steps` cycles and audits
+/// eq. 18: the storage H — the kinetic energy (the paper's ½ṙ_CᵀMṙ_C + ½q̇ᵀIq̇), plus
+/// with the balancer the energy of its CoM spring, ½ (r_C − r̄_C)ᵀ K_PC (r_C − r̄_C) —
+/// against the work the push supplies.
+fn energy_audit(gcomp_only: bool, force: f64, steps: usize, damping: f64) -> Audit {
+    let mut r = humanoid();
+    for d in &mut r.damping {
+        *d *= damping;
+    }
+    let chest = r.sim.model.frame_index("chest").unwrap();
+    let push = Push {
+        frame: chest,
+        offset: Vector3::zeros(),
+        force: Vector3::new(force, 0.0, 0.0),
+        start: 0.2,
+        duration: 0.1,
+    };
+    r.sim.pushes.push(push.clone());
+    let g = r.sim.config.gravity;
+    let mass = r.sim.model.total_mass;
+    let storage = |r: &mut Robot| {
+        let e = r.sim.energy().unwrap();
+        let com = r.sim.com_state().unwrap().0;
+        let kinetic = e - mass * g * com.z;
+        let d = com - r.target;
+        let spring = if gcomp_only {
+            0.0
+        } else {
+            0.5 * (r.gains.kp_horizontal * d.xy().norm_squared() + r.gains.kp_vertical * d.z * d.z)
+        };
+        kinetic + spring
+    };
+    // The audit starts once the robot has settled on its contacts' springs (0.15 s; at
+    // the start it sags into them, which the storage does not count).
+    for _ in 0..150 {
+        r.cycle(gcomp_only);
+    }
+    let s0 = storage(&mut r);
+    let mut a = Audit {
+        supplied: 0.0,
+        worst_excess: f64::MIN,
+        stored: 0.0,
+        damped: 0.0,
+    };
+    let nv = r.sim.model.nq() + BASE_DOF;
+    let mut jac = DMatrix::zeros(3, nv);
+    for _ in 150..steps {
+        // The power of the push and of the damping over the step, by the trapezoid rule
+        // on the state before and after it.
+        let power = |r: &mut Robot, jac: &mut DMatrix<f64>| {
+            let t = r.sim.t;
+            let m = &r.sim.model;
+            m.forward(&mut r.data, &r.sim.base, &r.sim.q).unwrap();
+            m.frame_jacobian(&r.data, push.frame, jac).unwrap();
+            let v = &*jac * nalgebra::DVector::from_column_slice(&r.sim.v);
+            let on = (push.start..push.start + push.duration).contains(&t);
+            let p = if on {
+                push.force.dot(&Vector3::new(v[0], v[1], v[2]))
+            } else {
+                0.0
+            };
+            let d: f64 = r.sim.v[BASE_DOF..]
+                .iter()
+                .zip(&r.damping)
+                .map(|(q, d)| d * q * q)
+                .sum();
+            (p, d)
+        };
+        let before = power(&mut r, &mut jac);
+        r.cycle(gcomp_only);
+        let after = power(&mut r, &mut jac);
+        a.supplied += 0.5e-3 * (before.0 + after.0);
+        a.damped += 0.5e-3 * (before.1 + after.1);
+        let s = storage(&mut r) - s0;
+        a.worst_excess = a.worst_excess.max(s - a.supplied);
+        a.stored = s;
+    }
+    a
+}
+
+/// Eq. 18 (passivity): from the settled stance, the storage never rises above the work
+/// the push has supplied — with gravity compensation alone (f_u = 0, storage the kinetic
+/// energy) and with the balancer (plus its CoM spring's energy) — and the difference is
+/// what the joint damping D (eq. 15), the balancer's K_DC and the contacts dissipated.
+/// Measured: with 20 N at the chest for 0.1 s the push supplies 0.051 J; G-comp only
+/// keeps 0.0186 J (the CoM coasting, property 2) and D takes 0.0324 J; the balancer keeps
+/// 0.0030 J. The audit can fail: with the damping reversed (D < 0, eq. 15 violated) the
+/// storage gains energy nothing supplied.
+#[test]
+fn eq_18_the_storage_never_gains_more_than_the_push_supplied() {
+    for (gcomp_only, force, steps) in [(true, 20.0, 1500), (false, 20.0, 4000), (false, 60.0, 4000)]
+    {
+        let a = energy_audit(gcomp_only, force, steps, 1.0);
+        let law = if gcomp_only {
+            "G-comp only"
+        } else {
+            "balancing"
+        };
+        println!("eq. 18, {law}, {force} N at the chest: {a:?}");
+        assert!(
+            a.supplied > 0.04,
+            "{law}: the push supplied only {} J",
+            a.supplied
+        );
+        // Within a thousandth of the supply (the trapezoid rule on the power).
+        assert!(
+            a.worst_excess <= 1e-3 * a.supplied,
+            "{law}: the storage rose {} J above the work supplied ({} J)",
+            a.worst_excess,
+            a.supplied
+        );
+        assert!(a.stored >= 0.0 && a.damped > 0.0, "{a:?}");
+    }
+    let anti = energy_audit(true, 20.0, 400, -0.25);
+    println!("eq. 18 with D reversed: {anti:?}");
+    assert!(
+        anti.worst_excess > 0.1 * anti.supplied,
+        "reversed damping passed the audit: {anti:?}"
+    );
+}
+
+/// Property 3 of Sec. II-B: without f_u the CoM and every joint can be driven by an
+/// external force. The left hand is pulled forward with 15 N for 0.5 s: with gravity
+/// compensation alone the shoulder turns and stays turned and the CoM moves forward and
+/// does not come back; under the balancing law the shoulder still yields (the arm is only
+/// damped) but the CoM law brings the CoM back.
+#[test]
+fn property_3_the_hand_pulled_drives_the_joints_and_the_com() {
+    let run = |gcomp_only: bool| {
+        let mut r = humanoid();
+        let hand = r.sim.model.frame_index("l_hand").unwrap();
+        let shoulder = r.sim.model.joint_index("l_shoulder_pitch").unwrap();
+        r.sim.pushes.push(Push {
+            frame: hand,
+            offset: Vector3::zeros(),
+            force: Vector3::new(15.0, 0.0, 0.0),
+            start: 0.2,
+            duration: 0.5,
+        });
+        let (q0, x0) = (r.sim.q[shoulder], r.target.x);
+        let mut at = Vec::new();
+        for k in 0..3000 {
+            let c = r.cycle(gcomp_only);
+            if k == 700 || k == 2999 {
+                at.push((r.sim.q[shoulder] - q0, c.com.x - x0));
+            }
+        }
+        at
+    };
+    let (g, b) = (run(true), run(false));
+    println!("hand pulled: (shoulder turn [rad], CoM ahead [m]) at the push's end and 2.3 s later: G-comp only {g:?}, balancing {b:?}");
+    // The shoulder yields and stays where it was pulled (no joint spring).
+    for (law, at) in [("G-comp only", &g), ("balancing", &b)] {
+        assert!(
+            at[0].0.abs() > 0.05,
+            "{law}: the shoulder turned only {} rad",
+            at[0].0
+        );
+        assert!(
+            at[1].0.abs() > 0.5 * at[0].0.abs(),
+            "{law}: the shoulder went back: {at:?}"
+        );
+    }
+    // The CoM: driven away and left there without f_u; brought back with it.
+    assert!(g[0].1 > 0.002 && g[1].1 > g[0].1, "G-comp only: {g:?}");
+    assert!(b[1].1.abs() < 0.5 * g[1].1, "balancing: {b:?} vs {g:?}");
+}
