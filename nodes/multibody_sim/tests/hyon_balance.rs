@@ -1006,7 +1006,7 @@ fn energy_audit(gcomp_only: bool, force: f64, steps: usize, damping: f64) -> Aud
         start: 0.2,
         duration: 0.1,
     };
-    r.sim.pushes.push(push.clone());
+    r.sim.pushes.push(push);
     let g = r.sim.config.gravity;
     let mass = r.sim.model.total_mass;
     let storage = |r: &mut Robot| {
