@@ -158,6 +158,10 @@ struct Cycle {
     unilateral: bool,
     /// The largest desired normal force that pulls [N] (0 when none does).
     max_pull: f64,
+    /// The desired CoP (world) [m] and the desired contact forces, in the order of the
+    /// law's contact points (all 8 corners, [`CORNERS`], unless some are left out) [N].
+    cop: Vector3<f64>,
+    forces: Vec<Vector3<f64>>,
 }
 
 impl Robot {
@@ -296,6 +300,8 @@ impl Robot {
             // A CoP on the unilateral region's edge leaves one force at zero, to rounding.
             unilateral: o.forces.iter().all(|f| f.z <= 1e-6),
             max_pull: o.forces.iter().map(|f| f.z).fold(0.0, f64::max),
+            cop: com + o.cop,
+            forces: o.forces.clone(),
         };
         self.sim.step(&tau, 1e-3).unwrap();
         cycle
@@ -1155,4 +1161,179 @@ fn property_3_the_hand_pulled_drives_the_joints_and_the_com() {
     // The CoM: driven away and left there without f_u; brought back with it.
     assert!(g[0].1 > 0.002 && g[1].1 > g[0].1, "G-comp only: {g:?}");
     assert!(b[1].1.abs() < 0.5 * g[1].1, "balancing: {b:?} vs {g:?}");
+}
+
+/// Fig. 10: "the disturbances are applied backwards twice". The paper's experiment gives
+/// neither its gains nor the pushes; its desired CoP reaches the ±0.135 m limits, so the
+/// gains are the stiffer ones of the lateral push ((K_PC, K_DC) = (4000, 500)
+/// horizontally, as `config/hyon2007_lateral.yaml`), and the pushes 80 N backwards at the
+/// chest for 0.2 s at 1 s and at 4 s. Measured: the CoM goes 1.7 cm back, the desired
+/// CoP 9.5 cm (the heel edge is 10.3 cm behind) and peaks 0.11 s before it; the CoP leads
+/// the CoM: the CoM follows it 0.083 s later (cross-correlation), and the CoP is further
+/// out than the CoM in 800 of the 894 steps with the CoM out by more than 5 mm (not in
+/// all: on the way back it crosses over to brake the CoM). The desired normal forces move
+/// from the fore corners (toes) to the rear (heels: up to 97 % of the load) and back,
+/// their sum the antigravitational −Mg within f_u's vertical part (33 N).
+#[test]
+fn fig_10_two_backward_pushes_the_desired_cop_leads_the_com() {
+    let mut r = humanoid();
+    r.gains = BalanceGains {
+        kp_horizontal: 4000.0,
+        kd_horizontal: 500.0,
+        ..GAINS
+    };
+    let chest = r.sim.model.frame_index("chest").unwrap();
+    for start in [1.0, 4.0] {
+        r.sim.pushes.push(Push {
+            frame: chest,
+            offset: Vector3::zeros(),
+            force: Vector3::new(-80.0, 0.0, 0.0),
+            start,
+            duration: 0.2,
+        });
+    }
+    let weight = r.sim.model.total_mass * 9.81;
+    let x0 = r.target.x;
+    let (mut out, mut leads) = (0usize, 0usize);
+    let (mut com_x, mut cop_x) = (Vec::new(), Vec::new());
+    let heel = r.sim.model.frame_index("l_sole_heel_in").unwrap();
+    r.sim
+        .model
+        .forward(&mut r.data, &r.sim.base, &r.sim.q)
+        .unwrap();
+    let heel_x = r.sim.model.frame_placement(&r.data, heel).translation.x - x0;
+    // Per push: the CoM's and the CoP's largest excursion and when, the rear corners'
+    // largest share of the load, and the largest departure of the total from −Mg.
+    let mut peaks = [[(0.0f64, 0.0f64); 2]; 2];
+    let (mut rear_share, mut total_dev) = ([0.0f64; 2], 0.0f64);
+    for k in 0..7000 {
+        let t = k as f64 * 1e-3;
+        let c = r.cycle(false);
+        assert!(c.com.z > 0.5, "fell at {t} s");
+        assert!(c.cop_inside, "the desired CoP left the hull at {t} s");
+        let (dc, dp) = (c.com.x - x0, c.cop.x - x0);
+        com_x.push(dc);
+        cop_x.push(dp);
+        if dc.abs() > 0.005 {
+            out += 1;
+            leads += usize::from(dp * dc > 0.0 && dp.abs() > dc.abs());
+        }
+        let i = usize::from(t >= 4.0);
+        for (j, d) in [dc, dp].into_iter().enumerate() {
+            if -d > peaks[i][j].0 {
+                peaks[i][j] = (-d, t);
+            }
+        }
+        // Fore: the toe corners of each foot (2, 3 and 6, 7); rear: the heels.
+        let fz = |ids: [usize; 4]| ids.iter().map(|&j| c.forces[j].z).sum::<f64>();
+        let (fore, rear) = (fz([2, 3, 6, 7]), fz([0, 1, 4, 5]));
+        rear_share[i] = rear_share[i].max(rear / (fore + rear));
+        total_dev = total_dev.max((fore + rear + weight).abs());
+    }
+    // The lag at which the CoM best follows the CoP (cross-correlation, ±0.5 s).
+    let lag = (-500i64..=500)
+        .map(|l| {
+            let sum: f64 = (0..com_x.len() as i64)
+                .filter_map(|k| {
+                    let j = usize::try_from(k + l).ok()?;
+                    Some(cop_x[k as usize] * com_x.get(j)?)
+                })
+                .sum();
+            (l, sum)
+        })
+        .fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a })
+        .0 as f64
+        * 1e-3;
+    println!(
+        "Fig. 10: CoM / desired CoP behind the start at most {peaks:?} (m, s) for the two pushes (the heel edge {:.3} m behind); the CoM follows the CoP {lag:.3} s later; the CoP beyond the CoM in {leads} of {out} steps with the CoM out by > 5 mm; the heels' largest share {rear_share:?}; the total normal force within {total_dev:.1} N of -Mg",
+        -heel_x
+    );
+    assert!(
+        out > 300,
+        "the pushes hardly moved the CoM ({out} steps out)"
+    );
+    assert!(lag > 0.05, "the CoM follows the CoP by {lag} s");
+    assert!(
+        leads * 10 > out * 8,
+        "the desired CoP beyond the CoM in only {leads} of {out} steps"
+    );
+    for (i, [com, cop]) in peaks.iter().enumerate() {
+        assert!(com.0 > 0.01, "push {i}: the CoM went back {} m", com.0);
+        assert!(cop.0 > 2.0 * com.0, "push {i}: {cop:?} vs {com:?}");
+        assert!(cop.1 < com.1, "push {i}: the CoP peaked after the CoM");
+        assert!(
+            rear_share[i] > 0.8,
+            "push {i}: the heels carried at most {}",
+            rear_share[i]
+        );
+    }
+}
+
+/// Figs. 14–16 and Sec. IV-C: "if we push the robot torso, the torso compliantly follows
+/// first; then the lower body begins to compensate ... if we push the hip, the hip moves
+/// first ... if we push the knee, the knee joint follows compliantly". The pushed segment's
+/// joints are the first to yield: for each push (0.2 s from 1 s, the balancing law), the
+/// order in which the joints first move 5 mrad from where they were. The model has no
+/// waist roll, so a sideways push at the back cannot bend the torso sideways: the back
+/// push is forward (waist pitch), the hip push sideways as in Fig. 15. Measured: chest
+/// 60 N → waist pitch at 23 ms, the hips 33 ms, the knees 81 ms, the ankles 120 ms;
+/// pelvis 60 N sideways → the hip rolls 46 ms, the ankle rolls 70 ms; knee 40 N → the
+/// left knee 28 ms, its ankle 43 ms, the other knee 46 ms.
+#[test]
+fn figs_14_16_the_pushed_segment_yields_first() {
+    for (frame, force, first) in [
+        ("chest", Vector3::new(60.0, 0.0, 0.0), &["waist_pitch"][..]),
+        (
+            "pelvis",
+            Vector3::new(0.0, 60.0, 0.0),
+            &["l_hip_roll", "r_hip_roll"][..],
+        ),
+        ("l_shank", Vector3::new(-40.0, 0.0, 0.0), &["l_knee"][..]),
+    ] {
+        let mut r = humanoid();
+        let f = r.sim.model.frame_index(frame).unwrap();
+        r.sim.pushes.push(Push {
+            frame: f,
+            offset: Vector3::zeros(),
+            force,
+            start: 1.0,
+            duration: 0.2,
+        });
+        let names = r.sim.model.joint_names.clone();
+        let mut q0 = Vec::new();
+        let mut moved: Vec<Option<f64>> = vec![None; names.len()];
+        for k in 0..1500 {
+            let t = k as f64 * 1e-3;
+            r.cycle(false);
+            if k == 1000 {
+                q0 = r.sim.q.clone();
+            }
+            if k > 1000 {
+                for (j, m) in moved.iter_mut().enumerate() {
+                    if m.is_none() && (r.sim.q[j] - q0[j]).abs() > 5e-3 {
+                        *m = Some(t - 1.0);
+                    }
+                }
+            }
+        }
+        let mut order: Vec<(f64, &str)> = moved
+            .iter()
+            .zip(&names)
+            .filter_map(|(m, n)| m.map(|t| (t, n.as_str())))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        println!(
+            "push at {frame}: joints past 5 mrad, in order: {}",
+            order
+                .iter()
+                .take(8)
+                .map(|(t, n)| format!("{n} {:.0} ms", t * 1e3))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        assert!(
+            order.first().is_some_and(|(_, n)| first.contains(n)),
+            "push at {frame}: {order:?}"
+        );
+    }
 }
