@@ -2,7 +2,8 @@
 //! Ito 2017 Sec. 4.2 tilted by a support that is pulled away. The board turns about the
 //! pivot by a pitch (about the world y axis; positive: the ground falls toward +x) and
 //! then a roll (about the board's x axis), each a piecewise-linear function of time given
-//! by key frames.
+//! by key frames. Flat-topped blocks may raise it in places (a step under one foot: the
+//! contact points of Hyon 2007 need not lie in one plane).
 
 use nalgebra::{Rotation3, Vector3};
 
@@ -24,6 +25,18 @@ pub struct Ground {
     pub pivot: Vector3<f64>,
     /// Key frames, sorted by time; before the first and after the last the slope holds.
     pub keys: Vec<SlopeKey>,
+    /// Blocks on the board, raising the surface over their footprint.
+    pub blocks: Vec<Block>,
+}
+
+/// A flat-topped block on the board: over `x` × `y` (board coordinates, from the pivot
+/// [m]) the surface is `height` higher. Only contact points meet the ground, so its sides
+/// are not modelled: a point that moves onto a block from the side is lifted onto it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Block {
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+    pub height: f64,
 }
 
 impl Ground {
@@ -36,6 +49,7 @@ impl Ground {
     pub fn constant(pitch: f64, roll: f64) -> Self {
         Self {
             pivot: Vector3::zeros(),
+            blocks: Vec::new(),
             keys: vec![SlopeKey {
                 t: 0.0,
                 pitch,
@@ -97,7 +111,18 @@ impl Ground {
 
     /// How far world point `p` is above the plane at `t` (negative: below it).
     pub fn height(&self, p: &Vector3<f64>, t: f64) -> f64 {
-        self.normal(t).dot(&(p - self.pivot))
+        let h = self.normal(t).dot(&(p - self.pivot));
+        if self.blocks.is_empty() {
+            return h;
+        }
+        let b = self.to_board(p, t);
+        let raised = self
+            .blocks
+            .iter()
+            .filter(|k| (k.x.0..=k.x.1).contains(&b.x) && (k.y.0..=k.y.1).contains(&b.y))
+            .map(|k| k.height)
+            .fold(0.0, f64::max);
+        h - raised
     }
 
     /// The velocity of the board's material point at world point `p`.
@@ -137,6 +162,16 @@ impl Ground {
         {
             return Err("slope key frames and pivot: expected finite numbers".into());
         }
+        for (i, k) in self.blocks.iter().enumerate() {
+            let finite = [k.x.0, k.x.1, k.y.0, k.y.1, k.height]
+                .iter()
+                .all(|v| v.is_finite());
+            if !finite || k.x.0 >= k.x.1 || k.y.0 >= k.y.1 || k.height < 0.0 {
+                return Err(format!(
+                    "ground block {i} ({k:?}): expected finite ranges from low to high and a height >= 0"
+                ));
+            }
+        }
         Ok(())
     }
 }
@@ -148,6 +183,7 @@ mod tests {
     #[test]
     fn a_board_that_flattens_turns_at_the_keyed_rate() {
         let g = Ground {
+            blocks: Vec::new(),
             pivot: Vector3::new(0.5, 0.0, 0.0),
             keys: vec![
                 SlopeKey {
@@ -173,5 +209,23 @@ mod tests {
         // Board coordinates go and come back.
         let p = Vector3::new(0.1, 0.2, 0.3);
         assert!((g.from_board(&g.to_board(&p, 10.3), 10.3) - p).norm() < 1e-15);
+    }
+
+    #[test]
+    fn a_block_raises_the_surface_over_its_footprint_only() {
+        let mut g = Ground::constant(0.1, 0.0);
+        g.blocks.push(Block {
+            x: (0.0, 0.2),
+            y: (-0.1, 0.1),
+            height: 0.04,
+        });
+        let on = g.from_board(&Vector3::new(0.1, 0.0, 0.05), 0.0);
+        let off = g.from_board(&Vector3::new(0.3, 0.0, 0.05), 0.0);
+        assert!((g.height(&on, 0.0) - 0.01).abs() < 1e-12);
+        assert!((g.height(&off, 0.0) - 0.05).abs() < 1e-12);
+        assert!(g.check().is_ok());
+        g.blocks[0].x = (0.2, 0.0);
+        let e = g.check().unwrap_err();
+        assert!(e.contains("ground block 0"), "{e}");
     }
 }

@@ -16,6 +16,6 @@ pub mod sim;
 
 pub use actuator::ActuatorConfig;
 pub use contact::{ContactForce, ContactParams};
-pub use ground::{Ground, SlopeKey};
+pub use ground::{Block, Ground, SlopeKey};
 pub use sensors::{Gaussian, ImuReading, SensorNoise};
 pub use sim::{Momentum, Push, SimConfig, SimError, Simulator};

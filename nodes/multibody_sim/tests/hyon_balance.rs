@@ -8,7 +8,7 @@ use balance_core::hyon::balancer::{BalanceGains, CopRegion};
 use balance_core::hyon::hull::Hull;
 use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
 use balance_core::hyon::{horizontal, Kinematics};
-use multibody_sim::{ContactParams, Ground, Push, SimConfig, Simulator};
+use multibody_sim::{Block, ContactParams, Ground, Push, SimConfig, Simulator};
 use nalgebra::{DMatrix, Isometry3, Vector2, Vector3};
 use robot_model::floating::BASE_DOF;
 use robot_model::{Data, Model};
@@ -78,6 +78,11 @@ fn humanoid() -> Robot {
 /// [`humanoid`] with the joints of `pose` set to their values besides (the feet still
 /// flat and on the ground when the pose keeps them level).
 fn humanoid_posed(pose: &[(&str, f64)]) -> Robot {
+    humanoid_on(Ground::flat(), pose)
+}
+
+/// [`humanoid_posed`] on `ground`, its corners placed on the surface (on average).
+fn humanoid_on(ground: Ground, pose: &[(&str, f64)]) -> Robot {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let model = Model::from_file(&root.join("../../urdf/cb_humanoid.urdf")).unwrap();
     let mut q = vec![0.0; model.nq()];
@@ -104,7 +109,7 @@ fn humanoid_posed(pose: &[(&str, f64)]) -> Robot {
         .unwrap();
     let low = corners
         .iter()
-        .map(|&c| model.frame_placement(&data, c).translation.z)
+        .map(|&c| ground.height(&model.frame_placement(&data, c).translation.vector, 0.0))
         .sum::<f64>()
         / 8.0;
     let contact = ContactParams {
@@ -129,7 +134,7 @@ fn humanoid_posed(pose: &[(&str, f64)]) -> Robot {
         joint_damping: 0.0,
         actuator: Default::default(),
     };
-    let sim = Simulator::new(model, corners.clone(), Ground::flat(), config, base, q).unwrap();
+    let sim = Simulator::new(model, corners.clone(), ground, config, base, q).unwrap();
     let mut r = Robot {
         sim,
         corners,
@@ -1336,4 +1341,135 @@ fn figs_14_16_the_pushed_segment_yields_first() {
             "push at {frame}: {order:?}"
         );
     }
+}
+
+/// Non-coplanar contacts (Sec. II-C: "the contact points do not necessarily lie in the
+/// same plane"): the left foot on a 4 cm block, its leg bent more (hip, knee and ankle
+/// pitch −a, 2a, −a with a found so that the sole is 4 cm higher), the right foot on the
+/// floor. The law is unchanged: its contact points are the 8 corners, 4 cm apart in
+/// height. Standing, then the chest push of the flat-ground test (60 N for 0.2 s): the
+/// robot keeps all 8 corners down, the desired CoP in the hull and every desired force
+/// pushing, and the CoM comes back as on flat ground.
+#[test]
+fn on_a_step_under_one_foot_the_humanoid_stands_and_recovers_from_a_push() {
+    let step = 0.04;
+    // The left leg's bend for a sole 4 cm higher than the right one's, by bisection.
+    let probe = humanoid();
+    let (model, mut data) = (&probe.sim.model, Data::new(&probe.sim.model));
+    let sole_rise = |a: f64, data: &mut Data| {
+        let mut q = probe.sim.q.clone();
+        for (n, v) in [
+            ("l_hip_pitch", -a),
+            ("l_knee", 2.0 * a),
+            ("l_ankle_pitch", -a),
+        ] {
+            q[model.joint_index(n).unwrap()] = v;
+        }
+        model.forward(data, &Isometry3::identity(), &q).unwrap();
+        let z = |c: &[usize]| {
+            c.iter()
+                .map(|&c| model.frame_placement(data, c).translation.z)
+                .sum::<f64>()
+                / 4.0
+        };
+        z(&probe.corners[..4]) - z(&probe.corners[4..])
+    };
+    let (mut lo, mut hi) = (0.25, 0.8);
+    for _ in 0..50 {
+        let mid = 0.5 * (lo + hi);
+        if sole_rise(mid, &mut data) < step {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let a = 0.5 * (lo + hi);
+    // The block under the left foot (its corners' footprint and 3 cm around).
+    let xs: Vec<f64> = probe.corners[..4]
+        .iter()
+        .map(|&c| model.frame_placement(&data, c).translation.x)
+        .collect();
+    let ys: Vec<f64> = probe.corners[..4]
+        .iter()
+        .map(|&c| model.frame_placement(&data, c).translation.y)
+        .collect();
+    let span = |v: &[f64]| {
+        (
+            v.iter().copied().fold(f64::MAX, f64::min) - 0.03,
+            v.iter().copied().fold(f64::MIN, f64::max) + 0.03,
+        )
+    };
+    let mut ground = Ground::flat();
+    ground.blocks.push(Block {
+        x: span(&xs),
+        y: span(&ys),
+        height: step,
+    });
+    let run = |ground: Ground, pose: &[(&str, f64)]| {
+        let mut r = humanoid_on(ground, pose);
+        let chest = r.sim.model.frame_index("chest").unwrap();
+        r.sim.pushes.push(Push {
+            frame: chest,
+            offset: Vector3::zeros(),
+            force: Vector3::new(60.0, 0.0, 0.0),
+            start: 1.0,
+            duration: 0.2,
+        });
+        let (mut worst, mut late, mut least) = (0.0f64, 0.0f64, 8);
+        let mut heights = (0.0, 0.0);
+        for k in 0..10_000 {
+            let c = r.cycle(false);
+            assert!(c.com.z > 0.5, "fell at step {k}");
+            assert!(c.cop_inside && c.unilateral, "step {k}");
+            let e = (c.com - r.target).xy().norm();
+            worst = worst.max(e);
+            if k >= 8000 {
+                late = late.max(e);
+            }
+            least = least.min(r.corners_in_contact());
+            if k == 0 {
+                r.sim
+                    .model
+                    .forward(&mut r.data, &r.sim.base, &r.sim.q)
+                    .unwrap();
+                let z = |i: usize| {
+                    r.sim
+                        .model
+                        .frame_placement(&r.data, r.corners[i])
+                        .translation
+                        .z
+                };
+                heights = (
+                    (0..4).map(z).sum::<f64>() / 4.0,
+                    (4..8).map(z).sum::<f64>() / 4.0,
+                );
+            }
+        }
+        (worst, late, least, heights)
+    };
+    let flat = run(Ground::flat(), &[]);
+    let stepped = run(
+        ground,
+        &[
+            ("l_hip_pitch", -a),
+            ("l_knee", 2.0 * a),
+            ("l_ankle_pitch", -a),
+        ],
+    );
+    println!(
+        "left foot on a {step} m block (left leg bent a = {a:.4} rad): soles at {:?} m; CoM excursion {:.4} m, {:.4} m in the last 2 s, fewest corners down {}; on flat ground {:.4}, {:.4}, {}",
+        stepped.3, stepped.0, stepped.1, stepped.2, flat.0, flat.1, flat.2
+    );
+    assert!(
+        ((stepped.3 .0 - stepped.3 .1) - step).abs() < 1e-3,
+        "{:?}",
+        stepped.3
+    );
+    assert_eq!(stepped.2, 8, "a corner left the ground");
+    assert!(
+        stepped.0 > 0.05,
+        "the push moved the CoM only {} m",
+        stepped.0
+    );
+    assert!(stepped.1 < stepped.0 / 3.0, "still swinging: {stepped:?}");
 }

@@ -204,6 +204,7 @@ impl Biped {
         let n_joints = m.nq();
         // Upward: the ground rises toward +x (negative pitch).
         let ground = Ground {
+            blocks: Vec::new(),
             pivot: Vector3::new(0.3, 0.0, 0.0),
             keys: vec![
                 SlopeKey {

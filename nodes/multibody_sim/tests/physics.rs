@@ -179,6 +179,7 @@ fn below_the_friction_limit_the_box_sticks_beyond_it_slides_at_the_coulomb_rate(
 #[test]
 fn on_a_board_that_flattens_below_the_limit_the_box_turns_with_it() {
     let ground = Ground {
+        blocks: Vec::new(),
         pivot: Vector3::new(0.3, 0.0, 0.0),
         keys: vec![
             SlopeKey {

@@ -35,6 +35,7 @@ fn ground(p: &SimParams) -> Result<Ground, String> {
         ));
     };
     let g = Ground {
+        blocks: Vec::new(),
         pivot: Vector3::new(x, y, z),
         keys: t
             .iter()
