@@ -11,7 +11,7 @@
 #                     reach, each through the DDS graph (~4 min)   hyon2007_*.png, hyon_push.gif
 #   Fig. 4's K_f sweep and the replay diff (~3 min)   kf_sweep_theta.png, replay_diff_kf.png
 #   with --all        the Sec. 4.4 Monte Carlo (20 runs, ~15 min) and the realism map
-#                     (41 runs, ~35 min)                        ito2017_sec44_monte_carlo.png,
+#                     (47 runs, ~40 min)                        ito2017_sec44_monte_carlo.png,
 #                                                                realism_viscous_*_cop.png
 #
 # The runs stay in WORK_DIR. A run that does not complete stops the script (exit 1),

@@ -5,7 +5,7 @@
 # "almost 0.06 m"? Writes OUT/<knob>/ (one experiment per value, their figures and
 # summaries, as `report sweep` does) and OUT/map.md, the table of docs/realism.md.
 #
-#   launch_scripts/realism_map.sh OUT_DIR        # 41 runs of 20 s, about 35 min
+#   launch_scripts/realism_map.sh OUT_DIR        # 47 runs of 20 s, about 40 min
 #
 # The window [2.5, 10) s is the law's (it starts at 2 s) on the 5° board, before the board
 # flattens at 10 s; the CoP's peak-to-peak over it is the oscillation's size. Where a knob
@@ -39,10 +39,14 @@ sweep cell_noise sim_robot:noise.load_cell 0.1,0.5,1.0 "${nogc[@]}"
 sweep cell_step sim_robot:noise.load_cell_step 0.05,0.2 "${nogc[@]}"
 sweep velocity_filter state_estimator:velocity_filter_cutoff 50,20,10 "${nogc[@]}" \
   -p state_estimator:velocity_source:=differentiate
+# Gear backlash, half the gap (the RE25 rotor behind 28:1 and a 50 N m/rad gear, the
+# parameters' defaults): small planetary gearheads have about 1° of it.
+sweep backlash sim_robot:actuator.backlash 0.002,0.005,0.01 "${nogc[@]}"
 # The edges again, with gravity compensation.
 sweep viscous_gc sim_robot:urdf.joint_damping 0.08,0.065,0.05
 sweep lag_gc sim_robot:actuator.torque_lag 0.013,0.016,0.02
 sweep delay_gc sim_robot:actuator.delay 0.006,0.007,0.008,0.01
+sweep backlash_gc sim_robot:actuator.backlash 0.002,0.005,0.01
 
 python3 - "$out" "$window" <<'EOF'
 import json, sys, pathlib
@@ -51,7 +55,7 @@ rows = ["| knob | gravity compensation | value | CoP x over [%s) s [m] | peak to
         "|---|---|---|---|---|---|---|"]
 fmt = lambda r: "%.3f .. %.3f" % (r[0], r[1]) if r else "–"
 for name in ["viscous", "coulomb", "lag", "delay", "cell_noise", "cell_step", "velocity_filter",
-             "viscous_gc", "lag_gc", "delay_gc"]:
+             "backlash", "viscous_gc", "lag_gc", "delay_gc", "backlash_gc"]:
     runs = json.loads((out / name / "summary.json").read_text())
     knob, gc = name.removesuffix("_gc"), name.endswith("_gc")
     for s in sorted(runs, key=lambda s: float(s["label"].split("=", 1)[1]),

@@ -13,8 +13,15 @@
 //!   acts from step `k + d` (A/D, computation, D/A, bus). Before the first command arrives
 //!   the motors produce no torque.
 //!
-//! The viscous friction (`SimConfig::joint_damping`) stays where it was. Backlash is not
-//! modelled: with a torque-controlled joint it needs the motor side as a state of its own.
+//! - **backlash** in the gear: the motor side is a state of its own, its rotor inertia
+//!   `J_m` (reflected through the gear) driven by the produced torque, and the gear
+//!   transmits `k (δ − b sgn δ) + c (q̇_m − q̇)` only once the motor has crossed the gap,
+//!   `|δ| = |q_m − q| > b` (b half the gap), a compliant dead zone; `c = √(k J_m)` damps the
+//!   engaged gear (damping ratio 0.5), and a damping force never pulls the teeth together.
+//!   The motor starts at the joint's angle, in the middle of the gap.
+//!
+//! The viscous friction (`SimConfig::joint_damping`) and the Coulomb friction act on the
+//! joint side.
 
 use std::collections::VecDeque;
 
@@ -29,6 +36,11 @@ pub struct ActuatorConfig {
     pub torque_lag: f64,
     /// The delay from sensing to actuation, in control steps (0: none).
     pub delay_steps: usize,
+    /// Half the gear's backlash `b` [rad or m] (0: none), the engaged gear's stiffness `k`
+    /// [N m/rad] and the motor's rotor inertia reflected to the joint `J_m` [kg m²].
+    pub backlash: f64,
+    pub gear_stiffness: f64,
+    pub motor_inertia: f64,
 }
 
 impl ActuatorConfig {
@@ -37,6 +49,7 @@ impl ActuatorConfig {
         let finite_non_negative = [
             ("coulomb_friction", self.coulomb_friction),
             ("torque_lag", self.torque_lag),
+            ("backlash", self.backlash),
         ];
         for (name, v) in finite_non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -52,6 +65,18 @@ impl ActuatorConfig {
                 "actuator coulomb_velocity = {}: expected a finite value > 0 with Coulomb friction",
                 self.coulomb_velocity
             ));
+        }
+        if self.backlash > 0.0 {
+            for (name, v) in [
+                ("gear_stiffness", self.gear_stiffness),
+                ("motor_inertia", self.motor_inertia),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(format!(
+                        "actuator {name} = {v}: expected a finite value > 0 with backlash"
+                    ));
+                }
+            }
         }
         Ok(())
     }
@@ -74,6 +99,10 @@ pub struct Actuators {
     /// The command acting now (after the delay), and the torque produced (after the lag).
     commanded: Vec<f64>,
     produced: Vec<f64>,
+    /// With backlash: each motor's angle and rate (joint side of the gear), set at the
+    /// first [`Actuators::transmit`], and the torque the gear passes on.
+    motor: Option<(Vec<f64>, Vec<f64>)>,
+    transmitted: Vec<f64>,
 }
 
 impl Actuators {
@@ -83,6 +112,8 @@ impl Actuators {
             in_flight: VecDeque::with_capacity(config.delay_steps + 1),
             commanded: vec![0.0; joints],
             produced: vec![0.0; joints],
+            motor: None,
+            transmitted: vec![0.0; joints],
         }
     }
 
@@ -122,6 +153,42 @@ impl Actuators {
     /// The torque the motors produce now.
     pub fn produced(&self) -> &[f64] {
         &self.produced
+    }
+
+    /// The torque at the joints over the next `h` seconds with the joints at `q`, `qd`:
+    /// the produced torque, or with backlash what the gear passes on, the motors then
+    /// advanced by `h` (semi-implicit Euler, as the simulator's joints).
+    pub fn transmit(&mut self, h: f64, q: &[f64], qd: &[f64]) -> &[f64] {
+        let c = &self.config;
+        if c.backlash <= 0.0 {
+            self.transmitted.copy_from_slice(&self.produced);
+            return &self.transmitted;
+        }
+        let (qm, vm) = self.motor.get_or_insert_with(|| (q.to_vec(), qd.to_vec()));
+        let (b, k, jm) = (c.backlash, c.gear_stiffness, c.motor_inertia);
+        let damping = (k * jm).sqrt();
+        for j in 0..self.transmitted.len() {
+            let (Some(&qj), Some(&vj)) = (q.get(j), qd.get(j)) else {
+                continue;
+            };
+            let d = qm[j] - qj;
+            let t = if d.abs() > b {
+                let spring = k * (d - b * d.signum());
+                let total = spring + damping * (vm[j] - vj);
+                // Teeth in contact push; they do not pull.
+                if total * d.signum() > 0.0 {
+                    total
+                } else {
+                    0.0
+                }
+            } else {
+                0.0
+            };
+            self.transmitted[j] = t;
+            vm[j] += h * (self.produced[j] - t) / jm;
+            qm[j] += h * vm[j];
+        }
+        &self.transmitted
     }
 }
 
@@ -189,5 +256,72 @@ mod tests {
             ..cfg
         };
         assert!(bad.check().unwrap_err().contains("coulomb_velocity"));
+    }
+
+    /// Against the closed form: a constant torque τ on the motor of a joint held still
+    /// passes nothing while the motor crosses its half gap b from rest, which takes
+    /// t = √(2 b J_m / τ); then the gear engages and passes τ on. Reversed, the motor
+    /// crosses the whole gap 2b back before the joint feels the new sign.
+    #[test]
+    fn backlash_passes_nothing_until_the_motor_has_crossed_the_gap() {
+        let cfg = ActuatorConfig {
+            backlash: 0.005,
+            gear_stiffness: 200.0,
+            motor_inertia: 8.4e-4,
+            ..Default::default()
+        };
+        assert!(cfg.check().is_ok());
+        let mut a = Actuators::new(cfg, 1);
+        let (h, tau) = (1e-5, 0.5);
+        a.command(&[tau]);
+        let mut first = None;
+        let mut t = 0.0;
+        for _ in 0..100_000 {
+            a.advance(h);
+            let out = a.transmit(h, &[0.0], &[0.0])[0];
+            if out != 0.0 && first.is_none() {
+                first = Some(t);
+            }
+            t += h;
+        }
+        let want = (2.0 * 0.005 * 8.4e-4 / tau).sqrt();
+        let got = first.unwrap();
+        assert!(
+            (got - want).abs() < 2.0 * h,
+            "engaged at {got} s, closed form {want}"
+        );
+        assert!((a.transmit(h, &[0.0], &[0.0])[0] - tau).abs() < 1e-6);
+        // Reversed: from rest at δ = b + τ/k the spring and −τ drive the motor back; the
+        // spring lets go at δ = b after ωt = π/3 (undamped), at speed √3 τ ω / k, and the
+        // motor then crosses the 2b gap under −τ. The gear's damping only slows the motor,
+        // so the undamped time is a lower bound; no torque of the new sign passes before.
+        a.command(&[-tau]);
+        let (mut t, mut reversed) = (0.0, None);
+        for _ in 0..100_000 {
+            a.advance(h);
+            let out = a.transmit(h, &[0.0], &[0.0])[0];
+            if out < 0.0 && reversed.is_none() {
+                reversed = Some(t);
+            }
+            t += h;
+        }
+        let (k, jm, b): (f64, f64, f64) = (200.0, 8.4e-4, 0.005);
+        let w = (k / jm).sqrt();
+        let t1 = std::f64::consts::PI / (3.0 * w);
+        let v1 = 3f64.sqrt() * tau * w / k;
+        let acc = tau / jm;
+        let t2 = (-v1 + (v1 * v1 + 2.0 * acc * 2.0 * b).sqrt()) / acc;
+        let lower = t1 + t2;
+        let got = reversed.unwrap();
+        assert!(
+            got >= lower && got < 2.0 * lower,
+            "reversed at {got} s; undamped closed form {lower} s"
+        );
+        assert!((a.transmit(h, &[0.0], &[0.0])[0] + tau).abs() < 1e-6);
+        let bad = ActuatorConfig {
+            motor_inertia: 0.0,
+            ..cfg
+        };
+        assert!(bad.check().unwrap_err().contains("motor_inertia"));
     }
 }

@@ -220,7 +220,10 @@ impl Simulator {
     }
 
     fn substep(&mut self, h: f64) -> Result<(), SimError> {
-        self.applied.copy_from_slice(self.actuators.advance(h));
+        self.actuators.advance(h);
+        let joints = &self.v[BASE_DOF..];
+        self.applied
+            .copy_from_slice(self.actuators.transmit(h, &self.q, joints));
         self.forces().map_err(at(self.t))?;
         self.model
             .forward_dynamics(

@@ -197,6 +197,9 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
             coulomb_velocity: p.actuator.coulomb_velocity,
             torque_lag: p.actuator.torque_lag,
             delay_steps: (p.actuator.delay / p.dt).round() as usize,
+            backlash: p.actuator.backlash,
+            gear_stiffness: p.actuator.gear_stiffness,
+            motor_inertia: p.actuator.motor_inertia,
         },
     };
     log::info!(

@@ -219,6 +219,12 @@ node_runtime::parameters! {
         torque_lag: f64 = 0.0, Range::float(0.0, 1.0), fixed;
         /// urdf: sensor-to-actuator delay [s], rounded to whole steps of dt (0: none).
         delay: f64 = 0.0, Range::float(0.0, 1.0), fixed;
+        /// urdf: half the gears' backlash [rad] (0: none): the motor turns this far either way before the joint feels it.
+        backlash: f64 = 0.0, Range::float(0.0, 1.0), fixed;
+        /// urdf: the engaged gear's stiffness [N m/rad], with backlash (a small planetary gearhead).
+        gear_stiffness: f64 = 50.0, Range::float(1e-3, 1e7), fixed;
+        /// urdf: the motor's rotor inertia reflected to the joint [kg m^2], with backlash (Maxon RE25, 1.07e-6, behind 28:1).
+        motor_inertia: f64 = 8.4e-4, Range::float(1e-9, 1e3), fixed;
     }
 }
 
