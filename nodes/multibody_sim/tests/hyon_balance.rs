@@ -312,6 +312,20 @@ impl Robot {
         cycle
     }
 
+    /// Pushes frame `frame` at its origin with `force` (world) for `duration` from
+    /// `start`; returns the frame's index.
+    fn push_at(&mut self, frame: &str, force: Vector3<f64>, start: f64, duration: f64) -> usize {
+        let f = self.sim.model.frame_index(frame).unwrap();
+        self.sim.pushes.push(Push {
+            frame: f,
+            offset: Vector3::zeros(),
+            force,
+            start,
+            duration,
+        });
+        f
+    }
+
     fn corners_in_contact(&self) -> usize {
         self.sim.forces.iter().filter(|f| f.in_contact).count()
     }
@@ -322,14 +336,7 @@ impl Robot {
 /// CoP inside the hull and every desired contact force pushing.
 fn push_and_recover(frame: &str, force: Vector3<f64>) -> (f64, f64, usize) {
     let mut r = humanoid();
-    let frame = r.sim.model.frame_index(frame).unwrap();
-    r.sim.pushes.push(Push {
-        frame,
-        offset: Vector3::zeros(),
-        force,
-        start: 1.0,
-        duration: 0.2,
-    });
+    r.push_at(frame, force, 1.0, 0.2);
     let mut worst = 0.0f64;
     let mut min_contacts = 8;
     let mut late = 0.0f64;
@@ -381,14 +388,7 @@ fn gravity_compensation_alone_leaves_the_com_coasting() {
     let mut velocities = Vec::new();
     for gcomp_only in [true, false] {
         let mut r = humanoid();
-        let chest = r.sim.model.frame_index("chest").unwrap();
-        r.sim.pushes.push(Push {
-            frame: chest,
-            offset: Vector3::zeros(),
-            force: Vector3::new(20.0, 0.0, 0.0),
-            start: 0.2,
-            duration: 0.1,
-        });
+        r.push_at("chest", Vector3::new(20.0, 0.0, 0.0), 0.2, 0.1);
         let mut v = Vec::new();
         for k in 0..1200 {
             let c = r.cycle(gcomp_only);
@@ -593,14 +593,7 @@ fn a_large_lateral_push_lifts_one_foot_and_the_robot_rebalances() {
             cop_region: region,
             ..GAINS
         };
-        let pelvis = r.sim.model.frame_index("pelvis").unwrap();
-        r.sim.pushes.push(Push {
-            frame: pelvis,
-            offset: Vector3::zeros(),
-            force: Vector3::new(0.0, force, 0.0),
-            start: 1.0,
-            duration: 0.2,
-        });
+        r.push_at("pelvis", Vector3::new(0.0, force, 0.0), 1.0, 0.2);
         let (mut up, mut lifts, mut was_up, mut pull) = (0.0, 0, false, 0.0f64);
         for k in 0..8000 {
             let c = r.cycle(false);
@@ -746,14 +739,7 @@ fn eq_35_compensation_keeps_the_com_under_a_known_hand_force() {
             |t| Vector3::new(if (0.5..3.5).contains(&t) { 30.0 } else { 0.0 }, 0.0, 0.0),
             comp,
         );
-        let hand = r.sim.model.frame_index("l_hand").unwrap();
-        r.sim.pushes.push(Push {
-            frame: hand,
-            offset: Vector3::zeros(),
-            force: Vector3::new(-30.0, 0.0, 0.0),
-            start: 0.5,
-            duration: 3.0,
-        });
+        r.push_at("l_hand", Vector3::new(-30.0, 0.0, 0.0), 0.5, 3.0);
         let com0 = r.target;
         let mut wander = 0.0f64;
         for k in 0..3500 {
@@ -1130,15 +1116,8 @@ fn eq_18_the_storage_never_gains_more_than_the_push_supplied() {
 fn property_3_the_hand_pulled_drives_the_joints_and_the_com() {
     let run = |gcomp_only: bool| {
         let mut r = humanoid();
-        let hand = r.sim.model.frame_index("l_hand").unwrap();
         let shoulder = r.sim.model.joint_index("l_shoulder_pitch").unwrap();
-        r.sim.pushes.push(Push {
-            frame: hand,
-            offset: Vector3::zeros(),
-            force: Vector3::new(15.0, 0.0, 0.0),
-            start: 0.2,
-            duration: 0.5,
-        });
+        r.push_at("l_hand", Vector3::new(15.0, 0.0, 0.0), 0.2, 0.5);
         let (q0, x0) = (r.sim.q[shoulder], r.target.x);
         let mut at = Vec::new();
         for k in 0..3000 {
@@ -1187,15 +1166,8 @@ fn fig_10_two_backward_pushes_the_desired_cop_leads_the_com() {
         kd_horizontal: 500.0,
         ..GAINS
     };
-    let chest = r.sim.model.frame_index("chest").unwrap();
     for start in [1.0, 4.0] {
-        r.sim.pushes.push(Push {
-            frame: chest,
-            offset: Vector3::zeros(),
-            force: Vector3::new(-80.0, 0.0, 0.0),
-            start,
-            duration: 0.2,
-        });
+        r.push_at("chest", Vector3::new(-80.0, 0.0, 0.0), start, 0.2);
     }
     let weight = r.sim.model.total_mass * 9.81;
     let x0 = r.target.x;
@@ -1296,14 +1268,7 @@ fn figs_14_16_the_pushed_segment_yields_first() {
         ("l_shank", Vector3::new(-40.0, 0.0, 0.0), &["l_knee"][..]),
     ] {
         let mut r = humanoid();
-        let f = r.sim.model.frame_index(frame).unwrap();
-        r.sim.pushes.push(Push {
-            frame: f,
-            offset: Vector3::zeros(),
-            force,
-            start: 1.0,
-            duration: 0.2,
-        });
+        r.push_at(frame, force, 1.0, 0.2);
         let names = r.sim.model.joint_names.clone();
         let mut q0 = Vec::new();
         let mut moved: Vec<Option<f64>> = vec![None; names.len()];
@@ -1407,14 +1372,7 @@ fn on_a_step_under_one_foot_the_humanoid_stands_and_recovers_from_a_push() {
     });
     let run = |ground: Ground, pose: &[(&str, f64)]| {
         let mut r = humanoid_on(ground, pose);
-        let chest = r.sim.model.frame_index("chest").unwrap();
-        r.sim.pushes.push(Push {
-            frame: chest,
-            offset: Vector3::zeros(),
-            force: Vector3::new(60.0, 0.0, 0.0),
-            start: 1.0,
-            duration: 0.2,
-        });
+        r.push_at("chest", Vector3::new(60.0, 0.0, 0.0), 1.0, 0.2);
         let (mut worst, mut late, mut least) = (0.0f64, 0.0f64, 8);
         let mut heights = (0.0, 0.0);
         for k in 0..10_000 {
