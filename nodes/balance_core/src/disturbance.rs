@@ -55,15 +55,24 @@ impl Disturbance {
         }
     }
 
+    /// The slope angle α at time `t` [rad] (0 for a force disturbance): what Fig. 8a
+    /// plots, independent of the body it acts on.
+    pub fn slope_angle(&self, t: f64) -> f64 {
+        match (&self.kind, &self.profile) {
+            (DisturbanceKind::Slope { angle }, Profile::Onset { start, ramp }) => {
+                angle * onset(t, *start, *ramp)
+            }
+            (DisturbanceKind::Slope { .. }, Profile::Piecewise(pts)) => piecewise(pts, t),
+            _ => 0.0,
+        }
+    }
+
     /// The force on a body of mass `body_mass` at time `t`.
     pub fn at(&self, t: f64, body_mass: f64, gravity: f64) -> DisturbanceValue {
         match (&self.kind, &self.profile) {
             (DisturbanceKind::None, _) => DisturbanceValue::default(),
-            (DisturbanceKind::Slope { angle }, Profile::Onset { start, ramp }) => {
-                slope_force(angle * onset(t, *start, *ramp), body_mass, gravity)
-            }
-            (DisturbanceKind::Slope { .. }, Profile::Piecewise(pts)) => {
-                slope_force(piecewise(pts, t), body_mass, gravity)
+            (DisturbanceKind::Slope { .. }, _) => {
+                slope_force(self.slope_angle(t), body_mass, gravity)
             }
             (DisturbanceKind::Force { fx, fy }, p) => {
                 let k = match p {

@@ -142,7 +142,7 @@ pub fn panels(f: &FigureRuns) -> Vec<Panel> {
                             points: r
                                 .samples
                                 .iter()
-                                .map(|s| (s.t, d.at(s.t, 4.0, 9.81).slope))
+                                .map(|s| (s.t, d.slope_angle(s.t)))
                                 .collect(),
                             color: i,
                             dashed: false,
