@@ -112,6 +112,12 @@ fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
         "{}",
         log("state_estimator")
     );
+    // The recorder missed nothing its publishers sent on a reliable topic.
+    assert!(
+        !log("bag_recorder").contains("never arrived (reliable"),
+        "{}",
+        log("bag_recorder")
+    );
     // The bag holds the floating-base topics, readable by the independent readers.
     let v = read_bag(&out.path().join("bag"));
     for t in [

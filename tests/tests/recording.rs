@@ -205,6 +205,31 @@ fn a_recorder_stalled_again_and_again_loses_no_step_in_lockstep() {
     // /clock is best-effort (rclcpp's ClockQoS): what overflowed the stopped recorder's
     // socket is gone, and nobody resends it (measured: 84 % of the steps recorded).
     check_bag(g.dir.path(), 10_001, false, 0);
+    // And the recorder says so: /clock's holes counted from the sequence numbers, which
+    // with what arrived make up every step; none on the reliable topics.
+    // (Measured: 7972 received, 1999 missing: the samples after the last one seen, in a
+    // pause at the end, are not holes; nor are step 0's handshake repeats extra steps.)
+    let log = g.log("bag_recorder");
+    let clock = log
+        .lines()
+        .find(|l| l.contains("/clock: received"))
+        .unwrap_or_else(|| panic!("no /clock count: {log}"));
+    let n: Vec<u64> = clock
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    let (received, missing) = (n[n.len() - 3], n[n.len() - 1]);
+    println!("{clock}");
+    assert!(missing > 0, "{clock}");
+    assert!(
+        (received + missing).abs_diff(10_001) <= 300,
+        "received {received} + missing {missing} is not the run's 10 001 steps: {clock}"
+    );
+    let reliable_losses: Vec<&str> = log
+        .lines()
+        .filter(|l| l.contains("never arrived (reliable"))
+        .collect();
+    assert!(reliable_losses.is_empty(), "{reliable_losses:?}");
 }
 
 /// Nodes stopped while the recorder is behind wait until it has their last samples: the
@@ -259,6 +284,8 @@ fn nodes_stopped_while_the_recorder_is_behind_wait_until_it_has_their_samples() 
         );
     }
     check_bag(g.dir.path(), steps as u64, false, 0);
+    let log = g.log("bag_recorder");
+    assert!(!log.contains("never arrived (reliable"), "{log}");
 }
 
 #[test]

@@ -11,6 +11,7 @@
 // indexing_slicing is an error in this crate's code; its tests may index.
 #![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
+mod gaps;
 mod log_clock;
 mod recording;
 mod topics;

@@ -77,6 +77,10 @@ struct Recorded {
     reader: Option<RawReader>,
     id: TopicId,
     received: u64,
+    /// Samples its publishers sent that did not arrive, and whether it was recorded
+    /// reliably (a loss there is one the recorder should not have had).
+    gaps: crate::gaps::SequenceGaps,
+    reliable: bool,
 }
 
 fn options(cli: &Cli) -> anyhow::Result<WriterOptions> {
@@ -205,6 +209,8 @@ pub fn run(
             reader: None,
             id,
             received: 0,
+            gaps: Default::default(),
+            reliable: false,
         });
     }
     if let Some(topic) = clock.follows() {
@@ -275,6 +281,8 @@ pub fn run(
                     reader: None,
                     id,
                     received: 0,
+                    gaps: Default::default(),
+                    reliable: false,
                 });
                 if is_clock {
                     // The clock is taken first in every round (see above).
@@ -306,6 +314,7 @@ pub fn run(
                     overrides_used.insert(r.name.clone());
                     format!("; QoS from the overrides file: {}", qos.describe())
                 });
+                r.reliable = qos.is_reliable();
                 let mut reader = RawReader::new(&mut node, &r.name, r.type_name, qos)?;
                 poller.register(reader.source(), i)?;
                 writer.set_offered_qos(r.id, found.iter().map(offered).collect())?;
@@ -340,6 +349,7 @@ pub fn run(
                     }
                 };
                 r.received += 1;
+                r.gaps.observe(got.writer, got.sequence);
                 got_any = true;
                 clock.observe(&r.name, got.receive_ns, &got.sample.data);
                 let log_time = clock.log_time(got.receive_ns);
@@ -383,7 +393,7 @@ pub fn run(
             );
         }
     }
-    let counts: Vec<(String, u64, u64)> = recorded
+    let counts: Vec<(&Recorded, u64)> = recorded
         .iter()
         .map(|r| {
             let written = finished
@@ -391,17 +401,33 @@ pub fn run(
                 .ok()
                 .and_then(|f| f.counts.get(r.id.index()).copied())
                 .unwrap_or(0);
-            (r.name.clone(), r.received, written)
+            (r, written)
         })
         .collect();
     let (received, written) = counts
         .iter()
-        .fold((0, 0), |(a, b), (_, r, w)| (a + r, b + w));
-    for (name, r, w) in &counts {
-        log::info!("{name}: received {r}, written {w}");
+        .fold((0, 0), |(a, b), (r, w)| (a + r.received, b + w));
+    let (mut missing, mut missing_reliable) = (0, 0);
+    for (r, w) in &counts {
+        let m = r.gaps.missing();
+        missing += m;
+        if m == 0 {
+            log::info!("{}: received {}, written {w}", r.name, r.received);
+        } else if r.reliable {
+            missing_reliable += m;
+            log::warn!(
+                "{}: received {}, written {w}; {m} its publishers sent never arrived (reliable: their writers no longer held them when asked again)",
+                r.name, r.received
+            );
+        } else {
+            log::info!(
+                "{}: received {}, written {w}; {m} its publishers sent never arrived (best-effort: lost on the way)",
+                r.name, r.received
+            );
+        }
     }
     println!(
-        "bag_recorder: received {received}, written {written} messages in {}",
+        "bag_recorder: received {received}, written {written} messages in {}; {missing} sent never arrived ({missing_reliable} on reliable topics)",
         dir.display()
     );
     match (failure, finished) {

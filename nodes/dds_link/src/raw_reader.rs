@@ -61,6 +61,9 @@ pub struct Received {
     pub sample: RawSample,
     pub receive_ns: u64,
     pub source_ns: u64,
+    /// The writer that sent it (GUID bytes) and its sequence number there.
+    pub writer: [u8; 16],
+    pub sequence: i64,
 }
 
 /// A reader of raw samples on one topic.
@@ -129,10 +132,14 @@ impl RawReader {
             Ok(Some(dcc)) => {
                 let receive_ns = timestamp_ns(dcc.receive_instant);
                 let source_ns = dcc.source_timestamp().map_or(receive_ns, timestamp_ns);
+                let writer = ros2_client::Gid::from(dcc.writer_guid).to_bytes16();
+                let sequence = i64::from(dcc.sequence_number);
                 Ok(Some(Received {
                     sample: dcc.into_value(),
                     receive_ns,
                     source_ns,
+                    writer,
+                    sequence,
                 }))
             }
             Ok(None) => Ok(None),
