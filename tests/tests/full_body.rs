@@ -348,6 +348,44 @@ fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds
     assert!((normal[normal.len() - 1] - 94.5 * 9.81).abs() < 5.0);
 }
 
+/// Contact points off one plane over DDS, config/hyon2007_step.yaml on the push set-up:
+/// the left foot on a 4 cm block (`ground.blocks`), its leg bent to reach it, the right
+/// one on the floor; the chest push moves the CoM as on flat ground (8.56 cm in one
+/// process, 8.51 flat) and it comes back, every corner carrying load throughout.
+#[test]
+fn on_a_step_under_one_foot_the_humanoid_recovers_from_the_push_through_the_dds_graph() {
+    let layer = integration_tests::root().join("config/hyon2007_step.yaml");
+    let (code, out) = experiment(
+        "config/hyon2007_push.yaml",
+        &["--params-file", layer.to_str().unwrap()],
+        true,
+    );
+    assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+    let s = report_summary(out.path(), &["com", "cop", "contacts"]);
+    assert_eq!(s["min_points_down"], 8, "a corner left the ground: {s}");
+    let csv = Table::read(&out.path().join("trajectory.csv"));
+    let (t, x, y) = (csv.column("t"), csv.column("com_x"), csv.column("com_y"));
+    let off = |k: usize| (x[k] - x[0]).hypot(y[k] - y[0]);
+    let worst = (0..t.len()).map(off).fold(0.0, f64::max);
+    let late = (0..t.len())
+        .filter(|&k| t[k] >= 6.0)
+        .map(|k| x[k] - x[0])
+        .fold(f64::MAX, f64::min);
+    let normal = csv.column("normal_force");
+    println!("step over DDS: CoM {worst:.4} m at most, back to {late:.4} m after 6 s");
+    assert!((0.07..0.10).contains(&worst), "the CoM went {worst} m");
+    assert!(
+        late < 0.0,
+        "the CoM did not come back through its start: {late} m"
+    );
+    assert!(csv.text("fell").iter().all(|f| *f == "false"));
+    assert!(
+        (normal[0] - 94.5 * 9.81).abs() < 5.0,
+        "the corners carry {} N at the start",
+        normal[0]
+    );
+}
+
 /// Property 2 of Sec. II-B over DDS, config/hyon2007_gcomp_only.yaml on the push set-up:
 /// with gravity compensation alone (f_u = 0) a 20 N push at the chest for 0.1 s sets the
 /// CoM moving and it keeps its velocity (in one process 0.887 of it from 0.5 s to 1.1 s:

@@ -289,6 +289,16 @@ fn floating_base_modes_exit_2_naming_the_problem() {
         ),
         (
             "sim_robot",
+            vec!["-p", "ground.blocks:=[0.0,0.1,0.0,0.1]"],
+            "ground.blocks has 4 values",
+        ),
+        (
+            "sim_robot",
+            vec!["-p", "ground.blocks:=[0.1,0.0,0.0,0.1,0.04]"],
+            "ground block 0",
+        ),
+        (
+            "sim_robot",
             vec!["-p", "urdf.imu_frame:=l_foot"],
             "not rigidly attached to the root link",
         ),

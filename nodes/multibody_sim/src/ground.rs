@@ -116,13 +116,17 @@ impl Ground {
             return h;
         }
         let b = self.to_board(p, t);
-        let raised = self
-            .blocks
+        h - self.block_height(b.x, b.y)
+    }
+
+    /// How high the blocks raise the surface at board coordinates `x`, `y` (the highest
+    /// block there; 0 off every block).
+    pub fn block_height(&self, x: f64, y: f64) -> f64 {
+        self.blocks
             .iter()
-            .filter(|k| (k.x.0..=k.x.1).contains(&b.x) && (k.y.0..=k.y.1).contains(&b.y))
+            .filter(|k| (k.x.0..=k.x.1).contains(&x) && (k.y.0..=k.y.1).contains(&y))
             .map(|k| k.height)
-            .fold(0.0, f64::max);
-        h - raised
+            .fold(0.0, f64::max)
     }
 
     /// The velocity of the board's material point at world point `p`.

@@ -4,7 +4,7 @@
 
 use crate::params::SimParams;
 use dds_link::usage;
-use multibody_sim::{ContactParams, Ground, Push, SimConfig, Simulator, SlopeKey};
+use multibody_sim::{Block, ContactParams, Ground, Push, SimConfig, Simulator, SlopeKey};
 use nalgebra::{Isometry3, Vector3};
 use robot_model::Model;
 
@@ -34,8 +34,26 @@ fn ground(p: &SimParams) -> Result<Ground, String> {
             p.ground.pivot.len()
         ));
     };
+    if !p.ground.blocks.len().is_multiple_of(5) {
+        return Err(format!(
+            "ground.blocks has {} values: expected x_min x_max y_min y_max height per block",
+            p.ground.blocks.len()
+        ));
+    }
     let g = Ground {
-        blocks: Vec::new(),
+        blocks: p
+            .ground
+            .blocks
+            .chunks_exact(5)
+            .filter_map(|b| match *b {
+                [x0, x1, y0, y1, height] => Some(Block {
+                    x: (x0, x1),
+                    y: (y0, y1),
+                    height,
+                }),
+                _ => None,
+            })
+            .collect(),
         pivot: Vector3::new(x, y, z),
         keys: t
             .iter()
@@ -182,7 +200,17 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
     let sag = model.total_mass * p.gravity / (frames.len() as f64 * contact.k_normal);
     let r = ground.rotation(0.0);
     let on_board = ground.pivot + Vector3::new(x, y, 0.0);
-    let base_pos = on_board - r * mean - r * Vector3::z() * sag;
+    // On blocks, the points stand that much higher on average (board coordinates of a
+    // point: the root's x y plus its offset from the points' mean).
+    let raise = frames
+        .iter()
+        .map(|&f| {
+            let p = model.frame_placement(&data, f).translation.vector - mean;
+            ground.block_height(x + p.x, y + p.y)
+        })
+        .sum::<f64>()
+        / frames.len() as f64;
+    let base_pos = on_board - r * mean - r * Vector3::z() * (sag - raise);
     let base = Isometry3::from_parts(
         base_pos.into(),
         nalgebra::UnitQuaternion::from_rotation_matrix(&r),

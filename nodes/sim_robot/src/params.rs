@@ -189,6 +189,8 @@ node_runtime::parameters! {
         roll: Vec<f64> = vec![], Range::float(-1.5, 1.5), fixed;
         /// urdf: the point the board turns about [m].
         pivot: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e4, 1e4), fixed;
+        /// urdf: flat-topped blocks on the board, x_min x_max y_min y_max height per block (board coordinates from the pivot) [m]: a step under one foot.
+        blocks: Vec<f64> = vec![], Range::float(-1e4, 1e4), fixed;
     }
 }
 
