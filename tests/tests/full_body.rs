@@ -10,6 +10,18 @@ use integration_tests::{
     Table,
 };
 
+/// Runs the push set-up (config/hyon2007_push.yaml) with the scenario `layer` of
+/// config/ over it and `extra` arguments, with the recorder when `record`, and checks that
+/// it completed; returns the experiment's directory.
+fn on_push_setup(layer: &str, extra: &[&str], record: bool) -> tempfile::TempDir {
+    let layer = integration_tests::root().join("config").join(layer);
+    let mut args = vec!["--params-file", layer.to_str().unwrap()];
+    args.extend(extra);
+    let (code, out) = experiment("config/hyon2007_push.yaml", &args, record);
+    assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+    out
+}
+
 #[test]
 fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
     let (code, out) = experiment("config/hyon2007_push.yaml", &[], true);
@@ -213,13 +225,7 @@ fn the_humanoid_recovers_from_hip_and_knee_pushes_through_the_dds_graph() {
 /// CoM stays within 3 cm of its start and no corner lets go.
 #[test]
 fn the_humanoid_squats_with_its_torso_swinging_through_the_dds_graph() {
-    let layer = integration_tests::root().join("config/hyon2007_squat.yaml");
-    let (code, out) = experiment(
-        "config/hyon2007_push.yaml",
-        &["--params-file", layer.to_str().unwrap()],
-        true,
-    );
-    assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+    let out = on_push_setup("hyon2007_squat.yaml", &[], true);
     let csv = Table::read(&out.path().join("trajectory.csv"));
     let (t, x, y, z) = (
         csv.column("t"),
@@ -274,19 +280,14 @@ fn headings(csv: &Table) -> Vec<f64> {
 /// stays turned (0.475 rad).
 #[test]
 fn the_yaw_moment_control_turns_the_humanoid_back_through_the_dds_graph() {
-    let layer = integration_tests::root().join("config/hyon2007_twist.yaml");
     let run = |yaw: bool| {
-        let mut args = vec!["--params-file", layer.to_str().unwrap()];
-        if !yaw {
-            args.extend([
-                "-p",
-                "balance_controller:full_body.yaw_kp:=0.0",
-                "-p",
-                "balance_controller:full_body.yaw_kd:=0.0",
-            ]);
-        }
-        let (code, out) = experiment("config/hyon2007_push.yaml", &args, false);
-        assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+        let off = [
+            "-p",
+            "balance_controller:full_body.yaw_kp:=0.0",
+            "-p",
+            "balance_controller:full_body.yaw_kd:=0.0",
+        ];
+        let out = on_push_setup("hyon2007_twist.yaml", if yaw { &[] } else { &off }, false);
         headings(&Table::read(&out.path().join("trajectory.csv")))
     };
     let (with, without) = std::thread::scope(|s| {
@@ -321,13 +322,7 @@ fn the_yaw_moment_control_turns_the_humanoid_back_through_the_dds_graph() {
 /// returns over them, here with the state from the IMU and leg odometry across the lift.
 #[test]
 fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds_graph() {
-    let layer = integration_tests::root().join("config/hyon2007_lateral.yaml");
-    let (code, out) = experiment(
-        "config/hyon2007_push.yaml",
-        &["--params-file", layer.to_str().unwrap()],
-        true,
-    );
-    assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+    let out = on_push_setup("hyon2007_lateral.yaml", &[], true);
     let s = report_summary(out.path(), &["com", "cop", "contacts"]);
     let csv = Table::read(&out.path().join("trajectory.csv"));
     let (t, x, y) = (csv.column("t"), csv.column("com_x"), csv.column("com_y"));
@@ -354,13 +349,7 @@ fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds
 /// process, 8.51 flat) and it comes back, every corner carrying load throughout.
 #[test]
 fn on_a_step_under_one_foot_the_humanoid_recovers_from_the_push_through_the_dds_graph() {
-    let layer = integration_tests::root().join("config/hyon2007_step.yaml");
-    let (code, out) = experiment(
-        "config/hyon2007_push.yaml",
-        &["--params-file", layer.to_str().unwrap()],
-        true,
-    );
-    assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+    let out = on_push_setup("hyon2007_step.yaml", &[], true);
     let s = report_summary(out.path(), &["com", "cop", "contacts"]);
     assert_eq!(s["min_points_down"], 8, "a corner left the ground: {s}");
     let csv = Table::read(&out.path().join("trajectory.csv"));
@@ -392,15 +381,9 @@ fn on_a_step_under_one_foot_the_humanoid_recovers_from_the_push_through_the_dds_
 /// eq. 10 neglects some dynamics); under the balancing law it loses most of it (0.41).
 #[test]
 fn with_gravity_compensation_alone_the_pushed_com_coasts_through_the_dds_graph() {
-    let layer = integration_tests::root().join("config/hyon2007_gcomp_only.yaml");
     let run = |gcomp_only: bool| {
         let flag = format!("balance_controller:full_body.gravity_compensation_only:={gcomp_only}");
-        let (code, out) = experiment(
-            "config/hyon2007_push.yaml",
-            &["--params-file", layer.to_str().unwrap(), "-p", &flag],
-            false,
-        );
-        assert_eq!(code, 0, "{}", node_log(out.path(), "sim_robot"));
+        let out = on_push_setup("hyon2007_gcomp_only.yaml", &["-p", &flag], false);
         let csv = Table::read(&out.path().join("trajectory.csv"));
         let (t, v) = (csv.column("t"), csv.column("com_vx"));
         let at = |s: f64| v[t.iter().position(|&x| x >= s - 1e-9).unwrap()];
