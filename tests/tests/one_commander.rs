@@ -399,3 +399,43 @@ fn a_dead_commander_times_out_and_a_standby_does_not_take_over() {
     );
     drop(dir);
 }
+
+/// A second launch of the same graph on the same domain (the mistake behind a stalled
+/// run seen in a sweep): every node name exists twice, which ROS 2 does not allow, so a
+/// robot that picks its commander by name cannot tell the two controllers apart. The
+/// first robot, bound to its controller while the name was unique, keeps it and runs as
+/// if alone (bit for bit); each simulator says in its log that two processes run the
+/// commander's name; the second robot obeys no command until it has one it can trust,
+/// and if it picked the other graph's controller its lockstep handshake fails, naming
+/// the cause (it is not asserted which way it goes: that is a race of discovery).
+#[test]
+fn a_second_launch_on_the_domain_leaves_the_first_robot_alone_and_is_named() {
+    let _s = serial();
+    let clean = undisturbed();
+    let a = Graph::start(TABLE1, &[DURATION]);
+    let (mut sim_a, csv_a) = a.spawn_sim();
+    a.wait_for_handshake(Duration::from_secs(60), Duration::from_millis(2));
+    let mut b = Graph::start_nodes(TABLE1, &[DURATION, "sim_robot:handshake_timeout:=5.0"], &[]);
+    b.domain = a.domain;
+    for n in ["cop_estimator", "state_estimator", "balance_controller"] {
+        b.spawn(n);
+    }
+    let (mut sim_b, _) = b.spawn_sim();
+    let code = integration_tests::wait_for_exit(&mut sim_a, Duration::from_secs(180))
+        .unwrap_or_else(|e| panic!("sim_robot {e}: {}", a.logs()))
+        .code();
+    assert_eq!(code, Some(0), "{}", a.logs());
+    let _ = integration_tests::wait_for_exit(&mut sim_b, Duration::from_secs(60));
+    assert!(
+        rows(&std::fs::read_to_string(csv_a).unwrap()) == rows(&clean),
+        "the first robot's run changed with a second launch on its domain: {}",
+        a.logs()
+    );
+    let unique = "ROS 2 node names must be unique on a domain";
+    let (log_a, log_b) = (a.log("sim_robot"), b.log("sim_robot"));
+    assert!(
+        log_a.contains(unique) && log_a.contains("keeps obeying writer"),
+        "{log_a}"
+    );
+    assert!(log_b.contains(unique), "{log_b}");
+}

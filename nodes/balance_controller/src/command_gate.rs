@@ -17,6 +17,9 @@ use std::time::{Duration, Instant};
 /// database: not every cycle of the 1 kHz loop).
 const CHECK_EVERY: Duration = Duration::from_millis(100);
 
+/// How many robot sides' announcements are kept (the oldest goes first).
+const MAX_ROBOTS: usize = 16;
+
 pub struct CommandGate {
     cmd: Publisher<JointState>,
     me: WriterId,
@@ -25,7 +28,12 @@ pub struct CommandGate {
     writers: TopicWriters,
     directory: NodeDirectory,
     announcements: Input<Commander>,
-    robot: Option<Announced>,
+    /// Each robot side's newest announcement, by the writer that announced it: on a
+    /// domain with two robots (two launches of a graph) each names its own commander, and
+    /// this controller sends when any names it.
+    robots: Vec<(WriterId, Announced)>,
+    /// The robot side heard from last.
+    latest: Option<WriterId>,
     others: Vec<WriterId>,
     /// Others already logged (by GUID), with whether their node was known then.
     logged: BTreeSet<(WriterId, bool)>,
@@ -52,7 +60,8 @@ impl CommandGate {
             writers: TopicWriters::new(node, "joint_commands")?,
             directory: NodeDirectory::new(node)?,
             announcements,
-            robot: None,
+            robots: Vec::new(),
+            latest: None,
             others: Vec::new(),
             logged: BTreeSet::new(),
             permission: Permission::Sole,
@@ -70,10 +79,21 @@ impl CommandGate {
     pub fn poll(&mut self) -> anyhow::Result<()> {
         let mut changed = false;
         while let Some(t) = self.announcements.take() {
-            self.robot = Some(Announced {
+            let a = Announced {
                 wanted: t.msg.node.clone(),
                 writer: t.msg.writer(),
-            });
+            };
+            match self.robots.iter_mut().find(|(w, _)| *w == t.writer) {
+                Some((_, old)) => *old = a,
+                None => {
+                    // Bounded against a peer announcing from ever new writers.
+                    if self.robots.len() >= MAX_ROBOTS {
+                        self.robots.remove(0);
+                    }
+                    self.robots.push((t.writer, a));
+                }
+            }
+            self.latest = Some(t.writer);
             changed = true;
         }
         if self.last_check.is_none_or(|t| t.elapsed() >= CHECK_EVERY) {
@@ -124,15 +144,28 @@ impl CommandGate {
                 );
             }
         }
+        // The announcement that names this controller, if a robot side does; else the
+        // newest one heard.
+        let robot = self
+            .robots
+            .iter()
+            .map(|(_, a)| a)
+            .find(|a| a.names(&self.me, &self.me_node))
+            .or_else(|| {
+                self.robots
+                    .iter()
+                    .find(|(w, _)| Some(*w) == self.latest)
+                    .map(|(_, a)| a)
+            });
         let p = permission(
             &self.me,
             &self.me_node,
             self.others.len(),
-            self.robot.as_ref(),
+            robot,
             self.exclusive,
         );
         if p != self.permission {
-            let who = match &self.robot {
+            let who = match robot {
                 Some(a) if !a.wanted.is_empty() => format!("the robot side names {}", a.wanted),
                 Some(_) => "the robot side names no commander yet".to_string(),
                 None => "no robot side announces a commander".to_string(),

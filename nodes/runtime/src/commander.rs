@@ -249,6 +249,17 @@ pub struct Announced {
     pub writer: Option<WriterId>,
 }
 
+impl Announced {
+    /// Whether this announcement names the writer `me_writer` of node `me_node` (by its
+    /// writer once the robot has one, else by the node's name).
+    pub fn names(&self, me_writer: &WriterId, me_node: &str) -> bool {
+        match self.writer {
+            Some(w) => w == *me_writer,
+            None => self.wanted == me_node,
+        }
+    }
+}
+
 /// Whether a controller may send its commands.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Permission {
@@ -294,16 +305,33 @@ pub fn permission(
     if others == 0 {
         return Permission::Sole;
     }
-    let named = announced.is_some_and(|a| match a.writer {
-        Some(w) => w == *me_writer,
-        None => a.wanted == me_node,
-    });
+    let named = announced.is_some_and(|a| a.names(me_writer, me_node));
     if named {
         Permission::Confirmed
     } else if exclusive {
         Permission::Refused
     } else {
         Permission::Shared
+    }
+}
+
+/// The writers of `writers` (each with its node's name, where known) whose node is named
+/// `wanted`, when they belong to more than one DDS participant (the first 12 bytes of a
+/// GUID): two processes run a node of that name, and the robot cannot tell which is its
+/// commander. ROS 2 requires node names to be unique on a domain; two launches of the same
+/// graph on one domain break that. Empty when the name is unambiguous.
+pub fn ambiguous(wanted: &str, writers: &[(WriterId, Option<&str>)]) -> Vec<WriterId> {
+    let named: Vec<WriterId> = writers
+        .iter()
+        .filter(|(_, n)| *n == Some(wanted))
+        .map(|(w, _)| *w)
+        .collect();
+    let participant = |w: &WriterId| *w.first_chunk::<12>().unwrap_or(&[0; 12]);
+    let first = named.first().map(participant);
+    if named.iter().any(|w| Some(participant(w)) != first) {
+        named
+    } else {
+        Vec::new()
     }
 }
 
@@ -445,5 +473,30 @@ mod tests {
         w[0] = 0x01;
         w[15] = 0x03;
         assert_eq!(guid_hex(&w), "010000000000000000000000|00000003");
+    }
+
+    #[test]
+    fn a_commander_name_in_two_participants_is_ambiguous() {
+        let w = |p: u8, e: u8| {
+            let mut g = [p; 16];
+            g[15] = e;
+            g
+        };
+        let one = [
+            (w(1, 3), Some("/ctl")),
+            (w(1, 4), Some("/ctl")),
+            (w(2, 3), Some("/other")),
+        ];
+        assert!(
+            ambiguous("/ctl", &one).is_empty(),
+            "one process, two writers"
+        );
+        let two = [
+            (w(1, 3), Some("/ctl")),
+            (w(2, 3), Some("/ctl")),
+            (w(3, 3), None),
+        ];
+        assert_eq!(ambiguous("/ctl", &two), vec![w(1, 3), w(2, 3)]);
+        assert!(ambiguous("/nobody", &two).is_empty());
     }
 }

@@ -6,7 +6,11 @@
 
 use balance_msgs::{Commander, Header, Time};
 use dds_link::{NodeDirectory, Publisher, RosNode, TopicWriters};
-use node_runtime::commander::{guid_hex, Arbiter};
+use node_runtime::commander::{ambiguous, guid_hex, Arbiter};
+use std::time::{Duration, Instant};
+
+/// How often the arbitration looks for a second process running its commander's name.
+const AMBIGUITY_CHECK: Duration = Duration::from_millis(200);
 use node_runtime::{NodeIdentity, NodeStats, ParamValue};
 
 /// The arbitration of one command topic, with what it needs of the graph.
@@ -21,6 +25,11 @@ pub struct Arbitration {
     identity: NodeIdentity,
     /// The stamp [ns] at the newest handover (0: none), for the stats.
     handover_stamp: u64,
+    /// The writers named as the commander in more than one process, when last looked
+    /// (`ambiguous`), and when that was: while there are any, nothing is obeyed.
+    contenders: Vec<[u8; 16]>,
+    checked: Option<Instant>,
+    ambiguous_samples: u64,
 }
 
 impl Arbitration {
@@ -44,14 +53,67 @@ impl Arbitration {
             announced: None,
             identity,
             handover_stamp: 0,
+            contenders: Vec::new(),
+            checked: None,
+            ambiguous_samples: 0,
         })
     }
 
     /// Whether a valid sample from writer `w` is applied (the commander's) or dropped.
     pub fn admit(&mut self, w: &[u8; 16]) -> bool {
+        if self.checked.is_none_or(|t| t.elapsed() >= AMBIGUITY_CHECK) {
+            self.checked = Some(Instant::now());
+            self.check_ambiguity();
+        }
+        // Before it has a commander the robot cannot choose between two processes of the
+        // name; once it has one (chosen while the name was unique) it keeps it, and the
+        // judge refuses the other as any other writer.
+        if !self.contenders.is_empty() && self.arbiter.commander().is_none() {
+            self.ambiguous_samples += 1;
+            return false;
+        }
         let (directory, writers) = (&mut self.directory, &self.writers);
         let node = directory.node_of(w);
         self.arbiter.judge(*w, node, |b| writers.alive(b)).applies()
+    }
+
+    /// Whether the commander's name is run by more than one process now (two launches of
+    /// one graph on a domain), said once per episode: a robot without a commander yet then
+    /// obeys neither, since it cannot tell which is its own (in realtime the command
+    /// timeout takes over, in lockstep the run waits and its handshake names the cause).
+    fn check_ambiguity(&mut self) {
+        let Some(wanted) = self.arbiter.wanted().map(str::to_string) else {
+            return;
+        };
+        let listed: Vec<([u8; 16], Option<String>)> = self
+            .writers
+            .list()
+            .into_iter()
+            .map(|w| {
+                let n = self.directory.node_of(&w).map(str::to_string);
+                (w, n)
+            })
+            .collect();
+        let borrowed: Vec<([u8; 16], Option<&str>)> =
+            listed.iter().map(|(w, n)| (*w, n.as_deref())).collect();
+        let now = ambiguous(&wanted, &borrowed);
+        if now.is_empty() && !self.contenders.is_empty() {
+            log::warn!("one process runs {wanted} again: its joint_commands are obeyed again");
+        } else if !now.is_empty() && self.contenders.is_empty() {
+            let what = match self.arbiter.commander() {
+                Some((w, _)) => format!(
+                    "it keeps obeying writer {}, chosen while the name was unique, and refuses the others",
+                    guid_hex(w)
+                ),
+                None => "the robot cannot tell which one is its own, so it obeys neither".into(),
+            };
+            log::error!(
+                "{} writers of joint_commands in different processes belong to a node named {wanted}, the commander ({}): ROS 2 node names must be unique on a domain; {what}; give the other graph its own ROS_DOMAIN_ID or namespace",
+                now.len(),
+                now.iter().map(guid_hex).collect::<Vec<_>>().join(", ")
+            );
+        }
+        self.contenders = now;
     }
 
     /// The writers of `joint_commands` discovery knows, each with its node where
@@ -78,7 +140,14 @@ impl Arbitration {
             named.join(", "),
             self.arbiter.refused_samples(),
             self.arbiter.unidentified_samples()
-        )
+        ) + &if self.ambiguous_samples > 0 {
+            format!(
+                "; {} refused while two processes ran the commander's name",
+                self.ambiguous_samples
+            )
+        } else {
+            String::new()
+        }
     }
 
     /// A new value of the `commander` parameter at `stamp_ns`: the handover.
@@ -129,6 +198,7 @@ impl Arbitration {
             self.arbiter.refused_samples(),
         );
         stats.add("commands_unidentified", self.arbiter.unidentified_samples());
+        stats.add("commands_ambiguous", self.ambiguous_samples);
         stats.add("other_writers", self.arbiter.intruders().count() as u64);
         stats.add("handovers", self.arbiter.handovers());
         stats.add("handover_step", self.handover_stamp / dt_ns.max(1));
