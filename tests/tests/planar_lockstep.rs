@@ -323,3 +323,48 @@ fn the_paper_figures_runs_are_what_the_graph_does_with_a_pinned_foot() {
     assert!(min_heel < -1.0, "F_H only fell to {min_heel}");
     assert!(last(&rows).theta < -0.2, "θ {}", last(&rows).theta);
 }
+
+/// Nodes started in no particular order, as a launch file starts them: a CoP estimator
+/// that comes 2.5 s after the simulator began its step-0 handshake (more than twice the
+/// controller's 1 s `watchdog.lockstep_deadline`) leaves the run bit-identical to one
+/// started in order. The controller does not answer a step before its first CoP has come
+/// (the deadline is for an input that stopped, not for one that has not started yet), and
+/// the simulator re-sends step 0 until it is answered. Before, the controller answered
+/// steps 0 and 1 with its safe hold, one deadline each, and the run differed from step 2:
+/// what `tests/rclpy`'s rclpy-simulator run once showed in CI (torque −0.008181 instead of
+/// −0.008200 at step 2, the hold's −K_p θ − K_d θ' without gravity compensation).
+#[test]
+fn a_cop_estimator_started_late_leaves_the_lockstep_run_bit_identical() {
+    let params = ["sim_robot:duration:=2.0"];
+    let (code, reference, _g) = lockstep(&params);
+    assert_eq!(code, 0);
+    let mut g = integration_tests::Graph::start_nodes(
+        "config/ito2017_table1.yaml",
+        &params,
+        &["state_estimator", "balance_controller"],
+    );
+    let (mut sim, csv) = g.spawn_sim();
+    std::thread::sleep(Duration::from_millis(2500));
+    g.spawn("cop_estimator");
+    let status = integration_tests::wait_for_exit(&mut sim, Duration::from_secs(120))
+        .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()));
+    assert_eq!(status.code(), Some(0), "{}", g.logs());
+    let rows = integration_tests::read_csv(&csv);
+    assert_eq!(rows.len(), reference.len(), "{}", g.logs());
+    let first_diff = reference
+        .iter()
+        .zip(&rows)
+        .position(|(x, y)| x.raw != y.raw);
+    assert_eq!(
+        first_diff,
+        None,
+        "the run with a late CoP estimator differs from row {first_diff:?}: {}",
+        g.logs()
+    );
+    assert!(
+        g.log("balance_controller")
+            .contains("waiting for the first cop"),
+        "the controller never said it waited: {}",
+        g.logs()
+    );
+}

@@ -79,6 +79,8 @@ struct Controller {
     answer_again: bool,
     /// The realtime watchdog's trips and recoveries in the log.
     trip_log: TripLog,
+    /// Lockstep: said that a step waits for the first CoP ever (once).
+    first_cop_waited: bool,
 }
 
 impl Controller {
@@ -278,6 +280,20 @@ impl Controller {
                 Some(c) if c.stamp == kin.stamp && c.valid => Ok((c.x, c.normal_force)),
                 Some(c) if c.stamp == kin.stamp => Err(format!("cop invalid: {}", c.reason)),
                 _ if waited.as_secs_f64() < deadline => return Ok(()), // the matching cop may still come
+                // No CoP has come at all: the graph is still starting (a CoP estimator
+                // started later, or not matched yet). The deadline is for an input that
+                // stopped; a hold now would only start the run on it, while the
+                // simulator re-sends step 0 until it is answered.
+                None if self.cops.is_empty() => {
+                    if !std::mem::replace(&mut self.first_cop_waited, true) {
+                        log::warn!(
+                            "waiting for the first cop: kinematic_state stamped {:.3} s came {:.1} s ago, no cop yet",
+                            kin.stamp as f64 * 1e-9,
+                            waited.as_secs_f64()
+                        );
+                    }
+                    return Ok(());
+                }
                 _ => Err(format!(
                     "no cop for stamp {:.3} s within {deadline} s",
                     kin.stamp as f64 * 1e-9
@@ -603,6 +619,7 @@ pub fn run(
         behind: Repeated::default(),
         answer_again: false,
         trip_log: TripLog::default(),
+        first_cop_waited: false,
         p,
     };
     let (heel, toe) = (

@@ -148,7 +148,7 @@ node_runtime::parameters! {
         deadline: f64 = 0.005, Range::float(1e-4, 60.0), dynamic;
         /// Realtime: after a trip, how long every input must have been fresh (no gap longer than watchdog.deadline) before the law resumes [s]: one trip per burst of late inputs instead of one per late sample, at the price of resuming that much later (0: at the first check with every input fresh).
         recover_time: f64 = 0.01, Range::float(0.0, 60.0), dynamic;
-        /// Lockstep: wall time to wait for the matching input before tripping [s] (longer than the realtime deadline: scheduling noise must not change a lockstep result).
+        /// Lockstep: wall time to wait for the matching input before tripping [s] (longer than the realtime deadline: scheduling noise must not change a lockstep result); not before the first CoP has come.
         lockstep_deadline: f64 = 1.0, Range::float(1e-4, 60.0), dynamic;
     }
 }
