@@ -28,12 +28,10 @@ pub struct CommandGate {
     writers: TopicWriters,
     directory: NodeDirectory,
     announcements: Input<Commander>,
-    /// Each robot side's newest announcement, by the writer that announced it: on a
-    /// domain with two robots (two launches of a graph) each names its own commander, and
-    /// this controller sends when any names it.
+    /// Each robot side's newest announcement, by the writer that announced it, the one
+    /// heard from last at the end: on a domain with two robots (two launches of a graph)
+    /// each names its own commander, and this controller sends when any names it.
     robots: Vec<(WriterId, Announced)>,
-    /// The robot side heard from last.
-    latest: Option<WriterId>,
     others: Vec<WriterId>,
     /// Others already logged (by GUID), with whether their node was known then.
     logged: BTreeSet<(WriterId, bool)>,
@@ -61,7 +59,6 @@ impl CommandGate {
             directory: NodeDirectory::new(node)?,
             announcements,
             robots: Vec::new(),
-            latest: None,
             others: Vec::new(),
             logged: BTreeSet::new(),
             permission: Permission::Sole,
@@ -83,17 +80,12 @@ impl CommandGate {
                 wanted: t.msg.node.clone(),
                 writer: t.msg.writer(),
             };
-            match self.robots.iter_mut().find(|(w, _)| *w == t.writer) {
-                Some((_, old)) => *old = a,
-                None => {
-                    // Bounded against a peer announcing from ever new writers.
-                    if self.robots.len() >= MAX_ROBOTS {
-                        self.robots.remove(0);
-                    }
-                    self.robots.push((t.writer, a));
-                }
+            self.robots.retain(|(w, _)| *w != t.writer);
+            // Bounded against a peer announcing from ever new writers.
+            if self.robots.len() >= MAX_ROBOTS {
+                self.robots.remove(0);
             }
-            self.latest = Some(t.writer);
+            self.robots.push((t.writer, a));
             changed = true;
         }
         if self.last_check.is_none_or(|t| t.elapsed() >= CHECK_EVERY) {
@@ -151,12 +143,7 @@ impl CommandGate {
             .iter()
             .map(|(_, a)| a)
             .find(|a| a.names(&self.me, &self.me_node))
-            .or_else(|| {
-                self.robots
-                    .iter()
-                    .find(|(w, _)| Some(*w) == self.latest)
-                    .map(|(_, a)| a)
-            });
+            .or_else(|| self.robots.last().map(|(_, a)| a));
         let p = permission(
             &self.me,
             &self.me_node,

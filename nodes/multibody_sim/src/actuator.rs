@@ -161,8 +161,7 @@ impl Actuators {
     pub fn transmit(&mut self, h: f64, q: &[f64], qd: &[f64]) -> &[f64] {
         let c = &self.config;
         if c.backlash <= 0.0 {
-            self.transmitted.copy_from_slice(&self.produced);
-            return &self.transmitted;
+            return &self.produced;
         }
         let (qm, vm) = self.motor.get_or_insert_with(|| (q.to_vec(), qd.to_vec()));
         let (b, k, jm) = (c.backlash, c.gear_stiffness, c.motor_inertia);

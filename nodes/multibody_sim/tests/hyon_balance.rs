@@ -995,15 +995,8 @@ fn energy_audit(gcomp_only: bool, force: f64, steps: usize, damping: f64) -> Aud
     for d in &mut r.damping {
         *d *= damping;
     }
-    let chest = r.sim.model.frame_index("chest").unwrap();
-    let push = Push {
-        frame: chest,
-        offset: Vector3::zeros(),
-        force: Vector3::new(force, 0.0, 0.0),
-        start: 0.2,
-        duration: 0.1,
-    };
-    r.sim.pushes.push(push);
+    r.push_at("chest", Vector3::new(force, 0.0, 0.0), 0.2, 0.1);
+    let push = r.sim.pushes[0];
     let g = r.sim.config.gravity;
     let mass = r.sim.model.total_mass;
     let storage = |r: &mut Robot| {
@@ -1032,29 +1025,29 @@ fn energy_audit(gcomp_only: bool, force: f64, steps: usize, damping: f64) -> Aud
     };
     let nv = r.sim.model.nq() + BASE_DOF;
     let mut jac = DMatrix::zeros(3, nv);
-    for _ in 150..steps {
-        // The power of the push and of the damping over the step, by the trapezoid rule
-        // on the state before and after it.
-        let power = |r: &mut Robot, jac: &mut DMatrix<f64>| {
-            let t = r.sim.t;
-            let m = &r.sim.model;
-            m.forward(&mut r.data, &r.sim.base, &r.sim.q).unwrap();
-            m.frame_jacobian(&r.data, push.frame, jac).unwrap();
-            let v = &*jac * nalgebra::DVector::from_column_slice(&r.sim.v);
-            let on = (push.start..push.start + push.duration).contains(&t);
-            let p = if on {
-                push.force.dot(&Vector3::new(v[0], v[1], v[2]))
-            } else {
-                0.0
-            };
-            let d: f64 = r.sim.v[BASE_DOF..]
-                .iter()
-                .zip(&r.damping)
-                .map(|(q, d)| d * q * q)
-                .sum();
-            (p, d)
+    // The power of the push and of the damping at the current state.
+    let power = |r: &mut Robot, jac: &mut DMatrix<f64>| {
+        let t = r.sim.t;
+        let m = &r.sim.model;
+        m.forward(&mut r.data, &r.sim.base, &r.sim.q).unwrap();
+        m.frame_jacobian(&r.data, push.frame, jac).unwrap();
+        let v = &*jac * nalgebra::DVector::from_column_slice(&r.sim.v);
+        let on = (push.start..push.start + push.duration).contains(&t);
+        let p = if on {
+            push.force.dot(&Vector3::new(v[0], v[1], v[2]))
+        } else {
+            0.0
         };
-        let before = power(&mut r, &mut jac);
+        let d: f64 = r.sim.v[BASE_DOF..]
+            .iter()
+            .zip(&r.damping)
+            .map(|(q, d)| d * q * q)
+            .sum();
+        (p, d)
+    };
+    let mut before = power(&mut r, &mut jac);
+    for _ in 150..steps {
+        // Over the step, by the trapezoid rule on the state before and after it.
         r.cycle(gcomp_only);
         let after = power(&mut r, &mut jac);
         a.supplied += 0.5e-3 * (before.0 + after.0);
@@ -1062,6 +1055,7 @@ fn energy_audit(gcomp_only: bool, force: f64, steps: usize, damping: f64) -> Aud
         let s = storage(&mut r) - s0;
         a.worst_excess = a.worst_excess.max(s - a.supplied);
         a.stored = s;
+        before = after;
     }
     a
 }

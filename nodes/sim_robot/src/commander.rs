@@ -7,11 +7,11 @@
 use balance_msgs::{Commander, Header, Time};
 use dds_link::{NodeDirectory, Publisher, RosNode, TopicWriters};
 use node_runtime::commander::{ambiguous, guid_hex, Arbiter};
+use node_runtime::{NodeIdentity, NodeStats, ParamValue};
 use std::time::{Duration, Instant};
 
 /// How often the arbitration looks for a second process running its commander's name.
 const AMBIGUITY_CHECK: Duration = Duration::from_millis(200);
-use node_runtime::{NodeIdentity, NodeStats, ParamValue};
 
 /// The arbitration of one command topic, with what it needs of the graph.
 pub struct Arbitration {
@@ -26,7 +26,8 @@ pub struct Arbitration {
     /// The stamp [ns] at the newest handover (0: none), for the stats.
     handover_stamp: u64,
     /// The writers named as the commander in more than one process, when last looked
-    /// (`ambiguous`), and when that was: while there are any, nothing is obeyed.
+    /// (`ambiguous`), and when that was: while there are any, a robot without a commander
+    /// obeys nothing.
     contenders: Vec<[u8; 16]>,
     checked: Option<Instant>,
     ambiguous_samples: u64,
@@ -85,18 +86,15 @@ impl Arbitration {
         let Some(wanted) = self.arbiter.wanted().map(str::to_string) else {
             return;
         };
-        let listed: Vec<([u8; 16], Option<String>)> = self
+        self.directory.poll();
+        let directory = &self.directory;
+        let listed: Vec<([u8; 16], Option<&str>)> = self
             .writers
             .list()
             .into_iter()
-            .map(|w| {
-                let n = self.directory.node_of(&w).map(str::to_string);
-                (w, n)
-            })
+            .map(|w| (w, directory.known_node_of(&w)))
             .collect();
-        let borrowed: Vec<([u8; 16], Option<&str>)> =
-            listed.iter().map(|(w, n)| (*w, n.as_deref())).collect();
-        let now = ambiguous(&wanted, &borrowed);
+        let now = ambiguous(&wanted, &listed);
         if now.is_empty() && !self.contenders.is_empty() {
             log::warn!("one process runs {wanted} again: its joint_commands are obeyed again");
         } else if !now.is_empty() && self.contenders.is_empty() {
