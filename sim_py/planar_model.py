@@ -1,6 +1,6 @@
 """The planar model of Ito et al. 2017 (Fig. 2) with the foot flat, written from the
 paper's equations independently of the Rust crate: eq. 3 for the body, eqs. 4-5 for the
-heel and toe forces (with f_y in both, DESIGN.md), eq. 21 for the slope, RK4 at dt.
+heel and toe forces (with f_y in both: docs/verification.md, "eq. 5"), eq. 21 for the slope, RK4 at dt.
 
 A force that would go negative means the foot tips: this model stops there (`tipped`),
 where the Rust simulator goes on to the tipping dynamics.
