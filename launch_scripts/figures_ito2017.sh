@@ -4,6 +4,10 @@
 #   ito2017_sec43_cop.png    Sec. 4.3, the CoP with and without gravity compensation
 #   ito2017_sec43_designed_cop.png   the same with the gains the paper's design gives this robot
 #   ito2017_sec44_band.png   Sec. 4.4, report band over the five flattening speeds
+#   ito2017_fig11.png, ito2017_fig12.png, ito2017_fig13.png, ito2017_fig14ab.png
+#                            the paper's own layout (report ankle-cop): (a) the right
+#                            ankle's angle, (b) the CoP's x, 0-20 s, broken lines at the
+#                            law's start (2 s) and the board's change, the foot's ends dotted
 #
 #   launch_scripts/figures_ito2017.sh [WORK_DIR]    (default: a temporary directory)
 #
@@ -40,8 +44,19 @@ report="$BALANCE_BIN_DIR/report"
   --labels "designed gains with gravity compensation,without" -o "$work/fig43d" >/dev/null
 "$report" band "${speeds[@]/#/$work/sec44_}" -o "$work/fig44" --after 9.5 --threshold 0.05 \
   --lean-joints l_ankle_pitch,r_ankle_pitch --lean-sign -1
+# The paper's layout: Fig. 11 (Sec. 4.2), 12 and 13 (Sec. 4.3 with and without gravity
+# compensation, with the paper's gains), 14 (a, b) (Sec. 4.4's five runs).
+# (Labels are comma-separated: none has a comma of its own.)
+ankle() { "$report" ankle-cop "$@" >/dev/null; }
+ankle "$work/sec42" --labels "Sec. 4.2 (6.3° slope)" -o "$work/fig11"
+ankle "$work/sec43_with" --labels "Sec. 4.3 (5° slope) with gravity compensation" -o "$work/fig12"
+ankle "$work/sec43_without" --labels "Sec. 4.3 (5° slope) without gravity compensation" -o "$work/fig13"
+ankle "${speeds[@]/#/$work/sec44_}" --labels "$(printf 'board flat in %s s,' "${speeds[@]}" | sed 's/,$//')" \
+  --marks 2,9.5 -o "$work/fig14"
+for n in 11 12 13; do cp "$work/fig$n/ankle_cop.png" "docs/figures/ito2017_fig$n.png"; done
+cp "$work/fig14/ankle_cop.png" docs/figures/ito2017_fig14ab.png
 cp "$work/fig42/overview.png" docs/figures/ito2017_gifu_slope.png
 cp "$work/fig43/cop.png" docs/figures/ito2017_sec43_cop.png
 cp "$work/fig43d/cop.png" docs/figures/ito2017_sec43_designed_cop.png
 cp "$work/fig44/band.png" docs/figures/ito2017_sec44_band.png
-echo "docs/figures: the four Ito 2017 figures from the runs in $work"
+echo "docs/figures: the Ito 2017 Sec. 4 figures from the runs in $work"

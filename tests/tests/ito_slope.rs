@@ -299,6 +299,33 @@ fn sec_4_4_five_flattening_speeds_realigned_mean_and_band() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::read(band_dir.join("band.png")).unwrap().len() > 10_000);
+    // Fig. 14 (a, b) in the paper's layout from the same bags; a joint the robot does not
+    // have is named, not drawn.
+    let ankle = |dir: &std::path::Path, joint: &str| {
+        std::process::Command::new(integration_tests::bin("report"))
+            .arg("ankle-cop")
+            .args(outs.iter().map(|o| o.path()))
+            .args([
+                "-o",
+                dir.to_str().unwrap(),
+                "--marks",
+                "2,9.5",
+                "--joint",
+                joint,
+            ])
+            .output()
+            .unwrap()
+    };
+    let fig14 = outs[0].path().join("fig14");
+    let o = ankle(&fig14, "r_ankle_pitch");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(fig14.join("ankle_cop.png")).unwrap().len() > 10_000);
+    let o = ankle(&fig14, "r_wrist");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("no joint r_wrist"),
+        "{err}"
+    );
     let b: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(band_dir.join("band.json")).unwrap())
             .unwrap();

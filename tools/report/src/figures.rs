@@ -25,6 +25,23 @@ pub struct Panel {
     pub lines: Vec<Line>,
 }
 
+/// A panel's axes as a paper draws its counterpart figure: fixed ranges instead of the
+/// data's (so a figure compares with the paper's at a glance, and runs of one experiment
+/// with each other), the protocol's events as vertical broken lines (Ito 2017 Fig. 11: the
+/// law switched on at 2 s, the board flattened at 10 s) and limits as horizontal dotted
+/// lines (the foot's ends, ±0.06 m in Fig. 13).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Axes {
+    /// The time range [s]; None: the data's.
+    pub x: Option<(f64, f64)>,
+    /// The value range; None: the data's.
+    pub y: Option<(f64, f64)>,
+    /// Times [s] of vertical broken lines.
+    pub marks: Vec<f64>,
+    /// Values of horizontal dotted lines.
+    pub limits: Vec<f64>,
+}
+
 const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
@@ -51,6 +68,34 @@ fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     }
     out.retain(|p| p.0.is_finite() && p.1.is_finite());
     out
+}
+
+/// The drawn ranges: `axes`' where it fixes them, else the data's (over the fixed time
+/// range, when only that is fixed).
+fn axes_range(panel: &Panel, axes: &Axes) -> ((f64, f64), (f64, f64)) {
+    let ((x0, x1), (y0, y1)) = match axes.x {
+        Some((a, b)) => range(&Panel {
+            title: String::new(),
+            y_label: String::new(),
+            lines: panel
+                .lines
+                .iter()
+                .map(|l| Line {
+                    label: String::new(),
+                    points: l
+                        .points
+                        .iter()
+                        .copied()
+                        .filter(|p| (a..=b).contains(&p.0))
+                        .collect(),
+                    color: 0,
+                    dashed: false,
+                })
+                .collect(),
+        }),
+        None => range(panel),
+    };
+    (axes.x.unwrap_or((x0, x1)), axes.y.unwrap_or((y0, y1)))
 }
 
 fn range(panel: &Panel) -> ((f64, f64), (f64, f64)) {
@@ -86,6 +131,7 @@ fn err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> ReportError + '_ {
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     panels: &[Panel],
+    axes: &[Axes],
     shade: &[(f64, f64)],
     path: &Path,
 ) -> Result<(), ReportError>
@@ -94,8 +140,10 @@ where
 {
     root.fill(&WHITE).map_err(err(path))?;
     let areas = root.split_evenly((panels.len(), 1));
-    for (area, panel) in areas.iter().zip(panels) {
-        let ((x0, x1), (y0, y1)) = range(panel);
+    let free = Axes::default();
+    for (k, (area, panel)) in areas.iter().zip(panels).enumerate() {
+        let ax = axes.get(k).unwrap_or(&free);
+        let ((x0, x1), (y0, y1)) = axes_range(panel, ax);
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.title, ("sans-serif", 18))
             .margin(8)
@@ -118,10 +166,22 @@ where
                 )))
                 .map_err(err(path))?;
         }
+        let grey = ShapeStyle::from(&RGBColor(90, 90, 90)).stroke_width(1);
+        for &t in ax.marks.iter().filter(|t| (x0..=x1).contains(*t)) {
+            chart
+                .draw_series(DashedLineSeries::new([(t, y0), (t, y1)], 6, 4, grey))
+                .map_err(err(path))?;
+        }
+        for &v in ax.limits.iter().filter(|v| (y0..=y1).contains(*v)) {
+            chart
+                .draw_series(DashedLineSeries::new([(x0, v), (x1, v)], 2, 3, grey))
+                .map_err(err(path))?;
+        }
         for line in &panel.lines {
             let color = PALETTE[line.color % PALETTE.len()];
             let style = ShapeStyle::from(&color).stroke_width(2);
-            let pts = thin(&line.points);
+            let mut pts = thin(&line.points);
+            pts.retain(|p| (x0..=x1).contains(&p.0));
             let drawn = if line.dashed {
                 chart.draw_series(DashedLineSeries::new(pts, 6, 4, style))
             } else {
@@ -162,11 +222,22 @@ pub fn write(
     panels: &[Panel],
     shade: &[(f64, f64)],
 ) -> Result<Vec<PathBuf>, ReportError> {
+    write_with_axes(stem, panels, &[], shade)
+}
+
+/// [`write`] with panel `k` drawn on `axes[k]` (the data's ranges for a panel without).
+pub fn write_with_axes(
+    stem: &Path,
+    panels: &[Panel],
+    axes: &[Axes],
+    shade: &[(f64, f64)],
+) -> Result<Vec<PathBuf>, ReportError> {
     let size = (960, 280 * panels.len() as u32);
     let png = stem.with_extension("png");
     draw(
         BitMapBackend::new(&png, size).into_drawing_area(),
         panels,
+        axes,
         shade,
         &png,
     )?;
@@ -174,6 +245,7 @@ pub fn write(
     draw(
         SVGBackend::new(&svg, size).into_drawing_area(),
         panels,
+        axes,
         shade,
         &svg,
     )?;

@@ -33,6 +33,8 @@ pub enum ReportError {
     NoTf { path: String, tree: String },
     #[error("band: {0}")]
     Band(String),
+    #[error("ankle-cop: {0}")]
+    AnkleCop(String),
     #[error("{path}: cannot draw the figure: {message}")]
     Figure { path: String, message: String },
     #[error("no TrueType font for figure text (tried {0}): install fonts-dejavu-core or set BALANCE_FONT")]

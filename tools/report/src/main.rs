@@ -83,6 +83,38 @@ enum Cmd {
         #[arg(long, default_value_t = 8.0)]
         to: f64,
     },
+    /// Ito 2017's robot figures as the paper draws them (Figs. 11–13; 14 (a, b) with the
+    /// runs overlaid): (a) one ankle's angle, (b) the CoP's x, on the experiment's time
+    /// axis, the protocol's events as broken lines, the foot's ends dotted. Writes
+    /// OUTPUT/ankle_cop.png and .svg.
+    AnkleCop {
+        /// Bag directories (or experiment directories holding `bag/`) of `model: urdf` runs.
+        #[arg(required = true)]
+        bags: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+        /// One label per bag (default: the directory names).
+        #[arg(long, value_delimiter = ',')]
+        labels: Vec<String>,
+        /// The ankle drawn.
+        #[arg(long, default_value = "r_ankle_pitch")]
+        joint: String,
+        /// Its sign in the figure (-1: positive as the Gifu-like biped's body inclines forward).
+        #[arg(long, default_value_t = -1.0, allow_hyphen_values = true)]
+        joint_sign: f64,
+        /// The time axis [s].
+        #[arg(long, value_parser = parse_window, value_name = "FROM,TO", default_value = "0,20")]
+        time: (f64, f64),
+        /// Times of the broken vertical lines [s] (Sec. 4.2: the law at 2 s, the board at 10 s).
+        #[arg(long, value_delimiter = ',', default_values_t = [2.0, 10.0])]
+        marks: Vec<f64>,
+        /// The foot's end from the ankle [m], dotted at ± (the Gifu-like model's soles end
+        /// at ±0.08 m; the paper's Fig. 13 names 0.06 m for its robot, whose feet are
+        /// 160 mm long too).
+        #[arg(long, default_value_t = 0.08)]
+        cop_limit: f64,
+    },
     /// Two runs compared message by message (matched by header stamp): a summary table
     /// (diff.md, and on stdout) and, for JointState topics, a figure of both runs and
     /// their difference (diff.png, diff.svg). Exit 0: identical; 3: they differ.
@@ -408,6 +440,31 @@ fn figures(
 
 /// Realigns the robot runs of `bags` and writes band.png/svg and band.json.
 #[allow(clippy::too_many_arguments)]
+fn ankle_cop(
+    bags: &[PathBuf],
+    labels: &[String],
+    out: &Path,
+    f: &report::robot::AnkleCopFigure,
+) -> Result<(), ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    report::font::register()?;
+    let Runs::Robot(runs) = load_runs(bags, labels)? else {
+        return Err(ReportError::AnkleCop(
+            "the bags are planar runs: it takes runs of model: urdf (a /sim/robot_state topic)"
+                .into(),
+        ));
+    };
+    let (panels, axes) =
+        report::robot::ankle_cop_panels(&runs, f).map_err(ReportError::AnkleCop)?;
+    for w in figures::write_with_axes(&out.join("ankle_cop"), &panels, &axes, &[])? {
+        say(&format!("figure: {}\n", w.display()));
+    }
+    Ok(())
+}
+
 fn band(
     bags: &[PathBuf],
     out: &Path,
@@ -589,6 +646,29 @@ fn main() -> ExitCode {
             &lean_joints,
             lean_sign,
             (from, to),
+        )
+        .map(|()| 0)
+        .map_err(anyhow::Error::from),
+        Cmd::AnkleCop {
+            bags,
+            output,
+            labels,
+            joint,
+            joint_sign,
+            time,
+            marks,
+            cop_limit,
+        } => ankle_cop(
+            &bags,
+            &labels,
+            &output,
+            &report::robot::AnkleCopFigure {
+                joint,
+                sign: joint_sign,
+                time,
+                marks,
+                cop_limit,
+            },
         )
         .map(|()| 0)
         .map_err(anyhow::Error::from),

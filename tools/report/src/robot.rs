@@ -5,7 +5,7 @@
 //! the figure panels (CoM, CoP, contacts, disturbance) and its summary. Times are the
 //! stamps (simulated time) in seconds.
 
-use crate::figures::{Line, Panel};
+use crate::figures::{Axes, Line, Panel};
 use crate::series::{decode, seconds, stamp_key};
 use crate::task::{TaskSeries, TaskSummary};
 use crate::ReportError;
@@ -176,6 +176,88 @@ impl RobotRun {
             (s.t, on)
         }))
     }
+}
+
+/// How Ito 2017 draws its robot experiments (Figs. 11–13, and 14 (a, b) with its runs
+/// overlaid): (a) one ankle's angle, (b) the CoP's anterior-posterior position, on the
+/// experiment's time axis, with the protocol's events marked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnkleCopFigure {
+    /// The ankle drawn ("only the right ankle is depicted").
+    pub joint: String,
+    /// Its sign in the figure (the paper's angle grows as the body inclines forward).
+    pub sign: f64,
+    /// The time axis [s].
+    pub time: (f64, f64),
+    /// Times [s] of the broken vertical lines (the law switched on, the board flattened).
+    pub marks: Vec<f64>,
+    /// The foot's end from the ankle [m], dotted at ± (0.08 m on the Gifu-like model;
+    /// the paper's Fig. 13 names "almost 0.06 m, the length from the ankle joint to the
+    /// foot end" for feet that are 160 mm long).
+    pub cop_limit: f64,
+}
+
+/// The two panels of [`AnkleCopFigure`] for `runs` (one colour each) and their axes: the
+/// CoP axis symmetric, wide enough for the foot's ends and every sample in the time range.
+/// Err names a joint a run does not have.
+pub fn ankle_cop_panels(
+    runs: &[RobotRun],
+    f: &AnkleCopFigure,
+) -> Result<(Vec<Panel>, Vec<Axes>), String> {
+    let inside = |t: f64| (f.time.0..=f.time.1).contains(&t);
+    let mut angle = Vec::new();
+    let mut cop = Vec::new();
+    let mut reach = f.cop_limit.abs();
+    for (i, r) in runs.iter().enumerate() {
+        let q = r
+            .lean(std::slice::from_ref(&f.joint), f.sign)
+            .map_err(|j| format!("{}: no joint {j} in /joint_states", r.label))?;
+        angle.push(Line {
+            label: r.label.clone(),
+            points: q,
+            color: i,
+            dashed: false,
+        });
+        reach = r
+            .cop
+            .iter()
+            .filter(|c| inside(c.0))
+            .fold(reach, |m, c| m.max(c.1.abs()));
+        cop.push(Line {
+            label: r.label.clone(),
+            points: r.cop.iter().map(|c| (c.0, c.1)).collect(),
+            color: i,
+            dashed: false,
+        });
+    }
+    let axes = |y| Axes {
+        x: Some(f.time),
+        y,
+        marks: f.marks.clone(),
+        limits: Vec::new(),
+    };
+    let half = reach * 1.15;
+    Ok((
+        vec![
+            Panel {
+                title: format!("(a) ankle joint angle: {}", f.joint),
+                y_label: "θ [rad]".into(),
+                lines: angle,
+            },
+            Panel {
+                title: "(b) CoP, anterior-posterior (dotted: the foot's ends)".into(),
+                y_label: "CoP x [m]".into(),
+                lines: cop,
+            },
+        ],
+        vec![
+            axes(None),
+            Axes {
+                limits: vec![-f.cop_limit.abs(), f.cop_limit.abs()],
+                ..axes(Some((-half, half)))
+            },
+        ],
+    ))
 }
 
 /// The robot figure's panels for `runs`: CoM x and y relative to the start, its height,
@@ -477,5 +559,42 @@ mod tests {
         let s = summarise(&run, None);
         assert_eq!(s.slope_settled_at, Some(2.0));
         assert_eq!(s.cop_x_after_slope_settled, Some([-0.004, 0.025]));
+    }
+
+    #[test]
+    fn the_ankle_cop_figure_draws_one_ankle_on_the_papers_axes() {
+        let run = RobotRun {
+            label: "r".into(),
+            truth: vec![sample(0.0, 0.1, 0.0, 8, 20.0)],
+            // The sample at 25 s is outside the time axis: it does not widen the CoP axis.
+            cop: vec![(1.0, -0.03, 0.0), (11.0, 0.09, 0.0), (25.0, 0.5, 0.0)],
+            desired_cop: vec![],
+            joint_names: vec!["l_ankle_pitch".into(), "r_ankle_pitch".into()],
+            joints: vec![(0.0, vec![0.3, 0.1]), (1.0, vec![0.3, -0.2])],
+            task: TaskSeries::default(),
+        };
+        let f = AnkleCopFigure {
+            joint: "r_ankle_pitch".into(),
+            sign: -1.0,
+            time: (0.0, 20.0),
+            marks: vec![2.0, 10.0],
+            cop_limit: 0.08,
+        };
+        let (panels, axes) = ankle_cop_panels(std::slice::from_ref(&run), &f).unwrap();
+        assert_eq!(panels[0].lines[0].points, vec![(0.0, -0.1), (1.0, 0.2)]);
+        assert_eq!(axes[0].x, Some((0.0, 20.0)));
+        assert_eq!(axes[0].y, None);
+        assert_eq!(axes[1].limits, vec![-0.08, 0.08]);
+        let (lo, hi) = axes[1].y.unwrap();
+        assert!((hi - 0.09 * 1.15).abs() < 1e-12 && lo == -hi, "{lo} {hi}");
+        assert!(axes.iter().all(|a| a.marks == [2.0, 10.0]));
+        let missing = AnkleCopFigure {
+            joint: "r_knee".into(),
+            ..f
+        };
+        let Err(e) = ankle_cop_panels(&[run], &missing) else {
+            panic!("a missing joint drew a figure")
+        };
+        assert!(e.contains("no joint r_knee"), "{e}");
     }
 }
