@@ -211,3 +211,48 @@ fn killing_the_controller_times_the_command_out_on_the_robot_side() {
         tau[k0]
     );
 }
+
+/// A CoP estimator that comes 2 s after the simulator began its step-0 handshake (over a
+/// lossy link between two hosts its discovery can take that long): the controller answers
+/// nothing before its first CoP, so the run starts only once every path is connected, and
+/// the robot balances. Before, the watchdog tripped on the handshake's 200 ms re-sends,
+/// the safe hold answered step 0, the robot started, and when the hold recovered no
+/// command came without a CoP: the robot side timed out and the robot fell 0.6 s in (what
+/// 2 of 10 runs with 5 % loss between two hosts showed, `launch_scripts/faults.sh`).
+#[test]
+fn a_cop_estimator_started_late_delays_the_start_and_the_robot_balances() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let params = [REALTIME[0], REALTIME[1], "sim_robot:duration:=8.0"];
+    let mut g = Graph::start_nodes(
+        "config/ito2017_table1.yaml",
+        &params,
+        &["state_estimator", "balance_controller"],
+    );
+    let (mut sim, csv) = g.spawn_sim();
+    std::thread::sleep(Duration::from_secs(2));
+    g.spawn("cop_estimator");
+    let status = integration_tests::wait_for_exit(&mut sim, Duration::from_secs(120))
+        .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()));
+    // 3: the robot fell.
+    assert_eq!(status.code(), Some(0), "{}", g.logs());
+    let rows = integration_tests::read_csv(&csv);
+    let last = rows.last().unwrap();
+    assert!((last.t - 8.0).abs() < 1e-9);
+    assert!(
+        (last.theta + 0.1).abs() < 5e-3,
+        "theta {}; {}",
+        last.theta,
+        g.logs()
+    );
+    let log = g.log("balance_controller");
+    assert!(log.contains("waiting for the first cop"), "{}", g.logs());
+    // The handshake lasted until the CoP estimator was up: at least the 2 s it came late.
+    let took: f64 = g
+        .log("sim_robot")
+        .split("handshake took ")
+        .nth(1)
+        .and_then(|x| x.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("no handshake line: {}", g.logs()));
+    assert!(took > 1.5, "handshake took {took} s: {}", g.logs());
+}

@@ -79,7 +79,7 @@ struct Controller {
     answer_again: bool,
     /// The realtime watchdog's trips and recoveries in the log.
     trip_log: TripLog,
-    /// Lockstep: said that a step waits for the first CoP ever (once).
+    /// Said that the loop waits for its first CoP (once).
     first_cop_waited: bool,
 }
 
@@ -255,6 +255,17 @@ impl Controller {
         Ok(())
     }
 
+    /// Says once that the loop waits for its first CoP (`kin` came `waited` ago).
+    fn say_waiting_for_cop(&mut self, kin: &Kin, waited: Duration) {
+        if !std::mem::replace(&mut self.first_cop_waited, true) {
+            log::warn!(
+                "waiting for the first cop: kinematic_state stamped {:.3} s came {:.3} s ago, no cop yet; no command until one comes",
+                kin.stamp as f64 * 1e-9,
+                waited.as_secs_f64()
+            );
+        }
+    }
+
     /// Runs a cycle on `kin` and `cop` if they allow one.
     fn cycle(&mut self) -> anyhow::Result<()> {
         let Some(kin) = self.kin else { return Ok(()) };
@@ -266,6 +277,15 @@ impl Controller {
         }
         let mut change = Transition::None;
         if !self.lockstep {
+            // Before the first CoP the loop has not started: no law, no watchdog, no hold.
+            // A hold now would answer the simulator's step-0 handshake (its re-sends leave
+            // the kinematic input 200 ms old, which trips the watchdog), the robot would
+            // start stepping on a loop whose CoP path is not connected, and once the hold
+            // recovered no command would come (a run over a lossy link fell so, 0.6 s in).
+            if self.cop.is_none() {
+                self.say_waiting_for_cop(&kin, kin.at.elapsed());
+                return Ok(());
+            }
             let now = self.now_ns();
             change = self.watchdog.check(now);
             self.trip_log.note(change, &self.watchdog, || {
@@ -285,13 +305,7 @@ impl Controller {
                 // stopped; a hold now would only start the run on it, while the
                 // simulator re-sends step 0 until it is answered.
                 None if self.cops.is_empty() => {
-                    if !std::mem::replace(&mut self.first_cop_waited, true) {
-                        log::warn!(
-                            "waiting for the first cop: kinematic_state stamped {:.3} s came {:.1} s ago, no cop yet",
-                            kin.stamp as f64 * 1e-9,
-                            waited.as_secs_f64()
-                        );
-                    }
+                    self.say_waiting_for_cop(&kin, waited);
                     return Ok(());
                 }
                 _ => Err(format!(
