@@ -255,9 +255,13 @@ impl Controller {
         Ok(())
     }
 
-    /// Says once that the loop waits for its first CoP (`kin` came `waited` ago).
+    /// Says once that the loop waits for its first CoP (`kin` came `waited` ago), when it
+    /// has waited 0.1 s: the first kinematic sample coming a little before the first CoP
+    /// is the usual order, not worth a warning.
     fn say_waiting_for_cop(&mut self, kin: &Kin, waited: Duration) {
-        if !std::mem::replace(&mut self.first_cop_waited, true) {
+        if waited >= Duration::from_millis(100)
+            && !std::mem::replace(&mut self.first_cop_waited, true)
+        {
             log::warn!(
                 "waiting for the first cop: kinematic_state stamped {:.3} s came {:.3} s ago, no cop yet; no command until one comes",
                 kin.stamp as f64 * 1e-9,
