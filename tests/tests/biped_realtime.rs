@@ -55,3 +55,50 @@ fn killing_the_state_estimator_hands_the_biped_to_the_joint_hold() {
     assert!(rows.text("fell").iter().all(|f| *f == "false"));
     assert!((t[t.len() - 1] - 7.0).abs() < 1e-9);
 }
+
+/// The planar case of `planar_realtime.rs` on the biped: a CoP estimator that comes 2 s
+/// after the simulator began its handshake. The handshake lasts until the CoP has come
+/// (the biped law answers only a kinematic state and a CoP of one stamp, and its joint
+/// hold did not answer the handshake's re-sends, unlike the planar law's hold before its
+/// fix), and the robot side is not left waiting for commands afterwards.
+#[test]
+fn a_cop_estimator_started_late_delays_the_start_of_the_biped() {
+    let params = [
+        "sim_robot:mode:=realtime",
+        "balance_controller:mode:=realtime",
+        "sim_robot:duration:=3.0",
+    ];
+    let mut g = integration_tests::Graph::start_nodes(
+        "config/ito2017_gifu_slope.yaml",
+        &params,
+        &["state_estimator", "balance_controller"],
+    );
+    let (mut sim, csv) = g.spawn_sim();
+    std::thread::sleep(Duration::from_secs(2));
+    g.spawn("cop_estimator");
+    let status = integration_tests::wait_for_exit(&mut sim, Duration::from_secs(120))
+        .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()));
+    assert_eq!(status.code(), Some(0), "the robot fell: {}", g.logs());
+    let rows = Table::read(&csv);
+    let timed_out = rows
+        .text("command_timed_out")
+        .iter()
+        .filter(|v| **v == "true")
+        .count();
+    let took: f64 = g
+        .log("sim_robot")
+        .split("handshake took ")
+        .nth(1)
+        .and_then(|x| x.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("no handshake line: {}", g.logs()));
+    assert!(took > 1.5, "handshake took {took} s: {}", g.logs());
+    // A hold that answered the handshake and then stopped would leave the robot side
+    // timed out for the rest of the run, as the planar law's did.
+    assert!(
+        timed_out * 20 < rows.column("t").len(),
+        "{timed_out} of {} steps without a command: {}",
+        rows.column("t").len(),
+        g.logs()
+    );
+}
