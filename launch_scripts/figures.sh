@@ -8,7 +8,8 @@
 #   Ito 2017 Sec. 4   launch_scripts/figures_ito2017.sh (10 DDS runs, ~3 min)
 #   Table 1 demo      the planar graph's overview                table1_overview.png
 #   Hyon 2007         chest push, lateral push, squat with the torso swinging, the hand's
-#                     reach, each through the DDS graph (~4 min)   hyon2007_*.png, hyon_push.gif
+#                     reach, Fig. 10's two backward pushes (report hyon-fig10), each
+#                     through the DDS graph (~4 min)               hyon2007_*.png, hyon_push.gif
 #   Fig. 4's K_f sweep and the replay diff (~3 min)   kf_sweep_theta.png, replay_diff_kf.png
 #   with --all        the Sec. 4.4 Monte Carlo (20 runs, ~15 min) and the realism map
 #                     (47 runs, ~40 min)                        ito2017_sec44_monte_carlo.png,
@@ -57,7 +58,11 @@ wait
 run hyon_lateral "$push" --params-file config/hyon2007_lateral.yaml &
 run hyon_squat "$push" --params-file config/hyon2007_squat.yaml &
 wait
-run hyon_reach "$push" --params-file config/hyon2007_reach.yaml
+run hyon_reach "$push" --params-file config/hyon2007_reach.yaml &
+run hyon_fig10 "$push" --params-file config/hyon2007_fig10.yaml &
+wait
+"$report" hyon-fig10 "$work/hyon_fig10" -o "$work/hyon_fig10/report" >/dev/null
+cp "$work/hyon_fig10/report/fig10.png" "$fig/hyon2007_fig10.png"
 "$report" figures "$work/table1" -o "$work/table1/report" --labels "Table 1" >/dev/null
 for r in hyon_push hyon_lateral hyon_squat hyon_reach; do
   "$report" figures "$work/$r" -o "$work/$r/report" >/dev/null

@@ -406,3 +406,48 @@ fn with_gravity_compensation_alone_the_pushed_com_coasts_through_the_dds_graph()
         "the balancing law does not slow the CoM: {b0} -> {b1} m/s"
     );
 }
+
+/// Hyon Fig. 10 through the DDS graph (`config/hyon2007_fig10.yaml`: two backward pushes
+/// at the chest), drawn and measured from the bag by `report hyon-fig10`: each push moves
+/// the CoM back 1-3 cm and the desired CoP more than twice as far, the CoM follows the
+/// desired CoP 50-150 ms later, the CoP is the further out in more than 80 % of the steps
+/// with the CoM out by 5 mm, and the heels take more than 90 % of the load. The one-process
+/// check (`hyon_balance.rs`, `fig_10_…`) measured 1.7 cm, 9.5 cm, 83 ms, 800 of 894, 97 %;
+/// this graph gave 1.74 cm, 9.2 cm, 82 ms, 812 of 911, 97.5 % when it was written.
+#[test]
+fn two_backward_pushes_the_desired_cop_leads_the_com_through_the_dds_graph() {
+    let out = on_push_setup("hyon2007_fig10.yaml", &[], true);
+    let fig = out.path().join("fig10");
+    let o = std::process::Command::new(integration_tests::bin("report"))
+        .arg("hyon-fig10")
+        .arg(out.path())
+        .args(["-o", fig.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(fig.join("fig10.png")).unwrap().len() > 10_000);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fig.join("fig10.json")).unwrap()).unwrap();
+    let pushes = v["pushes"].as_array().unwrap();
+    assert_eq!(pushes.len(), 2, "{v}");
+    for p in pushes {
+        let com = p["com_back"][0].as_f64().unwrap();
+        let cop = p["cop_back"][0].as_f64().unwrap();
+        assert!((0.01..0.03).contains(&com), "CoM back {com} m: {v}");
+        assert!(
+            cop > 2.0 * com,
+            "desired CoP back {cop} m, CoM {com} m: {v}"
+        );
+    }
+    let lag = v["com_follows_cop_by"].as_f64().unwrap();
+    assert!(
+        (0.05..0.15).contains(&lag),
+        "the CoM follows the CoP by {lag} s"
+    );
+    let (beyond, out_steps) = (
+        v["cop_beyond_com"][0].as_u64().unwrap(),
+        v["cop_beyond_com"][1].as_u64().unwrap(),
+    );
+    assert!(out_steps > 300 && beyond * 10 > out_steps * 8, "{v}");
+    assert!(v["rear_share_max"].as_f64().unwrap() > 0.9, "{v}");
+}

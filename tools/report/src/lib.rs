@@ -7,6 +7,7 @@
 pub mod animate;
 pub mod band;
 pub mod diff;
+pub mod fig10;
 pub mod figures;
 pub mod font;
 pub mod ito_sec3;
@@ -35,6 +36,8 @@ pub enum ReportError {
     Band(String),
     #[error("ankle-cop: {0}")]
     AnkleCop(String),
+    #[error("hyon-fig10: {0}")]
+    Fig10(String),
     #[error("{path}: cannot draw the figure: {message}")]
     Figure { path: String, message: String },
     #[error("no TrueType font for figure text (tried {0}): install fonts-dejavu-core or set BALANCE_FONT")]

@@ -115,6 +115,18 @@ enum Cmd {
         #[arg(long, default_value_t = 0.08)]
         cop_limit: f64,
     },
+    /// Hyon 2007 Fig. 10 from a run of the full-body law: the CoM and the desired CoP in
+    /// x and y, the vertical forces on the soles' fore and rear corners (measured; the
+    /// paper draws the desired ones), the pushes marked. Writes OUTPUT/fig10.png, .svg
+    /// and fig10.json (each push's excursions, how much later the CoM follows the CoP,
+    /// the heels' largest share of the load).
+    HyonFig10 {
+        /// The run (directory, or experiment directory holding `bag/`).
+        bag: PathBuf,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+    },
     /// Two runs compared message by message (matched by header stamp): a summary table
     /// (diff.md, and on stdout) and, for JointState topics, a figure of both runs and
     /// their difference (diff.png, diff.svg). Exit 0: identical; 3: they differ.
@@ -465,6 +477,33 @@ fn ankle_cop(
     Ok(())
 }
 
+fn hyon_fig10(bag: &Path, out: &Path) -> Result<(), ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    report::font::register()?;
+    let dir = bag_dir(bag);
+    let Some(run) = RobotRun::load(&dir, &label_of(bag))? else {
+        return Err(ReportError::Fig10(format!(
+            "{}: a planar run: it takes a run of model: urdf (a /sim/robot_state topic)",
+            dir.display()
+        )));
+    };
+    let (panels, axes, summary) = report::fig10::fig10(&run).map_err(ReportError::Fig10)?;
+    for w in figures::write_with_axes(&out.join("fig10"), &panels, &axes, &[])? {
+        say(&format!("figure: {}\n", w.display()));
+    }
+    let p = out.join("fig10.json");
+    let text = serde_json::to_string_pretty(&summary).unwrap_or_default();
+    std::fs::write(&p, &text).map_err(|e| ReportError::Io {
+        path: p.display().to_string(),
+        source: e,
+    })?;
+    say(&format!("{text}\n"));
+    Ok(())
+}
+
 fn band(
     bags: &[PathBuf],
     out: &Path,
@@ -672,6 +711,9 @@ fn main() -> ExitCode {
         )
         .map(|()| 0)
         .map_err(anyhow::Error::from),
+        Cmd::HyonFig10 { bag, output } => hyon_fig10(&bag, &output)
+            .map(|()| 0)
+            .map_err(anyhow::Error::from),
         Cmd::Diff {
             a,
             b,

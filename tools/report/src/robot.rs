@@ -48,6 +48,10 @@ pub struct RobotRun {
     pub joints: Vec<(f64, Vec<f64>)>,
     /// The reach task's point and target, when the run has one.
     pub task: TaskSeries,
+    /// The contact points' names and (t, vertical force of each [N], on the robot) from
+    /// `/sim/robot_state`, for the samples whose names are the first sample's.
+    pub contact_names: Vec<String>,
+    pub contact_fz: Vec<(f64, Vec<f64>)>,
 }
 
 impl RobotRun {
@@ -70,10 +74,26 @@ impl RobotRun {
         let mut joints = BTreeMap::new();
         let mut joint_names = Vec::new();
         let mut task = TaskSeries::default();
+        let mut contact_names = Vec::new();
+        let mut contact_fz = BTreeMap::new();
         rosbag::for_each_message(dir, |m| {
             match (m.topic, m.type_name) {
                 ("/sim/robot_state", RobotGroundTruth::TYPE_NAME) => {
                     let g: RobotGroundTruth = decode(m.topic, m.data)?;
+                    if contact_names.is_empty() {
+                        contact_names = g.contact_names.clone();
+                    }
+                    if g.contact_names == contact_names
+                        && g.contact_forces.len() == contact_names.len()
+                    {
+                        contact_fz.insert(
+                            stamp_key(&g.header.stamp),
+                            (
+                                seconds(&g.header.stamp),
+                                g.contact_forces.iter().map(|f| f.z).collect(),
+                            ),
+                        );
+                    }
                     let fz = g.contact_forces.iter().map(|f| f.z);
                     truth.insert(
                         stamp_key(&g.header.stamp),
@@ -140,6 +160,8 @@ impl RobotRun {
             joint_names,
             joints: joints.into_values().collect(),
             task,
+            contact_names,
+            contact_fz: contact_fz.into_values().collect(),
         }))
     }
 
@@ -512,6 +534,8 @@ mod tests {
             joint_names: vec![],
             joints: vec![],
             task: TaskSeries::default(),
+            contact_names: vec![],
+            contact_fz: vec![],
         };
         let s = summarise(&run, None);
         assert_eq!(s.task, None);
@@ -555,6 +579,8 @@ mod tests {
             joint_names: vec![],
             joints: vec![],
             task: TaskSeries::default(),
+            contact_names: vec![],
+            contact_fz: vec![],
         };
         let s = summarise(&run, None);
         assert_eq!(s.slope_settled_at, Some(2.0));
@@ -572,6 +598,8 @@ mod tests {
             joint_names: vec!["l_ankle_pitch".into(), "r_ankle_pitch".into()],
             joints: vec![(0.0, vec![0.3, 0.1]), (1.0, vec![0.3, -0.2])],
             task: TaskSeries::default(),
+            contact_names: vec![],
+            contact_fz: vec![],
         };
         let f = AnkleCopFigure {
             joint: "r_ankle_pitch".into(),
