@@ -451,3 +451,54 @@ fn two_backward_pushes_the_desired_cop_leads_the_com_through_the_dds_graph() {
     assert!(out_steps > 300 && beyond * 10 > out_steps * 8, "{v}");
     assert!(v["rear_share_max"].as_f64().unwrap() > 0.9, "{v}");
 }
+
+/// Hyon Figs. 14–16 through the DDS graph: the pushed segment's joints are the first to
+/// move 5 mrad (`report yield-order` from the bag), as in one process
+/// (`hyon_balance.rs`, `figs_14_16_…`): the chest pushed forward 60 N bends the waist
+/// first, the pelvis pushed sideways 60 N the hip rolls, the left shank pushed back 40 N
+/// the left knee. (The model has no waist roll: the back push is forward.)
+#[test]
+fn the_pushed_segment_yields_first_through_the_dds_graph() {
+    for (frame, force, first) in [
+        ("chest", "[60.0, 0.0, 0.0]", &["waist_pitch"][..]),
+        (
+            "pelvis",
+            "[0.0, 60.0, 0.0]",
+            &["l_hip_roll", "r_hip_roll"][..],
+        ),
+        ("l_shank", "[-40.0, 0.0, 0.0]", &["l_knee"][..]),
+    ] {
+        let frames = format!("sim_robot:pushes.frames:=[{frame}]");
+        let forces = format!("sim_robot:pushes.forces:={force}");
+        let (code, out) = experiment(
+            "config/hyon2007_push.yaml",
+            &[
+                "-p",
+                &frames,
+                "-p",
+                &forces,
+                "-p",
+                "sim_robot:duration:=1.5",
+            ],
+            true,
+        );
+        assert_eq!(code, 0, "{frame}: {}", node_log(out.path(), "sim_robot"));
+        let o = std::process::Command::new(integration_tests::bin("report"))
+            .arg("yield-order")
+            .arg(out.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let order: Vec<(String, f64)> = serde_json::from_slice(&o.stdout).unwrap();
+        println!(
+            "push at {frame} over DDS: {:?}",
+            &order[..order.len().min(6)]
+        );
+        assert!(
+            order
+                .first()
+                .is_some_and(|(n, _)| first.contains(&n.as_str())),
+            "push at {frame}: {order:?}"
+        );
+    }
+}

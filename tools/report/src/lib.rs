@@ -38,6 +38,8 @@ pub enum ReportError {
     AnkleCop(String),
     #[error("hyon-fig10: {0}")]
     Fig10(String),
+    #[error("yield-order: {0}")]
+    YieldOrder(String),
     #[error("{path}: cannot draw the figure: {message}")]
     Figure { path: String, message: String },
     #[error("no TrueType font for figure text (tried {0}): install fonts-dejavu-core or set BALANCE_FONT")]

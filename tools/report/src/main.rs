@@ -127,6 +127,19 @@ enum Cmd {
         #[arg(short = 'o', long)]
         output: PathBuf,
     },
+    /// Hyon 2007 Figs. 14–16, which segment yields first: the joints in the order in which
+    /// each first moves more than `threshold` from where it was when the push began, as
+    /// JSON on stdout ([[joint, seconds after the push], ...]).
+    YieldOrder {
+        /// The run (directory, or experiment directory holding `bag/`) of `model: urdf`.
+        bag: PathBuf,
+        /// When the push began [s] (default: the run's first push).
+        #[arg(long)]
+        after: Option<f64>,
+        /// How far a joint must move [rad].
+        #[arg(long, default_value_t = 0.005)]
+        threshold: f64,
+    },
     /// Two runs compared message by message (matched by header stamp): a summary table
     /// (diff.md, and on stdout) and, for JointState topics, a figure of both runs and
     /// their difference (diff.png, diff.svg). Exit 0: identical; 3: they differ.
@@ -477,6 +490,35 @@ fn ankle_cop(
     Ok(())
 }
 
+fn yield_order(bag: &Path, after: Option<f64>, threshold: f64) -> Result<(), ReportError> {
+    let dir = bag_dir(bag);
+    let Some(run) = RobotRun::load(&dir, &label_of(bag))? else {
+        return Err(ReportError::YieldOrder(format!(
+            "{}: a planar run: it takes a run of model: urdf (a /sim/robot_state topic)",
+            dir.display()
+        )));
+    };
+    let after = match after {
+        Some(t) => t,
+        None => run
+            .disturbance_intervals()
+            .first()
+            .map(|i| i.0)
+            .ok_or_else(|| {
+                ReportError::YieldOrder(format!(
+                    "{}: no push in the run: give --after",
+                    dir.display()
+                ))
+            })?,
+    };
+    let order = report::robot::yield_order(&run, after, threshold);
+    say(&format!(
+        "{}\n",
+        serde_json::to_string(&order).unwrap_or_default()
+    ));
+    Ok(())
+}
+
 fn hyon_fig10(bag: &Path, out: &Path) -> Result<(), ReportError> {
     std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
         path: out.display().to_string(),
@@ -711,6 +753,13 @@ fn main() -> ExitCode {
         )
         .map(|()| 0)
         .map_err(anyhow::Error::from),
+        Cmd::YieldOrder {
+            bag,
+            after,
+            threshold,
+        } => yield_order(&bag, after, threshold)
+            .map(|()| 0)
+            .map_err(anyhow::Error::from),
         Cmd::HyonFig10 { bag, output } => hyon_fig10(&bag, &output)
             .map(|()| 0)
             .map_err(anyhow::Error::from),

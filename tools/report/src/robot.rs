@@ -200,6 +200,32 @@ impl RobotRun {
     }
 }
 
+/// Hyon 2007 Figs. 14–16 ("if we push the hip, the hip moves first"): the joints in the
+/// order in which each first moves more than `threshold` [rad] from where it was at
+/// `after` [s] (the push's start), with how long after `after` [s]; joints that never do
+/// are left out. From `/joint_states`.
+pub fn yield_order(run: &RobotRun, after: f64, threshold: f64) -> Vec<(String, f64)> {
+    let Some(k0) = run.joints.iter().position(|(t, _)| *t >= after - 1e-9) else {
+        return Vec::new();
+    };
+    let q0 = &run.joints[k0].1;
+    let mut moved: Vec<Option<f64>> = vec![None; q0.len()];
+    for (t, q) in &run.joints[k0 + 1..] {
+        for ((m, a), b) in moved.iter_mut().zip(q).zip(q0) {
+            if m.is_none() && (a - b).abs() > threshold {
+                *m = Some(t - after);
+            }
+        }
+    }
+    let mut order: Vec<(String, f64)> = moved
+        .iter()
+        .zip(&run.joint_names)
+        .filter_map(|(m, n)| m.map(|t| (n.clone(), t)))
+        .collect();
+    order.sort_by(|a, b| a.1.total_cmp(&b.1));
+    order
+}
+
 /// How Ito 2017 draws its robot experiments (Figs. 11–13, and 14 (a, b) with its runs
 /// overlaid): (a) one ankle's angle, (b) the CoP's anterior-posterior position, on the
 /// experiment's time axis, with the protocol's events marked.
@@ -624,5 +650,30 @@ mod tests {
             panic!("a missing joint drew a figure")
         };
         assert!(e.contains("no joint r_knee"), "{e}");
+    }
+
+    #[test]
+    fn the_yield_order_is_by_first_departure_after_the_push() {
+        let run = RobotRun {
+            label: "r".into(),
+            truth: vec![sample(0.0, 0.1, 0.0, 8, 20.0)],
+            cop: vec![],
+            desired_cop: vec![],
+            joint_names: vec!["a".into(), "b".into(), "c".into()],
+            joints: vec![
+                (0.9, vec![0.5, 0.0, 0.0]),
+                (1.0, vec![0.1, 0.0, 0.0]),
+                (1.01, vec![0.1, 0.004, -0.006]),
+                (1.02, vec![0.1, 0.02, 0.0]),
+            ],
+            task: TaskSeries::default(),
+            contact_names: vec![],
+            contact_fz: vec![],
+        };
+        // `a` moved before the push only; `c` past 5 mrad at 10 ms, `b` at 20 ms.
+        let order = yield_order(&run, 1.0, 0.005);
+        let names: Vec<&str> = order.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["c", "b"]);
+        assert!((order[0].1 - 0.01).abs() < 1e-12 && (order[1].1 - 0.02).abs() < 1e-12);
     }
 }
