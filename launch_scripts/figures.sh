@@ -8,7 +8,8 @@
 #   Ito 2017 Sec. 4   launch_scripts/figures_ito2017.sh (10 DDS runs, ~3 min)
 #   Table 1 demo      the planar graph's overview                table1_overview.png
 #   Hyon 2007         chest push, lateral push, squat with the torso swinging, the hand's
-#                     reach, Fig. 10's two backward pushes (report hyon-fig10), each
+#                     reach, Fig. 10's two backward pushes (report hyon-fig10; the
+#                     squat also as Fig. 6, report hyon-fig6), each
 #                     through the DDS graph (~4 min)               hyon2007_*.png, hyon_push.gif
 #   Fig. 4's K_f sweep and the replay diff (~3 min)   kf_sweep_theta.png, replay_diff_kf.png
 #   with --all        the Sec. 4.4 Monte Carlo (20 runs, ~15 min) and the realism map
@@ -63,6 +64,8 @@ run hyon_fig10 "$push" --params-file config/hyon2007_fig10.yaml &
 wait
 "$report" hyon-fig10 "$work/hyon_fig10" -o "$work/hyon_fig10/report" >/dev/null
 cp "$work/hyon_fig10/report/fig10.png" "$fig/hyon2007_fig10.png"
+"$report" hyon-fig6 "$work/hyon_squat" -o "$work/hyon_squat/fig6" >/dev/null
+cp "$work/hyon_squat/fig6/fig6.png" "$fig/hyon2007_fig6.png"
 "$report" figures "$work/table1" -o "$work/table1/report" --labels "Table 1" >/dev/null
 for r in hyon_push hyon_lateral hyon_squat hyon_reach; do
   "$report" figures "$work/$r" -o "$work/$r/report" >/dev/null

@@ -258,6 +258,33 @@ fn the_humanoid_squats_with_its_torso_swinging_through_the_dds_graph() {
     let s = report_summary(out.path(), &["com", "height", "cop", "contacts", "slope"]);
     assert_eq!(s["min_points_down"], 8, "{s}");
     assert_eq!(s["fell"], false);
+    // Fig. 6 from the bag (`report hyon-fig6`): the target went 8 cm down, the CoM as the
+    // CSV has it, and the measured CoP followed the desired one within 1 cm (measured 3.4
+    // mm when this was written).
+    let fig = out.path().join("fig6");
+    let o = std::process::Command::new(integration_tests::bin("report"))
+        .arg("hyon-fig6")
+        .arg(out.path())
+        .args(["-o", fig.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(fig.join("fig6.png")).unwrap().len() > 10_000);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fig.join("fig6.json")).unwrap()).unwrap();
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert!((f("target_depth") - 0.08).abs() < 1e-6, "{v}");
+    let z_range =
+        z.iter().copied().fold(f64::MIN, f64::max) - z.iter().copied().fold(f64::MAX, f64::min);
+    assert!(
+        (f("com_depth") - z_range).abs() < 1e-6,
+        "{v} vs the CSV's {z_range}"
+    );
+    assert!(
+        (f("com_horizontal") - wander).abs() < 1e-6,
+        "{v} vs the CSV's {wander}"
+    );
+    assert!(v["cop_error"][0].as_f64().unwrap() < 0.01, "{v}");
 }
 
 /// The base heading of the pelvis over a run: yaw from the CSV's base quaternion.

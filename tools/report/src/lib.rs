@@ -8,6 +8,7 @@ pub mod animate;
 pub mod band;
 pub mod diff;
 pub mod fig10;
+pub mod fig6;
 pub mod figures;
 pub mod font;
 pub mod ito_sec3;
@@ -36,8 +37,8 @@ pub enum ReportError {
     Band(String),
     #[error("ankle-cop: {0}")]
     AnkleCop(String),
-    #[error("hyon-fig10: {0}")]
-    Fig10(String),
+    #[error("{0}")]
+    HyonFigure(String),
     #[error("yield-order: {0}")]
     YieldOrder(String),
     #[error("{path}: cannot draw the figure: {message}")]

@@ -127,6 +127,17 @@ enum Cmd {
         #[arg(short = 'o', long)]
         output: PathBuf,
     },
+    /// Hyon 2007 Fig. 6 from a run of the full-body law (the balanced squat): the CoM
+    /// (x, y, z) and the CoP (x, y), each beside its desired value, from their starts.
+    /// Writes OUTPUT/fig6.png, .svg and fig6.json (the depth reached and asked, the
+    /// largest tracking errors).
+    HyonFig6 {
+        /// The run (directory, or experiment directory holding `bag/`).
+        bag: PathBuf,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+    },
     /// Hyon 2007 Figs. 14–16, which segment yields first: the joints in the order in which
     /// each first moves more than `threshold` from where it was when the push began, as
     /// JSON on stdout ([[joint, seconds after the push], ...]).
@@ -519,7 +530,14 @@ fn yield_order(bag: &Path, after: Option<f64>, threshold: f64) -> Result<(), Rep
     Ok(())
 }
 
-fn hyon_fig10(bag: &Path, out: &Path) -> Result<(), ReportError> {
+/// A Hyon figure `name` of the robot run in `bag`: `make` gives its panels, their axes
+/// and its numbers as JSON; writes OUT/<name>.png, .svg and .json and prints the JSON.
+fn hyon_figure(
+    bag: &Path,
+    out: &Path,
+    name: &str,
+    make: impl Fn(&RobotRun) -> Result<(Vec<figures::Panel>, Vec<figures::Axes>, String), String>,
+) -> Result<(), ReportError> {
     std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
         path: out.display().to_string(),
         source: e,
@@ -527,22 +545,22 @@ fn hyon_fig10(bag: &Path, out: &Path) -> Result<(), ReportError> {
     report::font::register()?;
     let dir = bag_dir(bag);
     let Some(run) = RobotRun::load(&dir, &label_of(bag))? else {
-        return Err(ReportError::Fig10(format!(
-            "{}: a planar run: it takes a run of model: urdf (a /sim/robot_state topic)",
+        return Err(ReportError::HyonFigure(format!(
+            "{}: a planar run: hyon-{name} takes a run of model: urdf (a /sim/robot_state topic)",
             dir.display()
         )));
     };
-    let (panels, axes, summary) = report::fig10::fig10(&run).map_err(ReportError::Fig10)?;
-    for w in figures::write_with_axes(&out.join("fig10"), &panels, &axes, &[])? {
+    let (panels, axes, json) =
+        make(&run).map_err(|e| ReportError::HyonFigure(format!("hyon-{name}: {e}")))?;
+    for w in figures::write_with_axes(&out.join(name), &panels, &axes, &[])? {
         say(&format!("figure: {}\n", w.display()));
     }
-    let p = out.join("fig10.json");
-    let text = serde_json::to_string_pretty(&summary).unwrap_or_default();
-    std::fs::write(&p, &text).map_err(|e| ReportError::Io {
+    let p = out.join(format!("{name}.json"));
+    std::fs::write(&p, &json).map_err(|e| ReportError::Io {
         path: p.display().to_string(),
         source: e,
     })?;
-    say(&format!("{text}\n"));
+    say(&format!("{json}\n"));
     Ok(())
 }
 
@@ -760,9 +778,28 @@ fn main() -> ExitCode {
         } => yield_order(&bag, after, threshold)
             .map(|()| 0)
             .map_err(anyhow::Error::from),
-        Cmd::HyonFig10 { bag, output } => hyon_fig10(&bag, &output)
-            .map(|()| 0)
-            .map_err(anyhow::Error::from),
+        Cmd::HyonFig10 { bag, output } => hyon_figure(&bag, &output, "fig10", |r| {
+            report::fig10::fig10(r).and_then(|(p, a, s)| {
+                Ok((
+                    p,
+                    a,
+                    serde_json::to_string_pretty(&s).map_err(|e| e.to_string())?,
+                ))
+            })
+        })
+        .map(|()| 0)
+        .map_err(anyhow::Error::from),
+        Cmd::HyonFig6 { bag, output } => hyon_figure(&bag, &output, "fig6", |r| {
+            report::fig6::fig6(r).and_then(|(p, a, s)| {
+                Ok((
+                    p,
+                    a,
+                    serde_json::to_string_pretty(&s).map_err(|e| e.to_string())?,
+                ))
+            })
+        })
+        .map(|()| 0)
+        .map_err(anyhow::Error::from),
         Cmd::Diff {
             a,
             b,

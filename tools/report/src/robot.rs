@@ -10,7 +10,8 @@ use crate::series::{decode, seconds, stamp_key};
 use crate::task::{TaskSeries, TaskSummary};
 use crate::ReportError;
 use balance_msgs::{
-    CenterOfPressure, ControllerStatus, JointState, KinematicState, RobotGroundTruth, RosMessage,
+    CenterOfPressure, ControllerStatus, JointState, KinematicState, MarkerArray, RobotGroundTruth,
+    RosMessage,
 };
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -52,6 +53,9 @@ pub struct RobotRun {
     /// `/sim/robot_state`, for the samples whose names are the first sample's.
     pub contact_names: Vec<String>,
     pub contact_fz: Vec<(f64, Vec<f64>)>,
+    /// (t, x, y, z) of the full-body law's CoM target (its `com_target` marker on
+    /// `/controller/markers`, at the markers' rate; the state estimator's frame).
+    pub com_target: Vec<(f64, [f64; 3])>,
 }
 
 impl RobotRun {
@@ -76,6 +80,7 @@ impl RobotRun {
         let mut task = TaskSeries::default();
         let mut contact_names = Vec::new();
         let mut contact_fz = BTreeMap::new();
+        let mut com_target = BTreeMap::new();
         rosbag::for_each_message(dir, |m| {
             match (m.topic, m.type_name) {
                 ("/sim/robot_state", RobotGroundTruth::TYPE_NAME) => {
@@ -138,6 +143,16 @@ impl RobotRun {
                         task.status(stamp_key(&s.header.stamp), &s);
                     }
                 }
+                ("/controller/markers", MarkerArray::TYPE_NAME) => {
+                    let a: MarkerArray = decode(m.topic, m.data)?;
+                    for mk in a.markers.iter().filter(|mk| mk.ns == "com_target") {
+                        let p = &mk.pose.position;
+                        com_target.insert(
+                            stamp_key(&mk.header.stamp),
+                            (seconds(&mk.header.stamp), [p.x, p.y, p.z]),
+                        );
+                    }
+                }
                 ("/kinematic_state", KinematicState::TYPE_NAME) => {
                     let k: KinematicState = decode(m.topic, m.data)?;
                     let t = seconds(&k.header.stamp);
@@ -162,6 +177,7 @@ impl RobotRun {
             task,
             contact_names,
             contact_fz: contact_fz.into_values().collect(),
+            com_target: com_target.into_values().collect(),
         }))
     }
 
@@ -562,6 +578,7 @@ mod tests {
             task: TaskSeries::default(),
             contact_names: vec![],
             contact_fz: vec![],
+            com_target: vec![],
         };
         let s = summarise(&run, None);
         assert_eq!(s.task, None);
@@ -607,6 +624,7 @@ mod tests {
             task: TaskSeries::default(),
             contact_names: vec![],
             contact_fz: vec![],
+            com_target: vec![],
         };
         let s = summarise(&run, None);
         assert_eq!(s.slope_settled_at, Some(2.0));
@@ -626,6 +644,7 @@ mod tests {
             task: TaskSeries::default(),
             contact_names: vec![],
             contact_fz: vec![],
+            com_target: vec![],
         };
         let f = AnkleCopFigure {
             joint: "r_ankle_pitch".into(),
@@ -669,6 +688,7 @@ mod tests {
             task: TaskSeries::default(),
             contact_names: vec![],
             contact_fz: vec![],
+            com_target: vec![],
         };
         // `a` moved before the push only; `c` past 5 mrad at 10 ms, `b` at 20 ms.
         let order = yield_order(&run, 1.0, 0.005);
