@@ -215,6 +215,35 @@ impl Graph {
         }
     }
 
+    /// How long sim_robot's step-0 handshake took [s], from its log; panics with every log
+    /// when it has no such line.
+    pub fn handshake_seconds(&self) -> f64 {
+        self.log("sim_robot")
+            .split("handshake took ")
+            .nth(1)
+            .and_then(|x| x.split(' ').next())
+            .and_then(|x| x.parse().ok())
+            .unwrap_or_else(|| panic!("no handshake line: {}", self.logs()))
+    }
+
+    /// The reactive nodes of `config` (with `params`) but the CoP estimator, then
+    /// sim_robot, and the CoP estimator `late` after it, as a launch that starts its nodes
+    /// in no order may; waits (120 s) until sim_robot exits. Returns the graph, sim_robot's
+    /// exit code and its trajectory CSV.
+    pub fn run_with_late_cop_estimator(
+        config: &str,
+        params: &[&str],
+        late: Duration,
+    ) -> (Graph, Option<i32>, PathBuf) {
+        let mut g = Graph::start_nodes(config, params, &["state_estimator", "balance_controller"]);
+        let (mut sim, csv) = g.spawn_sim();
+        std::thread::sleep(late);
+        g.spawn("cop_estimator");
+        let status = wait_for_exit(&mut sim, Duration::from_secs(120))
+            .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()));
+        (g, status.code(), csv)
+    }
+
     /// Starts sim_robot (not waited for).
     pub fn spawn_sim(&self) -> (Spawned, PathBuf) {
         self.spawn_sim_with(&[])

@@ -68,30 +68,19 @@ fn a_cop_estimator_started_late_delays_the_start_of_the_biped() {
         "balance_controller:mode:=realtime",
         "sim_robot:duration:=3.0",
     ];
-    let mut g = integration_tests::Graph::start_nodes(
+    let (g, code, csv) = integration_tests::Graph::run_with_late_cop_estimator(
         "config/ito2017_gifu_slope.yaml",
         &params,
-        &["state_estimator", "balance_controller"],
+        Duration::from_secs(2),
     );
-    let (mut sim, csv) = g.spawn_sim();
-    std::thread::sleep(Duration::from_secs(2));
-    g.spawn("cop_estimator");
-    let status = integration_tests::wait_for_exit(&mut sim, Duration::from_secs(120))
-        .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()));
-    assert_eq!(status.code(), Some(0), "the robot fell: {}", g.logs());
+    assert_eq!(code, Some(0), "the robot fell: {}", g.logs());
     let rows = Table::read(&csv);
     let timed_out = rows
         .text("command_timed_out")
         .iter()
         .filter(|v| **v == "true")
         .count();
-    let took: f64 = g
-        .log("sim_robot")
-        .split("handshake took ")
-        .nth(1)
-        .and_then(|x| x.split(' ').next())
-        .and_then(|x| x.parse().ok())
-        .unwrap_or_else(|| panic!("no handshake line: {}", g.logs()));
+    let took = g.handshake_seconds();
     assert!(took > 1.5, "handshake took {took} s: {}", g.logs());
     // A hold that answered the handshake and then stopped would leave the robot side
     // timed out for the rest of the run, as the planar law's did.

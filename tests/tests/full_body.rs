@@ -22,6 +22,27 @@ fn on_push_setup(layer: &str, extra: &[&str], record: bool) -> tempfile::TempDir
     out
 }
 
+/// `report hyon-<name>` on the run in `out`: checks that it drew the figure and returns
+/// its numbers (`<name>.json`).
+fn hyon_figure(out: &std::path::Path, name: &str) -> serde_json::Value {
+    let fig = out.join(name);
+    let o = std::process::Command::new(integration_tests::bin("report"))
+        .arg(format!("hyon-{name}"))
+        .arg(out)
+        .args(["-o", fig.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        std::fs::read(fig.join(format!("{name}.png")))
+            .unwrap()
+            .len()
+            > 10_000
+    );
+    serde_json::from_str(&std::fs::read_to_string(fig.join(format!("{name}.json"))).unwrap())
+        .unwrap()
+}
+
 #[test]
 fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
     let (code, out) = experiment("config/hyon2007_push.yaml", &[], true);
@@ -261,17 +282,7 @@ fn the_humanoid_squats_with_its_torso_swinging_through_the_dds_graph() {
     // Fig. 6 from the bag (`report hyon-fig6`): the target went 8 cm down, the CoM as the
     // CSV has it, and the measured CoP followed the desired one within 1 cm (measured 3.4
     // mm when this was written).
-    let fig = out.path().join("fig6");
-    let o = std::process::Command::new(integration_tests::bin("report"))
-        .arg("hyon-fig6")
-        .arg(out.path())
-        .args(["-o", fig.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(std::fs::read(fig.join("fig6.png")).unwrap().len() > 10_000);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(fig.join("fig6.json")).unwrap()).unwrap();
+    let v = hyon_figure(out.path(), "fig6");
     let f = |k: &str| v[k].as_f64().unwrap();
     assert!((f("target_depth") - 0.08).abs() < 1e-6, "{v}");
     let z_range =
@@ -444,17 +455,7 @@ fn with_gravity_compensation_alone_the_pushed_com_coasts_through_the_dds_graph()
 #[test]
 fn two_backward_pushes_the_desired_cop_leads_the_com_through_the_dds_graph() {
     let out = on_push_setup("hyon2007_fig10.yaml", &[], true);
-    let fig = out.path().join("fig10");
-    let o = std::process::Command::new(integration_tests::bin("report"))
-        .arg("hyon-fig10")
-        .arg(out.path())
-        .args(["-o", fig.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(std::fs::read(fig.join("fig10.png")).unwrap().len() > 10_000);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(fig.join("fig10.json")).unwrap()).unwrap();
+    let v = hyon_figure(out.path(), "fig10");
     let pushes = v["pushes"].as_array().unwrap();
     assert_eq!(pushes.len(), 2, "{v}");
     for p in pushes {

@@ -338,17 +338,12 @@ fn a_cop_estimator_started_late_leaves_the_lockstep_run_bit_identical() {
     let params = ["sim_robot:duration:=2.0"];
     let (code, reference, _g) = lockstep(&params);
     assert_eq!(code, 0);
-    let mut g = integration_tests::Graph::start_nodes(
+    let (g, code, csv) = integration_tests::Graph::run_with_late_cop_estimator(
         "config/ito2017_table1.yaml",
         &params,
-        &["state_estimator", "balance_controller"],
+        Duration::from_millis(2500),
     );
-    let (mut sim, csv) = g.spawn_sim();
-    std::thread::sleep(Duration::from_millis(2500));
-    g.spawn("cop_estimator");
-    let status = integration_tests::wait_for_exit(&mut sim, Duration::from_secs(120))
-        .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()));
-    assert_eq!(status.code(), Some(0), "{}", g.logs());
+    assert_eq!(code, Some(0), "{}", g.logs());
     let rows = integration_tests::read_csv(&csv);
     assert_eq!(rows.len(), reference.len(), "{}", g.logs());
     let first_diff = reference

@@ -223,18 +223,13 @@ fn killing_the_controller_times_the_command_out_on_the_robot_side() {
 fn a_cop_estimator_started_late_delays_the_start_and_the_robot_balances() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let params = [REALTIME[0], REALTIME[1], "sim_robot:duration:=8.0"];
-    let mut g = Graph::start_nodes(
+    let (g, code, csv) = Graph::run_with_late_cop_estimator(
         "config/ito2017_table1.yaml",
         &params,
-        &["state_estimator", "balance_controller"],
+        Duration::from_secs(2),
     );
-    let (mut sim, csv) = g.spawn_sim();
-    std::thread::sleep(Duration::from_secs(2));
-    g.spawn("cop_estimator");
-    let status = integration_tests::wait_for_exit(&mut sim, Duration::from_secs(120))
-        .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()));
     // 3: the robot fell.
-    assert_eq!(status.code(), Some(0), "{}", g.logs());
+    assert_eq!(code, Some(0), "{}", g.logs());
     let rows = integration_tests::read_csv(&csv);
     let last = rows.last().unwrap();
     assert!((last.t - 8.0).abs() < 1e-9);
@@ -247,12 +242,6 @@ fn a_cop_estimator_started_late_delays_the_start_and_the_robot_balances() {
     let log = g.log("balance_controller");
     assert!(log.contains("waiting for the first cop"), "{}", g.logs());
     // The handshake lasted until the CoP estimator was up: at least the 2 s it came late.
-    let took: f64 = g
-        .log("sim_robot")
-        .split("handshake took ")
-        .nth(1)
-        .and_then(|x| x.split(' ').next())
-        .and_then(|x| x.parse().ok())
-        .unwrap_or_else(|| panic!("no handshake line: {}", g.logs()));
+    let took = g.handshake_seconds();
     assert!(took > 1.5, "handshake took {took} s: {}", g.logs());
 }

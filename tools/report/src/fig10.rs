@@ -173,12 +173,7 @@ pub fn fig10(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig10Summary), St
         }
     }
     let [fr, fl, fs, rr, rl, rs] = lines;
-    let line = |label: &str, points: Vec<(f64, f64)>, color: usize, dashed: bool| Line {
-        label: label.into(),
-        points,
-        color,
-        dashed,
-    };
+    let line = Line::new;
     let xy = |axis: usize| -> Vec<Line> {
         vec![
             line(

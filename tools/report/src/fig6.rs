@@ -103,12 +103,7 @@ pub fn fig6(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig6Summary), Stri
         com_horizontal: com.values().map(|c| c[0].hypot(c[1])).fold(0.0, f64::max),
         cop_error,
     };
-    let line = |label: &str, points: Vec<(f64, f64)>, color: usize, dashed: bool| Line {
-        label: label.into(),
-        points,
-        color,
-        dashed,
-    };
+    let line = Line::new;
     let com_panel = |axis: usize, name: &str| Panel {
         title: format!("{name} from the start: CoM, desired dashed"),
         y_label: format!("{name} [m]"),

@@ -18,6 +18,17 @@ pub struct Line {
     pub dashed: bool,
 }
 
+impl Line {
+    pub fn new(label: &str, points: Vec<(f64, f64)>, color: usize, dashed: bool) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            color,
+            dashed,
+        }
+    }
+}
+
 /// One panel: a quantity over time.
 pub struct Panel {
     pub title: String,

@@ -531,12 +531,12 @@ fn yield_order(bag: &Path, after: Option<f64>, threshold: f64) -> Result<(), Rep
 }
 
 /// A Hyon figure `name` of the robot run in `bag`: `make` gives its panels, their axes
-/// and its numbers as JSON; writes OUT/<name>.png, .svg and .json and prints the JSON.
-fn hyon_figure(
+/// and its numbers; writes OUT/<name>.png, .svg and .json and prints the JSON.
+fn hyon_figure<S: serde::Serialize>(
     bag: &Path,
     out: &Path,
     name: &str,
-    make: impl Fn(&RobotRun) -> Result<(Vec<figures::Panel>, Vec<figures::Axes>, String), String>,
+    make: impl Fn(&RobotRun) -> Result<(Vec<figures::Panel>, Vec<figures::Axes>, S), String>,
 ) -> Result<(), ReportError> {
     std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
         path: out.display().to_string(),
@@ -550,8 +550,9 @@ fn hyon_figure(
             dir.display()
         )));
     };
-    let (panels, axes, json) =
+    let (panels, axes, numbers) =
         make(&run).map_err(|e| ReportError::HyonFigure(format!("hyon-{name}: {e}")))?;
+    let json = serde_json::to_string_pretty(&numbers).unwrap_or_default();
     for w in figures::write_with_axes(&out.join(name), &panels, &axes, &[])? {
         say(&format!("figure: {}\n", w.display()));
     }
@@ -778,28 +779,12 @@ fn main() -> ExitCode {
         } => yield_order(&bag, after, threshold)
             .map(|()| 0)
             .map_err(anyhow::Error::from),
-        Cmd::HyonFig10 { bag, output } => hyon_figure(&bag, &output, "fig10", |r| {
-            report::fig10::fig10(r).and_then(|(p, a, s)| {
-                Ok((
-                    p,
-                    a,
-                    serde_json::to_string_pretty(&s).map_err(|e| e.to_string())?,
-                ))
-            })
-        })
-        .map(|()| 0)
-        .map_err(anyhow::Error::from),
-        Cmd::HyonFig6 { bag, output } => hyon_figure(&bag, &output, "fig6", |r| {
-            report::fig6::fig6(r).and_then(|(p, a, s)| {
-                Ok((
-                    p,
-                    a,
-                    serde_json::to_string_pretty(&s).map_err(|e| e.to_string())?,
-                ))
-            })
-        })
-        .map(|()| 0)
-        .map_err(anyhow::Error::from),
+        Cmd::HyonFig10 { bag, output } => hyon_figure(&bag, &output, "fig10", report::fig10::fig10)
+            .map(|()| 0)
+            .map_err(anyhow::Error::from),
+        Cmd::HyonFig6 { bag, output } => hyon_figure(&bag, &output, "fig6", report::fig6::fig6)
+            .map(|()| 0)
+            .map_err(anyhow::Error::from),
         Cmd::Diff {
             a,
             b,
