@@ -22,6 +22,23 @@ fn on_push_setup(layer: &str, extra: &[&str], record: bool) -> tempfile::TempDir
     out
 }
 
+/// The push set-up recorded with its push at `frame` (`force`: "[x, y, z]" [N]) for
+/// `duration` s; checks that it completed and returns its directory.
+fn push_at(frame: &str, force: &str, duration: f64) -> tempfile::TempDir {
+    let frames = format!("sim_robot:pushes.frames:=[{frame}]");
+    let forces = format!("sim_robot:pushes.forces:={force}");
+    let duration = format!("sim_robot:duration:={duration}");
+    let args = ["-p", &frames, "-p", &forces, "-p", &duration];
+    let (code, out) = experiment("config/hyon2007_push.yaml", &args, true);
+    assert_eq!(
+        code,
+        0,
+        "{frame}: experiment failed:\n{}",
+        node_log(out.path(), "sim_robot")
+    );
+    out
+}
+
 /// `report hyon-<name>` on the run in `out`: checks that it drew the figure and returns
 /// its numbers (`<name>.json`).
 fn hyon_figure(out: &std::path::Path, name: &str) -> serde_json::Value {
@@ -194,26 +211,7 @@ fn the_humanoid_recovers_from_hip_and_knee_pushes_through_the_dds_graph() {
         ("pelvis", "[60.0, 0.0, 0.0]", 0.05),
         ("l_shank", "[-40.0, 0.0, 0.0]", 0.02),
     ] {
-        let frames = format!("sim_robot:pushes.frames:=[{frame}]");
-        let forces = format!("sim_robot:pushes.forces:={force}");
-        let (code, out) = experiment(
-            "config/hyon2007_push.yaml",
-            &[
-                "-p",
-                &frames,
-                "-p",
-                &forces,
-                "-p",
-                "sim_robot:duration:=10.0",
-            ],
-            true,
-        );
-        assert_eq!(
-            code,
-            0,
-            "{frame}: experiment failed:\n{}",
-            node_log(out.path(), "sim_robot")
-        );
+        let out = push_at(frame, force, 10.0);
         let csv = Table::read(&out.path().join("trajectory.csv"));
         let (t, x, y) = (csv.column("t"), csv.column("com_x"), csv.column("com_y"));
         let d = |k: usize| (x[k] - x[0]).hypot(y[k] - y[0]);
@@ -496,21 +494,7 @@ fn the_pushed_segment_yields_first_through_the_dds_graph() {
         ),
         ("l_shank", "[-40.0, 0.0, 0.0]", &["l_knee"][..]),
     ] {
-        let frames = format!("sim_robot:pushes.frames:=[{frame}]");
-        let forces = format!("sim_robot:pushes.forces:={force}");
-        let (code, out) = experiment(
-            "config/hyon2007_push.yaml",
-            &[
-                "-p",
-                &frames,
-                "-p",
-                &forces,
-                "-p",
-                "sim_robot:duration:=1.5",
-            ],
-            true,
-        );
-        assert_eq!(code, 0, "{frame}: {}", node_log(out.path(), "sim_robot"));
+        let out = push_at(frame, force, 1.5);
         let o = std::process::Command::new(integration_tests::bin("report"))
             .arg("yield-order")
             .arg(out.path())
