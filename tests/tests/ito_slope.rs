@@ -438,3 +438,39 @@ fn the_robot_side_actuator_delay_shows_in_the_efforts_it_reports() {
     }
     assert_eq!(checked, 3001 - 6);
 }
+
+/// Nodes started in no particular order, on the biped: a CoP estimator that comes 2.5 s
+/// after the simulator began its handshake leaves the lockstep run bit-identical to one
+/// started in order (the law answers only a kinematic state and a CoP of one stamp; the
+/// simulator re-sends step 0 until it is answered), and the graph says what it waits for
+/// (the floating-base state estimator, whose contact flags come with the CoP), instead of
+/// leaving the simulator's handshake timeout as the only word.
+#[test]
+fn a_cop_estimator_started_late_leaves_the_biped_run_bit_identical() {
+    let config = "config/ito2017_gifu_slope.yaml";
+    let params = ["sim_robot:duration:=3.0"];
+    let mut reference = integration_tests::Graph::start(config, &params);
+    let (code, rows) = reference.run_sim(std::time::Duration::from_secs(120));
+    assert_eq!(code, 0, "{}", reference.logs());
+    let (g, code, csv) = integration_tests::Graph::run_with_late_cop_estimator(
+        config,
+        &params,
+        std::time::Duration::from_millis(2500),
+    );
+    assert_eq!(code, Some(0), "{}", g.logs());
+    let late = integration_tests::read_csv(&csv);
+    assert_eq!(late.len(), rows.len(), "{}", g.logs());
+    let first_diff = rows.iter().zip(&late).position(|(a, b)| a.raw != b.raw);
+    assert_eq!(
+        first_diff,
+        None,
+        "differs from row {first_diff:?}: {}",
+        g.logs()
+    );
+    let log = g.log("state_estimator");
+    assert!(
+        log.contains("waits for imu") && log.contains("cop (newest none yet)"),
+        "{}",
+        g.logs()
+    );
+}
