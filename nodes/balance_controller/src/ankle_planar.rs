@@ -281,15 +281,6 @@ impl Controller {
         }
         let mut change = Transition::None;
         if !self.lockstep {
-            // Before the first CoP the loop has not started: no law, no watchdog, no hold.
-            // A hold now would answer the simulator's step-0 handshake (its re-sends leave
-            // the kinematic input 200 ms old, which trips the watchdog), the robot would
-            // start stepping on a loop whose CoP path is not connected, and once the hold
-            // recovered no command would come (a run over a lossy link fell so, 0.6 s in).
-            if self.cop.is_none() {
-                self.say_waiting_for_cop(&kin, kin.at.elapsed());
-                return Ok(());
-            }
             let now = self.now_ns();
             change = self.watchdog.check(now);
             self.trip_log.note(change, &self.watchdog, || {
@@ -303,7 +294,6 @@ impl Controller {
             match &self.cop {
                 Some(c) if c.stamp == kin.stamp && c.valid => Ok((c.x, c.normal_force)),
                 Some(c) if c.stamp == kin.stamp => Err(format!("cop invalid: {}", c.reason)),
-                _ if waited.as_secs_f64() < deadline => return Ok(()), // the matching cop may still come
                 // No CoP has come at all: the graph is still starting (a CoP estimator
                 // started later, or not matched yet). The deadline is for an input that
                 // stopped; a hold now would only start the run on it, while the
@@ -312,6 +302,7 @@ impl Controller {
                     self.say_waiting_for_cop(&kin, waited);
                     return Ok(());
                 }
+                _ if waited.as_secs_f64() < deadline => return Ok(()), // the matching cop may still come
                 _ => Err(format!(
                     "no cop for stamp {:.3} s within {deadline} s",
                     kin.stamp as f64 * 1e-9
@@ -320,7 +311,11 @@ impl Controller {
         } else {
             match (self.watchdog.state(), &self.cop) {
                 (WatchdogState::Tripped(r), _) => Err(r.clone()),
-                (WatchdogState::Ok, None) => return Ok(()), // not started yet
+                // Not started: the watchdog does not trip before every input has come.
+                (WatchdogState::Ok, None) => {
+                    self.say_waiting_for_cop(&kin, kin.at.elapsed());
+                    return Ok(());
+                }
                 (WatchdogState::Ok, Some(c)) if !c.valid => {
                     Err(format!("cop invalid: {}", c.reason))
                 }

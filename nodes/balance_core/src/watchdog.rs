@@ -91,9 +91,17 @@ impl Watchdog {
         }
     }
 
-    /// The state at `now`, and what changed. Before an input first arrives it does not
-    /// count as late (the controller does not run without it anyway).
+    /// The state at `now`, and what changed. It does not trip before every input has
+    /// arrived once: the loop has not started (the law does not run without them), and a
+    /// hold then would answer a simulator's step-0 handshake, whose re-sends leave the
+    /// inputs that did come 200 ms old, for a loop whose other path is not connected (a
+    /// run over a lossy link fell so: the hold recovered, and no command came without the
+    /// CoP).
     pub fn check(&mut self, now: u64) -> Transition {
+        if self.inputs.iter().any(|g| g.last.is_none()) {
+            self.late = None;
+            return Transition::None;
+        }
         let late = self
             .inputs
             .iter()
@@ -217,6 +225,20 @@ mod tests {
         assert_eq!(w.state(), &WatchdogState::Ok);
         assert_eq!(w.late_input(), None);
         assert_eq!((w.trips, w.recoveries), (1, 1));
+    }
+
+    #[test]
+    fn does_not_trip_before_every_input_has_come() {
+        let mut w = Watchdog::new(5 * MS, 0, &["kinematic_state", "cop"]);
+        w.feed(0, 0);
+        // kinematic_state 200 ms old, the cop never seen: the loop has not started.
+        assert_eq!(w.check(200 * MS), Transition::None);
+        assert_eq!(w.state(), &WatchdogState::Ok);
+        assert_eq!(w.late_input(), None);
+        // Once both have come, a late one trips it.
+        w.feed(1, 200 * MS);
+        assert_eq!(w.check(201 * MS), Transition::Tripped);
+        assert_eq!(w.late_input(), Some("kinematic_state"));
     }
 
     #[test]
