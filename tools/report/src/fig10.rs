@@ -12,6 +12,7 @@
 
 use crate::figures::{Axes, Line, Panel};
 use crate::robot::RobotRun;
+use crate::series::time_key as key;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -64,11 +65,6 @@ fn corners(names: &[String]) -> Result<[Vec<usize>; 4], String> {
         groups[g].push(i);
     }
     Ok(groups)
-}
-
-/// Microseconds, the key that joins series of one stamp.
-fn key(t: f64) -> i64 {
-    (t * 1e6).round() as i64
 }
 
 /// The lag [s] in `lags` (steps of `dt`) maximising Σ a[k] b[k + lag].

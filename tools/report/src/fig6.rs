@@ -12,6 +12,7 @@
 
 use crate::figures::{Axes, Line, Panel};
 use crate::robot::RobotRun;
+use crate::series::time_key as key;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -28,10 +29,6 @@ pub struct Fig6Summary {
     /// The largest |x_P − x_P.d| and |y_P − y_P.d| at the measured CoP's stamps after the
     /// first.
     pub cop_error: (f64, f64),
-}
-
-fn key(t: f64) -> i64 {
-    (t * 1e6).round() as i64
 }
 
 fn range(v: impl Iterator<Item = f64>) -> f64 {

@@ -84,37 +84,18 @@ fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 /// The drawn ranges: `axes`' where it fixes them, else the data's (over the fixed time
 /// range, when only that is fixed).
 fn axes_range(panel: &Panel, axes: &Axes) -> ((f64, f64), (f64, f64)) {
-    let ((x0, x1), (y0, y1)) = match axes.x {
-        Some((a, b)) => range(&Panel {
-            title: String::new(),
-            y_label: String::new(),
-            lines: panel
-                .lines
-                .iter()
-                .map(|l| Line {
-                    label: String::new(),
-                    points: l
-                        .points
-                        .iter()
-                        .copied()
-                        .filter(|p| (a..=b).contains(&p.0))
-                        .collect(),
-                    color: 0,
-                    dashed: false,
-                })
-                .collect(),
-        }),
-        None => range(panel),
-    };
+    let ((x0, x1), (y0, y1)) = range(panel, axes.x);
     (axes.x.unwrap_or((x0, x1)), axes.y.unwrap_or((y0, y1)))
 }
 
-fn range(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+/// The data's ranges over the points at times within `within` (all: None).
+fn range(panel: &Panel, within: Option<(f64, f64)>) -> ((f64, f64), (f64, f64)) {
     let mut x = (f64::INFINITY, f64::NEG_INFINITY);
     let mut y = (f64::INFINITY, f64::NEG_INFINITY);
+    let inside = |t: f64| within.is_none_or(|(a, b)| (a..=b).contains(&t));
     for l in &panel.lines {
         for &(a, b) in &l.points {
-            if a.is_finite() && b.is_finite() {
+            if a.is_finite() && b.is_finite() && inside(a) {
                 x = (x.0.min(a), x.1.max(a));
                 y = (y.0.min(b), y.1.max(b));
             }

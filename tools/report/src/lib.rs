@@ -39,6 +39,8 @@ pub enum ReportError {
     AnkleCop(String),
     #[error("{0}")]
     HyonFigure(String),
+    #[error("{path}: a planar run: {what} takes a run of model: urdf (a /sim/robot_state topic)")]
+    NotRobotRun { path: String, what: String },
     #[error("yield-order: {0}")]
     YieldOrder(String),
     #[error("{path}: cannot draw the figure: {message}")]

@@ -415,11 +415,7 @@ fn figures(
     band: f64,
     window: Option<(f64, f64)>,
 ) -> Result<(), ReportError> {
-    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
-        path: out.display().to_string(),
-        source: e,
-    })?;
-    report::font::register()?;
+    figure_dir(out)?;
     // Shade where the disturbance acts in the first run (a sweep shares it, or not: then
     // the overlays show each run's own onset in its curves).
     let (written, json, table) = match load_runs(bags, labels)? {
@@ -474,19 +470,20 @@ fn figures(
     Ok(())
 }
 
-/// Realigns the robot runs of `bags` and writes band.png/svg and band.json.
-#[allow(clippy::too_many_arguments)]
+/// Creates the output directory `out` and registers the figures' font.
+fn figure_dir(out: &Path) -> Result<(), ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::io(out, e))?;
+    report::font::register()
+}
+
+/// Draws Ito's Figs. 11–14 (a, b) of the robot runs of `bags`: ankle_cop.png/svg.
 fn ankle_cop(
     bags: &[PathBuf],
     labels: &[String],
     out: &Path,
     f: &report::robot::AnkleCopFigure,
 ) -> Result<(), ReportError> {
-    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
-        path: out.display().to_string(),
-        source: e,
-    })?;
-    report::font::register()?;
+    figure_dir(out)?;
     let Runs::Robot(runs) = load_runs(bags, labels)? else {
         return Err(ReportError::AnkleCop(
             "the bags are planar runs: it takes runs of model: urdf (a /sim/robot_state topic)"
@@ -501,14 +498,17 @@ fn ankle_cop(
     Ok(())
 }
 
-fn yield_order(bag: &Path, after: Option<f64>, threshold: f64) -> Result<(), ReportError> {
+/// The robot run in `bag` for the subcommand `what`; a planar run is an error naming both.
+fn robot_run(bag: &Path, what: &str) -> Result<RobotRun, ReportError> {
     let dir = bag_dir(bag);
-    let Some(run) = RobotRun::load(&dir, &label_of(bag))? else {
-        return Err(ReportError::YieldOrder(format!(
-            "{}: a planar run: it takes a run of model: urdf (a /sim/robot_state topic)",
-            dir.display()
-        )));
-    };
+    RobotRun::load(&dir, &label_of(bag))?.ok_or_else(|| ReportError::NotRobotRun {
+        path: dir.display().to_string(),
+        what: what.to_string(),
+    })
+}
+
+fn yield_order(bag: &Path, after: Option<f64>, threshold: f64) -> Result<(), ReportError> {
+    let run = robot_run(bag, "yield-order")?;
     let after = match after {
         Some(t) => t,
         None => run
@@ -518,7 +518,7 @@ fn yield_order(bag: &Path, after: Option<f64>, threshold: f64) -> Result<(), Rep
             .ok_or_else(|| {
                 ReportError::YieldOrder(format!(
                     "{}: no push in the run: give --after",
-                    dir.display()
+                    bag.display()
                 ))
             })?,
     };
@@ -538,18 +538,8 @@ fn hyon_figure<S: serde::Serialize>(
     name: &str,
     make: impl Fn(&RobotRun) -> Result<(Vec<figures::Panel>, Vec<figures::Axes>, S), String>,
 ) -> Result<(), ReportError> {
-    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
-        path: out.display().to_string(),
-        source: e,
-    })?;
-    report::font::register()?;
-    let dir = bag_dir(bag);
-    let Some(run) = RobotRun::load(&dir, &label_of(bag))? else {
-        return Err(ReportError::HyonFigure(format!(
-            "{}: a planar run: hyon-{name} takes a run of model: urdf (a /sim/robot_state topic)",
-            dir.display()
-        )));
-    };
+    figure_dir(out)?;
+    let run = robot_run(bag, &format!("hyon-{name}"))?;
     let (panels, axes, numbers) =
         make(&run).map_err(|e| ReportError::HyonFigure(format!("hyon-{name}: {e}")))?;
     let json = serde_json::to_string_pretty(&numbers).unwrap_or_default();
@@ -565,6 +555,8 @@ fn hyon_figure<S: serde::Serialize>(
     Ok(())
 }
 
+/// Realigns the robot runs of `bags` and writes band.png/svg and band.json.
+#[allow(clippy::too_many_arguments)]
 fn band(
     bags: &[PathBuf],
     out: &Path,
@@ -574,11 +566,7 @@ fn band(
     lean_sign: f64,
     window: (f64, f64),
 ) -> Result<(), ReportError> {
-    std::fs::create_dir_all(out).map_err(|e| ReportError::Io {
-        path: out.display().to_string(),
-        source: e,
-    })?;
-    report::font::register()?;
+    figure_dir(out)?;
     let Runs::Robot(runs) = load_runs(bags, &[])? else {
         return Err(ReportError::Band(
             "the bags are planar runs: band takes runs of model: urdf (a /sim/robot_state topic)"
@@ -698,8 +686,7 @@ fn sweep(
 }
 
 fn ito_sec3(out: &Path) -> Result<(), ReportError> {
-    std::fs::create_dir_all(out).map_err(|e| ReportError::io(out, e))?;
-    report::font::register()?;
+    figure_dir(out)?;
     let started = Instant::now();
     let w = report::ito_sec3::write(out)?;
     let id = &w.identification;

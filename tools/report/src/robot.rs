@@ -276,23 +276,14 @@ pub fn ankle_cop_panels(
         let q = r
             .lean(std::slice::from_ref(&f.joint), f.sign)
             .map_err(|j| format!("{}: no joint {j} in /joint_states", r.label))?;
-        angle.push(Line {
-            label: r.label.clone(),
-            points: q,
-            color: i,
-            dashed: false,
-        });
+        angle.push(Line::new(&r.label, q, i, false));
         reach = r
             .cop
             .iter()
             .filter(|c| inside(c.0))
             .fold(reach, |m, c| m.max(c.1.abs()));
-        cop.push(Line {
-            label: r.label.clone(),
-            points: r.cop.iter().map(|c| (c.0, c.1)).collect(),
-            color: i,
-            dashed: false,
-        });
+        let x = r.cop.iter().map(|c| (c.0, c.1)).collect();
+        cop.push(Line::new(&r.label, x, i, false));
     }
     let axes = |y| Axes {
         x: Some(f.time),

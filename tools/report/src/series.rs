@@ -50,6 +50,11 @@ pub(crate) fn stamp_key(t: &Time) -> u64 {
     u64::from(t.sec as u32) * 1_000_000_000 + u64::from(t.nanosec)
 }
 
+/// A time [s] as the key that joins series of one stamp (whole microseconds).
+pub(crate) fn time_key(t: f64) -> i64 {
+    (t * 1e6).round() as i64
+}
+
 /// A storage error of the bag in `dir`, with its path.
 pub(crate) fn bag_error(dir: &Path, e: ReportError) -> ReportError {
     match e {
