@@ -7,6 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-out/table1}
 rm -rf "$OUT/bag" "$OUT/report"
+launch_scripts/build_deps.sh
 cargo build --release --quiet --bins
 BALANCE_BIN_DIR=$PWD/target/release launch_scripts/experiment.sh config/ito2017_table1.yaml "$OUT"
 awk -F, 'NR > 1 { t = $1; th = $2; tau = $5; fh = $6; ft = $7; cop = $8; if (min == "" || $6 < min) min = $6 }

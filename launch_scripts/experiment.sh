@@ -119,10 +119,17 @@ if [[ ${PIN:-1} != 0 && $(nproc) -ge 2 ]]; then
     fi
   fi
 fi
+# With ROS_SECURITY_ENABLE=true (and ROS_SECURITY_KEYSTORE, ROS_SECURITY_STRATEGY) every
+# node runs in its own enclave, /<node> (launch_scripts/keystore.sh create makes them).
+enclave() {
+  [[ ${ROS_SECURITY_ENABLE:-} == true ]] && echo "--enclave /$1"
+  return 0
+}
 SIM_ARGS=()
 if [[ ${RECORD:-1} != 0 ]]; then
   [[ -e $OUT/bag ]] && { echo "error: $OUT/bag already exists: choose a new OUT_DIR" >&2; exit 2; }
-  "$BIN/bag_recorder" "${AUX[@]}" -o "$OUT/bag" ${BAG_ARGS:-} >"$OUT/bag_recorder.log" 2>&1 &
+  # shellcheck disable=SC2046
+  "$BIN/bag_recorder" "${AUX[@]}" -o "$OUT/bag" ${BAG_ARGS:-} $( [[ ${ROS_SECURITY_ENABLE:-} == true ]] && echo "--ros-args $(enclave bag_recorder)") >"$OUT/bag_recorder.log" 2>&1 &
   RECORDER=$!
   wait_for_log "$OUT/bag_recorder.log" "recording .* topics" 1
   SIM_ARGS=(-p sim_robot:handshake_min_subscribers:=2)
@@ -131,7 +138,7 @@ for node in cop_estimator state_estimator balance_controller; do
   if [[ $node == balance_controller ]]; then PLACE=("${CRIT[@]}") ROLE=0; else PLACE=("${EST[@]}") ROLE=-10; fi
   ON0=0; [[ ${PLACE[*]:-} == "--cpus 0" ]] && ON0=1
   # shellcheck disable=SC2046
-  "$BIN/$node" "${PLACE[@]}" $(rt_args $ROLE $ON0) ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
+  "$BIN/$node" "${PLACE[@]}" $(rt_args $ROLE $ON0) ${NODE_ARGS:-} --ros-args $(enclave $node) --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" >"$OUT/$node.log" 2>&1 &
   PIDS+=($!)
 done
 if [[ -n $RECORDER ]]; then
@@ -144,7 +151,7 @@ fi
 set +e
 ON0=0; [[ ${CRIT[*]:-} == "--cpus 0" ]] && ON0=1
 # shellcheck disable=SC2046
-"$BIN/sim_robot" "${CRIT[@]}" $(rt_args 5 $ON0) ${NODE_ARGS:-} --ros-args --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
+"$BIN/sim_robot" "${CRIT[@]}" $(rt_args 5 $ON0) ${NODE_ARGS:-} --ros-args $(enclave sim_robot) --params-file "$CONFIG" "${LAYERS[@]}" "${MODE_ARGS[@]}" "${EXTRA[@]}" "${SIM_ARGS[@]}" -p "sim_robot:output_csv:=$OUT/trajectory.csv" >"$OUT/sim_robot.log" 2>&1 &
 SIM=$!
 PIDS+=($SIM)
 wait $SIM

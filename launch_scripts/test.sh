@@ -3,7 +3,8 @@
 #  - a Python venv with the independent references: rosbags (re-checks the CDR fixtures,
 #    reads our bags), mcap + mcap-ros2-support (reads our bags from their schemas) and
 #    cyclonedds (an independent DDS peer, the C library of rmw_cyclonedds) and catkin_pkg
-#    (the package.xml parser colcon uses), Pinocchio (pin) for the kinematics fixtures and
+#    (the package.xml parser colcon uses), xmlschema (validates the security documents
+#    against the OMG schemas), Pinocchio (pin) for the kinematics fixtures and
 #    the floating-base state oracle, MuJoCo for the simulator's dynamics fixtures and
 #    SciPy's Riccati solver for the gain-design fixtures, Pillow (opens the animations
 #    `report animate` writes),
@@ -20,7 +21,7 @@ VENV=${BALANCE_VENV:-.venv}
 if [[ ! -x $VENV/bin/python ]]; then
   python3 -m venv "$VENV"
 fi
-"$VENV/bin/pip" install --quiet --disable-pip-version-check rosbags==0.11.9 numpy mcap==1.6.0 mcap-ros2-support==0.6.0 cyclonedds==11.0.1 catkin_pkg==1.1.1 pin==4.1.0 mujoco==4.0.1 scipy==1.17.1 pillow==13.0.0
+"$VENV/bin/pip" install --quiet --disable-pip-version-check rosbags==0.11.9 numpy xmlschema==4.1.0 mcap==1.6.0 mcap-ros2-support==0.6.0 cyclonedds==11.0.1 catkin_pkg==1.1.1 pin==4.1.0 mujoco==4.0.1 scipy==1.17.1 pillow==13.0.0
 LOG_DIR=$(mktemp -d)
 trap 'rm -rf "$LOG_DIR"' EXIT
 failed=()
@@ -53,6 +54,7 @@ step "fixture comparison tests" "$VENV/bin/python" -m unittest discover -s tools
 if [[ -z ${BALANCE_FONT:-} && ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ]]; then
   launch_scripts/apt_install.sh fonts-dejavu-core
 fi
+launch_scripts/build_deps.sh
 cargo build --release --workspace --bins
 # The two-host tests (network namespaces) need root: as root a refusal is a failure,
 # otherwise they skip and say so.

@@ -2,7 +2,7 @@
 //! tests send them (interrupt, pause, stall).
 
 use super::*;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
@@ -17,6 +17,8 @@ pub struct Graph {
     /// The namespaces of two hosts (robot, controller) when the graph runs on two
     /// ([`Graph::start_on_two_hosts`]): sim_robot and the recorder on the robot's.
     hosts: Option<(String, String)>,
+    /// The SROS2 keystore of a secured graph ([`Graph::start_secured`]).
+    keystore: Option<PathBuf>,
 }
 
 /// The topics of the planar model's loop, each one sample a step (reliable in lockstep):
@@ -30,6 +32,20 @@ pub const PLANAR_LOOP_TOPICS: [&str; 7] = [
     "/joint_commands",
     "/controller/status",
 ];
+
+/// The counters of a node's statistics file (`--stats FILE`).
+pub fn counters(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["counters"].clone()
+}
+
+/// Counter `name` of a node's statistics file.
+pub fn counter(path: &Path, name: &str) -> u64 {
+    counters(path)[name]
+        .as_u64()
+        .unwrap_or_else(|| panic!("no counter {name} in {}", path.display()))
+}
 
 /// Waits for `child` (a node run to its end) to exit, looking every 10 ms; after
 /// `timeout` kills it and says so.
@@ -77,6 +93,19 @@ impl Graph {
         )
     }
 
+    /// Like [`Graph::start`] with DDS Security enforced: every node (and the recorder
+    /// and simulator started later) runs with `ROS_SECURITY_ENABLE=true`,
+    /// `ROS_SECURITY_STRATEGY=Enforce`, `ROS_SECURITY_KEYSTORE=keystore` and
+    /// `--enclave /<binary>`, as `launch_scripts/experiment.sh` runs them.
+    pub fn start_secured(config: &str, params: &[&str], keystore: &Path) -> Self {
+        let mut g = Self::start_placed(config, params, &[], None);
+        g.keystore = Some(keystore.to_path_buf());
+        for n in ["cop_estimator", "state_estimator", "balance_controller"] {
+            g.spawn(n);
+        }
+        g
+    }
+
     fn start_placed(
         config: &str,
         params: &[&str],
@@ -101,6 +130,7 @@ impl Graph {
             args,
             children: Vec::new(),
             hosts,
+            keystore: None,
         };
         for n in nodes {
             g.spawn(n);
@@ -118,9 +148,11 @@ impl Graph {
     fn command_as(&self, bin_name: &str, label: &str, before: &[&str]) -> Command {
         let log = std::fs::File::create(self.dir.path().join(format!("{label}.log"))).unwrap();
         let mut c = self.program(bin_name);
-        c.args(before)
-            .args(&self.args)
-            .current_dir(root())
+        c.args(before).args(&self.args);
+        if self.keystore.is_some() {
+            c.args(["--ros-args", "--enclave", &format!("/{bin_name}")]);
+        }
+        c.current_dir(root())
             .env("ROS_DOMAIN_ID", self.domain.to_string())
             .stdout(Stdio::null())
             .stderr(log);
@@ -129,7 +161,7 @@ impl Graph {
 
     /// Binary `bin_name`, in its host's namespace when the graph runs on two hosts.
     fn program(&self, bin_name: &str) -> Command {
-        match &self.hosts {
+        let mut c = match &self.hosts {
             Some((robot, control)) => {
                 let ns = match bin_name {
                     "sim_robot" | "bag_recorder" => robot,
@@ -138,7 +170,13 @@ impl Graph {
                 two_hosts::TwoHosts::command_in(ns, &bin(bin_name))
             }
             None => Command::new(bin(bin_name)),
+        };
+        if let Some(ks) = &self.keystore {
+            c.env("ROS_SECURITY_ENABLE", "true")
+                .env("ROS_SECURITY_STRATEGY", "Enforce")
+                .env("ROS_SECURITY_KEYSTORE", ks);
         }
+        c
     }
 
     /// Starts (or restarts) node `name`.
@@ -305,6 +343,9 @@ impl Graph {
         let log = self.dir.path().join("bag_recorder.log");
         let mut args = vec!["-o", bag.to_str().unwrap()];
         args.extend(extra);
+        if self.keystore.is_some() {
+            args.extend(["--ros-args", "--enclave", "/bag_recorder"]);
+        }
         let rec = recorder_command(self.program("bag_recorder"), self.domain, &args, &log);
         assert!(
             wait_for_publishers(&log, topics, Duration::from_secs(30)),

@@ -9,7 +9,7 @@
 //! graphs of five and six processes).
 
 use integration_tests::param_client;
-use integration_tests::{root, Graph};
+use integration_tests::{counter, counters, root, Graph};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -23,19 +23,6 @@ const STEPS: u64 = 4000;
 
 fn serial() -> std::sync::MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// The counters of a node's statistics file.
-fn counters(path: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["counters"].clone()
-}
-
-fn counter(path: &Path, name: &str) -> u64 {
-    counters(path)[name]
-        .as_u64()
-        .unwrap_or_else(|| panic!("no counter {name} in {}", path.display()))
 }
 
 /// Runs sim_robot of `g` (with `params`) to the end, `during` called once its handshake

@@ -17,6 +17,7 @@ pub mod qos;
 pub mod raw_reader;
 pub mod raw_writer;
 pub mod ros_node;
+pub mod security;
 
 pub use clock_follower::{ClockFollower, NodeClock};
 pub use driver::{spin, NodeTask, Spun, DRIVER_TOKENS};

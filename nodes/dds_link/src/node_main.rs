@@ -43,6 +43,10 @@ where
         node_runtime::cpu_latency::request(cfg.common.cpu_latency_us, &cfg.common.cpus);
     let node = match RosNode::new(&cfg) {
         Ok(n) => n,
+        Err(e @ crate::LinkError::Security(_)) => {
+            log::error!("{e}");
+            return ExitCode::from(node_runtime::EXIT_USAGE);
+        }
         Err(e) => {
             log::error!("{e}");
             return ExitCode::from(1);

@@ -121,6 +121,44 @@ pub enum LinkError {
     Topic { topic: String, message: String },
     #[error("publish: {message}")]
     Publish { message: String },
+    /// Security was enforced and the enclave cannot be used (exit 2: the user's files).
+    #[error(transparent)]
+    Security(#[from] node_runtime::security::SecurityError),
+}
+
+/// The participant's security, from the ROS 2 environment and `--enclave`
+/// ([`node_runtime::security`]): the enclave's files checked ([`crate::security`]) and
+/// given to rustdds's plugins; under Permissive an unusable enclave is a warning and an
+/// unsecured participant, as with rcl.
+fn secured(
+    options: ContextOptions,
+    enclave_arg: Option<&str>,
+) -> Result<ContextOptions, LinkError> {
+    use node_runtime::security::{resolve, Security, Strategy};
+    let env = |k: &str| std::env::var(k).ok();
+    match resolve(&env, enclave_arg)? {
+        Security::Off => Ok(options),
+        Security::Unsecured { reason } => {
+            log::warn!("{reason}; running unsecured (ROS_SECURITY_STRATEGY is not Enforce)");
+            Ok(options)
+        }
+        Security::Enclave {
+            enclave,
+            dir,
+            strategy,
+        } => match crate::security::check_enclave(&enclave, &dir) {
+            Ok(()) => {
+                log::info!("security: enclave {enclave} ({})", dir.display());
+                // SROS2's keys are unencrypted PEM: no password.
+                Ok(options.enable_security(&dir, String::new()))
+            }
+            Err(e) if strategy == Strategy::Permissive => {
+                log::warn!("{e}; running unsecured (ROS_SECURITY_STRATEGY is not Enforce)");
+                Ok(options)
+            }
+            Err(e) => Err(e.into()),
+        },
+    }
 }
 
 /// A running ROS 2 node. Dropping it removes the participant, so peers see it leave.
@@ -149,11 +187,14 @@ impl<T: Serialize> Acknowledged for ros2_client::Publisher<T> {
 impl RosNode {
     /// Creates the participant on `cfg.domain_id` and the node `cfg.identity`.
     pub fn new<P>(cfg: &NodeConfig<P>) -> Result<Self, LinkError> {
-        let context = Context::with_options(ContextOptions::new().domain_id(cfg.domain_id))
-            .map_err(|e| LinkError::Participant {
-                domain: cfg.domain_id,
-                message: format!("{e:?}"),
-            })?;
+        let options = secured(
+            ContextOptions::new().domain_id(cfg.domain_id),
+            cfg.ros.enclave.as_deref(),
+        )?;
+        let context = Context::with_options(options).map_err(|e| LinkError::Participant {
+            domain: cfg.domain_id,
+            message: format!("{e:?}"),
+        })?;
         let fqn = cfg.identity.fqn();
         let name = NodeName::new(&cfg.identity.namespace, &cfg.identity.name).map_err(|e| {
             LinkError::Node {

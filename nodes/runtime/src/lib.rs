@@ -23,6 +23,7 @@ pub mod param_spec;
 pub mod param_value;
 pub mod realtime;
 pub mod ros_args;
+pub mod security;
 pub mod shutdown;
 pub mod stats;
 pub mod terminal;
