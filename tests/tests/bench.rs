@@ -50,6 +50,16 @@ fn quick_bench_writes_a_complete_report() {
             assert!(p["peak_rss_kb"].as_u64().unwrap() > 1000, "{node}: {p}");
         }
     }
+    // The cost of DDS Security: the same graph unsecured, then secured.
+    let security = r["security"].as_array().unwrap();
+    assert_eq!(security.len(), 2, "{security:?}");
+    for (run, secured) in security.iter().zip([false, true]) {
+        assert_eq!(run["secured"], secured, "{run}");
+        let lat = &run["processes"]["sim_robot"]["stats"]["histograms"]["loop_latency"];
+        assert!(lat["count"].as_u64().unwrap() > 1000, "{run}");
+    }
+    let md = std::fs::read_to_string(out.path().join("report.md")).unwrap();
+    assert!(md.contains("## DDS Security") && md.contains("Secured / unsecured"), "{md}");
     for run in r["lockstep"].as_array().unwrap() {
         let c = &run["processes"]["sim_robot"]["stats"]["counters"];
         assert_eq!(c["steps"].as_u64(), Some(2000), "{run}");

@@ -31,6 +31,9 @@ pub struct GraphRun {
     pub warmup_s: f64,
     /// The simulator's `realtime_overrun` (shipped: rephase).
     pub overrun: Overrun,
+    /// An SROS2 keystore (`launch_scripts/keystore.sh create`): every process secured,
+    /// in its enclave `/<name>`, Enforce (docs/security.md). None: unsecured.
+    pub keystore: Option<std::path::PathBuf>,
 }
 
 const NODES: [&str; 3] = ["cop_estimator", "state_estimator", "balance_controller"];
@@ -129,8 +132,8 @@ pub fn run(
     let spawn = |name: &str| -> anyhow::Result<Child> {
         let stats = dir.join(format!("{name}.json"));
         let log = std::fs::File::create(dir.join(format!("{name}.log")))?;
-        Command::new(bin.join(name))
-            .args(place(name))
+        let mut c = Command::new(bin.join(name));
+        c.args(place(name))
             .args(prio(name))
             .args(latency(name))
             .arg("--stats")
@@ -138,8 +141,14 @@ pub fn run(
             .args(&ros)
             .env("ROS_DOMAIN_ID", domain.to_string())
             .stdout(Stdio::null())
-            .stderr(log)
-            .spawn()
+            .stderr(log);
+        if let Some(ks) = &run.keystore {
+            c.args(["--enclave", &format!("/{name}")])
+                .env("ROS_SECURITY_ENABLE", "true")
+                .env("ROS_SECURITY_STRATEGY", "Enforce")
+                .env("ROS_SECURITY_KEYSTORE", ks);
+        }
+        c.spawn()
             .with_context(|| format!("starting {}", bin.join(name).display()))
     };
     let mut children: Vec<(String, Child)> = Vec::new();
@@ -227,6 +236,7 @@ pub fn run(
         "name": run.name, "mode": mode, "inputs": run.inputs, "duration_s": run.duration_s,
         "rt_priority": run.rt_priority, "pinned": run.pin, "handshake": handshake,
         "cpu_latency_us": run.cpu_latency_us, "overrun": run.overrun.name(),
+        "secured": run.keystore.is_some(),
         "steal_ms": steal_first.zip(steal_last).map(|(a, b)| 1e3 * (b - a)),
         "measured_wall_s": wall, "graph_cpu_percent_of_one_core": total_cpu,
         "processes": Value::Object(procs),

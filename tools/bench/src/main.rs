@@ -108,6 +108,10 @@ enum Cmd {
         /// realtime, 1 in lockstep, as experiment.sh).
         #[arg(long)]
         monitor_cpu: Option<usize>,
+        /// Run every process secured with this SROS2 keystore (launch_scripts/keystore.sh
+        /// create), each in its enclave /<node>, Enforce.
+        #[arg(long)]
+        keystore: Option<PathBuf>,
         #[arg(long, default_value_t = 230)]
         domain: u16,
     },
@@ -241,6 +245,43 @@ fn run_all(
             monitor_cpu,
             warmup_s: 0.0,
             overrun,
+            keystore: None,
+        })?);
+    }
+    // The cost of DDS Security: the estimators' graph (every hop of the loop a DDS hop)
+    // unsecured and secured, back to back (docs/security.md).
+    let keystore = out.join("keystore");
+    if !keystore.join("enclaves").is_dir() {
+        step("an SROS2 keystore (launch_scripts/keystore.sh create)");
+        // The repository this binary was built from.
+        let script = PathBuf::from(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../launch_scripts/keystore.sh"
+        ));
+        let status = std::process::Command::new(&script)
+            .arg("create")
+            .arg(&keystore)
+            .stdout(std::process::Stdio::null())
+            .status()?;
+        anyhow::ensure!(status.success(), "{} create failed", script.display());
+    }
+    let mut security = Vec::new();
+    for secured in [false, true] {
+        security.push(run(graph::GraphRun {
+            name: format!(
+                "realtime_estimators_unpinned_{}",
+                if secured { "secured" } else { "unsecured" }
+            ),
+            realtime: true,
+            inputs: "estimators".into(),
+            duration_s: rt_s / 2.0,
+            rt_priority: 0,
+            cpu_latency_us: None,
+            pin: false,
+            monitor_cpu: 0,
+            warmup_s: 0.0,
+            overrun: Overrun::Rephase,
+            keystore: secured.then(|| keystore.clone()),
         })?);
     }
     step(&format!("timer floor, 3 x {:.0} s", rt_s / 2.0));
@@ -270,6 +311,7 @@ fn run_all(
             monitor_cpu: 1,
             warmup_s: 0.0,
             overrun: Overrun::Rephase,
+            keystore: None,
         })?);
     }
     step("in-process loop and simulator alone");
@@ -294,13 +336,14 @@ fn run_all(
             monitor_cpu: 0,
             warmup_s: (mem_min * 60.0 * 0.1).clamp(1.0, 60.0),
             overrun: Overrun::Rephase,
+            keystore: None,
         })?)
     } else {
         None
     };
     let all = json!({
         "machine": machine(),
-        "realtime": runs, "timer_floor": timer, "lockstep": lock, "in_process": floor, "simulator": sim,
+        "realtime": runs, "security": security, "timer_floor": timer, "lockstep": lock, "in_process": floor, "simulator": sim,
         "pingpong": pp, "ddsperf": dp, "memory": memory,
     });
     let (md, summary) = report::markdown(&all);
@@ -385,6 +428,7 @@ fn main() -> std::process::ExitCode {
             unpinned,
             lockstep,
             monitor_cpu,
+            keystore,
             domain,
         } => one_graph(
             output,
@@ -401,6 +445,7 @@ fn main() -> std::process::ExitCode {
                 monitor_cpu: monitor_cpu.unwrap_or(usize::from(lockstep)),
                 warmup_s: 0.0,
                 overrun,
+                keystore,
             },
         ),
         Cmd::Echo {

@@ -62,6 +62,36 @@ fn steal(v: &Value) -> String {
 }
 
 /// The simulator's tick alone, without DDS or a loop: the floor for the deadline misses.
+/// The DDS Security section: the estimators' graph unsecured and secured, back to back,
+/// and the ratios (docs/security.md).
+fn security(runs: &Value) -> String {
+    let Some([plain, secured]) = runs.as_array().map(Vec::as_slice) else {
+        return String::new();
+    };
+    let mut s = String::from(
+        "## DDS Security: the estimators' graph unsecured and secured (not pinned, normal scheduler; AES-GCM on every topic)\n\n\
+         | run | loop p50 [µs] | p99 [µs] | p99.9 [µs] | deadline misses | graph CPU [% of one core] | steal [ms] |\n|---|---|---|---|---|---|---|\n",
+    );
+    let row = |run: &Value| {
+        let l = loop_summary(run);
+        format!(
+            "| {} | {} | {} | {} | {:.3} % ({} of {}) | {:.1} | {:.0} |\n",
+            run["name"].as_str().unwrap_or(""),
+            l["loop_p50_us"], l["loop_p99_us"], l["loop_p999_us"],
+            f(&l["percent"]), l["misses"], l["steps"], f(&l["graph_cpu"]), f(&l["steal_ms"])
+        )
+    };
+    s.push_str(&row(plain));
+    s.push_str(&row(secured));
+    let (a, b) = (loop_summary(plain), loop_summary(secured));
+    let ratio = |k: &str| f(&b[k]) / f(&a[k]);
+    s.push_str(&format!(
+        "\nSecured / unsecured, same run: loop p50 × {:.2}, p99 × {:.2}, graph CPU × {:.2}.\n\n",
+        ratio("loop_p50_us"), ratio("loop_p99_us"), ratio("graph_cpu")
+    ));
+    s
+}
+
 fn timer_floor(v: &Value) -> String {
     let Some(runs) = v.as_array() else {
         return String::new();
@@ -228,6 +258,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
             cpu <= 60.0,
         );
     }
+    s.push_str(&security(&all["security"]));
     s.push_str(&timer_floor(&all["timer_floor"]));
     s.push_str("## Lockstep throughput\n\n| run | simulated steps | wall [s] | steps/s |\n|---|---|---|---|\n");
     for run in all["lockstep"].as_array().unwrap_or(&empty) {
