@@ -59,7 +59,10 @@ fn quick_bench_writes_a_complete_report() {
         assert!(lat["count"].as_u64().unwrap() > 1000, "{run}");
     }
     let md = std::fs::read_to_string(out.path().join("report.md")).unwrap();
-    assert!(md.contains("## DDS Security") && md.contains("Secured / unsecured"), "{md}");
+    assert!(
+        md.contains("## DDS Security") && md.contains("Secured / unsecured"),
+        "{md}"
+    );
     for run in r["lockstep"].as_array().unwrap() {
         let c = &run["processes"]["sim_robot"]["stats"]["counters"];
         assert_eq!(c["steps"].as_u64(), Some(2000), "{run}");

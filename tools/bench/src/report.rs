@@ -77,8 +77,14 @@ fn security(runs: &Value) -> String {
         format!(
             "| {} | {} | {} | {} | {:.3} % ({} of {}) | {:.1} | {:.0} |\n",
             run["name"].as_str().unwrap_or(""),
-            l["loop_p50_us"], l["loop_p99_us"], l["loop_p999_us"],
-            f(&l["percent"]), l["misses"], l["steps"], f(&l["graph_cpu"]), f(&l["steal_ms"])
+            l["loop_p50_us"],
+            l["loop_p99_us"],
+            l["loop_p999_us"],
+            f(&l["percent"]),
+            l["misses"],
+            l["steps"],
+            f(&l["graph_cpu"]),
+            f(&l["steal_ms"])
         )
     };
     s.push_str(&row(plain));
@@ -87,7 +93,9 @@ fn security(runs: &Value) -> String {
     let ratio = |k: &str| f(&b[k]) / f(&a[k]);
     s.push_str(&format!(
         "\nSecured / unsecured, same run: loop p50 × {:.2}, p99 × {:.2}, graph CPU × {:.2}.\n\n",
-        ratio("loop_p50_us"), ratio("loop_p99_us"), ratio("graph_cpu")
+        ratio("loop_p50_us"),
+        ratio("loop_p99_us"),
+        ratio("graph_cpu")
     ));
     s
 }
