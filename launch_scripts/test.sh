@@ -9,7 +9,8 @@
 #    SciPy's Riccati solver for the gain-design fixtures, Pillow (opens the animations
 #    `report animate` writes),
 #  - a TrueType font for the report figures (Debian's fonts-dejavu-core when none is found),
-#  - the release binaries the integration tests spawn,
+#  - the release binaries the integration tests spawn, and the secured Fast DDS peer
+#    (tests/fastdds_peer, against Debian's libfastrtps-dev),
 #  - cargo test (unit, golden, integration; realtime tests serialised in their own binary),
 #    every binary even when one fails (--no-fail-fast), then the realtime tests again with
 #    a CPU hog beside them (BALANCE_STRESS=1),
@@ -56,6 +57,8 @@ if [[ -z ${BALANCE_FONT:-} && ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.t
 fi
 launch_scripts/build_deps.sh
 cargo build --release --workspace --bins
+# The secured Fast DDS peer of the security interop tests (Debian's libfastrtps 2.9).
+step "Fast DDS peer" launch_scripts/fastdds_peer.sh
 # The two-host tests (network namespaces) need root: as root a refusal is a failure,
 # otherwise they skip and say so.
 if [[ $(id -u) == 0 ]]; then

@@ -47,9 +47,11 @@ fn keystore(dir: &Path) -> PathBuf {
     ks
 }
 
-/// Runs sim_robot of `g` to the end (exit 0) and returns the trajectory's text.
-fn run_sim(g: &Graph) -> String {
-    let (mut sim, csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=1"]);
+/// Runs sim_robot of `g` to the end (exit 0) and returns the trajectory's text. It starts
+/// once `subscribers` readers (the estimators, and a recorder) have its sensor topics.
+fn run_sim(g: &Graph, subscribers: u32) -> String {
+    let min = format!("sim_robot:handshake_min_subscribers:={subscribers}");
+    let (mut sim, csv) = g.spawn_sim_with(&[&min]);
     let code = wait_for_exit(&mut sim, Duration::from_secs(180))
         .unwrap_or_else(|e| panic!("sim_robot {e}: {}", g.logs()))
         .code();
@@ -72,11 +74,11 @@ fn a_secured_table1_run_is_the_unsecured_run_bit_for_bit_and_is_recorded() {
     let _s = serial();
     let dir = tempfile::tempdir().unwrap();
     let ks = keystore(dir.path());
-    let plain = run_sim(&Graph::start(TABLE1, &[DURATION]));
+    let plain = run_sim(&Graph::start(TABLE1, &[DURATION]), 1);
 
     let mut g = Graph::start_secured(TABLE1, &[DURATION], &ks);
     let (mut rec, bag, rec_log) = g.record(&[]);
-    let secured = run_sim(&g);
+    let secured = run_sim(&g, 2);
     assert_eq!(interrupt(&mut rec), Some(0), "the recorder did not stop");
     for (name, code) in g.stop_all() {
         assert_eq!(code, Some(0), "{name} did not stop cleanly: {}", g.logs());
@@ -483,4 +485,138 @@ fn the_keystore_validates_against_the_omg_schemas_and_only_the_controller_may_co
             || t == "rt/rosout"
             || t == "rt/parameter_events"
             || t.starts_with("rr/bag_recorder/")));
+}
+
+/// The secured Fast DDS peer (tests/fastdds_peer, built by launch_scripts/fastdds_peer.sh,
+/// which the test command runs) with `args`, in enclave `/fastdds_peer` of `ks`.
+fn fastdds_peer(ks: &Path, mode: &str, domain: u16, args: &[&str]) -> std::process::Child {
+    let exe = root().join("target/fastdds_peer/fastdds_peer");
+    assert!(
+        exe.exists(),
+        "{} is missing: run launch_scripts/fastdds_peer.sh",
+        exe.display()
+    );
+    Command::new(exe)
+        .arg(mode)
+        .arg(domain.to_string())
+        .arg(ks.join("enclaves/fastdds_peer"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// The one JSON line a peer printed, once it has ended.
+fn peer_json(child: std::process::Child) -> serde_json::Value {
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "fastdds_peer: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "fastdds_peer printed {:?} ({e}); stderr {}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    })
+}
+
+/// A keystore with the graph's enclaves and `/fastdds_peer`, allowed to read `/cop` and
+/// to publish `/clock`.
+fn keystore_with_fastdds(dir: &Path) -> PathBuf {
+    let ks = keystore(dir);
+    let ks_arg = ks.to_str().unwrap();
+    keystore_sh(&[
+        "enclave",
+        ks_arg,
+        "/fastdds_peer",
+        "--sub",
+        "/cop",
+        "--pub",
+        "/clock",
+    ]);
+    ks
+}
+
+#[test]
+fn a_secured_fast_dds_participant_reads_our_secured_cop() {
+    let _s = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let ks = keystore_with_fastdds(dir.path());
+    // Beside it, the same peer with an enclave of another keystore (another CA): its
+    // certificate is refused in the handshake, so it must get nothing.
+    let other = tempfile::tempdir().unwrap();
+    let foreign = keystore_with_fastdds(other.path());
+    let g = Graph::start_secured(TABLE1, &[DURATION], &ks);
+    let peer = fastdds_peer(&ks, "listen", g.domain, &["20"]);
+    let stranger = fastdds_peer(&foreign, "listen", g.domain, &["20"]);
+    // The peer's handshake (PKI-DH with each node, then the key exchange).
+    std::thread::sleep(Duration::from_secs(3));
+    let csv = run_sim(&g, 1);
+    assert_eq!(csv.lines().count(), STEPS + 2);
+    let refused = peer_json(stranger);
+    assert_eq!(
+        refused["count"], 0,
+        "a peer of another CA read the CoP: {refused}"
+    );
+    let v = peer_json(peer);
+    // The CoP writer is volatile: samples written before it matched the peer are not
+    // for it, so the count is not asserted to be every step.
+    let count = v["count"].as_u64().unwrap();
+    assert!(
+        count as usize > STEPS / 2,
+        "Fast DDS received {count} of the {STEPS} CoP samples: {v}\n{}",
+        g.logs()
+    );
+    // The last one is the last step's (2.000 s of sim time).
+    assert_eq!(
+        (v["last_sec"].as_u64(), v["last_nanosec"].as_u64()),
+        (Some(2), Some(0)),
+        "{v}"
+    );
+}
+
+#[test]
+fn a_secured_fast_dds_clock_drives_a_secured_node() {
+    let _s = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let ks = keystore_with_fastdds(dir.path());
+    let domain = integration_tests::domain_id();
+    let log = dir.path().join("cop_estimator.log");
+    let mut node = Command::new(integration_tests::bin("cop_estimator"))
+        .args(["--ros-args", "--enclave", "/cop_estimator", "--params-file"])
+        .arg(root().join(TABLE1))
+        .args(["-p", "use_sim_time:=true"])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("ROS_SECURITY_ENABLE", "true")
+        .env("ROS_SECURITY_STRATEGY", "Enforce")
+        .env("ROS_SECURITY_KEYSTORE", &ks)
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    let v = peer_json(fastdds_peer(&ks, "clock", domain, &["5", "100.0"]));
+    std::thread::sleep(Duration::from_millis(200));
+    let code = interrupt(&mut node);
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(code, Some(0), "{text}");
+    let line = text
+        .lines()
+        .find(|l| l.contains("sim time at exit"))
+        .unwrap_or_else(|| panic!("no sim time line:\n{text}"));
+    let nums: Vec<f64> = line
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    let (sim_s, msgs) = (nums[nums.len() - 2], nums[nums.len() - 1]);
+    let last = v["last_s"].as_f64().unwrap();
+    // The node's clock is the newest Clock it took; the peer publishes 100 a second for
+    // 5 s, of which the first seconds go to the handshake.
+    assert!(
+        sim_s > 100.5 && sim_s <= last + 1e-9,
+        "{line} (the peer ended at {last})"
+    );
+    assert!(msgs >= 50.0, "{line}");
 }
