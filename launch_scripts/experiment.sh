@@ -129,7 +129,7 @@ SIM_ARGS=()
 if [[ ${RECORD:-1} != 0 ]]; then
   [[ -e $OUT/bag ]] && { echo "error: $OUT/bag already exists: choose a new OUT_DIR" >&2; exit 2; }
   # shellcheck disable=SC2046
-  "$BIN/bag_recorder" "${AUX[@]}" -o "$OUT/bag" ${BAG_ARGS:-} $( [[ ${ROS_SECURITY_ENABLE:-} == true ]] && echo "--ros-args $(enclave bag_recorder)") >"$OUT/bag_recorder.log" 2>&1 &
+  "$BIN/bag_recorder" "${AUX[@]}" -o "$OUT/bag" ${BAG_ARGS:-} --ros-args $(enclave bag_recorder) >"$OUT/bag_recorder.log" 2>&1 &
   RECORDER=$!
   wait_for_log "$OUT/bag_recorder.log" "recording .* topics" 1
   SIM_ARGS=(-p sim_robot:handshake_min_subscribers:=2)

@@ -94,10 +94,15 @@ uint32_t u32_le(const std::vector<unsigned char>& b, size_t at) {
   return v;
 }
 
-int listen(DomainParticipant* dp, double seconds) {
-  TypeSupport type(new RawType("balance_msgs::msg::dds_::CenterOfPressure_"));
+// The topic `name` of the raw type `type_name`, registered on `dp` (which keeps it).
+Topic* raw_topic(DomainParticipant* dp, const char* type_name, const char* name) {
+  TypeSupport type(new RawType(type_name));
   type.register_type(dp);
-  Topic* topic = dp->create_topic("rt/cop", type.get_type_name(), TOPIC_QOS_DEFAULT);
+  return dp->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
+}
+
+int listen(DomainParticipant* dp, double seconds) {
+  Topic* topic = raw_topic(dp, "balance_msgs::msg::dds_::CenterOfPressure_", "rt/cop");
   Subscriber* sub = dp->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   DataReaderQos rq = DATAREADER_QOS_DEFAULT;
   rq.reliability().kind = RELIABLE_RELIABILITY_QOS;
@@ -130,9 +135,7 @@ int listen(DomainParticipant* dp, double seconds) {
 }
 
 int clock(DomainParticipant* dp, double seconds, double start_s) {
-  TypeSupport type(new RawType("rosgraph_msgs::msg::dds_::Clock_"));
-  type.register_type(dp);
-  Topic* topic = dp->create_topic("rt/clock", type.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* topic = raw_topic(dp, "rosgraph_msgs::msg::dds_::Clock_", "rt/clock");
   Publisher* pub = dp->create_publisher(PUBLISHER_QOS_DEFAULT);
   DataWriterQos wq = DATAWRITER_QOS_DEFAULT;
   wq.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;

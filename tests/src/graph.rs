@@ -33,6 +33,28 @@ pub const PLANAR_LOOP_TOPICS: [&str; 7] = [
     "/controller/status",
 ];
 
+/// Runs `c` (a node) with DDS Security from `keystore` under `strategy` (`Enforce` or
+/// `Permissive`), as a user's environment would give it (docs/security.md).
+pub fn secure<'a>(c: &'a mut Command, keystore: &Path, strategy: &str) -> &'a mut Command {
+    c.env("ROS_SECURITY_ENABLE", "true")
+        .env("ROS_SECURITY_STRATEGY", strategy)
+        .env("ROS_SECURITY_KEYSTORE", keystore)
+}
+
+/// A node's "sim time at exit" log line in `log`, with its two numbers: the node's clock
+/// [s] and how many Clock messages it took.
+pub fn sim_time_at_exit(log: &str) -> Option<(&str, f64, f64)> {
+    let line = log.lines().find(|l| l.contains("sim time at exit"))?;
+    let nums: Vec<f64> = line
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    match nums.as_slice() {
+        [.., sim_s, msgs] => Some((line, *sim_s, *msgs)),
+        _ => None,
+    }
+}
+
 /// The counters of a node's statistics file (`--stats FILE`).
 pub fn counters(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -172,9 +194,7 @@ impl Graph {
             None => Command::new(bin(bin_name)),
         };
         if let Some(ks) = &self.keystore {
-            c.env("ROS_SECURITY_ENABLE", "true")
-                .env("ROS_SECURITY_STRATEGY", "Enforce")
-                .env("ROS_SECURITY_KEYSTORE", ks);
+            secure(&mut c, ks, "Enforce");
         }
         c
     }

@@ -6,8 +6,8 @@
 //! python_simulator.rs; its joint states and IMU the state estimator in floating_state.rs.)
 
 use integration_tests::{
-    cyclone_peer, domain_id, interrupt, peer_result, python_peer, read_csv, spawn_node, Graph,
-    Spawned,
+    cyclone_peer, domain_id, interrupt, peer_result, python_peer, read_csv, sim_time_at_exit,
+    spawn_node, Graph, Spawned,
 };
 use serde_json::Value;
 use std::process::Stdio;
@@ -133,15 +133,8 @@ fn a_cyclone_clock_drives_use_sim_time_in_every_node() {
         .collect();
     for (what, code, text) in stopped {
         assert_eq!(code, Some(0), "{what}:\n{text}");
-        let line = text
-            .lines()
-            .find(|l| l.contains("sim time at exit"))
-            .unwrap_or_else(|| panic!("{what}: no sim time line:\n{text}"));
-        let nums: Vec<f64> = line
-            .split(|c: char| !(c.is_ascii_digit() || c == '.'))
-            .filter_map(|w| w.parse().ok())
-            .collect();
-        let (sim_s, msgs) = (nums[nums.len() - 2], nums[nums.len() - 1]);
+        let (line, sim_s, msgs) =
+            sim_time_at_exit(&text).unwrap_or_else(|| panic!("{what}: no sim time line:\n{text}"));
         // The node's clock is the newest Clock it took: the publisher's last value (it
         // stopped 0.2 s before the node did), give or take the last few samples.
         assert!(

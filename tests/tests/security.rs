@@ -10,7 +10,7 @@
 //! digits, so equal text is equal bits. One graph at a time.
 
 use balance_msgs::{Header, JointState, Time};
-use integration_tests::{counter, interrupt, root, wait_for_exit, Graph};
+use integration_tests::{counter, interrupt, root, secure, sim_time_at_exit, wait_for_exit, Graph};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -324,21 +324,32 @@ fn a_secured_participant_gets_only_what_its_permissions_grant() {
     assert!(got > STEPS / 2, "/cop_viewer received {got} CoP samples");
 }
 
+/// cop_estimator on `domain` with Table 1's parameters and `extra` ones, in enclave
+/// `enclave` of `ks` under `strategy`, its log in `log`.
+fn secured_cop_estimator(
+    ks: &Path,
+    enclave: &str,
+    strategy: &str,
+    domain: u16,
+    extra: &[&str],
+    log: &Path,
+) -> std::process::Child {
+    let mut c = Command::new(integration_tests::bin("cop_estimator"));
+    c.args(["--ros-args", "--enclave", enclave, "--params-file"])
+        .arg(root().join(TABLE1))
+        .args(extra)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stderr(std::fs::File::create(log).unwrap());
+    secure(&mut c, ks, strategy).spawn().unwrap()
+}
+
 /// cop_estimator started in enclave `enclave` of `ks` under `strategy`: its exit code
 /// (None: still running after 3 s, then killed) and its log.
 fn start_in(ks: &Path, enclave: &str, strategy: &str) -> (Option<i32>, String) {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("cop_estimator.log");
-    let mut c = Command::new(integration_tests::bin("cop_estimator"))
-        .args(["--ros-args", "--enclave", enclave, "--params-file"])
-        .arg(root().join(TABLE1))
-        .env("ROS_DOMAIN_ID", integration_tests::domain_id().to_string())
-        .env("ROS_SECURITY_ENABLE", "true")
-        .env("ROS_SECURITY_STRATEGY", strategy)
-        .env("ROS_SECURITY_KEYSTORE", ks)
-        .stderr(std::fs::File::create(&log).unwrap())
-        .spawn()
-        .unwrap();
+    let domain = integration_tests::domain_id();
+    let mut c = secured_cop_estimator(ks, enclave, strategy, domain, &[], &log);
     let code = match wait_for_exit(&mut c, Duration::from_secs(3)) {
         Ok(status) => status.code(),
         Err(_) => None,
@@ -586,31 +597,15 @@ fn a_secured_fast_dds_clock_drives_a_secured_node() {
     let ks = keystore_with_fastdds(dir.path());
     let domain = integration_tests::domain_id();
     let log = dir.path().join("cop_estimator.log");
-    let mut node = Command::new(integration_tests::bin("cop_estimator"))
-        .args(["--ros-args", "--enclave", "/cop_estimator", "--params-file"])
-        .arg(root().join(TABLE1))
-        .args(["-p", "use_sim_time:=true"])
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_SECURITY_ENABLE", "true")
-        .env("ROS_SECURITY_STRATEGY", "Enforce")
-        .env("ROS_SECURITY_KEYSTORE", &ks)
-        .stderr(std::fs::File::create(&log).unwrap())
-        .spawn()
-        .unwrap();
+    let sim_time = ["-p", "use_sim_time:=true"];
+    let mut node = secured_cop_estimator(&ks, "/cop_estimator", "Enforce", domain, &sim_time, &log);
     let v = peer_json(fastdds_peer(&ks, "clock", domain, &["5", "100.0"]));
     std::thread::sleep(Duration::from_millis(200));
     let code = interrupt(&mut node);
     let text = std::fs::read_to_string(&log).unwrap();
     assert_eq!(code, Some(0), "{text}");
-    let line = text
-        .lines()
-        .find(|l| l.contains("sim time at exit"))
-        .unwrap_or_else(|| panic!("no sim time line:\n{text}"));
-    let nums: Vec<f64> = line
-        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
-        .filter_map(|w| w.parse().ok())
-        .collect();
-    let (sim_s, msgs) = (nums[nums.len() - 2], nums[nums.len() - 1]);
+    let (line, sim_s, msgs) =
+        sim_time_at_exit(&text).unwrap_or_else(|| panic!("no sim time line:\n{text}"));
     let last = v["last_s"].as_f64().unwrap();
     // The node's clock is the newest Clock it took; the peer publishes 100 a second for
     // 5 s, of which the first seconds go to the handshake.

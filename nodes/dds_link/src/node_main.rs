@@ -43,13 +43,11 @@ where
         node_runtime::cpu_latency::request(cfg.common.cpu_latency_us, &cfg.common.cpus);
     let node = match RosNode::new(&cfg) {
         Ok(n) => n,
-        Err(e @ crate::LinkError::Security(_)) => {
-            log::error!("{e}");
-            return ExitCode::from(node_runtime::EXIT_USAGE);
-        }
         Err(e) => {
             log::error!("{e}");
-            return ExitCode::from(1);
+            // An unusable enclave is the user's files (bad input); anything else failed.
+            let usage = matches!(e, crate::LinkError::Security(_));
+            return ExitCode::from(if usage { node_runtime::EXIT_USAGE } else { 1 });
         }
     };
     log::info!("started as {} on domain {}", node.fqn(), cfg.domain_id);

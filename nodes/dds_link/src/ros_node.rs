@@ -127,37 +127,26 @@ pub enum LinkError {
 }
 
 /// The participant's security, from the ROS 2 environment and `--enclave`
-/// ([`node_runtime::security`]): the enclave's files checked ([`crate::security`]) and
+/// ([`node_runtime::security`]), the enclave's files checked ([`crate::security`]) and
 /// given to rustdds's plugins; under Permissive an unusable enclave is a warning and an
 /// unsecured participant, as with rcl.
 fn secured(
     options: ContextOptions,
     enclave_arg: Option<&str>,
 ) -> Result<ContextOptions, LinkError> {
-    use node_runtime::security::{resolve, Security, Strategy};
+    use node_runtime::security::{resolve, Security};
     let env = |k: &str| std::env::var(k).ok();
-    match resolve(&env, enclave_arg)? {
+    match resolve(&env, enclave_arg, &crate::security::check_enclave)? {
         Security::Off => Ok(options),
         Security::Unsecured { reason } => {
             log::warn!("{reason}; running unsecured (ROS_SECURITY_STRATEGY is not Enforce)");
             Ok(options)
         }
-        Security::Enclave {
-            enclave,
-            dir,
-            strategy,
-        } => match crate::security::check_enclave(&enclave, &dir) {
-            Ok(()) => {
-                log::info!("security: enclave {enclave} ({})", dir.display());
-                // SROS2's keys are unencrypted PEM: no password.
-                Ok(options.enable_security(&dir, String::new()))
-            }
-            Err(e) if strategy == Strategy::Permissive => {
-                log::warn!("{e}; running unsecured (ROS_SECURITY_STRATEGY is not Enforce)");
-                Ok(options)
-            }
-            Err(e) => Err(e.into()),
-        },
+        Security::Enclave { enclave, dir } => {
+            log::info!("security: enclave {enclave} ({})", dir.display());
+            // SROS2's keys are unencrypted PEM: no password.
+            Ok(options.enable_security(&dir, String::new()))
+        }
     }
 }
 

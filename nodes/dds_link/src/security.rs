@@ -16,32 +16,59 @@ use openssl::x509::store::X509StoreBuilder;
 use openssl::x509::X509;
 use std::path::Path;
 
-fn read(enclave: &str, dir: &Path, name: &str) -> Result<Vec<u8>, SecurityError> {
-    let file = dir.join(name);
-    std::fs::read(&file).map_err(|e| SecurityError::BadFile {
-        enclave: enclave.to_string(),
-        file,
-        reason: e.to_string(),
-    })
+/// The enclave being checked: its name and directory, for errors naming a file of it.
+struct Enclave<'a> {
+    name: &'a str,
+    dir: &'a Path,
 }
 
-fn bad(enclave: &str, dir: &Path, name: &str, reason: impl Into<String>) -> SecurityError {
-    SecurityError::BadFile {
-        enclave: enclave.to_string(),
-        file: dir.join(name),
-        reason: reason.into(),
+impl Enclave<'_> {
+    fn bad(&self, file: &str, reason: impl Into<String>) -> SecurityError {
+        SecurityError::BadFile {
+            enclave: self.name.to_string(),
+            file: self.dir.join(file),
+            reason: reason.into(),
+        }
     }
-}
 
-fn certificate(enclave: &str, dir: &Path, name: &str) -> Result<X509, SecurityError> {
-    X509::from_pem(&read(enclave, dir, name)?).map_err(|e| {
-        bad(
-            enclave,
-            dir,
-            name,
-            format!("not a PEM X.509 certificate ({e})"),
+    fn read(&self, file: &str) -> Result<Vec<u8>, SecurityError> {
+        std::fs::read(self.dir.join(file)).map_err(|e| self.bad(file, e.to_string()))
+    }
+
+    fn certificate(&self, file: &str) -> Result<X509, SecurityError> {
+        X509::from_pem(&self.read(file)?)
+            .map_err(|e| self.bad(file, format!("not a PEM X.509 certificate ({e})")))
+    }
+
+    /// The signed content of the S/MIME document `file`, when `ca` signed it.
+    fn signed_content(&self, file: &str, ca: &X509) -> Result<Vec<u8>, SecurityError> {
+        let raw = self.read(file)?;
+        let (p7, content) = Pkcs7::from_smime(&raw)
+            .map_err(|e| self.bad(file, format!("not an S/MIME signed document ({e})")))?;
+        let mut store = X509StoreBuilder::new().map_err(|e| self.bad(file, e.to_string()))?;
+        store
+            .add_cert(ca.clone())
+            .map_err(|e| self.bad(file, e.to_string()))?;
+        let store = store.build();
+        let certs = Stack::new().map_err(|e| self.bad(file, e.to_string()))?;
+        let mut out = Vec::new();
+        // The signer is the permissions CA itself (as sros2 signs): it verifies as its own
+        // chain.
+        p7.verify(
+            &certs,
+            &store,
+            content.as_deref(),
+            Some(&mut out),
+            Pkcs7Flags::empty(),
         )
-    })
+        .map_err(|e| {
+            self.bad(
+                file,
+                format!("its signature does not verify with permissions_ca.cert.pem (tampered with, or signed by another CA): {e}"),
+            )
+        })?;
+        Ok(out)
+    }
 }
 
 /// A distinguished name's attributes, as (short name, value).
@@ -63,118 +90,53 @@ fn show(name: &openssl::x509::X509NameRef) -> String {
         .join(",")
 }
 
-/// The signed content of an S/MIME document, when `ca` signed it.
-fn signed_content(
-    enclave: &str,
-    dir: &Path,
-    name: &str,
-    ca: &X509,
-) -> Result<Vec<u8>, SecurityError> {
-    let raw = read(enclave, dir, name)?;
-    let (p7, content) = Pkcs7::from_smime(&raw).map_err(|e| {
-        bad(
-            enclave,
-            dir,
-            name,
-            format!("not an S/MIME signed document ({e})"),
-        )
-    })?;
-    let mut store = X509StoreBuilder::new().map_err(|e| bad(enclave, dir, name, e.to_string()))?;
-    store
-        .add_cert(ca.clone())
-        .map_err(|e| bad(enclave, dir, name, e.to_string()))?;
-    let store = store.build();
-    let certs = Stack::new().map_err(|e| bad(enclave, dir, name, e.to_string()))?;
-    let mut out = Vec::new();
-    // The signer is the permissions CA itself (as sros2 signs): it verifies as its own chain.
-    p7.verify(
-        &certs,
-        &store,
-        content.as_deref(),
-        Some(&mut out),
-        Pkcs7Flags::empty(),
-    )
-    .map_err(|e| {
-        bad(
-            enclave,
-            dir,
-            name,
-            format!("its signature does not verify with permissions_ca.cert.pem (tampered with, or signed by another CA): {e}"),
-        )
-    })?;
-    Ok(out)
-}
-
-/// Checks the enclave in `dir` as described in the module doc.
+/// Checks the enclave `enclave` in `dir` as described in the module doc.
 pub fn check_enclave(enclave: &str, dir: &Path) -> Result<(), SecurityError> {
-    let identity_ca = certificate(enclave, dir, "identity_ca.cert.pem")?;
-    let permissions_ca = certificate(enclave, dir, "permissions_ca.cert.pem")?;
-    let cert = certificate(enclave, dir, "cert.pem")?;
-    let now = openssl::asn1::Asn1Time::days_from_now(0)
-        .map_err(|e| bad(enclave, dir, "cert.pem", e.to_string()))?;
+    let e = Enclave { name: enclave, dir };
+    let identity_ca = e.certificate("identity_ca.cert.pem")?;
+    let permissions_ca = e.certificate("permissions_ca.cert.pem")?;
+    let cert = e.certificate("cert.pem")?;
+    let now =
+        openssl::asn1::Asn1Time::days_from_now(0).map_err(|x| e.bad("cert.pem", x.to_string()))?;
     if cert.not_after() < now {
-        return Err(bad(
-            enclave,
-            dir,
-            "cert.pem",
-            format!("the certificate expired on {}", cert.not_after()),
-        ));
+        let reason = format!("the certificate expired on {}", cert.not_after());
+        return Err(e.bad("cert.pem", reason));
     }
     if cert.not_before() > now {
-        return Err(bad(
-            enclave,
-            dir,
-            "cert.pem",
-            format!("the certificate is not valid before {}", cert.not_before()),
-        ));
+        let reason = format!("the certificate is not valid before {}", cert.not_before());
+        return Err(e.bad("cert.pem", reason));
     }
     let ca_key = identity_ca
         .public_key()
-        .map_err(|e| bad(enclave, dir, "identity_ca.cert.pem", e.to_string()))?;
+        .map_err(|x| e.bad("identity_ca.cert.pem", x.to_string()))?;
     if !cert.verify(&ca_key).unwrap_or(false) {
-        return Err(bad(
-            enclave,
-            dir,
-            "cert.pem",
-            format!(
-                "the certificate (issuer {}) is not signed by the identity CA {} of identity_ca.cert.pem",
-                show(cert.issuer_name()),
-                show(identity_ca.subject_name())
-            ),
-        ));
+        let reason = format!(
+            "the certificate (issuer {}) is not signed by the identity CA {} of identity_ca.cert.pem",
+            show(cert.issuer_name()),
+            show(identity_ca.subject_name())
+        );
+        return Err(e.bad("cert.pem", reason));
     }
-    let key = openssl::pkey::PKey::private_key_from_pem(&read(enclave, dir, "key.pem")?).map_err(
-        |e| {
-            bad(
-                enclave,
-                dir,
-                "key.pem",
-                format!("not an unencrypted PEM private key ({e})"),
-            )
-        },
-    )?;
+    let key = openssl::pkey::PKey::private_key_from_pem(&e.read("key.pem")?).map_err(|x| {
+        e.bad(
+            "key.pem",
+            format!("not an unencrypted PEM private key ({x})"),
+        )
+    })?;
     let cert_key = cert
         .public_key()
-        .map_err(|e| bad(enclave, dir, "cert.pem", e.to_string()))?;
+        .map_err(|x| e.bad("cert.pem", x.to_string()))?;
     if !key.public_eq(&cert_key) {
-        return Err(bad(
-            enclave,
-            dir,
-            "key.pem",
-            "the private key does not belong to cert.pem",
-        ));
+        return Err(e.bad("key.pem", "the private key does not belong to cert.pem"));
     }
-    signed_content(enclave, dir, "governance.p7s", &permissions_ca)?;
-    let permissions = signed_content(enclave, dir, "permissions.p7s", &permissions_ca)?;
-    let text = String::from_utf8_lossy(&permissions);
-    let who = show(cert.subject_name());
-    if !grants(&text, &cert) {
-        return Err(bad(
-            enclave,
-            dir,
-            "permissions.p7s",
-            format!("no grant for the certificate's subject {who}"),
-        ));
+    e.signed_content("governance.p7s", &permissions_ca)?;
+    let permissions = e.signed_content("permissions.p7s", &permissions_ca)?;
+    if !grants(&String::from_utf8_lossy(&permissions), &cert) {
+        let reason = format!(
+            "no grant for the certificate's subject {}",
+            show(cert.subject_name())
+        );
+        return Err(e.bad("permissions.p7s", reason));
     }
     Ok(())
 }

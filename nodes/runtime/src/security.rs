@@ -13,7 +13,8 @@
 //!
 //! What the files contain (a certificate that expired, one from another CA, a permissions
 //! document whose signature does not verify) is checked where the DDS security plugins
-//! are, in `dds_link`.
+//! are, in `dds_link`, which passes that check to [`resolve`]: a bad file is then fatal
+//! or a warning by the same rule as a missing one.
 
 use std::path::{Path, PathBuf};
 
@@ -29,7 +30,7 @@ pub const ENCLAVE_FILES: [&str; 6] = [
 
 /// `ROS_SECURITY_STRATEGY`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Strategy {
+enum Strategy {
     /// A node without a usable enclave does not start.
     Enforce,
     /// A node without a usable enclave starts unsecured and says so.
@@ -42,11 +43,7 @@ pub enum Security {
     /// `ROS_SECURITY_ENABLE` is not `true`: an ordinary participant.
     Off,
     /// A secured participant with the enclave in `dir`.
-    Enclave {
-        enclave: String,
-        dir: PathBuf,
-        strategy: Strategy,
-    },
+    Enclave { enclave: String, dir: PathBuf },
     /// Permissive, and the enclave cannot be used: an unsecured participant, with the
     /// reason to warn about.
     Unsecured { reason: String },
@@ -104,11 +101,13 @@ pub fn enclave_dir(keystore: &Path, enclave: &str) -> PathBuf {
     dir
 }
 
-/// Decides from the environment (`env`: a variable's value) and the `--enclave` argument.
-/// Err only under Enforce; under Permissive a problem is [`Security::Unsecured`].
+/// Decides from the environment (`env`: a variable's value) and the `--enclave` argument;
+/// `check` looks into an enclave's files once they are all there. Err only under Enforce;
+/// under Permissive a problem is [`Security::Unsecured`].
 pub fn resolve(
     env: &dyn Fn(&str) -> Option<String>,
     enclave_arg: Option<&str>,
+    check: &dyn Fn(&str, &Path) -> Result<(), SecurityError>,
 ) -> Result<Security, SecurityError> {
     if env("ROS_SECURITY_ENABLE").as_deref() != Some("true") {
         return Ok(Security::Off);
@@ -118,13 +117,10 @@ pub fn resolve(
     } else {
         Strategy::Permissive
     };
-    let found = locate(env, enclave_arg);
+    let found = locate(env, enclave_arg)
+        .and_then(|(enclave, dir)| check(&enclave, &dir).map(|()| (enclave, dir)));
     match (found, strategy) {
-        (Ok((enclave, dir)), _) => Ok(Security::Enclave {
-            enclave,
-            dir,
-            strategy,
-        }),
+        (Ok((enclave, dir)), _) => Ok(Security::Enclave { enclave, dir }),
         (Err(e), Strategy::Enforce) => Err(e),
         (Err(e), Strategy::Permissive) => Ok(Security::Unsecured {
             reason: e.to_string(),
@@ -169,6 +165,10 @@ mod tests {
         move |k| m.get(k).cloned()
     }
 
+    fn no_check(_: &str, _: &Path) -> Result<(), SecurityError> {
+        Ok(())
+    }
+
     fn keystore_with(enclave: &str, files: &[&str]) -> tempfile::TempDir {
         let ks = tempfile::tempdir().unwrap();
         let dir = enclave_dir(ks.path(), enclave);
@@ -186,9 +186,16 @@ mod tests {
                 ("ROS_SECURITY_ENABLE", v),
                 ("ROS_SECURITY_STRATEGY", "Enforce"),
             ]);
-            assert_eq!(resolve(&env, Some("/x")).unwrap(), Security::Off, "{v}");
+            assert_eq!(
+                resolve(&env, Some("/x"), &no_check).unwrap(),
+                Security::Off,
+                "{v}"
+            );
         }
-        assert_eq!(resolve(&env_of(&[]), None).unwrap(), Security::Off);
+        assert_eq!(
+            resolve(&env_of(&[]), None, &no_check).unwrap(),
+            Security::Off
+        );
     }
 
     #[test]
@@ -200,15 +207,10 @@ mod tests {
             ("ROS_SECURITY_STRATEGY", "Enforce"),
             ("ROS_SECURITY_KEYSTORE", root),
         ]);
-        match resolve(&env, Some("/robot1/sim")).unwrap() {
-            Security::Enclave {
-                enclave,
-                dir,
-                strategy,
-            } => {
+        match resolve(&env, Some("/robot1/sim"), &no_check).unwrap() {
+            Security::Enclave { enclave, dir } => {
                 assert_eq!(enclave, "/robot1/sim");
                 assert_eq!(dir, ks.path().join("enclaves/robot1/sim"));
-                assert_eq!(strategy, Strategy::Enforce);
             }
             other => panic!("{other:?}"),
         }
@@ -221,7 +223,7 @@ mod tests {
             ("ROS_SECURITY_ENCLAVE_OVERRIDE", "/robot1/sim"),
         ]);
         assert!(matches!(
-            resolve(&env, Some("/other")).unwrap(),
+            resolve(&env, Some("/other"), &no_check).unwrap(),
             Security::Enclave { .. }
         ));
         let env = env_of(&[
@@ -230,14 +232,14 @@ mod tests {
             ("ROS_SECURITY_KEYSTORE", root),
         ]);
         assert_eq!(
-            resolve(&env, None).unwrap_err(),
+            resolve(&env, None, &no_check).unwrap_err(),
             SecurityError::MissingFile {
                 enclave: "/".into(),
                 file: ks.path().join("enclaves/identity_ca.cert.pem")
             }
         );
         assert!(matches!(
-            resolve(&env, Some("/robot2/sim")).unwrap_err(),
+            resolve(&env, Some("/robot2/sim"), &no_check).unwrap_err(),
             SecurityError::NoEnclaveDir { enclave, .. } if enclave == "/robot2/sim"
         ));
     }
@@ -251,7 +253,7 @@ mod tests {
             ("ROS_SECURITY_STRATEGY", "Enforce"),
             ("ROS_SECURITY_KEYSTORE", root),
         ]);
-        let err = resolve(&enforce, Some("/a")).unwrap_err();
+        let err = resolve(&enforce, Some("/a"), &no_check).unwrap_err();
         assert!(
             err.to_string().contains("permissions.p7s is missing"),
             "{err}"
@@ -261,15 +263,45 @@ mod tests {
             ("ROS_SECURITY_STRATEGY", "Permissive"),
             ("ROS_SECURITY_KEYSTORE", root),
         ]);
-        match resolve(&permissive, Some("/a")).unwrap() {
+        match resolve(&permissive, Some("/a"), &no_check).unwrap() {
             Security::Unsecured { reason } => assert!(reason.contains("permissions.p7s")),
             other => panic!("{other:?}"),
         }
         // No strategy is Permissive, as in rcl.
         let unset = env_of(&[("ROS_SECURITY_ENABLE", "true")]);
         assert!(matches!(
-            resolve(&unset, Some("/a")).unwrap(),
+            resolve(&unset, Some("/a"), &no_check).unwrap(),
             Security::Unsecured { reason } if reason.contains("ROS_SECURITY_KEYSTORE")
+        ));
+    }
+
+    #[test]
+    fn a_bad_file_follows_the_strategy_as_a_missing_one_does() {
+        let ks = keystore_with("/a", &ENCLAVE_FILES);
+        let root = ks.path().to_str().unwrap();
+        let expired = |enclave: &str, dir: &Path| {
+            Err(SecurityError::BadFile {
+                enclave: enclave.to_string(),
+                file: dir.join("cert.pem"),
+                reason: "expired".into(),
+            })
+        };
+        let enforce = env_of(&[
+            ("ROS_SECURITY_ENABLE", "true"),
+            ("ROS_SECURITY_STRATEGY", "Enforce"),
+            ("ROS_SECURITY_KEYSTORE", root),
+        ]);
+        assert!(matches!(
+            resolve(&enforce, Some("/a"), &expired).unwrap_err(),
+            SecurityError::BadFile { reason, .. } if reason == "expired"
+        ));
+        let permissive = env_of(&[
+            ("ROS_SECURITY_ENABLE", "true"),
+            ("ROS_SECURITY_KEYSTORE", root),
+        ]);
+        assert!(matches!(
+            resolve(&permissive, Some("/a"), &expired).unwrap(),
+            Security::Unsecured { reason } if reason.contains("cert.pem is unusable: expired")
         ));
     }
 
@@ -282,7 +314,7 @@ mod tests {
                 ("ROS_SECURITY_KEYSTORE", "/nonexistent"),
             ]);
             assert_eq!(
-                resolve(&env, Some(bad)).unwrap_err(),
+                resolve(&env, Some(bad), &no_check).unwrap_err(),
                 SecurityError::BadEnclave(bad.to_string()),
                 "{bad}"
             );
