@@ -1,8 +1,9 @@
 //! Peers that load a graph without breaking any sample: a participant that joins and
-//! leaves the domain every 100 ms (discovery churn), and a writer flooding
-//! `joint_commands` with well-formed commands that the robot side refuses (it is not the
-//! commander) after decoding each. For the fault table's "a slow or stalled peer cannot
-//! stall the others" rows (issue #20, item 5).
+//! leaves the domain every 100 ms (discovery churn), a writer flooding `joint_commands`
+//! with well-formed commands that the robot side refuses (it is not the commander) after
+//! decoding each, and a subscriber of every loop topic that never reads. For the fault
+//! table's and the bench's "a slow or stalled peer cannot stall the others" rows (issue
+//! #20, item 5); `noisy_peer` runs one as its own process.
 
 use balance_msgs::{Header, JointState, RosMessage, Time};
 use rustdds::no_key::DataWriter;
@@ -21,7 +22,37 @@ pub enum Noise {
     /// `rate` samples a second of a well-formed `joint_commands` (best effort), in bursts
     /// every millisecond.
     Flood { rate: u32 },
+    /// A reader of each of the loop's topics (`joint_states`, `load_cells`, `imu`, `cop`,
+    /// `kinematic_state`, `joint_commands`), none of which is ever read: best effort (the
+    /// realtime loop's `sensor_data`) or reliable with the loop's depth (lockstep's).
+    Stalled { reliable: bool },
 }
+
+impl Noise {
+    /// The noise of a name: `churn`, `flood`, `stalled` (best effort, as the realtime
+    /// loop) or `stalled_reliable` (the lockstep loop's QoS).
+    pub fn by_name(name: &str) -> Option<Self> {
+        Some(match name {
+            "churn" => Self::Churn {
+                period: Duration::from_millis(100),
+            },
+            "flood" => Self::Flood { rate: 100_000 },
+            "stalled" => Self::Stalled { reliable: false },
+            "stalled_reliable" => Self::Stalled { reliable: true },
+            _ => return None,
+        })
+    }
+}
+
+/// The topics the loop's nodes publish, each read by [`Noise::Stalled`].
+const LOOP_TOPICS: [&str; 6] = [
+    "rt/joint_states",
+    "rt/load_cells",
+    "rt/imu",
+    "rt/cop",
+    "rt/kinematic_state",
+    "rt/joint_commands",
+];
 
 /// A running noisy peer; [`Noisy::finish`] stops it.
 pub struct Noisy {
@@ -103,11 +134,53 @@ impl Noisy {
                 };
                 flood(&writer, rate, &flag)
             }
+            Noise::Stalled { reliable } => {
+                let Ok(dp) = DomainParticipant::new(domain) else {
+                    return 0;
+                };
+                let qos = dds_link::qos::loop_qos(if reliable {
+                    node_runtime::LoopQos::Reliable
+                } else {
+                    node_runtime::LoopQos::SensorData
+                });
+                let qos: rustdds::QosPolicies = (&qos).into();
+                let Ok(sub) = dp.create_subscriber(&qos) else {
+                    return 0;
+                };
+                // Raw bytes: the type name is all matching needs, and nothing is decoded.
+                let readers: Vec<_> = LOOP_TOPICS
+                    .iter()
+                    .filter_map(|name| {
+                        let ty = match *name {
+                            "rt/joint_states" | "rt/joint_commands" => JointState::dds_type_name(),
+                            "rt/load_cells" => balance_msgs::LoadCellArray::dds_type_name(),
+                            "rt/imu" => balance_msgs::Imu::dds_type_name(),
+                            "rt/cop" => balance_msgs::CenterOfPressure::dds_type_name(),
+                            _ => balance_msgs::KinematicState::dds_type_name(),
+                        };
+                        let t = dp
+                            .create_topic((*name).into(), ty, &qos, TopicKind::NoKey)
+                            .ok()?;
+                        sub.create_datareader_no_key::<JointState, rustdds::serialization::CDRDeserializerAdapter<JointState>>(
+                            &t,
+                            Some(qos.clone()),
+                        )
+                        .ok()
+                    })
+                    .collect();
+                let n = readers.len() as u64;
+                while !flag.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(10));
+                }
+                drop(readers);
+                n
+            }
         });
         Self { stop, thread }
     }
 
-    /// Stops the peer: participants joined (churn) or samples sent (flood).
+    /// Stops the peer: participants joined (churn), samples sent (flood) or readers made
+    /// (stalled).
     pub fn finish(self) -> u64 {
         self.stop.store(true, Ordering::Relaxed);
         self.thread.join().unwrap_or(0)

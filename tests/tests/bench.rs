@@ -63,6 +63,30 @@ fn quick_bench_writes_a_complete_report() {
         md.contains("## DDS Security") && md.contains("Secured / unsecured"),
         "{md}"
     );
+    // A slow or stalled peer: the graph alone, then beside each noisy peer, each of which
+    // ran (its own count) while the loop did.
+    let noisy = r["noisy"].as_array().unwrap();
+    let peers: Vec<&Value> = noisy.iter().map(|run| &run["noise"]).collect();
+    assert_eq!(
+        peers,
+        [
+            &Value::Null,
+            &"churn".into(),
+            &"flood".into(),
+            &"stalled".into()
+        ]
+    );
+    for run in &noisy[1..] {
+        assert!(run["noise_count"].as_u64().unwrap() > 0, "{run}");
+        let lat = &run["processes"]["sim_robot"]["stats"]["histograms"]["loop_latency"];
+        assert!(lat["count"].as_u64().unwrap() > 500, "{run}");
+    }
+    assert_eq!(
+        noisy[3]["noise_count"].as_u64(),
+        Some(6),
+        "one reader per loop topic"
+    );
+    assert!(md.contains("## Beside a noisy peer"), "{md}");
     for run in r["lockstep"].as_array().unwrap() {
         let c = &run["processes"]["sim_robot"]["stats"]["counters"];
         assert_eq!(c["steps"].as_u64(), Some(2000), "{run}");
@@ -114,8 +138,8 @@ fn quick_bench_writes_a_complete_report() {
         .as_u64()
         .is_some());
     let targets = r["targets"].as_array().unwrap();
-    // 6 realtime runs x 3 targets, 3 lockstep runs, the simulator, memory.
-    assert_eq!(targets.len(), 23, "{targets:?}");
+    // 6 realtime runs x 3 targets, 3 noisy peers, 3 lockstep runs, the simulator, memory.
+    assert_eq!(targets.len(), 26, "{targets:?}");
     let md = std::fs::read_to_string(out.path().join("report.md")).unwrap();
     for want in [
         "# Real-time loop benchmark",

@@ -36,7 +36,7 @@ where
         }
     };
     // Before the DDS threads exist, so that they inherit the policy.
-    node_runtime::realtime::apply(cfg.common.rt_priority, cfg.common.mlockall);
+    let realtime = node_runtime::realtime::apply(cfg.common.rt_priority, cfg.common.mlockall);
     let _ = node_runtime::realtime::pin(&cfg.common.cpus);
     // Held until the node returns: the kernel keeps the limit while the file is open.
     let _cpu_latency =
@@ -50,6 +50,9 @@ where
             return ExitCode::from(if usage { node_runtime::EXIT_USAGE } else { 1 });
         }
     };
+    if realtime.is_some_and(|r| r.fifo.is_ok()) {
+        demote_discovery();
+    }
     log::info!("started as {} on domain {}", node.fqn(), cfg.domain_id);
     match body(cli, cfg, node, shutdown) {
         Ok(code) => ExitCode::from(code),
@@ -62,6 +65,26 @@ where
                 ExitCode::from(1)
             }
         }
+    }
+}
+
+/// rustdds's discovery thread (`std::thread::Builder::name` "RustDDS discovery thread",
+/// as the kernel keeps it: 15 bytes).
+const DISCOVERY_THREAD: &str = "RustDDS discove";
+
+/// Puts rustdds's discovery thread back on the normal scheduler. It is off the loop's
+/// path (samples travel through the participant's event-loop thread, which keeps the
+/// node's SCHED_FIFO), but at the node's priority a participant joining the domain had
+/// every node answer it at once, each unpreemptible on the loop's CPU until done: with a
+/// participant joining every 100 ms the loop's p99 was 1.8–2.2 ms, 0.8–1.3 ms with the
+/// thread demoted (docs/robustness.md).
+fn demote_discovery() {
+    match node_runtime::realtime::demote_threads(DISCOVERY_THREAD) {
+        Ok(1) => log::info!("DDS discovery thread on the normal scheduler"),
+        Ok(n) => log::warn!(
+            "expected one DDS discovery thread ({DISCOVERY_THREAD:?}) to put on the normal scheduler, found {n}"
+        ),
+        Err(e) => log::warn!("cannot put the DDS discovery thread on the normal scheduler: {e}"),
     }
 }
 

@@ -88,3 +88,90 @@ pub fn apply(priority: u8, lock: bool) -> Option<RealtimeReport> {
     }
     Some(RealtimeReport { fifo, mlockall })
 }
+
+/// Puts this process's threads whose name starts with `prefix` back on the normal
+/// scheduler (SCHED_OTHER, nice 0), and returns how many. For threads that inherited the
+/// node's SCHED_FIFO but are off the loop's path: at an equal FIFO priority a thread is
+/// never preempted, so their bursts of work (DDS discovery answering a joining
+/// participant) would hold the loop's threads off their CPU for as long as they last.
+pub fn demote_threads(prefix: &str) -> std::io::Result<usize> {
+    let mut n = 0;
+    for task in std::fs::read_dir("/proc/self/task")? {
+        let task = task?;
+        let Some(tid) = task
+            .file_name()
+            .to_str()
+            .and_then(|s| s.parse::<libc::pid_t>().ok())
+        else {
+            continue;
+        };
+        let comm = std::fs::read_to_string(task.path().join("comm")).unwrap_or_default();
+        if !comm.starts_with(prefix) {
+            continue;
+        }
+        let param = libc::sched_param { sched_priority: 0 };
+        // SAFETY: plain syscall on a thread of this process with a valid parameter struct.
+        if unsafe { libc::sched_setscheduler(tid, libc::SCHED_OTHER, &param) } != 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+        n += 1;
+    }
+    Ok(n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::mpsc;
+
+    fn policy_of(name: &str) -> Option<i32> {
+        for task in std::fs::read_dir("/proc/self/task").ok()? {
+            let task = task.ok()?;
+            let comm = std::fs::read_to_string(task.path().join("comm")).ok()?;
+            if comm.trim() == name {
+                let tid: libc::pid_t = task.file_name().to_str()?.parse().ok()?;
+                // SAFETY: plain syscall on a thread of this process.
+                return Some(unsafe { libc::sched_getscheduler(tid) });
+            }
+        }
+        None
+    }
+
+    /// A thread named `name` that asks for SCHED_FIFO 1 (granted where the test may, e.g.
+    /// as root), says so, and waits for `release`.
+    fn worker(
+        name: &str,
+        ready: mpsc::Sender<bool>,
+        release: mpsc::Receiver<()>,
+    ) -> std::thread::JoinHandle<()> {
+        std::thread::Builder::new()
+            .name(name.into())
+            .spawn(move || {
+                let param = libc::sched_param { sched_priority: 1 };
+                // SAFETY: plain syscall on the calling thread with a valid parameter.
+                let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
+                let _ = ready.send(rc == 0);
+                let _ = release.recv();
+            })
+            .unwrap()
+    }
+
+    #[test]
+    fn demote_threads_puts_only_the_named_threads_on_the_normal_scheduler() {
+        let (ready, granted) = mpsc::channel();
+        let (free_a, release_a) = mpsc::channel();
+        let (free_b, release_b) = mpsc::channel();
+        let a = worker("offloop worker", ready.clone(), release_a);
+        let b = worker("loop worker", ready, release_b);
+        let fifo = granted.recv().unwrap() && granted.recv().unwrap();
+        assert_eq!(demote_threads("offloop").unwrap(), 1);
+        assert_eq!(policy_of("offloop worker"), Some(libc::SCHED_OTHER));
+        if fifo {
+            assert_eq!(policy_of("loop worker"), Some(libc::SCHED_FIFO));
+        }
+        free_a.send(()).unwrap();
+        free_b.send(()).unwrap();
+        a.join().unwrap();
+        b.join().unwrap();
+    }
+}

@@ -34,6 +34,10 @@ pub struct GraphRun {
     /// An SROS2 keystore (`launch_scripts/keystore.sh create`): every process secured,
     /// in its enclave `/<name>`, Enforce (docs/security.md). None: unsecured.
     pub keystore: Option<std::path::PathBuf>,
+    /// A noisy peer (`noisy_peer`: churn, flood, stalled, stalled_reliable) on the domain
+    /// from the end of the handshake to the end of the run, as its own process, where the
+    /// scheduler puts it (issue #20, item 5). None: the graph alone.
+    pub noise: Option<String>,
 }
 
 const NODES: [&str; 3] = ["cop_estimator", "state_estimator", "balance_controller"];
@@ -163,6 +167,20 @@ pub fn run(
         .map(|(n, c)| (n.clone(), c.id()))
         .chain(std::iter::once(("sim_robot".to_string(), sim.id())))
         .collect();
+    let noisy = match (&run.noise, handshake) {
+        (Some(noise), true) => Some(
+            Command::new(bin.join("noisy_peer"))
+                .args(["--domain", &domain.to_string(), "--seconds"])
+                .arg(format!("{}", run.duration_s + 5.0))
+                .arg(noise)
+                .env("ROS_DOMAIN_ID", domain.to_string())
+                .stdout(Stdio::piped())
+                .stderr(std::fs::File::create(dir.join("noisy_peer.log"))?)
+                .spawn()
+                .with_context(|| format!("starting {}", bin.join("noisy_peer").display()))?,
+        ),
+        _ => None,
+    };
     let started = Instant::now();
     let steal_first = procstat::steal_s();
     let first: Vec<Option<ProcSample>> = pids.iter().map(|(_, p)| procstat::sample(*p)).collect();
@@ -198,6 +216,17 @@ pub fn run(
         std::thread::sleep(Duration::from_millis(if run.realtime { 100 } else { 20 }));
     }
     let wall = last_at.duration_since(started).as_secs_f64().max(1e-3);
+    // The peer's count (participants joined, samples sent, readers made), on SIGINT.
+    let noise_count = noisy.and_then(|c| {
+        let _ = Command::new("kill")
+            .args(["-INT", &c.id().to_string()])
+            .status();
+        let out = c.wait_with_output().ok()?;
+        String::from_utf8_lossy(&out.stdout)
+            .trim()
+            .parse::<u64>()
+            .ok()
+    });
     for (_, c) in &mut children {
         // SIGINT: the nodes write their statistics on a clean stop.
         let _ = Command::new("kill")
@@ -237,6 +266,7 @@ pub fn run(
         "rt_priority": run.rt_priority, "pinned": run.pin, "handshake": handshake,
         "cpu_latency_us": run.cpu_latency_us, "overrun": run.overrun.name(),
         "secured": run.keystore.is_some(),
+        "noise": run.noise, "noise_count": noise_count,
         "steal_ms": steal_first.zip(steal_last).map(|(a, b)| 1e3 * (b - a)),
         "measured_wall_s": wall, "graph_cpu_percent_of_one_core": total_cpu,
         "processes": Value::Object(procs),

@@ -112,6 +112,12 @@ enum Cmd {
         /// create), each in its enclave /<node>, Enforce.
         #[arg(long)]
         keystore: Option<PathBuf>,
+        /// A noisy peer beside the graph, its own process (`noisy_peer`): churn (a
+        /// participant joining every 100 ms), flood (100 kHz of joint_commands from a
+        /// stranger), stalled (a best-effort reader of every loop topic that never reads)
+        /// or stalled_reliable.
+        #[arg(long)]
+        noise: Option<String>,
         #[arg(long, default_value_t = 230)]
         domain: u16,
     },
@@ -246,6 +252,7 @@ fn run_all(
             warmup_s: 0.0,
             overrun,
             keystore: None,
+            noise: None,
         })?);
     }
     // The cost of DDS Security: the estimators' graph (every hop of the loop a DDS hop)
@@ -282,6 +289,29 @@ fn run_all(
             warmup_s: 0.0,
             overrun: Overrun::Rephase,
             keystore: secured.then(|| keystore.clone()),
+            noise: None,
+        })?);
+    }
+    // A slow or stalled peer (issue #20, item 5): the shipped configuration alone, then
+    // beside each noisy peer, one after the other (docs/robustness.md).
+    let mut noisy = Vec::new();
+    for noise in [None, Some("churn"), Some("flood"), Some("stalled")] {
+        noisy.push(run(graph::GraphRun {
+            name: format!(
+                "realtime_sensors_pinned_beside_{}",
+                noise.unwrap_or("nothing")
+            ),
+            realtime: true,
+            inputs: "sensors".into(),
+            duration_s: rt_s / 3.0,
+            rt_priority: prio,
+            cpu_latency_us: Some(0),
+            pin: true,
+            monitor_cpu: 0,
+            warmup_s: 0.0,
+            overrun: Overrun::Rephase,
+            keystore: None,
+            noise: noise.map(str::to_string),
         })?);
     }
     step(&format!("timer floor, 3 x {:.0} s", rt_s / 2.0));
@@ -312,6 +342,7 @@ fn run_all(
             warmup_s: 0.0,
             overrun: Overrun::Rephase,
             keystore: None,
+            noise: None,
         })?);
     }
     step("in-process loop and simulator alone");
@@ -337,13 +368,14 @@ fn run_all(
             warmup_s: (mem_min * 60.0 * 0.1).clamp(1.0, 60.0),
             overrun: Overrun::Rephase,
             keystore: None,
+            noise: None,
         })?)
     } else {
         None
     };
     let all = json!({
         "machine": machine(),
-        "realtime": runs, "security": security, "timer_floor": timer, "lockstep": lock, "in_process": floor, "simulator": sim,
+        "realtime": runs, "security": security, "noisy": noisy, "timer_floor": timer, "lockstep": lock, "in_process": floor, "simulator": sim,
         "pingpong": pp, "ddsperf": dp, "memory": memory,
     });
     let (md, summary) = report::markdown(&all);
@@ -429,6 +461,7 @@ fn main() -> std::process::ExitCode {
             lockstep,
             monitor_cpu,
             keystore,
+            noise,
             domain,
         } => one_graph(
             output,
@@ -446,6 +479,7 @@ fn main() -> std::process::ExitCode {
                 warmup_s: 0.0,
                 overrun,
                 keystore,
+                noise,
             },
         ),
         Cmd::Echo {

@@ -100,6 +100,45 @@ fn security(runs: &Value) -> String {
     s
 }
 
+/// The noisy-peer section (issue #20, item 5): the shipped configuration alone and beside
+/// each noisy peer, one run each in this sitting, with each run's misses against the
+/// reference's.
+fn noisy(runs: &Value) -> String {
+    let Some(runs) = runs.as_array().filter(|r| !r.is_empty()) else {
+        return String::new();
+    };
+    let mut s = String::from(
+        "## Beside a noisy peer (shipped configuration; the peer its own process, unpinned, normal scheduler)\n\n\
+         | peer | peer's count | loop p50 [µs] | p99 [µs] | p99.9 [µs] | deadline misses | × the graph alone | graph CPU [% of one core] | steal [ms] |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let alone = loop_summary(&runs[0]);
+    for run in runs {
+        let l = loop_summary(run);
+        let peer = match run["noise"].as_str() {
+            None => "none (the graph alone)",
+            Some("churn") => "churn: a participant joining every 100 ms",
+            Some("flood") => "flood: 100 kHz of joint_commands from a stranger",
+            Some("stalled") => "stalled: a best-effort reader of every loop topic that never reads",
+            Some(other) => other,
+        };
+        s.push_str(&format!(
+            "| {peer} | {} | {} | {} | {} | {:.3} % ({} of {}) | {:.1} | {:.1} | {:.0} |\n",
+            l["noise_count"],
+            l["loop_p50_us"],
+            l["loop_p99_us"],
+            l["loop_p999_us"],
+            f(&l["percent"]),
+            l["misses"],
+            l["steps"],
+            f(&l["percent"]) / f(&alone["percent"]).max(1e-3),
+            f(&l["graph_cpu"]),
+            f(&l["steal_ms"])
+        ));
+    }
+    s.push_str("\nThe peer's count: participants that joined (churn), samples sent (flood), readers made (stalled). The ratio's floor is 0.001 % for a reference run without misses.\n\n");
+    s
+}
+
 fn timer_floor(v: &Value) -> String {
     let Some(runs) = v.as_array() else {
         return String::new();
@@ -150,6 +189,7 @@ pub fn loop_summary(run: &Value) -> Value {
         "loop_p50_us": lat["p50_us"], "loop_p99_us": lat["p99_us"], "loop_p999_us": lat["p999_us"],
         "graph_cpu": run["graph_cpu_percent_of_one_core"], "steal_ms": run["steal_ms"],
         "lockstep_steps_per_s": (run["mode"] == "lockstep").then(|| lockstep_rate(run)),
+        "noise": run["noise"], "noise_count": run["noise_count"],
     })
 }
 
@@ -267,6 +307,20 @@ pub fn markdown(all: &Value) -> (String, Value) {
         );
     }
     s.push_str(&security(&all["security"]));
+    s.push_str(&noisy(&all["noisy"]));
+    for run in all["noisy"].as_array().unwrap_or(&empty) {
+        let Some(noise) = run["noise"].as_str() else {
+            continue;
+        };
+        let l = loop_summary(run);
+        let pct = f(&l["percent"]);
+        target(
+            &format!("deadline misses beside the {noise} peer"),
+            format!("{pct:.3} %"),
+            "≤ 0.1 %",
+            pct <= 0.1,
+        );
+    }
     s.push_str(&timer_floor(&all["timer_floor"]));
     s.push_str("## Lockstep throughput\n\n| run | simulated steps | wall [s] | steps/s |\n|---|---|---|---|\n");
     for run in all["lockstep"].as_array().unwrap_or(&empty) {
