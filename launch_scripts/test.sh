@@ -56,6 +56,8 @@ if [[ -z ${BALANCE_FONT:-} && ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.t
   launch_scripts/apt_install.sh fonts-dejavu-core
 fi
 launch_scripts/build_deps.sh
+# Cyclone's ddsperf, which the benchmark's report compares our transport with.
+command -v ddsperf >/dev/null || launch_scripts/apt_install.sh cyclonedds-tools
 cargo build --release --workspace --bins
 # The secured Fast DDS peer of the security interop tests (Debian's libfastrtps 2.9).
 step "Fast DDS peer" launch_scripts/fastdds_peer.sh

@@ -138,8 +138,17 @@ fn quick_bench_writes_a_complete_report() {
         .as_u64()
         .is_some());
     let targets = r["targets"].as_array().unwrap();
-    // 6 realtime runs x 3 targets, 3 noisy peers, 3 lockstep runs, the simulator, memory.
-    assert_eq!(targets.len(), 26, "{targets:?}");
+    // 6 realtime runs x 3 targets, 3 noisy peers, 3 lockstep runs, the simulator, memory;
+    // with ddsperf (the test command installs it), the four ratios to Cyclone's round trip.
+    let cyclone = r["ddsperf"]["installed"] == true;
+    assert_eq!(targets.len(), if cyclone { 30 } else { 26 }, "{targets:?}");
+    if cyclone {
+        let d = &r["ddsperf"];
+        assert!(d["count"].as_f64().unwrap() > 1000.0, "{d}");
+        let (p50, p99) = (d["p50_us"].as_f64().unwrap(), d["p99_us"].as_f64().unwrap());
+        assert!(p50 > 0.0 && p99 >= p50, "{d}");
+        assert!(md.contains("## Against Cyclone DDS"), "{md}");
+    }
     let md = std::fs::read_to_string(out.path().join("report.md")).unwrap();
     for want in [
         "# Real-time loop benchmark",

@@ -158,7 +158,10 @@ fn machine() -> Value {
     })
 }
 
-fn ddsperf(seconds: u32) -> Value {
+/// Cyclone DDS's own round trip, the transport the loop's is compared with (issue #22):
+/// `ddsperf ping 1000Hz size SIZE` against `ddsperf pong` for `seconds`, parsed from its
+/// once-a-second reports (the first one, the warm-up, left out).
+fn ddsperf(seconds: u32, size: u32) -> Value {
     let which = std::process::Command::new("sh")
         .args(["-c", "command -v ddsperf"])
         .output()
@@ -176,16 +179,79 @@ fn ddsperf(seconds: u32) -> Value {
         Err(e) => return json!({"installed": true, "error": e.to_string()}),
     };
     let out = std::process::Command::new("ddsperf")
-        .args(["-D", &seconds.to_string(), "ping", "1000Hz"])
+        .args([
+            "-D",
+            &seconds.to_string(),
+            "ping",
+            "1000Hz",
+            "size",
+            &size.to_string(),
+        ])
         .output();
     let _ = pong.kill();
     let _ = pong.wait();
     match out {
         Ok(o) => {
-            json!({"installed": true, "output_tail": String::from_utf8_lossy(&o.stdout).lines().rev().take(6).collect::<Vec<_>>()})
+            let text = String::from_utf8_lossy(&o.stdout);
+            let mut v = ddsperf_summary(&text);
+            v["installed"] = json!(true);
+            v["size"] = json!(size);
+            v
         }
         Err(e) => json!({"installed": true, "error": e.to_string()}),
     }
+}
+
+/// The round-trip figures of `ddsperf ping`'s output: each second's report line (`… size
+/// 64 mean 48.9us min 27.9us 50% 46.2us 90% 59.3us 99% 105.9us max 541.3us cnt 1000`),
+/// the first left out; the median over seconds of each second's p50 and p99, the worst
+/// p99, the count, and the pinging process's voluntary context switches a second (its
+/// `vcsw:` lines).
+fn ddsperf_summary(text: &str) -> Value {
+    let field = |words: &[&str], key: &str| -> Option<f64> {
+        let i = words.iter().position(|w| *w == key)?;
+        words
+            .get(i + 1)?
+            .trim_end_matches("us")
+            .trim_end_matches(',')
+            .parse()
+            .ok()
+    };
+    let mut p50 = Vec::new();
+    let mut p99 = Vec::new();
+    let mut count = Vec::new();
+    let mut vcsw = Vec::new();
+    for line in text.lines() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        if let (Some(a), Some(b), Some(n)) = (
+            field(&words, "50%"),
+            field(&words, "99%"),
+            field(&words, "cnt"),
+        ) {
+            p50.push(a);
+            p99.push(b);
+            count.push(n);
+        } else if let Some(c) = words
+            .iter()
+            .find_map(|w| w.strip_prefix("vcsw:"))
+            .and_then(|c| c.parse::<f64>().ok())
+        {
+            vcsw.push(c);
+        }
+    }
+    let median = |v: &[f64]| -> Option<f64> {
+        let mut v: Vec<f64> = v.iter().skip(1).copied().collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied()
+    };
+    json!({
+        "seconds": p50.len().saturating_sub(1),
+        "p50_us": median(&p50), "p99_us": median(&p99),
+        "p99_us_worst": p99.iter().skip(1).copied().reduce(f64::max),
+        "count": count.iter().skip(1).sum::<f64>(),
+        "voluntary_context_switches_per_s": median(&vcsw),
+        "output_tail": text.lines().rev().take(4).collect::<Vec<_>>(),
+    })
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -354,7 +420,8 @@ fn run_all(
         pingpong::ping(domain, "sensor_data", pings)?,
     ];
     step("ddsperf (when installed)");
-    let dp = ddsperf(10);
+    // 64 bytes: about a reliable JointState of one joint, the ping-pong's sample.
+    let dp = ddsperf(if rt_s < 10.0 { 4 } else { 20 }, 64);
     let memory = if mem_min > 0.0 {
         Some(run(graph::GraphRun {
             name: "memory".into(),
@@ -499,5 +566,32 @@ fn main() -> std::process::ExitCode {
             eprintln!("bench: {e:#}");
             std::process::ExitCode::from(1)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ddsperf_reports_are_parsed_leaving_the_first_second_out() {
+        let text = "\
+[11122] 1.000  vm:11121 size 64 mean 90.0us min 30.0us 50% 80.000us 90% 95.0us 99% 900.000us max 950.0us cnt 990
+[11122] 1.000  rss:7.4MB vcsw:2500 ivcsw:453 ddsperf:2%+4% recvUC:1%+1%
+[11122] 2.000  vm:11121 size 64 mean 48.8us min 27.9us 50% 46.216us 90% 59.3us 99% 105.883us max 541.3us cnt 1000
+[11122] 2.000  rss:7.4MB vcsw:2013 ivcsw:453 ddsperf:2%+4% recvUC:1%+1%
+[11122] 3.000  vm:11121 size 64 mean 49.9us min 29.1us 50% 48.345us 90% 60.1us 99% 86.687us max 402.5us cnt 998
+[11122] 3.000  rss:7.4MB vcsw:2009 ivcsw:483 ddsperf:2%+3% recvUC:2%+2%
+[11122] 4.000  vm:11121 size 64 mean 50.8us min 26.0us 50% 50.940us 90% 62.4us 99% 74.495us max 138.6us cnt 998
+[11122] 4.000  rss:7.4MB vcsw:2011 ivcsw:483 ddsperf:2%+4% recvUC:3%+0%
+";
+        let v = ddsperf_summary(text);
+        assert_eq!(v["seconds"], 3);
+        assert_eq!(v["p50_us"].as_f64(), Some(48.345));
+        assert_eq!(v["p99_us"].as_f64(), Some(86.687));
+        assert_eq!(v["p99_us_worst"].as_f64(), Some(105.883));
+        assert_eq!(v["count"].as_f64(), Some(2996.0));
+        assert_eq!(v["voluntary_context_switches_per_s"].as_f64(), Some(2011.0));
+        assert!(ddsperf_summary("no reports")["p50_us"].is_null());
     }
 }

@@ -100,6 +100,86 @@ fn security(runs: &Value) -> String {
     s
 }
 
+/// Our transport and loop against Cyclone DDS's round trip in the same sitting (issue
+/// #22): the ratios, and with them the targets. Nothing (but a line saying so) without
+/// ddsperf.
+fn against_cyclone(all: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> String {
+    let dp = &all["ddsperf"];
+    let (Some(c50), Some(c99)) = (dp["p50_us"].as_f64(), dp["p99_us"].as_f64()) else {
+        return format!(
+            "\nCyclone `ddsperf`: {}\n\n",
+            if dp["installed"] == true {
+                format!("no round trip measured: {}", dp)
+            } else {
+                "not installed (Debian's cyclonedds-tools; launch_scripts/bench.sh installs it)"
+                    .into()
+            }
+        );
+    };
+    let mut s = format!(
+        "\n## Against Cyclone DDS (same sitting)\n\nCyclone `ddsperf ping 1000Hz size {}` / `pong`, {} s: round trip p50 {c50:.1} µs, p99 {c99:.1} µs (medians of its per-second reports; worst second's p99 {:.1} µs), {:.0} voluntary context switches a second in the pinging process.\n\n\
+         | ours | p50 [µs] | p99 [µs] | p50 / Cyclone's p50 | p99 / Cyclone's p99 |\n|---|---|---|---|---|\n",
+        dp["size"], dp["seconds"], f(&dp["p99_us_worst"]), f(&dp["voluntary_context_switches_per_s"])
+    );
+    let empty = Vec::new();
+    for p in all["pingpong"].as_array().unwrap_or(&empty) {
+        let h = &p["round_trip_us"];
+        let (a, b) = (f(&h["p50_us"]), f(&h["p99_us"]));
+        let qos = p["qos"].as_str().unwrap_or("");
+        s.push_str(&format!(
+            "| rustdds ping-pong round trip, {qos} | {a:.0} | {b:.0} | {:.1} | {:.1} |\n",
+            a / c50,
+            b / c99
+        ));
+        if qos == "reliable" {
+            target(
+                "rustdds round trip p50 / Cyclone's (#22)",
+                format!("{:.1}", a / c50),
+                "≤ 2",
+                a / c50 <= 2.0,
+            );
+            target(
+                "rustdds round trip p99 / Cyclone's (#22)",
+                format!("{:.1}", b / c99),
+                "≤ 3",
+                b / c99 <= 3.0,
+            );
+        }
+    }
+    let runs = all["realtime"]
+        .as_array()
+        .unwrap_or(&empty)
+        .iter()
+        .chain(all["security"].as_array().unwrap_or(&empty).first());
+    for run in runs {
+        let name = run["name"].as_str().unwrap_or("");
+        let setup = match name {
+            "realtime_sensors_pinned" => "the shipped (RT) set-up",
+            "realtime_estimators_pinned" => "the estimators pipeline, RT set-up",
+            "realtime_sensors_unpinned" => "the default set-up (unpinned, no RT)",
+            "realtime_estimators_unpinned_unsecured" => "the estimators pipeline, default set-up",
+            _ => continue,
+        };
+        let l = loop_summary(run);
+        let (a, b) = (f(&l["loop_p50_us"]), f(&l["loop_p99_us"]));
+        s.push_str(&format!(
+            "| loop, {setup} (`{name}`) | {a:.0} | {b:.0} | {:.1} | {:.1} |\n",
+            a / c50,
+            b / c99
+        ));
+        if name.starts_with("realtime_estimators") {
+            target(
+                &format!("{name} loop p50 / Cyclone's round trip p50 (#22)"),
+                format!("{:.1}", a / c50),
+                "≤ 3",
+                a / c50 <= 3.0,
+            );
+        }
+    }
+    s.push('\n');
+    s
+}
+
 /// The noisy-peer section (issue #20, item 5): the shipped configuration alone and beside
 /// each noisy peer, one run each in this sitting, with each run's misses against the
 /// reference's.
@@ -123,7 +203,9 @@ fn noisy(runs: &Value) -> String {
         };
         s.push_str(&format!(
             "| {peer} | {} | {} | {} | {} | {:.3} % ({} of {}) | {:.1} | {:.1} | {:.0} |\n",
-            l["noise_count"],
+            l["noise_count"]
+                .as_u64()
+                .map_or("–".to_string(), |n| n.to_string()),
             l["loop_p50_us"],
             l["loop_p99_us"],
             l["loop_p999_us"],
@@ -367,15 +449,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
             f(&h["max_us"])
         ));
     }
-    let dp = &all["ddsperf"];
-    s.push_str(&format!(
-        "\nCyclone `ddsperf`: {}\n\n",
-        if dp["installed"] == true {
-            format!("{}", dp["output_tail"])
-        } else {
-            "not installed (Debian's cyclonedds-tools)".into()
-        }
-    ));
+    s.push_str(&against_cyclone(all, &mut target));
     if let Some(mem) = all["memory"].as_object() {
         s.push_str(&format!("## Memory over a {:.1}-minute realtime run\n\n| process | RSS after warm-up [kB] | RSS at end [kB] | growth [kB] |\n|---|---|---|---|\n", f(&mem["duration_s"]) / 60.0));
         let mut worst: f64 = 0.0;
