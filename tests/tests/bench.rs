@@ -97,8 +97,25 @@ fn quick_bench_writes_a_complete_report() {
     assert!((r["in_process"]["final_theta"].as_f64().unwrap() + 0.088).abs() < 0.01);
     for p in r["pingpong"].as_array().unwrap() {
         assert_eq!(p["matched"], true, "{p}");
-        assert!(p["round_trip_us"]["count"].as_u64().unwrap() >= 290, "{p}");
+        let n = p["round_trip_us"]["count"].as_u64().unwrap();
+        assert!(n >= 290, "{p}");
+        // Every round trip split into its five stages, and the threads that carried them.
+        let stages = p["stages"].as_array().unwrap();
+        assert_eq!(stages.len(), 5, "{p}");
+        for st in stages {
+            assert_eq!(st["us"]["count"].as_u64(), Some(n), "{st}");
+        }
+        for side in ["ping", "echo"] {
+            let threads = p["threads_per_round_trip"][side].as_array().unwrap();
+            assert!(
+                threads.iter().any(|t| t["wakeups"].as_f64().unwrap() > 0.5),
+                "{side}: {threads:?}"
+            );
+        }
     }
+    // The floor: raw UDP between two processes.
+    assert_eq!(r["udp"]["matched"], true, "{}", r["udp"]);
+    assert!(r["udp"]["round_trip_us"]["count"].as_u64().unwrap() >= 290);
     let floor = r["timer_floor"].as_array().unwrap();
     assert_eq!(floor.len(), 3, "{floor:?}");
     for t in floor {
@@ -148,6 +165,7 @@ fn quick_bench_writes_a_complete_report() {
         let (p50, p99) = (d["p50_us"].as_f64().unwrap(), d["p99_us"].as_f64().unwrap());
         assert!(p50 > 0.0 && p99 >= p50, "{d}");
         assert!(md.contains("## Against Cyclone DDS"), "{md}");
+        assert!(md.contains("## Where a round trip's time goes"), "{md}");
     }
     let md = std::fs::read_to_string(out.path().join("report.md")).unwrap();
     for want in [

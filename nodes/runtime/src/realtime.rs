@@ -96,8 +96,8 @@ pub fn apply(priority: u8, lock: bool) -> Option<RealtimeReport> {
 /// participant) would hold the loop's threads off their CPU for as long as they last.
 pub fn demote_threads(prefix: &str) -> std::io::Result<usize> {
     let mut n = 0;
-    for task in std::fs::read_dir("/proc/self/task")? {
-        let task = task?;
+    // A thread may end while it is listed: its entry or its files are then skipped.
+    for task in std::fs::read_dir("/proc/self/task")?.flatten() {
         let Some(tid) = task
             .file_name()
             .to_str()
@@ -125,9 +125,12 @@ mod tests {
     use std::sync::mpsc;
 
     fn policy_of(name: &str) -> Option<i32> {
-        for task in std::fs::read_dir("/proc/self/task").ok()? {
-            let task = task.ok()?;
-            let comm = std::fs::read_to_string(task.path().join("comm")).ok()?;
+        // The test harness's other threads come and go while this lists them: one that
+        // has ended is skipped, not taken for the end of the list.
+        for task in std::fs::read_dir("/proc/self/task").ok()?.flatten() {
+            let Ok(comm) = std::fs::read_to_string(task.path().join("comm")) else {
+                continue;
+            };
             if comm.trim() == name {
                 let tid: libc::pid_t = task.file_name().to_str()?.parse().ok()?;
                 // SAFETY: plain syscall on a thread of this process.

@@ -10,6 +10,7 @@ mod pingpong;
 mod procstat;
 mod report;
 mod timer_floor;
+mod udp;
 
 use clap::{Parser, Subcommand};
 use node_runtime::tick::Overrun;
@@ -121,6 +122,18 @@ enum Cmd {
         #[arg(long, default_value_t = 230)]
         domain: u16,
     },
+    /// Only the raw UDP round trip between two processes, the floor (prints its JSON).
+    Udp {
+        #[arg(long, default_value_t = 5000)]
+        samples: u64,
+    },
+    /// The echo side of the UDP round trip (started by `udp` and `run`).
+    UdpEcho {
+        #[arg(long)]
+        port: u16,
+        #[arg(long)]
+        seconds: f64,
+    },
     /// The echo side of the ping-pong (started by `run`).
     Echo {
         #[arg(long)]
@@ -178,7 +191,7 @@ fn ddsperf(seconds: u32, size: u32) -> Value {
         Ok(c) => c,
         Err(e) => return json!({"installed": true, "error": e.to_string()}),
     };
-    let out = std::process::Command::new("ddsperf")
+    let ping = std::process::Command::new("ddsperf")
         .args([
             "-D",
             &seconds.to_string(),
@@ -187,7 +200,25 @@ fn ddsperf(seconds: u32, size: u32) -> Value {
             "size",
             &size.to_string(),
         ])
-        .output();
+        .stdout(std::process::Stdio::piped())
+        .spawn();
+    let ping = match ping {
+        Ok(p) => p,
+        Err(e) => {
+            let _ = pong.kill();
+            let _ = pong.wait();
+            return json!({"installed": true, "error": e.to_string()});
+        }
+    };
+    // Both processes' threads over the middle of the run (from 2 s to 1 s before the end),
+    // per round trip at its 1 kHz, beside ours (pingpong.rs).
+    let window = f64::from(seconds.saturating_sub(3).max(1));
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let before = [procstat::threads(ping.id()), procstat::threads(pong.id())];
+    std::thread::sleep(std::time::Duration::from_secs_f64(window));
+    let after = [procstat::threads(ping.id()), procstat::threads(pong.id())];
+    let round_trips = (window * 1000.0) as u64;
+    let out = ping.wait_with_output();
     let _ = pong.kill();
     let _ = pong.wait();
     match out {
@@ -196,6 +227,10 @@ fn ddsperf(seconds: u32, size: u32) -> Value {
             let mut v = ddsperf_summary(&text);
             v["installed"] = json!(true);
             v["size"] = json!(size);
+            v["threads_per_round_trip"] = json!({
+                "ping": procstat::threads_per(&before[0], &after[0], round_trips),
+                "pong": procstat::threads_per(&before[1], &after[1], round_trips),
+            });
             v
         }
         Err(e) => json!({"installed": true, "error": e.to_string()}),
@@ -419,6 +454,8 @@ fn run_all(
         pingpong::ping(domain, "reliable", pings)?,
         pingpong::ping(domain, "sensor_data", pings)?,
     ];
+    step(&format!("raw UDP round trip, {pings} samples"));
+    let raw_udp = udp::ping(pings)?;
     step("ddsperf (when installed)");
     // 64 bytes: about a reliable JointState of one joint, the ping-pong's sample.
     let dp = ddsperf(if rt_s < 10.0 { 4 } else { 20 }, 64);
@@ -443,7 +480,7 @@ fn run_all(
     let all = json!({
         "machine": machine(),
         "realtime": runs, "security": security, "noisy": noisy, "timer_floor": timer, "lockstep": lock, "in_process": floor, "simulator": sim,
-        "pingpong": pp, "ddsperf": dp, "memory": memory,
+        "pingpong": pp, "udp": raw_udp, "ddsperf": dp, "memory": memory,
     });
     let (md, summary) = report::markdown(&all);
     let mut all = all;
@@ -554,6 +591,8 @@ fn main() -> std::process::ExitCode {
             qos,
             seconds,
         } => pingpong::echo(domain, &qos, seconds),
+        Cmd::Udp { samples } => udp::ping(samples).map(|v| println!("{v}")),
+        Cmd::UdpEcho { port, seconds } => udp::echo(port, seconds),
         Cmd::Pingpong {
             domain,
             qos,

@@ -1,6 +1,17 @@
 //! The transport baseline: a raw DDS ping-pong between two processes through the same
 //! layer the nodes use (dds_link over ros2-client/rustdds), a JointState each way at
 //! 1 kHz, round trip measured in the pinging process.
+//!
+//! Where a round trip's time goes (issue #22, item 1): every sample carries its source
+//! timestamp (taken in `write`, on the writer's thread) and its receive timestamp (taken
+//! by the receiving participant's event-loop thread when the datagram is parsed), and the
+//! node notes when it took it. So each hop splits into *write → received* (the writer's
+//! hand-off to its event-loop thread, that thread's wake-up and send, the kernel, and the
+//! receiving event loop's wake-up and parse) and *received → taken* (the cache, the
+//! notification, and the reading thread's wake-up and decode). The echo sends its hop's
+//! figures back in the pong (as nanoseconds in `position`, `velocity`, `effort`), and the
+//! kernel's scheduler statistics of every thread of both processes give the CPU time and
+//! the wake-ups per round trip.
 
 use balance_msgs::{Header, JointState, Time};
 use dds_link::{qos, Input, Poller, RosNode};
@@ -57,7 +68,16 @@ pub fn echo(domain: u16, qos_name: &str, seconds: f64) -> anyhow::Result<()> {
     while start.elapsed().as_secs_f64() < seconds {
         poller.wait(Duration::from_millis(5))?;
         while let Some(t) = ping.take() {
-            dds_link::publish(&pong, t.msg, "bench/pong")?;
+            // This hop's figures back to the pinging side [ns].
+            let mut msg = t.msg;
+            let span = |a: Option<i64>, b: Option<i64>| match (a, b) {
+                (Some(a), Some(b)) => (b - a) as f64,
+                _ => f64::NAN,
+            };
+            msg.position = vec![span(t.sent_ns, t.received_ns)];
+            msg.velocity = vec![span(t.received_ns, Some(t.taken_ns))];
+            msg.effort = vec![span(Some(t.taken_ns), Some(dds_link::wall_ns()))];
+            dds_link::publish(&pong, msg, "bench/pong")?;
         }
     }
     Ok(())
@@ -99,14 +119,32 @@ pub fn ping(domain: u16, qos_name: &str, samples: u64) -> anyhow::Result<Value> 
         }
     }
     let mut rtt = Histogram::new();
+    // The stages of a round trip (module doc).
+    let mut stages: Vec<(&str, Histogram)> = [
+        "ping: write → received by the echo's event loop",
+        "ping: received → taken by the echo",
+        "echo: taken → pong written",
+        "pong: write → received by the pinger's event loop",
+        "pong: received → taken by the pinger",
+    ]
+    .into_iter()
+    .map(|name| (name, Histogram::new()))
+    .collect();
     let mut lost = 0u64;
+    let me = std::process::id();
+    let (mut before, mut after) = (Vec::new(), Vec::new());
     if ready {
+        before = vec![
+            crate::procstat::threads(me),
+            crate::procstat::threads(child.id()),
+        ];
         let start = Instant::now();
         for k in 0..samples {
             let due = start + Duration::from_millis(k);
-            while Instant::now() < due {
-                std::hint::spin_loop();
-            }
+            // Sleep, not spin, until the ping is due, as ddsperf and the UDP floor do: a
+            // spinning pinger kept a CPU busy that its own event-loop thread then waited
+            // for (80 µs a round trip on 2 CPUs, reliable).
+            std::thread::sleep(due.saturating_duration_since(Instant::now()));
             let sent = Instant::now();
             dds_link::publish(&ping, msg(k + 1), "bench/ping")?;
             let mut got = false;
@@ -116,6 +154,22 @@ pub fn ping(domain: u16, qos_name: &str, samples: u64) -> anyhow::Result<Value> 
                     if t.msg.header.stamp.nanos() == k + 1 {
                         rtt.record(sent.elapsed().as_nanos() as u64);
                         got = true;
+                        let back = |v: &[f64]| v.first().copied().unwrap_or(f64::NAN);
+                        let spans = [
+                            back(&t.msg.position),
+                            back(&t.msg.velocity),
+                            back(&t.msg.effort),
+                            t.sent_ns
+                                .zip(t.received_ns)
+                                .map_or(f64::NAN, |(a, b)| (b - a) as f64),
+                            t.received_ns.map_or(f64::NAN, |r| (t.taken_ns - r) as f64),
+                        ];
+                        for ((_, h), ns) in stages.iter_mut().zip(spans) {
+                            // One clock on one host: a negative span is a clock step.
+                            if ns.is_finite() && ns >= 0.0 {
+                                h.record(ns as u64);
+                            }
+                        }
                     }
                 }
             }
@@ -124,10 +178,25 @@ pub fn ping(domain: u16, qos_name: &str, samples: u64) -> anyhow::Result<Value> 
             }
         }
     }
+    if ready {
+        after = vec![
+            crate::procstat::threads(me),
+            crate::procstat::threads(child.id()),
+        ];
+    }
     let _ = child.kill();
     let _ = child.wait();
+    let hist = |h: &Histogram| serde_json::from_str::<Value>(&h.to_json()).unwrap_or(Value::Null);
+    let n = samples.saturating_sub(lost);
+    let threads = |i: usize| match (before.get(i), after.get(i)) {
+        (Some(b), Some(a)) => crate::procstat::threads_per(b, a, n),
+        _ => Value::Null,
+    };
     Ok(json!({
         "qos": qos_name, "matched": ready, "samples": samples, "lost": lost,
-        "round_trip_us": serde_json::from_str::<Value>(&rtt.to_json()).unwrap_or(Value::Null),
+        "round_trip_us": hist(&rtt),
+        "stages": stages.iter().map(|(name, h)| json!({"stage": name, "us": hist(h)})).collect::<Vec<_>>(),
+        // Per round trip.
+        "threads_per_round_trip": {"ping": threads(0), "echo": threads(1)},
     }))
 }

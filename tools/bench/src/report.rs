@@ -122,6 +122,15 @@ fn against_cyclone(all: &Value, target: &mut impl FnMut(&str, String, &str, bool
         dp["size"], dp["seconds"], f(&dp["p99_us_worst"]), f(&dp["voluntary_context_switches_per_s"])
     );
     let empty = Vec::new();
+    let udp = &all["udp"]["round_trip_us"];
+    if !udp.is_null() {
+        let (a, b) = (f(&udp["p50_us"]), f(&udp["p99_us"]));
+        s.push_str(&format!(
+            "| raw UDP round trip, two processes (the floor: no middleware) | {a:.0} | {b:.0} | {:.1} | {:.1} |\n",
+            a / c50,
+            b / c99
+        ));
+    }
     for p in all["pingpong"].as_array().unwrap_or(&empty) {
         let h = &p["round_trip_us"];
         let (a, b) = (f(&h["p50_us"]), f(&h["p99_us"]));
@@ -176,6 +185,86 @@ fn against_cyclone(all: &Value, target: &mut impl FnMut(&str, String, &str, bool
             );
         }
     }
+    s.push('\n');
+    s
+}
+
+/// Where a round trip's time goes (issue #22, item 1): our ping-pong's stages (pingpong.rs)
+/// and every busy thread's CPU time and wake-ups per round trip, ours beside Cyclone's.
+fn round_trip_breakdown(all: &Value) -> String {
+    let empty = Vec::new();
+    let pp = all["pingpong"].as_array().unwrap_or(&empty);
+    if pp.iter().all(|p| p["stages"].is_null()) {
+        return String::new();
+    }
+    let mut s = String::from(
+        "## Where a round trip's time goes\n\nEach sample's source timestamp (taken in `write`), its receive timestamp (the receiving participant's event-loop thread parsing it) and the moment the node took it, per hop, in µs (p50 / p99):\n\n| stage |",
+    );
+    for p in pp {
+        s.push_str(&format!(" {} |", p["qos"].as_str().unwrap_or("")));
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---|".repeat(pp.len()));
+    s.push('\n');
+    let names: Vec<&str> = pp
+        .first()
+        .and_then(|p| p["stages"].as_array())
+        .map(|a| a.iter().filter_map(|st| st["stage"].as_str()).collect())
+        .unwrap_or_default();
+    for (i, name) in names.iter().enumerate() {
+        s.push_str(&format!("| {name} |"));
+        for p in pp {
+            let h = &p["stages"][i]["us"];
+            s.push_str(&format!(
+                " {:.0} / {:.0} |",
+                f(&h["p50_us"]),
+                f(&h["p99_us"])
+            ));
+        }
+        s.push('\n');
+    }
+    s.push_str("| the round trip |");
+    for p in pp {
+        let h = &p["round_trip_us"];
+        s.push_str(&format!(
+            " {:.0} / {:.0} |",
+            f(&h["p50_us"]),
+            f(&h["p99_us"])
+        ));
+    }
+    s.push_str("\n\nEvery thread that ran, per round trip (the kernel's `schedstat` and context switches; every pinging thread sleeps until its ping is due):\n\n| process | thread | CPU [µs] | waiting for a CPU [µs] | wake-ups | preemptions |\n|---|---|---|---|---|---|\n");
+    let mut rows = |who: &str, v: &Value| {
+        for t in v.as_array().unwrap_or(&empty) {
+            if f(&t["cpu_us"]) < 0.5 && f(&t["wakeups"]) < 0.05 {
+                continue;
+            }
+            s.push_str(&format!(
+                "| {who} | {} | {:.1} | {:.1} | {:.2} | {:.2} |\n",
+                t["thread"].as_str().unwrap_or(""),
+                f(&t["cpu_us"]),
+                f(&t["runqueue_wait_us"]),
+                f(&t["wakeups"]),
+                f(&t["preemptions"])
+            ));
+        }
+    };
+    for p in pp {
+        let q = p["qos"].as_str().unwrap_or("");
+        rows(
+            &format!("ours ({q}), ping"),
+            &p["threads_per_round_trip"]["ping"],
+        );
+        rows(
+            &format!("ours ({q}), echo"),
+            &p["threads_per_round_trip"]["echo"],
+        );
+    }
+    let udp = &all["udp"]["threads_per_round_trip"];
+    rows("raw UDP, ping", &udp["ping"]);
+    rows("raw UDP, echo", &udp["echo"]);
+    let dp = &all["ddsperf"]["threads_per_round_trip"];
+    rows("Cyclone ddsperf, ping", &dp["ping"]);
+    rows("Cyclone ddsperf, pong", &dp["pong"]);
     s.push('\n');
     s
 }
@@ -450,6 +539,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
         ));
     }
     s.push_str(&against_cyclone(all, &mut target));
+    s.push_str(&round_trip_breakdown(all));
     if let Some(mem) = all["memory"].as_object() {
         s.push_str(&format!("## Memory over a {:.1}-minute realtime run\n\n| process | RSS after warm-up [kB] | RSS at end [kB] | growth [kB] |\n|---|---|---|---|\n", f(&mem["duration_s"]) / 60.0));
         let mut worst: f64 = 0.0;
