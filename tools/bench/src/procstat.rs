@@ -19,19 +19,22 @@ pub fn sample(pid: u32) -> Option<ProcSample> {
     let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
     let hz = clock_ticks();
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    let kb = |key: &str| {
-        status
-            .lines()
-            .find(|l| l.starts_with(key))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(0)
-    };
+    let kb = |key: &str| status_field(&status, key);
     Some(ProcSample {
         cpu_s: ticks / hz,
         rss_kb: kb("VmRSS:"),
         hwm_kb: kb("VmHWM:"),
     })
+}
+
+/// The number after `key` in a `/proc/.../status` text (0 when it is not there).
+fn status_field(status: &str, key: &str) -> u64 {
+    status
+        .lines()
+        .find(|l| l.starts_with(key))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0)
 }
 
 fn clock_ticks() -> f64 {
@@ -91,14 +94,7 @@ pub fn threads(pid: u32) -> Vec<ThreadSample> {
             .filter_map(|v| v.parse().ok())
             .collect();
         let status = read("status");
-        let field = |key: &str| {
-            status
-                .lines()
-                .find(|l| l.starts_with(key))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(0)
-        };
+        let field = |key: &str| status_field(&status, key);
         out.push(ThreadSample {
             tid,
             name: read("comm").trim().to_string(),

@@ -61,7 +61,19 @@ fn steal(v: &Value) -> String {
         .map_or("not reported".into(), |ms| format!("{ms:.0} ms"))
 }
 
-/// The simulator's tick alone, without DDS or a loop: the floor for the deadline misses.
+/// A [`loop_summary`]'s latency and misses as table cells: p50 | p99 | p99.9 | misses.
+fn loop_cells(l: &Value) -> String {
+    format!(
+        "{} | {} | {} | {:.3} % ({} of {})",
+        l["loop_p50_us"],
+        l["loop_p99_us"],
+        l["loop_p999_us"],
+        f(&l["percent"]),
+        l["misses"],
+        l["steps"]
+    )
+}
+
 /// The DDS Security section: the estimators' graph unsecured and secured, back to back,
 /// and the ratios (docs/security.md).
 fn security(runs: &Value) -> String {
@@ -75,14 +87,9 @@ fn security(runs: &Value) -> String {
     let row = |run: &Value| {
         let l = loop_summary(run);
         format!(
-            "| {} | {} | {} | {} | {:.3} % ({} of {}) | {:.1} | {:.0} |\n",
+            "| {} | {} | {:.1} | {:.0} |\n",
             run["name"].as_str().unwrap_or(""),
-            l["loop_p50_us"],
-            l["loop_p99_us"],
-            l["loop_p999_us"],
-            f(&l["percent"]),
-            l["misses"],
-            l["steps"],
+            loop_cells(&l),
             f(&l["graph_cpu"]),
             f(&l["steal_ms"])
         )
@@ -291,16 +298,11 @@ fn noisy(runs: &Value) -> String {
             Some(other) => other,
         };
         s.push_str(&format!(
-            "| {peer} | {} | {} | {} | {} | {:.3} % ({} of {}) | {:.1} | {:.1} | {:.0} |\n",
+            "| {peer} | {} | {} | {:.1} | {:.1} | {:.0} |\n",
             l["noise_count"]
                 .as_u64()
                 .map_or("–".to_string(), |n| n.to_string()),
-            l["loop_p50_us"],
-            l["loop_p99_us"],
-            l["loop_p999_us"],
-            f(&l["percent"]),
-            l["misses"],
-            l["steps"],
+            loop_cells(&l),
             f(&l["percent"]) / f(&alone["percent"]).max(1e-3),
             f(&l["graph_cpu"]),
             f(&l["steal_ms"])
@@ -310,6 +312,7 @@ fn noisy(runs: &Value) -> String {
     s
 }
 
+/// The simulator's tick alone, without DDS or a loop: the floor for the deadline misses.
 fn timer_floor(v: &Value) -> String {
     let Some(runs) = v.as_array() else {
         return String::new();
