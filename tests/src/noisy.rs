@@ -44,15 +44,24 @@ impl Noise {
     }
 }
 
-/// The topics the loop's nodes publish, each read by [`Noise::Stalled`].
-const LOOP_TOPICS: [&str; 6] = [
-    "rt/joint_states",
-    "rt/load_cells",
-    "rt/imu",
-    "rt/cop",
-    "rt/kinematic_state",
-    "rt/joint_commands",
-];
+/// The topics the loop's nodes publish, with their DDS type names, each read by
+/// [`Noise::Stalled`].
+fn loop_topics() -> [(&'static str, String); 6] {
+    [
+        ("rt/joint_states", JointState::dds_type_name()),
+        (
+            "rt/load_cells",
+            balance_msgs::LoadCellArray::dds_type_name(),
+        ),
+        ("rt/imu", balance_msgs::Imu::dds_type_name()),
+        ("rt/cop", balance_msgs::CenterOfPressure::dds_type_name()),
+        (
+            "rt/kinematic_state",
+            balance_msgs::KinematicState::dds_type_name(),
+        ),
+        ("rt/joint_commands", JointState::dds_type_name()),
+    ]
+}
 
 /// A running noisy peer; [`Noisy::finish`] stops it.
 pub struct Noisy {
@@ -148,18 +157,11 @@ impl Noisy {
                     return 0;
                 };
                 // Raw bytes: the type name is all matching needs, and nothing is decoded.
-                let readers: Vec<_> = LOOP_TOPICS
-                    .iter()
-                    .filter_map(|name| {
-                        let ty = match *name {
-                            "rt/joint_states" | "rt/joint_commands" => JointState::dds_type_name(),
-                            "rt/load_cells" => balance_msgs::LoadCellArray::dds_type_name(),
-                            "rt/imu" => balance_msgs::Imu::dds_type_name(),
-                            "rt/cop" => balance_msgs::CenterOfPressure::dds_type_name(),
-                            _ => balance_msgs::KinematicState::dds_type_name(),
-                        };
+                let readers: Vec<_> = loop_topics()
+                    .into_iter()
+                    .filter_map(|(name, ty)| {
                         let t = dp
-                            .create_topic((*name).into(), ty, &qos, TopicKind::NoKey)
+                            .create_topic(name.into(), ty, &qos, TopicKind::NoKey)
                             .ok()?;
                         sub.create_datareader_no_key::<JointState, rustdds::serialization::CDRDeserializerAdapter<JointState>>(
                             &t,

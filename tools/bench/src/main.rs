@@ -145,6 +145,11 @@ enum Cmd {
     },
 }
 
+/// A histogram's figures as a JSON value (µs), for the report.
+pub(crate) fn histogram_json(h: &node_runtime::histogram::Histogram) -> Value {
+    serde_json::from_str(&h.to_json()).unwrap_or(Value::Null)
+}
+
 fn machine() -> Value {
     let read = |p: &str| std::fs::read_to_string(p).unwrap_or_default();
     let cpu = read("/proc/cpuinfo")
@@ -214,10 +219,9 @@ fn ddsperf(seconds: u32, size: u32) -> Value {
     // per round trip at its 1 kHz, beside ours (pingpong.rs).
     let window = f64::from(seconds.saturating_sub(3).max(1));
     std::thread::sleep(std::time::Duration::from_secs(2));
-    let before = [procstat::threads(ping.id()), procstat::threads(pong.id())];
+    let pair = procstat::Pair::start([ping.id(), pong.id()]);
     std::thread::sleep(std::time::Duration::from_secs_f64(window));
-    let after = [procstat::threads(ping.id()), procstat::threads(pong.id())];
-    let round_trips = (window * 1000.0) as u64;
+    let threads = pair.per_round_trip((window * 1000.0) as u64, ["ping", "pong"]);
     let out = ping.wait_with_output();
     let _ = pong.kill();
     let _ = pong.wait();
@@ -227,10 +231,7 @@ fn ddsperf(seconds: u32, size: u32) -> Value {
             let mut v = ddsperf_summary(&text);
             v["installed"] = json!(true);
             v["size"] = json!(size);
-            v["threads_per_round_trip"] = json!({
-                "ping": procstat::threads_per(&before[0], &after[0], round_trips),
-                "pong": procstat::threads_per(&before[1], &after[1], round_trips),
-            });
+            v["threads_per_round_trip"] = threads;
             v
         }
         Err(e) => json!({"installed": true, "error": e.to_string()}),
@@ -274,16 +275,22 @@ fn ddsperf_summary(text: &str) -> Value {
             vcsw.push(c);
         }
     }
+    // The first second is the warm-up.
+    for v in [&mut p50, &mut p99, &mut count, &mut vcsw] {
+        if !v.is_empty() {
+            v.remove(0);
+        }
+    }
     let median = |v: &[f64]| -> Option<f64> {
-        let mut v: Vec<f64> = v.iter().skip(1).copied().collect();
+        let mut v = v.to_vec();
         v.sort_by(f64::total_cmp);
         v.get(v.len() / 2).copied()
     };
     json!({
-        "seconds": p50.len().saturating_sub(1),
+        "seconds": p50.len(),
         "p50_us": median(&p50), "p99_us": median(&p99),
-        "p99_us_worst": p99.iter().skip(1).copied().reduce(f64::max),
-        "count": count.iter().skip(1).sum::<f64>(),
+        "p99_us_worst": p99.iter().copied().reduce(f64::max),
+        "count": count.iter().sum::<f64>(),
         "voluntary_context_switches_per_s": median(&vcsw),
         "output_tail": text.lines().rev().take(4).collect::<Vec<_>>(),
     })

@@ -131,13 +131,9 @@ pub fn ping(domain: u16, qos_name: &str, samples: u64) -> anyhow::Result<Value> 
     .map(|name| (name, Histogram::new()))
     .collect();
     let mut lost = 0u64;
-    let me = std::process::id();
-    let (mut before, mut after) = (Vec::new(), Vec::new());
+    let mut threads = Value::Null;
     if ready {
-        before = vec![
-            crate::procstat::threads(me),
-            crate::procstat::threads(child.id()),
-        ];
+        let pair = crate::procstat::Pair::start([std::process::id(), child.id()]);
         let start = Instant::now();
         for k in 0..samples {
             let due = start + Duration::from_millis(k);
@@ -177,26 +173,15 @@ pub fn ping(domain: u16, qos_name: &str, samples: u64) -> anyhow::Result<Value> 
                 lost += 1;
             }
         }
-    }
-    if ready {
-        after = vec![
-            crate::procstat::threads(me),
-            crate::procstat::threads(child.id()),
-        ];
+        threads = pair.per_round_trip(samples.saturating_sub(lost), ["ping", "echo"]);
     }
     let _ = child.kill();
     let _ = child.wait();
-    let hist = |h: &Histogram| serde_json::from_str::<Value>(&h.to_json()).unwrap_or(Value::Null);
-    let n = samples.saturating_sub(lost);
-    let threads = |i: usize| match (before.get(i), after.get(i)) {
-        (Some(b), Some(a)) => crate::procstat::threads_per(b, a, n),
-        _ => Value::Null,
-    };
+    let hist = crate::histogram_json;
     Ok(json!({
         "qos": qos_name, "matched": ready, "samples": samples, "lost": lost,
         "round_trip_us": hist(&rtt),
         "stages": stages.iter().map(|(name, h)| json!({"stage": name, "us": hist(h)})).collect::<Vec<_>>(),
-        // Per round trip.
-        "threads_per_round_trip": {"ping": threads(0), "echo": threads(1)},
+        "threads_per_round_trip": threads,
     }))
 }

@@ -85,8 +85,9 @@ pub fn threads(pid: u32) -> Vec<ThreadSample> {
             continue;
         };
         let read = |f: &str| std::fs::read_to_string(task.path().join(f)).unwrap_or_default();
+        let name = read("comm").trim().to_string();
         // A thread that ended while it was listed.
-        if read("comm").is_empty() {
+        if name.is_empty() {
             continue;
         }
         let sched: Vec<u64> = read("schedstat")
@@ -97,7 +98,7 @@ pub fn threads(pid: u32) -> Vec<ThreadSample> {
         let field = |key: &str| status_field(&status, key);
         out.push(ThreadSample {
             tid,
-            name: read("comm").trim().to_string(),
+            name,
             run_ns: sched.first().copied().unwrap_or(0),
             wait_ns: sched.get(1).copied().unwrap_or(0),
             slices: sched.get(2).copied().unwrap_or(0),
@@ -132,6 +133,35 @@ pub fn threads_per(before: &[ThreadSample], after: &[ThreadSample], per: u64) ->
         })
         .collect();
     serde_json::Value::Array(rows)
+}
+
+/// Both ends of a round-trip measurement: each process's threads read at the start of
+/// the window, then [`Pair::per_round_trip`] at its end.
+pub struct Pair {
+    pids: [u32; 2],
+    before: [Vec<ThreadSample>; 2],
+}
+
+impl Pair {
+    pub fn start(pids: [u32; 2]) -> Self {
+        Self {
+            pids,
+            before: pids.map(threads),
+        }
+    }
+
+    /// What each process's threads did since [`Pair::start`], per round trip
+    /// ([`threads_per`]), under `names`.
+    pub fn per_round_trip(&self, round_trips: u64, names: [&str; 2]) -> serde_json::Value {
+        let mut v = serde_json::Map::new();
+        for ((name, pid), before) in names.iter().zip(self.pids).zip(&self.before) {
+            v.insert(
+                (*name).to_string(),
+                threads_per(before, &threads(pid), round_trips),
+            );
+        }
+        serde_json::Value::Object(v)
+    }
 }
 
 #[cfg(test)]

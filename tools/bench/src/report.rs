@@ -129,24 +129,33 @@ fn against_cyclone(all: &Value, target: &mut impl FnMut(&str, String, &str, bool
         dp["size"], dp["seconds"], f(&dp["p99_us_worst"]), f(&dp["voluntary_context_switches_per_s"])
     );
     let empty = Vec::new();
-    let udp = &all["udp"]["round_trip_us"];
-    if !udp.is_null() {
-        let (a, b) = (f(&udp["p50_us"]), f(&udp["p99_us"]));
+    // One row: ours (p50, p99) and its ratios to Cyclone's.
+    let row = |s: &mut String, what: &str, a: f64, b: f64| {
         s.push_str(&format!(
-            "| raw UDP round trip, two processes (the floor: no middleware) | {a:.0} | {b:.0} | {:.1} | {:.1} |\n",
+            "| {what} | {a:.0} | {b:.0} | {:.1} | {:.1} |\n",
             a / c50,
             b / c99
         ));
+    };
+    let udp = &all["udp"]["round_trip_us"];
+    if !udp.is_null() {
+        row(
+            &mut s,
+            "raw UDP round trip, two processes (the floor: no middleware)",
+            f(&udp["p50_us"]),
+            f(&udp["p99_us"]),
+        );
     }
     for p in all["pingpong"].as_array().unwrap_or(&empty) {
         let h = &p["round_trip_us"];
         let (a, b) = (f(&h["p50_us"]), f(&h["p99_us"]));
         let qos = p["qos"].as_str().unwrap_or("");
-        s.push_str(&format!(
-            "| rustdds ping-pong round trip, {qos} | {a:.0} | {b:.0} | {:.1} | {:.1} |\n",
-            a / c50,
-            b / c99
-        ));
+        row(
+            &mut s,
+            &format!("rustdds ping-pong round trip, {qos}"),
+            a,
+            b,
+        );
         if qos == "reliable" {
             target(
                 "rustdds round trip p50 / Cyclone's (#22)",
@@ -178,11 +187,7 @@ fn against_cyclone(all: &Value, target: &mut impl FnMut(&str, String, &str, bool
         };
         let l = loop_summary(run);
         let (a, b) = (f(&l["loop_p50_us"]), f(&l["loop_p99_us"]));
-        s.push_str(&format!(
-            "| loop, {setup} (`{name}`) | {a:.0} | {b:.0} | {:.1} | {:.1} |\n",
-            a / c50,
-            b / c99
-        ));
+        row(&mut s, &format!("loop, {setup} (`{name}`)"), a, b);
         if name.starts_with("realtime_estimators") {
             target(
                 &format!("{name} loop p50 / Cyclone's round trip p50 (#22)"),
@@ -194,6 +199,11 @@ fn against_cyclone(all: &Value, target: &mut impl FnMut(&str, String, &str, bool
     }
     s.push('\n');
     s
+}
+
+/// A histogram's p50 and p99 as one table cell, " p50 / p99 |".
+fn p50_p99(h: &Value) -> String {
+    format!(" {:.0} / {:.0} |", f(&h["p50_us"]), f(&h["p99_us"]))
 }
 
 /// Where a round trip's time goes (issue #22, item 1): our ping-pong's stages (pingpong.rs)
@@ -221,23 +231,13 @@ fn round_trip_breakdown(all: &Value) -> String {
     for (i, name) in names.iter().enumerate() {
         s.push_str(&format!("| {name} |"));
         for p in pp {
-            let h = &p["stages"][i]["us"];
-            s.push_str(&format!(
-                " {:.0} / {:.0} |",
-                f(&h["p50_us"]),
-                f(&h["p99_us"])
-            ));
+            s.push_str(&p50_p99(&p["stages"][i]["us"]));
         }
         s.push('\n');
     }
     s.push_str("| the round trip |");
     for p in pp {
-        let h = &p["round_trip_us"];
-        s.push_str(&format!(
-            " {:.0} / {:.0} |",
-            f(&h["p50_us"]),
-            f(&h["p99_us"])
-        ));
+        s.push_str(&p50_p99(&p["round_trip_us"]));
     }
     s.push_str("\n\nEvery thread that ran, per round trip (the kernel's `schedstat` and context switches; every pinging thread sleeps until its ping is due):\n\n| process | thread | CPU [µs] | waiting for a CPU [µs] | wake-ups | preemptions |\n|---|---|---|---|---|---|\n");
     let mut rows = |who: &str, v: &Value| {
@@ -278,8 +278,8 @@ fn round_trip_breakdown(all: &Value) -> String {
 
 /// The noisy-peer section (issue #20, item 5): the shipped configuration alone and beside
 /// each noisy peer, one run each in this sitting, with each run's misses against the
-/// reference's.
-fn noisy(runs: &Value) -> String {
+/// reference's; each peer's run is a target.
+fn noisy(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> String {
     let Some(runs) = runs.as_array().filter(|r| !r.is_empty()) else {
         return String::new();
     };
@@ -290,6 +290,15 @@ fn noisy(runs: &Value) -> String {
     let alone = loop_summary(&runs[0]);
     for run in runs {
         let l = loop_summary(run);
+        if let Some(noise) = run["noise"].as_str() {
+            let pct = f(&l["percent"]);
+            target(
+                &format!("deadline misses beside the {noise} peer"),
+                format!("{pct:.3} %"),
+                "≤ 0.1 %",
+                pct <= 0.1,
+            );
+        }
         let peer = match run["noise"].as_str() {
             None => "none (the graph alone)",
             Some("churn") => "churn: a participant joining every 100 ms",
@@ -481,20 +490,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
         );
     }
     s.push_str(&security(&all["security"]));
-    s.push_str(&noisy(&all["noisy"]));
-    for run in all["noisy"].as_array().unwrap_or(&empty) {
-        let Some(noise) = run["noise"].as_str() else {
-            continue;
-        };
-        let l = loop_summary(run);
-        let pct = f(&l["percent"]);
-        target(
-            &format!("deadline misses beside the {noise} peer"),
-            format!("{pct:.3} %"),
-            "≤ 0.1 %",
-            pct <= 0.1,
-        );
-    }
+    s.push_str(&noisy(&all["noisy"], &mut target));
     s.push_str(&timer_floor(&all["timer_floor"]));
     s.push_str("## Lockstep throughput\n\n| run | simulated steps | wall [s] | steps/s |\n|---|---|---|---|\n");
     for run in all["lockstep"].as_array().unwrap_or(&empty) {

@@ -69,7 +69,7 @@ pub fn run(
         "spin_us": spin.as_micros() as u64,
         "overrun": overrun.name(),
         "rephased_ticks": rephased, "lag_ms": lag.as_secs_f64() * 1e3,
-        "lateness": serde_json::from_str::<Value>(&h.to_json()).unwrap_or(Value::Null),
+        "lateness": crate::histogram_json(&h),
         "late_over_1ms_percent": 100.0 * over_1ms as f64 / n,
         "implied_misses": misses,
         "steal_ms": steal_ms,

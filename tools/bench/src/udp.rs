@@ -45,11 +45,7 @@ pub fn ping(samples: u64) -> anyhow::Result<Value> {
     }
     let mut rtt = Histogram::new();
     let mut lost = 0;
-    let me = std::process::id();
-    let before = [
-        crate::procstat::threads(me),
-        crate::procstat::threads(child.id()),
-    ];
+    let threads = crate::procstat::Pair::start([std::process::id(), child.id()]);
     let start = Instant::now();
     for k in 0..samples {
         let due = start + Duration::from_millis(k);
@@ -61,19 +57,12 @@ pub fn ping(samples: u64) -> anyhow::Result<Value> {
             Err(_) => lost += 1,
         }
     }
-    let after = [
-        crate::procstat::threads(me),
-        crate::procstat::threads(child.id()),
-    ];
+    let threads = threads.per_round_trip(samples.saturating_sub(lost), ["ping", "echo"]);
     let _ = child.kill();
     let _ = child.wait();
-    let n = samples.saturating_sub(lost);
     Ok(json!({
         "matched": ready, "samples": samples, "lost": lost,
-        "round_trip_us": serde_json::from_str::<Value>(&rtt.to_json()).unwrap_or(Value::Null),
-        "threads_per_round_trip": {
-            "ping": crate::procstat::threads_per(&before[0], &after[0], n),
-            "echo": crate::procstat::threads_per(&before[1], &after[1], n),
-        },
+        "round_trip_us": crate::histogram_json(&rtt),
+        "threads_per_round_trip": threads,
     }))
 }
