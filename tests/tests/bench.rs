@@ -154,11 +154,47 @@ fn quick_bench_writes_a_complete_report() {
     assert!(r["memory"]["processes"]["sim_robot"]["rss_kb_after_warmup"]
         .as_u64()
         .is_some());
+    // The humanoid: the estimators as nodes and composed into the controller, in lockstep
+    // and realtime; the composed runs' estimate is timed in the controller.
+    let humanoid = r["humanoid"].as_array().unwrap();
+    let kinds: Vec<(&str, &str)> = humanoid
+        .iter()
+        .map(|run| {
+            (
+                run["mode"].as_str().unwrap(),
+                run["inputs"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            ("lockstep", "estimators"),
+            ("lockstep", "sensors"),
+            ("realtime", "estimators"),
+            ("realtime", "sensors")
+        ],
+        "{humanoid:?}"
+    );
+    for run in humanoid {
+        let ctl = &run["processes"]["balance_controller"]["stats"];
+        let steps = run["processes"]["sim_robot"]["stats"]["counters"]["steps"]
+            .as_u64()
+            .unwrap();
+        assert!(steps > 1000, "{run}");
+        let estimates = ctl["histograms"]["estimate"]["count"].as_u64();
+        if run["inputs"] == "sensors" {
+            assert!(estimates.unwrap() + 2 >= steps, "{run}");
+        } else {
+            assert_eq!(estimates, None, "{run}");
+        }
+    }
     let targets = r["targets"].as_array().unwrap();
-    // 6 realtime runs x 3 targets, 3 noisy peers, 3 lockstep runs, the simulator, memory;
-    // with ddsperf (the test command installs it), the four ratios to Cyclone's round trip.
+    // 6 realtime runs x 3 targets, 3 noisy peers, 3 lockstep runs, 4 humanoid runs x 2,
+    // the simulator, memory; with ddsperf (the test command installs it), the four ratios
+    // to Cyclone's round trip.
     let cyclone = r["ddsperf"]["installed"] == true;
-    assert_eq!(targets.len(), if cyclone { 30 } else { 26 }, "{targets:?}");
+    assert_eq!(targets.len(), if cyclone { 38 } else { 34 }, "{targets:?}");
     if cyclone {
         let d = &r["ddsperf"];
         assert!(d["count"].as_f64().unwrap() > 1000.0, "{d}");
@@ -178,6 +214,8 @@ fn quick_bench_writes_a_complete_report() {
         "realtime_sensors_pinned_halting",
         "realtime_sensors_pinned_estimators_on_cpu1",
         "grid restarts",
+        "## The humanoid",
+        "humanoid_realtime_sensors_pinned",
     ] {
         assert!(md.contains(want), "report.md lacks {want}");
     }

@@ -60,6 +60,33 @@ fn hyon_figure(out: &std::path::Path, name: &str) -> serde_json::Value {
         .unwrap()
 }
 
+/// `inputs: sensors` (#22): the controller composes the state and CoP estimators into its
+/// process, configured by their sections of the same file, and reads joint_states, imu and
+/// load_cells itself. In lockstep the law sees the kinematic state the state estimator
+/// would have published, so the run is the four-process run: the same reference, the same
+/// tolerance.
+#[test]
+fn the_push_with_the_estimators_composed_into_the_controller_is_the_same_run() {
+    let (code, out) = experiment(
+        "config/hyon2007_push.yaml",
+        &["-p", "balance_controller:inputs:=sensors"],
+        false,
+    );
+    let ctl = node_log(out.path(), "balance_controller");
+    assert_eq!(code, 0, "{}\n{ctl}", node_log(out.path(), "sim_robot"));
+    assert!(
+        ctl.contains("composed from the state_estimator and cop_estimator parameters"),
+        "{ctl}"
+    );
+    assert!(ctl.contains("rejected 0, invalid_cop 0"), "{ctl}");
+    check_reference(
+        &out.path().join("trajectory.csv"),
+        "hyon2007_push",
+        50,
+        &["command_latency_us"],
+    );
+}
+
 #[test]
 fn the_humanoid_recovers_from_a_chest_push_through_the_dds_graph() {
     let (code, out) = experiment("config/hyon2007_push.yaml", &[], true);

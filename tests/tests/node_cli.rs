@@ -335,6 +335,38 @@ fn floating_base_modes_exit_2_naming_the_problem() {
             ],
             "contact_feet: `middle` is not one of feet.names",
         ),
+        // The estimators composed into the controller (inputs: sensors) are checked as
+        // the nodes check them, from their own sections of the same file, and named so.
+        (
+            "balance_controller",
+            vec!["-p", "inputs:=sensors", "-p", "state_estimator:base:=fixed"],
+            "the composed state_estimator has base: fixed",
+        ),
+        (
+            "balance_controller",
+            vec![
+                "-p",
+                "inputs:=sensors",
+                "-p",
+                "state_estimator:feet.frames:=[l_foot]",
+            ],
+            "the composed state_estimator: feet.names has 2 entries and feet.frames 1",
+        ),
+        (
+            "balance_controller",
+            vec![
+                "-p",
+                "inputs:=sensors",
+                "-p",
+                "cop_estimator:cells.x:=[0.1]",
+            ],
+            "the composed cop_estimator: cells.x has 1 entries but cells.names has 8",
+        ),
+        (
+            "balance_controller",
+            vec!["-p", "inputs:=sensors", "-p", "state_estimator:sync:=later"],
+            "the composed state_estimator: ",
+        ),
     ];
     for (node, extra, want) in cases {
         let mut args = vec!["--ros-args", "--params-file", hyon];

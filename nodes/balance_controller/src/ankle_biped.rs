@@ -6,7 +6,7 @@
 //! stamp); an input the law rejects holds the previous command and says why. In realtime a
 //! silent `kinematic_state` or `cop` hands the robot to the joint hold (joint_hold.rs).
 
-use crate::joint_hold::{HoldGains, JointHold};
+use crate::joint_hold::{Encoders, HoldGains, JointHold};
 use crate::joint_output::{retune, CycleReport, JointOutput};
 use crate::params::ControllerParams;
 use balance_core::controller::{
@@ -245,7 +245,11 @@ pub fn run(
         &["kinematic_state", "cop"],
         b.p.watchdog.deadline,
         b.p.watchdog.recover_time,
-        b.p.mode == Mode::Realtime,
+        if b.p.mode == Mode::Realtime {
+            Encoders::Subscribe
+        } else {
+            Encoders::Off
+        },
         loop_qos(b.p.loop_qos),
         HoldGains::from_params(&b.p).map_err(usage)?,
     )?;

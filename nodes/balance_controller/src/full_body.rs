@@ -7,9 +7,10 @@
 //! previous command and says why in the status. In realtime a silent `kinematic_state`
 //! hands the robot to the joint hold (joint_hold.rs).
 
-use crate::joint_hold::{HoldGains, JointHold};
+use crate::composed::{self, Composed};
+use crate::joint_hold::{Encoders, HoldGains, JointHold};
 use crate::joint_output::{retune, CycleReport, JointOutput};
-use crate::params::{ControllerParams, CopRegionParam};
+use crate::params::{ControllerParams, CopRegionParam, Inputs};
 use crate::reach::Reach;
 use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput};
 use balance_core::hyon::balancer::{BalanceGains, CopRegion};
@@ -322,16 +323,45 @@ fn law_markers(k: &KinematicState, cop: &Vector3<f64>, target: &Vector3<f64>) ->
     }
 }
 
+/// Where the law's kinematic state comes from. One per node, made once and never moved on
+/// the loop's path, so the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
+enum KinInput {
+    /// The state estimator's `kinematic_state`.
+    Topic(Input<KinematicState>),
+    /// The estimators composed in this process, from the sensors (`inputs: sensors`).
+    Composed(Composed),
+}
+
 /// The law between the driver's wake-ups: the input, the cycle, the realtime hold.
 struct FullBodyTask {
     c: FullBody,
-    kin: Input<KinematicState>,
+    kin: KinInput,
     hold: JointHold,
+}
+
+impl FullBodyTask {
+    /// One answer per stamp; the same stamp again is a re-sent sample (a simulator's
+    /// step-0 handshake) and is answered again.
+    fn answer(&mut self, k: &KinematicState, sent_ns: Option<i64>) -> anyhow::Result<()> {
+        let stamp = k.header.stamp.nanos();
+        if self.c.last_stamp.is_some_and(|s| stamp < s) {
+            return Ok(());
+        }
+        self.c.last_stamp = Some(stamp);
+        if !self.hold.active() {
+            self.c.cycle(k, sent_ns)?;
+        }
+        Ok(())
+    }
 }
 
 impl NodeTask for FullBodyTask {
     fn register(&mut self, poller: &mut Poller) -> std::io::Result<()> {
-        poller.register(&mut self.kin.sub, 0)?;
+        match &mut self.kin {
+            KinInput::Topic(kin) => poller.register(&mut kin.sub, 0)?,
+            KinInput::Composed(c) => c.register(poller, 2)?,
+        }
         self.hold.register(poller, 1)
     }
 
@@ -343,18 +373,16 @@ impl NodeTask for FullBodyTask {
 
     fn wake(&mut self) -> anyhow::Result<()> {
         self.c.out.cmd.poll()?;
-        while let Some(t) = self.kin.take() {
-            self.hold.feed(0);
-            // One answer per stamp; the same stamp again is a re-sent sample (a
-            // simulator's step-0 handshake) and is answered again.
-            let stamp = t.msg.header.stamp.nanos();
-            if self.c.last_stamp.is_some_and(|s| stamp < s) {
-                continue;
-            }
-            self.c.last_stamp = Some(stamp);
-            if !self.hold.active() {
-                self.c.cycle(&t.msg, t.sent_ns)?;
-            }
+        loop {
+            let next = match &mut self.kin {
+                KinInput::Topic(kin) => kin.take().map(|t| {
+                    self.hold.feed(0);
+                    (t.msg, t.sent_ns)
+                }),
+                KinInput::Composed(c) => c.next(&mut self.hold),
+            };
+            let Some((k, sent_ns)) = next else { break };
+            self.answer(&k, sent_ns)?;
         }
         self.c.out.serve_hold(&mut self.hold, Vec::new)?;
         Ok(())
@@ -402,10 +430,14 @@ pub fn run(
         }
     );
     let lq = loop_qos(p.loop_qos);
-    let kin = Input::new(
-        node.subscription::<KinematicState>("kinematic_state", lq.clone())?,
-        "kinematic_state",
-    );
+    let kin = if p.inputs == Inputs::Sensors {
+        KinInput::Composed(Composed::new(&cfg, &mut node, lq)?)
+    } else {
+        KinInput::Topic(Input::new(
+            node.subscription::<KinematicState>("kinematic_state", lq)?,
+            "kinematic_state",
+        ))
+    };
     let c = FullBody {
         out: JointOutput::new(&mut node, &p, "full_body")?,
         target: None,
@@ -422,12 +454,21 @@ pub fn run(
         )?,
         p,
     };
+    let (inputs, encoders) = match &kin {
+        KinInput::Topic(_) => (&["kinematic_state"][..], Encoders::Subscribe),
+        KinInput::Composed(_) => (&composed::INPUTS[..], Encoders::Fed),
+    };
+    let encoders = if c.p.mode == Mode::Realtime {
+        encoders
+    } else {
+        Encoders::Off
+    };
     let hold = JointHold::new(
         &mut node,
-        &["kinematic_state"],
+        inputs,
         c.p.watchdog.deadline,
         c.p.watchdog.recover_time,
-        c.p.mode == Mode::Realtime,
+        encoders,
         loop_qos(c.p.loop_qos),
         HoldGains::from_params(&c.p).map_err(usage)?,
     )?;
@@ -441,14 +482,26 @@ pub fn run(
     )?;
     let FullBodyTask { mut c, kin, hold } = task;
     let mut stats = c.out.report(&hold);
-    stats.add("decode_errors", kin.decode_errors());
-    stats.add("refused", kin.refused());
-    stats.finish_with_input(
-        "balance_controller",
-        &kin.latency,
-        "kin_latency",
-        cfg.common.stats.as_deref(),
-    );
+    match &kin {
+        KinInput::Topic(kin) => {
+            stats.add("decode_errors", kin.decode_errors());
+            stats.add("refused", kin.refused());
+            stats.include(&[("kin_latency", &kin.latency)], &[]);
+        }
+        KinInput::Composed(e) => {
+            let (decode_errors, refused) = e.input_counts();
+            stats.add("decode_errors", decode_errors);
+            stats.add("refused", refused);
+            stats.include(
+                &[
+                    ("joint_states_latency", &e.joints.latency),
+                    ("estimate", &e.estimate),
+                ],
+                &[("rejected", e.counts.0), ("invalid_cop", e.counts.1)],
+            );
+        }
+    }
+    stats.finish("balance_controller", cfg.common.stats.as_deref());
     drop((kin, c, hold));
     drop(node);
     Ok(0)

@@ -99,11 +99,26 @@ struct Hold {
     tau: Vec<f64>,
 }
 
+/// Where the hold's encoder samples come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Encoders {
+    /// No hold (lockstep: the guard is off).
+    Off,
+    /// Its own `joint_states` subscription.
+    Subscribe,
+    /// The law's, passed on with [`JointHold::encoder`] (a law that reads `joint_states`
+    /// itself: one reader of the topic, not two).
+    Fed,
+}
+
 /// The watchdog over the law's inputs and the joint hold it falls back to.
 pub struct JointHold {
     watchdog: Watchdog,
     epoch: Instant,
     joints: Option<Input<JointState>>,
+    encoders: Encoders,
+    /// With `Encoders::Fed`: a sample came since the last check.
+    fed_fresh: bool,
     newest: Option<JointState>,
     hold: Option<Hold>,
     reason: String,
@@ -119,18 +134,18 @@ pub struct JointHold {
 impl JointHold {
     /// Guards `inputs` (watchdog input names, fed by index with [`JointHold::feed`]) with
     /// `deadline_s` and, after a trip, `recover_s` of fresh inputs before the law resumes;
-    /// `realtime`: subscribes to `joint_states` for the hold (otherwise the guard is off).
+    /// `encoders`: where the hold's `joint_states` come from (`Off`: the guard is off).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         node: &mut RosNode,
         inputs: &[&str],
         deadline_s: f64,
         recover_s: f64,
-        realtime: bool,
+        encoders: Encoders,
         qos: dds_link::Qos,
         gains: HoldGains,
     ) -> Result<Self, dds_link::LinkError> {
-        let joints = if realtime {
+        let joints = if encoders == Encoders::Subscribe {
             Some(Input::new(
                 node.subscription::<JointState>("joint_states", qos)?,
                 "joint_states",
@@ -142,6 +157,8 @@ impl JointHold {
             watchdog: Watchdog::new((deadline_s * 1e9) as u64, (recover_s * 1e9) as u64, inputs),
             epoch: Instant::now(),
             joints,
+            encoders,
+            fed_fresh: false,
             newest: None,
             hold: None,
             reason: String::new(),
@@ -164,6 +181,14 @@ impl JointHold {
     pub fn feed(&mut self, i: usize) {
         let now = self.epoch.elapsed().as_nanos() as u64;
         self.watchdog.feed(i, now);
+    }
+
+    /// An encoder sample the law took (`Encoders::Fed`; otherwise ignored).
+    pub fn encoder(&mut self, js: &JointState) {
+        if self.encoders == Encoders::Fed {
+            self.newest = Some(js.clone());
+            self.fed_fresh = true;
+        }
     }
 
     /// Whether the hold is on (the law must not command).
@@ -208,12 +233,18 @@ impl JointHold {
     /// `last_command` (the law's newest) as the torque held; leaving it logs. Returns the
     /// hold's command for the newest encoder sample when the hold is on and one came.
     pub fn poll(&mut self, last_command: Option<&JointState>) -> Option<JointState> {
-        let joints = self.joints.as_mut()?;
-        let mut fresh = false;
-        while let Some(t) = joints.take() {
-            self.newest = Some(t.msg);
-            fresh = true;
-        }
+        let fresh = match (self.encoders, self.joints.as_mut()) {
+            (Encoders::Subscribe, Some(joints)) => {
+                let mut fresh = false;
+                while let Some(t) = joints.take() {
+                    self.newest = Some(t.msg);
+                    fresh = true;
+                }
+                fresh
+            }
+            (Encoders::Fed, _) => std::mem::take(&mut self.fed_fresh),
+            _ => return None,
+        };
         let now = self.epoch.elapsed().as_nanos() as u64;
         self.decide(now, fresh, last_command)
     }
@@ -424,6 +455,8 @@ mod tests {
             watchdog: Watchdog::new(5_000_000, 0, &["kinematic_state", "cop"]),
             epoch: Instant::now(),
             joints: None,
+            encoders: Encoders::Fed,
+            fed_fresh: false,
             newest: Some(JointState {
                 name: vec!["a".into(), "b".into()],
                 position: vec![0.1, -0.2],

@@ -13,6 +13,7 @@
 mod ankle_biped;
 mod ankle_planar;
 mod command_gate;
+mod composed;
 mod end_to_end;
 mod full_body;
 mod gain_design;

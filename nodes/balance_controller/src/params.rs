@@ -26,7 +26,7 @@ node_runtime::param_enum! {
 }
 
 node_runtime::param_enum! {
-    /// `inputs` of the planar law: the estimators' topics or the sensors directly.
+    /// `inputs` of the planar and the full-body law: the estimators' topics or the sensors directly.
     pub enum Inputs {
         Estimators = "estimators",
         Sensors = "sensors",
@@ -58,7 +58,7 @@ node_runtime::parameters! {
         feedback: FeedbackParam = FeedbackParam::ForceDifference, Range::OneOf(FeedbackParam::NAMES), fixed;
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
         loop_qos: LoopQos = LoopQos::Reliable, Range::OneOf(LoopQos::NAMES), fixed;
-        /// Inputs: estimators (kinematic_state + cop) or sensors (joint_states + load_cells directly: one DDS hop fewer on the critical path).
+        /// Inputs: estimators (kinematic_state + cop; full_body: kinematic_state) or sensors (one DDS hop fewer on the critical path, two for full_body: ankle_grf reads joint_states + load_cells; full_body composes the state and CoP estimators in its process, configured by their state_estimator and cop_estimator parameter sections, and reads joint_states, imu and load_cells).
         inputs: Inputs = Inputs::Estimators, Range::OneOf(Inputs::NAMES), fixed;
         /// inputs = sensors: the heel and toe load cells in load_cells.
         cell_names: Vec<String> = vec!["heel".to_string(), "toe".to_string()], Range::Any, fixed;

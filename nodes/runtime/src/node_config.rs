@@ -89,6 +89,31 @@ impl<P: NodeParameters> NodeConfig<P> {
 }
 
 impl<P> NodeConfig<P> {
+    /// The parameters of node `name` composed into this node's process (a ROS 2
+    /// component in the same container): its section of the same parameter files, in this
+    /// node's namespace, and the `-p name:param:=value` overrides naming it; overrides
+    /// that name no node are this node's own. An error names the parameter and where it
+    /// came from, as the node's own start-up would.
+    pub fn composed<Q: NodeParameters>(&self, name: &str) -> Result<Q, ParamError> {
+        let id = NodeIdentity {
+            name: name.to_string(),
+            namespace: self.identity.namespace.clone(),
+        };
+        let mut specs = Q::specs();
+        specs.extend(common_specs());
+        let ros = RosArgs {
+            params: self
+                .ros
+                .params
+                .iter()
+                .filter(|s| !matches!(s, ParamSource::Override { node: None, .. }))
+                .cloned()
+                .collect(),
+            ..self.ros.clone()
+        };
+        Q::from_set(&load_params(specs, &ros, &id)?)
+    }
+
     /// A topic name after namespace expansion and remapping.
     pub fn topic(&self, name: &str) -> Result<String, NameError> {
         self.identity.resolve_topic(name, &self.remaps)

@@ -88,6 +88,21 @@ impl NodeStats {
         )
     }
 
+    /// Adds histograms and counters kept elsewhere (an input's latency, a composed
+    /// part's figures), each under its name.
+    pub fn include(
+        &mut self,
+        hists: &[(&'static str, &Histogram)],
+        counters: &[(&'static str, u64)],
+    ) {
+        for (name, input) in hists {
+            let mut h = Histogram::new();
+            h.merge(input);
+            self.hists.push((name, h));
+        }
+        self.counters.extend_from_slice(counters);
+    }
+
     /// Adds `input` (an input's latency histogram) under `name`, then [`Self::finish`].
     pub fn finish_with_input(
         mut self,
@@ -96,9 +111,7 @@ impl NodeStats {
         name: &'static str,
         path: Option<&Path>,
     ) {
-        let mut h = Histogram::new();
-        h.merge(input);
-        self.hists.push((name, h));
+        self.include(&[(name, input)], &[]);
         self.finish(node, path);
     }
 

@@ -261,3 +261,37 @@ fn domain_id_from_env_and_option() {
         .contains("ROS_DOMAIN_ID=`abc`"));
     assert!(domain_id(Some(300), None).is_err());
 }
+
+/// A node composed into another's process reads its own section of the same files in the
+/// host's namespace and the overrides that name it; overrides naming no node are the
+/// host's, and a bad value in its section is an error naming the parameter.
+#[test]
+fn a_composed_node_reads_its_own_section_and_overrides() {
+    let f = file(
+        "/robot/ctl:\n  ros__parameters:\n    kd: 2.0\n/robot/est:\n  ros__parameters:\n    kd: 3.0\n    cells: 8\nest:\n  ros__parameters:\n    kd: 99.0\n",
+    );
+    let args = format!(
+        "x --ros-args -r __ns:=/robot --params-file {} -p kd:=4.0 -p est:model.body_mass:=7.5",
+        f.path().display()
+    );
+    let (_, cfg) = parse::<Cli, TestParams>("ctl", &argv(&args), |c| &c.common)
+        .unwrap()
+        .unwrap();
+    assert_eq!(cfg.params.kd, 4.0, "the bare override is the host's");
+    let est: TestParams = cfg.composed("est").unwrap();
+    assert_eq!(
+        (est.kd, est.cells, est.model.body_mass),
+        (3.0, 8, 7.5),
+        "its namespaced section and its own override, not the host's"
+    );
+    let bad = file("/robot/est:\n  ros__parameters:\n    cells: 0\n");
+    let args = format!(
+        "x --ros-args -r __ns:=/robot --params-file {}",
+        bad.path().display()
+    );
+    let (_, cfg) = parse::<Cli, TestParams>("ctl", &argv(&args), |c| &c.common)
+        .unwrap()
+        .unwrap();
+    let e = cfg.composed::<TestParams>("est").unwrap_err().to_string();
+    assert!(e.contains("cells"), "{e}");
+}

@@ -6,4 +6,6 @@
 
 pub mod estimator;
 pub mod leg_odometry;
+pub mod params;
+pub mod sync;
 pub mod velocity_filter;

@@ -13,95 +13,13 @@
 use balance_msgs::{CenterOfPressure, Imu, JointState, StringMessage, TFMessage, Time};
 use clap::Parser;
 use dds_link::{qos::loop_qos, usage, Input, NodeTask, Poller, Publisher, RatedPublisher, RosNode};
-use nalgebra::Vector3;
 use node_runtime::logging::Repeated;
-use node_runtime::{CommonArgs, LoopQos, NodeConfig, NodeStats, Range, Shutdown};
+use node_runtime::{CommonArgs, NodeConfig, NodeStats, Shutdown};
 use robot_model::Model;
-use state_estimator::estimator::{Estimator, FloatingSetup};
-use state_estimator::leg_odometry::LegOdometry;
-use state_estimator::velocity_filter::VelocityFilter;
+use state_estimator::estimator::Estimator;
+use state_estimator::params::{estimator, InputSync, StateParams};
+use state_estimator::sync::FloatingSync;
 use std::time::{Duration, Instant};
-
-node_runtime::param_enum! {
-    /// `velocity_source`: the joint velocities as measured, or differentiated and filtered.
-    pub enum VelocitySource {
-        Measured = "measured",
-        Differentiate = "differentiate",
-    }
-}
-
-node_runtime::param_enum! {
-    /// `unknown_joints`: a joint_states joint the model lacks is an error, or ignored.
-    pub enum UnknownJoints {
-        Error = "error",
-        Ignore = "ignore",
-    }
-}
-
-node_runtime::param_enum! {
-    /// `base`: the model's root fixed to the world, or on a free flyer estimated from the
-    /// IMU and leg odometry.
-    pub enum Base {
-        Fixed = "fixed",
-        Floating = "floating",
-    }
-}
-
-node_runtime::param_enum! {
-    /// `sync` of the floating base's inputs: matched by stamp (lockstep) or the newest.
-    pub enum InputSync {
-        Stamp = "stamp",
-        Newest = "newest",
-    }
-}
-
-node_runtime::parameters! {
-    /// Parameters of the state estimator.
-    pub struct StateParams {
-        /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
-        loop_qos: LoopQos = LoopQos::Reliable, Range::OneOf(LoopQos::NAMES), fixed;
-        /// The robot's URDF file.
-        urdf_file: String = "urdf/planar_biped.urdf".to_string(), Range::Any, fixed;
-        /// Frames (links) whose positions and Jacobians are published as contact points.
-        contact_frames: Vec<String> = vec!["heel_contact".to_string(), "toe_contact".to_string()], Range::Any, fixed;
-        /// Frames (links) published as task points (position, velocity, Jacobian): a hand or a swinging foot for full_body's reach task (Hyon eqs. 33-34); empty: none.
-        task_frames: Vec<String> = vec![], Range::Any, fixed;
-        /// Joint velocities: measured (from joint_states) or differentiate (filtered finite difference of positions).
-        velocity_source: VelocitySource = VelocitySource::Measured, Range::OneOf(VelocitySource::NAMES), fixed;
-        /// Cut-off of the differentiating filter [Hz].
-        velocity_filter_cutoff: f64 = 50.0, Range::float(0.1, 1e4), fixed;
-        /// frame_id of the kinematic state.
-        frame_id: String = "world".to_string(), Range::Any, fixed;
-        /// Joints in joint_states that are not in the model: error (reject the sample) or ignore.
-        unknown_joints: UnknownJoints = UnknownJoints::Error, Range::OneOf(UnknownJoints::NAMES), fixed;
-        /// The root link: fixed (the world's origin) or floating (free flyer: IMU and leg odometry).
-        base: Base = Base::Fixed, Range::OneOf(Base::NAMES), fixed;
-        /// Floating base: the frame (link) of the IMU, rigidly on the root link; empty: the root link.
-        imu_frame: String = String::new(), Range::Any, fixed;
-        /// The feet of a floating-base robot (leg odometry and contacts): the `feet.*` parameters.
-        feet: group StateFeetParams;
-        /// Floating base: the foot (of feet.names) each contact frame belongs to (same length as contact_frames).
-        contact_feet: Vec<String> = vec![], Range::Any, fixed;
-        /// Floating base: the base position [m] before the first foot touches down.
-        initial_base_position: Vec<f64> = vec![0.0, 0.0, 0.0], Range::float(-1e6, 1e6), fixed;
-        /// Floating base: estimate when joint_states, imu and cop of the same stamp are in (stamp: lockstep) or from the newest of each (newest: realtime).
-        sync: InputSync = InputSync::Stamp, Range::OneOf(InputSync::NAMES), fixed;
-        /// Publish as robot_state_publisher does: robot_description (the URDF text) and /tf_static once, latched, and /tf from each estimate at tf_rate.
-        robot_state: bool = true, Range::Any, fixed;
-        /// Rate of /tf [Hz] in the samples' time (their stamps; 1 kHz estimates, 100 Hz transforms by default).
-        tf_rate: f64 = 100.0, Range::float(0.1, 1e4), fixed;
-    }
-}
-
-node_runtime::parameters! {
-    /// state_estimator: the `feet.*` parameters.
-    pub struct StateFeetParams {
-        /// Floating base: the feet, by the CoP estimator's foot names.
-        names: Vec<String> = vec![], Range::Any, fixed;
-        /// Floating base: each foot's frame, anchored while the foot is in contact (same length as feet.names).
-        frames: Vec<String> = vec![], Range::Any, fixed;
-    }
-}
 
 /// Kinematic state estimator.
 #[derive(Parser, Debug)]
@@ -111,146 +29,11 @@ struct Cli {
     common: CommonArgs,
 }
 
-/// The floating-base set-up from the parameters, each name checked against the model.
-#[cfg_attr(not(test), deny(clippy::indexing_slicing))]
-fn floating_setup(model: &Model, p: &StateParams) -> Result<FloatingSetup, String> {
-    let root = &model.frames.first().ok_or("the model has no frames")?.name;
-    let imu_frame = if p.imu_frame.is_empty() {
-        root
-    } else {
-        &p.imu_frame
-    };
-    let imu = model
-        .frame_index(imu_frame)
-        .map_err(|e| format!("imu_frame: {e}"))?;
-    let imu_frame_data = model
-        .frames
-        .get(imu)
-        .ok_or_else(|| format!("imu_frame: no frame {imu}"))?;
-    if imu_frame_data.body != 0 {
-        return Err(format!(
-            "imu_frame `{imu_frame}` is not rigidly attached to the root link `{root}`: the base orientation is the IMU's"
-        ));
-    }
-    if p.feet.names.is_empty() || p.feet.names.len() != p.feet.frames.len() {
-        return Err(format!(
-            "feet.names has {} entries and feet.frames {}: a floating base needs one frame per foot, at least one foot",
-            p.feet.names.len(),
-            p.feet.frames.len()
-        ));
-    }
-    let feet = p
-        .feet
-        .frames
-        .iter()
-        .map(|f| {
-            model
-                .frame_index(f)
-                .map_err(|e| format!("feet.frames: {e}"))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    if p.contact_feet.len() != p.contact_frames.len() {
-        return Err(format!(
-            "contact_feet has {} entries, contact_frames {}: expected the foot of each contact frame",
-            p.contact_feet.len(),
-            p.contact_frames.len()
-        ));
-    }
-    let contact_foot = p
-        .contact_feet
-        .iter()
-        .map(|f| {
-            p.feet.names.iter().position(|n| n == f).ok_or_else(|| {
-                format!(
-                    "contact_feet: `{f}` is not one of feet.names {:?}",
-                    p.feet.names
-                )
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let [x, y, z] = p.initial_base_position[..] else {
-        return Err(format!(
-            "initial_base_position has {} entries: expected x y z",
-            p.initial_base_position.len()
-        ));
-    };
-    Ok(FloatingSetup {
-        imu_in_root: imu_frame_data.placement,
-        foot_names: p.feet.names.clone(),
-        odometry: LegOdometry::new(feet, Vector3::new(x, y, z)),
-        contact_foot,
-    })
-}
-
-/// The floating base's inputs and the newest sample of each.
+/// The floating base's subscriptions and their samples matched.
 struct FloatingInputs {
     imu: Input<Imu>,
     cop: Input<CenterOfPressure>,
-    joints: Option<JointState>,
-    /// A joint state arrived that has not been estimated from (a re-sent one included).
-    new_joints: bool,
-    newest_imu: Option<Imu>,
-    newest_cop: Option<CenterOfPressure>,
-    done: Option<u64>,
-    waiting_since: Option<Instant>,
-}
-
-impl FloatingInputs {
-    /// Takes what arrived; returns the samples to estimate from when they are ready
-    /// (`exact`: all three stamped alike; else the newest of each, for a joint state not
-    /// yet estimated).
-    fn ready(&mut self, exact: bool) -> Option<(JointState, Imu, CenterOfPressure)> {
-        while let Some(t) = self.imu.take() {
-            self.newest_imu = Some(t.msg);
-        }
-        while let Some(t) = self.cop.take() {
-            // A stale notice for a step already measured does not replace its CoP.
-            if t.msg.replaces(self.newest_cop.as_ref()) {
-                self.newest_cop = Some(t.msg);
-            }
-        }
-        let (j, i, c) = (
-            self.joints.as_ref()?,
-            self.newest_imu.as_ref()?,
-            self.newest_cop.as_ref()?,
-        );
-        let stamp = j.header.stamp.nanos();
-        // A re-sent sample (a simulator's step-0 handshake) is answered again.
-        let fresh = self.new_joints && self.done.is_none_or(|d| stamp >= d);
-        let matched = i.header.stamp.nanos() == stamp && c.header.stamp.nanos() == stamp;
-        if !fresh || (exact && !matched) {
-            return None;
-        }
-        self.done = Some(stamp);
-        self.new_joints = false;
-        self.waiting_since = None;
-        Some((j.clone(), i.clone(), c.clone()))
-    }
-
-    /// What the newest joint state still waits for, once it has waited over a second.
-    fn stalled(&mut self) -> Option<String> {
-        let j = self.joints.as_ref()?;
-        let stamp = j.header.stamp.nanos();
-        if !self.new_joints || self.done.is_some_and(|d| stamp < d) {
-            return None;
-        }
-        let since = *self.waiting_since.get_or_insert_with(Instant::now);
-        if since.elapsed() < Duration::from_secs(1) {
-            return None;
-        }
-        self.waiting_since = Some(Instant::now());
-        let of = |s: Option<u64>| {
-            s.map_or("none yet".to_string(), |s| {
-                format!("{:.3} s", s as f64 * 1e-9)
-            })
-        };
-        Some(format!(
-            "joint_states stamped {:.3} s waits for imu (newest {}) and cop (newest {}) of its stamp (sync: stamp)",
-            stamp as f64 * 1e-9,
-            of(self.newest_imu.as_ref().map(|m| m.header.stamp.nanos())),
-            of(self.newest_cop.as_ref().map(|m| m.header.stamp.nanos())),
-        ))
-    }
+    sync: FloatingSync,
 }
 
 /// `/tf` as robot_state_publisher sends it, from the estimates: every moving joint's
@@ -328,18 +111,23 @@ impl NodeTask for EstimatorTask {
                 }
                 Some(f) => {
                     while let Some(t) = self.sub.take() {
-                        f.joints = Some(t.msg);
-                        f.new_joints = true;
+                        f.sync.joints(t.msg);
                     }
-                    let Some((j, i, c)) = f.ready(self.exact) else {
-                        if let Some(why) = f.stalled() {
+                    while let Some(t) = f.imu.take() {
+                        f.sync.imu(t.msg);
+                    }
+                    while let Some(t) = f.cop.take() {
+                        f.sync.cop(t.msg);
+                    }
+                    let Some((j, i, c)) = f.sync.ready(self.exact) else {
+                        if let Some(why) = f.sync.stalled() {
                             if let Some(n) = self.stalls.hit() {
                                 log::warn!("{why} ({n} so far)");
                             }
                         }
                         break;
                     };
-                    self.est.estimate_floating(&j, &i, &c, &self.frame_id)
+                    self.est.estimate_floating(j, i, c, &self.frame_id)
                 }
             };
             match result {
@@ -365,38 +153,15 @@ impl NodeTask for EstimatorTask {
 
 fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
     let p = cfg.params.clone();
-    let (model, urdf) = Model::from_file_with_text(std::path::Path::new(&p.urdf_file))
-        .map_err(|e| usage(format!("urdf_file: {e}")))?;
-    let contacts = model
-        .frame_indices(&p.contact_frames)
-        .map_err(|e| usage(format!("contact_frames: {e}")))?;
-    let tasks = model
-        .frame_indices(&p.task_frames)
-        .map_err(|e| usage(format!("task_frames: {e}")))?;
-    let floating = (p.base == Base::Floating)
-        .then(|| floating_setup(&model, &p))
-        .transpose()
-        .map_err(usage)?;
-    let n = model.nq();
+    let (est, urdf) = estimator(&p).map_err(usage)?;
     log::info!(
         "model `{}`: {} joints {:?}, mass {:.3} kg, {} base",
-        model.name,
-        n,
-        model.joint_names,
-        model.total_mass,
+        est.model.name,
+        est.model.nq(),
+        est.model.joint_names,
+        est.model.total_mass,
         p.base
     );
-    let filter = (p.velocity_source == VelocitySource::Differentiate)
-        .then(|| VelocityFilter::new(p.velocity_filter_cutoff, n));
-    let est = Estimator::new(
-        model,
-        contacts,
-        p.contact_frames.clone(),
-        filter,
-        p.unknown_joints == UnknownJoints::Ignore,
-        floating,
-    )
-    .with_tasks(tasks, p.task_frames.clone());
     let lq = loop_qos(cfg.params.loop_qos);
     let sub = Input::new(
         node.subscription::<JointState>("joint_states", lq.clone())?,
@@ -411,12 +176,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         Some(FloatingInputs {
             imu,
             cop,
-            joints: None,
-            new_joints: false,
-            newest_imu: None,
-            newest_cop: None,
-            done: None,
-            waiting_since: None,
+            sync: FloatingSync::default(),
         })
     } else {
         None

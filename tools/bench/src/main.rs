@@ -453,6 +453,50 @@ fn run_all(
             noise: None,
         })?);
     }
+    // The humanoid (issue #22): Hyon's full-body law on config/hyon2007_push.yaml, the
+    // estimators as their own nodes and composed into the controller (inputs: sensors),
+    // in lockstep and in the shipped realtime set-up.
+    let humanoid_config = std::fs::canonicalize(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../config/hyon2007_push.yaml"
+    ))?;
+    let mut humanoid = Vec::new();
+    for (realtime, inputs) in [
+        (false, "estimators"),
+        (false, "sensors"),
+        (true, "estimators"),
+        (true, "sensors"),
+    ] {
+        let run = graph::GraphRun {
+            name: format!(
+                "humanoid_{}",
+                named(if realtime { "realtime" } else { "lockstep" }, inputs, true)
+            ),
+            realtime,
+            inputs: inputs.to_string(),
+            duration_s: if realtime {
+                (rt_s / 3.0).max(2.0)
+            } else {
+                ls_s
+            },
+            rt_priority: if realtime { prio } else { 0 },
+            cpu_latency_us: realtime.then_some(0),
+            pin: true,
+            monitor_cpu: usize::from(!realtime),
+            warmup_s: 0.0,
+            overrun: Overrun::Rephase,
+            keystore: None,
+            noise: None,
+        };
+        step(&format!("{}, {} s", run.name, run.duration_s));
+        humanoid.push(graph::run(
+            &bin,
+            &humanoid_config,
+            domain,
+            &out.join(&run.name),
+            &run,
+        )?);
+    }
     step("in-process loop and simulator alone");
     let floor = floor::in_process((ls_s * 1000.0) as usize, 5);
     let sim = floor::simulator(2_000_000);
@@ -486,7 +530,7 @@ fn run_all(
     };
     let all = json!({
         "machine": machine(),
-        "realtime": runs, "security": security, "noisy": noisy, "timer_floor": timer, "lockstep": lock, "in_process": floor, "simulator": sim,
+        "realtime": runs, "security": security, "noisy": noisy, "timer_floor": timer, "lockstep": lock, "humanoid": humanoid, "in_process": floor, "simulator": sim,
         "pingpong": pp, "udp": raw_udp, "ddsperf": dp, "memory": memory,
     });
     let (md, summary) = report::markdown(&all);

@@ -321,6 +321,66 @@ fn noisy(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> Str
     s
 }
 
+/// The humanoid's section (issue #22): Hyon's full-body law with the estimators as nodes
+/// and composed into the controller, in lockstep and realtime, with its targets.
+fn humanoid(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> String {
+    let Some(runs) = runs.as_array().filter(|r| !r.is_empty()) else {
+        return String::new();
+    };
+    let mut s = String::from(
+        "## The humanoid: Hyon's full-body law (config/hyon2007_push.yaml: 22 joints, 8 contact points, the 60 N chest push at 1 s)\n\n\
+         `estimators`: the CoP and state estimators as their own nodes (the loop: the sensors, the CoP to the state estimator, the kinematic state, the command: four DDS hops); `sensors`: both composed into the controller from their sections of the same file (two hops; the estimator nodes still run, off the loop's path). Lockstep: the estimators on CPU 1 with `sensors`; realtime: the shipped set-up (everything on CPU 0, SCHED_FIFO, CPU 0 polling).\n\n\
+         | run | loop p50 [µs] | p99 [µs] | p99.9 [µs] | deadline misses | steps/s | state estimate p50 / p99 [µs] | graph CPU [% of one core] | steal [ms] |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for run in runs {
+        let l = loop_summary(run);
+        let name = run["name"].as_str().unwrap_or("");
+        let lockstep = run["mode"] == "lockstep";
+        // The estimate's time where it runs on the loop's path: the controller's composed
+        // estimator, or the state estimator node's compute (its publish included).
+        let est = match run["inputs"].as_str() {
+            Some("sensors") => &proc_stats(run, "balance_controller")["histograms"]["estimate"],
+            _ => &proc_stats(run, "state_estimator")["histograms"]["compute"],
+        };
+        s.push_str(&format!(
+            "| {name} | {} | {} |{} {:.1} | {:.0} |\n",
+            loop_cells(&l),
+            l["lockstep_steps_per_s"]
+                .as_f64()
+                .map_or("–".to_string(), |r| format!("{r:.0}")),
+            p50_p99(est),
+            f(&l["graph_cpu"]),
+            f(&l["steal_ms"])
+        ));
+        let (p50, p99) = (f(&l["loop_p50_us"]), f(&l["loop_p99_us"]));
+        if lockstep {
+            target(
+                &format!("{name}: loop p50 / p99"),
+                format!("{p50:.0} / {p99:.0} µs"),
+                "≤ 300 / ≤ 800 µs",
+                p50 <= 300.0 && p99 <= 800.0,
+            );
+        } else {
+            let pct = f(&l["percent"]);
+            target(
+                &format!("{name}: deadline misses at 1 kHz"),
+                format!("{pct:.3} %"),
+                "≤ 0.1 %",
+                pct <= 0.1,
+            );
+        }
+        let e99 = f(&est["p99_us"]);
+        target(
+            &format!("{name}: state estimate p99"),
+            format!("{e99:.0} µs"),
+            "≤ 50 µs",
+            e99 <= 50.0,
+        );
+    }
+    s.push_str("\nThe state estimate in the `estimators` runs is the node's whole answer (take, estimate, publish the 7.4 kB kinematic state and /tf); in the `sensors` runs it is the composed estimate alone (the CoP from load_cells, the floating-base kinematics), handed to the law in memory.\n\n");
+    s
+}
+
 /// The simulator's tick alone, without DDS or a loop: the floor for the deadline misses.
 fn timer_floor(v: &Value) -> String {
     let Some(runs) = v.as_array() else {
@@ -492,6 +552,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
     s.push_str(&security(&all["security"]));
     s.push_str(&noisy(&all["noisy"], &mut target));
     s.push_str(&timer_floor(&all["timer_floor"]));
+    s.push_str(&humanoid(&all["humanoid"], &mut target));
     s.push_str("## Lockstep throughput\n\n| run | simulated steps | wall [s] | steps/s |\n|---|---|---|---|\n");
     for run in all["lockstep"].as_array().unwrap_or(&empty) {
         let c = &proc_stats(run, "sim_robot")["counters"];
