@@ -189,6 +189,9 @@ fn quick_bench_writes_a_complete_report() {
             assert_eq!(estimates, None, "{run}");
         }
     }
+    let alone = &r["humanoid_estimate"]["estimate"];
+    assert_eq!(alone["count"].as_u64(), Some(20_000), "{alone}");
+    assert!(alone["p50_us"].as_f64().unwrap() > 0.0, "{alone}");
     let targets = r["targets"].as_array().unwrap();
     // 6 realtime runs x 3 targets, 3 noisy peers, 3 lockstep runs, 4 humanoid runs x 2,
     // the simulator, memory; with ddsperf (the test command installs it), the four ratios
@@ -216,6 +219,7 @@ fn quick_bench_writes_a_complete_report() {
         "grid restarts",
         "## The humanoid",
         "humanoid_realtime_sensors_pinned",
+        "The estimate alone, in one process",
     ] {
         assert!(md.contains(want), "report.md lacks {want}");
     }

@@ -67,9 +67,14 @@ fn finite3(v: &Vector3, what: &str) -> Result<V3<f64>, String> {
     }
 }
 
-/// A matrix's entries row by row (the messages' row-major layout), without a transposed copy.
-fn rows(m: &DMatrix<f64>) -> impl Iterator<Item = f64> + '_ {
-    (0..m.nrows()).flat_map(move |r| (0..m.ncols()).map(move |c| m[(r, c)]))
+/// Appends a matrix's entries row by row (the messages' row-major layout) to `out`,
+/// without a transposed copy: each row a strided walk of the column-major storage (a
+/// flattened iterator of indexed reads took 15 % of an estimate).
+fn push_rows(m: &DMatrix<f64>, out: &mut Vec<f64>) {
+    out.reserve(m.len());
+    for r in 0..m.nrows() {
+        out.extend(m.row(r).iter().copied());
+    }
 }
 
 impl Estimator {
@@ -282,7 +287,8 @@ impl Estimator {
             .com_jacobian(&self.data, &mut self.jac)
             .map_err(|e| e.to_string())?;
         let com_velocity = jacobian_times(&self.jac, &self.v_full);
-        let com_jacobian: Vec<f64> = rows(&self.jac).collect();
+        let mut com_jacobian = Vec::new();
+        push_rows(&self.jac, &mut com_jacobian);
         let mut contact_positions = Vec::with_capacity(self.contacts.len());
         let mut contact_jacobians = Vec::with_capacity(3 * nv * self.contacts.len());
         for &f in &self.contacts {
@@ -291,7 +297,7 @@ impl Estimator {
                 .frame_jacobian(&self.data, f, &mut self.jac)
                 .map_err(|e| e.to_string())?;
             contact_positions.push(Point::from(&pos));
-            contact_jacobians.extend(rows(&self.jac));
+            push_rows(&self.jac, &mut contact_jacobians);
         }
         let mut task_positions = Vec::with_capacity(self.tasks.len());
         let mut task_velocities = Vec::with_capacity(self.tasks.len());
@@ -303,7 +309,7 @@ impl Estimator {
                 .map_err(|e| e.to_string())?;
             task_positions.push(Point::from(&pos));
             task_velocities.push(Vector3::from(&jacobian_times(&self.jac, &self.v_full)));
-            task_jacobians.extend(rows(&self.jac));
+            push_rows(&self.jac, &mut task_jacobians);
         }
         let contact_active = match &self.floating {
             Some(fl) => fl

@@ -4,6 +4,7 @@
 //! when installed, and memory over a long realtime run; it writes `report.md` and
 //! `report.json` naming the machine, each figure against its target.
 
+mod estimate;
 mod floor;
 mod graph;
 mod pingpong;
@@ -121,6 +122,13 @@ enum Cmd {
         noise: Option<String>,
         #[arg(long, default_value_t = 230)]
         domain: u16,
+    },
+    /// Only the state estimate in one process, no DDS (prints its JSON).
+    Estimate {
+        #[arg(long, default_value = "config/hyon2007_push.yaml")]
+        config: PathBuf,
+        #[arg(long, default_value_t = 20000)]
+        samples: u64,
     },
     /// Only the raw UDP round trip between two processes, the floor (prints its JSON).
     Udp {
@@ -497,6 +505,8 @@ fn run_all(
             &run,
         )?);
     }
+    step("the humanoid's state estimate alone, 20 000 calls");
+    let humanoid_estimate = estimate::run(&humanoid_config, 20_000)?;
     step("in-process loop and simulator alone");
     let floor = floor::in_process((ls_s * 1000.0) as usize, 5);
     let sim = floor::simulator(2_000_000);
@@ -530,7 +540,7 @@ fn run_all(
     };
     let all = json!({
         "machine": machine(),
-        "realtime": runs, "security": security, "noisy": noisy, "timer_floor": timer, "lockstep": lock, "humanoid": humanoid, "in_process": floor, "simulator": sim,
+        "realtime": runs, "security": security, "noisy": noisy, "timer_floor": timer, "lockstep": lock, "humanoid": humanoid, "humanoid_estimate": humanoid_estimate, "in_process": floor, "simulator": sim,
         "pingpong": pp, "udp": raw_udp, "ddsperf": dp, "memory": memory,
     });
     let (md, summary) = report::markdown(&all);
@@ -643,6 +653,9 @@ fn main() -> std::process::ExitCode {
             seconds,
         } => pingpong::echo(domain, &qos, seconds),
         Cmd::Udp { samples } => udp::ping(samples).map(|v| println!("{v}")),
+        Cmd::Estimate { config, samples } => {
+            estimate::run(&config, samples).map(|v| println!("{v}"))
+        }
         Cmd::UdpEcho { port, seconds } => udp::echo(port, seconds),
         Cmd::Pingpong {
             domain,

@@ -323,7 +323,11 @@ fn noisy(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> Str
 
 /// The humanoid's section (issue #22): Hyon's full-body law with the estimators as nodes
 /// and composed into the controller, in lockstep and realtime, with its targets.
-fn humanoid(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> String {
+fn humanoid(
+    runs: &Value,
+    alone: &Value,
+    target: &mut impl FnMut(&str, String, &str, bool),
+) -> String {
     let Some(runs) = runs.as_array().filter(|r| !r.is_empty()) else {
         return String::new();
     };
@@ -376,6 +380,16 @@ fn humanoid(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> 
             "≤ 50 µs",
             e99 <= 50.0,
         );
+    }
+    let e = &alone["estimate"];
+    if e.is_object() {
+        s.push_str(&format!(
+            "\nThe estimate alone, in one process with nothing beside it (`bench estimate`, {} calls, the same estimator from the same file): p50 {:.0} µs, p99 {:.0} µs, p99.9 {:.0} µs.\n",
+            e["count"],
+            f(&e["p50_us"]),
+            f(&e["p99_us"]),
+            f(&e["p999_us"])
+        ));
     }
     s.push_str("\nThe state estimate in the `estimators` runs is the node's whole answer (take, estimate, publish the 7.4 kB kinematic state and /tf); in the `sensors` runs it is the composed estimate alone (the CoP from load_cells, the floating-base kinematics), handed to the law in memory.\n\n");
     s
@@ -552,7 +566,11 @@ pub fn markdown(all: &Value) -> (String, Value) {
     s.push_str(&security(&all["security"]));
     s.push_str(&noisy(&all["noisy"], &mut target));
     s.push_str(&timer_floor(&all["timer_floor"]));
-    s.push_str(&humanoid(&all["humanoid"], &mut target));
+    s.push_str(&humanoid(
+        &all["humanoid"],
+        &all["humanoid_estimate"],
+        &mut target,
+    ));
     s.push_str("## Lockstep throughput\n\n| run | simulated steps | wall [s] | steps/s |\n|---|---|---|---|\n");
     for run in all["lockstep"].as_array().unwrap_or(&empty) {
         let c = &proc_stats(run, "sim_robot")["counters"];
