@@ -40,3 +40,10 @@ uint64 end_to_end_steps
 # writers, by node name (or writer GUID while a node is not known).
 string command_state
 string[] other_commanders
+# The full-body law (Hyon 2007): the force each contact point is to apply to the ground
+# this cycle (the desired GAF distributed, eqs. 22-28; at rest they sum to the weight
+# pressing down, z negative) [N], world frame, by the kinematic state's contact names; its
+# z is the desired normal force f_zSj (f-bar) of Fig. 10. Empty for the other laws and
+# while the safe hold commands.
+string[] contact_names
+geometry_msgs/Vector3[] desired_contact_forces

@@ -84,7 +84,7 @@ ros_message! {
 
 ros_message! {
     /// Controller status: mode, law, watchdog, integrator state and loop timing.
-    pub struct ControllerStatus = "balance_msgs/msg/ControllerStatus", "../msg/ControllerStatus.msg", deps [Header] {
+    pub struct ControllerStatus = "balance_msgs/msg/ControllerStatus", "../msg/ControllerStatus.msg", deps [Header, Vector3] {
         pub header: Header,
         pub mode: String,
         pub law: String,
@@ -105,6 +105,8 @@ ros_message! {
         pub end_to_end_steps: u64,
         pub command_state: String,
         pub other_commanders: Vec<String>,
+        pub contact_names: Vec<String>,
+        pub desired_contact_forces: Vec<Vector3>,
     }
 }
 

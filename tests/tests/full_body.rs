@@ -503,6 +503,15 @@ fn two_backward_pushes_the_desired_cop_leads_the_com_through_the_dds_graph() {
     );
     assert!(out_steps > 300 && beyond * 10 > out_steps * 8, "{v}");
     assert!(v["rear_share_max"].as_f64().unwrap() > 0.9, "{v}");
+    // The paper's third row, the desired normal forces of the status: at rest they carry
+    // the weight the simulator's contacts measure (1 %: the CoM's height error's share),
+    // and the pushes move them to the heels as the measured load moves.
+    let (weight, desired) = (
+        v["weight"].as_f64().unwrap(),
+        v["desired_weight"].as_f64().unwrap(),
+    );
+    assert!((desired - weight).abs() < 0.01 * weight, "{v}");
+    assert!(v["desired_rear_share_max"].as_f64().unwrap() > 0.9, "{v}");
 }
 
 /// Hyon Figs. 14–16 through the DDS graph: the pushed segment's joints are the first to

@@ -140,6 +140,8 @@ impl Biped {
             state: integrators(&self.law),
             loop_latency: dds_link::seconds_since(self.kin_sent),
             compute: t0.elapsed(),
+            contact_names: Vec::new(),
+            contact_forces: Vec::new(),
         };
         self.out.send_cycle(header, &k.joint_names, result, report)
     }

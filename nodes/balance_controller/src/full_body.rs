@@ -31,6 +31,9 @@ struct Outcome {
     cop: Vector3<f64>,
     /// The reach task's target in the world frame, when there is one.
     reach_target: Option<Vector3<f64>>,
+    /// The force each contact point is to apply to the ground (eq. 28), in the kinematic
+    /// state's contact order.
+    forces: Vec<balance_msgs::Vector3>,
 }
 
 struct FullBody {
@@ -186,6 +189,7 @@ impl FullBody {
             // world frame, where the measured CoP is.
             cop: com + o.cop,
             reach_target: self.input.task.as_ref().map(|task| com + task.target),
+            forces: o.forces.iter().map(balance_msgs::Vector3::from).collect(),
         })
     }
 
@@ -258,20 +262,22 @@ impl FullBody {
             }
             _ => None,
         };
-        let (efforts, state) = match result {
+        let (efforts, state, (contact_names, contact_forces)) = match result {
             Ok(Outcome {
                 tau,
                 f_p,
                 cop,
                 reach_target,
+                forces,
             }) => (
                 Ok(tau),
                 [f_p.x, f_p.y, f_p.z, cop.x, cop.y]
                     .into_iter()
                     .chain(reach_target.iter().flat_map(|r| [r.x, r.y, r.z]))
                     .collect(),
+                (k.contact_names.clone(), forces),
             ),
-            Err(why) => (Err(why), vec![]),
+            Err(why) => (Err(why), vec![], Default::default()),
         };
         let report = CycleReport {
             feedback: if self.p.full_body.gravity_compensation_only {
@@ -282,6 +288,8 @@ impl FullBody {
             state,
             loop_latency: dds_link::seconds_since(sent_ns),
             compute,
+            contact_names,
+            contact_forces,
         };
         self.out
             .send_cycle(header, &k.joint_names, efforts, report)?;

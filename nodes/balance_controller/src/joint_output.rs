@@ -22,6 +22,10 @@ pub struct CycleReport {
     /// From the input's DDS source timestamp to the command [s].
     pub loop_latency: f64,
     pub compute: Duration,
+    /// The full-body law's contact points by name and the force each is to apply to the
+    /// ground [N] (empty for the other laws).
+    pub contact_names: Vec<String>,
+    pub contact_forces: Vec<balance_msgs::Vector3>,
 }
 
 pub struct JointOutput {
@@ -121,6 +125,8 @@ impl JointOutput {
             deadline_misses: self.misses,
             watchdog_trips: self.watchdog_counts.0,
             watchdog_recoveries: self.watchdog_counts.1,
+            contact_names: report.contact_names,
+            desired_contact_forces: report.contact_forces,
             ..Default::default()
         };
         self.e2e.publish(&self.status, self.cmd.stamped(status))?;

@@ -5,10 +5,11 @@
 //! the CoM follows the CoP ("the desired CoP always leads the CoM"), and how far the load
 //! moved to the heels.
 //!
-//! The paper's third row is the *desired* normal forces f̄_zSj of eq. 22, which the
-//! controller does not publish; this one draws the forces the simulator's contacts
-//! carried (`/sim/robot_state`), as the soles apply them (negative, the paper's sign), so
-//! their sum is −M g at rest.
+//! The paper's third row is the *desired* normal forces f̄_zSj (the desired GAF
+//! distributed, eqs. 22-28), which the controller publishes in its status
+//! (`desired_contact_forces`); drawn as the paper does, as the soles are to apply them
+//! (negative), so their sum is −M g at rest, with the sum the simulator's contacts carried
+//! (`/sim/robot_state`) beside them.
 
 use crate::figures::{Axes, Line, Panel};
 use crate::robot::RobotRun;
@@ -36,10 +37,51 @@ pub struct Fig10Summary {
     /// Of the steps with the CoM more than 5 mm from its start in x: those whose desired
     /// CoP is further out the same way, and all.
     pub cop_beyond_com: (usize, usize),
-    /// The heels' largest share of the soles' vertical load.
+    /// The heels' largest share of the soles' vertical load, measured.
     pub rear_share_max: f64,
-    /// The soles' load at rest before the first push [N] (M g).
+    /// The same of the desired normal forces.
+    pub desired_rear_share_max: f64,
+    /// The soles' load at rest before the first push [N] (M g), measured and desired.
     pub weight: f64,
+    pub desired_weight: f64,
+}
+
+/// The corner groups' vertical loads over `series` as the soles apply them (negative):
+/// fore right, fore left, fore sum, rear right, rear left, rear sum, with the heels'
+/// largest share of the load. `sign` turns a series' forces into the soles' (−1 for the
+/// forces on the robot the simulator reports, 1 for those the law has the robot apply).
+type CornerLines = [Vec<(f64, f64)>; 6];
+fn corner_loads(
+    groups: &[Vec<usize>; 4],
+    series: &[(f64, Vec<f64>)],
+    sign: f64,
+) -> (CornerLines, f64) {
+    let sum = |fz: &[f64], ids: &[usize]| -> f64 {
+        sign * ids.iter().filter_map(|&i| fz.get(i)).sum::<f64>()
+    };
+    let mut rear_share_max = 0.0f64;
+    let mut lines: CornerLines = Default::default();
+    for (t, fz) in series {
+        let g: Vec<f64> = groups.iter().map(|ids| sum(fz, ids)).collect();
+        let (fore, rear) = (g[0] + g[1], g[2] + g[3]);
+        if fore + rear < 0.0 {
+            rear_share_max = rear_share_max.max(rear / (fore + rear));
+        }
+        for (l, v) in lines.iter_mut().zip([g[0], g[1], fore, g[2], g[3], rear]) {
+            l.push((*t, v));
+        }
+    }
+    (lines, rear_share_max)
+}
+
+/// The mean total load of `series` (times `sign`) before `until` [N].
+fn mean_load(series: &[(f64, Vec<f64>)], until: f64, sign: f64) -> f64 {
+    let rest: Vec<f64> = series
+        .iter()
+        .filter(|(t, _)| *t < until)
+        .map(|(_, fz)| sign * fz.iter().sum::<f64>())
+        .collect();
+    rest.iter().sum::<f64>() / rest.len().max(1) as f64
 }
 
 /// The contact points of each corner group: (fore right, fore left, rear right, rear
@@ -96,6 +138,10 @@ pub fn fig10(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig10Summary), St
         );
     }
     let groups = corners(&run.contact_names)?;
+    if run.desired_fz.is_empty() {
+        return Err("no desired contact forces in /controller/status".into());
+    }
+    let desired_groups = corners(&run.desired_names)?;
     let pushes: Vec<f64> = run.disturbance_intervals().iter().map(|i| i.0).collect();
     let end = run.truth.last().map_or(first.t, |s| s.t);
     // Each from its own start: the desired CoP is in the state estimator's frame (leg
@@ -139,35 +185,12 @@ pub fn fig10(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig10Summary), St
     };
     let lag = best_lag(&cop_x, &com_x, (0.5 / dt).round() as i64, dt);
     // The corner groups' loads, as the soles apply them (negative).
-    let sum =
-        |fz: &[f64], ids: &[usize]| -> f64 { -ids.iter().filter_map(|&i| fz.get(i)).sum::<f64>() };
     let rest_until = pushes.first().copied().unwrap_or(end);
-    let rest: Vec<f64> = run
-        .contact_fz
-        .iter()
-        .filter(|(t, _)| *t < rest_until)
-        .map(|(_, fz)| fz.iter().sum::<f64>())
-        .collect();
-    let weight = rest.iter().sum::<f64>() / rest.len().max(1) as f64;
-    let mut rear_share_max = 0.0f64;
-    let mut lines = [
-        Vec::new(),
-        Vec::new(),
-        Vec::new(),
-        Vec::new(),
-        Vec::new(),
-        Vec::new(),
-    ];
-    for (t, fz) in &run.contact_fz {
-        let g: Vec<f64> = groups.iter().map(|ids| sum(fz, ids)).collect();
-        let (fore, rear) = (g[0] + g[1], g[2] + g[3]);
-        if fore + rear < 0.0 {
-            rear_share_max = rear_share_max.max(rear / (fore + rear));
-        }
-        for (l, v) in lines.iter_mut().zip([g[0], g[1], fore, g[2], g[3], rear]) {
-            l.push((*t, v));
-        }
-    }
+    let weight = mean_load(&run.contact_fz, rest_until, 1.0);
+    let desired_weight = mean_load(&run.desired_fz, rest_until, -1.0);
+    let (measured, rear_share_max) = corner_loads(&groups, &run.contact_fz, -1.0);
+    let (lines, desired_rear_share_max) = corner_loads(&desired_groups, &run.desired_fz, 1.0);
+    let [_, _, measured_fore, _, _, measured_rear] = measured;
     let [fr, fl, fs, rr, rl, rs] = lines;
     let line = Line::new;
     let xy = |axis: usize| -> Vec<Line> {
@@ -204,21 +227,25 @@ pub fn fig10(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig10Summary), St
             lines: xy(1),
         },
         Panel {
-            title: "(c) vertical forces on the fore corners (toes), measured; dotted: −M g".into(),
+            title: "(c) desired normal forces (eq. 28) on the fore corners (toes); dotted: −M g"
+                .into(),
             y_label: "f_z [N]".into(),
             lines: vec![
                 line("right", fr, 2, false),
                 line("left", fl, 3, true),
                 line("sum", fs, 0, false),
+                line("sum, measured", measured_fore, 1, true),
             ],
         },
         Panel {
-            title: "(d) vertical forces on the rear corners (heels), measured; dotted: −M g".into(),
+            title: "(d) desired normal forces (eq. 28) on the rear corners (heels); dotted: −M g"
+                .into(),
             y_label: "f_z [N]".into(),
             lines: vec![
                 line("right", rr, 2, false),
                 line("left", rl, 3, true),
                 line("sum", rs, 0, false),
+                line("sum, measured", measured_rear, 1, true),
             ],
         },
     ];
@@ -240,7 +267,9 @@ pub fn fig10(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig10Summary), St
             com_follows_cop_by: lag,
             cop_beyond_com: (beyond, out),
             rear_share_max,
+            desired_rear_share_max,
             weight,
+            desired_weight,
         },
     ))
 }

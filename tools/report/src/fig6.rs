@@ -203,6 +203,8 @@ mod tests {
             task: TaskSeries::default(),
             contact_names: vec![],
             contact_fz: vec![],
+            desired_names: vec![],
+            desired_fz: vec![],
         };
         let (panels, axes, s) = fig6(&run).unwrap();
         assert_eq!((panels.len(), axes.len()), (5, 5));

@@ -53,6 +53,11 @@ pub struct RobotRun {
     /// `/sim/robot_state`, for the samples whose names are the first sample's.
     pub contact_names: Vec<String>,
     pub contact_fz: Vec<(f64, Vec<f64>)>,
+    /// The full-body law's contact points and (t, the desired vertical force each is to
+    /// apply to the ground [N], negative: Hyon's f̄_zSj) from `/controller/status`, for
+    /// the cycles whose names are the first's (the law's, not the safe hold's).
+    pub desired_names: Vec<String>,
+    pub desired_fz: Vec<(f64, Vec<f64>)>,
     /// (t, x, y, z) of the full-body law's CoM target (its `com_target` marker on
     /// `/controller/markers`, at the markers' rate; the state estimator's frame).
     pub com_target: Vec<(f64, [f64; 3])>,
@@ -81,6 +86,8 @@ impl RobotRun {
         let mut contact_names = Vec::new();
         let mut contact_fz = BTreeMap::new();
         let mut com_target = BTreeMap::new();
+        let mut desired_names = Vec::new();
+        let mut desired_fz = BTreeMap::new();
         rosbag::for_each_message(dir, |m| {
             match (m.topic, m.type_name) {
                 ("/sim/robot_state", RobotGroundTruth::TYPE_NAME) => {
@@ -141,6 +148,16 @@ impl RobotRun {
                         let (x, y) = (s.integrator_state[3], s.integrator_state[4]);
                         desired.insert(stamp_key(&s.header.stamp), (t, x, y));
                         task.status(stamp_key(&s.header.stamp), &s);
+                        if desired_names.is_empty() {
+                            desired_names = s.contact_names.clone();
+                        }
+                        if !s.contact_names.is_empty()
+                            && s.contact_names == desired_names
+                            && s.desired_contact_forces.len() == desired_names.len()
+                        {
+                            let fz = s.desired_contact_forces.iter().map(|f| f.z).collect();
+                            desired_fz.insert(stamp_key(&s.header.stamp), (t, fz));
+                        }
                     }
                 }
                 ("/controller/markers", MarkerArray::TYPE_NAME) => {
@@ -177,6 +194,8 @@ impl RobotRun {
             task,
             contact_names,
             contact_fz: contact_fz.into_values().collect(),
+            desired_names,
+            desired_fz: desired_fz.into_values().collect(),
             com_target: com_target.into_values().collect(),
         }))
     }
@@ -569,6 +588,8 @@ mod tests {
             task: TaskSeries::default(),
             contact_names: vec![],
             contact_fz: vec![],
+            desired_names: vec![],
+            desired_fz: vec![],
             com_target: vec![],
         };
         let s = summarise(&run, None);
@@ -615,6 +636,8 @@ mod tests {
             task: TaskSeries::default(),
             contact_names: vec![],
             contact_fz: vec![],
+            desired_names: vec![],
+            desired_fz: vec![],
             com_target: vec![],
         };
         let s = summarise(&run, None);
@@ -635,6 +658,8 @@ mod tests {
             task: TaskSeries::default(),
             contact_names: vec![],
             contact_fz: vec![],
+            desired_names: vec![],
+            desired_fz: vec![],
             com_target: vec![],
         };
         let f = AnkleCopFigure {
@@ -679,6 +704,8 @@ mod tests {
             task: TaskSeries::default(),
             contact_names: vec![],
             contact_fz: vec![],
+            desired_names: vec![],
+            desired_fz: vec![],
             com_target: vec![],
         };
         // `a` moved before the push only; `c` past 5 mrad at 10 ms, `b` at 20 ms.
