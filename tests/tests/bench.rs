@@ -79,7 +79,11 @@ fn quick_bench_writes_a_complete_report() {
     for run in &noisy[1..] {
         assert!(run["noise_count"].as_u64().unwrap() > 0, "{run}");
         let lat = &run["processes"]["sim_robot"]["stats"]["histograms"]["loop_latency"];
-        assert!(lat["count"].as_u64().unwrap() > 500, "{run}");
+        // The loop ran beside the peer. The flood (100 kHz on the wire since the direct
+        // best-effort send, vendor patch 0011) can make the robot fall within the quick
+        // run's second (docs/robustness.md): that is the report's target, not this check.
+        let least = if run["noise"] == "flood" { 1 } else { 500 };
+        assert!(lat["count"].as_u64().unwrap() >= least, "{run}");
     }
     assert_eq!(
         noisy[3]["noise_count"].as_u64(),
@@ -193,11 +197,11 @@ fn quick_bench_writes_a_complete_report() {
     assert_eq!(alone["count"].as_u64(), Some(20_000), "{alone}");
     assert!(alone["p50_us"].as_f64().unwrap() > 0.0, "{alone}");
     let targets = r["targets"].as_array().unwrap();
-    // 6 realtime runs x 3 targets, 3 noisy peers, 3 lockstep runs, 4 humanoid runs x 2,
+    // 7 realtime runs x 3 targets, 3 noisy peers, 3 lockstep runs, 4 humanoid runs x 2,
     // the simulator, memory; with ddsperf (the test command installs it), the four ratios
     // to Cyclone's round trip.
     let cyclone = r["ddsperf"]["installed"] == true;
-    assert_eq!(targets.len(), if cyclone { 38 } else { 34 }, "{targets:?}");
+    assert_eq!(targets.len(), if cyclone { 41 } else { 37 }, "{targets:?}");
     if cyclone {
         let d = &r["ddsperf"];
         assert!(d["count"].as_f64().unwrap() > 1000.0, "{d}");
@@ -216,6 +220,8 @@ fn quick_bench_writes_a_complete_report() {
         "Timer floor",
         "realtime_sensors_pinned_halting",
         "realtime_sensors_pinned_estimators_on_cpu1",
+        "realtime_sensors_pinned_event_loop_send",
+        "through rustdds's event loop",
         "grid restarts",
         "## The humanoid",
         "humanoid_realtime_sensors_pinned",

@@ -38,6 +38,9 @@ pub struct GraphRun {
     /// from the end of the handshake to the end of the run, as its own process, where the
     /// scheduler puts it (issue #20, item 5). None: the graph alone.
     pub noise: Option<String>,
+    /// Every sample through rustdds's event loop (`RUSTDDS_DIRECT_SEND=0`), as before
+    /// vendor patch 0011: the A/B of the direct best-effort send (issue #22, item 2).
+    pub event_loop_send: bool,
 }
 
 const NODES: [&str; 3] = ["cop_estimator", "state_estimator", "balance_controller"];
@@ -144,6 +147,10 @@ pub fn run(
             .arg(&stats)
             .args(&ros)
             .env("ROS_DOMAIN_ID", domain.to_string())
+            .env(
+                "RUSTDDS_DIRECT_SEND",
+                if run.event_loop_send { "0" } else { "1" },
+            )
             .stdout(Stdio::null())
             .stderr(log);
         if let Some(ks) = &run.keystore {
@@ -265,7 +272,7 @@ pub fn run(
         "name": run.name, "mode": mode, "inputs": run.inputs, "duration_s": run.duration_s,
         "rt_priority": run.rt_priority, "pinned": run.pin, "handshake": handshake,
         "cpu_latency_us": run.cpu_latency_us, "overrun": run.overrun.name(),
-        "secured": run.keystore.is_some(),
+        "secured": run.keystore.is_some(), "event_loop_send": run.event_loop_send,
         "noise": run.noise, "noise_count": noise_count,
         "steal_ms": steal_first.zip(steal_last).map(|(a, b)| 1e3 * (b - a)),
         "measured_wall_s": wall, "graph_cpu_percent_of_one_core": total_cpu,

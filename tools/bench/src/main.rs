@@ -120,6 +120,10 @@ enum Cmd {
         /// or stalled_reliable.
         #[arg(long)]
         noise: Option<String>,
+        /// Every sample through rustdds's event loop (RUSTDDS_DIRECT_SEND=0 in every
+        /// process): best-effort samples as before vendor patch 0011.
+        #[arg(long)]
+        event_loop_send: bool,
         #[arg(long, default_value_t = 230)]
         domain: u16,
     },
@@ -335,16 +339,25 @@ fn run_all(
             if pin { "_pinned" } else { "_unpinned" }
         )
     };
-    // (inputs, pinned, SCHED_FIFO, idle wake-up limit, overrun): the design as shipped,
-    // then what it is measured against.
+    // (inputs, pinned, SCHED_FIFO, idle wake-up limit, overrun, every sample through the
+    // event loop): the design as shipped, then what it is measured against.
     let mut runs = Vec::new();
-    for (inputs, pin, monitor_cpu, p, limit, overrun) in [
-        ("sensors", true, 0, prio, Some(0), Overrun::Rephase),
-        ("sensors", true, 0, prio, Some(0), Overrun::CatchUp),
-        ("sensors", true, 0, prio, None, Overrun::Rephase),
-        ("sensors", true, 1, prio, Some(0), Overrun::Rephase),
-        ("estimators", true, 0, prio, Some(0), Overrun::Rephase),
-        ("sensors", false, 0, 0, None, Overrun::Rephase),
+    for (inputs, pin, monitor_cpu, p, limit, overrun, event_loop_send) in [
+        ("sensors", true, 0, prio, Some(0), Overrun::Rephase, false),
+        ("sensors", true, 0, prio, Some(0), Overrun::CatchUp, false),
+        ("sensors", true, 0, prio, None, Overrun::Rephase, false),
+        ("sensors", true, 1, prio, Some(0), Overrun::Rephase, false),
+        ("sensors", true, 0, prio, Some(0), Overrun::Rephase, true),
+        (
+            "estimators",
+            true,
+            0,
+            prio,
+            Some(0),
+            Overrun::Rephase,
+            false,
+        ),
+        ("sensors", false, 0, 0, None, Overrun::Rephase, false),
     ] {
         let mut name = named("realtime", inputs, pin);
         if limit.is_none() && pin {
@@ -355,6 +368,9 @@ fn run_all(
         }
         if monitor_cpu != 0 && pin {
             name.push_str("_estimators_on_cpu1");
+        }
+        if event_loop_send {
+            name.push_str("_event_loop_send");
         }
         runs.push(run(graph::GraphRun {
             name,
@@ -369,6 +385,7 @@ fn run_all(
             overrun,
             keystore: None,
             noise: None,
+            event_loop_send,
         })?);
     }
     // The cost of DDS Security: the estimators' graph (every hop of the loop a DDS hop)
@@ -406,6 +423,7 @@ fn run_all(
             overrun: Overrun::Rephase,
             keystore: secured.then(|| keystore.clone()),
             noise: None,
+            event_loop_send: false,
         })?);
     }
     // A slow or stalled peer (issue #20, item 5): the shipped configuration alone, then
@@ -428,6 +446,7 @@ fn run_all(
             overrun: Overrun::Rephase,
             keystore: None,
             noise: noise.map(str::to_string),
+            event_loop_send: false,
         })?);
     }
     step(&format!("timer floor, 3 x {:.0} s", rt_s / 2.0));
@@ -459,6 +478,7 @@ fn run_all(
             overrun: Overrun::Rephase,
             keystore: None,
             noise: None,
+            event_loop_send: false,
         })?);
     }
     // The humanoid (issue #22): Hyon's full-body law on config/hyon2007_push.yaml, the
@@ -495,6 +515,7 @@ fn run_all(
             overrun: Overrun::Rephase,
             keystore: None,
             noise: None,
+            event_loop_send: false,
         };
         step(&format!("{}, {} s", run.name, run.duration_s));
         humanoid.push(graph::run(
@@ -534,6 +555,7 @@ fn run_all(
             overrun: Overrun::Rephase,
             keystore: None,
             noise: None,
+            event_loop_send: false,
         })?)
     } else {
         None
@@ -627,6 +649,7 @@ fn main() -> std::process::ExitCode {
             monitor_cpu,
             keystore,
             noise,
+            event_loop_send,
             domain,
         } => one_graph(
             output,
@@ -645,6 +668,7 @@ fn main() -> std::process::ExitCode {
                 overrun,
                 keystore,
                 noise,
+                event_loop_send,
             },
         ),
         Cmd::Echo {

@@ -471,7 +471,7 @@ pub fn markdown(all: &Value) -> (String, Value) {
         let (mi, steps, short) = misses(run);
         let fifo = run["rt_priority"].as_u64().unwrap_or(0) > 0;
         s.push_str(&format!(
-            "## Realtime graph `{name}`: controller inputs {inputs}, {}, SCHED_FIFO {}, {}, simulator's {} ({} s at 1 kHz)\n\n",
+            "## Realtime graph `{name}`: controller inputs {inputs}, {}, SCHED_FIFO {}, {}, simulator's {}, best-effort samples sent {} ({} s at 1 kHz)\n\n",
             if run["pinned"] == true { "pinned" } else { "not pinned" },
             if fifo { format!("{} requested", run["rt_priority"]) } else { "off".into() },
             latency_limit(&run["cpu_latency_us"]),
@@ -480,6 +480,11 @@ pub fn markdown(all: &Value) -> (String, Value) {
                 &proc_stats(run, "sim_robot")["counters"]["rephased_ticks"],
                 f(&proc_stats(run, "sim_robot")["counters"]["sim_lag_us"]) * 1e-3
             ),
+            if run["event_loop_send"] == true {
+                "through rustdds's event loop (RUSTDDS_DIRECT_SEND=0)"
+            } else {
+                "from the writing thread (vendor patch 0011)"
+            },
             run["duration_s"]
         ));
         s.push_str(
