@@ -194,7 +194,10 @@ fn ros_discovery_info_lists_our_nodes_with_their_endpoints() {
             .spawn()
             .unwrap(),
     );
-    let v = peer_result(cyclone_peer(&["graph", &domain.to_string(), "4"]));
+    // The peer listens 8 s: in one full CI run of 2026-12-24 a 4 s window closed before
+    // sim_robot's entry came (it passed in the runs before and after). A longer window only
+    // collects more: the checks below are "at least".
+    let v = peer_result(cyclone_peer(&["graph", &domain.to_string(), "8"]));
     for c in [&mut est, &mut sim, &mut rec] {
         interrupt(c);
     }
