@@ -7,7 +7,7 @@
 //! of four (the sensors, the CoP to the state estimator, the kinematic state, the
 //! command); the estimator nodes may still run beside it for monitoring and the bag.
 //! The kinematic state handed to the law is the one the node would publish, so a lockstep
-//! run gives the same trajectory either way (tests/tests/humanoid_sensors.rs).
+//! run gives the same trajectory either way (tests/tests/full_body.rs, `the_push_with_the_estimators_composed_into_the_controller_is_the_same_run`).
 
 use crate::joint_hold::JointHold;
 use balance_core::cop::CopEstimator;
@@ -52,27 +52,23 @@ impl Composed {
     /// parameter files, and the subscriptions; an error names the parameter. The state
     /// estimator must have a floating base (the full-body law's robots do).
     pub fn new<P>(cfg: &NodeConfig<P>, node: &mut RosNode, qos: Qos) -> anyhow::Result<Self> {
-        let sp: StateParams = cfg.composed("state_estimator").map_err(|e| {
-            dds_link::usage(format!(
-                "inputs: sensors: the composed state_estimator: {e}"
-            ))
-        })?;
-        let cp: cop_estimator::CopParams = cfg.composed("cop_estimator").map_err(|e| {
-            dds_link::usage(format!("inputs: sensors: the composed cop_estimator: {e}"))
-        })?;
-        let (est, _) = state_estimator::params::estimator(&sp).map_err(|e| {
-            dds_link::usage(format!(
-                "inputs: sensors: the composed state_estimator: {e}"
-            ))
-        })?;
+        // A bad parameter names the composed node it belongs to.
+        let named = |what: &'static str| {
+            move |e: String| dds_link::usage(format!("inputs: sensors: the composed {what}: {e}"))
+        };
+        let sp: StateParams = cfg
+            .composed("state_estimator")
+            .map_err(|e| named("state_estimator")(e.to_string()))?;
+        let cp: cop_estimator::CopParams = cfg
+            .composed("cop_estimator")
+            .map_err(|e| named("cop_estimator")(e.to_string()))?;
+        let (est, _) = state_estimator::params::estimator(&sp).map_err(named("state_estimator"))?;
         if !est.is_floating() {
             return Err(dds_link::usage(
                 "inputs: sensors: the composed state_estimator has base: fixed; the full-body law reads a floating base (imu, load_cells)",
             ));
         }
-        let cop = cop_estimator::estimator(&cp).map_err(|e| {
-            dds_link::usage(format!("inputs: sensors: the composed cop_estimator: {e}"))
-        })?;
+        let cop = cop_estimator::estimator(&cp).map_err(named("cop_estimator"))?;
         log::info!(
             "inputs: sensors: state estimator (model `{}`, {} joints, {} contact points) and CoP estimator ({} cells) composed from the state_estimator and cop_estimator parameters",
             est.model.name,

@@ -115,9 +115,11 @@ pub enum Encoders {
 pub struct JointHold {
     watchdog: Watchdog,
     epoch: Instant,
+    /// The hold's own subscription (`Encoders::Subscribe`).
     joints: Option<Input<JointState>>,
-    encoders: Encoders,
-    /// With `Encoders::Fed`: a sample came since the last check.
+    /// `Encoders::Fed`: the law passes its samples on.
+    fed: bool,
+    /// With `fed`: a sample came since the last check.
     fed_fresh: bool,
     newest: Option<JointState>,
     hold: Option<Hold>,
@@ -157,7 +159,7 @@ impl JointHold {
             watchdog: Watchdog::new((deadline_s * 1e9) as u64, (recover_s * 1e9) as u64, inputs),
             epoch: Instant::now(),
             joints,
-            encoders,
+            fed: encoders == Encoders::Fed,
             fed_fresh: false,
             newest: None,
             hold: None,
@@ -185,7 +187,7 @@ impl JointHold {
 
     /// An encoder sample the law took (`Encoders::Fed`; otherwise ignored).
     pub fn encoder(&mut self, js: &JointState) {
-        if self.encoders == Encoders::Fed {
+        if self.fed {
             self.newest = Some(js.clone());
             self.fed_fresh = true;
         }
@@ -233,8 +235,8 @@ impl JointHold {
     /// `last_command` (the law's newest) as the torque held; leaving it logs. Returns the
     /// hold's command for the newest encoder sample when the hold is on and one came.
     pub fn poll(&mut self, last_command: Option<&JointState>) -> Option<JointState> {
-        let fresh = match (self.encoders, self.joints.as_mut()) {
-            (Encoders::Subscribe, Some(joints)) => {
+        let fresh = match self.joints.as_mut() {
+            Some(joints) => {
                 let mut fresh = false;
                 while let Some(t) = joints.take() {
                     self.newest = Some(t.msg);
@@ -242,8 +244,8 @@ impl JointHold {
                 }
                 fresh
             }
-            (Encoders::Fed, _) => std::mem::take(&mut self.fed_fresh),
-            _ => return None,
+            None if self.fed => std::mem::take(&mut self.fed_fresh),
+            None => return None,
         };
         let now = self.epoch.elapsed().as_nanos() as u64;
         self.decide(now, fresh, last_command)
@@ -455,7 +457,7 @@ mod tests {
             watchdog: Watchdog::new(5_000_000, 0, &["kinematic_state", "cop"]),
             epoch: Instant::now(),
             joints: None,
-            encoders: Encoders::Fed,
+            fed: true,
             fed_fresh: false,
             newest: Some(JointState {
                 name: vec!["a".into(), "b".into()],
