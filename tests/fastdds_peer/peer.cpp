@@ -3,13 +3,16 @@
 // The samples are handled as their CDR bytes (a raw type support with the ROS 2 type
 // name), so no generated code stands between the wire and the test.
 //
-//   fastdds_peer listen DOMAIN ENCLAVE_DIR SECONDS
-//       reads rt/cop (balance_msgs/CenterOfPressure) for SECONDS; prints
-//       {"count": N, "last_sec": S, "last_nanosec": NS}
+//   fastdds_peer listen DOMAIN ENCLAVE_DIR SECONDS [UNTIL_S]
+//       reads rt/cop (balance_msgs/CenterOfPressure) for SECONDS, or until a sample
+//       stamped UNTIL_S or later has come; writes the line "matched" to stderr once its
+//       reader has matched a writer (so a test starts the run then, not after a guessed
+//       sleep); prints {"count": N, "last_sec": S, "last_nanosec": NS}
 //   fastdds_peer clock DOMAIN ENCLAVE_DIR SECONDS START_S
 //       publishes rt/clock (rosgraph_msgs/Clock) at 100 Hz of wall time for SECONDS,
 //       starting at START_S and advancing 10 ms a sample; prints {"last_s": S}
 
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -101,7 +104,7 @@ Topic* raw_topic(DomainParticipant* dp, const char* type_name, const char* name)
   return dp->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
 }
 
-int listen(DomainParticipant* dp, double seconds) {
+int listen(DomainParticipant* dp, double seconds, double until_s) {
   Topic* topic = raw_topic(dp, "balance_msgs::msg::dds_::CenterOfPressure_", "rt/cop");
   Subscriber* sub = dp->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   DataReaderQos rq = DATAREADER_QOS_DEFAULT;
@@ -115,10 +118,20 @@ int listen(DomainParticipant* dp, double seconds) {
   }
   uint64_t count = 0;
   uint32_t sec = 0, nanosec = 0;
+  bool matched = false, done = false;
   auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   Raw raw;
   SampleInfo info;
-  while (std::chrono::steady_clock::now() < end) {
+  while (!done && std::chrono::steady_clock::now() < end) {
+    if (!matched) {
+      SubscriptionMatchedStatus st;
+      if (reader->get_subscription_matched_status(st) == ReturnCode_t::RETCODE_OK &&
+          st.current_count > 0) {
+        matched = true;
+        std::fprintf(stderr, "matched\n");
+        std::fflush(stderr);
+      }
+    }
     while (reader->take_next_sample(&raw, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       // std_msgs/Header first: builtin_interfaces/Time (int32 sec, uint32 nanosec) after
@@ -126,8 +139,9 @@ int listen(DomainParticipant* dp, double seconds) {
       ++count;
       sec = u32_le(raw.bytes, 4);
       nanosec = u32_le(raw.bytes, 8);
+      if (until_s > 0.0 && sec + nanosec * 1e-9 >= until_s - 1e-9) done = true;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (!done) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   std::printf("{\"count\": %llu, \"last_sec\": %u, \"last_nanosec\": %u}\n",
               static_cast<unsigned long long>(count), sec, nanosec);
@@ -169,7 +183,7 @@ int clock(DomainParticipant* dp, double seconds, double start_s) {
 int main(int argc, char** argv) {
   if (argc < 5) {
     std::fprintf(stderr,
-                 "usage: fastdds_peer listen DOMAIN ENCLAVE_DIR SECONDS\n"
+                 "usage: fastdds_peer listen DOMAIN ENCLAVE_DIR SECONDS [UNTIL_S]\n"
                  "       fastdds_peer clock DOMAIN ENCLAVE_DIR SECONDS START_S\n");
     return 2;
   }
@@ -186,7 +200,7 @@ int main(int argc, char** argv) {
   }
   int rc = 2;
   if (mode == "listen") {
-    rc = listen(dp, seconds);
+    rc = listen(dp, seconds, argc >= 6 ? std::atof(argv[5]) : 0.0);
   } else if (mode == "clock" && argc >= 6) {
     rc = clock(dp, seconds, std::atof(argv[5]));
   }

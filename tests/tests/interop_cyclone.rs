@@ -182,7 +182,10 @@ fn ros_discovery_info_lists_our_nodes_with_their_endpoints() {
     let domain = domain_id();
     let spawn = |name: &str, extra: &[&str]| spawn_node(name, domain, extra, Stdio::null());
     let mut est = spawn("cop_estimator", &["-r", "__ns:=/robot1"]);
-    let mut sim = spawn("sim_robot", &["-p", "handshake_timeout:=6.0"]);
+    // No controller answers, so the sim waits out its handshake: long enough to outlive
+    // the peer's window (with 6 s it quit, and its entry with it, before a peer slowed by
+    // the load of a CI run had matched: one run of 2026-12-24).
+    let mut sim = spawn("sim_robot", &["-p", "handshake_timeout:=60.0"]);
     let bag = tempfile::tempdir().unwrap();
     let mut rec = Spawned::new(
         std::process::Command::new(integration_tests::bin("bag_recorder"))
@@ -194,9 +197,8 @@ fn ros_discovery_info_lists_our_nodes_with_their_endpoints() {
             .spawn()
             .unwrap(),
     );
-    // The peer listens 8 s: in one full CI run of 2026-12-24 a 4 s window closed before
-    // sim_robot's entry came (it passed in the runs before and after). A longer window only
-    // collects more: the checks below are "at least".
+    // The peer listens 8 s. A longer window only collects more: the checks below are
+    // "at least".
     let v = peer_result(cyclone_peer(&["graph", &domain.to_string(), "8"]));
     for c in [&mut est, &mut sim, &mut rec] {
         interrupt(c);

@@ -518,6 +518,27 @@ fn fastdds_peer(ks: &Path, mode: &str, domain: u16, args: &[&str]) -> std::proce
         .unwrap()
 }
 
+/// Reads a listening peer's stderr until its line "matched"; the rest of it is drained
+/// beside (so the pipe never fills). `Err` with what it wrote if it ended without.
+fn await_matched(peer: &mut std::process::Child) -> Result<(), String> {
+    use std::io::BufRead;
+    let Some(stderr) = peer.stderr.take() else {
+        return Err("(its stderr was taken)".into());
+    };
+    let mut lines = std::io::BufReader::new(stderr).lines();
+    let mut seen = String::new();
+    for line in lines.by_ref() {
+        let line = line.map_err(|e| format!("{seen}(reading: {e})"))?;
+        if line == "matched" {
+            std::thread::spawn(move || lines.for_each(drop));
+            return Ok(());
+        }
+        seen.push_str(&line);
+        seen.push('\n');
+    }
+    Err(seen)
+}
+
 /// The one JSON line a peer printed, once it has ended.
 fn peer_json(child: std::process::Child) -> serde_json::Value {
     let out = child.wait_with_output().unwrap();
@@ -558,9 +579,17 @@ fn a_secured_fast_dds_participant_reads_our_secured_cop() {
     let dir = tempfile::tempdir().unwrap();
     let ks = keystore_with_fastdds(dir.path());
     let g = Graph::start_secured(TABLE1, &[DURATION], &ks);
-    let peer = fastdds_peer(&ks, "listen", g.domain, &["20"]);
-    // The peer's handshake (PKI-DH with each node, then the key exchange).
-    std::thread::sleep(Duration::from_secs(3));
+    // The peer ends once it has the last step's sample (2.000 s of sim time), or at 60 s.
+    let mut peer = fastdds_peer(&ks, "listen", g.domain, &["60", "2.0"]);
+    // The run starts once the peer's handshakes (PKI-DH with each node, then the key
+    // exchange) have let its reader match the CoP writer: under load they took longer
+    // than any fixed sleep chosen here (one CI run).
+    if let Err(stderr) = await_matched(&mut peer) {
+        panic!(
+            "fastdds_peer never matched the CoP writer: {stderr}\n{}",
+            g.logs()
+        );
+    }
     let csv = run_sim(&g, 1);
     assert_eq!(csv.lines().count(), STEPS + 2);
     let v = peer_json(peer);
