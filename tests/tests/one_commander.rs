@@ -222,22 +222,48 @@ fn handover_run(kf: f64) -> (String, u64, Graph) {
     // (twice in a CI run with a build beside it, 300 ms after: the standby missed 1 and
     // 5 steps and the check below failed). Ten heartbeat periods.
     std::thread::sleep(Duration::from_millis(1000));
-    let csv = run_sim(&g, &[], |g| {
-        std::thread::sleep(Duration::from_millis(300));
-        let ctx = ros2_client::Context::with_options(
-            ros2_client::ContextOptions::new().domain_id(g.domain),
+    // The operator: sets the sim's commander, and reads joint_commands to see the last
+    // step answered (the simulator does not wait for that answer).
+    let ctx =
+        ros2_client::Context::with_options(ros2_client::ContextOptions::new().domain_id(g.domain))
+            .unwrap();
+    let mut node = ctx
+        .new_node(
+            ros2_client::NodeName::new("/", "operator").unwrap(),
+            ros2_client::NodeOptions::new(),
         )
         .unwrap();
-        let mut node = ctx
-            .new_node(
-                ros2_client::NodeName::new("/", "operator").unwrap(),
-                ros2_client::NodeOptions::new(),
-            )
-            .unwrap();
+    let commands = node
+        .create_topic(
+            &ros2_client::Name::new("/", "joint_commands").unwrap(),
+            ros2_client::MessageTypeName::new("sensor_msgs", "JointState"),
+            &dds_link::qos::default_qos().into_profile(),
+        )
+        .unwrap();
+    let commands = node
+        .create_subscription::<balance_msgs::JointState>(&commands, None)
+        .unwrap();
+    let csv = run_sim(&g, &[], |_| {
+        std::thread::sleep(Duration::from_millis(300));
         let (ok, why) =
             param_client::set_string(&mut node, "/sim_robot", "commander", "standby_controller");
         assert!(ok, "the handover was refused: {why}");
     });
+    // Stop the controllers only once the new commander has answered the last step (4 s
+    // of sim time): a fixed 500 ms wait was once too short under load and the standby's
+    // count of cycles came out one short.
+    let last = balance_msgs::Time {
+        sec: (STEPS / 1000) as i32,
+        nanosec: 0,
+    };
+    let start = Instant::now();
+    let mut answered = false;
+    while !answered && start.elapsed() < Duration::from_secs(30) {
+        while let Ok(Some((c, _))) = commands.take() {
+            answered |= c.header.stamp == last;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
     let sim = g.stats_path("sim_robot");
     assert_eq!(counter(&sim, "handovers"), 1, "{}", counters(&sim));
     let step = counter(&sim, "handover_step");
@@ -250,17 +276,20 @@ fn handover_run(kf: f64) -> (String, u64, Graph) {
         log.contains("handover: the robot obeyed /balance_controller"),
         "{log}"
     );
-    // The simulator does not wait for the answer to its last step: let the controllers
-    // take what is still arriving before they are stopped.
-    std::thread::sleep(Duration::from_millis(500));
+    assert!(
+        answered,
+        "no command answered the last step within 30 s: {}",
+        g.logs()
+    );
     for (name, code) in g.stop_all() {
         assert_eq!(code, Some(0), "{name} did not stop cleanly: {}", g.logs());
     }
     let standby = g.stats_path("standby_controller");
     assert!(
         counter(&standby, "cycles") > STEPS,
-        "the standby did not run its law on every step, so the comparison says nothing: {}",
-        counters(&standby)
+        "the standby did not run its law on every step, so the comparison says nothing: {} (sim: {})",
+        counters(&standby),
+        counters(&sim)
     );
     assert!(
         log.contains("commander: /standby_controller (writer "),
