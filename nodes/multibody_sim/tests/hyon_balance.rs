@@ -52,6 +52,9 @@ struct Robot {
     /// A reaching task (eqs. 33–35): the frame, its target relative to the CoM at a time,
     /// K_PF, K_DF, and whether the GAF is relieved of its force (eq. 35).
     task: Option<Task>,
+    /// Joints whose torque is the damping alone: the law's share of the GAF at them
+    /// (eq. 28's −J_Cᵀ f̄_P part) taken off, to see what it does (Fig. 9's arms).
+    unheld: Vec<usize>,
 }
 
 /// A target and its rate at a time.
@@ -149,6 +152,7 @@ fn humanoid_on(ground: Ground, pose: &[(&str, f64)]) -> Robot {
         task_yaw: true,
         gains: GAINS,
         task: None,
+        unheld: vec![],
     };
     let (com, _) = r.kinematics(|_, _| ());
     r.target = com;
@@ -167,6 +171,8 @@ struct Cycle {
     /// law's contact points (all 8 corners, [`CORNERS`], unless some are left out) [N].
     cop: Vector3<f64>,
     forces: Vec<Vector3<f64>>,
+    /// The joint torques applied [N m], model order.
+    tau: Vec<f64>,
 }
 
 impl Robot {
@@ -307,9 +313,13 @@ impl Robot {
             max_pull: o.forces.iter().map(|f| f.z).fold(0.0, f64::max),
             cop: com + o.cop,
             forces: o.forces.clone(),
+            tau: vec![],
         };
+        for &j in &self.unheld {
+            tau[j] = -self.damping[j] * self.sim.v[BASE_DOF + j];
+        }
         self.sim.step(&tau, 1e-3).unwrap();
-        cycle
+        Cycle { tau, ..cycle }
     }
 
     /// Pushes frame `frame` at its origin with `force` (world) for `duration` from
@@ -1139,6 +1149,200 @@ fn property_3_the_hand_pulled_drives_the_joints_and_the_com() {
     // The CoM: driven away and left there without f_u; brought back with it.
     assert!(g[0].1 > 0.002 && g[1].1 > g[0].1, "G-comp only: {g:?}");
     assert!(b[1].1.abs() < 0.5 * g[1].1, "balancing: {b:?} vs {g:?}");
+}
+
+/// The arm joints of the humanoid, model order.
+const ARMS: [&str; 8] = [
+    "l_shoulder_pitch",
+    "l_shoulder_roll",
+    "l_shoulder_yaw",
+    "l_elbow",
+    "r_shoulder_pitch",
+    "r_shoulder_roll",
+    "r_shoulder_yaw",
+    "r_elbow",
+];
+
+/// The humanoid with its arms held forward (shoulders pitched 0.5 rad forward, elbows
+/// bent 1 rad), so that gravity loads them; the indices of [`ARMS`].
+fn humanoid_arms_forward() -> (Robot, Vec<usize>) {
+    let r = humanoid_posed(&[
+        ("l_shoulder_pitch", -0.5),
+        ("r_shoulder_pitch", -0.5),
+        ("l_elbow", -1.0),
+        ("r_elbow", -1.0),
+    ]);
+    let arms = ARMS
+        .iter()
+        .map(|a| r.sim.model.joint_index(a).unwrap())
+        .collect();
+    (r, arms)
+}
+
+/// Runs the 8 cm, 0.5 Hz squat of Figs. 5–6 for 4 s on `r`; returns the first cycle's
+/// torques and the largest excursion of any arm joint of `arms` from its start [rad].
+fn squat_arms(r: &mut Robot, arms: &[usize]) -> (Vec<f64>, f64) {
+    let z0 = r.target.z;
+    let q0: Vec<f64> = arms.iter().map(|&j| r.sim.q[j]).collect();
+    let squat = RaisedCosine {
+        frequency: 0.5,
+        start: 0.0,
+        cycles: 2.0,
+    };
+    let (mut first, mut moved) = (vec![], 0.0f64);
+    for k in 0..4000 {
+        let (s, ds) = squat.at(k as f64 * 1e-3);
+        r.target.z = z0 - 0.08 * s;
+        r.target_velocity.z = -0.08 * ds;
+        let c = r.cycle(false);
+        assert!(c.cop_inside && c.unilateral, "step {k}");
+        if k == 0 {
+            first = c.tau;
+        }
+        for (&j, q) in arms.iter().zip(&q0) {
+            moved = moved.max((r.sim.q[j] - q).abs());
+        }
+    }
+    (first, moved)
+}
+
+/// Fig. 9: "the contact forces are distributed over the whole body, including the arms
+/// (the arm joints are moving)". Eq. 28 maps the contact forces through the Jacobians
+/// from the CoM, so a joint off the chain to the feet (an arm's) gets −J_Cᵀ f̄_P: with
+/// the arms held forward and the CoM at rest (f_u = 0, f̄_P = −Mg) that is the torque
+/// that holds the arm against gravity, which the check takes from robot_model's
+/// generalized gravity (recursive Newton–Euler, checked against Pinocchio), a different
+/// algorithm: equal to 1e-9 of the largest. During the squat the arms move (they feel
+/// f_u's vertical part too: the shoulders sag 0.22 rad, the elbows 0.09) and stay up;
+/// with that share taken off (damping only at the arms) the elbows fall the whole 1 rad
+/// to hanging.
+#[test]
+fn fig_9_the_gaf_is_distributed_to_the_arms_and_holds_them_up_in_a_squat() {
+    let (mut r, arms) = humanoid_arms_forward();
+    // The generalized gravity at the start: the torque that holds each joint still.
+    let m = &r.sim.model;
+    let mut data = Data::new(m);
+    m.forward(&mut data, &r.sim.base, &r.sim.q).unwrap();
+    let mut g = vec![0.0; m.nv()];
+    m.gravity(&mut data, 9.81, &mut g).unwrap();
+    let (first, moved) = squat_arms(&mut r, &arms);
+    let largest = arms
+        .iter()
+        .map(|&j| g[BASE_DOF + j].abs())
+        .fold(0.0, f64::max);
+    assert!(
+        largest > 5.0,
+        "the pose hardly loads the arms: {largest} N m"
+    );
+    for (&j, name) in arms.iter().zip(ARMS) {
+        let (law, gravity) = (first[j], g[BASE_DOF + j]);
+        assert!(
+            (law - gravity).abs() <= 1e-9 * largest,
+            "{name}: the law's torque {law} N m, gravity's {gravity} N m"
+        );
+    }
+    let (mut unheld, _) = humanoid_arms_forward();
+    unheld.unheld = arms.clone();
+    let (_, fell) = squat_arms(&mut unheld, &arms);
+    println!(
+        "Fig. 9: arm torques from the GAF at rest up to {largest:.2} N m (= gravity's); in the squat the arm joints move up to {moved:.4} rad; without the GAF's share at the arms they fall {fell:.3} rad"
+    );
+    assert!(moved > 1e-3, "the arm joints did not move: {moved} rad");
+    // Unheld, the elbows fall the whole 1 rad to hanging; held, the arms sag by what
+    // f_u's vertical part (the squat's acceleration) takes from their share, with no
+    // joint spring to bring them back.
+    assert!(fell > 0.9, "the unheld arms fell only {fell} rad");
+    assert!(
+        moved < 0.5 * fell,
+        "held, the arms moved {moved} rad, unheld {fell} rad"
+    );
+}
+
+/// Fig. 11: "the human shakes the arm ... the GAF including the antigravitational force
+/// is distributed not only to the legs and the torso, but also to the arms. The robot is
+/// responding to the external force by the full-body compensatory motion." The paper
+/// gives no force; here the left hand (arms held forward) is shaken along x by a 10 N,
+/// 1 Hz sine for 3 s from 0.5 s, which the law does not know, and the run goes on to 12 s.
+/// The feet stay down, the desired CoP in the hull and every force pushing; the CoM
+/// moves with the shake (2 cm) and swings back to its target at the CoM law's own slow
+/// rate (K_PC = 100 N/m on 94 kg: a period of about 6 s), decaying; the legs and the
+/// torso move with it (every pitch joint of them by 30–60 mrad, printed); the shaken arm
+/// stays where the shake left it, held against gravity by its share of the GAF (no joint
+/// spring brings it back, none lets it fall).
+#[test]
+fn fig_11_the_arm_shaken_the_whole_body_responds_and_balance_is_kept() {
+    let (mut r, arms) = humanoid_arms_forward();
+    // The sine in 50 ms pieces (the simulator's pushes are constant over each).
+    for k in 0..60 {
+        let mid = (k as f64 + 0.5) * 0.05;
+        let f = 10.0 * (2.0 * std::f64::consts::PI * mid).sin();
+        r.push_at(
+            "l_hand",
+            Vector3::new(f, 0.0, 0.0),
+            0.5 + k as f64 * 0.05,
+            0.05,
+        );
+    }
+    let body = [
+        "waist_pitch",
+        "l_hip_pitch",
+        "l_knee",
+        "l_ankle_pitch",
+        "r_hip_pitch",
+        "r_knee",
+        "r_ankle_pitch",
+    ];
+    let joints: Vec<usize> = body
+        .iter()
+        .map(|n| r.sim.model.joint_index(n).unwrap())
+        .collect();
+    let q0: Vec<f64> = joints.iter().map(|&j| r.sim.q[j]).collect();
+    let (x0, y0) = (r.target.x, r.target.y);
+    let shoulder = arms[0];
+    let mut moved = vec![0.0f64; joints.len()];
+    let (mut com_peak, mut com_last, mut shoulder_at_6) = (0.0f64, 0.0f64, 0.0);
+    for k in 0..12000 {
+        let c = r.cycle(false);
+        assert!(c.cop_inside && c.unilateral, "step {k}");
+        assert_eq!(r.corners_in_contact(), 8, "a foot lifted at step {k}");
+        for ((m, &j), q) in moved.iter_mut().zip(&joints).zip(&q0) {
+            *m = m.max((r.sim.q[j] - q).abs());
+        }
+        let away = (c.com.x - x0).hypot(c.com.y - y0);
+        com_peak = com_peak.max(away);
+        if k >= 10000 {
+            com_last = com_last.max(away);
+        }
+        if k == 6000 {
+            shoulder_at_6 = r.sim.q[shoulder];
+        }
+    }
+    let shoulder_drift = (r.sim.q[shoulder] - shoulder_at_6).abs();
+    let report: Vec<String> = body
+        .iter()
+        .zip(&moved)
+        .map(|(n, m)| format!("{n} {m:.4}"))
+        .collect();
+    println!(
+        "Fig. 11: the hand shaken (10 N, 1 Hz, 3 s): CoM up to {com_peak:.4} m away, at most {com_last:.4} m in the last 2 s; the shaken shoulder moved {shoulder_drift:.4} rad over the last 6 s; body joints' largest excursions [rad]: {}",
+        report.join(", ")
+    );
+    assert!(
+        com_peak > 0.002,
+        "the shake did not move the CoM: {com_peak} m"
+    );
+    assert!(com_peak < 0.05, "the CoM went {com_peak} m");
+    assert!(
+        com_last < 0.5 * com_peak,
+        "the CoM did not come back: {com_last} m in the last 2 s, {com_peak} m at most"
+    );
+    assert!(
+        shoulder_drift < 0.02,
+        "the shaken arm was not held: it moved {shoulder_drift} rad after the shake"
+    );
+    for (n, m) in body.iter().zip(&moved) {
+        assert!(*m > 0.01, "{n} took no part in the response: {m} rad");
+    }
 }
 
 /// Fig. 10: "the disturbances are applied backwards twice". The paper's experiment gives
