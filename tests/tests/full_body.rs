@@ -470,6 +470,78 @@ fn with_gravity_compensation_alone_the_pushed_com_coasts_through_the_dds_graph()
     );
 }
 
+/// Hyon Fig. 11 through the DDS graph (`config/hyon2007_arm_shake.yaml` on the push
+/// set-up: the arms held forward, the left hand shaken along x by a 10 N, 1 Hz sine for
+/// 3 s, unknown to the law; 12 s). The same claims as the one-process check
+/// (`hyon_balance.rs`, `fig_11_…`, which has no heading control): every corner stays
+/// down; the CoM moves with the shake and swings back (at most half its peak in the last
+/// 2 s); the legs and the torso take part (every pitch joint of them moves more than
+/// 10 mrad); the shaken arm is held where the shake left it (its shoulder moves less than
+/// 20 mrad over the last 6 s), by its share of the GAF.
+#[test]
+fn the_arm_shaken_the_whole_body_responds_through_the_dds_graph() {
+    let out = on_push_setup("hyon2007_arm_shake.yaml", &[], true);
+    let s = report_summary(out.path(), &["com", "cop", "contacts"]);
+    assert_eq!(s["min_points_down"], 8, "a corner left the ground: {s}");
+    let csv = Table::read(&out.path().join("trajectory.csv"));
+    assert!(csv.text("fell").iter().all(|f| *f == "false"));
+    let (t, x, y) = (csv.column("t"), csv.column("com_x"), csv.column("com_y"));
+    let away: Vec<f64> = (0..t.len())
+        .map(|k| (x[k] - x[0]).hypot(y[k] - y[0]))
+        .collect();
+    let peak = away.iter().copied().fold(0.0, f64::max);
+    let last = (0..t.len())
+        .filter(|&k| t[k] >= 10.0)
+        .map(|k| away[k])
+        .fold(0.0, f64::max);
+    let moved = |joint: &str| {
+        let q = csv.column(&format!("q_{joint}"));
+        q.iter().map(|v| (v - q[0]).abs()).fold(0.0, f64::max)
+    };
+    let body = [
+        "waist_pitch",
+        "l_hip_pitch",
+        "l_knee",
+        "l_ankle_pitch",
+        "r_hip_pitch",
+        "r_knee",
+        "r_ankle_pitch",
+    ];
+    let excursions: Vec<(&str, f64)> = body.iter().map(|&j| (j, moved(j))).collect();
+    let shoulder = csv.column("q_l_shoulder_pitch");
+    let at6 = t.iter().position(|&v| v >= 6.0 - 1e-9).unwrap();
+    let drift = (shoulder[shoulder.len() - 1] - shoulder[at6]).abs();
+    println!(
+        "arm shaken over DDS: CoM up to {peak:.4} m away, at most {last:.4} m in the last 2 s; shoulder drift {drift:.4} rad over the last 6 s; body joints [rad]: {excursions:?}"
+    );
+    assert!((0.002..0.05).contains(&peak), "the CoM went {peak} m");
+    assert!(
+        last < 0.5 * peak,
+        "the CoM did not come back: {last} m in the last 2 s, {peak} m at most"
+    );
+    assert!(drift < 0.02, "the shaken arm was not held: {drift} rad");
+    for &(j, m) in &excursions {
+        assert!(m > 0.01, "{j} took no part in the response: {m} rad");
+    }
+    // The figure's numbers, from the bag (/sim/robot_state, /joint_states), are the
+    // trajectory's.
+    let f = hyon_figure(out.path(), "fig11");
+    let close = |a: f64, b: f64, what: &str| {
+        assert!((a - b).abs() <= 1e-6, "{what}: the figure says {a}, the CSV {b}: {f}");
+    };
+    close(f["com_peak"].as_f64().unwrap(), peak, "CoM peak");
+    close(f["com_last_2s"].as_f64().unwrap(), last, "CoM in the last 2 s");
+    for (j, m) in excursions {
+        close(f["excursions"][j].as_f64().unwrap(), m, j);
+    }
+    close(
+        f["arm_drift_second_half"]["l_shoulder_pitch"].as_f64().unwrap(),
+        drift,
+        "shoulder drift",
+    );
+    assert!((f["push_peak"].as_f64().unwrap() - 9.8769).abs() < 1e-9, "{f}");
+}
+
 /// Hyon Fig. 10 through the DDS graph (`config/hyon2007_fig10.yaml`: two backward pushes
 /// at the chest), drawn and measured from the bag by `report hyon-fig10`: each push moves
 /// the CoM back 1-3 cm and the desired CoP more than twice as far, the CoM follows the

@@ -8,6 +8,7 @@ pub mod animate;
 pub mod band;
 pub mod diff;
 pub mod fig10;
+pub mod fig11;
 pub mod fig6;
 pub mod figures;
 pub mod font;

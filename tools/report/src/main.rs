@@ -127,6 +127,19 @@ enum Cmd {
         #[arg(short = 'o', long)]
         output: PathBuf,
     },
+    /// Hyon 2007 Fig. 11 from a run of the full-body law with an arm shaken
+    /// (`config/hyon2007_arm_shake.yaml`): the force on the robot, the CoM, the arms'
+    /// joints and the torso's and legs' pitch joints from their starts, the desired and
+    /// measured normal forces' sums. Writes OUTPUT/fig11.png, .svg and fig11.json (the
+    /// CoM's largest excursion and in the last 2 s, each joint's, the arms' drift over the
+    /// second half).
+    HyonFig11 {
+        /// The run (directory, or experiment directory holding `bag/`).
+        bag: PathBuf,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+    },
     /// Hyon 2007 Fig. 6 from a run of the full-body law (the balanced squat): the CoM
     /// (x, y, z) and the CoP (x, y), each beside its desired value, from their starts.
     /// Writes OUTPUT/fig6.png, .svg and fig6.json (the depth reached and asked, the
@@ -767,6 +780,9 @@ fn main() -> ExitCode {
             .map(|()| 0)
             .map_err(anyhow::Error::from),
         Cmd::HyonFig10 { bag, output } => hyon_figure(&bag, &output, "fig10", report::fig10::fig10)
+            .map(|()| 0)
+            .map_err(anyhow::Error::from),
+        Cmd::HyonFig11 { bag, output } => hyon_figure(&bag, &output, "fig11", report::fig11::fig11)
             .map(|()| 0)
             .map_err(anyhow::Error::from),
         Cmd::HyonFig6 { bag, output } => hyon_figure(&bag, &output, "fig6", report::fig6::fig6)
