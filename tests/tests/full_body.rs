@@ -470,6 +470,65 @@ fn with_gravity_compensation_alone_the_pushed_com_coasts_through_the_dds_graph()
     );
 }
 
+/// Hyon Fig. 9 through the DDS graph (`config/hyon2007_fig9.yaml` on the push set-up:
+/// the balanced squat with the arms held forward). The first command's arm torques,
+/// computed by the controller from the state estimator's CoM Jacobian (eq. 28's −J_Cᵀ f̄_P
+/// with f_u zero at rest), are Pinocchio's generalized gravity at the first joint state
+/// (tests/python/arm_gravity.py) within 1e-9 of the largest (they came out equal to
+/// 2e-15 N m: at rest the estimate is exact): what holds the arms up. In the squat the
+/// arms move (f_u drives them too, property 3: the shoulders sag about 0.24 rad, printed)
+/// and stay up: the elbows within half of their 1 rad bend of where they started
+/// (unheld, they fall the whole 1 rad to hanging, as the one-process check `fig_9_…`
+/// measured; the shoulders hardly move then, so they are not what tells).
+#[test]
+fn the_squat_s_gaf_holds_the_arms_up_through_the_dds_graph() {
+    let out = on_push_setup("hyon2007_fig9.yaml", &[], true);
+    const ARMS: [&str; 8] = [
+        "l_shoulder_pitch",
+        "l_shoulder_roll",
+        "l_shoulder_yaw",
+        "l_elbow",
+        "r_shoulder_pitch",
+        "r_shoulder_roll",
+        "r_shoulder_yaw",
+        "r_elbow",
+    ];
+    let urdf = integration_tests::root().join("urdf/cb_humanoid.urdf");
+    let bag = out.path().join("bag");
+    let mut args = vec![bag.to_str().unwrap(), urdf.to_str().unwrap()];
+    args.extend(ARMS);
+    let g = integration_tests::python_json("arm_gravity.py", &args);
+    let pair = |j: &str| (g[j][0].as_f64().unwrap(), g[j][1].as_f64().unwrap());
+    let largest = ARMS.iter().map(|j| pair(j).1.abs()).fold(0.0, f64::max);
+    assert!(largest > 5.0, "the pose hardly loads the arms: {g}");
+    let worst = ARMS
+        .iter()
+        .map(|j| (pair(j).0 - pair(j).1).abs())
+        .fold(0.0, f64::max);
+    let csv = Table::read(&out.path().join("trajectory.csv"));
+    assert!(csv.text("fell").iter().all(|f| *f == "false"));
+    let moved = |joint: &str| {
+        let q = csv.column(&format!("q_{joint}"));
+        q.iter().map(|v| (v - q[0]).abs()).fold(0.0, f64::max)
+    };
+    let z = csv.column("com_z");
+    let depth = z[0] - z.iter().copied().fold(f64::MAX, f64::min);
+    let (shoulders, elbows) = (
+        moved("l_shoulder_pitch").max(moved("r_shoulder_pitch")),
+        moved("l_elbow").max(moved("r_elbow")),
+    );
+    println!(
+        "Fig. 9 over DDS: first arm torques against Pinocchio's gravity (largest {largest:.3} N m): worst difference {worst:.2e} N m; squat {depth:.4} m deep; the shoulders moved up to {shoulders:.4} rad, the elbows {elbows:.4}"
+    );
+    assert!(worst <= 1e-9 * largest, "{g}");
+    assert!((depth - 0.08).abs() < 0.15 * 0.08, "squatted {depth} m");
+    assert!(shoulders.max(elbows) > 1e-3, "the arms did not move");
+    assert!(
+        elbows < 0.5,
+        "the arms were not held up: the elbows sagged {elbows} rad"
+    );
+}
+
 /// Hyon Fig. 11 through the DDS graph (`config/hyon2007_arm_shake.yaml` on the push
 /// set-up: the arms held forward, the left hand shaken along x by a 10 N, 1 Hz sine for
 /// 3 s, unknown to the law; 12 s). The same claims as the one-process check
@@ -527,19 +586,31 @@ fn the_arm_shaken_the_whole_body_responds_through_the_dds_graph() {
     // trajectory's.
     let f = hyon_figure(out.path(), "fig11");
     let close = |a: f64, b: f64, what: &str| {
-        assert!((a - b).abs() <= 1e-6, "{what}: the figure says {a}, the CSV {b}: {f}");
+        assert!(
+            (a - b).abs() <= 1e-6,
+            "{what}: the figure says {a}, the CSV {b}: {f}"
+        );
     };
     close(f["com_peak"].as_f64().unwrap(), peak, "CoM peak");
-    close(f["com_last_2s"].as_f64().unwrap(), last, "CoM in the last 2 s");
+    close(
+        f["com_last_2s"].as_f64().unwrap(),
+        last,
+        "CoM in the last 2 s",
+    );
     for (j, m) in excursions {
         close(f["excursions"][j].as_f64().unwrap(), m, j);
     }
     close(
-        f["arm_drift_second_half"]["l_shoulder_pitch"].as_f64().unwrap(),
+        f["arm_drift_second_half"]["l_shoulder_pitch"]
+            .as_f64()
+            .unwrap(),
         drift,
         "shoulder drift",
     );
-    assert!((f["push_peak"].as_f64().unwrap() - 9.8769).abs() < 1e-9, "{f}");
+    assert!(
+        (f["push_peak"].as_f64().unwrap() - 9.8769).abs() < 1e-9,
+        "{f}"
+    );
 }
 
 /// Hyon Fig. 10 through the DDS graph (`config/hyon2007_fig10.yaml`: two backward pushes

@@ -286,7 +286,7 @@ node_runtime::parameters! {
         yaw_kp: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
         /// full_body: yaw damping K_DY [N m s/rad] (eq. 40).
         yaw_kd: f64 = 0.0, Range::float(0.0, 1e6), dynamic;
-        /// The squatting CoM reference (Hyon 2007 Fig. 11): the `full_body.squat.*` parameters.
+        /// The squatting CoM reference (Hyon 2007 Figs. 5-6): the `full_body.squat.*` parameters.
         squat: group ControllerFullBodySquatParams;
         /// The torso swing reference: the `full_body.swing.*` parameters.
         swing: group ControllerFullBodySwingParams;
