@@ -470,6 +470,52 @@ fn with_gravity_compensation_alone_the_pushed_com_coasts_through_the_dds_graph()
     );
 }
 
+/// Hyon Figs. 7-8 through the DDS graph (`config/hyon2007_leg_reach.yaml` on the push
+/// set-up: single support on the right sole, the CoM target moved over its centre, the
+/// left foot lifted 8 cm at 7 s and moved by 0.2 Hz sinusoids in the world frame from 8 s,
+/// two periods), measured from the bag by tests/python/leg_reach.py (rosbags). The same
+/// claims and bounds as the one-process check (`a_leg_reaches_in_single_support_…`, which
+/// measured a foot error of 4.1 mm, the CoM 1.3 cm from the sole's centre, 2.4 mrad of
+/// heading; this graph 4.1 mm, 1.35 cm and 1.6 mrad when it was written): the robot
+/// stands, the swinging foot never touches down, it reaches 0.1 m
+/// forward and 0.05 m out (within 5 mm) and follows its target within 1 cm, the CoM stays
+/// within 2 cm of the support sole's centre, the support foot does not slide and the
+/// heading moves less than 0.03 rad.
+#[test]
+fn a_leg_reaches_in_single_support_through_the_dds_graph() {
+    let out = on_push_setup("hyon2007_leg_reach.yaml", &[], true);
+    let bag = out.path().join("bag");
+    let v = integration_tests::python_json(
+        "leg_reach.py",
+        &[
+            bag.to_str().unwrap(),
+            "8.0",
+            "l_sole",
+            "r_sole_heel_in",
+            "r_sole_heel_out",
+            "r_sole_toe_in",
+            "r_sole_toe_out",
+        ],
+    );
+    println!("leg reach over DDS: {v}");
+    let f = |name: &str| v[name].as_f64().unwrap();
+    assert_eq!(v["fell"], false, "{v}");
+    assert!(v["samples"].as_u64().unwrap() > 9000, "{v}");
+    assert_eq!(v["touchdown"], 0, "the swinging foot touched down: {v}");
+    assert_eq!(v["sliding"], 0, "the support foot slid: {v}");
+    let (x, y) = (
+        v["reach"][0].as_f64().unwrap(),
+        v["reach"][1].as_f64().unwrap(),
+    );
+    assert!(
+        (x - 0.1).abs() < 0.005 && (y - 0.05).abs() < 0.005,
+        "the foot reached {x} forward, {y} out"
+    );
+    assert!(f("foot_error") < 0.01, "{v}");
+    assert!(f("com_error") < 0.02, "{v}");
+    assert!(f("heading") < 0.03, "{v}");
+}
+
 /// Hyon Fig. 9 through the DDS graph (`config/hyon2007_fig9.yaml` on the push set-up:
 /// the balanced squat with the arms held forward). The first command's arm torques,
 /// computed by the controller from the state estimator's CoM Jacobian (eq. 28's −J_Cᵀ f̄_P

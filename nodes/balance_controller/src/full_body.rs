@@ -14,7 +14,7 @@ use crate::params::{ControllerParams, CopRegionParam, Inputs};
 use crate::reach::Reach;
 use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput};
 use balance_core::hyon::balancer::{BalanceGains, CopRegion};
-use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
+use balance_core::hyon::motion::{Ease, PostureSwing, RaisedCosine};
 use balance_msgs::{ColorRGBA, Header, KinematicState, Marker, MarkerArray};
 use dds_link::qos::{default_qos, loop_qos};
 use dds_link::{usage, Input, NodeTask, Poller, RatedPublisher, RosNode};
@@ -44,6 +44,10 @@ struct FullBody {
     law: Option<HyonFullBody>,
     joints: Vec<String>,
     input: HyonInput,
+    /// The contact points the law uses, and the CoM target's move over their centre
+    /// (`full_body.com_to_support`), both fixed at the first sample.
+    support: Support,
+    to_support: Option<Vector3<f64>>,
     /// The reach task (`full_body.reach.*`), anchored at the first sample (outer None:
     /// not set up yet).
     reach: Option<Option<Reach>>,
@@ -96,10 +100,61 @@ fn hyon_config(p: &ControllerParams, joints: &[String], swing: Option<PostureSwi
     }
 }
 
+/// The contact points the law distributes over: `full_body.contacts` resolved against
+/// `kinematic_state`'s names (all of them when it is empty).
+#[derive(Debug, Default, PartialEq)]
+struct Support {
+    /// The kinematic state's contact names this was resolved for.
+    resolved_for: Vec<String>,
+    /// Their indices there, and their names, in the law's order.
+    indices: Vec<usize>,
+    names: Vec<String>,
+}
+
+impl Support {
+    /// `wanted` (empty: every contact point) in `k`'s contact order; an unknown name is an
+    /// error naming the contact points `k` has.
+    fn resolve(wanted: &[String], k: &KinematicState) -> Result<Self, String> {
+        let indices = if wanted.is_empty() {
+            (0..k.contact_names.len()).collect()
+        } else {
+            wanted
+                .iter()
+                .map(|w| {
+                    k.contact_names.iter().position(|n| n == w).ok_or_else(|| {
+                        format!(
+                            "full_body.contacts names `{w}`, which is not a contact point of kinematic_state (contact_names: {:?}; the state estimator's contact_frames)",
+                            k.contact_names
+                        )
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?
+        };
+        Ok(Self {
+            resolved_for: k.contact_names.clone(),
+            names: indices
+                .iter()
+                .filter_map(|&i| k.contact_names.get(i).cloned())
+                .collect(),
+            indices,
+        })
+    }
+
+    /// The mean of the points' positions in `k`.
+    fn centre(&self, k: &KinematicState) -> Vector3<f64> {
+        let sum: Vector3<f64> = self
+            .indices
+            .iter()
+            .filter_map(|&i| k.contact_positions.get(i).map(v3))
+            .sum();
+        sum / self.indices.len().max(1) as f64
+    }
+}
+
 /// The one conversion of `kinematic_state` (validated: its arrays as long as its names
-/// say) into the law's measured input, reusing `input`'s buffers; the references are the
-/// caller's.
-fn hyon_input(k: &KinematicState, input: &mut HyonInput) {
+/// say) into the law's measured input, with the contact points of `support`, reusing
+/// `input`'s buffers; the references are the caller's.
+fn hyon_input(k: &KinematicState, support: &Support, input: &mut HyonInput) -> Result<(), String> {
     input.columns = k.jacobian_columns as usize;
     input.joint_positions.clear();
     input.joint_positions.extend_from_slice(&k.joint_positions);
@@ -112,16 +167,31 @@ fn hyon_input(k: &KinematicState, input: &mut HyonInput) {
     input.com_jacobian.clear();
     input.com_jacobian.extend_from_slice(&k.com_jacobian);
     input.contacts.clear();
-    input.contacts.extend(k.contact_positions.iter().map(v3));
     input.contact_jacobians.clear();
-    input
-        .contact_jacobians
-        .extend_from_slice(&k.contact_jacobians);
+    let per = 3 * input.columns;
+    for &i in &support.indices {
+        match (
+            k.contact_positions.get(i),
+            k.contact_jacobians.get(i * per..(i + 1) * per),
+        ) {
+            (Some(p), Some(rows)) => {
+                input.contacts.push(v3(p));
+                input.contact_jacobians.extend_from_slice(rows);
+            }
+            _ => {
+                return Err(format!(
+                    "kinematic_state: no position or Jacobian for contact point {i} of {}",
+                    k.contact_names.len()
+                ))
+            }
+        }
+    }
     // Eq. 40: yaw of the base from its orientation, rate about the world vertical.
     let o = &k.base_orientation;
     let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z));
     input.base_yaw = q.euler_angles().2;
     input.base_yaw_rate = k.base_angular_velocity.z;
+    Ok(())
 }
 
 impl FullBody {
@@ -133,12 +203,20 @@ impl FullBody {
         if !com.iter().all(|x| x.is_finite()) {
             return Err(format!("kinematic_state: CoM {com:?} is not finite"));
         }
+        if self.support.resolved_for != k.contact_names {
+            self.support = Support::resolve(&self.p.full_body.contacts, k)?;
+        }
         let target = *self
             .target
             .get_or_insert(match self.p.full_body.com_target[..] {
                 [x, y, z] => Vector3::new(x, y, z),
                 _ => com,
             });
+        // Figs. 7-8: the CoM target moves over the centre of the law's contact points.
+        let to_support = *self.to_support.get_or_insert_with(|| {
+            let c = self.support.centre(k) - target;
+            Vector3::new(c.x, c.y, 0.0)
+        });
         // Figs. 5-6: the squat lowers the CoM target and raises it again.
         let t = k.header.stamp.nanos() as f64 * 1e-9;
         let (s, ds) = RaisedCosine {
@@ -148,7 +226,7 @@ impl FullBody {
         }
         .at(t);
         let depth = self.p.full_body.squat.depth;
-        if self.reach.is_none() {
+        if self.reach.is_none() && t >= self.p.full_body.reach.task_start {
             self.reach = Some(Reach::of(&self.p, k, &target)?);
         }
         if self.law.is_some() && self.joints != k.joint_names {
@@ -171,9 +249,17 @@ impl FullBody {
                 )))
             }
         };
-        hyon_input(k, &mut self.input);
-        self.input.target = target - Vector3::new(0.0, 0.0, depth * s);
-        self.input.target_velocity = Vector3::new(0.0, 0.0, -depth * ds);
+        hyon_input(k, &self.support, &mut self.input)?;
+        let (shift, dshift) = match self.p.full_body.com_to_support {
+            d if d > 0.0 => Ease {
+                start: 0.0,
+                duration: d,
+            }
+            .at(t),
+            _ => (0.0, 0.0),
+        };
+        self.input.target = target + to_support * shift - Vector3::new(0.0, 0.0, depth * s);
+        self.input.target_velocity = to_support * dshift - Vector3::new(0.0, 0.0, depth * ds);
         self.input.task = match self.reach.as_ref().and_then(Option::as_ref) {
             Some(r) => Some(r.task(k, t)?),
             None => None,
@@ -275,7 +361,7 @@ impl FullBody {
                     .into_iter()
                     .chain(reach_target.iter().flat_map(|r| [r.x, r.y, r.z]))
                     .collect(),
-                (k.contact_names.clone(), forces),
+                (self.support.names.clone(), forces),
             ),
             Err(why) => (Err(why), vec![], Default::default()),
         };
@@ -452,6 +538,8 @@ pub fn run(
         law: None,
         joints: Vec::new(),
         input: HyonInput::default(),
+        support: Support::default(),
+        to_support: None,
         reach: None,
         last_stamp: None,
         markers: RatedPublisher::new(
@@ -513,4 +601,53 @@ pub fn run(
     drop((kin, c, hold));
     drop(node);
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use balance_msgs::Point;
+
+    fn state() -> KinematicState {
+        let p = |x: f64, y: f64| Point { x, y, z: 0.0 };
+        KinematicState {
+            contact_names: vec![
+                "l_heel".into(),
+                "l_toe".into(),
+                "r_heel".into(),
+                "r_toe".into(),
+            ],
+            contact_positions: vec![p(-0.1, 0.1), p(0.2, 0.1), p(-0.1, -0.1), p(0.2, -0.1)],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_support_is_every_contact_point_or_the_named_ones_in_that_order() {
+        let k = state();
+        let all = Support::resolve(&[], &k).unwrap();
+        assert_eq!(all.indices, vec![0, 1, 2, 3]);
+        assert_eq!(all.names, k.contact_names);
+        assert!((all.centre(&k) - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-12);
+        let right = Support::resolve(&["r_toe".into(), "r_heel".into()], &k).unwrap();
+        assert_eq!(right.indices, vec![3, 2]);
+        assert_eq!(right.names, vec!["r_toe".to_string(), "r_heel".to_string()]);
+        assert!((right.centre(&k) - Vector3::new(0.05, -0.1, 0.0)).norm() < 1e-12);
+        let e = Support::resolve(&["r_ankle".into()], &k).unwrap_err();
+        assert!(e.contains("`r_ankle`") && e.contains("l_heel"), "{e}");
+    }
+
+    #[test]
+    fn the_law_s_input_has_the_support_s_points_and_their_jacobian_rows() {
+        let mut k = state();
+        k.jacobian_columns = 1;
+        k.contact_jacobians = (0..12).map(f64::from).collect();
+        let right = Support::resolve(&["r_toe".into()], &k).unwrap();
+        let mut input = HyonInput::default();
+        hyon_input(&k, &right, &mut input).unwrap();
+        assert_eq!(input.contacts, vec![Vector3::new(0.2, -0.1, 0.0)]);
+        assert_eq!(input.contact_jacobians, vec![9.0, 10.0, 11.0]);
+        k.contact_jacobians.truncate(10);
+        assert!(hyon_input(&k, &right, &mut input).is_err());
+    }
 }

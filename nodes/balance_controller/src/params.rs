@@ -228,6 +228,8 @@ node_runtime::parameters! {
     pub struct ControllerFullBodyReachParams {
         /// full_body: the task point (of kinematic_state's task_names: the state estimator's task_frames) of a reaching or force task (Hyon eqs. 33-35); empty: none.
         frame: String = String::new(), Range::Any, fixed;
+        /// full_body: when the task takes the point [s, stamp time]: anchored where it is then, and free before (a foot resting until it is lifted).
+        task_start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
         /// full_body: the reach's excursion x y z [m] of the point's target from where it starts relative to the CoM target (a raised cosine); empty: hold it there.
         offset: Vec<f64> = vec![], Range::float(-10.0, 10.0), fixed;
         /// full_body: the reach's frequency [Hz].
@@ -248,6 +250,16 @@ node_runtime::parameters! {
         force_duration: f64 = 0.0, Range::float(0.0, 1e6), fixed;
         /// full_body: relieve the desired GAF of the known force before the CoP is placed (eq. 35); the PD part of eq. 33 is internal and never relieved.
         compensate: bool = true, Range::Any, fixed;
+        /// full_body: the target in the world frame (the paper's r_F^W of the leg reach, Figs. 7-8: where the point is at the first sample plus the motion), handed to eq. 33 relative to the measured CoM each cycle; false: relative to the CoM target.
+        world: bool = false, Range::Any, fixed;
+        /// full_body: amplitudes x y z [m] of a sine at the reach's frequency from its start for its cycles, added to the target (Fig. 8's sinusoids); empty: none.
+        sine: Vec<f64> = vec![], Range::float(-10.0, 10.0), fixed;
+        /// full_body: a rise x y z [m] of the target from lift_start over lift_duration, eased (half a cosine) and then held (a foot lifted before it swings); empty: none.
+        lift: Vec<f64> = vec![], Range::float(-10.0, 10.0), fixed;
+        /// full_body: when the lift starts [s, stamp time].
+        lift_start: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: how long the lift takes [s].
+        lift_duration: f64 = 1.0, Range::float(1e-3, 1e6), fixed;
     }
 }
 
@@ -274,6 +286,10 @@ node_runtime::parameters! {
         gravity_compensation_only: bool = false, Range::Any, dynamic;
         /// full_body: the CoM target x y z [m] (empty: the CoM at the first cycle).
         com_target: Vec<f64> = vec![], Range::float(-1e4, 1e4), dynamic;
+        /// full_body: move the CoM target's horizontal part to the centre of the law's contact points at the first sample over this long [s] from t = 0, eased (Figs. 7-8: the CoM regulated to the centre of the supporting foot); 0: stay at the first CoM (or com_target).
+        com_to_support: f64 = 0.0, Range::float(0.0, 1e6), fixed;
+        /// full_body: the contact points of kinematic_state the law distributes the GAF over, by name (one sole's corners for single support, Figs. 7-8); empty: all of them.
+        contacts: Vec<String> = vec![], Range::Any, fixed;
         /// full_body: joint damping D [N m s/rad] of joints not named in damping_joints (eq. 15; Sec. III-D: 2 for the legs).
         damping_default: f64 = 2.0, Range::float(0.0, 1e4), dynamic;
         /// full_body: joints with their own damping (Sec. III-D: 8 for the torso).

@@ -1,14 +1,16 @@
 //! `full_body.reach.*`: a reaching or force task for one task point of `kinematic_state`
-//! (a hand, a swinging foot; Hyon 2007 Sec. III-B). The point's target, relative to the
-//! CoM, starts where the point is at the first sample (relative to the CoM target) and
-//! moves by `offset` along a raised cosine; eq. 33's PD force, plus a known force the point
-//! exerts while it lasts, becomes joint torques by eq. 34. The known force (not the PD
-//! part, which only moves the arm and is internal) relieves the desired GAF before the
-//! CoP is placed (eq. 35), when `compensate` is on.
+//! (a hand, a swinging foot; Hyon 2007 Sec. III-B). The point's target starts where the
+//! point is at the first sample, relative to the CoM target (or, with `world`, in the
+//! world frame, as the paper gives the leg reach of Figs. 7–8) and moves by `offset` along
+//! a raised cosine, by `sine` along a sine and by `lift` along an eased rise; eq. 33's PD
+//! force on it relative to the CoM, plus a known force the point exerts while it lasts,
+//! becomes joint torques by eq. 34. The known force (not the PD part, which only moves the
+//! arm and is internal) relieves the desired GAF before the CoP is placed (eq. 35), when
+//! `compensate` is on.
 
 use crate::params::ControllerParams;
 use balance_core::controller::TaskInput;
-use balance_core::hyon::motion::RaisedCosine;
+use balance_core::hyon::motion::{Ease, RaisedCosine, Sine};
 use balance_msgs::KinematicState;
 use nalgebra::Vector3;
 
@@ -17,10 +19,14 @@ use nalgebra::Vector3;
 pub struct Reach {
     /// The point's index in `task_names`.
     index: usize,
-    /// Where the target starts, relative to the CoM target [m].
+    /// Where the target starts [m]: relative to the CoM target, or in the world frame
+    /// when `world`.
     start: Vector3<f64>,
+    world: bool,
     shape: RaisedCosine,
     offset: Vector3<f64>,
+    sine: (Sine, Vector3<f64>),
+    lift: (Ease, Vector3<f64>),
     kp: f64,
     kd: f64,
     force: Vector3<f64>,
@@ -66,15 +72,36 @@ impl Reach {
             .ok_or_else(|| {
                 format!("kinematic_state: no finite position for task point `{frame}`")
             })?;
+        let r = &p.full_body.reach;
         Ok(Some(Self {
             index,
-            start: position - com_target,
-            shape: RaisedCosine {
-                frequency: p.full_body.reach.frequency,
-                start: p.full_body.reach.start,
-                cycles: p.full_body.reach.cycles,
+            start: if r.world {
+                position
+            } else {
+                position - com_target
             },
-            offset: xyz(&p.full_body.reach.offset, "full_body.reach.offset")?,
+            world: r.world,
+            shape: RaisedCosine {
+                frequency: r.frequency,
+                start: r.start,
+                cycles: r.cycles,
+            },
+            offset: xyz(&r.offset, "full_body.reach.offset")?,
+            sine: (
+                Sine {
+                    frequency: r.frequency,
+                    start: r.start,
+                    cycles: r.cycles,
+                },
+                xyz(&r.sine, "full_body.reach.sine")?,
+            ),
+            lift: (
+                Ease {
+                    start: r.lift_start,
+                    duration: r.lift_duration,
+                },
+                xyz(&r.lift, "full_body.reach.lift")?,
+            ),
             kp: p.full_body.reach.kp,
             kd: p.full_body.reach.kd,
             force: xyz(&p.full_body.reach.force, "full_body.reach.force")?,
@@ -140,18 +167,32 @@ impl Reach {
         {
             return Err("kinematic_state has a non-finite task point".into());
         }
-        let (s, ds) = self.shape.at(t);
         let known_force = if (self.force_window.0..self.force_window.1).contains(&t) {
             self.force
         } else {
             Vector3::zeros()
         };
+        let (s, ds) = self.shape.at(t);
+        let (sine, dsine) = self.sine.0.at(t);
+        let (lift, dlift) = self.lift.0.at(t);
+        let mut target = self.start + self.offset * s + self.sine.1 * sine + self.lift.1 * lift;
+        let mut target_velocity = self.offset * ds + self.sine.1 * dsine + self.lift.1 * dlift;
+        if self.world {
+            // Eq. 33 acts on the point relative to the CoM.
+            let (c, v) = (&k.com, &k.com_velocity);
+            let (com, com_velocity) = (Vector3::new(c.x, c.y, c.z), Vector3::new(v.x, v.y, v.z));
+            if !com.iter().chain(com_velocity.iter()).all(|x| x.is_finite()) {
+                return Err("kinematic_state has a non-finite CoM or CoM velocity".into());
+            }
+            target -= com;
+            target_velocity -= com_velocity;
+        }
         Ok(TaskInput {
             position,
             velocity,
             jacobian,
-            target: self.start + self.offset * s,
-            target_velocity: self.offset * ds,
+            target,
+            target_velocity,
             kp: self.kp,
             kd: self.kd,
             known_force,
@@ -226,6 +267,45 @@ mod tests {
             r.task(&state(0.3), 3.0).unwrap().known_force,
             Vector3::zeros()
         );
+    }
+
+    #[test]
+    fn a_world_target_lifts_then_swings_and_is_handed_on_relative_to_the_measured_com() {
+        let mut p = params();
+        p.full_body.reach.world = true;
+        p.full_body.reach.lift = vec![0.0, 0.0, 0.08];
+        p.full_body.reach.lift_start = 1.0;
+        p.full_body.reach.lift_duration = 1.0;
+        p.full_body.reach.sine = vec![0.1, 0.0, 0.0];
+        p.full_body.reach.frequency = 0.25;
+        p.full_body.reach.start = 2.0;
+        p.full_body.reach.cycles = 1.0;
+        // The CoM target does not enter a world target.
+        let r = Reach::of(&p, &state(0.3), &Vector3::new(5.0, 5.0, 5.0))
+            .unwrap()
+            .unwrap();
+        let mut k = state(0.3);
+        k.com = Point {
+            x: 0.02,
+            y: -0.01,
+            z: 0.9,
+        };
+        k.com_velocity = V3 {
+            x: 0.1,
+            y: 0.0,
+            z: 0.0,
+        };
+        let com = Vector3::new(0.02, -0.01, 0.9);
+        let at = |t: f64| r.task(&k, t).unwrap();
+        // Before the lift: where the point was, relative to the CoM now.
+        assert!((at(0.5).target - (Vector3::new(0.3, 0.2, 1.1) - com)).norm() < 1e-12);
+        assert!((at(0.5).target_velocity - Vector3::new(-0.1, 0.0, 0.0)).norm() < 1e-12);
+        // Lifted and held; a quarter of the sine's period later, at its top.
+        let lifted = Vector3::new(0.3, 0.2, 1.18) - com;
+        assert!((at(2.0).target - lifted).norm() < 1e-12);
+        assert!((at(3.0).target - (lifted + Vector3::new(0.1, 0.0, 0.0))).norm() < 1e-12);
+        k.com.x = f64::NAN;
+        assert!(r.task(&k, 3.0).unwrap_err().contains("CoM"));
     }
 
     #[test]

@@ -4,7 +4,8 @@
 //! its trajectory on top of the full-body law. The torso's orientation is taken relative
 //! to the pelvis (the waist joints), since `kinematic_state` carries no rotational
 //! Jacobian of the torso; the reaction of that PD on the legs is not compensated, as in
-//! Fig. 5 ("no compensation (42) has been applied").
+//! Fig. 5 ("no compensation (42) has been applied"). [`Sine`] and [`Ease`] shape the leg
+//! reach of Figs. 7–8: the foot lifted and held, then moved by sinusoids.
 
 use std::f64::consts::TAU;
 
@@ -26,6 +27,50 @@ impl RaisedCosine {
         }
         let w = TAU * self.frequency;
         (0.5 * (1.0 - (w * s).cos()), 0.5 * w * (w * s).sin())
+    }
+}
+
+/// `cycles` periods of `sin(2π f (t − start))` from `start`, zero outside.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sine {
+    pub frequency: f64,
+    pub start: f64,
+    pub cycles: f64,
+}
+
+impl Sine {
+    /// The value and its time derivative at `t`.
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        let s = t - self.start;
+        if self.frequency <= 0.0 || s < 0.0 || s > self.cycles / self.frequency {
+            return (0.0, 0.0);
+        }
+        let w = TAU * self.frequency;
+        ((w * s).sin(), w * (w * s).cos())
+    }
+}
+
+/// A rise from 0 to 1 over `duration` from `start` by half a cosine, `(1 − cos(π s)) / 2`
+/// with s the fraction of the time gone, then held at 1: it starts and ends at rest.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ease {
+    pub start: f64,
+    pub duration: f64,
+}
+
+impl Ease {
+    /// The value and its time derivative at `t`.
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        if self.duration <= 0.0 {
+            return (if t >= self.start { 1.0 } else { 0.0 }, 0.0);
+        }
+        let s = ((t - self.start) / self.duration).clamp(0.0, 1.0);
+        let rate = if s > 0.0 && s < 1.0 {
+            0.5 * std::f64::consts::PI / self.duration * (std::f64::consts::PI * s).sin()
+        } else {
+            0.0
+        };
+        (0.5 * (1.0 - (std::f64::consts::PI * s).cos()), rate)
     }
 }
 
@@ -77,6 +122,35 @@ mod tests {
         let num = (c.at(1.3 + h).0 - c.at(1.3 - h).0) / (2.0 * h);
         assert!((num - c.at(1.3).1).abs() < 1e-6);
         assert_eq!(c.at(5.0 + 1e-9), (0.0, 0.0));
+    }
+
+    #[test]
+    fn the_sine_and_the_ease_have_their_derivatives_and_rest_outside() {
+        let sine = Sine {
+            frequency: 0.2,
+            start: 8.0,
+            cycles: 2.0,
+        };
+        let ease = Ease {
+            start: 7.0,
+            duration: 1.0,
+        };
+        assert_eq!(sine.at(7.9), (0.0, 0.0));
+        assert_eq!(sine.at(18.0 + 1e-9), (0.0, 0.0));
+        let (v, _) = sine.at(8.0 + 1.25);
+        assert!((v - 1.0).abs() < 1e-12, "a quarter period: {v}");
+        assert_eq!(ease.at(6.0), (0.0, 0.0));
+        assert_eq!(ease.at(9.0), (1.0, 0.0));
+        let (v, d) = ease.at(7.5);
+        assert!((v - 0.5).abs() < 1e-12 && (d - 0.5 * std::f64::consts::PI).abs() < 1e-12);
+        let h = 1e-6;
+        for (f, t) in [
+            (&(|t| sine.at(t)) as &dyn Fn(f64) -> (f64, f64), 9.7),
+            (&|t| ease.at(t), 7.3),
+        ] {
+            let num = (f(t + h).0 - f(t - h).0) / (2.0 * h);
+            assert!((num - f(t).1).abs() < 1e-6, "{num} vs {}", f(t).1);
+        }
     }
 
     #[test]
