@@ -6,7 +6,7 @@
 use balance_core::controller::{Controller, HyonConfig, HyonFullBody, HyonInput, TaskInput};
 use balance_core::hyon::balancer::{BalanceGains, CopRegion};
 use balance_core::hyon::hull::Hull;
-use balance_core::hyon::motion::{PostureSwing, RaisedCosine};
+use balance_core::hyon::motion::{Ease, PostureSwing, RaisedCosine};
 use balance_core::hyon::{horizontal, Kinematics};
 use multibody_sim::{Block, ContactParams, Ground, Push, SimConfig, Simulator};
 use nalgebra::{DMatrix, Isometry3, Vector2, Vector3};
@@ -775,16 +775,14 @@ fn eq_35_compensation_keeps_the_com_under_a_known_hand_force() {
     );
 }
 
-/// A raised half cosine from 0 at `t0` to 1 at `t0 + duration`, and its rate.
+/// A raised half cosine from 0 at `t0` to 1 at `t0 + duration`, and its rate (the
+/// controller node's `Ease`).
 fn ease(t: f64, t0: f64, duration: f64) -> (f64, f64) {
-    let s = ((t - t0) / duration).clamp(0.0, 1.0);
-    let w = std::f64::consts::PI / duration;
-    let rate = if (0.0..1.0).contains(&s) && t >= t0 {
-        0.5 * w * (std::f64::consts::PI * s).sin()
-    } else {
-        0.0
-    };
-    (0.5 * (1.0 - (std::f64::consts::PI * s).cos()), rate)
+    Ease {
+        start: t0,
+        duration,
+    }
+    .at(t)
 }
 
 /// What a single-support leg reach measured, over the swing.
