@@ -9,8 +9,8 @@
 #   Table 1 demo      the planar graph's overview                table1_overview.png
 #   Hyon 2007         chest push, lateral push, squat with the torso swinging, the hand's
 #                     reach, Fig. 10's two backward pushes (report hyon-fig10; the
-#                     squat also as Fig. 6, report hyon-fig6), Fig. 11's shaken arm
-#                     (report hyon-fig11), each
+#                     squat also as Fig. 6, report hyon-fig6), Figs. 7-8's leg reach
+#                     (report hyon-fig8), Fig. 11's shaken arm (report hyon-fig11), each
 #                     through the DDS graph (~5 min)               hyon2007_*.png, hyon_push.gif
 #   Fig. 4's K_f sweep and the replay diff (~3 min)   kf_sweep_theta.png, replay_diff_kf.png
 #   with --all        the Sec. 4.4 Monte Carlo (20 runs, ~15 min) and the realism map
@@ -63,7 +63,11 @@ wait
 run hyon_reach "$push" --params-file config/hyon2007_reach.yaml &
 run hyon_fig10 "$push" --params-file config/hyon2007_fig10.yaml &
 wait
-run hyon_arm_shake "$push" --params-file config/hyon2007_arm_shake.yaml
+run hyon_arm_shake "$push" --params-file config/hyon2007_arm_shake.yaml &
+run hyon_leg_reach "$push" --params-file config/hyon2007_leg_reach.yaml &
+wait
+"$report" hyon-fig8 "$work/hyon_leg_reach" -o "$work/hyon_leg_reach/fig8" >/dev/null
+cp "$work/hyon_leg_reach/fig8/fig8.png" "$fig/hyon2007_fig8.png"
 "$report" hyon-fig11 "$work/hyon_arm_shake" -o "$work/hyon_arm_shake/fig11" >/dev/null
 cp "$work/hyon_arm_shake/fig11/fig11.png" "$fig/hyon2007_fig11.png"
 "$report" hyon-fig10 "$work/hyon_fig10" -o "$work/hyon_fig10/report" >/dev/null

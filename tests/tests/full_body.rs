@@ -514,6 +514,11 @@ fn a_leg_reaches_in_single_support_through_the_dds_graph() {
     assert!(f("foot_error") < 0.01, "{v}");
     assert!(f("com_error") < 0.02, "{v}");
     assert!(f("heading") < 0.03, "{v}");
+    // The figure (report hyon-fig8, our bag reader): its foot error is over the whole
+    // task, lift included, so at least the swing's that rosbags gave, and within 2 cm.
+    let fig = hyon_figure(out.path(), "fig8");
+    let e = fig["foot_error"].as_f64().unwrap();
+    assert!(e >= f("foot_error") - 1e-9 && e < 0.02, "{fig} vs {v}");
 }
 
 /// Hyon Fig. 9 through the DDS graph (`config/hyon2007_fig9.yaml` on the push set-up:

@@ -127,6 +127,18 @@ enum Cmd {
         #[arg(short = 'o', long)]
         output: PathBuf,
     },
+    /// Hyon 2007 Fig. 8 from a run of the full-body law with a leg reach
+    /// (`config/hyon2007_leg_reach.yaml`): the swinging foot's x, y, z with their targets,
+    /// the CoM's x, y with the CoM target (the support sole's centre), in the state
+    /// estimator's world frame. Writes OUTPUT/fig8.png, .svg and fig8.json (the foot's
+    /// largest distance from its target and its range, the CoM's from its target).
+    HyonFig8 {
+        /// The run (directory, or experiment directory holding `bag/`).
+        bag: PathBuf,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+    },
     /// Hyon 2007 Fig. 11 from a run of the full-body law with an arm shaken
     /// (`config/hyon2007_arm_shake.yaml`): the force on the robot, the CoM, the arms'
     /// joints and the torso's and legs' pitch joints from their starts, the desired and
@@ -780,6 +792,9 @@ fn main() -> ExitCode {
             .map(|()| 0)
             .map_err(anyhow::Error::from),
         Cmd::HyonFig10 { bag, output } => hyon_figure(&bag, &output, "fig10", report::fig10::fig10)
+            .map(|()| 0)
+            .map_err(anyhow::Error::from),
+        Cmd::HyonFig8 { bag, output } => hyon_figure(&bag, &output, "fig8", report::fig8::fig8)
             .map(|()| 0)
             .map_err(anyhow::Error::from),
         Cmd::HyonFig11 { bag, output } => hyon_figure(&bag, &output, "fig11", report::fig11::fig11)

@@ -17,7 +17,7 @@ pub struct TaskSeries {
     points: BTreeMap<u64, (f64, [f64; 3])>,
     /// (t, target − CoM): the status's target less the same stamp's CoM [m].
     targets: BTreeMap<u64, [f64; 3]>,
-    /// The CoM by stamp, for the targets.
+    /// The estimated CoM by stamp (the state estimator's world).
     com: BTreeMap<u64, [f64; 3]>,
     /// The raw world targets by stamp until the CoM of that stamp is known.
     world_targets: BTreeMap<u64, [f64; 3]>,
@@ -57,7 +57,24 @@ impl TaskSeries {
                     .insert(key, [w[0] - c[0], w[1] - c[1], w[2] - c[2]]);
             }
         }
-        self.com.clear();
+    }
+
+    /// The point, its target and the estimated CoM in the state estimator's world frame
+    /// at the stamps that have the point and the CoM. Valid after [`TaskSeries::finish`].
+    pub fn world(&self) -> Vec<WorldSample> {
+        let add = |a: &[f64; 3], c: &[f64; 3]| [a[0] + c[0], a[1] + c[1], a[2] + c[2]];
+        self.points
+            .iter()
+            .filter_map(|(k, (t, p))| {
+                let c = self.com.get(k)?;
+                Some(WorldSample {
+                    t: *t,
+                    point: add(p, c),
+                    target: self.targets.get(k).map(|g| add(g, c)),
+                    com: *c,
+                })
+            })
+            .collect()
     }
 
     /// The panel's lines of run `run` labelled `label`: the point's x and z relative to
@@ -122,6 +139,16 @@ impl TaskSeries {
             max_displacement: displacement,
         })
     }
+}
+
+/// One stamp of a task point in the world frame [s, m].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldSample {
+    pub t: f64,
+    pub point: [f64; 3],
+    /// The reach target, when the status of the stamp had one.
+    pub target: Option<[f64; 3]>,
+    pub com: [f64; 3],
 }
 
 /// A task point's run in numbers.
@@ -206,6 +233,12 @@ mod tests {
         let lines = s.lines(0, "run");
         assert_eq!(lines.len(), 4);
         assert_eq!(lines[1].points.len(), 2, "the target line has both samples");
+        // In the world frame: the hand where it was measured, the target where it was set.
+        let w = s.world();
+        assert_eq!(w.len(), 2);
+        assert!((w[1].point[0] - 0.46).abs() < 1e-12);
+        assert!((w[1].target.unwrap()[0] - 0.48).abs() < 1e-12);
+        assert_eq!((w[1].t, w[1].com[0]), (1.0, 0.01));
     }
 
     #[test]
