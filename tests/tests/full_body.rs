@@ -404,6 +404,49 @@ fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds
     // At rest again at the end: the corners carry the weight.
     let normal = csv.column("normal_force");
     assert!((normal[normal.len() - 1] - 94.5 * 9.81).abs() < 5.0);
+    // This recovery leaves the URDF's joint ranges (the simulator does not enforce them
+    // by default, and says so): the right ankle rolls 0.37 rad past its 0.5 rad limit.
+    let log = node_log(out.path(), "sim_robot");
+    assert!(
+        log.contains("joint r_ankle_roll went beyond its URDF limits"),
+        "{log}"
+    );
+    let roll = csv.column("q_r_ankle_roll");
+    let beyond = roll.iter().map(|q| q.abs() - 0.5).fold(f64::MIN, f64::max);
+    println!("lateral push: the right ankle roll {beyond:.3} rad beyond its limit");
+    assert!(beyond > 0.1, "{beyond}");
+}
+
+/// The lateral push with the URDF's joint limits enforced (`sim_robot`'s
+/// `urdf.joint_stops`): the robot still stands, with its right ankle held at its roll
+/// stop (within 0.05 rad of the 0.5 rad limit: the stop's spring yields), but it does
+/// not recover as above: the lifted foot lands turned (the right hip yawed about 0.64 rad,
+/// printed) and the CoM ends about 5 cm from its start. So the recovery of Figs. 12-13
+/// that the default run shows needs joint ranges the URDF does not give.
+#[test]
+fn a_large_lateral_push_with_the_joint_limits_enforced_keeps_the_robot_up() {
+    let out = on_push_setup(
+        "hyon2007_lateral.yaml",
+        &["-p", "sim_robot:urdf.joint_stops:=true"],
+        false,
+    );
+    let csv = Table::read(&out.path().join("trajectory.csv"));
+    assert!(csv.text("fell").iter().all(|f| *f == "false"));
+    let (t, x, y) = (csv.column("t"), csv.column("com_x"), csv.column("com_y"));
+    let late = (0..t.len())
+        .filter(|&k| t[k] >= 6.0)
+        .map(|k| (x[k] - x[0]).hypot(y[k] - y[0]))
+        .fold(0.0, f64::max);
+    let roll = csv.column("q_r_ankle_roll");
+    let beyond = roll.iter().map(|q| q.abs() - 0.5).fold(f64::MIN, f64::max);
+    let yaw = csv.column("q_r_hip_yaw");
+    println!(
+        "lateral push with the joint stops: ankle roll {beyond:.4} rad beyond its limit at most, right hip yaw {:.3} rad at the end, CoM {late:.4} m from its start after 6 s",
+        yaw[yaw.len() - 1]
+    );
+    assert!(beyond < 0.05, "the stop did not hold the ankle: {beyond} rad");
+    let log = node_log(out.path(), "sim_robot");
+    assert!(log.contains("the stop pushes it back"), "{log}");
 }
 
 /// Contact points off one plane over DDS, config/hyon2007_step.yaml on the push set-up:

@@ -38,6 +38,46 @@ pub struct SimConfig {
     pub joint_damping: f64,
     /// Coulomb friction, torque lag and delay of the actuators (default: ideal).
     pub actuator: ActuatorConfig,
+    /// Stops at the joints' URDF position limits (None: the limits are not enforced).
+    pub joint_stops: Option<JointStops>,
+}
+
+/// A mechanical stop at each joint's URDF position limits, as a spring and a damper that
+/// act only beyond a bound and only push back (a stop never pulls a joint out past its
+/// bound), the way the ground contact acts on a point below the surface. A continuous
+/// joint (unbounded) has none, nor one whose URDF limits are equal (none given).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointStops {
+    /// [N m/rad or N/m]
+    pub stiffness: f64,
+    /// [N m s/rad or N s/m]
+    pub damping: f64,
+}
+
+impl JointStops {
+    /// The stop's generalized force on a joint at `q` moving at `v` between `lower` and
+    /// `upper`: zero inside.
+    pub fn force(&self, q: f64, v: f64, lower: f64, upper: f64) -> f64 {
+        if q > upper {
+            -(self.stiffness * (q - upper) + self.damping * v).max(0.0)
+        } else if q < lower {
+            (self.stiffness * (lower - q) - self.damping * v).max(0.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// An error naming the first value out of range.
+    pub fn check(&self) -> Result<(), String> {
+        for (name, v) in [("stiffness", self.stiffness), ("damping", self.damping)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!(
+                    "joint stop {name} = {v}: expected a finite value >= 0"
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A force applied at a point of a link for a while (Hyon 2007 Figs. 10, 12, 14–16).
@@ -88,6 +128,10 @@ pub struct Simulator {
     pub applied: Vec<f64>,
     /// The clamped command of the last step.
     commanded: Vec<f64>,
+    /// Per joint: the substeps it spent beyond its URDF position limits, and the time it
+    /// first went beyond, with or without [`SimConfig::joint_stops`] (so that a run that
+    /// leaves a joint's range says so, whether or not it was stopped).
+    pub beyond_limits: Vec<(u64, Option<f64>)>,
     actuators: Actuators,
     pub data: Data,
     jac: DMatrix<f64>,
@@ -108,6 +152,9 @@ impl Simulator {
         let model = model.with_root(Root::FreeFlyer);
         config.contact.check().map_err(SimError::Config)?;
         config.actuator.check().map_err(SimError::Config)?;
+        if let Some(stops) = &config.joint_stops {
+            stops.check().map_err(SimError::Config)?;
+        }
         ground.check().map_err(SimError::Config)?;
         let n = model.nq();
         if q.len() != n || q.iter().any(|x| !x.is_finite()) {
@@ -135,6 +182,7 @@ impl Simulator {
             forces: vec![ContactForce::default(); contact_frames.len()],
             applied: vec![0.0; n],
             commanded: vec![0.0; n],
+            beyond_limits: vec![(0, None); n],
             actuators: Actuators::new(config.actuator, n),
             contact_frames,
             pushes: Vec::new(),
@@ -192,6 +240,17 @@ impl Simulator {
             let mut t = self.applied[j] - self.config.joint_damping * v;
             if a.coulomb_friction > 0.0 {
                 t += a.friction(v);
+            }
+            if let Some(l) = self.model.limits.get(j) {
+                let q = self.q[j];
+                if l.lower < l.upper && (q > l.upper || q < l.lower) {
+                    if let Some(stops) = &self.config.joint_stops {
+                        t += stops.force(q, v, l.lower, l.upper);
+                    }
+                    let b = &mut self.beyond_limits[j];
+                    b.0 += 1;
+                    b.1.get_or_insert(self.t);
+                }
             }
             self.tau[BASE_DOF + j] = t;
         }

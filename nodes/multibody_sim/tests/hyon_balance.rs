@@ -136,6 +136,8 @@ fn humanoid_on(ground: Ground, pose: &[(&str, f64)]) -> Robot {
         contact,
         joint_damping: 0.0,
         actuator: Default::default(),
+        // As the simulator node by default: the URDF limits not enforced.
+        joint_stops: None,
     };
     let sim = Simulator::new(model, corners.clone(), ground, config, base, q).unwrap();
     let mut r = Robot {

@@ -245,6 +245,8 @@ impl Biped {
             contact,
             joint_damping: e.friction,
             actuator: Default::default(),
+            // As the simulator node by default: the URDF limits not enforced.
+            joint_stops: None,
         };
         let mut sim = Simulator::new(
             m.clone(),

@@ -31,6 +31,8 @@ fn config(substeps: usize) -> SimConfig {
         contact: CONTACT,
         joint_damping: 0.0,
         actuator: Default::default(),
+        // The energy and momentum checks are of the free dynamics: no stops.
+        joint_stops: None,
     }
 }
 
@@ -409,4 +411,62 @@ fn delayed_and_lagged_actuators_apply_what_they_produce() {
         "{} vs {want}",
         sim.applied[0]
     );
+}
+
+/// The stops at the URDF limits (`SimConfig::joint_stops`): the floating humanoid without
+/// gravity, its left elbow (limits [−2.5, 0] rad) driven outward by a constant 10 N m.
+/// Without stops it runs past the bound (counted all the same); with them it comes to rest where the stop's
+/// spring carries the torque, 10 N m / k beyond the bound (the damper takes the motion
+/// out; the rest of the body is free, so only the joint's own balance is a closed form),
+/// and the simulator says which joint went beyond and when.
+#[test]
+fn a_joint_driven_into_its_limit_rests_where_the_stop_carries_the_torque() {
+    use multibody_sim::JointStops;
+    let stops = JointStops {
+        stiffness: 1e4,
+        damping: 10.0,
+    };
+    let run = |joint_stops: Option<JointStops>| {
+        let m = model("cb_humanoid");
+        let n = m.nq();
+        let elbow = m.joint_index("l_elbow").unwrap();
+        assert_eq!((m.limits[elbow].lower, m.limits[elbow].upper), (-2.5, 0.0));
+        let mut ground = Ground::flat();
+        ground.pivot.z = -1e3;
+        let cfg = SimConfig {
+            gravity: 0.0,
+            joint_stops,
+            ..config(10)
+        };
+        let mut q = vec![0.0; n];
+        q[elbow] = -0.5;
+        let mut sim = Simulator::new(m, vec![], ground, cfg, Isometry3::identity(), q).unwrap();
+        let mut tau = vec![0.0; n];
+        tau[elbow] = 10.0;
+        for _ in 0..3000 {
+            sim.step(&tau, 1e-3).unwrap();
+        }
+        let v = sim.v[robot_model::floating::BASE_DOF + elbow];
+        (sim.q[elbow], v, sim.beyond_limits[elbow])
+    };
+    let (free, _, (substeps, first)) = run(None);
+    assert!(
+        free > 0.1,
+        "without stops the elbow went only to {free} rad"
+    );
+    assert!(
+        substeps > 0 && first.is_some(),
+        "unstopped, it is still counted"
+    );
+    let (q, v, (substeps, first)) = run(Some(stops));
+    let rest = 10.0 / stops.stiffness;
+    println!("elbow against its stop: {q:.6} rad (rest {rest}), rate {v:.2e}, {substeps} substeps beyond from {first:?} s");
+    assert!((q - rest).abs() < 1e-5, "the elbow rests at {q} rad");
+    assert!(v.abs() < 1e-4, "still moving at {v} rad/s");
+    assert!(substeps > 0 && first.is_some_and(|t| t > 0.0 && t < 1.0));
+    // The stop only pushes back: inside the limits, and beyond moving inward fast, none.
+    assert_eq!(stops.force(-1.0, 5.0, -2.5, 0.0), 0.0);
+    assert_eq!(stops.force(1e-3, -2.0, -2.5, 0.0), 0.0);
+    assert!((stops.force(1e-3, 0.0, -2.5, 0.0) + 10.0).abs() < 1e-9);
+    assert!((stops.force(-2.501, 0.0, -2.5, 0.0) - 10.0).abs() < 1e-9);
 }

@@ -38,6 +38,8 @@ pub struct MultibodyPlant {
     clock: Publisher<Clock>,
     csv: CsvOut,
     viz: TruthViz,
+    /// Per joint: whether its first time beyond a URDF limit has been logged.
+    limits_reported: Vec<bool>,
 }
 
 /// The multibody run's trajectory.csv columns before the joints' `q_<joint>` and the
@@ -107,6 +109,7 @@ impl MultibodyPlant {
                 prefix: p.tf_prefix.clone(),
                 data: robot_model::Data::new(&sim.model),
             },
+            limits_reported: vec![false; sim.model.nq()],
             sim,
             p: p.clone(),
         })
@@ -274,6 +277,32 @@ impl Plant for MultibodyPlant {
             .step(cmd, dt)
             .map_err(|e| anyhow::anyhow!("simulation at t = {:.3} s: {e}", self.sim.t))?;
         self.stamp_ns = stamp_ns;
+        for (j, (beyond, reported)) in self
+            .sim
+            .beyond_limits
+            .iter()
+            .zip(self.limits_reported.iter_mut())
+            .enumerate()
+        {
+            if let (Some(t), false) = (beyond.1, *reported) {
+                *reported = true;
+                if let (Some(name), Some(l)) = (
+                    self.sim.model.joint_names.get(j),
+                    self.sim.model.limits.get(j),
+                ) {
+                    log::warn!(
+                        "joint {name} went beyond its URDF limits [{}, {}] at t = {t:.4} s: {}",
+                        l.lower,
+                        l.upper,
+                        if self.sim.config.joint_stops.is_some() {
+                            "the stop pushes it back"
+                        } else {
+                            "not enforced (urdf.joint_stops: false)"
+                        }
+                    );
+                }
+            }
+        }
         self.com = self
             .sim
             .com_state()
@@ -330,6 +359,19 @@ impl Plant for MultibodyPlant {
 
     fn finish(&mut self) -> anyhow::Result<()> {
         self.csv.finish()?;
+        for (name, (substeps, first)) in self
+            .sim
+            .model
+            .joint_names
+            .iter()
+            .zip(&self.sim.beyond_limits)
+        {
+            if let Some(t) = first {
+                log::info!(
+                    "joint {name}: {substeps} substeps beyond its URDF limits, the first at t = {t:.4} s"
+                );
+            }
+        }
         Ok(())
     }
 

@@ -229,6 +229,10 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
             gear_stiffness: p.actuator.gear_stiffness,
             motor_inertia: p.actuator.motor_inertia,
         },
+        joint_stops: p.urdf.joint_stops.then_some(multibody_sim::JointStops {
+            stiffness: p.urdf.stop_stiffness,
+            damping: p.urdf.stop_damping,
+        }),
     };
     log::info!(
         "urdf model `{}`: {} joints, {:.2} kg, {} contact points, {} pushes, slope keys {:?}",
