@@ -39,6 +39,12 @@ fn push_at(frame: &str, force: &str, duration: f64) -> tempfile::TempDir {
     out
 }
 
+/// The largest |q − q(0)| of joint `joint` in a trajectory [rad].
+fn excursion(csv: &Table, joint: &str) -> f64 {
+    let q = csv.column(&format!("q_{joint}"));
+    q.iter().map(|v| (v - q[0]).abs()).fold(0.0, f64::max)
+}
+
 /// `report hyon-<name>` on the run in `out`: checks that it drew the figure and returns
 /// its numbers (`<name>.json`).
 fn hyon_figure(out: &std::path::Path, name: &str) -> serde_json::Value {
@@ -444,7 +450,10 @@ fn a_large_lateral_push_with_the_joint_limits_enforced_keeps_the_robot_up() {
         "lateral push with the joint stops: ankle roll {beyond:.4} rad beyond its limit at most, right hip yaw {:.3} rad at the end, CoM {late:.4} m from its start after 6 s",
         yaw[yaw.len() - 1]
     );
-    assert!(beyond < 0.05, "the stop did not hold the ankle: {beyond} rad");
+    assert!(
+        beyond < 0.05,
+        "the stop did not hold the ankle: {beyond} rad"
+    );
     let log = node_log(out.path(), "sim_robot");
     assert!(log.contains("the stop pushes it back"), "{log}");
 }
@@ -577,34 +586,29 @@ fn a_leg_reaches_in_single_support_through_the_dds_graph() {
 #[test]
 fn the_squat_s_gaf_holds_the_arms_up_through_the_dds_graph() {
     let out = on_push_setup("hyon2007_fig9.yaml", &[], true);
-    const ARMS: [&str; 8] = [
-        "l_shoulder_pitch",
-        "l_shoulder_roll",
-        "l_shoulder_yaw",
-        "l_elbow",
-        "r_shoulder_pitch",
-        "r_shoulder_roll",
-        "r_shoulder_yaw",
-        "r_elbow",
-    ];
+    let csv = Table::read(&out.path().join("trajectory.csv"));
+    // The arm joints, from the trajectory's joint columns.
+    let arms: Vec<&str> = csv
+        .names()
+        .iter()
+        .filter_map(|c| c.strip_prefix("q_"))
+        .filter(|j| j.contains("shoulder") || j.contains("elbow"))
+        .collect();
+    assert_eq!(arms.len(), 8, "{:?}", csv.names());
     let urdf = integration_tests::root().join("urdf/cb_humanoid.urdf");
     let bag = out.path().join("bag");
     let mut args = vec![bag.to_str().unwrap(), urdf.to_str().unwrap()];
-    args.extend(ARMS);
+    args.extend(&arms);
     let g = integration_tests::python_json("arm_gravity.py", &args);
     let pair = |j: &str| (g[j][0].as_f64().unwrap(), g[j][1].as_f64().unwrap());
-    let largest = ARMS.iter().map(|j| pair(j).1.abs()).fold(0.0, f64::max);
+    let largest = arms.iter().map(|j| pair(j).1.abs()).fold(0.0, f64::max);
     assert!(largest > 5.0, "the pose hardly loads the arms: {g}");
-    let worst = ARMS
+    let worst = arms
         .iter()
         .map(|j| (pair(j).0 - pair(j).1).abs())
         .fold(0.0, f64::max);
-    let csv = Table::read(&out.path().join("trajectory.csv"));
     assert!(csv.text("fell").iter().all(|f| *f == "false"));
-    let moved = |joint: &str| {
-        let q = csv.column(&format!("q_{joint}"));
-        q.iter().map(|v| (v - q[0]).abs()).fold(0.0, f64::max)
-    };
+    let moved = |joint: &str| excursion(&csv, joint);
     let z = csv.column("com_z");
     let depth = z[0] - z.iter().copied().fold(f64::MAX, f64::min);
     let (shoulders, elbows) = (
@@ -647,20 +651,15 @@ fn the_arm_shaken_the_whole_body_responds_through_the_dds_graph() {
         .filter(|&k| t[k] >= 10.0)
         .map(|k| away[k])
         .fold(0.0, f64::max);
-    let moved = |joint: &str| {
-        let q = csv.column(&format!("q_{joint}"));
-        q.iter().map(|v| (v - q[0]).abs()).fold(0.0, f64::max)
-    };
-    let body = [
-        "waist_pitch",
-        "l_hip_pitch",
-        "l_knee",
-        "l_ankle_pitch",
-        "r_hip_pitch",
-        "r_knee",
-        "r_ankle_pitch",
-    ];
-    let excursions: Vec<(&str, f64)> = body.iter().map(|&j| (j, moved(j))).collect();
+    // The torso's and the legs' pitch joints, from the trajectory's joint columns.
+    let excursions: Vec<(&str, f64)> = csv
+        .names()
+        .iter()
+        .filter_map(|c| c.strip_prefix("q_"))
+        .filter(|j| j.contains("pitch") && !j.contains("shoulder") || j.contains("knee"))
+        .map(|j| (j, excursion(&csv, j)))
+        .collect();
+    assert_eq!(excursions.len(), 7, "{excursions:?}");
     let shoulder = csv.column("q_l_shoulder_pitch");
     let at6 = t.iter().position(|&v| v >= 6.0 - 1e-9).unwrap();
     let drift = (shoulder[shoulder.len() - 1] - shoulder[at6]).abs();

@@ -1151,20 +1151,20 @@ fn property_3_the_hand_pulled_drives_the_joints_and_the_com() {
     assert!(b[1].1.abs() < 0.5 * g[1].1, "balancing: {b:?} vs {g:?}");
 }
 
-/// The arm joints of the humanoid, model order.
-const ARMS: [&str; 8] = [
-    "l_shoulder_pitch",
-    "l_shoulder_roll",
-    "l_shoulder_yaw",
-    "l_elbow",
-    "r_shoulder_pitch",
-    "r_shoulder_roll",
-    "r_shoulder_yaw",
-    "r_elbow",
-];
+/// The joints of `r`'s model whose names `keep` accepts, model order.
+fn joints_named(r: &Robot, keep: impl Fn(&str) -> bool) -> Vec<usize> {
+    (0..r.sim.model.nq())
+        .filter(|&j| keep(&r.sim.model.joint_names[j]))
+        .collect()
+}
+
+/// The arm joints: shoulders and elbows.
+fn is_arm(name: &str) -> bool {
+    name.contains("shoulder") || name.contains("elbow")
+}
 
 /// The humanoid with its arms held forward (shoulders pitched 0.5 rad forward, elbows
-/// bent 1 rad), so that gravity loads them; the indices of [`ARMS`].
+/// bent 1 rad), so that gravity loads them; the indices of its arm joints ([`is_arm`]).
 fn humanoid_arms_forward() -> (Robot, Vec<usize>) {
     let r = humanoid_posed(&[
         ("l_shoulder_pitch", -0.5),
@@ -1172,10 +1172,8 @@ fn humanoid_arms_forward() -> (Robot, Vec<usize>) {
         ("l_elbow", -1.0),
         ("r_elbow", -1.0),
     ]);
-    let arms = ARMS
-        .iter()
-        .map(|a| r.sim.model.joint_index(a).unwrap())
-        .collect();
+    let arms = joints_named(&r, is_arm);
+    assert_eq!(arms.len(), 8);
     (r, arms)
 }
 
@@ -1234,7 +1232,8 @@ fn fig_9_the_gaf_is_distributed_to_the_arms_and_holds_them_up_in_a_squat() {
         largest > 5.0,
         "the pose hardly loads the arms: {largest} N m"
     );
-    for (&j, name) in arms.iter().zip(ARMS) {
+    for &j in &arms {
+        let name = &r.sim.model.joint_names[j];
         let (law, gravity) = (first[j], g[BASE_DOF + j]);
         assert!(
             (law - gravity).abs() <= 1e-9 * largest,
@@ -1283,18 +1282,14 @@ fn fig_11_the_arm_shaken_the_whole_body_responds_and_balance_is_kept() {
             0.05,
         );
     }
-    let body = [
-        "waist_pitch",
-        "l_hip_pitch",
-        "l_knee",
-        "l_ankle_pitch",
-        "r_hip_pitch",
-        "r_knee",
-        "r_ankle_pitch",
-    ];
-    let joints: Vec<usize> = body
+    // The torso's and the legs' pitch joints (the knees are pitch joints too).
+    let joints = joints_named(&r, |n| {
+        n.contains("pitch") && !is_arm(n) || n.contains("knee")
+    });
+    assert_eq!(joints.len(), 7);
+    let body: Vec<String> = joints
         .iter()
-        .map(|n| r.sim.model.joint_index(n).unwrap())
+        .map(|&j| r.sim.model.joint_names[j].clone())
         .collect();
     let q0: Vec<f64> = joints.iter().map(|&j| r.sim.q[j]).collect();
     let (x0, y0) = (r.target.x, r.target.y);

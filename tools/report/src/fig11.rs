@@ -171,13 +171,7 @@ pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), St
             ],
         },
     ];
-    let axes = vec![
-        Axes {
-            x: Some((first.t, end)),
-            ..Axes::default()
-        };
-        panels.len()
-    ];
+    let axes = Axes::over(first.t, end, panels.len());
     Ok((panels, axes, summary))
 }
 

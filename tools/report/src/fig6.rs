@@ -10,7 +10,7 @@
 //! is there too. (The first measured CoP, at t = 0, is the simulator's contacts before
 //! they settle: 0.045 m against 0.015 m a step later in the squat.)
 
-use crate::figures::{Axes, Line, Panel};
+use crate::figures::{value_range, Axes, Line, Panel};
 use crate::robot::RobotRun;
 use crate::series::time_key as key;
 use serde::Serialize;
@@ -29,17 +29,6 @@ pub struct Fig6Summary {
     /// The largest |x_P − x_P.d| and |y_P − y_P.d| at the measured CoP's stamps after the
     /// first.
     pub cop_error: (f64, f64),
-}
-
-fn range(v: impl Iterator<Item = f64>) -> f64 {
-    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-        (a.min(x), b.max(x))
-    });
-    if hi >= lo {
-        hi - lo
-    } else {
-        0.0
-    }
 }
 
 /// Fig. 6's panels, their axes and its numbers for `run`; Err when the run has no CoM
@@ -94,8 +83,8 @@ pub fn fig6(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig6Summary), Stri
         })
         .fold((0.0f64, 0.0f64), |m, e| (m.0.max(e.0), m.1.max(e.1)));
     let summary = Fig6Summary {
-        com_depth: range(com.values().map(|c| c[2])),
-        target_depth: range(target.iter().map(|p| p.1[2])),
+        com_depth: value_range(com.values().map(|c| c[2])),
+        target_depth: value_range(target.iter().map(|p| p.1[2])),
         com_z_error,
         com_horizontal: com.values().map(|c| c[0].hypot(c[1])).fold(0.0, f64::max),
         cop_error,
@@ -153,13 +142,7 @@ pub fn fig6(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig6Summary), Stri
         cop_panel(0, "x_P"),
         cop_panel(1, "y_P"),
     ];
-    let axes = vec![
-        Axes {
-            x: Some((first.t, end)),
-            ..Axes::default()
-        };
-        panels.len()
-    ];
+    let axes = Axes::over(first.t, end, panels.len());
     Ok((panels, axes, summary))
 }
 
@@ -224,7 +207,7 @@ mod tests {
 
     #[test]
     fn the_range_of_nothing_is_zero() {
-        assert_eq!(range(std::iter::empty()), 0.0);
-        assert_eq!(range([0.1, -0.03, 0.05].into_iter()), 0.13);
+        assert_eq!(value_range(std::iter::empty()), 0.0);
+        assert_eq!(value_range([0.1, -0.03, 0.05].into_iter()), 0.13);
     }
 }

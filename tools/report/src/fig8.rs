@@ -8,7 +8,7 @@
 //! point from `/kinematic_state`, its target from `/controller/status`, the CoM target
 //! from `/controller/markers`.
 
-use crate::figures::{Axes, Line, Panel};
+use crate::figures::{value_range, Axes, Line, Panel};
 use crate::robot::RobotRun;
 use serde::Serialize;
 
@@ -25,17 +25,6 @@ pub struct Fig8Summary {
     /// The largest horizontal distance of the CoM from its target at the target's
     /// samples (the whole run: the move over the support included).
     pub com_error: f64,
-}
-
-fn range(v: impl Iterator<Item = f64>) -> f64 {
-    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-        (a.min(x), b.max(x))
-    });
-    if hi >= lo {
-        hi - lo
-    } else {
-        0.0
-    }
 }
 
 /// Fig. 8's panels, their axes and its numbers for `run`; Err when the run has no task
@@ -80,7 +69,7 @@ pub fn fig8(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig8Summary), Stri
     let summary = Fig8Summary {
         frame: run.task.frame.clone(),
         foot_error,
-        foot_range: [0, 1, 2].map(|a| range(w.iter().map(|s| s.point[a]))),
+        foot_range: [0, 1, 2].map(|a| value_range(w.iter().map(|s| s.point[a]))),
         com_error,
     };
     let line = Line::new;
@@ -119,13 +108,7 @@ pub fn fig8(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig8Summary), Stri
         w.first().map_or(0.0, |s| s.t),
         w.last().map_or(0.0, |s| s.t),
     );
-    let axes = vec![
-        Axes {
-            x: Some((start, end)),
-            ..Axes::default()
-        };
-        panels.len()
-    ];
+    let axes = Axes::over(start, end, panels.len());
     Ok((panels, axes, summary))
 }
 

@@ -53,6 +53,32 @@ pub struct Axes {
     pub limits: Vec<f64>,
 }
 
+impl Axes {
+    /// `panels` panels' axes over the time range `start` to `end` [s], the values' ranges
+    /// the data's.
+    pub fn over(start: f64, end: f64, panels: usize) -> Vec<Axes> {
+        vec![
+            Axes {
+                x: Some((start, end)),
+                ..Axes::default()
+            };
+            panels
+        ]
+    }
+}
+
+/// The range (largest minus smallest) of `v`; 0 when it is empty.
+pub fn value_range(v: impl Iterator<Item = f64>) -> f64 {
+    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    if hi >= lo {
+        hi - lo
+    } else {
+        0.0
+    }
+}
+
 const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
