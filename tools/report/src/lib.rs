@@ -9,6 +9,7 @@ pub mod band;
 pub mod diff;
 pub mod fig10;
 pub mod fig11;
+pub mod fig13;
 pub mod fig6;
 pub mod fig8;
 pub mod figures;

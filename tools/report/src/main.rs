@@ -139,6 +139,18 @@ enum Cmd {
         #[arg(short = 'o', long)]
         output: PathBuf,
     },
+    /// Hyon 2007 Fig. 13 from a run of the full-body law pushed sideways
+    /// (`config/hyon2007_lateral.yaml`): the CoM and the desired CoP in y and x, each
+    /// foot's desired and measured vertical load, the pushes marked. Writes
+    /// OUTPUT/fig13.png, .svg and fig13.json (when each foot was off the ground, the
+    /// largest lateral excursions, where the CoM ended).
+    HyonFig13 {
+        /// The run (directory, or experiment directory holding `bag/`).
+        bag: PathBuf,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+    },
     /// Hyon 2007 Fig. 11 from a run of the full-body law with an arm shaken
     /// (`config/hyon2007_arm_shake.yaml`): the force on the robot, the CoM, the arms'
     /// joints and the torso's and legs' pitch joints from their starts, the desired and
@@ -795,6 +807,9 @@ fn main() -> ExitCode {
             .map(|()| 0)
             .map_err(anyhow::Error::from),
         Cmd::HyonFig8 { bag, output } => hyon_figure(&bag, &output, "fig8", report::fig8::fig8)
+            .map(|()| 0)
+            .map_err(anyhow::Error::from),
+        Cmd::HyonFig13 { bag, output } => hyon_figure(&bag, &output, "fig13", report::fig13::fig13)
             .map(|()| 0)
             .map_err(anyhow::Error::from),
         Cmd::HyonFig11 { bag, output } => hyon_figure(&bag, &output, "fig11", report::fig11::fig11)
