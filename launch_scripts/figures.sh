@@ -10,7 +10,9 @@
 #   Hyon 2007         chest push, lateral push, squat with the torso swinging, the hand's
 #                     reach, Fig. 10's two backward pushes (report hyon-fig10; the
 #                     squat also as Fig. 6, report hyon-fig6), Figs. 7-8's leg reach
-#                     (report hyon-fig8), Fig. 11's shaken arm (report hyon-fig11), each
+#                     (report hyon-fig8), Fig. 11's shaken arm (report hyon-fig11),
+#                     Fig. 13 from the lateral push with and without the joint stops
+#                     (report hyon-fig13), each
 #                     through the DDS graph (~5 min)               hyon2007_*.png, hyon_push.gif
 #   Fig. 4's K_f sweep and the replay diff (~3 min)   kf_sweep_theta.png, replay_diff_kf.png
 #   with --all        the Sec. 4.4 Monte Carlo (20 runs, ~15 min) and the realism map
@@ -66,6 +68,12 @@ wait
 run hyon_arm_shake "$push" --params-file config/hyon2007_arm_shake.yaml &
 run hyon_leg_reach "$push" --params-file config/hyon2007_leg_reach.yaml &
 wait
+run hyon_lateral_stops "$push" --params-file config/hyon2007_lateral.yaml -p sim_robot:urdf.joint_stops:=true
+for r in hyon_lateral hyon_lateral_stops; do
+  "$report" hyon-fig13 "$work/$r" -o "$work/$r/fig13" >/dev/null
+done
+cp "$work/hyon_lateral/fig13/fig13.png" "$fig/hyon2007_fig13.png"
+cp "$work/hyon_lateral_stops/fig13/fig13.png" "$fig/hyon2007_fig13_joint_stops.png"
 "$report" hyon-fig8 "$work/hyon_leg_reach" -o "$work/hyon_leg_reach/fig8" >/dev/null
 cp "$work/hyon_leg_reach/fig8/fig8.png" "$fig/hyon2007_fig8.png"
 "$report" hyon-fig11 "$work/hyon_arm_shake" -o "$work/hyon_arm_shake/fig11" >/dev/null

@@ -424,38 +424,41 @@ fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds
 }
 
 /// The lateral push with the URDF's joint limits enforced (`sim_robot`'s
-/// `urdf.joint_stops`): the robot still stands, with its right ankle held at its roll
-/// stop (within 0.05 rad of the 0.5 rad limit: the stop's spring yields), but it does
-/// not recover as above: the lifted foot lands turned (the right hip yawed about 0.64 rad,
-/// printed) and the CoM ends about 5 cm from its start. So the recovery of Figs. 12-13
-/// that the default run shows needs joint ranges the URDF does not give.
+/// `urdf.joint_stops`), drawn by `report hyon-fig13`. The robot stands, its right ankle
+/// held at its roll stop (within 0.05 rad of the 0.5 rad limit: the stop's spring yields),
+/// and it does what the paper describes: the right foot leaves the ground altogether (its
+/// measured load 0 for 0.33 s when this was written; without the stops no foot does, one
+/// rolls onto its edge instead) and lands further out, and the robot balances in that
+/// other stance (the feet 0.53 m apart instead of 0.18, the estimated CoM back at its
+/// target; the true CoM 5.8 cm from its start, which the leg odometry lost at the
+/// landing's impact).
 #[test]
-fn a_large_lateral_push_with_the_joint_limits_enforced_keeps_the_robot_up() {
+fn a_large_lateral_push_with_the_joint_limits_enforced_lifts_a_foot_off() {
     let out = on_push_setup(
         "hyon2007_lateral.yaml",
         &["-p", "sim_robot:urdf.joint_stops:=true"],
-        false,
+        true,
     );
     let csv = Table::read(&out.path().join("trajectory.csv"));
     assert!(csv.text("fell").iter().all(|f| *f == "false"));
-    let (t, x, y) = (csv.column("t"), csv.column("com_x"), csv.column("com_y"));
-    let late = (0..t.len())
-        .filter(|&k| t[k] >= 6.0)
-        .map(|k| (x[k] - x[0]).hypot(y[k] - y[0]))
-        .fold(0.0, f64::max);
     let roll = csv.column("q_r_ankle_roll");
     let beyond = roll.iter().map(|q| q.abs() - 0.5).fold(f64::MIN, f64::max);
-    let yaw = csv.column("q_r_hip_yaw");
+    let log = node_log(out.path(), "sim_robot");
+    assert!(log.contains("the stop pushes it back"), "{log}");
+    let fig = hyon_figure(out.path(), "fig13");
+    let off: f64 = ["left_lifts", "right_lifts"]
+        .iter()
+        .flat_map(|f| fig[f].as_array().unwrap())
+        .map(|l| l["end"].as_f64().unwrap() - l["start"].as_f64().unwrap())
+        .fold(0.0, f64::max);
     println!(
-        "lateral push with the joint stops: ankle roll {beyond:.4} rad beyond its limit at most, right hip yaw {:.3} rad at the end, CoM {late:.4} m from its start after 6 s",
-        yaw[yaw.len() - 1]
+        "lateral push with the joint stops: ankle roll {beyond:.4} rad beyond its limit at most; a foot off the ground for {off:.3} s; {fig}"
     );
     assert!(
         beyond < 0.05,
         "the stop did not hold the ankle: {beyond} rad"
     );
-    let log = node_log(out.path(), "sim_robot");
-    assert!(log.contains("the stop pushes it back"), "{log}");
+    assert!(off > 0.1, "no foot left the ground: {fig}");
 }
 
 /// Contact points off one plane over DDS, config/hyon2007_step.yaml on the push set-up:

@@ -21,9 +21,13 @@ pub struct Lift {
 /// The numbers behind Fig. 13.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Fig13Summary {
-    /// The times each foot's measured load was under the threshold (left, right).
+    /// The times each foot's measured load was under the threshold (left, right), gaps
+    /// shorter than [`LIFT_GAP`] closed (a landing foot's contacts chatter).
     pub left_lifts: Vec<Lift>,
     pub right_lifts: Vec<Lift>,
+    /// The least load each foot carried, measured and desired (left, right) [N].
+    pub min_load: [f64; 2],
+    pub desired_min_load: [f64; 2],
     /// The largest |y| of the CoM and of the desired CoP from their starts [m].
     pub com_y_peak: f64,
     pub cop_y_peak: f64,
@@ -33,6 +37,8 @@ pub struct Fig13Summary {
 
 /// The load under which a foot counts as off the ground [N].
 pub const LIFT_THRESHOLD: f64 = 5.0;
+/// Lifts less than this apart are one [s].
+pub const LIFT_GAP: f64 = 0.02;
 
 /// The indices of the left and right feet's points in `names` (`l_`/`r_` prefixes); Err
 /// names a point of neither.
@@ -84,7 +90,19 @@ fn lifts(load: &[(f64, f64)]) -> Vec<Lift> {
     if let (Some(start), Some(&(end, _))) = (open, load.last()) {
         out.push(Lift { start, end });
     }
-    out
+    let mut merged: Vec<Lift> = Vec::new();
+    for l in out {
+        match merged.last_mut() {
+            Some(m) if l.start - m.end < LIFT_GAP => m.end = l.end,
+            _ => merged.push(l),
+        }
+    }
+    merged
+}
+
+/// The least load (positive: carried) of each foot's series.
+fn least(loads: &[Vec<(f64, f64)>; 2]) -> [f64; 2] {
+    [0, 1].map(|f| loads[f].iter().map(|p| -p.1).fold(f64::INFINITY, f64::min))
 }
 
 /// Fig. 13's panels, their axes and its numbers for `run`; Err when the run has no desired
@@ -105,6 +123,8 @@ pub fn fig13(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig13Summary), St
     let summary = Fig13Summary {
         left_lifts: lifts(&measured[0]),
         right_lifts: lifts(&measured[1]),
+        min_load: least(&measured),
+        desired_min_load: least(&desired),
         com_y_peak: run
             .truth
             .iter()
@@ -186,6 +206,9 @@ mod tests {
             (1.0, -3.0),
             (1.1, -0.0),
             (1.2, -50.0),
+            // A touch shorter than LIFT_GAP: the same lift.
+            (1.21, -3.0),
+            (1.3, -50.0),
             (2.0, -1.0),
         ];
         assert_eq!(
@@ -193,7 +216,7 @@ mod tests {
             vec![
                 Lift {
                     start: 1.0,
-                    end: 1.2
+                    end: 1.3
                 },
                 // Still off at the end of the run.
                 Lift {
@@ -202,6 +225,7 @@ mod tests {
                 }
             ]
         );
+        assert_eq!(least(&[load.to_vec(), vec![(0.0, -9.0)]]), [0.0, 9.0]);
         assert!(lifts(&[(0.0, -400.0)]).is_empty());
     }
 
