@@ -372,6 +372,23 @@ mod tests {
         normal_force: 40.0,
     };
 
+    /// The 1 kHz path in steady state: once the law has started (its start at the hold
+    /// time allocates once) a cycle allocates nothing. (A safe-hold cycle allocates its
+    /// reason, which the caller's input brought as a String anyway.)
+    #[test]
+    fn a_cycle_of_the_law_allocates_nothing() {
+        let (mut c, _) = sec42();
+        let mut tau = Vec::new();
+        let ok = input([0.1, 0.1, -0.2, -0.2, 0.05, 0.07], Ok(COP));
+        let mut cycle = |k: u32| {
+            std::hint::black_box(c.update(f64::from(k) * 1e-3, 1e-3, &ok, &mut tau)).ok();
+        };
+        // Through the hold time (2 s) into the law.
+        (0..2100).for_each(&mut cycle);
+        let info = allocation_counter::measure(|| (2100..4000).for_each(&mut cycle));
+        assert_eq!(info.count_total, 0, "{info:?}");
+    }
+
     #[test]
     fn before_the_hold_time_every_joint_is_pd_held() {
         let (mut c, _) = sec42();

@@ -343,6 +343,29 @@ mod tests {
         })
     }
 
+    /// What a cycle of the full-body law allocates in steady state, counted (printed;
+    /// not zero yet: the distribution's and the hull's workspaces are made per cycle).
+    #[test]
+    fn the_allocations_of_a_cycle_are_counted() {
+        let mut c = law();
+        let mut tau = Vec::new();
+        let i = input();
+        c.update(0.0, 1e-3, &i, &mut tau).unwrap();
+        let info = allocation_counter::measure(|| {
+            for k in 1..1001 {
+                std::hint::black_box(c.update(f64::from(k) * 1e-3, 1e-3, &i, &mut tau)).ok();
+            }
+        });
+        println!(
+            "full-body law, 4 contact points: {} allocations per cycle",
+            info.count_total / 1000
+        );
+        assert_eq!(
+            info.count_current, 0,
+            "a cycle keeps what it allocates: {info:?}"
+        );
+    }
+
     #[test]
     fn at_the_target_the_contacts_carry_the_weight_and_the_joint_its_share() {
         let mut c = law();

@@ -228,6 +228,24 @@ mod tests {
         }
     }
 
+    /// The 1 kHz path: a cycle of the planar law allocates nothing.
+    #[test]
+    fn a_cycle_of_the_law_allocates_nothing() {
+        let mut c = table1();
+        let cop = CopReading {
+            x: 0.01,
+            normal_force: 39.24,
+        };
+        let i = input(-0.1, Ok(cop));
+        let mut tau = 0.0;
+        let info = allocation_counter::measure(|| {
+            for k in 0..2000 {
+                std::hint::black_box(c.update(f64::from(k) * 1e-3, 1e-3, &i, &mut tau)).ok();
+            }
+        });
+        assert_eq!(info.count_total, 0, "{info:?}");
+    }
+
     #[test]
     fn the_law_runs_on_a_usable_cop_as_itolaw_does() {
         let mut c = table1();
