@@ -44,8 +44,9 @@ struct FullBody {
     law: Option<HyonFullBody>,
     joints: Vec<String>,
     input: HyonInput,
-    /// The contact points the law uses, and the CoM target's move over their centre
-    /// (`full_body.com_to_support`), both fixed at the first sample.
+    /// The contact points the law uses (resolved again whenever the kinematic state's
+    /// contact names change), and the CoM target's move over their centre
+    /// (`full_body.com_to_support`, fixed at the first sample).
     support: Support,
     to_support: Option<Vector3<f64>>,
     /// The reach task (`full_body.reach.*`), anchored at the first sample (outer None:
