@@ -314,6 +314,11 @@ fn floating_base_modes_exit_2_naming_the_problem() {
         ),
         (
             "balance_controller",
+            vec!["-p", "law:=ankle_biped", "-p", "inputs:=sensors"],
+            "inputs: sensors is not available with law: ankle_biped",
+        ),
+        (
+            "balance_controller",
             vec![
                 "-p",
                 "full_body.swing.joints:=[waist_pitch, waist_yaw]",

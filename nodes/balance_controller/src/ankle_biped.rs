@@ -216,6 +216,11 @@ pub fn run(
     shutdown: Shutdown,
 ) -> anyhow::Result<u8> {
     let p = cfg.params.clone();
+    if p.inputs == crate::params::Inputs::Sensors {
+        return Err(usage(
+            "inputs: sensors is not available with law: ankle_biped (it reads kinematic_state and cop); use inputs: estimators (ankle_grf and full_body can read the sensors)",
+        ));
+    }
     if p.ankle_biped.pitch_joints.is_empty() || p.ankle_biped.roll_joints.is_empty() {
         return Err(usage("ankle_biped.pitch_joints and ankle_biped.roll_joints: expected the joints of each plane"));
     }

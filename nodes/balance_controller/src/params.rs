@@ -58,7 +58,7 @@ node_runtime::parameters! {
         feedback: FeedbackParam = FeedbackParam::ForceDifference, Range::OneOf(FeedbackParam::NAMES), fixed;
         /// QoS of the 1 kHz loop topics: reliable (lockstep needs it) or sensor_data (best-effort, for realtime).
         loop_qos: LoopQos = LoopQos::Reliable, Range::OneOf(LoopQos::NAMES), fixed;
-        /// Inputs: estimators (kinematic_state + cop; full_body: kinematic_state) or sensors (one DDS hop fewer on the critical path, two for full_body: ankle_grf reads joint_states + load_cells; full_body composes the state and CoP estimators in its process, configured by their state_estimator and cop_estimator parameter sections, and reads joint_states, imu and load_cells).
+        /// Inputs: estimators (kinematic_state + cop; full_body: kinematic_state) or sensors (not with ankle_biped, which refuses it; one DDS hop fewer on the critical path, two for full_body: ankle_grf reads joint_states + load_cells; full_body composes the state and CoP estimators in its process, configured by their state_estimator and cop_estimator parameter sections, and reads joint_states, imu and load_cells).
         inputs: Inputs = Inputs::Estimators, Range::OneOf(Inputs::NAMES), fixed;
         /// inputs = sensors: the heel and toe load cells in load_cells.
         cell_names: Vec<String> = vec!["heel".to_string(), "toe".to_string()], Range::Any, fixed;
