@@ -127,6 +127,15 @@ fn best_lag(a: &[f64], b: &[f64], max_lag: i64, dt: f64) -> f64 {
         * dt
 }
 
+/// The CoM and the desired CoP along `axis` (0: x, 1: y), each from its start, as a
+/// panel's two lines (Figs. 10 and 13 draw them so).
+pub(crate) fn com_and_desired_cop(run: &RobotRun, axis: usize) -> Vec<Line> {
+    vec![
+        Line::new("CoM", run.com_from_start(axis), 0, false),
+        Line::new("desired CoP", run.desired_cop_from_start(axis), 1, true),
+    ]
+}
+
 /// Fig. 10's panels, their axes and its numbers for `run`; Err when the run has no
 /// desired CoP (not the full-body law), no contact forces, or contact names of no corner.
 pub fn fig10(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig10Summary), String> {
@@ -193,28 +202,7 @@ pub fn fig10(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig10Summary), St
     let [_, _, measured_fore, _, _, measured_rear] = measured;
     let [fr, fl, fs, rr, rl, rs] = lines;
     let line = Line::new;
-    let xy = |axis: usize| -> Vec<Line> {
-        vec![
-            line(
-                "CoM",
-                run.truth
-                    .iter()
-                    .map(|s| (s.t, s.com[axis] - c0[axis]))
-                    .collect(),
-                0,
-                false,
-            ),
-            line(
-                "desired CoP",
-                run.desired_cop
-                    .iter()
-                    .map(|&(t, x, y)| (t, if axis == 0 { x - p0.1 } else { y - p0.2 }))
-                    .collect(),
-                1,
-                true,
-            ),
-        ]
-    };
+    let xy = |axis: usize| com_and_desired_cop(run, axis);
     let panels = vec![
         Panel {
             title: "(a) CoM and desired CoP, x from the start (broken lines: the pushes)".into(),

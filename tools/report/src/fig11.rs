@@ -119,12 +119,6 @@ pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), St
             .map(|s| s.push.iter().map(|f| f * f).sum::<f64>().sqrt())
             .fold(0.0, f64::max),
     };
-    let com = |axis: usize| -> Vec<(f64, f64)> {
-        run.truth
-            .iter()
-            .map(|s| (s.t, s.com[axis] - c0[axis]))
-            .collect()
-    };
     let sum = |series: &[(f64, Vec<f64>)], sign: f64| -> Vec<(f64, f64)> {
         series
             .iter()
@@ -149,7 +143,10 @@ pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), St
         Panel {
             title: "CoM from its start".into(),
             y_label: "[m]".into(),
-            lines: vec![line("x_C", com(0), 0, false), line("y_C", com(1), 1, true)],
+            lines: vec![
+                line("x_C", run.com_from_start(0), 0, false),
+                line("y_C", run.com_from_start(1), 1, true),
+            ],
         },
         Panel {
             title: "the arms from their start: held by their share of the GAF".into(),

@@ -138,28 +138,7 @@ pub fn fig13(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig13Summary), St
         com_end: (last[0] - c0[0]).hypot(last[1] - c0[1]),
     };
     let line = Line::new;
-    let xy = |axis: usize| -> Vec<Line> {
-        vec![
-            line(
-                "CoM",
-                run.truth
-                    .iter()
-                    .map(|s| (s.t, s.com[axis] - c0[axis]))
-                    .collect(),
-                0,
-                false,
-            ),
-            line(
-                "desired CoP",
-                run.desired_cop
-                    .iter()
-                    .map(|&(t, x, y)| (t, if axis == 0 { x - p0.1 } else { y - p0.2 }))
-                    .collect(),
-                1,
-                true,
-            ),
-        ]
-    };
+    let xy = |axis: usize| crate::fig10::com_and_desired_cop(run, axis);
     let [ml, mr] = measured;
     let [dl, dr] = desired;
     let panels = vec![

@@ -94,15 +94,7 @@ pub fn fig6(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig6Summary), Stri
         title: format!("{name} from the start: CoM, desired dashed"),
         y_label: format!("{name} [m]"),
         lines: vec![
-            line(
-                name,
-                run.truth
-                    .iter()
-                    .map(|s| (s.t, s.com[axis] - c0[axis]))
-                    .collect(),
-                0,
-                false,
-            ),
+            line(name, run.com_from_start(axis), 0, false),
             line(
                 &format!("{name}.d"),
                 target.iter().map(|(t, p)| (*t, p[axis])).collect(),

@@ -225,6 +225,30 @@ impl RobotRun {
             .collect())
     }
 
+    /// (t, the true CoM's coordinate `axis` less its first value) [s, m].
+    pub fn com_from_start(&self, axis: usize) -> Vec<(f64, f64)> {
+        let Some(c0) = self.truth.first().map(|s| s.com) else {
+            return vec![];
+        };
+        self.truth
+            .iter()
+            .map(|s| (s.t, s.com[axis] - c0[axis]))
+            .collect()
+    }
+
+    /// (t, the desired CoP's x (`axis` 0) or y less its first value) [s, m]: the desired
+    /// CoP is in the state estimator's frame, the true CoM in the simulator's, so each is
+    /// drawn from its own start.
+    pub fn desired_cop_from_start(&self, axis: usize) -> Vec<(f64, f64)> {
+        let Some(&(_, x0, y0)) = self.desired_cop.first() else {
+            return vec![];
+        };
+        self.desired_cop
+            .iter()
+            .map(|&(t, x, y)| (t, if axis == 0 { x - x0 } else { y - y0 }))
+            .collect()
+    }
+
     /// The intervals during which a push acts or the slope is not flat.
     pub fn disturbance_intervals(&self) -> Vec<(f64, f64)> {
         crate::series::intervals(self.truth.iter().map(|s| {
