@@ -38,8 +38,6 @@ pub struct MultibodyPlant {
     clock: Publisher<Clock>,
     csv: CsvOut,
     viz: TruthViz,
-    /// Per joint: whether its first time beyond a URDF limit has been logged.
-    limits_reported: Vec<bool>,
 }
 
 /// The multibody run's trajectory.csv columns before the joints' `q_<joint>` and the
@@ -109,7 +107,6 @@ impl MultibodyPlant {
                 prefix: p.tf_prefix.clone(),
                 data: robot_model::Data::new(&sim.model),
             },
-            limits_reported: vec![false; sim.model.nq()],
             sim,
             p: p.clone(),
         })
@@ -273,34 +270,30 @@ impl Plant for MultibodyPlant {
 
     fn step(&mut self, cmd: &Vec<f64>, stamp_ns: u64) -> anyhow::Result<()> {
         let dt = stamp_ns.saturating_sub(self.stamp_ns) as f64 * 1e-9;
+        let t0 = self.sim.t;
         self.sim
             .step(cmd, dt)
             .map_err(|e| anyhow::anyhow!("simulation at t = {:.3} s: {e}", self.sim.t))?;
         self.stamp_ns = stamp_ns;
-        for (j, (beyond, reported)) in self
-            .sim
-            .beyond_limits
-            .iter()
-            .zip(self.limits_reported.iter_mut())
-            .enumerate()
-        {
-            if let (Some(t), false) = (beyond.1, *reported) {
-                *reported = true;
-                if let (Some(name), Some(l)) = (
-                    self.sim.model.joint_names.get(j),
-                    self.sim.model.limits.get(j),
-                ) {
-                    log::warn!(
-                        "joint {name} went beyond its URDF limits [{}, {}] at t = {t:.4} s: {}",
-                        l.lower,
-                        l.upper,
-                        if self.sim.config.joint_stops.is_some() {
-                            "the stop pushes it back"
-                        } else {
-                            "not enforced (urdf.joint_stops: false)"
-                        }
-                    );
-                }
+        // A joint whose first time beyond its limits fell in this step is logged now.
+        for (j, (_, first)) in self.sim.beyond_limits.iter().enumerate() {
+            let Some(t) = first.filter(|&t| t >= t0) else {
+                continue;
+            };
+            if let (Some(name), Some(l)) = (
+                self.sim.model.joint_names.get(j),
+                self.sim.model.limits.get(j),
+            ) {
+                log::warn!(
+                    "joint {name} went beyond its URDF limits [{}, {}] at t = {t:.4} s: {}",
+                    l.lower,
+                    l.upper,
+                    if self.sim.config.joint_stops.is_some() {
+                        "the stop pushes it back"
+                    } else {
+                        "not enforced (urdf.joint_stops: false)"
+                    }
+                );
             }
         }
         self.com = self
