@@ -67,16 +67,12 @@ pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), St
                 .into(),
         );
     }
-    let (_, q0) = run
-        .joints
-        .first()
-        .ok_or("no /joint_states samples")?
-        .clone();
+    let (_, q0) = run.joints.first().ok_or("no /joint_states samples")?;
     let line = Line::new;
     let mut excursions = BTreeMap::new();
     let mut arm_drift = BTreeMap::new();
     let half = first.t + 0.5 * (end - first.t);
-    let mut joint_lines = |names: &[&str], first_color: usize| -> Result<Vec<Line>, String> {
+    let mut joint_lines = |names: &[&str]| -> Result<Vec<Line>, String> {
         let mut lines = Vec::new();
         for (k, &name) in names.iter().enumerate() {
             let j = joint(run, name)?;
@@ -93,12 +89,12 @@ pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), St
                 let last = points.last().map_or(0.0, |p| p.1);
                 arm_drift.insert(name.to_string(), (last - at_half).abs());
             }
-            lines.push(line(name, points, first_color + k, k % 2 == 1));
+            lines.push(line(name, points, k, k % 2 == 1));
         }
         Ok(lines)
     };
-    let arms = joint_lines(&ARM_JOINTS, 0)?;
-    let body = joint_lines(&BODY_JOINTS, 0)?;
+    let arms = joint_lines(&ARM_JOINTS)?;
+    let body = joint_lines(&BODY_JOINTS)?;
     let away: Vec<(f64, f64)> = run
         .truth
         .iter()
