@@ -43,6 +43,9 @@ def with_rosbags(bag):
         # log time minus the message's own stamp [ns]: how the bag's clock relates to it.
         lag = t.pop("lag")
         t["log_minus_stamp"] = [min(lag), max(lag)] if lag else None
+        t["log_minus_stamp_median"] = sorted(lag)[len(lag) // 2] if lag else None
+        # How many were logged later than their stamp, and more than one 1 kHz step later.
+        t["logged_after_stamp"] = [sum(1 for x in lag if x > 0), sum(1 for x in lag if x > 1_000_000)]
         s = [x for x in t.pop("stamps") if x is not None]
         t["first_stamp"] = min(s) if s else None
         t["last_stamp"] = max(s) if s else None

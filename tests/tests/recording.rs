@@ -440,25 +440,35 @@ fn use_sim_time_log_times_follow_the_clock() {
     };
     // A /clock message is logged at its own time.
     assert_eq!(lag("/clock"), (0, 0), "{}", topics["/clock"]);
-    assert!(count(&v, "rosbags", "/clock", "count") > 1900);
-    // A step's sensors leave before its /clock (sim_robot publishes them first), so they
-    // are logged at the same or an earlier step's time, never at a wall time (1.7e18 ns).
-    // An answer to step k (cop, command) may reach the recorder after the simulator,
-    // which waited for it, has already published step k + 1's clock: at most a step later.
-    // Before the recorder's first /clock its clock reads 0, like rclcpp's; a /clock
-    // sample lost on the way (it is best-effort) dates the next samples a step earlier.
-    for (t, latest) in [
+    let clocks = count(&v, "rosbags", "/clock", "count");
+    assert!(clocks > 1900, "{clocks} /clock messages");
+    // A step's sensors are published with its /clock, so they are logged at their own
+    // step's time (the median) or an earlier one's. An answer to step k (cop, command) may
+    // reach the recorder after the simulator, which waited for it, has already published
+    // step k + 1's clock: a step later. Before the recorder's first /clock its clock reads
+    // 0, like rclcpp's; a /clock sample lost on the way (it is best-effort) dates the next
+    // samples a step earlier. And DDS keeps no order across writers: a reliable sample
+    // lost and resent, or one waiting in another socket while the recorder's receive
+    // thread was off the CPU, arrives after newer clocks and is logged then (CI saw a
+    // sensors sample a step late). A log time taken from anything but the sim clock (a
+    // wall time, 1.7e18 ns) is far outside both bounds.
+    for (t, usual) in [
         ("/sim/ground_truth", 0),
         ("/joint_states", 0),
         ("/cop", 1_000_000),
         ("/joint_commands", 1_000_000),
     ] {
         let (lo, hi) = lag(t);
-        assert!(hi <= latest, "{t}: logged {hi} ns after its stamp");
+        assert!(hi <= 1_000_000_000, "{t}: logged {hi} ns after its stamp");
         assert!(lo >= -2_000_000_000, "{t}: logged {lo} ns before its stamp");
+        println!("{t}: {}", topics[t]);
+        let median = topics[t]["log_minus_stamp_median"].as_i64().unwrap();
+        assert!(
+            (-1_000_000..=usual).contains(&median),
+            "{t}: logged {median} ns after its stamp at the median: {}",
+            topics[t]
+        );
     }
-    let (_, hi) = lag("/sim/ground_truth");
-    assert!(hi == 0 || hi == -1_000_000, "{hi}");
 }
 
 #[test]
