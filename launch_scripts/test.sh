@@ -15,7 +15,8 @@
 #    every binary even when one fails (--no-fail-fast), then the realtime tests again with
 #    a CPU hog beside them (BALANCE_STRESS=1),
 #  - the fuzz targets of fuzz/, 15 s each (launch_scripts/fuzz.sh; nightly, cargo-fuzz),
-#  - a closing summary: what failed, and the tests passed and failed.
+#  - a closing summary: what failed and why (each failing test's panic), and the tests
+#    passed and failed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV=${BALANCE_VENV:-.venv}
@@ -89,6 +90,11 @@ read -r passed nfailed < <({
   tail -n 1 "$LOG_DIR/rclpy.pytest" 2>/dev/null | awk '{for (i = 2; i <= NF; i++) {if ($i ~ /^passed/) p = $(i-1); if ($i ~ /^failed/ || $i ~ /^errors?/) f += $(i-1)}} END {print p+0, f+0}'
 } | awk '{p += $1; f += $2} END {print p, f}')
 if ((${#failed[@]})); then
+  # Each failing Rust test's panic (where and why, cut to 6 lines of 400 characters),
+  # here at the end where a CI log's tail shows it.
+  for log in "$LOG_DIR"/*.log; do
+    awk '/^---- .* stdout ----$/ {name = $2} /panicked at/ && name != "" {n = 6; print "test.sh: " name ":"} /^stack backtrace:|^note: / {n = 0} n > 0 {print "  " substr($0, 1, 400); n--}' "$log"
+  done
   printf 'test.sh: FAILED: %s\n' "$(IFS=';'; echo "${failed[*]}")"
   echo "test.sh: $passed passed, $((nfailed > 0 ? nfailed : ${#failed[@]})) failed"
   exit 1
