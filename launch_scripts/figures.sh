@@ -12,8 +12,10 @@
 #                     squat also as Fig. 6, report hyon-fig6), Figs. 7-8's leg reach
 #                     (report hyon-fig8), Fig. 11's shaken arm (report hyon-fig11),
 #                     Fig. 13 from the lateral push with and without the joint stops
-#                     (report hyon-fig13), each
-#                     through the DDS graph (~5 min)               hyon2007_*.png, hyon_push.gif
+#                     (report hyon-fig13), Figs. 14-16's pushes at the chest, hip and
+#                     knee (report hyon-fig14-16), each
+#                     through the DDS graph, and Figs. 5 and 7's animations (the squat,
+#                     the leg reach; report animate) (~6 min)   hyon2007_*.png, *.gif
 #   Fig. 4's K_f sweep and the replay diff (~3 min)   kf_sweep_theta.png, replay_diff_kf.png
 #   with --all        the Sec. 4.4 Monte Carlo (20 runs, ~15 min) and the realism map
 #                     (47 runs, ~40 min)                        ito2017_sec44_monte_carlo.png,
@@ -68,7 +70,16 @@ wait
 run hyon_arm_shake "$push" --params-file config/hyon2007_arm_shake.yaml &
 run hyon_leg_reach "$push" --params-file config/hyon2007_leg_reach.yaml &
 wait
-run hyon_lateral_stops "$push" --params-file config/hyon2007_lateral.yaml -p sim_robot:urdf.joint_stops:=true
+run hyon_lateral_stops "$push" --params-file config/hyon2007_lateral.yaml -p sim_robot:urdf.joint_stops:=true &
+# Figs. 15 and 16: the push at the hip (sideways) and at the left knee (backwards); Fig. 14's
+# is the chest push (hyon_push).
+run hyon_hip_push "$push" -p 'sim_robot:pushes.frames:=[pelvis]' -p 'sim_robot:pushes.forces:=[0.0, 60.0, 0.0]' &
+wait
+run hyon_knee_push "$push" -p 'sim_robot:pushes.frames:=[l_shank]' -p 'sim_robot:pushes.forces:=[-40.0, 0.0, 0.0]'
+for r in 14:hyon_push 15:hyon_hip_push 16:hyon_knee_push; do
+  "$report" hyon-fig14-16 "$work/${r#*:}" -o "$work/${r#*:}/fig14-16" >/dev/null
+  cp "$work/${r#*:}/fig14-16/fig14-16.png" "$fig/hyon2007_fig${r%%:*}.png"
+done
 for r in hyon_lateral hyon_lateral_stops; do
   "$report" hyon-fig13 "$work/$r" -o "$work/$r/fig13" >/dev/null
 done
@@ -87,6 +98,9 @@ for r in hyon_push hyon_lateral hyon_squat hyon_reach; do
   "$report" figures "$work/$r" -o "$work/$r/report" >/dev/null
 done
 "$report" animate "$work/hyon_push" -o "$fig/hyon_push.gif" --start 0.9 --end 1.6 --every 0.02 >/dev/null
+# Figs. 5 and 7, the paper's animations: the squat with the torso swinging, the leg's reach.
+"$report" animate "$work/hyon_squat" -o "$fig/hyon2007_fig5.gif" --start 0.5 --end 4.0 --every 0.05 >/dev/null
+"$report" animate "$work/hyon_leg_reach" -o "$fig/hyon2007_fig7.gif" --start 7 --end 17 --every 0.2 >/dev/null
 cp "$work/table1/report/overview.png" "$fig/table1_overview.png"
 cp "$work/hyon_push/report/overview.png" "$fig/hyon2007_chest_push.png"
 cp "$work/hyon_lateral/report/overview.png" "$fig/hyon2007_lateral_push.png"

@@ -787,5 +787,12 @@ fn the_pushed_segment_yields_first_through_the_dds_graph() {
                 .is_some_and(|(n, _)| first.contains(&n.as_str())),
             "push at {frame}: {order:?}"
         );
+        // The paper-layout figure draws the same order, from the same push.
+        let fig = hyon_figure(out.path(), "fig14-16");
+        let drawn: Vec<(String, f64)> = serde_json::from_value(fig["yield_order"].clone()).unwrap();
+        assert_eq!(drawn, order, "push at {frame}: {fig}");
+        // The push starts at 1 s: the first state with it on is the step after.
+        let start = fig["push_start"].as_f64().unwrap();
+        assert!((1.0..=1.001 + 1e-9).contains(&start), "{fig}");
     }
 }

@@ -10,6 +10,7 @@ pub mod diff;
 pub mod fig10;
 pub mod fig11;
 pub mod fig13;
+pub mod fig14_16;
 pub mod fig6;
 pub mod fig8;
 pub mod figures;

@@ -164,6 +164,20 @@ enum Cmd {
         #[arg(short = 'o', long)]
         output: PathBuf,
     },
+    /// Hyon 2007 Figs. 14–16 from a run of the full-body law pushed at one segment (the
+    /// chest, the pelvis, a shank: `sim_robot`'s `pushes.frames`): the push, the first
+    /// four joints to yield over the push's first 0.3 s with when each moved 5 mrad, the
+    /// CoM from its start. Writes OUTPUT/fig14-16.png, .svg and fig14-16.json (the whole
+    /// yield order, as `yield-order` prints it, the push's start and peak, the CoM's
+    /// largest and final distance from its start).
+    #[command(name = "hyon-fig14-16")]
+    HyonFig14To16 {
+        /// The run (directory, or experiment directory holding `bag/`).
+        bag: PathBuf,
+        /// Output directory.
+        #[arg(short = 'o', long)]
+        output: PathBuf,
+    },
     /// Hyon 2007 Fig. 6 from a run of the full-body law (the balanced squat): the CoM
     /// (x, y, z) and the CoP (x, y), each beside its desired value, from their starts.
     /// Writes OUTPUT/fig6.png, .svg and fig6.json (the depth reached and asked, the
@@ -815,6 +829,11 @@ fn main() -> ExitCode {
         Cmd::HyonFig11 { bag, output } => hyon_figure(&bag, &output, "fig11", report::fig11::fig11)
             .map(|()| 0)
             .map_err(anyhow::Error::from),
+        Cmd::HyonFig14To16 { bag, output } => {
+            hyon_figure(&bag, &output, "fig14-16", report::fig14_16::fig14_16)
+                .map(|()| 0)
+                .map_err(anyhow::Error::from)
+        }
         Cmd::HyonFig6 { bag, output } => hyon_figure(&bag, &output, "fig6", report::fig6::fig6)
             .map(|()| 0)
             .map_err(anyhow::Error::from),
