@@ -171,41 +171,23 @@ pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), St
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::RobotSample;
-    use crate::task::TaskSeries;
-
-    fn at(t: f64, x: f64, push: f64) -> RobotSample {
-        RobotSample {
-            t,
-            com: [x, 0.0, 0.8],
-            slope_pitch: 0.0,
-            slope_roll: 0.0,
-            push: [push, 0.0, 0.0],
-            normal_force: 900.0,
-            min_point_force: 50.0,
-            active: 8,
-            points: 8,
-            fell: false,
-        }
-    }
+    use crate::robot::fixtures::at;
 
     fn run(joint_names: Vec<String>) -> RobotRun {
         let n = joint_names.len();
         // Every joint at 0, then 0.1 at 1 s, 0.11 at 2 s and 0.12 at 4 s (the end).
         let q = |v: f64| vec![v; n];
+        let names: Vec<&str> = joint_names.iter().map(String::as_str).collect();
         RobotRun {
-            label: "r".into(),
-            truth: vec![at(0.0, 0.1, 0.0), at(1.0, 0.13, 10.0), at(4.0, 0.105, 0.0)],
-            cop: vec![],
-            desired_cop: vec![],
-            joint_names,
-            joints: vec![(0.0, q(0.0)), (1.0, q(0.1)), (2.0, q(0.11)), (4.0, q(0.12))],
-            task: TaskSeries::default(),
             contact_names: vec!["a".into()],
             contact_fz: vec![(0.0, vec![927.0])],
             desired_names: vec!["a".into()],
             desired_fz: vec![(0.0, vec![-927.0])],
-            com_target: vec![],
+            ..crate::robot::fixtures::run(
+                vec![at(0.0, 0.1, 0.0), at(1.0, 0.13, 10.0), at(4.0, 0.105, 0.0)],
+                &names,
+                vec![(0.0, q(0.0)), (1.0, q(0.1)), (2.0, q(0.11)), (4.0, q(0.12))],
+            )
         }
     }
 

@@ -162,53 +162,28 @@ pub fn fig14_16(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig14Summary),
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::RobotSample;
-    use crate::task::TaskSeries;
+    use crate::robot::fixtures::at;
 
-    fn at(t: f64, x: f64, push: f64) -> RobotSample {
-        RobotSample {
-            t,
-            com: [x, 0.0, 0.8],
-            slope_pitch: 0.0,
-            slope_roll: 0.0,
-            push: [push, 0.0, 0.0],
-            normal_force: 900.0,
-            min_point_force: 50.0,
-            active: 8,
-            points: 8,
-            fell: false,
-        }
-    }
-
-    /// Three joints at rest until a push at 1 s: `b` and `c` move at 1.02 s, `a` at 1.05 s.
+    /// Three joints at rest until a push at 1 s: `b` and `c` (its mirror) move at 1.02 s,
+    /// `a` at 1.05 s.
     fn run(pushed: bool) -> RobotRun {
         let push = if pushed { 40.0 } else { 0.0 };
-        RobotRun {
-            label: "r".into(),
-            truth: vec![
+        crate::robot::fixtures::run(
+            vec![
                 at(0.0, 0.1, 0.0),
                 at(1.0, 0.1, push),
                 at(1.5, 0.14, 0.0),
                 at(3.0, 0.11, 0.0),
             ],
-            cop: vec![],
-            desired_cop: vec![],
-            // `c` mirrors `b`.
-            joint_names: vec!["a".into(), "b".into(), "c".into()],
-            joints: vec![
+            &["a", "b", "c"],
+            vec![
                 (0.0, vec![0.2, 0.0, 0.5]),
                 (1.0, vec![0.2, 0.0, 0.5]),
                 (1.02, vec![0.2, 0.01, 0.51]),
                 (1.05, vec![0.19, 0.02, 0.52]),
                 (3.0, vec![0.2, 0.0, 0.5]),
             ],
-            task: TaskSeries::default(),
-            contact_names: vec![],
-            contact_fz: vec![],
-            desired_names: vec![],
-            desired_fz: vec![],
-            com_target: vec![],
-        }
+        )
     }
 
     #[test]

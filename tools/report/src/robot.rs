@@ -577,6 +577,52 @@ pub fn table(rows: &[RobotSummary]) -> String {
     s
 }
 
+/// Fixtures of the figures' unit tests: a run with only the states and joints a test gives.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use super::{RobotRun, RobotSample};
+    use crate::task::TaskSeries;
+
+    /// The state at `t` [s]: the CoM at (x, 0, 0.8), a push of `push` [N] along x, 900 N on
+    /// all 8 points.
+    pub fn at(t: f64, x: f64, push: f64) -> RobotSample {
+        RobotSample {
+            t,
+            com: [x, 0.0, 0.8],
+            slope_pitch: 0.0,
+            slope_roll: 0.0,
+            push: [push, 0.0, 0.0],
+            normal_force: 900.0,
+            min_point_force: 50.0,
+            active: 8,
+            points: 8,
+            fell: false,
+        }
+    }
+
+    /// A run of `truth` and of `joints` (positions of `joint_names`), nothing else.
+    pub fn run(
+        truth: Vec<RobotSample>,
+        joint_names: &[&str],
+        joints: Vec<(f64, Vec<f64>)>,
+    ) -> RobotRun {
+        RobotRun {
+            label: "r".into(),
+            truth,
+            cop: vec![],
+            desired_cop: vec![],
+            joint_names: joint_names.iter().map(|n| n.to_string()).collect(),
+            joints,
+            task: TaskSeries::default(),
+            contact_names: vec![],
+            contact_fz: vec![],
+            desired_names: vec![],
+            desired_fz: vec![],
+            com_target: vec![],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -713,25 +759,16 @@ mod tests {
 
     #[test]
     fn the_yield_order_is_by_first_departure_after_the_push() {
-        let run = RobotRun {
-            label: "r".into(),
-            truth: vec![sample(0.0, 0.1, 0.0, 8, 20.0)],
-            cop: vec![],
-            desired_cop: vec![],
-            joint_names: vec!["a".into(), "b".into(), "c".into()],
-            joints: vec![
+        let run = super::fixtures::run(
+            vec![sample(0.0, 0.1, 0.0, 8, 20.0)],
+            &["a", "b", "c"],
+            vec![
                 (0.9, vec![0.5, 0.0, 0.0]),
                 (1.0, vec![0.1, 0.0, 0.0]),
                 (1.01, vec![0.1, 0.004, -0.006]),
                 (1.02, vec![0.1, 0.02, 0.0]),
             ],
-            task: TaskSeries::default(),
-            contact_names: vec![],
-            contact_fz: vec![],
-            desired_names: vec![],
-            desired_fz: vec![],
-            com_target: vec![],
-        };
+        );
         // `a` moved before the push only; `c` past 5 mrad at 10 ms, `b` at 20 ms.
         let order = yield_order(&run, 1.0, 0.005);
         let names: Vec<&str> = order.iter().map(|(n, _)| n.as_str()).collect();
