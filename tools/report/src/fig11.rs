@@ -109,11 +109,7 @@ pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), St
             .fold(0.0, f64::max),
         excursions,
         arm_drift_second_half: arm_drift,
-        push_peak: run
-            .truth
-            .iter()
-            .map(|s| s.push.iter().map(|f| f * f).sum::<f64>().sqrt())
-            .fold(0.0, f64::max),
+        push_peak: run.push_peak(),
     };
     let sum = |series: &[(f64, Vec<f64>)], sign: f64| -> Vec<(f64, f64)> {
         series
@@ -125,16 +121,7 @@ pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), St
         Panel {
             title: "the force on the robot (the shake at the hand)".into(),
             y_label: "force [N]".into(),
-            lines: (0..3)
-                .map(|axis| {
-                    line(
-                        ["f_x", "f_y", "f_z"][axis],
-                        run.truth.iter().map(|s| (s.t, s.push[axis])).collect(),
-                        axis,
-                        axis > 0,
-                    )
-                })
-                .collect(),
+            lines: run.push_lines(),
         },
         Panel {
             title: "CoM from its start".into(),

@@ -105,11 +105,7 @@ pub fn fig14_16(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig14Summary),
     let away = |s: &crate::robot::RobotSample| (s.com[0] - c0[0]).hypot(s.com[1] - c0[1]);
     let summary = Fig14Summary {
         push_start,
-        push_peak: run
-            .truth
-            .iter()
-            .map(|s| s.push.iter().map(|f| f * f).sum::<f64>().sqrt())
-            .fold(0.0, f64::max),
+        push_peak: run.push_peak(),
         com_peak: run.truth.iter().map(away).fold(0.0, f64::max),
         com_end: run.truth.last().map_or(0.0, away),
         yield_order: order,
@@ -118,16 +114,7 @@ pub fn fig14_16(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig14Summary),
         Panel {
             title: "(a) the push on the robot".into(),
             y_label: "force [N]".into(),
-            lines: (0..3)
-                .map(|axis| {
-                    line(
-                        ["f_x", "f_y", "f_z"][axis],
-                        run.truth.iter().map(|s| (s.t, s.push[axis])).collect(),
-                        axis,
-                        axis > 0,
-                    )
-                })
-                .collect(),
+            lines: run.push_lines(),
         },
         Panel {
             title: format!(

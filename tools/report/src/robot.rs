@@ -225,6 +225,29 @@ impl RobotRun {
             .collect())
     }
 
+    /// The pushes on the robot (the simulator's), one line per axis: f_x solid, f_y and
+    /// f_z dashed.
+    pub fn push_lines(&self) -> Vec<Line> {
+        (0..3)
+            .map(|axis| {
+                Line::new(
+                    ["f_x", "f_y", "f_z"][axis],
+                    self.truth.iter().map(|s| (s.t, s.push[axis])).collect(),
+                    axis,
+                    axis > 0,
+                )
+            })
+            .collect()
+    }
+
+    /// The largest |force| of the pushes on the robot [N].
+    pub fn push_peak(&self) -> f64 {
+        self.truth
+            .iter()
+            .map(|s| s.push.iter().map(|f| f * f).sum::<f64>().sqrt())
+            .fold(0.0, f64::max)
+    }
+
     /// (t, the true CoM's coordinate `axis` less its first value) [s, m].
     pub fn com_from_start(&self, axis: usize) -> Vec<(f64, f64)> {
         let Some(c0) = self.truth.first().map(|s| s.com) else {
@@ -645,22 +668,13 @@ mod tests {
     #[test]
     fn the_summary_finds_the_largest_excursion_the_fewest_points_and_the_cop_range() {
         let run = RobotRun {
-            label: "r".into(),
             truth: vec![
                 sample(0.0, 0.1, 0.0, 8, 50.0),
                 sample(1.1, 0.13, 0.04, 6, 0.0),
                 sample(2.0, 0.05, 0.0, 8, 20.0),
             ],
             cop: vec![(0.0, 0.01, -0.02), (1.1, 0.09, 0.0)],
-            desired_cop: vec![],
-            joint_names: vec![],
-            joints: vec![],
-            task: TaskSeries::default(),
-            contact_names: vec![],
-            contact_fz: vec![],
-            desired_names: vec![],
-            desired_fz: vec![],
-            com_target: vec![],
+            ..fixtures::run(vec![], &[], vec![])
         };
         let s = summarise(&run, None);
         assert_eq!(s.task, None);
@@ -686,7 +700,6 @@ mod tests {
             ..sample(t, 0.1, 0.0, 8, 20.0)
         };
         let run = RobotRun {
-            label: "r".into(),
             truth: vec![
                 tilted(0.0, -0.1),
                 tilted(1.0, -0.05),
@@ -700,15 +713,7 @@ mod tests {
                 (2.5, -0.004, 0.0),
                 (3.0, 0.0, 0.0),
             ],
-            desired_cop: vec![],
-            joint_names: vec![],
-            joints: vec![],
-            task: TaskSeries::default(),
-            contact_names: vec![],
-            contact_fz: vec![],
-            desired_names: vec![],
-            desired_fz: vec![],
-            com_target: vec![],
+            ..fixtures::run(vec![], &[], vec![])
         };
         let s = summarise(&run, None);
         assert_eq!(s.slope_settled_at, Some(2.0));
@@ -718,19 +723,13 @@ mod tests {
     #[test]
     fn the_ankle_cop_figure_draws_one_ankle_on_the_papers_axes() {
         let run = RobotRun {
-            label: "r".into(),
-            truth: vec![sample(0.0, 0.1, 0.0, 8, 20.0)],
             // The sample at 25 s is outside the time axis: it does not widen the CoP axis.
             cop: vec![(1.0, -0.03, 0.0), (11.0, 0.09, 0.0), (25.0, 0.5, 0.0)],
-            desired_cop: vec![],
-            joint_names: vec!["l_ankle_pitch".into(), "r_ankle_pitch".into()],
-            joints: vec![(0.0, vec![0.3, 0.1]), (1.0, vec![0.3, -0.2])],
-            task: TaskSeries::default(),
-            contact_names: vec![],
-            contact_fz: vec![],
-            desired_names: vec![],
-            desired_fz: vec![],
-            com_target: vec![],
+            ..fixtures::run(
+                vec![sample(0.0, 0.1, 0.0, 8, 20.0)],
+                &["l_ankle_pitch", "r_ankle_pitch"],
+                vec![(0.0, vec![0.3, 0.1]), (1.0, vec![0.3, -0.2])],
+            )
         };
         let f = AnkleCopFigure {
             joint: "r_ankle_pitch".into(),
