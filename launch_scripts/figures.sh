@@ -70,7 +70,7 @@ wait
 run hyon_arm_shake "$push" --params-file config/hyon2007_arm_shake.yaml &
 run hyon_leg_reach "$push" --params-file config/hyon2007_leg_reach.yaml &
 wait
-run hyon_lateral_stops "$push" --params-file config/hyon2007_lateral.yaml -p sim_robot:urdf.joint_stops:=true &
+run hyon_lateral_no_stops "$push" --params-file config/hyon2007_lateral.yaml -p sim_robot:urdf.joint_stops:=false &
 # Figs. 15 and 16: the push at the hip (sideways) and at the left knee (backwards); Fig. 14's
 # is the chest push (hyon_push).
 run hyon_hip_push "$push" -p 'sim_robot:pushes.frames:=[pelvis]' -p 'sim_robot:pushes.forces:=[0.0, 60.0, 0.0]' &
@@ -80,11 +80,11 @@ for r in 14:hyon_push 15:hyon_hip_push 16:hyon_knee_push; do
   "$report" hyon-fig14-16 "$work/${r#*:}" -o "$work/${r#*:}/fig14-16" >/dev/null
   cp "$work/${r#*:}/fig14-16/fig14-16.png" "$fig/hyon2007_fig${r%%:*}.png"
 done
-for r in hyon_lateral hyon_lateral_stops; do
+for r in hyon_lateral hyon_lateral_no_stops; do
   "$report" hyon-fig13 "$work/$r" -o "$work/$r/fig13" >/dev/null
 done
 cp "$work/hyon_lateral/fig13/fig13.png" "$fig/hyon2007_fig13.png"
-cp "$work/hyon_lateral_stops/fig13/fig13.png" "$fig/hyon2007_fig13_joint_stops.png"
+cp "$work/hyon_lateral_no_stops/fig13/fig13.png" "$fig/hyon2007_fig13_no_joint_stops.png"
 "$report" hyon-fig8 "$work/hyon_leg_reach" -o "$work/hyon_leg_reach/fig8" >/dev/null
 cp "$work/hyon_leg_reach/fig8/fig8.png" "$fig/hyon2007_fig8.png"
 "$report" hyon-fig11 "$work/hyon_arm_shake" -o "$work/hyon_arm_shake/fig11" >/dev/null

@@ -383,15 +383,22 @@ fn the_yaw_moment_control_turns_the_humanoid_back_through_the_dds_graph() {
     );
 }
 
-/// Figs. 12–13 over DDS, config/hyon2007_lateral.yaml on the push set-up: 150 N sideways at
-/// the pelvis for 0.2 s with stiffer horizontal CoM gains (4000, 500; the paper does not
-/// give its experiments' gains). As in one process (multibody_sim/tests/hyon_balance.rs):
-/// the desired CoP goes to the support foot's edge, the far foot is asked to pull and half
-/// the corners leave the ground, the robot comes down on both feet again and its CoM
-/// returns over them, here with the state from the IMU and leg odometry across the lift.
+/// Figs. 12–13 over DDS with the URDF's joint limits not enforced
+/// (`sim_robot:urdf.joint_stops:=false`; they are by default, below),
+/// config/hyon2007_lateral.yaml on the push set-up: 150 N sideways at the pelvis for 0.2 s
+/// with stiffer horizontal CoM gains (4000, 500; the paper does not give its experiments'
+/// gains). As in one process (multibody_sim/tests/hyon_balance.rs, whose simulator has no
+/// stops): the desired CoP goes to the support foot's edge, the far foot is asked to pull
+/// and half the corners leave the ground, the robot comes down on both feet again and its
+/// CoM returns over them, here with the state from the IMU and leg odometry across the lift.
 #[test]
-fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds_graph() {
-    let out = on_push_setup("hyon2007_lateral.yaml", &[], true);
+fn without_joint_stops_a_large_lateral_push_rolls_a_foot_onto_its_edge_and_the_humanoid_rebalances()
+{
+    let out = on_push_setup(
+        "hyon2007_lateral.yaml",
+        &["-p", "sim_robot:urdf.joint_stops:=false"],
+        true,
+    );
     let s = report_summary(out.path(), &["com", "cop", "contacts"]);
     let csv = Table::read(&out.path().join("trajectory.csv"));
     let (t, x, y) = (csv.column("t"), csv.column("com_x"), csv.column("com_y"));
@@ -410,8 +417,8 @@ fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds
     // At rest again at the end: the corners carry the weight.
     let normal = csv.column("normal_force");
     assert!((normal[normal.len() - 1] - 94.5 * 9.81).abs() < 5.0);
-    // This recovery leaves the URDF's joint ranges (the simulator does not enforce them
-    // by default, and says so): the right ankle rolls 0.37 rad past its 0.5 rad limit.
+    // This recovery leaves the URDF's joint ranges (not enforced here, and the simulator
+    // says so): the right ankle rolls 0.37 rad past its 0.5 rad limit.
     let log = node_log(out.path(), "sim_robot");
     assert!(
         log.contains("joint r_ankle_roll went beyond its URDF limits"),
@@ -423,8 +430,8 @@ fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds
     assert!(beyond > 0.1, "{beyond}");
 }
 
-/// The lateral push with the URDF's joint limits enforced (`sim_robot`'s
-/// `urdf.joint_stops`), drawn by `report hyon-fig13`. The robot stands, its right ankle
+/// The lateral push as shipped, the URDF's joint limits enforced (`sim_robot`'s
+/// `urdf.joint_stops`, true by default), drawn by `report hyon-fig13`. The robot stands, its right ankle
 /// held at its roll stop (within 0.05 rad of the 0.5 rad limit: the stop's spring yields),
 /// and it does what the paper describes: the right foot leaves the ground altogether (its
 /// measured load 0 for 0.33 s when this was written; without the stops no foot does, one
@@ -433,12 +440,8 @@ fn a_large_lateral_push_lifts_a_foot_and_the_humanoid_rebalances_through_the_dds
 /// target; the true CoM 5.8 cm from its start, which the leg odometry lost at the
 /// landing's impact).
 #[test]
-fn a_large_lateral_push_with_the_joint_limits_enforced_lifts_a_foot_off() {
-    let out = on_push_setup(
-        "hyon2007_lateral.yaml",
-        &["-p", "sim_robot:urdf.joint_stops:=true"],
-        true,
-    );
+fn a_large_lateral_push_lifts_a_foot_off_and_the_humanoid_rebalances_through_the_dds_graph() {
+    let out = on_push_setup("hyon2007_lateral.yaml", &[], true);
     let csv = Table::read(&out.path().join("trajectory.csv"));
     assert!(csv.text("fell").iter().all(|f| *f == "false"));
     let roll = csv.column("q_r_ankle_roll");

@@ -136,7 +136,9 @@ fn humanoid_on(ground: Ground, pose: &[(&str, f64)]) -> Robot {
         contact,
         joint_damping: 0.0,
         actuator: Default::default(),
-        // As the simulator node by default: the URDF limits not enforced.
+        // No stops at the URDF limits (sim_robot has them by default): the one-process
+        // checks keep the idealised plant their numbers were measured on; the stops change
+        // only the lateral push (docs/realism.md).
         joint_stops: None,
     };
     let sim = Simulator::new(model, corners.clone(), ground, config, base, q).unwrap();

@@ -245,7 +245,8 @@ impl Biped {
             contact,
             joint_damping: e.friction,
             actuator: Default::default(),
-            // As the simulator node by default: the URDF limits not enforced.
+            // No stops at the URDF limits (sim_robot has them by default): these runs never
+            // reach a limit, and are bit-identical with them.
             joint_stops: None,
         };
         let mut sim = Simulator::new(

@@ -155,8 +155,8 @@ node_runtime::parameters! {
         initial_xy: Vec<f64> = vec![0.0, 0.0], Range::float(-1e4, 1e4), fixed;
         /// urdf: integration substeps per dt (semi-implicit Euler; stiff contacts need several).
         substeps: i64 = 10, Range::int(1, 1000), fixed;
-        /// urdf: stops at the URDF's joint position limits (a spring and damper beyond a bound that only push back); false: not enforced. Either way each joint that leaves its range is logged.
-        joint_stops: bool = false, Range::Any, fixed;
+        /// urdf: stops at the URDF's joint position limits (a spring and damper beyond a bound that only push back), as Gazebo and MuJoCo enforce a URDF's limits; false: not enforced. Either way each joint that leaves its range is logged.
+        joint_stops: bool = true, Range::Any, fixed;
         /// urdf: the stops' stiffness [N m/rad].
         stop_stiffness: f64 = 1e4, Range::float(0.0, 1e9), fixed;
         /// urdf: the stops' damping [N m s/rad].
