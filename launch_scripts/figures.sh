@@ -50,6 +50,14 @@ run() { # name config [experiment args...]
   outcome=$(cat "$work/$name/outcome.txt" 2>/dev/null || echo "no outcome")
   [[ $outcome == completed ]] || { echo "figures: $name: $outcome (see $work/$name.log)" >&2; exit 1; }
 }
+# Starts `run` in the background on a ROS domain of its own (101, 102, ... in turn):
+# experiment.sh draws one at random, and two runs at once on one domain would be one
+# robot with two controllers, which the simulator refuses (docs/safety.md).
+domain=100
+spawn() {
+  domain=$((domain + 1))
+  ROS_DOMAIN_ID=$domain run "$@" &
+}
 
 echo "== Ito 2017 Sec. 3 (in process)" >&2
 "$report" ito-sec3 -o "$work/ito_sec3" >/dev/null
@@ -64,24 +72,29 @@ launch_scripts/figures_ito2017.sh "$work/ito2017" >/dev/null
 
 echo "== Table 1 and Hyon 2007 (DDS graph)" >&2
 push=config/hyon2007_push.yaml
-run table1 config/ito2017_table1.yaml &
-run hyon_push "$push" &
+spawn table1 config/ito2017_table1.yaml
+spawn hyon_push "$push"
 wait
-run hyon_lateral "$push" --params-file config/hyon2007_lateral.yaml &
-run hyon_squat "$push" --params-file config/hyon2007_squat.yaml &
+spawn hyon_lateral "$push" --params-file config/hyon2007_lateral.yaml
+spawn hyon_squat "$push" --params-file config/hyon2007_squat.yaml
 wait
-run hyon_reach "$push" --params-file config/hyon2007_reach.yaml &
-run hyon_fig10 "$push" --params-file config/hyon2007_fig10.yaml &
+spawn hyon_reach "$push" --params-file config/hyon2007_reach.yaml
+spawn hyon_fig10 "$push" --params-file config/hyon2007_fig10.yaml
 wait
-run hyon_arm_shake "$push" --params-file config/hyon2007_arm_shake.yaml &
-run hyon_leg_reach "$push" --params-file config/hyon2007_leg_reach.yaml &
+spawn hyon_arm_shake "$push" --params-file config/hyon2007_arm_shake.yaml
+spawn hyon_leg_reach "$push" --params-file config/hyon2007_leg_reach.yaml
 wait
-run hyon_lateral_no_stops "$push" --params-file config/hyon2007_lateral.yaml -p sim_robot:urdf.joint_stops:=false &
+spawn hyon_lateral_no_stops "$push" --params-file config/hyon2007_lateral.yaml -p sim_robot:urdf.joint_stops:=false
 # Figs. 15 and 16: the push at the hip (sideways) and at the left knee (backwards); Fig. 14's
 # is the chest push (hyon_push).
-run hyon_hip_push "$push" -p 'sim_robot:pushes.frames:=[pelvis]' -p 'sim_robot:pushes.forces:=[0.0, 60.0, 0.0]' &
+spawn hyon_hip_push "$push" -p 'sim_robot:pushes.frames:=[pelvis]' -p 'sim_robot:pushes.forces:=[0.0, 60.0, 0.0]'
 wait
 run hyon_knee_push "$push" -p 'sim_robot:pushes.frames:=[l_shank]' -p 'sim_robot:pushes.forces:=[-40.0, 0.0, 0.0]'
+# A background run's failure ends only its own subshell (and `wait` returns 0): check
+# every run's outcome before any figure is made from it.
+for o in "$work"/*/outcome.txt; do
+  [[ $(cat "$o") == completed ]] || { echo "figures: ${o%/outcome.txt}: $(cat "$o")" >&2; exit 1; }
+done
 for r in 14:hyon_push 15:hyon_hip_push 16:hyon_knee_push; do
   "$report" hyon-fig14-16 "$work/${r#*:}" -o "$work/${r#*:}/fig14-16" >/dev/null
   cp "$work/${r#*:}/fig14-16/fig14-16.png" "$fig/hyon2007_fig${r%%:*}.png"

@@ -25,17 +25,25 @@ fi
 mkdir -p "$work"
 export PIN="${PIN:-0}" BALANCE_BIN_DIR="${BALANCE_BIN_DIR:-target/release}"
 run() { launch_scripts/experiment.sh config/ito2017_gifu_slope.yaml "$work/$1" "${@:2}" >/dev/null 2>&1; }
+# Starts `run` in the background on a ROS domain of its own (101, 102, ... in turn):
+# experiment.sh draws one at random, and two runs at once on one domain would be one
+# robot with two controllers, which the simulator refuses (docs/safety.md).
+domain=100
+spawn() {
+  domain=$((domain + 1))
+  ROS_DOMAIN_ID=$domain run "$@" &
+}
 sec43=(--params-file config/ito2017_sec43_5deg.yaml -p)
 designed=(--params-file config/ito2017_sec43_5deg.yaml --params-file config/ito2017_sec43_designed.yaml -p)
 sec44=(--params-file config/ito2017_sec44_9deg.yaml -p)
-run sec42 & run sec43_with "${sec43[@]}" balance_controller:gravity_compensation:=true & wait
-run sec43_designed_with "${designed[@]}" balance_controller:gravity_compensation:=true &
-run sec43_designed_without "${designed[@]}" balance_controller:gravity_compensation:=false & wait
-run sec43_without "${sec43[@]}" balance_controller:gravity_compensation:=false &
+spawn sec42; spawn sec43_with "${sec43[@]}" balance_controller:gravity_compensation:=true; wait
+spawn sec43_designed_with "${designed[@]}" balance_controller:gravity_compensation:=true
+spawn sec43_designed_without "${designed[@]}" balance_controller:gravity_compensation:=false; wait
+spawn sec43_without "${sec43[@]}" balance_controller:gravity_compensation:=false
 speeds=(1.0 0.7 0.5 0.35 0.25)
 for i in "${!speeds[@]}"; do
   d=${speeds[$i]}
-  run "sec44_$d" "${sec44[@]}" "sim_robot:ground.times:=[9.5,$(awk "BEGIN{printf \"%.3f\", 9.5+$d}")]" &
+  spawn "sec44_$d" "${sec44[@]}" "sim_robot:ground.times:=[9.5,$(awk "BEGIN{printf \"%.3f\", 9.5+$d}")]"
   if (( i % 2 == 0 )); then wait; fi
 done
 wait
