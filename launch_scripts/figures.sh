@@ -28,14 +28,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 all=0
 if [[ ${1:-} == --all ]]; then all=1; shift; fi
-work="${1:-$(mktemp -d)}"
-# A run whose directory exists is refused by experiment.sh, and an old outcome.txt there
-# would pass for its own: the runs need a new or empty WORK_DIR.
-if [[ -d $work && -n $(ls -A "$work") ]]; then
-  echo "$(basename "$0"): $work is not empty: give a new WORK_DIR" >&2
-  exit 2
-fi
-mkdir -p "$work"
+. launch_scripts/work_dir.sh
+work_dir "${1:-}"
 cargo build --release -q --workspace --bins
 export PIN="${PIN:-0}" BALANCE_BIN_DIR="${BALANCE_BIN_DIR:-target/release}"
 report="$BALANCE_BIN_DIR/report"

@@ -15,14 +15,8 @@
 # report tool; the runs stay in WORK_DIR. Needs `cargo build --release --bins`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-work="${1:-$(mktemp -d)}"
-# A run whose directory exists is refused by experiment.sh, and an old outcome.txt there
-# would pass for its own: the runs need a new or empty WORK_DIR.
-if [[ -d $work && -n $(ls -A "$work") ]]; then
-  echo "$(basename "$0"): $work is not empty: give a new WORK_DIR" >&2
-  exit 2
-fi
-mkdir -p "$work"
+. launch_scripts/work_dir.sh
+work_dir "${1:-}"
 export PIN="${PIN:-0}" BALANCE_BIN_DIR="${BALANCE_BIN_DIR:-target/release}"
 run() { launch_scripts/experiment.sh config/ito2017_gifu_slope.yaml "$work/$1" "${@:2}" >/dev/null 2>&1; }
 # Starts `run` in the background on a ROS domain of its own (101, 102, ... in turn):

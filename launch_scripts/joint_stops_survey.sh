@@ -10,14 +10,8 @@
 # Two runs at a time (about 8 minutes on two cores); no bags (RECORD=0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-work="${1:-$(mktemp -d)}"
-# A run whose directory exists is refused by experiment.sh, and an old outcome.txt there
-# would pass for its own: the runs need a new or empty WORK_DIR.
-if [[ -d $work && -n $(ls -A "$work") ]]; then
-  echo "$(basename "$0"): $work is not empty: give a new WORK_DIR" >&2
-  exit 2
-fi
-mkdir -p "$work"
+. launch_scripts/work_dir.sh
+work_dir "${1:-}"
 cargo build --release -q --workspace --bins
 export PIN=0 RECORD=0 BALANCE_BIN_DIR="${BALANCE_BIN_DIR:-target/release}"
 push=config/hyon2007_push.yaml
