@@ -60,7 +60,7 @@ fn joint(run: &RobotRun, name: &str) -> Result<usize, String> {
 /// of [`ARM_JOINTS`] or [`BODY_JOINTS`] or the law's desired forces.
 pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), String> {
     let first = run.truth.first().ok_or("no /sim/robot_state samples")?;
-    let (c0, end) = (first.com, run.truth.last().map_or(first.t, |s| s.t));
+    let end = run.truth.last().map_or(first.t, |s| s.t);
     if run.desired_fz.is_empty() {
         return Err(
             "no desired contact forces in /controller/status: is this a run of the full-body law?"
@@ -95,11 +95,7 @@ pub fn fig11(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig11Summary), St
     };
     let arms = joint_lines(&ARM_JOINTS)?;
     let body = joint_lines(&BODY_JOINTS)?;
-    let away: Vec<(f64, f64)> = run
-        .truth
-        .iter()
-        .map(|s| (s.t, (s.com[0] - c0[0]).hypot(s.com[1] - c0[1])))
-        .collect();
+    let away = run.com_away_from_start();
     let summary = Fig11Summary {
         com_peak: away.iter().map(|p| p.1).fold(0.0, f64::max),
         com_last_2s: away

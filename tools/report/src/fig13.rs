@@ -119,7 +119,6 @@ pub fn fig13(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig13Summary), St
     }
     let measured = loads(&feet(&run.contact_names)?, &run.contact_fz, -1.0);
     let desired = loads(&feet(&run.desired_names)?, &run.desired_fz, 1.0);
-    let last = run.truth.last().map_or(c0, |s| s.com);
     let summary = Fig13Summary {
         left_lifts: lifts(&measured[0]),
         right_lifts: lifts(&measured[1]),
@@ -135,7 +134,7 @@ pub fn fig13(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig13Summary), St
             .iter()
             .map(|c| (c.2 - p0.2).abs())
             .fold(0.0, f64::max),
-        com_end: (last[0] - c0[0]).hypot(last[1] - c0[1]),
+        com_end: run.com_away_from_start().last().map_or(0.0, |p| p.1),
     };
     let line = Line::new;
     let xy = |axis: usize| crate::fig10::com_and_desired_cop(run, axis);

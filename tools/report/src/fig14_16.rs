@@ -60,12 +60,11 @@ pub fn fig14_16(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig14Summary),
             "no joint moved more than {THRESHOLD} rad after the push at {push_start} s"
         ));
     }
-    let k0 = run
-        .joints
-        .iter()
-        .position(|(t, _)| *t >= push_start - 1e-9)
+    let q0 = run
+        .joint_sample_at(push_start)
+        .and_then(|k| run.joints.get(k))
+        .map(|(_, q)| q.as_slice())
         .ok_or("no /joint_states sample after the push began")?;
-    let q0 = run.joints.get(k0).map(|(_, q)| q.as_slice()).unwrap_or(&[]);
     let line = Line::new;
     // Each drawn joint's curve, a mirror pair (the two hips of a push in the sagittal
     // plane) as one curve under both names.
@@ -101,13 +100,12 @@ pub fn fig14_16(run: &RobotRun) -> Result<(Vec<Panel>, Vec<Axes>, Fig14Summary),
             )
         })
         .collect();
-    let c0 = first.com;
-    let away = |s: &crate::robot::RobotSample| (s.com[0] - c0[0]).hypot(s.com[1] - c0[1]);
+    let away = run.com_away_from_start();
     let summary = Fig14Summary {
         push_start,
         push_peak: run.push_peak(),
-        com_peak: run.truth.iter().map(away).fold(0.0, f64::max),
-        com_end: run.truth.last().map_or(0.0, away),
+        com_peak: away.iter().map(|p| p.1).fold(0.0, f64::max),
+        com_end: away.last().map_or(0.0, |p| p.1),
         yield_order: order,
     };
     let panels = vec![

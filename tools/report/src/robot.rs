@@ -225,6 +225,11 @@ impl RobotRun {
             .collect())
     }
 
+    /// The index of the first `/joint_states` sample at or after `t` [s] (to a nanosecond).
+    pub fn joint_sample_at(&self, t: f64) -> Option<usize> {
+        self.joints.iter().position(|(s, _)| *s >= t - 1e-9)
+    }
+
     /// The pushes on the robot (the simulator's), one line per axis: f_x solid, f_y and
     /// f_z dashed.
     pub fn push_lines(&self) -> Vec<Line> {
@@ -259,6 +264,18 @@ impl RobotRun {
             .collect()
     }
 
+    /// (t, the true CoM's horizontal distance from its first position) [s, m]: how far the
+    /// robot was pushed, and how far it came back.
+    pub fn com_away_from_start(&self) -> Vec<(f64, f64)> {
+        let Some(c0) = self.truth.first().map(|s| s.com) else {
+            return vec![];
+        };
+        self.truth
+            .iter()
+            .map(|s| (s.t, (s.com[0] - c0[0]).hypot(s.com[1] - c0[1])))
+            .collect()
+    }
+
     /// (t, the desired CoP's x (`axis` 0) or y less its first value) [s, m]: the desired
     /// CoP is in the state estimator's frame, the true CoM in the simulator's, so each is
     /// drawn from its own start.
@@ -287,7 +304,7 @@ impl RobotRun {
 /// `after` [s] (the push's start), with how long after `after` [s]; joints that never do
 /// are left out. From `/joint_states`.
 pub fn yield_order(run: &RobotRun, after: f64, threshold: f64) -> Vec<(String, f64)> {
-    let Some(k0) = run.joints.iter().position(|(t, _)| *t >= after - 1e-9) else {
+    let Some(k0) = run.joint_sample_at(after) else {
         return Vec::new();
     };
     let q0 = &run.joints[k0].1;
@@ -503,14 +520,9 @@ pub struct RobotSummary {
 pub fn summarise(run: &RobotRun, window: Option<(f64, f64)>) -> RobotSummary {
     let (first, last) = (run.truth[0], run.truth[run.truth.len() - 1]);
     let (excursion, at) = run
-        .truth
-        .iter()
-        .map(|s| {
-            (
-                (s.com[0] - first.com[0]).hypot(s.com[1] - first.com[1]),
-                s.t,
-            )
-        })
+        .com_away_from_start()
+        .into_iter()
+        .map(|(t, d)| (d, t))
         .fold((0.0, first.t), |a, b| if b.0 > a.0 { b } else { a });
     let range_within = |from: f64, to: f64, f: &dyn Fn(&(f64, f64, f64)) -> f64| {
         let mut it = run
