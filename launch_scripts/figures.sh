@@ -28,7 +28,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 all=0
 if [[ ${1:-} == --all ]]; then all=1; shift; fi
-. launch_scripts/work_dir.sh
+. launch_scripts/runs.sh
 work_dir "${1:-}"
 cargo build --release -q --workspace --bins
 export PIN="${PIN:-0}" BALANCE_BIN_DIR="${BALANCE_BIN_DIR:-target/release}"
@@ -43,14 +43,6 @@ run() { # name config [experiment args...]
   local outcome
   outcome=$(cat "$work/$name/outcome.txt" 2>/dev/null || echo "no outcome")
   [[ $outcome == completed ]] || { echo "figures: $name: $outcome (see $work/$name.log)" >&2; exit 1; }
-}
-# Starts `run` in the background on a ROS domain of its own (101, 102, ... in turn):
-# experiment.sh draws one at random, and two runs at once on one domain would be one
-# robot with two controllers, which the simulator refuses (docs/safety.md).
-domain=100
-spawn() {
-  domain=$((domain + 1))
-  ROS_DOMAIN_ID=$domain run "$@" &
 }
 
 echo "== Ito 2017 Sec. 3 (in process)" >&2
@@ -84,11 +76,7 @@ spawn hyon_lateral_no_stops "$push" --params-file config/hyon2007_lateral.yaml -
 spawn hyon_hip_push "$push" -p 'sim_robot:pushes.frames:=[pelvis]' -p 'sim_robot:pushes.forces:=[0.0, 60.0, 0.0]'
 wait
 run hyon_knee_push "$push" -p 'sim_robot:pushes.frames:=[l_shank]' -p 'sim_robot:pushes.forces:=[-40.0, 0.0, 0.0]'
-# A background run's failure ends only its own subshell (and `wait` returns 0): check
-# every run's outcome before any figure is made from it.
-for o in "$work"/*/outcome.txt; do
-  [[ $(cat "$o") == completed ]] || { echo "figures: ${o%/outcome.txt}: $(cat "$o")" >&2; exit 1; }
-done
+all_completed "$work"/*/outcome.txt
 for r in 14:hyon_push 15:hyon_hip_push 16:hyon_knee_push; do
   "$report" hyon-fig14-16 "$work/${r#*:}" -o "$work/${r#*:}/fig14-16" >/dev/null
   cp "$work/${r#*:}/fig14-16/fig14-16.png" "$fig/hyon2007_fig${r%%:*}.png"

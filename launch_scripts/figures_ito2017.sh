@@ -15,18 +15,10 @@
 # report tool; the runs stay in WORK_DIR. Needs `cargo build --release --bins`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-. launch_scripts/work_dir.sh
+. launch_scripts/runs.sh
 work_dir "${1:-}"
 export PIN="${PIN:-0}" BALANCE_BIN_DIR="${BALANCE_BIN_DIR:-target/release}"
 run() { launch_scripts/experiment.sh config/ito2017_gifu_slope.yaml "$work/$1" "${@:2}" >/dev/null 2>&1; }
-# Starts `run` in the background on a ROS domain of its own (101, 102, ... in turn):
-# experiment.sh draws one at random, and two runs at once on one domain would be one
-# robot with two controllers, which the simulator refuses (docs/safety.md).
-domain=100
-spawn() {
-  domain=$((domain + 1))
-  ROS_DOMAIN_ID=$domain run "$@" &
-}
 sec43=(--params-file config/ito2017_sec43_5deg.yaml -p)
 designed=(--params-file config/ito2017_sec43_5deg.yaml --params-file config/ito2017_sec43_designed.yaml -p)
 sec44=(--params-file config/ito2017_sec44_9deg.yaml -p)
@@ -41,9 +33,7 @@ for i in "${!speeds[@]}"; do
   if (( i % 2 == 0 )); then wait; fi
 done
 wait
-for o in "$work"/sec4*/outcome.txt; do
-  [ "$(cat "$o")" = completed ] || { echo "$o: $(cat "$o")" >&2; exit 1; }
-done
+all_completed "$work"/sec4*/outcome.txt
 report="$BALANCE_BIN_DIR/report"
 "$report" figures "$work/sec42" --labels "Sec. 4.2" -o "$work/fig42" >/dev/null
 "$report" figures "$work/sec43_with" "$work/sec43_without" \

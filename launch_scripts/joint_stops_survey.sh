@@ -10,22 +10,22 @@
 # Two runs at a time (about 8 minutes on two cores); no bags (RECORD=0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-. launch_scripts/work_dir.sh
+. launch_scripts/runs.sh
 work_dir "${1:-}"
 cargo build --release -q --workspace --bins
 export PIN=0 RECORD=0 BALANCE_BIN_DIR="${BALANCE_BIN_DIR:-target/release}"
 push=config/hyon2007_push.yaml
 layers=(push squat fig9 leg_reach fig10 arm_shake lateral reach hand_force step twist gcomp_only)
-one() { # layer stops(true|false) domain
+run() { # layer stops(true|false)
   local layer=$1 stops=$2 args=()
   [[ $layer != push ]] && args=(--params-file "config/hyon2007_$layer.yaml")
-  ROS_DOMAIN_ID=$3 launch_scripts/experiment.sh "$push" "$work/${layer}_$stops" "${args[@]}" \
+  launch_scripts/experiment.sh "$push" "$work/${layer}_$stops" "${args[@]}" \
     -p "sim_robot:urdf.joint_stops:=$stops" >"$work/${layer}_$stops.log" 2>&1 || true
 }
-# The two runs of a pair on their own domains (one controller per robot: docs/safety.md).
+# The two runs of a pair at once, each on its own domain (spawn).
 for layer in "${layers[@]}"; do
-  one "$layer" false 151 &
-  one "$layer" true 152
+  spawn "$layer" false
+  spawn "$layer" true
   wait
 done
 # The table: one row per run and setting.
