@@ -17,11 +17,11 @@
 //! `update`. The law keeps no state between cycles but its last outcome.
 
 use super::{finite, shape, Controller, Rejection, Status};
-use crate::hyon::balancer::{balance, BalanceGains, CoMState};
-use crate::hyon::distribution::distribute;
+use crate::hyon::balancer::{balance_in, BalanceGains, BalanceWorkspace, CoMState};
+use crate::hyon::distribution::distribute_into;
 use crate::hyon::motion::PostureSwing;
 use crate::hyon::reaching::{add_task_torques, task_force, TaskPoint};
-use crate::hyon::{horizontal, relative, torques, Kinematics};
+use crate::hyon::{horizontal, torques, Kinematics};
 use nalgebra::Vector3;
 
 /// What a [`HyonFullBody`] is built from.
@@ -99,6 +99,9 @@ pub struct HyonOutcome {
     pub f_p: Vector3<f64>,
     /// The desired CoP relative to the CoM [m].
     pub cop: Vector3<f64>,
+    /// True when the unconstrained GAF's ZMP lay outside the CoP region and was moved to
+    /// its edge (eq. 32).
+    pub constrained: bool,
     /// The contact points relative to the CoM, and the force each is to apply [N].
     pub points: Vec<Vector3<f64>>,
     pub forces: Vec<Vector3<f64>>,
@@ -114,6 +117,10 @@ pub struct HyonOutcome {
 pub struct HyonFullBody {
     pub config: HyonConfig,
     outcome: HyonOutcome,
+    /// The balancer's storage and the distribution's forces before the cycle is accepted:
+    /// a cycle allocates nothing once they have grown to the contact count.
+    balance: BalanceWorkspace,
+    forces: Vec<Vector3<f64>>,
 }
 
 impl HyonFullBody {
@@ -121,6 +128,8 @@ impl HyonFullBody {
         Self {
             config,
             outcome: HyonOutcome::default(),
+            balance: BalanceWorkspace::default(),
+            forces: Vec::new(),
         }
     }
 
@@ -221,7 +230,8 @@ impl Controller for HyonFullBody {
             gravity: c.gravity,
             task_force: task.map_or(Vector3::zeros(), |(_, _, relieved)| relieved),
         };
-        let b = balance(
+        let b = balance_in(
+            &mut self.balance,
             &state,
             &c.gains,
             &input.contacts,
@@ -257,13 +267,14 @@ impl Controller for HyonFullBody {
         let yaw = c
             .yaw_gains
             .map(|(kp, kd)| kp * input.base_yaw + kd * input.base_yaw_rate + task_yaw);
-        let points = relative(&kin);
-        let forces = distribute(
-            &points,
+        let points = self.balance.relative();
+        distribute_into(
+            points,
             &c.contact_weights,
             &horizontal(&b.cop),
             &b.f_p,
             yaw,
+            &mut self.forces,
         )
         .map_err(|e| Rejection::Unusable {
             what: "contact points",
@@ -271,7 +282,7 @@ impl Controller for HyonFullBody {
         })?;
         tau.clear();
         tau.resize(n, 0.0);
-        torques(&kin, &forces, &c.damping, tau);
+        torques(&kin, &self.forces, &c.damping, tau);
         if let Some((t, force, _)) = &task {
             add_task_torques(&kin, &t.jacobian, force, tau);
         }
@@ -282,14 +293,17 @@ impl Controller for HyonFullBody {
         for t in tau.iter_mut() {
             *t = t.clamp(-limit, limit);
         }
-        self.outcome = HyonOutcome {
-            f_p: b.f_p,
-            cop: b.cop,
-            points,
-            forces,
-            task_force: task.map(|(_, force, _)| force),
-            yaw_moment: yaw,
-        };
+        // Field by field, so that the vectors keep their storage.
+        let o = &mut self.outcome;
+        o.f_p = b.f_p;
+        o.cop = b.cop;
+        o.constrained = b.constrained;
+        o.points.clear();
+        o.points.extend_from_slice(points);
+        o.forces.clear();
+        o.forces.extend_from_slice(&self.forces);
+        o.task_force = task.map(|(_, force, _)| force);
+        o.yaw_moment = yaw;
         Ok(Status::Law { resumed: false })
     }
 }
@@ -343,27 +357,76 @@ mod tests {
         })
     }
 
-    /// What a cycle of the full-body law allocates in steady state, counted (printed;
-    /// not zero yet: the distribution's and the hull's workspaces are made per cycle).
+    /// A cycle of the full-body law allocates nothing in steady state: the balancer's
+    /// hull, the distribution's forces and the outcome reuse their storage. Counted over
+    /// 1 000 cycles of each path: the hull or the unilateral region, with and without the
+    /// yaw moment (eqs. 36–41), a task point (eqs. 33–35) and the torso swing; the CoM
+    /// moving, so that the CoP is clamped to the region on some cycles and not on others.
     #[test]
-    fn the_allocations_of_a_cycle_are_counted() {
-        let mut c = law();
-        let mut tau = Vec::new();
-        let i = input();
-        c.update(0.0, 1e-3, &i, &mut tau).unwrap();
-        let info = allocation_counter::measure(|| {
-            for k in 1..1001 {
-                std::hint::black_box(c.update(f64::from(k) * 1e-3, 1e-3, &i, &mut tau)).ok();
+    fn a_cycle_allocates_nothing_on_any_path() {
+        use crate::hyon::balancer::CopRegion;
+        use crate::hyon::motion::RaisedCosine;
+        for (region, yaw, with_task) in [
+            (CopRegion::Hull, false, false),
+            (CopRegion::Hull, true, true),
+            (CopRegion::Unilateral, false, true),
+            (CopRegion::Unilateral, true, false),
+        ] {
+            let mut c = law();
+            c.config.gains.cop_region = region;
+            c.config.yaw_gains = yaw.then_some((50.0, 5.0));
+            c.config.swing = Some(PostureSwing {
+                shape: RaisedCosine {
+                    frequency: 0.5,
+                    start: 0.0,
+                    cycles: 2.0,
+                },
+                joints: vec![0],
+                q0: vec![0.0],
+                amplitudes: vec![0.1],
+                kp: 10.0,
+                kd: 1.0,
+            });
+            let mut i = input();
+            i.base_yaw = 0.01;
+            if with_task {
+                i.task = Some(TaskInput {
+                    position: Vector3::new(0.3, 0.2, 1.0),
+                    velocity: Vector3::zeros(),
+                    jacobian: vec![0.5; 9],
+                    target: Vector3::new(0.3, 0.2, 0.0),
+                    target_velocity: Vector3::zeros(),
+                    kp: 100.0,
+                    kd: 10.0,
+                    known_force: Vector3::new(0.0, 3.0, 0.0),
+                    compensate: true,
+                });
             }
-        });
-        println!(
-            "full-body law, 4 contact points: {} allocations per cycle",
-            info.count_total / 1000
-        );
-        assert_eq!(
-            info.count_current, 0,
-            "a cycle keeps what it allocates: {info:?}"
-        );
+            let mut tau = Vec::new();
+            c.update(0.0, 1e-3, &i, &mut tau).unwrap();
+            let mut constrained = 0;
+            let info = allocation_counter::measure(|| {
+                for k in 1..1001 {
+                    // The CoM sways ±10 cm over the ±10 cm support: its PD's ZMP, about
+                    // as far ahead of the CoM as the CoM is off its target, passes the
+                    // support's edge on part of the sway.
+                    i.com.x = 0.1 * (f64::from(k) * 0.01).sin();
+                    let r = c.update(f64::from(k) * 1e-3, 1e-3, &i, &mut tau);
+                    assert_eq!(r, Ok(Status::Law { resumed: false }));
+                    constrained += usize::from(c.outcome().constrained);
+                }
+            });
+            assert_eq!(
+                info.count_total, 0,
+                "{region:?}, yaw {yaw}, task {with_task}: {info:?}"
+            );
+            assert!(
+                (100..900).contains(&constrained),
+                "{region:?}, yaw {yaw}, task {with_task}: both the clamped and the free CoP \
+                 ran: {constrained} of 1000 clamped, the last {:?}",
+                c.outcome()
+            );
+        }
     }
 
     #[test]

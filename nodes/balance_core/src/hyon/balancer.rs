@@ -11,7 +11,7 @@
 //! printed, −K_P(...), has the sign of the opposite convention for f_u and would push
 //! it away under eq. 10.
 
-use super::distribution::unilateral_region;
+use super::distribution::{unilateral_region_in, RegionWorkspace};
 use super::hull::Hull;
 use nalgebra::{Vector2, Vector3};
 
@@ -21,7 +21,7 @@ pub enum CopRegion {
     /// The supporting hull, as the paper does. Near its edge the distribution (eq. 22)
     /// asks the far contact points to pull: that is what lifts a foot in Figs. 12–13.
     Hull,
-    /// Where eq. 22 asks every contact point to push ([`unilateral_region`]): desired
+    /// Where eq. 22 asks every contact point to push ([`unilateral_region`](super::distribution::unilateral_region)): desired
     /// forces never pull, but the CoP reaches less far (two feet side by side: about half
     /// way to a foot's outer edge).
     Unilateral,
@@ -83,11 +83,47 @@ pub struct Balance {
     pub constrained: bool,
 }
 
+/// Reused storage for [`balance_in`]: once grown to the contact count, a cycle allocates
+/// nothing.
+#[derive(Debug, Clone, Default)]
+pub struct BalanceWorkspace {
+    relative: Vec<Vector3<f64>>,
+    region: Hull,
+    sorted: Vec<Vector2<f64>>,
+    unilateral: RegionWorkspace,
+}
+
+impl BalanceWorkspace {
+    /// The last cycle's contact points relative to the CoM (world-aligned).
+    pub fn relative(&self) -> &[Vector3<f64>] {
+        &self.relative
+    }
+}
+
 /// The desired GAF and CoP for the CoM state `s` over contact points `points` (world),
 /// whose mean height is the support's, distributed with `weights` (footnote 2; empty:
 /// all 1); `gravity_compensation_only` sets f_u = 0 (the robot is then passive:
 /// property 2 of Sec. II-B).
 pub fn balance(
+    s: &CoMState,
+    g: &BalanceGains,
+    points: &[Vector3<f64>],
+    weights: &[f64],
+    gravity_compensation_only: bool,
+) -> Balance {
+    balance_in(
+        &mut BalanceWorkspace::default(),
+        s,
+        g,
+        points,
+        weights,
+        gravity_compensation_only,
+    )
+}
+
+/// [`balance`] with `ws`'s storage (the law's cycle).
+pub fn balance_in(
+    ws: &mut BalanceWorkspace,
     s: &CoMState,
     g: &BalanceGains,
     points: &[Vector3<f64>],
@@ -116,14 +152,17 @@ pub fn balance(
     let z_p = support_z - s.com.z;
     // Eq. 30: the reaction through the CoM meets the ground at z_P f_P / f_Pz.
     let zmp = Vector2::new(z_p * f_u.x / f_pz, z_p * f_u.y / f_pz);
-    let relative: Vec<Vector3<f64>> = points.iter().map(|p| p - s.com).collect();
-    let hull = || Hull::of(&relative.iter().map(|p| p.xy()).collect::<Vec<_>>());
-    let region = match g.cop_region {
-        CopRegion::Hull => hull(),
-        // The hull itself for points that span no plane (the distribution refuses them).
-        CopRegion::Unilateral => unilateral_region(&relative, weights).unwrap_or_else(|_| hull()),
-    };
-    let cop = region.clamp(&zmp);
+    ws.relative.clear();
+    ws.relative.extend(points.iter().map(|p| p - s.com));
+    let unilateral = g.cop_region == CopRegion::Unilateral
+        && unilateral_region_in(&ws.relative, weights, &mut ws.unilateral, &mut ws.region).is_ok();
+    if !unilateral {
+        // The hull itself, also for points whose unilateral region spans no plane (the
+        // distribution refuses them).
+        ws.region
+            .rebuild(ws.relative.iter().map(|p| p.xy()), &mut ws.sorted);
+    }
+    let cop = ws.region.clamp(&zmp);
     let constrained = cop != zmp;
     if constrained {
         // Eq. 32: the horizontal GAF that puts the ZMP at the clamped CoP.

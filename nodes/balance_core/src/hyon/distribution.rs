@@ -7,7 +7,7 @@
 //! normal force is negative).
 
 use super::hull::Hull;
-use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 /// Why a distribution cannot be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -20,20 +20,37 @@ pub enum DistributionError {
     Weights { got: usize, points: usize },
 }
 
-/// x = W⁻¹ Aᵀ (A W⁻¹ Aᵀ)⁻¹ b: the W-weighted least-norm solution of A x = b.
-fn weighted_pinv(
-    a: &DMatrix<f64>,
-    w_inv: &DVector<f64>,
-    b: &DVector<f64>,
+/// y of the W-weighted least-norm solution x = W⁻¹ Aᵀ y, y = (A W⁻¹ Aᵀ)⁻¹ b, of A x = b,
+/// for an A whose column k is `column(k)` and W⁻¹'s k-th entry `w_inv(k)`; then x_k =
+/// w_inv(k) column(k) · y. A has R rows (3, 2 or 5 here) and any number of columns, so the
+/// Gram matrix A W⁻¹ Aᵀ is R × R on the stack and its Cholesky factor too: no allocation.
+fn weighted_pinv_dual<const R: usize>(
+    columns: usize,
+    column: impl Fn(usize) -> SVector<f64, R>,
+    w_inv: impl Fn(usize) -> f64,
+    b: &SVector<f64, R>,
     what: &'static str,
-) -> Result<DVector<f64>, DistributionError> {
-    let awt = DMatrix::from_fn(a.ncols(), a.nrows(), |i, j| w_inv[i] * a[(j, i)]);
-    let gram = a * &awt;
-    let y = gram
+) -> Result<SVector<f64, R>, DistributionError> {
+    let mut gram = SMatrix::<f64, R, R>::zeros();
+    for k in 0..columns {
+        let a = column(k);
+        gram += a * a.transpose() * w_inv(k);
+    }
+    Ok(gram
         .cholesky()
         .ok_or(DistributionError::Degenerate { what })?
-        .solve(b);
-    Ok(awt * y)
+        .solve(b))
+}
+
+/// Reused storage for [`unilateral_region_in`]: once grown to the contact count, a cycle
+/// allocates nothing.
+#[derive(Debug, Clone, Default)]
+pub struct RegionWorkspace {
+    /// Each point's half-plane g_i(x, y) = c_i · [x, y, 1] ≥ 0.
+    c: Vec<Vector3<f64>>,
+    /// Where two half-planes' edges meet inside all the others.
+    corners: Vec<Vector2<f64>>,
+    sorted: Vec<Vector2<f64>>,
 }
 
 /// The desired CoPs (relative to the CoM) at which the normal-force distribution (eq. 22,
@@ -48,7 +65,24 @@ pub fn unilateral_region(
     points: &[Vector3<f64>],
     weights: &[f64],
 ) -> Result<Hull, DistributionError> {
-    let n = points.len();
+    let mut region = Hull::default();
+    unilateral_region_in(
+        points,
+        weights,
+        &mut RegionWorkspace::default(),
+        &mut region,
+    )?;
+    Ok(region)
+}
+
+/// [`unilateral_region`] into `region`, with `ws`'s storage; `region` is unspecified on
+/// an error.
+pub fn unilateral_region_in(
+    points: &[Vector3<f64>],
+    weights: &[f64],
+    ws: &mut RegionWorkspace,
+    region: &mut Hull,
+) -> Result<(), DistributionError> {
     let w_inv = |i: usize| 1.0 / weights.get(i).copied().unwrap_or(1.0);
     let mut gram = Matrix3::zeros();
     for (i, p) in points.iter().enumerate() {
@@ -60,33 +94,38 @@ pub fn unilateral_region(
     };
     let g_inv = gram.try_inverse().ok_or(degenerate.clone())?;
     // g_i(x, y) = c_i · [x, y, 1].
-    let c: Vec<Vector3<f64>> = (0..n)
-        .map(|i| g_inv * Vector3::new(points[i].x, points[i].y, 1.0) * w_inv(i))
-        .collect();
+    let c = &mut ws.c;
+    c.clear();
+    c.extend(
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| g_inv * Vector3::new(p.x, p.y, 1.0) * w_inv(i)),
+    );
     let scale = c.iter().map(|c| c.norm()).fold(0.0, f64::max);
-    let mut corners = Vec::new();
-    for i in 0..n {
-        for j in i + 1..n {
-            let det = c[i].x * c[j].y - c[i].y * c[j].x;
+    ws.corners.clear();
+    for (i, ci) in c.iter().enumerate() {
+        for cj in &c[i + 1..] {
+            let det = ci.x * cj.y - ci.y * cj.x;
             if det.abs() <= 1e-12 * scale * scale {
                 continue; // parallel edges meet nowhere
             }
             let v = Vector2::new(
-                (-c[i].z * c[j].y + c[j].z * c[i].y) / det,
-                (-c[i].x * c[j].z + c[j].x * c[i].z) / det,
+                (-ci.z * cj.y + cj.z * ci.y) / det,
+                (-ci.x * cj.z + cj.x * ci.z) / det,
             );
             if c.iter()
                 .all(|c| c.x * v.x + c.y * v.y + c.z >= -1e-9 * scale)
             {
-                corners.push(v);
+                ws.corners.push(v);
             }
         }
     }
-    let hull = Hull::of(&corners);
-    if hull.vertices.len() < 3 {
+    region.rebuild(ws.corners.iter().copied(), &mut ws.sorted);
+    if region.vertices.len() < 3 {
         return Err(degenerate);
     }
-    Ok(hull)
+    Ok(())
 }
 
 /// The desired contact forces f̄_S for a desired GAF `f_p` through the desired CoP
@@ -101,6 +140,22 @@ pub fn distribute(
     f_p: &Vector3<f64>,
     yaw_moment: Option<f64>,
 ) -> Result<Vec<Vector3<f64>>, DistributionError> {
+    let mut forces = Vec::with_capacity(points.len());
+    distribute_into(points, weights, cop, f_p, yaw_moment, &mut forces)?;
+    Ok(forces)
+}
+
+/// [`distribute`] into `forces` (cleared first; unspecified on an error), allocating
+/// nothing once `forces` has grown to the contact count: each pseudo-inverse solves with
+/// its R × R Gram matrix (R = 3 for A_z, 2 for A_x and A_y, 5 for C), never forming A.
+pub fn distribute_into(
+    points: &[Vector3<f64>],
+    weights: &[f64],
+    cop: &Vector2<f64>,
+    f_p: &Vector3<f64>,
+    yaw_moment: Option<f64>,
+    forces: &mut Vec<Vector3<f64>>,
+) -> Result<(), DistributionError> {
     let n = points.len();
     if !(weights.is_empty() || weights.len() == n)
         || weights.iter().any(|w| !(w.is_finite() && *w > 0.0))
@@ -110,52 +165,57 @@ pub fn distribute(
             points: n,
         });
     }
-    let w_inv = DVector::from_fn(n, |i, _| 1.0 / weights.get(i).copied().unwrap_or(1.0));
-    let row = |k: usize| DVector::from_fn(n, |i, _| if k == 0 { points[i].x } else { points[i].y });
-    let (xs, ys) = (row(0), row(1));
-    // Eqs. 21–22.
-    let az = DMatrix::from_fn(3, n, |r, c| match r {
-        0 => xs[c],
-        1 => ys[c],
-        _ => 1.0,
-    });
-    let bz = DVector::from_vec(vec![cop.x * f_p.z, cop.y * f_p.z, f_p.z]);
-    let fz = weighted_pinv(&az, &w_inv, &bz, "normal forces (A_z, eq. 21)")?;
-    let (fx, fy) = match yaw_moment {
+    let w_inv = |i: usize| 1.0 / weights.get(i).copied().unwrap_or(1.0);
+    let p = |i: usize| points.get(i).copied().unwrap_or_else(Vector3::zeros);
+    // Eqs. 21–22: A_z's column i is [x_i, y_i, 1].
+    let az = |i: usize| Vector3::new(p(i).x, p(i).y, 1.0);
+    let bz = Vector3::new(cop.x * f_p.z, cop.y * f_p.z, f_p.z);
+    let yz = weighted_pinv_dual(n, az, w_inv, &bz, "normal forces (A_z, eq. 21)")?;
+    forces.clear();
+    match yaw_moment {
         None => {
-            // Eqs. 23–26: each horizontal component has its first moment at the CoP.
-            let ax = DMatrix::from_fn(2, n, |r, c| if r == 0 { xs[c] } else { 1.0 });
-            let ay = DMatrix::from_fn(2, n, |r, c| if r == 0 { ys[c] } else { 1.0 });
-            let bx = DVector::from_vec(vec![cop.x * f_p.x, f_p.x]);
-            let by = DVector::from_vec(vec![cop.y * f_p.y, f_p.y]);
-            (
-                weighted_pinv(&ax, &w_inv, &bx, "horizontal forces (A_x, eq. 23)")?,
-                weighted_pinv(&ay, &w_inv, &by, "horizontal forces (A_y, eq. 24)")?,
-            )
+            // Eqs. 23–26: each horizontal component has its first moment at the CoP;
+            // A_x's column i is [x_i, 1], A_y's [y_i, 1].
+            let ax = |i: usize| Vector2::new(p(i).x, 1.0);
+            let ay = |i: usize| Vector2::new(p(i).y, 1.0);
+            let bx = Vector2::new(cop.x * f_p.x, f_p.x);
+            let by = Vector2::new(cop.y * f_p.y, f_p.y);
+            let yx = weighted_pinv_dual(n, ax, w_inv, &bx, "horizontal forces (A_x, eq. 23)")?;
+            let yy = weighted_pinv_dual(n, ay, w_inv, &by, "horizontal forces (A_y, eq. 24)")?;
+            forces.extend(
+                (0..n).map(|i| {
+                    w_inv(i) * Vector3::new(ax(i).dot(&yx), ay(i).dot(&yy), az(i).dot(&yz))
+                }),
+            );
         }
         Some(tz) => {
-            // Eqs. 37–39: C = [A_x 0; 0 A_y; B] over (f_x; f_y), B = [−(y − y_P), (x − x_P)].
-            let mut c = DMatrix::zeros(5, 2 * n);
-            for i in 0..n {
-                c[(0, i)] = xs[i];
-                c[(1, i)] = 1.0;
-                c[(2, n + i)] = ys[i];
-                c[(3, n + i)] = 1.0;
-                c[(4, i)] = -(ys[i] - cop.y);
-                c[(4, n + i)] = xs[i] - cop.x;
-            }
-            let b = DVector::from_vec(vec![cop.x * f_p.x, f_p.x, cop.y * f_p.y, f_p.y, tz]);
-            let w2 = DVector::from_fn(2 * n, |i, _| w_inv[i % n]);
-            let f = weighted_pinv(&c, &w2, &b, "horizontal forces with yaw moment (C, eq. 38)")?;
-            (f.rows(0, n).into_owned(), f.rows(n, n).into_owned())
+            // Eqs. 37–39: C = [A_x 0; 0 A_y; B] over (f_x; f_y), B = [−(y − y_P), (x − x_P)]:
+            // the column of f_xi is [x_i, 1, 0, 0, −(y_i − y_P)], that of f_yi
+            // [0, 0, y_i, 1, x_i − x_P]; columns 0..n are the f_x, n..2n the f_y.
+            let cx = |i: usize| SVector::<f64, 5>::new(p(i).x, 1.0, 0.0, 0.0, -(p(i).y - cop.y));
+            let cy = |i: usize| SVector::<f64, 5>::new(0.0, 0.0, p(i).y, 1.0, p(i).x - cop.x);
+            let column = |k: usize| if k < n { cx(k) } else { cy(k - n) };
+            let b = SVector::<f64, 5>::new(cop.x * f_p.x, f_p.x, cop.y * f_p.y, f_p.y, tz);
+            let y = weighted_pinv_dual(
+                2 * n,
+                column,
+                |k| w_inv(k % n.max(1)),
+                &b,
+                "horizontal forces with yaw moment (C, eq. 38)",
+            )?;
+            forces
+                .extend((0..n).map(|i| {
+                    w_inv(i) * Vector3::new(cx(i).dot(&y), cy(i).dot(&y), az(i).dot(&yz))
+                }));
         }
-    };
-    Ok((0..n).map(|i| Vector3::new(fx[i], fy[i], fz[i])).collect())
+    }
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{DMatrix, DVector};
 
     /// The 8 sole corners of two feet, 0.8 m below the CoM.
     fn corners() -> Vec<Vector3<f64>> {

@@ -5,7 +5,7 @@
 use nalgebra::Vector2;
 
 /// A convex polygon, counter-clockwise.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Hull {
     pub vertices: Vec<Vector2<f64>>,
 }
@@ -17,29 +17,47 @@ fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
 impl Hull {
     /// The convex hull of `points` (Andrew's monotone chain).
     pub fn of(points: &[Vector2<f64>]) -> Self {
-        let mut p: Vec<Vector2<f64>> = points.to_vec();
-        p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-        p.dedup();
-        if p.len() < 3 {
-            return Self { vertices: p };
+        let mut hull = Self {
+            vertices: Vec::with_capacity(2 * points.len()),
+        };
+        hull.rebuild(
+            points.iter().copied(),
+            &mut Vec::with_capacity(points.len()),
+        );
+        hull
+    }
+
+    /// Makes `self` the convex hull of `points`, as [`Hull::of`], reusing its vertices'
+    /// storage and `sorted` for the points in order: a cycle of the balance law builds
+    /// its support hull without allocating once both have grown to the contact count.
+    pub fn rebuild(
+        &mut self,
+        points: impl IntoIterator<Item = Vector2<f64>>,
+        sorted: &mut Vec<Vector2<f64>>,
+    ) {
+        sorted.clear();
+        sorted.extend(points);
+        sorted.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+        sorted.dedup();
+        let h = &mut self.vertices;
+        h.clear();
+        if sorted.len() < 3 {
+            h.extend_from_slice(sorted);
+            return;
         }
-        let mut h: Vec<Vector2<f64>> = Vec::with_capacity(2 * p.len());
+        // The lower chain left to right, then the upper chain right to left; each drops
+        // its last point, the other chain's first.
         for pass in 0..2 {
             let start = h.len();
-            let iter: Box<dyn Iterator<Item = &Vector2<f64>>> = if pass == 0 {
-                Box::new(p.iter())
-            } else {
-                Box::new(p.iter().rev())
-            };
-            for q in iter {
-                while h.len() >= start + 2 && cross(&h[h.len() - 2], &h[h.len() - 1], q) <= 0.0 {
+            for k in 0..sorted.len() {
+                let q = sorted[if pass == 0 { k } else { sorted.len() - 1 - k }];
+                while h.len() >= start + 2 && cross(&h[h.len() - 2], &h[h.len() - 1], &q) <= 0.0 {
                     h.pop();
                 }
-                h.push(*q);
+                h.push(q);
             }
             h.pop();
         }
-        Self { vertices: h }
     }
 
     /// True when `p` is inside or on the hull.

@@ -56,11 +56,6 @@ pub fn torques(k: &Kinematics, forces: &[Vector3<f64>], damping: &[f64], out: &m
     }
 }
 
-/// The contact points relative to the CoM and the desired CoP's horizontal part.
-pub fn relative(k: &Kinematics) -> Vec<Vector3<f64>> {
-    k.contacts.iter().map(|p| p - k.com).collect()
-}
-
 /// The horizontal part of a CoP relative to the CoM.
 pub fn horizontal(v: &Vector3<f64>) -> Vector2<f64> {
     Vector2::new(v.x, v.y)
