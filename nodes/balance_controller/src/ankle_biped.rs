@@ -261,7 +261,7 @@ pub fn run(
         HoldGains::from_params(&b.p).map_err(usage)?,
     )?;
     let mut task = BipedTask { b, kin, cop, hold };
-    dds_link::spin(
+    let spun = dds_link::spin(
         &mut node,
         &cfg,
         &shutdown,
@@ -275,6 +275,7 @@ pub fn run(
         hold,
     } = task;
     let mut stats = b.out.report(&hold);
+    stats.include(&[], &spun.allocations.counters());
     stats.add("decode_errors", kin.decode_errors() + cop.decode_errors());
     stats.add("refused", kin.refused() + cop.refused());
     stats.finish_with_input(

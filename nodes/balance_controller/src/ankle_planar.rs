@@ -686,6 +686,7 @@ pub fn run(
         h.merge(cop_in);
     }
     c.stats.add("decode_errors", decode_errors);
+    c.stats.include(&[], &spun.allocations.counters());
     c.cmd.report(&mut c.stats);
     c.stats
         .finish("balance_controller", cfg.common.stats.as_deref());

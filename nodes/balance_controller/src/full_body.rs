@@ -570,7 +570,7 @@ pub fn run(
         HoldGains::from_params(&c.p).map_err(usage)?,
     )?;
     let mut task = FullBodyTask { c, kin, hold };
-    dds_link::spin(
+    let spun = dds_link::spin(
         &mut node,
         &cfg,
         &shutdown,
@@ -579,6 +579,7 @@ pub fn run(
     )?;
     let FullBodyTask { mut c, kin, hold } = task;
     let mut stats = c.out.report(&hold);
+    stats.include(&[], &spun.allocations.counters());
     match &kin {
         KinInput::Topic(kin) => {
             stats.add("decode_errors", kin.decode_errors());

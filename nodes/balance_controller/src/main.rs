@@ -38,6 +38,12 @@ struct Cli {
     common: CommonArgs,
 }
 
+/// Allocations counted per thread, so that the loop reports what it allocates at exit
+/// (`node_runtime::alloc_count`).
+#[global_allocator]
+static ALLOCATOR: node_runtime::alloc_count::CountingAllocator =
+    node_runtime::alloc_count::CountingAllocator;
+
 fn main() -> std::process::ExitCode {
     dds_link::run_node::<Cli, ControllerParams>(
         "balance_controller",

@@ -127,15 +127,21 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
         last_stamp: Time::default(),
         errors: Repeated::default(),
     };
-    dds_link::spin(
+    let spun = dds_link::spin(
         &mut node,
         &cfg,
         &shutdown,
         Duration::from_millis(2),
         &mut task,
     )?;
-    let CopTask { mut stats, sub, .. } = task;
+    let CopTask {
+        mut stats,
+        sub,
+        publ,
+        ..
+    } = task;
     stats.add("decode_errors", sub.decode_errors());
+    stats.include(&[], &spun.allocations.counters());
     stats.add("refused", sub.refused());
     stats.finish_with_input(
         "cop_estimator",
@@ -143,10 +149,18 @@ fn run(cfg: NodeConfig<CopParams>, mut node: RosNode, shutdown: Shutdown) -> any
         "load_cells_latency",
         cfg.common.stats.as_deref(),
     );
-    drop(sub);
+    // Readers and writers before the node: dropped after it, each found rustdds's event
+    // loop gone and logged an error at every clean exit.
+    drop((sub, publ));
     drop(node);
     Ok(0)
 }
+
+/// Allocations counted per thread, so that the loop reports what it allocates at exit
+/// (`node_runtime::alloc_count`).
+#[global_allocator]
+static ALLOCATOR: node_runtime::alloc_count::CountingAllocator =
+    node_runtime::alloc_count::CountingAllocator;
 
 fn main() -> std::process::ExitCode {
     dds_link::run_node::<Cli, CopParams>(

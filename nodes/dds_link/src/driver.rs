@@ -6,6 +6,7 @@
 //! is the same for all, and the one place a realtime policy or a replay driver plugs in.
 
 use crate::{NodeClock, ParamServer, Poller, RosNode};
+use node_runtime::alloc_count::{PerPass, WARM_UP_PASSES};
 use node_runtime::{NodeConfig, ParamSet, Shutdown};
 use std::time::Duration;
 
@@ -37,10 +38,15 @@ pub const DRIVER_TOKENS: usize = 1 << 20;
 pub const EXIT_ACK_WAIT: Duration = Duration::from_secs(5);
 
 /// What the driver did, for the node's exit report.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub struct Spun {
     /// Parameter requests answered.
     pub parameter_requests: u64,
+    /// Allocations on the node's thread per pass of the loop (wait, `/clock`, parameter
+    /// services, the task's `wake`: taking samples, computing, publishing), after the
+    /// first [`WARM_UP_PASSES`]; all zero unless the binary counts
+    /// ([`node_runtime::alloc_count::CountingAllocator`]).
+    pub allocations: PerPass,
 }
 
 /// Runs `task` on `node` until shutdown: waits at most `wait` for a sample, follows
@@ -58,6 +64,8 @@ pub fn spin<P>(
     let mut clock = NodeClock::new(node, cfg.use_sim_time)?;
     clock.register(&mut poller, DRIVER_TOKENS)?;
     let mut params = ParamServer::new(node, cfg.param_set.clone())?;
+    let mut allocations = PerPass::after_warm_up(WARM_UP_PASSES);
+    allocations.lap(); // the first pass starts here
     while !shutdown.requested() {
         poller.wait(wait)?;
         clock.drain();
@@ -66,8 +74,10 @@ pub fn spin<P>(
             task.parameters(params.params(), &changed);
         }
         task.wake()?;
+        allocations.lap();
     }
     clock.log_exit();
+    allocations.log("the node's thread per loop pass");
     for (topic, why) in node.flush(EXIT_ACK_WAIT) {
         log::warn!(
             "{topic}: a subscriber has not received everything published ({why} within {:.0} s of the stop); it misses the last samples",
@@ -76,5 +86,6 @@ pub fn spin<P>(
     }
     Ok(Spun {
         parameter_requests: params.served,
+        allocations,
     })
 }

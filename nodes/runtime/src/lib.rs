@@ -7,6 +7,7 @@
 // indexing_slicing is an error in this crate's code; its tests may index.
 #![cfg_attr(not(test), deny(clippy::indexing_slicing))]
 
+pub mod alloc_count;
 pub mod clock;
 pub mod commander;
 pub mod cpu_latency;

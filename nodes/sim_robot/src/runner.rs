@@ -9,6 +9,7 @@ use crate::commander::Arbitration;
 use crate::params::SimParams;
 use balance_msgs::{Header, JointState, LoopTiming, Time};
 use dds_link::{wall_ns, Input, Poller, RosNode};
+use node_runtime::alloc_count::{PerPass, WARM_UP_PASSES};
 use node_runtime::histogram::Histogram;
 use node_runtime::logging::Repeated;
 use node_runtime::tick::{tight_timer_slack, Overrun, Schedule};
@@ -121,6 +122,10 @@ pub struct Runner<P: Plant> {
     timing_max: f64,
     timing_sent: Option<u64>,
     pub stats: NodeStats,
+    /// Allocations on the simulator's thread per step (from one publish to the next: the
+    /// command taken, the substeps, the trajectory row, the sensors published), after the
+    /// driver's warm-up (`node_runtime::alloc_count`).
+    allocations: PerPass,
     /// When step 0's command arrived (the run proper starts).
     pub run_started: Option<Instant>,
     dt_ns: u64,
@@ -186,6 +191,7 @@ impl<P: Plant> Runner<P> {
                 ],
             ),
             run_started: None,
+            allocations: PerPass::after_warm_up(WARM_UP_PASSES),
             shutdown,
             rejected: Repeated::default(),
             params,
@@ -217,6 +223,8 @@ impl<P: Plant> Runner<P> {
         self.stats
             .add("commands_undecodable", self.cmd.decode_errors());
         self.arbitration.report(&mut self.stats, self.dt_ns);
+        self.allocations.log("the simulator's thread per step");
+        self.stats.include(&[], &self.allocations.counters());
         self.plant.finish()?;
         // The last samples reach every reliable subscriber before the writers go: a
         // recorder that fell behind is repaired from the writers' history meanwhile.
@@ -249,6 +257,7 @@ impl<P: Plant> Runner<P> {
     /// Publishes the plant's current step, noting when (for the loop latency).
     fn publish(&mut self) -> anyhow::Result<()> {
         let t0 = wall_ns();
+        self.allocations.lap();
         let step = self.plant.stamp_ns() / self.dt_ns;
         if let Some(sent) = self.sent_ns.get_mut(step as usize % RING) {
             *sent = t0;

@@ -236,7 +236,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         stalls: Repeated::default(),
         stats: NodeStats::new(&["compute"], &["rejected", "decode_errors", "refused"]),
     };
-    dds_link::spin(
+    let spun = dds_link::spin(
         &mut node,
         &cfg,
         &shutdown,
@@ -246,6 +246,8 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
     let EstimatorTask {
         sub,
         fin,
+        publ,
+        tf,
         mut stats,
         ..
     } = task;
@@ -255,6 +257,7 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         refused += f.imu.refused() + f.cop.refused();
     }
     stats.add("decode_errors", decode_errors);
+    stats.include(&[], &spun.allocations.counters());
     stats.add("refused", refused);
     stats.finish_with_input(
         "state_estimator",
@@ -262,10 +265,18 @@ fn run(cfg: NodeConfig<StateParams>, mut node: RosNode, shutdown: Shutdown) -> a
         "joint_states_latency",
         cfg.common.stats.as_deref(),
     );
-    drop((sub, fin, latched));
+    // Readers and writers before the node: dropped after it, each found rustdds's event
+    // loop gone and logged an error at every clean exit.
+    drop((sub, fin, publ, tf, latched));
     drop(node);
     Ok(0)
 }
+
+/// Allocations counted per thread, so that the loop reports what it allocates at exit
+/// (`node_runtime::alloc_count`).
+#[global_allocator]
+static ALLOCATOR: node_runtime::alloc_count::CountingAllocator =
+    node_runtime::alloc_count::CountingAllocator;
 
 fn main() -> std::process::ExitCode {
     dds_link::run_node::<Cli, StateParams>(
