@@ -19,6 +19,10 @@ sim_robot:
       # K_d = 0.001 leaves the damping to the joints' friction (the paper identified its
       # robot's, Sec. 4.3); without it the loop oscillates and the robot falls.
       joint_damping: 0.3
+      # The joint stops' damper for this robot's light feet (4.4e-4 kg m² about the ankle
+      # pitch): the shipped 10 N m s/rad is beyond what 10 substeps integrate stably there
+      # (sim_robot refuses it: docs/realism.md). The stops never engage in the paper's runs.
+      stop_damping: 1.0
     contact: {k_normal: 20000.0, c_normal: 200.0, k_tangent: 20000.0, c_tangent: 200.0, mu: 1.0}
     ground:
       times: [10.0, 11.0]

@@ -18,4 +18,4 @@ pub use actuator::ActuatorConfig;
 pub use contact::{ContactForce, ContactParams};
 pub use ground::{Block, Ground, SlopeKey};
 pub use sensors::{Gaussian, ImuReading, SensorNoise};
-pub use sim::{JointStops, Momentum, Push, SimConfig, SimError, Simulator};
+pub use sim::{check_joint_stability, JointStops, Momentum, Push, SimConfig, SimError, Simulator};

@@ -367,10 +367,93 @@ impl Simulator {
         })
     }
 
+    /// [`check_joint_stability`] of this simulator's model and settings at its current
+    /// configuration, for steps of `dt` seconds.
+    pub fn check_joint_stability(&self, dt: f64) -> Result<(), SimError> {
+        check_joint_stability(&self.model, &self.base, &self.q, &self.config, dt)
+    }
+
     /// The contact frames, in the order of [`Simulator::forces`].
     pub fn contact_frames(&self) -> &[usize] {
         &self.contact_frames
     }
+}
+
+/// The integrator's stability at each joint for steps of `dt` seconds, at the current
+/// configuration (sim_robot checks it once, at the initial one). Semi-implicit Euler over
+/// a substep h of a joint held by a spring k and a damper c (the stop's, and the viscous
+/// friction c_f, which acts everywhere) on an effective inertia m = 1 / (M⁻¹)_jj is
+/// stable exactly when h² k + 2 h c < 4 m: the update's matrix [[1 − a, h (1 − b)],
+/// [−a / h, 1 − b]], a = h² k / m, b = h c / m, has its eigenvalues in the unit circle iff
+/// 0 < b < 2 and a + 2 b < 4. A joint beyond that bound diverges the first time it reaches
+/// its stop (measured on the humanoid, no gravity, the joint driven into its stop: the
+/// ankle roll at 1 substep with the shipped stop, or at 10 with a 100 N m s/rad damper),
+/// so the configuration is refused, naming the worst joint and the fewest substeps at
+/// which every joint passes. The bound is the two-sided linear one and the inertia is the
+/// free-floating robot's (a foot in the air): a stop only pushes, which can keep a joint
+/// beyond the bound from diverging (the Gifu ankle with a 10 N m s/rad damper at 10
+/// substeps, b = 2.4, held), so a refusal errs on the safe side.
+pub fn check_joint_stability(
+    model: &Model,
+    base: &Isometry3<f64>,
+    q: &[f64],
+    config: &SimConfig,
+    dt: f64,
+) -> Result<(), SimError> {
+    let nv = model.nv();
+    let mut data = Data::new(model);
+    let mut m = DMatrix::zeros(nv, nv);
+    let inverse = model
+        .forward(&mut data, base, q)
+        .and_then(|()| model.mass_matrix(&mut data, &mut m))
+        .ok()
+        .and_then(|()| m.cholesky())
+        .map(|c| c.inverse());
+    let Some(m_inv) = inverse else {
+        return Err(SimError::Config(format!(
+            "the mass matrix at the initial joint positions {q:?} is not positive definite"
+        )));
+    };
+    let h = dt / config.substeps as f64;
+    // Per joint: its name, the stop's stiffness and damping, the effective inertia's
+    // inverse; the worst joint at this substep names the error.
+    let joints = model.joint_names.iter().enumerate().map(|(j, name)| {
+        let limited = model.limits.get(j).is_some_and(|l| l.lower < l.upper);
+        let (k, c_stop) = match &config.joint_stops {
+            Some(s) if limited => (s.stiffness, s.damping),
+            _ => (0.0, 0.0),
+        };
+        (name, k, c_stop, m_inv[(BASE_DOF + j, BASE_DOF + j)])
+    });
+    let margin = |h: f64, k: f64, c_stop: f64, inv: f64| {
+        (h * h * k + 2.0 * h * (c_stop + config.joint_damping)) * inv
+    };
+    let worst = joints
+        .clone()
+        .map(|(name, k, c, inv)| (margin(h, k, c, inv), name, k, c, inv))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    let Some((worst, name, k, c_stop, inv)) = worst.filter(|w| w.0 >= 4.0) else {
+        return Ok(());
+    };
+    // The fewest substeps at which every joint passes (each margin falls with h).
+    let passes = |n: u32| {
+        joints
+            .clone()
+            .all(|(_, k, c, inv)| margin(dt / f64::from(n), k, c, inv) < 4.0)
+    };
+    let fewest = (1..=100_000)
+        .find(|&n| passes(n))
+        .map_or("more than 100000".to_string(), |n| n.to_string());
+    Err(SimError::Config(format!(
+        "joint `{name}`: its stop (stiffness {k} N m/rad, damping {c_stop} N m s/rad) and \
+         friction ({} N m s/rad) on its effective inertia {:.3e} kg m² are too stiff for {} \
+         substeps of a {dt} s step: the integrator would diverge at the stop \
+         ((h² k + 2 h c) / m = {worst:.2}, stable below 4); use {fewest} substeps (every \
+         joint passes there) or a softer stop",
+        config.joint_damping,
+        1.0 / inv,
+        config.substeps,
+    )))
 }
 
 /// A robot-model failure at sim time `t` as a [`SimError`].

@@ -470,3 +470,124 @@ fn a_joint_driven_into_its_limit_rests_where_the_stop_carries_the_torque() {
     assert!((stops.force(1e-3, 0.0, -2.5, 0.0) + 10.0).abs() < 1e-9);
     assert!((stops.force(-2.501, 0.0, -2.5, 0.0) - 10.0).abs() < 1e-9);
 }
+
+/// `check_joint_stability` (a joint's stop and friction against the integrator's
+/// substep): the closed form it rests on, then the humanoid. Semi-implicit Euler on
+/// x'' = −(k x + c x') / m is bounded exactly when a + 2 b < 4 (a = h² k / m, b = h c / m);
+/// the check asks for it at the initial posture. With the shipped stop (1e4 N m/rad,
+/// 10 N m s/rad) the humanoid passes at its shipped 10 substeps, and the Gifu biped with
+/// its config's 1 N m s/rad damper; the humanoid is refused at 1,
+/// naming a joint; that joint driven into its stop at 1 substep really diverges, and at
+/// the substeps the refusal names it rests against the stop.
+#[test]
+fn a_stop_too_stiff_for_the_substep_is_refused_and_would_have_diverged() {
+    use multibody_sim::JointStops;
+    // The closed form, iterated from x = 1: just inside the bound the motion stays
+    // bounded (undamped, its ellipse reaches a few times x0 near the bound), just outside
+    // it grows without bound.
+    let amplitude = |a: f64, b: f64| {
+        let (h, m) = (1e-3, 1.0);
+        let (k, c) = (a * m / (h * h), b * m / h);
+        let (mut x, mut v) = (1.0f64, 0.0f64);
+        for _ in 0..2000 {
+            v += h * (-k * x - c * v) / m;
+            x += h * v;
+        }
+        x.abs()
+    };
+    for b in [0.0, 0.5, 1.0, 1.5] {
+        let limit = 4.0 - 2.0 * b;
+        assert!(
+            amplitude(0.98 * limit, b) < 100.0,
+            "a + 2b < 4 is stable (b = {b})"
+        );
+        assert!(
+            amplitude(1.02 * limit, b) > 1e3,
+            "a + 2b > 4 grows (b = {b})"
+        );
+    }
+    let stops = JointStops {
+        stiffness: 1e4,
+        damping: 10.0,
+    };
+    let setup = |substeps: usize| {
+        let m = model("cb_humanoid");
+        let n = m.nq();
+        let mut ground = Ground::flat();
+        ground.pivot.z = -1e3;
+        let cfg = SimConfig {
+            gravity: 0.0,
+            joint_stops: Some(stops),
+            ..config(substeps)
+        };
+        Simulator::new(m, vec![], ground, cfg, Isometry3::identity(), vec![0.0; n]).unwrap()
+    };
+    assert_eq!(setup(10).check_joint_stability(1e-3), Ok(()));
+    // The Gifu biped's shipped set-up (10 substeps, 0.3 N m s/rad of friction, its
+    // config's stop damper) passes too.
+    let gifu = model("gifu_biped");
+    let n = gifu.nq();
+    let cfg = SimConfig {
+        joint_damping: 0.3,
+        joint_stops: Some(JointStops {
+            damping: 1.0,
+            ..stops
+        }),
+        ..config(10)
+    };
+    let gifu = Simulator::new(
+        gifu,
+        vec![],
+        Ground::flat(),
+        cfg,
+        Isometry3::identity(),
+        vec![0.0; n],
+    );
+    assert_eq!(gifu.unwrap().check_joint_stability(1e-3), Ok(()));
+    let refused = setup(1)
+        .check_joint_stability(1e-3)
+        .unwrap_err()
+        .to_string();
+    println!("{refused}");
+    let joint = refused
+        .strip_prefix("joint `")
+        .and_then(|r| r.split('`').next())
+        .unwrap_or_else(|| panic!("no joint named: {refused}"))
+        .to_string();
+    let fewest: usize = refused
+        .split("use ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no substeps named: {refused}"));
+    assert!(fewest > 1 && fewest <= 10, "{fewest}");
+    assert_eq!(setup(fewest).check_joint_stability(1e-3), Ok(()));
+    // Drive that joint past its upper bound with 1 N m from just inside it.
+    let drive = |substeps: usize| {
+        let mut sim = setup(substeps);
+        let j = sim.model.joint_index(&joint).unwrap();
+        let upper = sim.model.limits[j].upper;
+        sim.q[j] = upper - 1e-3;
+        let mut tau = vec![0.0; sim.model.nq()];
+        tau[j] = 1.0;
+        let mut worst = 0.0f64;
+        for _ in 0..2000 {
+            if sim.step(&tau, 1e-3).is_err() {
+                return (f64::INFINITY, 0.0);
+            }
+            worst = worst.max((sim.q[j] - upper).abs());
+        }
+        (worst, sim.q[j] - upper)
+    };
+    let (unstable, _) = drive(1);
+    assert!(
+        unstable > 1.0,
+        "`{joint}` at 1 substep stayed within {unstable} rad of its stop"
+    );
+    let (worst, rest) = drive(fewest);
+    println!("`{joint}` at {fewest} substeps: {rest:.2e} rad past its bound at rest, at most {worst:.2e}");
+    assert!(
+        (rest - 1.0 / stops.stiffness).abs() < 2e-5 && worst < 1e-2,
+        "`{joint}` at {fewest} substeps: {rest} rad past its bound, at most {worst}"
+    );
+}

@@ -246,6 +246,9 @@ pub fn build(p: &SimParams) -> anyhow::Result<Built> {
     let mut sim =
         Simulator::new(model, frames, ground, config, base, q).map_err(|e| usage(e.to_string()))?;
     sim.pushes = pushes;
+    // Stops and friction the integrator cannot hold at this step: refused before step 0.
+    sim.check_joint_stability(p.dt)
+        .map_err(|e| usage(format!("urdf.substeps, urdf.stop_*: {e}")))?;
     // The first evaluation of the forces, so that step 0's load cells read the weight.
     sim.step(&vec![0.0; sim.model.nq()], 0.0)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
