@@ -609,13 +609,13 @@ fn a_secured_fast_dds_participant_reads_our_secured_cop() {
     );
 }
 
-/// A known bug, kept as its reproducer (`cargo test --release -p integration_tests --test
-/// security -- --ignored`): with a Fast DDS peer of another CA on the domain, whose
-/// handshakes every node refuses, the secured graph stalls at step 0 in about 1 run in 4
-/// (the simulator never receives the controller's `ros_discovery_info`, so it obeys none
-/// of its commands; docs/security.md). The peer itself reads nothing in every run.
+/// A Fast DDS peer of another CA on the domain, whose handshakes every node refuses,
+/// reads nothing, and the secured graph starts and runs all the same. It stalled at step 0
+/// in about 1 run in 5 (4 of 19) before rustdds patch 0013: the peer's unanswered
+/// handshake requests, resent in a row with the others, replaced another pair's request
+/// in the one-message history of the stateless reader, and that pair never authenticated
+/// (docs/security.md). After it, 0 of 30.
 #[test]
-#[ignore = "known bug: a refused peer can stall the secured start-up (docs/security.md)"]
 fn a_fast_dds_peer_of_another_ca_reads_nothing_and_does_not_stall_the_graph() {
     let _s = serial();
     let dir = tempfile::tempdir().unwrap();
