@@ -59,7 +59,23 @@ BIN=${BALANCE_BIN_DIR:-$ROOT/target/release}
 if [[ -z ${BALANCE_BIN_DIR:-} ]]; then
   (cd "$ROOT" && cargo build --release --quiet --bins)
 fi
-: "${ROS_DOMAIN_ID:=$(( (RANDOM % 100) + 101 ))}"
+# Without ROS_DOMAIN_ID the run claims a free domain of 101-200: a lock file per domain
+# (in XDG_RUNTIME_DIR or /tmp), held by this script and its nodes for the run's life, so
+# that two runs started at once on this machine never share one (a robot with two
+# controllers, which the simulator refuses: docs/safety.md). A random draw met about once
+# per 100 pairs of runs. Other DDS users of a domain, or other machines, are not seen.
+if [[ -z ${ROS_DOMAIN_ID:-} ]]; then
+  LOCKS=${XDG_RUNTIME_DIR:-/tmp}/balance_domains
+  mkdir -p "$LOCKS"
+  start=$(( RANDOM % 100 ))
+  for k in $(seq 0 99); do
+    d=$(( (start + k) % 100 + 101 ))
+    exec {DOMAIN_LOCK}>"$LOCKS/$d.lock"
+    if flock -n "$DOMAIN_LOCK"; then ROS_DOMAIN_ID=$d; break; fi
+    exec {DOMAIN_LOCK}>&-
+  done
+  [[ -n ${ROS_DOMAIN_ID:-} ]] || { echo "error: every ROS domain of 101-200 is held by a run (locks in $LOCKS)" >&2; exit 2; }
+fi
 export ROS_DOMAIN_ID
 echo "experiment: config $CONFIG, output $OUT, ROS_DOMAIN_ID $ROS_DOMAIN_ID"
 
@@ -163,6 +179,10 @@ case $STATUS in
   3) echo fell >"$OUT/outcome.txt" ;;
   *) echo "failed (exit status $STATUS)" >"$OUT/outcome.txt"; tail -n 5 "$OUT"/*.log >&2 ;;
 esac
-echo "experiment: $(cat "$OUT/outcome.txt"); trajectory in $OUT/trajectory.csv"
+if [[ -s $OUT/trajectory.csv ]]; then
+  echo "experiment: $(cat "$OUT/outcome.txt"); trajectory in $OUT/trajectory.csv"
+else
+  echo "experiment: $(cat "$OUT/outcome.txt"); no trajectory (the simulator wrote no step; see $OUT/sim_robot.log)"
+fi
 [[ -d $OUT/bag ]] && echo "experiment: bag in $OUT/bag ($(tail -n 1 "$OUT/bag_recorder.log" | sed 's/^.*bag_recorder: //'))"
 exit $STATUS

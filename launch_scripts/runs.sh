@@ -13,13 +13,11 @@ work_dir() {
   mkdir -p "$work"
 }
 
-# `spawn ARGS...` starts `run ARGS...` in the background on a ROS domain of its own (101,
-# 102, ... in turn): experiment.sh draws one at random, and two runs at once on one domain
-# would be one robot with two controllers, which the simulator refuses (docs/safety.md).
-domain=100
+# `spawn ARGS...` starts `run ARGS...` in the background. Each run's experiment.sh claims
+# a ROS domain no other run on this machine holds, so runs at once never meet on one
+# (two controllers for one robot, which the simulator refuses: docs/safety.md).
 spawn() {
-  domain=$((domain + 1))
-  ROS_DOMAIN_ID=$domain run "$@" &
+  run "$@" &
 }
 
 # `all_completed OUTCOME.TXT...` exits 1 naming the first run that did not complete. A

@@ -32,8 +32,8 @@ one() { # index
   # The board's time to flat, drawn from the run's seed (Python's Mersenne Twister).
   local flat
   flat=$(python3 -c "import random; r = random.Random($i); print('%.3f' % (9.5 + r.uniform(0.25, 1.0)))")
-  # Domains 201-230: outside experiment.sh's random 101-200, so that a sweep started beside
-  # this one cannot share a domain with one of its runs.
+  # Domains 201-230: outside the 101-200 that experiment.sh claims from, so that a sweep
+  # started beside this one cannot share a domain with one of its runs.
   ROS_DOMAIN_ID=$((201 + i % 30)) PIN=0 launch_scripts/experiment.sh config/ito2017_gifu_slope.yaml "$dir" \
     --params-file config/ito2017_sec44_9deg.yaml \
     -p "balance_controller:gravity_compensation:=$gc_value" \
