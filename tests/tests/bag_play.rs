@@ -43,9 +43,12 @@ fn player_and_recorder(
 ) -> (Spawned, Spawned, PathBuf, PathBuf) {
     let domain = domain_id();
     let play_log = dir.join("bag_play.log");
-    // Paused until told; and not before the recorder's readers are matched (the player
-    // learns of them after the recorder has found the player's writers).
-    let mut args = vec![source().to_str().unwrap(), "--start-paused", "-w", "1"];
+    // Paused until told; and not before the player's writers have matched the
+    // recorder's readers (unless `play` sets its own `-w`).
+    let mut args = vec![source().to_str().unwrap(), "--start-paused"];
+    if !play.contains(&"-w") {
+        args.extend(["-w", "1"]);
+    }
     args.extend(play);
     let player = spawn_player(domain, &args, &play_log);
     let bag = dir.join("replayed");
@@ -86,13 +89,18 @@ fn a_played_bag_recorded_again_holds_the_same_messages_at_the_recorded_timing() 
     let log = finish(player, rec, &play_log);
     assert!(log.contains("played"), "{log}");
     let out = bag_messages(&bag);
+    let source_stamps = read_bag(source());
     for t in PLANAR_LOOP_TOPICS {
         let a: Vec<&[u8]> = of_topic(&src, t).map(|m| m.2.as_slice()).collect();
         let b: Vec<&[u8]> = of_topic(&out, t).map(|m| m.2.as_slice()).collect();
-        // Every step (the CoP estimator's answer to the re-sent step 0 is there twice).
-        assert!(
-            (2001..=2002).contains(&a.len()),
-            "{t} in the source: {}",
+        // Every step's stamp in the source (a step may be there twice: the answers to a
+        // re-sent step 0, the CoP estimator's stale notice after the last step, and one
+        // after each silence longer than its stale_timeout on a loaded machine).
+        let st = &source_stamps["rosbags"]["topics"][t];
+        assert_eq!(
+            st["distinct_stamps"].as_u64(),
+            Some(2001),
+            "{t} in the source: {} messages, {st}",
             a.len()
         );
         assert_eq!(b.len(), a.len(), "{t}: messages played and recorded again");
@@ -170,8 +178,12 @@ fn selected_renamed_from_an_offset_with_the_bags_clock() {
         .collect();
     let (lo, hi) = (*lag.iter().min().unwrap(), *lag.iter().max().unwrap());
     println!("log time replayed - recorded: {lo} .. {hi} ns");
+    // Within 0.1 s: the player's clock from the bag's time, at the offset. A clock that
+    // ignored the offset would be 0.5 s off, one from the player's wall time years; the
+    // scheduling of player and recorder on a loaded machine measured -9.7 .. +20.8 ms
+    // in CI, and within 2 ms on an idle one.
     assert!(
-        lo >= -20_000_000 && hi <= 20_000_000,
+        lo >= -100_000_000 && hi <= 100_000_000,
         "replayed log times {lo} .. {hi} ns from the recorded ones"
     );
     // The clock was the bag's own (2026 wall times of the recording), not the player's.
@@ -256,10 +268,14 @@ fn looping_the_player_starts_over_until_told_to_quit() {
         &["/cop"],
     );
     control(&mut player, "resume");
-    // The bag's 1.6 s of /cop at 4x: 0.4 s a loop, so some five loops in 2 s. (At 10x a
-    // recorder descheduled for 80 ms under load fell more than the player's 1 000
-    // samples of reliable history behind, and lost the oldest.)
-    std::thread::sleep(Duration::from_secs(2));
+    // The bag's /cop at 4x: about 1.6 s recorded, 0.4 s a loop, some five loops in 2 s;
+    // a source recorded on a loaded machine spans longer (6.6 s once in CI: one loop in
+    // 2 s), so the wait is at least two and a half of its own loops. (At 10x a recorder
+    // descheduled for 80 ms under load fell more than the player's 1 000 samples of
+    // reliable history behind, and lost the oldest.)
+    let times: Vec<u64> = of_topic(&src, "/cop").map(|m| m.1).collect();
+    let one_loop = Duration::from_nanos((times[times.len() - 1] - times[0]) / 4);
+    std::thread::sleep(Duration::from_secs(2).max(one_loop.mul_f64(2.5)));
     control(&mut player, "quit");
     let log = finish(player, rec, &play_log);
     let loops: u64 = log
@@ -298,7 +314,9 @@ fn a_qos_overrides_file_sets_the_players_publishers() {
         std::fs::write(&play_qos, "/cop:\n  reliability: best_effort\n").unwrap();
         let mut play = vec!["--topics", "/cop", "--rate", "2"];
         if player_override {
+            // A best-effort writer never matches a reliable reader: nothing to wait for.
             play.extend(["--qos-profile-overrides-path", play_qos.to_str().unwrap()]);
+            play.extend(["-w", "0"]);
         }
         let (mut player, rec, bag, play_log) = player_and_recorder(
             tmp.path(),

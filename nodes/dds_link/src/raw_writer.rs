@@ -82,6 +82,12 @@ impl RawWriter {
         })
     }
 
+    /// How many subscriptions this writer has matched (see
+    /// [`crate::RosNode::matched_subscriptions`]).
+    pub fn matched_subscriptions(&self) -> usize {
+        self.writer.matched_reader_count()
+    }
+
     /// Publishes one sample.
     pub fn write(&self, payload: RawPayload) -> Result<(), LinkError> {
         self.writer

@@ -157,19 +157,33 @@ pub struct RosNode {
     fqn: String,
     remaps: Vec<node_runtime::ros_args::Remap>,
     identity: node_runtime::NodeIdentity,
-    /// Every publisher made by [`Self::publisher`], by resolved topic, for [`Self::flush`].
-    writers: Vec<(String, Weak<dyn Acknowledged>)>,
+    /// Every publisher made by [`Self::publisher`], by resolved topic, with the QoS it
+    /// offers, for [`Self::flush`] and [`Self::publisher_matches`].
+    writers: Vec<OwnWriter>,
+}
+
+/// One of the node's publishers, held weakly: a dropped publisher is not waited for.
+struct OwnWriter {
+    topic: String,
+    offered: rustdds::QosPolicies,
+    writer: Weak<dyn Acknowledged>,
 }
 
 /// A writer whose reliable subscribers can be waited for.
 trait Acknowledged {
     fn wait(&self, max_wait: Duration) -> Result<bool, String>;
+    /// The subscriptions the writer has matched.
+    fn matched(&self) -> usize;
 }
 
 impl<T: Serialize> Acknowledged for ros2_client::Publisher<T> {
     fn wait(&self, max_wait: Duration) -> Result<bool, String> {
         self.wait_for_acknowledgments(max_wait)
             .map_err(|e| format!("{e:?}"))
+    }
+
+    fn matched(&self) -> usize {
+        self.matched_subscription_count()
     }
 }
 
@@ -249,19 +263,6 @@ impl RosNode {
             })
     }
 
-    /// How many readers discovery knows of on `topic` (resolved and remapped here), in
-    /// every participant on the domain, our own included.
-    pub fn discovered_readers(&self, topic: &str) -> Result<usize, LinkError> {
-        let dds = format!("rt{}", self.resolve(topic)?);
-        Ok(self
-            .context
-            .domain_participant()
-            .discovered_readers()
-            .iter()
-            .filter(|r| *r.subscription_topic_data.topic_name() == dds)
-            .count())
-    }
-
     fn topic<T: RosMessage>(
         &self,
         topic: &str,
@@ -291,6 +292,7 @@ impl RosNode {
     ) -> Result<Publisher<T>, LinkError> {
         let qos = qos.0;
         let (full, t) = self.topic::<T>(topic, &qos)?;
+        let offered = rustdds::QosPolicies::from(&qos);
         let inner =
             Arc::new(
                 self.node
@@ -300,9 +302,57 @@ impl RosNode {
                         message: format!("{e:?}"),
                     })?,
             );
-        let weak: Weak<dyn Acknowledged> = Arc::downgrade(&inner) as Weak<dyn Acknowledged>;
-        self.writers.push((full, weak));
+        let writer: Weak<dyn Acknowledged> = Arc::downgrade(&inner) as Weak<dyn Acknowledged>;
+        self.writers.push(OwnWriter {
+            topic: full,
+            offered,
+            writer,
+        });
         Ok(Publisher { inner })
+    }
+
+    /// How many subscriptions the node's publishers on `topic` (resolved and remapped
+    /// here) have matched: the ones a message published now reaches. Discovery may list
+    /// a subscription before the writer has matched it, and a volatile writer never sends
+    /// what it published before the match.
+    pub fn matched_subscriptions(&self, topic: &str) -> Result<usize, LinkError> {
+        let full = self.resolve(topic)?;
+        Ok(self
+            .writers
+            .iter()
+            .filter(|w| w.topic == full)
+            .filter_map(|w| w.writer.upgrade())
+            .map(|w| w.matched())
+            .sum())
+    }
+
+    /// For each of the node's publishers: (topic, the subscriptions it has matched, those
+    /// discovery lists for its topic in other participants with a QoS it can serve).
+    /// Discovery lists a subscription some time before the writer matches it (in
+    /// rustdds's event loop), and a volatile writer never sends that subscription what
+    /// it published in between: matched ≥ listed everywhere means every subscription
+    /// known so far gets what is published from now on.
+    pub fn publisher_matches(&self) -> Vec<(String, usize, usize)> {
+        let dp = self.context.domain_participant();
+        let ours = rustdds::RTPSEntity::guid(&dp).prefix;
+        let readers = dp.discovered_readers();
+        self.writers
+            .iter()
+            .filter_map(|w| {
+                let writer = w.writer.upgrade()?;
+                let dds = format!("rt{}", w.topic);
+                let listed = readers
+                    .iter()
+                    .filter(|r| {
+                        let t = &r.subscription_topic_data;
+                        *t.topic_name() == dds
+                            && r.reader_proxy.remote_reader_guid.prefix != ours
+                            && w.offered.compliance_failure_wrt(&t.qos()).is_none()
+                    })
+                    .count();
+                Some((w.topic.clone(), writer.matched(), listed))
+            })
+            .collect()
     }
 
     /// Waits, at most `max_wait` in all, until the reliable subscribers of every publisher
@@ -316,10 +366,13 @@ impl RosNode {
     /// prevents.
     pub fn flush(&mut self, max_wait: Duration) -> Vec<(String, String)> {
         let until = Instant::now() + max_wait;
-        self.writers.retain(|(_, w)| w.strong_count() > 0);
+        self.writers.retain(|w| w.writer.strong_count() > 0);
         let mut late = Vec::new();
-        for (topic, w) in &self.writers {
-            let Some(w) = w.upgrade() else { continue };
+        for own in &self.writers {
+            let Some(w) = own.writer.upgrade() else {
+                continue;
+            };
+            let topic = &own.topic;
             match w.wait(until.saturating_duration_since(Instant::now())) {
                 Ok(true) => {}
                 Ok(false) => late.push((topic.clone(), "not acknowledged in time".to_string())),

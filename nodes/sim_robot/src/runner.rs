@@ -519,10 +519,20 @@ impl<P: Plant> Runner<P> {
     }
 }
 
-/// Waits until `joint_states` and `load_cells` each have `handshake_min_subscribers`
-/// readers (2: the estimator and a recorder, which then misses no step; the recorder's
-/// other subscriptions are announced in the same discovery exchange). False when
-/// interrupted.
+/// How long the handshake waits, once `joint_states` and `load_cells` have their
+/// subscribers, for the node's other writers to match the subscriptions discovery lists.
+const MATCH_WAIT: Duration = Duration::from_secs(2);
+
+/// Waits until the `joint_states` and `load_cells` writers have each matched
+/// `handshake_min_subscribers` subscriptions (2: the estimator and a recorder, which then
+/// misses no step), then (at most [`MATCH_WAIT`]) until every writer of the node has
+/// matched each subscription discovery lists for its topic with a QoS it can serve (the
+/// recorder's `sim/ground_truth`, `/clock`, ...) and that list has settled
+/// ([`MATCH_SETTLE`]). The writers' own matches, not
+/// discovery's list: discovery knows a subscription before the writer has matched it,
+/// and what a volatile writer publishes before the match never reaches that
+/// subscription (under load the gap was longer than the 100 ms this wait once slept
+/// after discovery). False when interrupted.
 pub fn wait_for_subscribers(
     node: &RosNode,
     p: &SimParams,
@@ -537,7 +547,7 @@ pub fn wait_for_subscribers(
     loop {
         let mut missing = Vec::new();
         for t in topics {
-            let n = node.discovered_readers(t)?;
+            let n = node.matched_subscriptions(t)?;
             if n < want {
                 missing.push(format!("{t} ({n})"));
             }
@@ -547,9 +557,7 @@ pub fn wait_for_subscribers(
                 "{want} subscribers on joint_states and load_cells after {:.3} s",
                 started.elapsed().as_secs_f64()
             );
-            // Discovery has the readers; give the writers' matching a moment to follow.
-            std::thread::sleep(Duration::from_millis(100));
-            return Ok(true);
+            return Ok(wait_for_matches(node, shutdown));
         }
         if shutdown.requested() {
             return Ok(false);
@@ -561,6 +569,63 @@ pub fn wait_for_subscribers(
                 missing.join(", ")
             );
         }
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// How long the subscriptions discovery lists for the node's writers must stay the same,
+/// all matched, before step 0: a recorder subscribes to each topic when it has found its
+/// publisher, so its readers of the simulator's other topics may reach discovery a little
+/// after the first two (the markers' reader once did, and missed the step-0 markers).
+const MATCH_SETTLE: Duration = Duration::from_millis(200);
+
+/// Waits (at most [`MATCH_WAIT`]) until `node`'s writers have matched every subscription
+/// discovery lists for them and the list has not changed for [`MATCH_SETTLE`], and warns
+/// naming the writers that are still unmatched; false when interrupted.
+fn wait_for_matches(node: &RosNode, shutdown: &Shutdown) -> bool {
+    let started = Instant::now();
+    let mut settled: Option<(usize, Instant)> = None;
+    loop {
+        let matches = node.publisher_matches();
+        let listed: usize = matches.iter().map(|(_, _, l)| l).sum();
+        let unmatched: Vec<String> = matches
+            .iter()
+            .filter(|(_, m, l)| m < l)
+            .map(|(t, m, l)| format!("{t} ({m} of {l})"))
+            .collect();
+        if !unmatched.is_empty() {
+            settled = None;
+        } else if settled.is_none_or(|(n, _)| n != listed) {
+            settled = Some((listed, Instant::now()));
+        }
+        if let Some((n, since)) = settled {
+            if since.elapsed() >= MATCH_SETTLE {
+                log::info!(
+                    "the writers have matched the {n} subscriptions discovery lists, unchanged for {:.1} s, {:.3} s after the first two",
+                    MATCH_SETTLE.as_secs_f64(),
+                    started.elapsed().as_secs_f64()
+                );
+                return true;
+            }
+        }
+        if shutdown.requested() {
+            return false;
+        }
+        if started.elapsed() >= MATCH_WAIT {
+            if unmatched.is_empty() {
+                log::info!(
+                    "the subscriptions discovery lists kept changing for {:.1} s; all {listed} are matched",
+                    MATCH_WAIT.as_secs_f64()
+                );
+            } else {
+                log::warn!(
+                    "after {:.1} s the writers have not matched every subscription discovery lists on {}: those may miss the first steps",
+                    MATCH_WAIT.as_secs_f64(),
+                    unmatched.join(", ")
+                );
+            }
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(5));
     }
 }

@@ -70,9 +70,9 @@ struct Cli {
     /// depth), as `ros2 bag play --qos-profile-overrides-path`; by the published name.
     #[arg(long, value_name = "FILE")]
     qos_profile_overrides_path: Option<PathBuf>,
-    /// Before playing, wait until every played topic has this many subscribers in
-    /// discovery (as `ros2 topic pub --wait-matching-subscriptions`): a subscriber that
-    /// matches after a volatile message was published never gets it.
+    /// Before playing, wait until every played topic's writer has matched this many
+    /// subscriptions (as `ros2 topic pub --wait-matching-subscriptions`): a subscription
+    /// matched after a volatile message was published never gets it.
     #[arg(short = 'w', long, default_value_t = 0, value_name = "N")]
     wait_matching_subscriptions: usize,
     /// Start paused (`resume` or `step` on stdin).
@@ -395,11 +395,13 @@ fn read_keys(tx: mpsc::Sender<Control>) {
     }
 }
 
-/// Waits until each played topic has `n` subscribers in discovery, saying which it waits
-/// for every 5 s; a signal ends the wait.
+/// Waits until each played topic's writer has matched `n` subscriptions, saying which it
+/// waits for every 5 s; a signal ends the wait. The writers' own matches, not discovery's
+/// list of subscriptions: the writer matches a subscription some time after discovery
+/// lists it, and what it plays before then that subscription never gets.
 fn wait_for_subscribers(
-    node: &RosNode,
     list: &Playlist,
+    writers: &[Option<RawWriter>],
     n: usize,
     shutdown: &Shutdown,
 ) -> anyhow::Result<()> {
@@ -407,8 +409,9 @@ fn wait_for_subscribers(
     let mut next_say = started + Duration::from_secs(5);
     loop {
         let mut waiting = Vec::new();
-        for t in list.topics.iter().filter(|t| !t.type_name.is_empty()) {
-            let have = node.discovered_readers(&t.name)?;
+        for (t, w) in list.topics.iter().zip(writers) {
+            let Some(w) = w else { continue };
+            let have = w.matched_subscriptions();
             if have < n {
                 waiting.push(format!("{} ({have} of {n})", t.name));
             }
@@ -490,7 +493,12 @@ fn play(cli: Cli, mut node: RosNode, shutdown: Shutdown) -> anyhow::Result<u8> {
         warned_refusal: false,
     };
     if cli.wait_matching_subscriptions > 0 {
-        wait_for_subscribers(&node, &list, cli.wait_matching_subscriptions, &shutdown)?;
+        wait_for_subscribers(
+            &list,
+            &player.writers,
+            cli.wait_matching_subscriptions,
+            &shutdown,
+        )?;
     }
     // On a terminal, single keys as `ros2 bag play` takes them (the settings are put
     // back when this returns); elsewhere, control lines.
