@@ -139,15 +139,44 @@ pub fn bag_messages(dir: &Path) -> Vec<(String, u64, Vec<u8>)> {
 
 /// A recorded lockstep run of `config` (`params` as `-p node:name:=value` overrides, e.g.
 /// its duration): the bag, copied out of the graph's directory, in a directory of its own
-/// (kept while the returned handle lives).
+/// (kept while the returned handle lives). Checked whole before it is used as a source:
+/// `/joint_states` has every step's stamp, step 0 to the simulator's `N steps` (in
+/// tests/python/read_bag.py's independent reader), the recorder
+/// counted no reliable sample missing and the simulator had every step acknowledged;
+/// else it panics with the graph's logs, not later in each test that plays the bag.
 pub fn record_lockstep(config: &str, params: &[&str]) -> (tempfile::TempDir, PathBuf) {
     let mut g = Graph::start(config, params);
-    let (mut rec, bag, _log) = g.record(&[]);
+    let (mut rec, bag, rec_log) = g.record(&[]);
     let (mut sim, _csv) = g.spawn_sim_with(&["sim_robot:handshake_min_subscribers:=2"]);
     let status = wait_for_exit(&mut sim, Duration::from_secs(240)).unwrap();
     assert!(status.success(), "{}", g.logs());
     assert_eq!(interrupt(&mut rec), Some(0));
     g.stop_all();
+    let sim_log = g.log("sim_robot");
+    let rec_log = std::fs::read_to_string(&rec_log).unwrap_or_default();
+    let why = |what: String| format!("{what}\n{}--- bag_recorder\n{rec_log}", g.logs());
+    let steps: u64 = sim_log
+        .lines()
+        .find(|l| l.contains(" mode, dt "))
+        .and_then(|l| l.strip_suffix(" steps")?.rsplit(", ").next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{}", why("no step count in sim_robot.log".into())));
+    // Every step's stamp, from step 0, in an independent reader.
+    let v = read_bag(&bag);
+    let js = &v["rosbags"]["topics"]["/joint_states"];
+    assert!(
+        js["distinct_stamps"].as_u64() == Some(steps + 1) && js["first_stamp"].as_u64() == Some(0),
+        "{}",
+        why(format!(
+            "the source bag's /joint_states do not hold the {} steps from 0: {js}",
+            steps + 1
+        ))
+    );
+    assert!(
+        !rec_log.contains("never arrived (reliable") && !sim_log.contains("has not acknowledged"),
+        "{}",
+        why("a reliable sample of the source's run was lost".into())
+    );
     let keep = tempfile::tempdir().unwrap();
     let to = keep.path().join("source");
     std::fs::create_dir(&to).unwrap();

@@ -59,12 +59,13 @@ fn experiment(extra: &[&str]) -> (i32, tempfile::TempDir) {
 /// lost on the wire before the recorder sees it, or an estimator that falls behind drops
 /// an input: then at least 99 % of the steps on the simulator's topics (sim → recorder)
 /// and 98 % on the estimators' and controller's. What the recorder received it wrote.
-fn check_complete_bag(out: &Path, steps: u64, lossy: bool) {
+fn check_complete_bag(out: &Path, steps: u64, lossy: bool) -> Value {
     check_bag(out, steps, lossy, 900)
 }
 
 /// [`check_complete_bag`] with at least `clock_permille` of the steps on `/clock`.
-fn check_bag(out: &Path, steps: u64, lossy: bool, clock_permille: u64) {
+/// Returns what the independent readers found, for the caller's own checks.
+fn check_bag(out: &Path, steps: u64, lossy: bool, clock_permille: u64) -> Value {
     let enough_for = |n: u64, permille: u64| {
         if lossy {
             n * 1000 >= steps * permille && n <= steps
@@ -123,6 +124,7 @@ fn check_bag(out: &Path, steps: u64, lossy: bool, clock_permille: u64) {
         let last = v["mcap"]["last_theta"].as_f64().unwrap();
         assert!((last - rows[rows.len() - 1].theta).abs() < 1e-9, "{last}");
     }
+    v
 }
 
 #[test]
@@ -134,9 +136,36 @@ fn experiment_bag_holds_every_step_and_opens_in_independent_readers() {
         "experiment failed: {:?}",
         std::fs::read_dir(out.path())
     );
-    check_complete_bag(out.path(), 3001, false);
+    let v = check_complete_bag(out.path(), 3001, false);
+    // A clean exit says nothing alarming: each node drops its readers and writers before
+    // its DDS node, which rustdds otherwise logged as an error per entity (its event loop
+    // already gone: `Cannot remove Writer ... Disconnected`).
+    for node in [
+        "cop_estimator",
+        "state_estimator",
+        "balance_controller",
+        "sim_robot",
+    ] {
+        let log = std::fs::read_to_string(out.path().join(format!("{node}.log"))).unwrap();
+        let late: Vec<&str> = log
+            .lines()
+            .filter(|l| l.contains("Cannot remove") && l.contains("Disconnected"))
+            .collect();
+        assert!(late.is_empty(), "{node}.log: {late:#?}");
+        // Each reports what its loop allocated per pass, counted on its own thread
+        // (node_runtime::alloc_count), over the passes after the first 1000.
+        let passes = log
+            .lines()
+            .find_map(|l| l.split("allocations on the ").nth(1))
+            .and_then(|rest| rest.split("passes ").nth(1))
+            .and_then(|n| n.split(',').next())
+            .and_then(|n| n.parse::<u64>().ok());
+        assert!(
+            passes.is_some_and(|n| n >= 1000),
+            "{node}.log reports no loop allocations over 1000 passes or more: {passes:?}"
+        );
+    }
     // The final posture of Table 1 is already close to -alpha = -0.1 after 3 s.
-    let v = read_bag(&out.path().join("bag"));
     let theta = v["mcap"]["last_theta"].as_f64().unwrap();
     assert!((theta + 0.1).abs() < 0.02, "theta(3 s) = {theta}");
     // Lockstep waits for every command: no deadline miss end to end.
@@ -169,8 +198,7 @@ fn realtime_minute_at_1khz_loses_nothing() {
     // (imu and sim/robot_state only with model: urdf), about 480 000 messages.
     let (code, out) = experiment(&["--realtime", "-p", "sim_robot:duration:=60.0"]);
     assert_eq!(code, 0, "experiment failed");
-    check_complete_bag(out.path(), 60_001, true);
-    let v = read_bag(&out.path().join("bag"));
+    let v = check_complete_bag(out.path(), 60_001, true);
     let (latency, misses) = check_end_to_end(&v, 60_001);
     println!("controller status end to end: latency {latency} s, {misses} deadline misses");
 }
@@ -204,11 +232,12 @@ fn a_recorder_stalled_again_and_again_loses_no_step_in_lockstep() {
     assert!(stalls >= 20, "only {stalls} stalls");
     // /clock is best-effort (rclcpp's ClockQoS): what overflowed the stopped recorder's
     // socket is gone, and nobody resends it (measured: 84 % of the steps recorded).
-    check_bag(g.dir.path(), 10_001, false, 0);
+    let v = check_bag(g.dir.path(), 10_001, false, 0);
     // And the recorder says so: /clock's holes counted from the sequence numbers, which
-    // with what arrived make up every step; none on the reliable topics.
-    // (Measured: 7972 received, 1999 missing: the samples after the last one seen, in a
-    // pause at the end, are not holes; nor are step 0's handshake repeats extra steps.)
+    // with what arrived make up every step from the first /clock sample it got to the
+    // last (the bag's own stamps, 1 ms apart); none on the reliable topics. Samples
+    // before the first or after the last one seen leave no hole to count (in CI the
+    // recorder got 8157 and counted 1408 missing: 436 steps short of the run's 10 001).
     let log = g.log("bag_recorder");
     let clock = log
         .lines()
@@ -221,9 +250,28 @@ fn a_recorder_stalled_again_and_again_loses_no_step_in_lockstep() {
     let (received, missing) = (n[n.len() - 3], n[n.len() - 1]);
     println!("{clock}");
     assert!(missing > 0, "{clock}");
-    assert!(
-        (received + missing).abs_diff(10_001) <= 300,
-        "received {received} + missing {missing} is not the run's 10 001 steps: {clock}"
+    let c = &v["rosbags"]["topics"]["/clock"];
+    let stamp = |k: &str| {
+        c[k].as_u64()
+            .unwrap_or_else(|| panic!("/clock: no {k} in the bag: {c}"))
+    };
+    let (first, last, count) = (stamp("first_stamp"), stamp("last_stamp"), stamp("count"));
+    assert_eq!(
+        count, received,
+        "the recorder wrote every /clock it counted"
+    );
+    // Step 0's handshake re-sends are stamps seen twice, not steps.
+    let resent = count - stamp("distinct_stamps");
+    let span = (last - first) / 1_000_000 + 1;
+    println!(
+        "/clock in the bag: {} to {} ms of sim time ({span} steps), {count} samples, {resent} of them re-sent",
+        first / 1_000_000,
+        last / 1_000_000
+    );
+    assert_eq!(
+        received + missing,
+        span + resent,
+        "received {received} + missing {missing} is not the {span} steps between the first /clock the recorder got and the last ({resent} re-sent): {clock}"
     );
     let reliable_losses: Vec<&str> = log
         .lines()
