@@ -15,6 +15,8 @@
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -28,6 +30,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -191,6 +194,15 @@ int main(int argc, char** argv) {
   int domain = std::atoi(argv[2]);
   std::string dir = argv[3];
   double seconds = std::atof(argv[4]);
+  // Fast DDS logs to stdout by default, and it logged errors there while the participant
+  // was deleted after the result (an ACKNACK for a reader already gone), which broke the
+  // test's parse: stdout carries the result alone, every log line goes to stderr.
+  {
+    auto to_stderr = std::make_unique<eprosima::fastdds::dds::StdoutErrConsumer>();
+    to_stderr->stderr_threshold(eprosima::fastdds::dds::Log::Kind::Info);
+    eprosima::fastdds::dds::Log::ClearConsumers();
+    eprosima::fastdds::dds::Log::RegisterConsumer(std::move(to_stderr));
+  }
   DomainParticipant* dp =
       DomainParticipantFactory::get_instance()->create_participant(domain, secured_qos(dir));
   if (dp == nullptr) {
