@@ -8,6 +8,56 @@ use std::sync::atomic::{AtomicU16, Ordering};
 /// beside every graph of the test process ([`stress_if_asked`]).
 pub const STRESS_VAR: &str = "BALANCE_STRESS";
 
+/// The environment variable of extra ROS arguments: `BALANCE_TEST_ROS_ARGS="--log-level
+/// rustdds:=debug"` appends them (split at whitespace) to every node a [`crate::Graph`]
+/// starts, to see what a failing test's nodes did.
+pub const ROS_ARGS_VAR: &str = "BALANCE_TEST_ROS_ARGS";
+
+/// The extra ROS arguments of [`ROS_ARGS_VAR`] (none when unset).
+pub fn extra_ros_args() -> Vec<String> {
+    std::env::var(ROS_ARGS_VAR)
+        .map(|v| v.split_whitespace().map(str::to_string).collect())
+        .unwrap_or_default()
+}
+
+/// The environment variable that keeps a failed test's files: with
+/// `BALANCE_TEST_KEEP=DIR`, a [`crate::Graph`] dropped while its test panics copies its
+/// directory's files (every node's whole log, the trajectory, the stats) into a new
+/// directory under DIR and says where on stderr; without it they go with the test.
+pub const KEEP_VAR: &str = "BALANCE_TEST_KEEP";
+
+/// Copies the files of `dir` into a new directory under [`KEEP_VAR`]'s, when it is set.
+pub fn keep_if_asked(dir: &std::path::Path) {
+    let Some(base) = std::env::var_os(KEEP_VAR) else {
+        return;
+    };
+    let to = std::path::Path::new(&base).join(format!(
+        "{}-{}",
+        dir.file_name().and_then(|n| n.to_str()).unwrap_or("graph"),
+        std::process::id()
+    ));
+    let copied = std::fs::create_dir_all(&to).and_then(|()| {
+        for e in std::fs::read_dir(dir)? {
+            let e = e?;
+            if e.file_type()?.is_file() {
+                std::fs::copy(e.path(), to.join(e.file_name()))?;
+            }
+        }
+        Ok(())
+    });
+    match copied {
+        Ok(()) => eprintln!(
+            "{KEEP_VAR}: the failed graph's files are in {}",
+            to.display()
+        ),
+        Err(e) => eprintln!(
+            "{KEEP_VAR}: cannot copy {} to {}: {e}",
+            dir.display(),
+            to.display()
+        ),
+    }
+}
+
 /// Other work beside the tests, as a user's machine has it (a `pip install`, a build):
 /// with `BALANCE_STRESS=N` (N >= 1), the first call starts N threads that each keep a CPU
 /// busy until the test process ends, sweeping a 16 MiB buffer so that they also take

@@ -174,6 +174,10 @@ impl Graph {
         if self.keystore.is_some() {
             c.args(["--ros-args", "--enclave", &format!("/{bin_name}")]);
         }
+        let extra = crate::extra_ros_args();
+        if !extra.is_empty() {
+            c.arg("--ros-args").args(extra);
+        }
         c.current_dir(root())
             .env("ROS_DOMAIN_ID", self.domain.to_string())
             .stdout(Stdio::null())
@@ -416,6 +420,9 @@ impl Drop for Graph {
             }
             let _ = c.kill();
             let _ = c.wait();
+        }
+        if std::thread::panicking() {
+            crate::keep_if_asked(self.dir.path());
         }
     }
 }

@@ -27,7 +27,11 @@ where
             return ExitCode::from(node_runtime::EXIT_USAGE);
         }
     };
-    logging::init(&cfg.identity.name, &cfg.log_level);
+    logging::init(
+        &cfg.identity.name,
+        &cfg.log_level,
+        cfg.dds_log_level.as_deref(),
+    );
     let shutdown = match Shutdown::install() {
         Ok(s) => s,
         Err(e) => {

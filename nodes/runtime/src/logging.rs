@@ -66,13 +66,19 @@ pub fn level_filter(level: &str) -> LevelFilter {
     }
 }
 
-/// Installs the logger; a second call is harmless.
-pub fn init(node_name: &str, level: &str) {
+/// The logger name whose `--log-level` sets the DDS libraries' level (rustdds and
+/// ros2-client), as `--log-level rcl:=debug` does for rcl's.
+pub const DDS_LOGGER: &str = "rustdds";
+
+/// Installs the logger; a second call is harmless. The DDS libraries log at `dds_level`
+/// when given (`--log-level rustdds:=debug`), else only errors, or warnings when the node
+/// is at debug.
+pub fn init(node_name: &str, level: &str, dds_level: Option<&str>) {
     let filter = level_filter(level);
-    let lib = if filter >= LevelFilter::Debug {
-        LevelFilter::Warn
-    } else {
-        LevelFilter::Error
+    let lib = match dds_level {
+        Some(l) => level_filter(l),
+        None if filter >= LevelFilter::Debug => LevelFilter::Warn,
+        None => LevelFilter::Error,
     };
     let name = node_name.to_string();
     let inner = env_logger::Builder::new()

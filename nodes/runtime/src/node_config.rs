@@ -63,6 +63,8 @@ pub struct NodeConfig<P> {
     pub domain_id: u16,
     pub use_sim_time: bool,
     pub log_level: String,
+    /// `--log-level rustdds:=LEVEL`: the DDS libraries' level ([`crate::logging::DDS_LOGGER`]).
+    pub dds_log_level: Option<String>,
     /// The options every node has.
     pub common: CommonArgs,
 }
@@ -253,6 +255,13 @@ where
         .find(|(n, _)| n.as_deref().is_none_or(|n| n == identity.name))
         .map(|(_, l)| l.clone())
         .unwrap_or_else(|| "info".into());
+    let dds_log_level = split
+        .ros
+        .log_levels
+        .iter()
+        .rev()
+        .find(|(n, _)| n.as_deref() == Some(crate::logging::DDS_LOGGER))
+        .map(|(_, l)| l.clone());
     Ok(Some((
         cli,
         NodeConfig {
@@ -264,6 +273,7 @@ where
             domain_id: domain,
             use_sim_time,
             log_level,
+            dds_log_level,
             common: common_args,
         },
     )))

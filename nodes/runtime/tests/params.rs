@@ -201,6 +201,7 @@ fn own_options_before_ros_args_and_help_lists_parameters() {
     assert_eq!(cfg.domain_id, 42);
     assert_eq!(cfg.params.kd, 2.0);
     assert_eq!(cfg.log_level, "warn");
+    assert_eq!(cfg.dds_log_level, None);
     assert!(!cfg.use_sim_time);
     let help = params_help(&TestParams::specs());
     assert!(
@@ -294,4 +295,26 @@ fn a_composed_node_reads_its_own_section_and_overrides() {
         .unwrap();
     let e = cfg.composed::<TestParams>("est").unwrap_err().to_string();
     assert!(e.contains("cells"), "{e}");
+}
+
+/// `--log-level rustdds:=LEVEL` sets the DDS libraries' level and leaves the node's; a
+/// name:=LEVEL for another node sets neither.
+#[test]
+fn the_dds_libraries_have_a_log_level_of_their_own() {
+    let (_, cfg) = parse::<Cli, TestParams>(
+        "ctl",
+        &argv("x --ros-args --log-level rustdds:=DEBUG --log-level other:=error"),
+        |c| &c.common,
+    )
+    .unwrap()
+    .unwrap();
+    assert_eq!(cfg.dds_log_level.as_deref(), Some("debug"));
+    assert_eq!(cfg.log_level, "info");
+    let (_, cfg) =
+        parse::<Cli, TestParams>("ctl", &argv("x --ros-args --log-level ctl:=warn"), |c| {
+            &c.common
+        })
+        .unwrap()
+        .unwrap();
+    assert_eq!((cfg.log_level.as_str(), cfg.dds_log_level), ("warn", None));
 }

@@ -31,6 +31,7 @@ fn node(name: &str, domain: u16) -> anyhow::Result<RosNode> {
         domain_id: domain,
         use_sim_time: false,
         log_level: "warn".into(),
+        dds_log_level: None,
         common: CommonArgs::default(),
     };
     Ok(RosNode::new(&cfg)?)
