@@ -31,11 +31,12 @@ pub fn keep_if_asked(dir: &std::path::Path) {
     let Some(base) = std::env::var_os(KEEP_VAR) else {
         return;
     };
-    let to = std::path::Path::new(&base).join(format!(
-        "{}-{}",
-        dir.file_name().and_then(|n| n.to_str()).unwrap_or("graph"),
-        std::process::id()
-    ));
+    // A tempdir's name starts with a dot; the copy's does not, so that `ls DIR` shows it.
+    let name = dir
+        .file_name()
+        .and_then(|n| n.to_str())
+        .map_or("graph", |n| n.trim_start_matches('.'));
+    let to = std::path::Path::new(&base).join(format!("{name}-{}", std::process::id()));
     let copied = std::fs::create_dir_all(&to).and_then(|()| {
         for e in std::fs::read_dir(dir)? {
             let e = e?;
