@@ -231,25 +231,32 @@ fn a_recorder_stalled_again_and_again_loses_no_step_in_lockstep() {
     println!("recorder stalled {stalls} times for 50 ms");
     assert!(stalls >= 20, "only {stalls} stalls");
     // /clock is best-effort (rclcpp's ClockQoS): what overflowed the stopped recorder's
-    // socket is gone, and nobody resends it (measured: 84 % of the steps recorded).
+    // socket is gone, and nobody resends it. (Measured: 84 % of the steps recorded while
+    // every reliable sample was answered with an ACKNACK; since rustdds patch 0016 the
+    // recorder drains its socket faster than it fills in 50 ms, and all 10 001 were.)
     let v = check_bag(g.dir.path(), 10_001, false, 0);
-    // And the recorder says so: /clock's holes counted from the sequence numbers, which
-    // with what arrived make up every step from the first /clock sample it got to the
-    // last (the bag's own stamps, 1 ms apart); none on the reliable topics. Samples
-    // before the first or after the last one seen leave no hole to count (in CI the
-    // recorder got 8157 and counted 1408 missing: 436 steps short of the run's 10 001).
+    // And the recorder says so: /clock's holes counted from the sequence numbers (none
+    // when it says nothing of them), which with what arrived make up every step from the
+    // first /clock sample it got to the last (the bag's own stamps, 1 ms apart); none on
+    // the reliable topics. Samples before the first or after the last one seen leave no
+    // hole to count (in CI the recorder got 8157 and counted 1408 missing: 436 steps
+    // short of the run's 10 001).
     let log = g.log("bag_recorder");
     let clock = log
         .lines()
         .find(|l| l.contains("/clock: received"))
         .unwrap_or_else(|| panic!("no /clock count: {log}"));
-    let n: Vec<u64> = clock
+    let after = clock.split_once("/clock: ").map_or("", |(_, rest)| rest);
+    let n: Vec<u64> = after
         .split(|c: char| !c.is_ascii_digit())
         .filter_map(|w| w.parse().ok())
         .collect();
-    let (received, missing) = (n[n.len() - 3], n[n.len() - 1]);
+    let (received, missing) = match n[..] {
+        [received, _written] => (received, 0),
+        [received, _written, missing] => (received, missing),
+        _ => panic!("unreadable /clock count: {clock}"),
+    };
     println!("{clock}");
-    assert!(missing > 0, "{clock}");
     let c = &v["rosbags"]["topics"]["/clock"];
     let stamp = |k: &str| {
         c[k].as_u64()
