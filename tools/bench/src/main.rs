@@ -121,7 +121,8 @@ enum Cmd {
         #[arg(long)]
         noise: Option<String>,
         /// Every sample through rustdds's event loop (RUSTDDS_DIRECT_SEND=0 in every
-        /// process): best-effort samples as before vendor patch 0011.
+        /// process): samples as before vendor patches 0011 (best effort) and 0017
+        /// (reliable).
         #[arg(long)]
         event_loop_send: bool,
         #[arg(long, default_value_t = 230)]
