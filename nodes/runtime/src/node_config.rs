@@ -247,21 +247,19 @@ where
     let use_sim_time = matches!(set.get("use_sim_time"), Some(ParamValue::Bool(true)));
     let common_args = common(&cli).clone();
     let domain = domain_id(common_args.domain_id, std::env::var("ROS_DOMAIN_ID").ok())?;
-    let log_level = split
-        .ros
-        .log_levels
-        .iter()
-        .rev()
-        .find(|(n, _)| n.as_deref().is_none_or(|n| n == identity.name))
-        .map(|(_, l)| l.clone())
-        .unwrap_or_else(|| "info".into());
-    let dds_log_level = split
-        .ros
-        .log_levels
-        .iter()
-        .rev()
-        .find(|(n, _)| n.as_deref() == Some(crate::logging::DDS_LOGGER))
-        .map(|(_, l)| l.clone());
+    // The last `--log-level [name:=]LEVEL` whose logger name passes `wanted`, as rcl.
+    let last_level = |wanted: &dyn Fn(Option<&str>) -> bool| {
+        split
+            .ros
+            .log_levels
+            .iter()
+            .rev()
+            .find(|(n, _)| wanted(n.as_deref()))
+            .map(|(_, l)| l.clone())
+    };
+    let log_level =
+        last_level(&|n| n.is_none_or(|n| n == identity.name)).unwrap_or_else(|| "info".into());
+    let dds_log_level = last_level(&|n| n == Some(crate::logging::DDS_LOGGER));
     Ok(Some((
         cli,
         NodeConfig {
