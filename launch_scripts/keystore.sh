@@ -69,7 +69,9 @@ done
 command -v openssl >/dev/null || die "openssl is not installed"
 
 # The node graph (README.md's topic table; planar and URDF models together): what each
-# node publishes | subscribes, as ROS names relative to the namespace.
+# node publishes | subscribes, as ROS names relative to the namespace. The controller
+# also reads load_cells and imu: with `inputs: sensors` it composes the two estimators
+# and reads the sensors itself (docs/nodes.md).
 graph_pub() {
   case $1 in
     sim_robot) echo "/clock joint_states load_cells sim/ground_truth sim/robot_state loop_timing commander imu /tf markers" ;;
@@ -84,7 +86,7 @@ graph_sub() {
     sim_robot) echo "joint_commands" ;;
     cop_estimator) echo "load_cells /clock" ;;
     state_estimator) echo "joint_states imu cop /clock" ;;
-    balance_controller) echo "kinematic_state cop joint_states loop_timing commander /clock" ;;
+    balance_controller) echo "kinematic_state cop joint_states load_cells imu loop_timing commander /clock" ;;
     bag_recorder)
       local n
       for n in sim_robot cop_estimator state_estimator balance_controller; do graph_pub $n; done

@@ -64,25 +64,41 @@ fn quick_bench_writes_a_complete_report() {
         "{md}"
     );
     // A slow or stalled peer: the graph alone, then beside each noisy peer, each of which
-    // ran (its own count) while the loop did.
+    // ran (its own count) while the loop did; then the secured graph alone and beside
+    // the flood.
     let noisy = r["noisy"].as_array().unwrap();
-    let peers: Vec<&Value> = noisy.iter().map(|run| &run["noise"]).collect();
+    let peers: Vec<(&Value, &Value)> = noisy
+        .iter()
+        .map(|run| (&run["noise"], &run["secured"]))
+        .collect();
+    let (unsecured, secured) = (&Value::Bool(false), &Value::Bool(true));
     assert_eq!(
         peers,
         [
-            &Value::Null,
-            &"churn".into(),
-            &"flood".into(),
-            &"stalled".into()
+            (&Value::Null, unsecured),
+            (&"churn".into(), unsecured),
+            (&"flood".into(), unsecured),
+            (&"stalled".into(), unsecured),
+            (&Value::Null, secured),
+            (&"flood".into(), secured),
         ]
     );
-    for run in &noisy[1..] {
-        assert!(run["noise_count"].as_u64().unwrap() > 0, "{run}");
+    for run in noisy {
+        if !run["noise"].is_null() {
+            assert!(run["noise_count"].as_u64().unwrap() > 0, "{run}");
+        }
         let lat = &run["processes"]["sim_robot"]["stats"]["histograms"]["loop_latency"];
         // The loop ran beside the peer. The flood (100 kHz on the wire since the direct
-        // best-effort send, vendor patch 0011) can make the robot fall within the quick
-        // run's second (docs/robustness.md): that is the report's target, not this check.
-        let least = if run["noise"] == "flood" { 1 } else { 500 };
+        // best-effort send, vendor patch 0011) can make the unsecured robot fall within
+        // the quick run's second (docs/robustness.md): that is the report's target, not
+        // this check. The secured graph (the shipped configuration, `inputs: sensors`,
+        // so the controller's enclave must grant it the sensors) never matches the
+        // stranger's writer.
+        let least = if run["noise"] == "flood" && run["secured"] == false {
+            1
+        } else {
+            500
+        };
         assert!(lat["count"].as_u64().unwrap() >= least, "{run}");
     }
     assert_eq!(
@@ -199,11 +215,11 @@ fn quick_bench_writes_a_complete_report() {
     assert_eq!(alone["count"].as_u64(), Some(20_000), "{alone}");
     assert!(alone["p50_us"].as_f64().unwrap() > 0.0, "{alone}");
     let targets = r["targets"].as_array().unwrap();
-    // 7 realtime runs x 3 targets, 3 noisy peers, 3 lockstep runs, 4 humanoid runs x 2,
+    // 7 realtime runs x 3 targets, 4 noisy peers, 3 lockstep runs, 4 humanoid runs x 2,
     // the simulator, memory; with ddsperf (the test command installs it), the four ratios
     // to Cyclone's round trip.
     let cyclone = r["ddsperf"]["installed"] == true;
-    assert_eq!(targets.len(), if cyclone { 41 } else { 37 }, "{targets:?}");
+    assert_eq!(targets.len(), if cyclone { 42 } else { 38 }, "{targets:?}");
     if cyclone {
         let d = &r["ddsperf"];
         assert!(d["count"].as_f64().unwrap() > 1000.0, "{d}");

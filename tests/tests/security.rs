@@ -490,6 +490,17 @@ fn the_keystore_validates_against_the_omg_schemas_and_only_the_controller_may_co
         );
     }
     assert!(topics(&grants["sim_robot"], "subscribe").contains(&"rt/joint_commands".into()));
+    // With `inputs: sensors` the controller composes the estimators and reads the
+    // sensors itself: one keystore serves both input modes.
+    let controller = topics(&grants["balance_controller"], "subscribe");
+    for t in [
+        "rt/joint_states",
+        "rt/load_cells",
+        "rt/imu",
+        "rt/kinematic_state",
+    ] {
+        assert!(controller.contains(&t.into()), "{t}: {controller:?}");
+    }
     assert!(topics(&grants["bag_recorder"], "publish")
         .iter()
         .all(|t| t == "ros_discovery_info"

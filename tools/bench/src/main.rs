@@ -428,12 +428,21 @@ fn run_all(
         })?);
     }
     // A slow or stalled peer (issue #20, item 5): the shipped configuration alone, then
-    // beside each noisy peer, one after the other (docs/robustness.md).
+    // beside each noisy peer, one after the other; then secured, alone and beside the
+    // flood, whose stranger has no credentials (docs/robustness.md).
     let mut noisy = Vec::new();
-    for noise in [None, Some("churn"), Some("flood"), Some("stalled")] {
+    for (noise, secured) in [
+        (None, false),
+        (Some("churn"), false),
+        (Some("flood"), false),
+        (Some("stalled"), false),
+        (None, true),
+        (Some("flood"), true),
+    ] {
         noisy.push(run(graph::GraphRun {
             name: format!(
-                "realtime_sensors_pinned_beside_{}",
+                "realtime_sensors_pinned{}_beside_{}",
+                if secured { "_secured" } else { "" },
                 noise.unwrap_or("nothing")
             ),
             realtime: true,
@@ -445,7 +454,7 @@ fn run_all(
             monitor_cpu: 0,
             warmup_s: 0.0,
             overrun: Overrun::Rephase,
-            keystore: None,
+            keystore: secured.then(|| keystore.clone()),
             noise: noise.map(str::to_string),
             event_loop_send: false,
         })?);

@@ -277,8 +277,9 @@ fn round_trip_breakdown(all: &Value) -> String {
 }
 
 /// The noisy-peer section (issue #20, item 5): the shipped configuration alone and beside
-/// each noisy peer, one run each in this sitting, with each run's misses against the
-/// reference's; each peer's run is a target.
+/// each noisy peer, then secured alone and beside the flood, one run each in this
+/// sitting, with each run's misses against the reference of the same security; each
+/// peer's run is a target.
 fn noisy(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> String {
     let Some(runs) = runs.as_array().filter(|r| !r.is_empty()) else {
         return String::new();
@@ -287,13 +288,20 @@ fn noisy(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> Str
         "## Beside a noisy peer (shipped configuration; the peer its own process, unpinned, normal scheduler)\n\n\
          | peer | peer's count | loop p50 [µs] | p99 [µs] | p99.9 [µs] | deadline misses | × the graph alone | graph CPU [% of one core] | steal [ms] |\n|---|---|---|---|---|---|---|---|---|\n",
     );
-    let alone = loop_summary(&runs[0]);
+    let secured = |run: &Value| run["secured"].as_bool().unwrap_or(false);
     for run in runs {
         let l = loop_summary(run);
+        let graph = if secured(run) { ", secured graph" } else { "" };
+        // The reference: the run without a peer of the same security (the first run
+        // when there is none).
+        let alone = runs
+            .iter()
+            .find(|r| r["noise"].is_null() && secured(r) == secured(run))
+            .map_or_else(|| loop_summary(&runs[0]), loop_summary);
         if let Some(noise) = run["noise"].as_str() {
             let pct = f(&l["percent"]);
             target(
-                &format!("deadline misses beside the {noise} peer"),
+                &format!("deadline misses beside the {noise} peer{graph}"),
                 format!("{pct:.3} %"),
                 "≤ 0.1 %",
                 pct <= 0.1,
@@ -307,7 +315,12 @@ fn noisy(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> Str
             Some(other) => other,
         };
         s.push_str(&format!(
-            "| {peer} | {} | {} | {:.1} | {:.1} | {:.0} |\n",
+            "| {peer}{} | {} | {} | {:.1} | {:.1} | {:.0} |\n",
+            if secured(run) {
+                " (secured graph; the peer has no credentials)"
+            } else {
+                ""
+            },
             l["noise_count"]
                 .as_u64()
                 .map_or("–".to_string(), |n| n.to_string()),
@@ -317,7 +330,7 @@ fn noisy(runs: &Value, target: &mut impl FnMut(&str, String, &str, bool)) -> Str
             f(&l["steal_ms"])
         ));
     }
-    s.push_str("\nThe peer's count: participants that joined (churn), samples sent (flood), readers made (stalled). The ratio's floor is 0.001 % for a reference run without misses.\n\n");
+    s.push_str("\nThe peer's count: participants that joined (churn), samples sent (flood), readers made (stalled). × the graph alone: against the run without a peer of the same security; its floor is 0.001 % for a reference run without misses. The secured graph runs every node in its enclave of the bench's keystore (docs/security.md): a stranger without credentials is never matched, so its samples never reach a node.\n\n");
     s
 }
 
